@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because VTK's MPI target (pulled in by PCL's config) needs it.
+project(strnav VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BUILD_SHARED_LIBS "Build the strnav libraries as shared libraries" ON)
+option(STRNAV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(STRNAV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+option(STRNAV_WERROR "Treat warnings in strnav's own code as errors" OFF)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(StrnavDependencies)
+include(StrnavModule)
+
+set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+
+add_subdirectory(optimization)
+add_subdirectory(vehicle)
+add_subdirectory(planning)
+add_subdirectory(estimation)
+add_subdirectory(apps)
+
+if(STRNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install: headers, libraries and a CMake package config ----------------
+include(CMakePackageConfigHelpers)
+install(EXPORT strnavTargets
+        NAMESPACE strnav::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strnav)
+configure_package_config_file(cmake/strnavConfig.cmake.in
+        ${CMAKE_CURRENT_BINARY_DIR}/strnavConfig.cmake
+        INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strnav)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/strnavConfigVersion.cmake
+        COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strnavConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/strnavConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strnav)

@@ -1,0 +1,153 @@
+#include "bench_qp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "strnav/optimization/active_set_qp.h"
+#include "strnav/optimization/ipopt_backend.h"
+#include "strnav/optimization/random_qp.h"
+
+namespace strnav::app {
+namespace {
+
+using opt::QpSolution;
+using opt::SolveStatus;
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+// Outcome tally of one backend.
+struct Tally {
+  int problems = 0;
+  int status_errors = 0;
+  double max_kkt = 0.0;
+  double max_known_error = 0.0;
+  std::map<int, std::vector<double>> times_us;  // by size
+  std::vector<std::string> first_errors;
+
+  void Add(const opt::RandomQp& q, const QpSolution& s, double us, int n, int index) {
+    ++problems;
+    times_us[n].push_back(us);
+    if (s.summary.status != q.expected_status) {
+      ++status_errors;
+      if (first_errors.size() < 5) {
+        first_errors.push_back(fmt::format(
+            "problem {} ({}, n = {}): expected {}, got {}", index, opt::ToString(q.kind), n,
+            opt::ToString(q.expected_status), opt::ToString(s.summary.status)));
+      }
+      return;
+    }
+    if (s.summary.status != SolveStatus::kSolved) return;
+    opt::QpSummary k;
+    max_kkt = std::max(max_kkt, opt::KktResidual(q.problem, s, &k));
+    if (q.known_solution.size() > 0) {
+      max_known_error =
+          std::max(max_known_error, (s.z - q.known_solution).lpNorm<Eigen::Infinity>());
+    }
+  }
+  nlohmann::json Json() const {
+    nlohmann::json j = {{"problems", problems},
+                        {"status_errors", status_errors},
+                        {"max_kkt_residual", max_kkt},
+                        {"max_known_solution_error", max_known_error}};
+    for (const auto& [n, t] : times_us) {
+      j["sizes"][std::to_string(n)] = {
+          {"median_us", Percentile(t, 0.5)}, {"p99_us", Percentile(t, 0.99)}, {"count", t.size()}};
+    }
+    if (!first_errors.empty()) j["first_status_errors"] = first_errors;
+    return j;
+  }
+};
+
+}  // namespace
+
+nlohmann::json RunBenchQpRandom(const BenchQpOptions& o) {
+  const int kSizes[] = {20, 40, 60, 80};
+  std::mt19937_64 rng(o.seed);
+  opt::ActiveSetQpSolver active_set;
+  opt::IpoptQpSolver ipopt;
+  opt::QpOptions cold;  // every problem is unrelated to the last: no warm start
+  cold.warm_start = false;
+  Tally as_tally, ip_tally;
+  std::map<std::string, int> kinds;
+  double max_diff = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < o.problems; ++i) {
+    const int n = kSizes[i % 4];
+    const auto kind = static_cast<opt::RandomQpKind>((i / 4) % 4);
+    const opt::RandomQp q = opt::GenerateRandomQp(n, kind, rng);
+    ++kinds[opt::ToString(kind)];
+    auto timed = [&](opt::QpSolver& solver, QpSolution* s) {
+      const auto a = std::chrono::steady_clock::now();
+      const opt::Error e = solver.Solve(q.problem, cold, s);
+      const auto b = std::chrono::steady_clock::now();
+      if (!e.ok()) throw std::runtime_error("problem " + std::to_string(i) + ": " + e.message);
+      return std::chrono::duration<double, std::micro>(b - a).count();
+    };
+    QpSolution a;
+    as_tally.Add(q, a, timed(active_set, &a), n, i);
+    if (o.ipopt_every > 0 && i % o.ipopt_every == 0) {
+      QpSolution b;
+      ip_tally.Add(q, b, timed(ipopt, &b), n, i);
+      if (a.summary.status == SolveStatus::kSolved && b.summary.status == SolveStatus::kSolved) {
+        max_diff = std::max(max_diff, (a.z - b.z).lpNorm<Eigen::Infinity>());
+      }
+    }
+    if (!o.quiet && (i + 1) % 1000 == 0) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      fmt::print(stderr, "  {:>6}/{} problems, {:.1f} s\n", i + 1, o.problems, s);
+    }
+  }
+
+  nlohmann::json j;
+  j["problems"] = as_tally.problems;
+  j["seed"] = o.seed;
+  j["status_errors"] = as_tally.status_errors;
+  j["max_kkt_residual"] = as_tally.max_kkt;
+  j["kinds"] = kinds;
+  j["active_set"] = as_tally.Json();
+  j["ipopt"] = ip_tally.Json();
+  j["ipopt"]["max_solution_diff"] = max_diff;
+  j["ipopt_every"] = o.ipopt_every;
+
+  fmt::print("B4 random QPs: {} problems (seed {}; kinds {}), sizes 20/40/60/80\n", o.problems,
+             o.seed, nlohmann::json(kinds).dump());
+  fmt::print("{:<12}{:>10}{:>15}{:>18}\n", "backend", "problems", "status errors",
+             "max KKT residual");
+  for (const auto& [name, t] :
+       {std::pair{"active_set", &as_tally}, std::pair{"ipopt", &ip_tally}}) {
+    fmt::print("{:<12}{:>10}{:>15}{:>18.2e}\n", name, t->problems, t->status_errors, t->max_kkt);
+  }
+  fmt::print("\n{:>6}{:>16}{:>14}{:>16}{:>14}{:>10}\n", "n", "active_set med", "p99", "ipopt med",
+             "p99", "ratio");
+  for (int n : kSizes) {
+    const auto& ta = as_tally.times_us[n];
+    const auto& ti = ip_tally.times_us[n];
+    const double ma = Percentile(ta, 0.5), mi = Percentile(ti, 0.5);
+    j["sizes"][std::to_string(n)] = {{"active_set_median_us", ma},
+                                     {"active_set_p99_us", Percentile(ta, 0.99)},
+                                     {"ipopt_median_us", mi},
+                                     {"ipopt_p99_us", Percentile(ti, 0.99)},
+                                     {"ipopt_over_active_set", mi / ma}};
+    fmt::print("{:>6}{:>13.1f} us{:>11.1f} us{:>13.1f} us{:>11.1f} us{:>9.1f}x\n", n, ma,
+               Percentile(ta, 0.99), mi, Percentile(ti, 0.99), mi / ma);
+  }
+  fmt::print("max |z_active_set - z_ipopt| on problems both solved: {:.2e}\n", max_diff);
+  for (const auto* t : {&as_tally, &ip_tally}) {
+    for (const auto& e : t->first_errors) fmt::print("status error: {}\n", e);
+  }
+  return nlohmann::json{{"random", j}};
+}
+
+}  // namespace strnav::app

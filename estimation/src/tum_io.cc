@@ -1,0 +1,73 @@
+#include "strnav/estimation/tum_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace strnav::estimation {
+
+std::vector<StampedPose> ReadTum(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::vector<StampedPose> poses;
+  std::string line;
+  int line_no = 0;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + what);
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream ss(line);
+    double v[8];
+    std::string token;
+    for (int k = 0; k < 8; ++k) {
+      char* end = nullptr;
+      if (!(ss >> token) || (v[k] = std::strtod(token.c_str(), &end), *end != '\0')) {
+        fail("expected 8 numbers 't x y z qx qy qz qw', got '" + line + "'");
+      }
+      if (!std::isfinite(v[k])) fail("non-finite value in '" + line + "'");
+    }
+    if (ss >> token) fail("more than 8 values in '" + line + "'");
+    StampedPose p;
+    p.t_s = v[0];
+    p.position = Eigen::Vector3d(v[1], v[2], v[3]);
+    p.orientation = Eigen::Quaterniond(v[7], v[4], v[5], v[6]);
+    const double norm = p.orientation.norm();
+    if (norm < 0.9 || norm > 1.1) fail("quaternion norm " + std::to_string(norm) + " is not ~1");
+    p.orientation.normalize();
+    if (!poses.empty() && p.t_s < poses.back().t_s) fail("time goes backwards");
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+void WriteTum(const std::string& path, const std::vector<StampedPose>& poses) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path + ": cannot write (" + tmp + ")");
+    out << std::setprecision(9) << std::fixed;
+    for (const StampedPose& p : poses) {
+      const Eigen::Quaterniond& q = p.orientation;
+      out << p.t_s << ' ' << p.position.x() << ' ' << p.position.y() << ' ' << p.position.z() << ' '
+          << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
+    }
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename " + tmp);
+  }
+}
+
+}  // namespace strnav::estimation

@@ -1,0 +1,14 @@
+# strnav::optimization — Lie groups, the problem interface, solver backends.
+strnav_add_module(optimization
+  SOURCES
+    src/lie.cc
+    src/lie_manifolds.cc
+    src/qp_problem.cc
+    src/nlp_problem.cc
+    src/active_set_qp.cc
+    src/ipopt_backend.cc
+    src/nlopt_backend.cc
+    src/solver_registry.cc
+    src/random_qp.cc
+  PUBLIC_DEPS Eigen3::Eigen Ceres::ceres
+  PRIVATE_DEPS PkgConfig::IPOPT NLopt::nlopt fmt::fmt)

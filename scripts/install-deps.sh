@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package strnav needs to build, test and run.
+# Idempotent: when all packages are present it does nothing (no apt-get call).
+# Run as root (or with sudo available). Uses --no-install-recommends.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake pkg-config git clang-format
+  # numerics and solvers
+  libeigen3-dev libceres-dev coinor-libipopt-dev libnlopt-dev libnlopt-cxx-dev
+  libsuitesparse-dev
+  # perception and IO
+  libpcl-dev mpi-default-dev libopencv-dev libyaml-cpp-dev libbz2-dev
+  # ROS1 bags (librosbag's CMake/pkg-config files are broken on Debian 12; see
+  # CMakeLists.txt for how the libraries are found)
+  librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
+  libtf2-msgs-dev pluginlib-dev librcpputils-dev libament-index-cpp-dev
+  python3-rosbag
+  # CLI, formatting, logging
+  libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # charts
+  gnuplot-nox
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
+    echo "install-deps: missing packages (${missing[*]}) and not root; run as root" >&2
+    exit 1
+  fi
+fi
+
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

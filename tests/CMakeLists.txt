@@ -1,0 +1,24 @@
+include(GoogleTest)
+
+# strnav_add_test(NAME SOURCES ... LIBS ...): one GoogleTest binary, its tests
+# registered with ctest one by one. STRNAV_DATA_DIR points at ../shared/data.
+set(STRNAV_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real datasets (shared/data)")
+function(strnav_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  strnav_warnings(${name})
+  gtest_discover_tests(${name}
+    PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR};STRNAV_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(optimization)
+add_subdirectory(vehicle)
+add_subdirectory(planning)
+add_subdirectory(estimation)
+add_subdirectory(apps)
+add_subdirectory(install)
+if(STRNAV_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

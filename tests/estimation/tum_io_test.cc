@@ -1,0 +1,79 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "strnav/estimation/tum_io.h"
+
+namespace strnav::estimation {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempFile(const std::string& name, const std::string& content) {
+  const fs::path p = fs::temp_directory_path() / ("strnav_tum_" + name);
+  std::ofstream(p) << content;
+  return p;
+}
+
+std::string ErrorOf(const fs::path& p) {
+  try {
+    ReadTum(p.string());
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Tum, WriteThenReadRoundTrip) {
+  std::vector<StampedPose> poses(3);
+  for (int i = 0; i < 3; ++i) {
+    poses[i].t_s = 10.0 + 0.1 * i;
+    poses[i].position = Eigen::Vector3d(i, -2.0 * i, 0.5);
+    poses[i].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d::UnitZ()));
+  }
+  const fs::path p = fs::temp_directory_path() / "strnav_tum_roundtrip.txt";
+  WriteTum(p.string(), poses);
+  EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
+  const auto back = ReadTum(p.string());
+  ASSERT_EQ(back.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(back[i].t_s, poses[i].t_s, 1e-9);
+    EXPECT_LT((back[i].position - poses[i].position).norm(), 1e-8);
+    EXPECT_LT(back[i].orientation.angularDistance(poses[i].orientation), 1e-8);
+  }
+  fs::remove(p);
+}
+
+TEST(Tum, CommentsAndBlankLinesAreSkipped) {
+  const fs::path p = TempFile("comments.txt", "# t x y z qx qy qz qw\n\n1 0 0 0 0 0 0 1\n");
+  EXPECT_EQ(ReadTum(p.string()).size(), 1u);
+}
+
+TEST(Tum, BadInputNamesFileAndLine) {
+  EXPECT_NE(ErrorOf("/nonexistent/strnav.tum").find("cannot open"), std::string::npos);
+  const fs::path shortline = TempFile("short.txt", "1 0 0 0 0 0 0 1\n2 0 0 0 0 0\n");
+  EXPECT_NE(ErrorOf(shortline).find(":2: expected 8 numbers"), std::string::npos)
+      << ErrorOf(shortline);
+  const fs::path nan = TempFile("nan.txt", "1 0 nan 0 0 0 0 1\n");
+  EXPECT_NE(ErrorOf(nan).find(":1: non-finite"), std::string::npos) << ErrorOf(nan);
+  const fs::path quat = TempFile("quat.txt", "1 0 0 0 0 0 0 2\n");
+  EXPECT_NE(ErrorOf(quat).find("quaternion norm"), std::string::npos);
+  const fs::path back = TempFile("back.txt", "2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n");
+  EXPECT_NE(ErrorOf(back).find(":2: time goes backwards"), std::string::npos);
+  const fs::path extra = TempFile("extra.txt", "1 0 0 0 0 0 0 1 9\n");
+  EXPECT_NE(ErrorOf(extra).find("more than 8"), std::string::npos);
+}
+
+TEST(Tum, RealKittiTimesFileIsNotTum) {
+  // The KITTI times file has one number per line: the reader must refuse it, naming line 1.
+  const char* dir = std::getenv("STRNAV_DATA_DIR");
+  const fs::path times = fs::path(dir ? dir : "../shared/data") / "kitti_poses" / "00_times.txt";
+  if (!fs::exists(times)) GTEST_SKIP() << "missing data file " << times;
+  EXPECT_NE(ErrorOf(times).find(":1: expected 8 numbers"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace strnav::estimation

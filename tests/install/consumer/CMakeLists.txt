@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(strnav_consumer LANGUAGES C CXX)
+find_package(strnav 0.1 REQUIRED)
+add_executable(consumer main.cc)
+target_link_libraries(consumer PRIVATE strnav::optimization)
