@@ -1,4 +1,8 @@
-# strnav::planning — occupancy grids and map IO, A*, smoothing, references.
+# strnav::planning — occupancy grids and map IO, inflation, A*, smoothing, references.
+# OpenCV and yaml-cpp stay inside map_io.cc and inflation.cc.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
-  SOURCES src/occupancy_grid.cc
-  PUBLIC_DEPS strnav::vehicle)
+  SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
+  PUBLIC_DEPS strnav::vehicle Eigen3::Eigen
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

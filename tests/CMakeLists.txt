@@ -22,3 +22,11 @@ add_subdirectory(install)
 if(STRNAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The code is formatted with the root .clang-format (run `make format` to fix).
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME clang_format_check
+           COMMAND bash -c "find optimization vehicle planning estimation apps tests \\( -name '*.h' -o -name '*.cc' \\) -print0 | xargs -0 ${CLANG_FORMAT} --dry-run --Werror"
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endif()

@@ -6,15 +6,17 @@
 //    (x/2) cot(x/2) = cos(x/2) / (sin(x/2) / (x/2)). Their closed forms are accurate to a
 //    few ulp at every x except the 0/0 at x = 0, so below kTinyAngle = 1e-4 a 3-term
 //    Taylor series is used (truncation error < x^6 / 7! < 2e-28).
-//  - With cancellation: (x - sin x) / x^3, (cos x - 1 + x^2/2) / x^4,
-//    (2x - 3 sin x + x cos x) / (2 x^5). Their closed forms lose about c / x^2 ulp
-//    (c ~ 6 to 50), so below kSeriesAngle = 1.5 a 10-term Taylor series is used instead
-//    (truncation error < 1.5^20 / 23! < 2e-19, relative). At and above 1.5 the closed
-//    forms are accurate to better than 5e-15 relative; the test suite checks both sides of
-//    the switch against long double references.
+//  - With cancellation: (x - sin x) / x^3, (cos x - 1 + x^2/2) / x^4 and
+//    (2x - 3 sin x + x cos x) / (2 x^5). Evaluated directly, their relative error is about
+//    c eps / x^2 (c eps / x^4 for the last one; c ~ 6 to 50, eps = 2.2e-16), i.e. all digits
+//    are lost near 0. Below kSeriesAngle = 1.5 a 10-term Taylor series is used instead
+//    (first omitted term <= 1.5^20 / 23! ~ 1.3e-19, i.e. < 1e-18 relative); at and above 1.5 the
+//    closed forms are accurate to better than 5e-15 relative. The test suite checks both sides of
+//    every switch against long double references (observed error ~1e-15).
 // For SO(3) and SE(3) the Jacobians are written with the unit axis a = phi / theta, so the
-// coefficients that multiply powers of [a]x are bounded and nothing overflows for large
-// angles (the matrix entries themselves are bounded by 1 + |rho| terms).
+// coefficients that multiply powers of [a]x stay bounded and Exp, Log, Jl and Jr cannot
+// overflow for large angles. (The inverse Jacobians grow like theta and are singular at
+// theta = 2 pi k, as the true matrices are.)
 #include <array>
 #include <cmath>
 
@@ -297,7 +299,7 @@ SE2::Jacobian SE2::JlInv(const Tangent& xi) {
   const double A = HalfXCotHalfX(theta);
   const double B = 0.5 * theta;
   Jacobian J;
-  J << A, B, -(A * w.x() + B * w.y()),  //
+  J << A, B, -(A * w.x() + B * w.y()),   //
       -B, A, -(-B * w.x() + A * w.y()),  //
       0.0, 0.0, 1.0;
   return J;
@@ -323,8 +325,7 @@ SO3 SO3::Exp(const Eigen::Vector3d& phi) {
   const double theta = SafeNorm(phi);
   const double half = 0.5 * theta;
   const double k = 0.5 * SinXOverX(half);
-  return SO3(Eigen::Quaterniond(std::cos(half), k * phi.x(), k * phi.y(), k * phi.z()),
-             UnitTag{});
+  return SO3(Eigen::Quaterniond(std::cos(half), k * phi.x(), k * phi.y(), k * phi.z()), UnitTag{});
 }
 
 Eigen::Vector3d SO3::Log() const {
@@ -498,8 +499,7 @@ Eigen::Matrix3d SE3::QLeft(const Eigen::Vector3d& rho, const Eigen::Vector3d& ph
   const double e2 = OneMinusSinXOverX(theta);
   const double e3 = HalfMinusOneMinusCosOverX2(theta);
   const double e4 = SE3QFourthCoefficient(theta);
-  return 0.5 * P + e1 * (AP + PA) + e2 * APA + e3 * (AAP + PAA - 3.0 * APA) +
-         e4 * (APAA + AAPA);
+  return 0.5 * P + e1 * (AP + PA) + e2 * APA + e3 * (AAP + PAA - 3.0 * APA) + e4 * (APAA + AAPA);
 }
 
 SE3::Jacobian SE3::Jl(const Tangent& xi) {

@@ -298,8 +298,7 @@ TEST(CeresSE2Test, PoseFromNoisyCorrespondencesMatchesClosedForm) {
   std::vector<Eigen::Vector2d> body, world;
   for (int i = 0; i < 40; ++i) {
     body.emplace_back(rnd.Uniform(-5, 5), rnd.Uniform(-5, 5));
-    world.push_back(T_world_body * body.back() +
-                    Eigen::Vector2d(rnd.Normal(0.1), rnd.Normal(0.1)));
+    world.push_back(T_world_body * body.back() + Eigen::Vector2d(rnd.Normal(0.1), rnd.Normal(0.1)));
   }
   Eigen::Vector2d mean_body = Eigen::Vector2d::Zero(), mean_world = Eigen::Vector2d::Zero();
   for (size_t i = 0; i < body.size(); ++i) {

@@ -25,6 +25,7 @@ constexpr unsigned kSeed = 7;
 constexpr int kTrials = 300;
 constexpr double kNumericJacobianTol = 1e-6;
 constexpr double kEdgeTol = 1e-14;  // edge-angle accuracy against long double references
+constexpr double kRelTol = 1e-14;   // relative accuracy of small quantities at edge angles
 
 using LD = long double;
 template <int N>
@@ -36,8 +37,7 @@ using MatLD = Eigen::Matrix<LD, N, N>;
 
 template <typename A, typename B>
 double MaxAbsDiff(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  return static_cast<double>(
-      (a.template cast<LD>() - b.template cast<LD>()).cwiseAbs().maxCoeff());
+  return static_cast<double>((a.template cast<LD>() - b.template cast<LD>()).cwiseAbs().maxCoeff());
 }
 
 class RandomLie {
@@ -181,15 +181,17 @@ MatLD<6> SE3AdLD(const SE3::Tangent& xi) {
 // SO3::Log) plus the interesting ends 0 and pi.
 std::vector<double> EdgeAngles() {
   const double e = 1e-13;
-  return {0.0,        1e-15,      1e-12,      1e-9,       1e-6,       2e-5 - e,
-          2e-5 + e,   1e-4 - e,   1e-4 + e,   2e-4 - e,   2e-4 + e,   1e-3,
-          0.1,        0.5,        1.0,        1.5 - e,    1.5 + e,    2.0,
-          3.0 - e,    3.0 + e,    kPi - 1e-6, kPi - 1e-9, kPi};
+  return {0.0,      1e-15,    1e-12,    1e-9,    1e-6,       2e-5 - e,   2e-5 + e, 1e-4 - e,
+          1e-4 + e, 2e-4 - e, 2e-4 + e, 1e-3,    0.1,        0.5,        1.0,      1.5 - e,
+          1.5 + e,  2.0,      3.0 - e,  3.0 + e, kPi - 1e-6, kPi - 1e-9, kPi};
 }
 
 std::vector<Eigen::Vector3d> EdgeAxes() {
-  return {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
-          -Eigen::Vector3d::UnitY(), Eigen::Vector3d(1, 1, 1).normalized(),
+  return {Eigen::Vector3d::UnitX(),
+          Eigen::Vector3d::UnitY(),
+          Eigen::Vector3d::UnitZ(),
+          -Eigen::Vector3d::UnitY(),
+          Eigen::Vector3d(1, 1, 1).normalized(),
           Eigen::Vector3d(0.3, -0.5, 0.81).normalized()};
 }
 
@@ -254,8 +256,7 @@ TEST(SO2Test, HatVeeExpAndAdjoint) {
     EXPECT_LE(MaxAbsDiff(SO2::Exp(theta).Matrix(), ExpSeries<2>(hat)), 1e-15);
     const SO2 R(rnd.Uniform(-kPi, kPi));
     EXPECT_EQ(R.Adjoint(), 1.0);
-    EXPECT_TRUE((R * SO2::Exp(theta) * R.Inverse()).IsApprox(SO2::Exp(R.Adjoint() * theta),
-                                                             1e-15));
+    EXPECT_TRUE((R * SO2::Exp(theta) * R.Inverse()).IsApprox(SO2::Exp(R.Adjoint() * theta), 1e-15));
   }
 }
 
@@ -357,9 +358,9 @@ TEST(SE2Test, AdjointConjugatesExp) {
     const SE2 T = rnd.AnySE2();
     const SE2::Tangent xi = rnd.SE2Tangent(kPi);
     EXPECT_TRUE((T * SE2::Exp(xi) * T.Inverse()).IsApprox(SE2::Exp(T.Adjoint() * xi), 1e-13));
-    EXPECT_LE(MaxAbsDiff(T.Matrix() * SE2::Hat(xi) * T.Inverse().Matrix(),
-                         SE2::Hat(T.Adjoint() * xi)),
-              1e-13);
+    EXPECT_LE(
+        MaxAbsDiff(T.Matrix() * SE2::Hat(xi) * T.Inverse().Matrix(), SE2::Hat(T.Adjoint() * xi)),
+        1e-13);
     EXPECT_LE(MaxAbsDiff(T.Inverse().Adjoint(), T.Adjoint().inverse()), 1e-13);
   }
 }
@@ -368,10 +369,8 @@ TEST(SE2Test, JacobiansMatchNumericDifferentiation) {
   RandomLie rnd(kSeed);
   for (int i = 0; i < kTrials; ++i) {
     const SE2::Tangent xi = rnd.SE2Tangent(6.0);  // also beyond pi: the relations hold for all xi
-    EXPECT_LE(MaxAbsDiff(SE2::Jr(xi), NumericJr<SE2>(xi)), kNumericJacobianTol)
-        << xi.transpose();
-    EXPECT_LE(MaxAbsDiff(SE2::Jl(xi), NumericJl<SE2>(xi)), kNumericJacobianTol)
-        << xi.transpose();
+    EXPECT_LE(MaxAbsDiff(SE2::Jr(xi), NumericJr<SE2>(xi)), kNumericJacobianTol) << xi.transpose();
+    EXPECT_LE(MaxAbsDiff(SE2::Jl(xi), NumericJl<SE2>(xi)), kNumericJacobianTol) << xi.transpose();
   }
 }
 
@@ -385,7 +384,7 @@ TEST(SE2Test, JacobianIdentities) {
     EXPECT_LE(MaxAbsDiff(SE2::Jr(xi) * SE2::JrInv(xi), I), 1e-10);
     EXPECT_LE(MaxAbsDiff(SE2::Jr(xi), SE2::Jl(-xi)), 0.0);
     EXPECT_LE(MaxAbsDiff(SE2::JrInv(xi), SE2::JlInv(-xi)), 0.0);
-    // Jl(xi) = Ad_{Exp(xi)} Jr(xi) (Sola 2018, eq. (46)).
+    // Jl(xi) = Ad_{Exp(xi)} Jr(xi).
     EXPECT_LE(MaxAbsDiff(SE2::Jl(xi), SE2::Exp(xi).Adjoint() * SE2::Jr(xi)), 1e-13);
     // Jl(xi) xi = xi.
     EXPECT_LE(MaxAbsDiff(SE2::Jl(xi) * xi, xi), 1e-13);
@@ -414,6 +413,7 @@ TEST(SE2Test, EdgeAnglesAgainstLongDoubleReferences) {
       EXPECT_TRUE(log.allFinite());
       if (theta > -kPi) {
         EXPECT_LE(MaxAbsDiff(log, xi), kEdgeTol);
+        EXPECT_LE(std::abs(log.z() - theta), kRelTol * std::abs(theta));  // relative
       } else {
         EXPECT_EQ(log.z(), kPi);
         EXPECT_LE(MaxAbsDiff(log.head<2>(), -xi.head<2>()), kEdgeTol);  // see V(+-pi)
@@ -571,6 +571,7 @@ TEST(SO3Test, EdgeAnglesAgainstLongDoubleReferences) {
       EXPECT_TRUE(log.allFinite());
       if (theta < kPi) {
         EXPECT_LE(MaxAbsDiff(log, phi), kEdgeTol);
+        EXPECT_LE(MaxAbsDiff(log, phi), kRelTol * theta);  // relative, also for tiny angles
       } else {  // at pi, +phi and -phi are the same rotation
         EXPECT_LE(std::min(MaxAbsDiff(log, phi), MaxAbsDiff(log, -phi)), kEdgeTol);
       }
@@ -579,6 +580,12 @@ TEST(SO3Test, EdgeAnglesAgainstLongDoubleReferences) {
       const MatLD<3> jr_ref = LeftJacobianSeries<3>(SkewLD(-phi));
       EXPECT_LE(MaxAbsDiff(SO3::Jl(phi), jl_ref), kEdgeTol);
       EXPECT_LE(MaxAbsDiff(SO3::Jr(phi), jr_ref), kEdgeTol);
+      // The skew part ((1 - cos)/theta) [a]x ~ [phi]x / 2 relative to its own size, so
+      // that small-angle coefficients are checked beyond the absolute 1e-14.
+      const Eigen::Matrix3d jl = SO3::Jl(phi);
+      const MatLD<3> skew_ref = (jl_ref - jl_ref.transpose()) / 2;
+      EXPECT_LE(MaxAbsDiff(Eigen::Matrix3d((jl - jl.transpose()) / 2), skew_ref),
+                kRelTol * static_cast<double>(skew_ref.cwiseAbs().maxCoeff()));
       EXPECT_LE(MaxAbsDiff(SO3::JlInv(phi), MatLD<3>(jl_ref.inverse())), kEdgeTol);
       EXPECT_LE(MaxAbsDiff(SO3::JrInv(phi), MatLD<3>(jr_ref.inverse())), kEdgeTol);
     }
@@ -600,8 +607,7 @@ TEST(SO3Test, LogNearPiFromRotationMatrix) {
       if (theta < kPi) {
         EXPECT_LE(MaxAbsDiff(log, theta * axis), 1e-12);
       } else {
-        EXPECT_LE(std::min(MaxAbsDiff(log, theta * axis), MaxAbsDiff(log, -theta * axis)),
-                  1e-12);
+        EXPECT_LE(std::min(MaxAbsDiff(log, theta * axis), MaxAbsDiff(log, -theta * axis)), 1e-12);
       }
       EXPECT_LE(MaxAbsDiff(SO3::Exp(log).Matrix(), R), 1e-14);
     }
@@ -633,8 +639,8 @@ TEST(SO3Test, LongProductsStayUnit) {
 TEST(SO3Test, FiniteForExtremeInputs) {
   const std::vector<Eigen::Vector3d> phis = {
       Eigen::Vector3d(1e300, -2e299, 3e299), Eigen::Vector3d(1e-310, 0.0, -1e-310),
-      Eigen::Vector3d(1e-160, 1e-160, 0.0), Eigen::Vector3d(1e6, 0.0, 0.0),
-      Eigen::Vector3d(0.0, 2.0 * kPi, 0.0), Eigen::Vector3d::Zero()};
+      Eigen::Vector3d(1e-160, 1e-160, 0.0),  Eigen::Vector3d(1e6, 0.0, 0.0),
+      Eigen::Vector3d(0.0, 2.0 * kPi, 0.0),  Eigen::Vector3d::Zero()};
   for (const Eigen::Vector3d& phi : phis) {
     SCOPED_TRACE(testing::Message() << phi.transpose());
     const SO3 R = SO3::Exp(phi);
@@ -711,9 +717,9 @@ TEST(SE3Test, AdjointConjugatesExp) {
     const SE3 T = rnd.AnySE3();
     const SE3::Tangent xi = rnd.SE3Tangent(kPi);
     EXPECT_TRUE((T * SE3::Exp(xi) * T.Inverse()).IsApprox(SE3::Exp(T.Adjoint() * xi), 1e-13));
-    EXPECT_LE(MaxAbsDiff(T.Matrix() * SE3::Hat(xi) * T.Inverse().Matrix(),
-                         SE3::Hat(T.Adjoint() * xi)),
-              1e-13);
+    EXPECT_LE(
+        MaxAbsDiff(T.Matrix() * SE3::Hat(xi) * T.Inverse().Matrix(), SE3::Hat(T.Adjoint() * xi)),
+        1e-13);
     EXPECT_LE(MaxAbsDiff(T.Inverse().Adjoint(), T.Adjoint().inverse()), 1e-13);
     EXPECT_LE(MaxAbsDiff((T * T).Adjoint(), T.Adjoint() * T.Adjoint()), 1e-12);
   }
@@ -723,10 +729,8 @@ TEST(SE3Test, JacobiansMatchNumericDifferentiation) {
   RandomLie rnd(kSeed);
   for (int i = 0; i < kTrials; ++i) {
     const SE3::Tangent xi = rnd.SE3Tangent(6.0);
-    EXPECT_LE(MaxAbsDiff(SE3::Jr(xi), NumericJr<SE3>(xi)), kNumericJacobianTol)
-        << xi.transpose();
-    EXPECT_LE(MaxAbsDiff(SE3::Jl(xi), NumericJl<SE3>(xi)), kNumericJacobianTol)
-        << xi.transpose();
+    EXPECT_LE(MaxAbsDiff(SE3::Jr(xi), NumericJr<SE3>(xi)), kNumericJacobianTol) << xi.transpose();
+    EXPECT_LE(MaxAbsDiff(SE3::Jl(xi), NumericJl<SE3>(xi)), kNumericJacobianTol) << xi.transpose();
   }
 }
 
@@ -742,9 +746,9 @@ TEST(SE3Test, JacobianIdentities) {
     EXPECT_LE(MaxAbsDiff(SE3::JrInv(xi), SE3::JlInv(-xi)), 0.0);
     EXPECT_LE(MaxAbsDiff(SE3::Jl(xi), SE3::Exp(xi).Adjoint() * SE3::Jr(xi)), 1e-12);
     EXPECT_LE(MaxAbsDiff(SE3::Jl(xi) * xi, xi), 1e-13);
-    EXPECT_LE(MaxAbsDiff(SE3::QLeft(xi.head<3>(), xi.tail<3>()),
-                         SE3::Jl(xi).topRightCorner<3, 3>()),
-              0.0);
+    EXPECT_LE(
+        MaxAbsDiff(SE3::QLeft(xi.head<3>(), xi.tail<3>()), SE3::Jl(xi).topRightCorner<3, 3>()),
+        0.0);
   }
 }
 
@@ -769,6 +773,7 @@ TEST(SE3Test, EdgeAnglesAgainstLongDoubleReferences) {
       EXPECT_TRUE(log.allFinite());
       if (theta < kPi) {
         EXPECT_LE(MaxAbsDiff(log, xi), kEdgeTol);
+        EXPECT_LE(MaxAbsDiff(log.tail<3>(), xi.tail<3>()), kRelTol * theta);  // relative
       }
       EXPECT_TRUE(SE3::Exp(log).IsApprox(T, kEdgeTol));
       const MatLD<6> jl_ref = LeftJacobianSeries<6>(SE3AdLD(xi));

@@ -26,18 +26,21 @@ class SO3 {
   /// The identity rotation.
   static SO3 Identity() { return SO3(); }
 
-  /// Exp(phi) = quaternion (cos(theta/2), sin(theta/2) phi / theta). Sola 2018, App. "SO(3)", quaternion exponential;
-  /// sin(theta/2)/theta is evaluated without a 0/0 at theta = 0. Any finite phi, including
-  /// |phi| > pi. Cost: one sin/cos pair + one sqrt + ~10 flops.
+  /// Exp(phi) = quaternion (cos(theta/2), sin(theta/2) phi / theta). Sola 2018, App. "SO(3)",
+  /// quaternion exponential; sin(theta/2)/theta is evaluated without a 0/0 at theta = 0. Any finite
+  /// phi, including |phi| > pi. Cost: one sin/cos pair + one sqrt + ~10 flops.
   static SO3 Exp(const Eigen::Vector3d& phi);
 
-  /// Log: the rotation vector with angle in [0, pi]. Computed from the quaternion
-  /// (w, v), after flipping it to w >= 0, as phi = 2 atan2(|v|, w) v / |v|. This is
-  /// well conditioned at every angle: near 0 the ratio atan2(n, w)/n is smooth (a short
-  /// Taylor series is used for |v| < 1e-5 to avoid 0/0), and near pi atan2 stays
-  /// accurate while acos(w) or the trace formula of the rotation matrix lose the axis and
-  /// need a dedicated branch. At exactly pi both +phi and -phi are valid; the sign of the
-  /// stored quaternion decides. Cost: one atan2 + one sqrt + ~10 flops.
+  /// Log: the rotation vector with angle in [0, pi]. Computed from the quaternion (w, v),
+  /// after flipping it to w >= 0, as phi = 2 atan2(|v|, w) v / |v|. This one formula is
+  /// well conditioned at every angle, which is why it is used instead of the rotation
+  /// matrix: there, theta = acos((trace - 1) / 2) loses half the digits near 0 and near pi,
+  /// and near pi the axis can no longer be read from the antisymmetric part (it vanishes
+  /// like sin theta), so a dedicated branch on the symmetric part would be needed. With the
+  /// quaternion, atan2 is accurate everywhere and |v| ~= 1 near pi carries the axis. Near 0
+  /// the ratio atan2(n, w) / n is smooth; for |v| < 1e-5 a short Taylor series avoids the
+  /// 0/0. At exactly pi, +phi and -phi are the same rotation; the sign of the stored
+  /// quaternion decides. Cost: one atan2 + one sqrt + ~10 flops.
   Eigen::Vector3d Log() const;
 
   /// The inverse rotation (conjugate quaternion). Cost: 3 negations.

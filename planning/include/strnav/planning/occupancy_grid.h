@@ -1,9 +1,10 @@
 // The occupancy grid that planning owns (and estimation later matches scans
 // against and writes when it builds maps). Row-major cells, row 0 at the origin's y.
 //
-// Frames: the grid's origin is the world pose of cell (0, 0)'s outer corner (as in ROS
-// map_server, yaw 0); cell (col, row) covers
-//   [x0 + col * res, x0 + (col + 1) * res) x [y0 + row * res, y0 + (row + 1) * res).
+// Frames: the grid's origin (x0, y0, yaw) is the world pose of cell (0, 0)'s outer
+// corner, as in ROS map_server; in the grid's own frame cell (col, row) covers
+//   [col * res, (col + 1) * res) x [row * res, (row + 1) * res),
+// and world = (x0, y0) + R(yaw) * grid-frame point. Most maps have yaw 0.
 #pragma once
 
 #include <cstdint>
@@ -26,13 +27,14 @@ class OccupancyGrid {
   /// width x height cells of `resolution_m`, all `fill`. Throws std::invalid_argument
   /// for a non-positive size or resolution (naming the value).
   OccupancyGrid(int width, int height, double resolution_m, double origin_x_m, double origin_y_m,
-                Cell fill = Cell::kFree);
+                Cell fill = Cell::kFree, double origin_yaw_rad = 0.0);
 
   int width() const { return width_; }
   int height() const { return height_; }
   double resolution_m() const { return resolution_m_; }
   double origin_x_m() const { return origin_x_m_; }
   double origin_y_m() const { return origin_y_m_; }
+  double origin_yaw_rad() const { return origin_yaw_rad_; }
 
   bool Contains(const CellIndex& c) const {
     return c.col >= 0 && c.row >= 0 && c.col < width_ && c.row < height_;
@@ -54,7 +56,8 @@ class OccupancyGrid {
     return static_cast<size_t>(c.row) * static_cast<size_t>(width_) + static_cast<size_t>(c.col);
   }
   int width_ = 0, height_ = 0;
-  double resolution_m_ = 1.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
+  double resolution_m_ = 1.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0, origin_yaw_rad_ = 0.0;
+  double cos_yaw_ = 1.0, sin_yaw_ = 0.0;
   std::vector<Cell> cells_;
 };
 

@@ -1,0 +1,135 @@
+// A* on an 8-connected occupancy grid: the paper's baseline and improved planners
+// (STR Robot, Sec. III-B) sharing one search core.
+//
+// - baseline: F = G + H (Eq. 2) with the Euclidean heuristic (Eq. 3) and step cost
+//   the distance between cell centres (Eq. 4).
+// - improved: the turning cost C added to G whenever the direction of motion changes
+//   (Eq. 5); the early exit when the expanded node sees the goal without collision
+//   (a line-of-sight check on the grid); then removal of collinear nodes (Eq. 6) and
+//   of redundant inflection points (a node is dropped when its neighbours see each
+//   other). As in the paper the search state is the cell alone (the direction of
+//   arrival is that of the best parent found so far), so C shapes the search rather
+//   than being minimized exactly.
+//
+// The planner works on the grid as given: inflate it first (inflation.h). Unknown
+// and occupied cells are blocked. Diagonal moves past a blocked orthogonal neighbour
+// are forbidden by default (the MovingAI convention, no corner cutting).
+//
+// Cost: the planner keeps its buffers (costs, parents, a binary heap with lazy
+// deletion) between queries and allocates nothing per expanded node; a query is
+// O(E log E) in the expanded nodes E. Not thread-safe; one planner per thread.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strnav/planning/occupancy_grid.h"
+
+namespace strnav::planning {
+
+enum class PlannerKind { kBaseline, kImproved };
+enum class Heuristic { kEuclidean, kOctile };
+
+struct PlannerOptions {
+  PlannerKind kind = PlannerKind::kBaseline;
+  /// Euclidean (the paper's Eq. 3) or octile distance; both are admissible, octile
+  /// expands fewer nodes on 8-connected grids.
+  Heuristic heuristic = Heuristic::kEuclidean;
+  bool allow_corner_cutting = false;
+  /// improved: the turning cost C of Eq. 5, in metres of path.
+  double turning_cost_m = 0.5;
+  /// improved: stop as soon as the expanded node sees the goal.
+  bool line_of_sight_exit = true;
+  /// improved: remove collinear nodes and redundant inflection points.
+  bool simplify = true;
+  /// Stop with PlanStatus::kLimit after this many expansions (0: no limit).
+  long max_expansions = 0;
+  /// Stop with PlanStatus::kLimit after this much wall time.
+  double time_limit_s = std::numeric_limits<double>::infinity();
+};
+
+enum class PlanStatus {
+  kSolved,
+  kStartOutsideMap,
+  kGoalOutsideMap,
+  kStartInCollision,
+  kGoalInCollision,
+  kNoPath,
+  kLimit,
+};
+const char* ToString(PlanStatus status);
+
+struct PlanSummary {
+  long expansions = 0;
+  int line_of_sight_checks = 0;
+  bool early_exit = false;  ///< improved: ended by the line-of-sight exit
+  double search_time_s = 0.0;
+  double simplify_time_s = 0.0;
+  double total_time_s = 0.0;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoPath;
+  /// The path's vertices, start to goal: every cell for the baseline, the remaining
+  /// nodes after simplification for the improved planner.
+  std::vector<CellIndex> cells;
+  /// The same vertices in world coordinates (cell centres), metres.
+  std::vector<Eigen::Vector2d> points_m;
+  double length_m = 0.0;
+  PlanSummary summary;
+  std::string message;  ///< why it failed, naming the cell / limit
+};
+
+/// The path metrics of B1: length, the sum of |heading change| over the vertices,
+/// and the number of vertices where the direction changes (by more than 1e-6 rad).
+struct PathMetrics {
+  double length_m = 0.0;
+  double turning_angle_deg = 0.0;
+  int inflection_points = 0;
+};
+PathMetrics ComputePathMetrics(const std::vector<Eigen::Vector2d>& points_m);
+
+class GridPlanner {
+ public:
+  /// Keeps a reference to `grid`, which must outlive the planner and not change
+  /// (create a new planner for a new grid).
+  explicit GridPlanner(const OccupancyGrid& grid);
+
+  PlanResult Plan(const CellIndex& start, const CellIndex& goal, const PlannerOptions& options);
+  /// World coordinates (metres); outside the grid gives kStartOutsideMap/kGoalOutsideMap.
+  PlanResult PlanWorld(const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
+                       const PlannerOptions& options);
+
+  /// True when the segment between the centres of a and b crosses no blocked cell
+  /// (every cell the segment touches, both sides of an exact corner crossing).
+  bool LineOfSight(const CellIndex& a, const CellIndex& b) const;
+
+  const OccupancyGrid& grid() const { return grid_; }
+
+ private:
+  struct Node {
+    double f, g;
+    int index;
+  };
+  int Index(const CellIndex& c) const { return (c.row + 1) * stride_ + (c.col + 1); }
+  CellIndex Cell(int index) const { return {index % stride_ - 1, index / stride_ - 1}; }
+  bool Blocked(int index) const { return blocked_[index] != 0; }
+  double H(int index, const CellIndex& goal, Heuristic h) const;
+  void Simplify(std::vector<CellIndex>* cells) const;
+
+  const OccupancyGrid& grid_;
+  int stride_;                    // width + 2 (a blocked border of one cell)
+  std::vector<uint8_t> blocked_;  // padded
+  std::vector<double> g_;
+  std::vector<int> parent_;
+  std::vector<uint8_t> dir_;      // direction of arrival (0-7)
+  std::vector<uint32_t> seen_;    // == generation_: g_/parent_ valid
+  std::vector<uint32_t> closed_;  // == generation_: expanded
+  uint32_t generation_ = 0;
+  std::vector<Node> heap_;
+};
+
+}  // namespace strnav::planning

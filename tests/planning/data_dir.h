@@ -1,0 +1,26 @@
+// Where the shared real datasets are (STRNAV_DATA_DIR, set by ctest).
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace strnav::testing {
+
+inline std::filesystem::path DataDir() {
+  const char* d = std::getenv("STRNAV_DATA_DIR");
+  return d ? std::filesystem::path(d) : std::filesystem::path("../shared/data");
+}
+
+// Path of a data file, or empty if it is missing (the caller skips, naming it).
+inline std::string DataFile(const std::string& relative) {
+  const auto p = DataDir() / relative;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+}  // namespace strnav::testing
+
+#define STRNAV_REQUIRE_DATA(var, relative)                       \
+  const std::string var = ::strnav::testing::DataFile(relative); \
+  if (var.empty())                                               \
+  GTEST_SKIP() << "missing data file " << (::strnav::testing::DataDir() / (relative)).string()

@@ -1,0 +1,186 @@
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "data_dir.h"
+#include "strnav/planning/map_io.h"
+
+namespace strnav::planning {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Scratch() {
+  const fs::path d = fs::temp_directory_path() / "strnav_map_io_test";
+  fs::create_directories(d);
+  return d;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RosMap, Nav2TestMapPgmAndPngAgree) {
+  STRNAV_REQUIRE_DATA(yaml, "ros_maps/testmap.yaml");
+  const OccupancyGrid png = LoadRosMap(yaml);  // the YAML names testmap.png
+  EXPECT_EQ(png.width(), 10);
+  EXPECT_EQ(png.height(), 10);
+  EXPECT_DOUBLE_EQ(png.resolution_m(), 0.1);
+  EXPECT_DOUBLE_EQ(png.origin_x_m(), 2.0);
+  EXPECT_DOUBLE_EQ(png.origin_yaw_rad(), 1.0);
+  // The PGM of the same map (image row 0 = top): the bottom image row is all free,
+  // the left column occupied above it; the 2x4 block at image rows 1-4, columns 6-7.
+  EXPECT_EQ(png.at({0, 0}), Cell::kFree);
+  EXPECT_EQ(png.at({0, 9}), Cell::kOccupied);
+  EXPECT_EQ(png.at({6, 8}), Cell::kOccupied);
+  EXPECT_EQ(png.at({5, 8}), Cell::kFree);
+  const fs::path copy = Scratch() / "testmap_pgm.yaml";
+  std::ofstream(copy) << "image: " << fs::path(yaml).parent_path() / "testmap.pgm"
+                      << "\nresolution: 0.1\norigin: [2.0, 3.0, 1.0]\noccupied_thresh: 0.65\n"
+                         "free_thresh: 0.196\nnegate: 0\nmode: trinary\n";
+  const OccupancyGrid pgm = LoadRosMap(copy.string());
+  EXPECT_EQ(pgm.cells(), png.cells());
+}
+
+TEST(RosMap, DepotLoadsWithItsOwnThresholds) {
+  STRNAV_REQUIRE_DATA(yaml, "ros_maps/depot.yaml");
+  const OccupancyGrid g = LoadRosMap(yaml);
+  EXPECT_EQ(g.width(), 604);
+  EXPECT_EQ(g.height(), 307);
+  EXPECT_DOUBLE_EQ(g.resolution_m(), 0.05);
+  // The first pixel is 0xcd = 205: p = 50/255 = 0.196, below depot's free_thresh of
+  // 0.25, so free (with Nav2's testmap thresholds, 0.196, it would be unknown).
+  EXPECT_EQ(g.at({0, 306}), Cell::kFree);
+  size_t free = 0, occ = 0;
+  for (Cell c : g.cells()) {
+    free += c == Cell::kFree;
+    occ += c == Cell::kOccupied;
+  }
+  EXPECT_GT(free, g.cells().size() / 4);
+  EXPECT_GT(occ, 1000u);
+}
+
+TEST(RosMap, SaveThenLoadRoundTrip) {
+  OccupancyGrid g(7, 5, 0.25, -1.5, 2.0, Cell::kFree, 0.3);
+  g.set({1, 1}, Cell::kOccupied);
+  g.set({6, 4}, Cell::kUnknown);
+  const fs::path yaml = Scratch() / "roundtrip.yaml";
+  SaveRosMap(yaml.string(), g);
+  EXPECT_FALSE(fs::exists(yaml.string() + ".tmp"));
+  const OccupancyGrid back = LoadRosMap(yaml.string());
+  EXPECT_EQ(back.cells(), g.cells());
+  EXPECT_DOUBLE_EQ(back.resolution_m(), 0.25);
+  EXPECT_DOUBLE_EQ(back.origin_x_m(), -1.5);
+  EXPECT_DOUBLE_EQ(back.origin_yaw_rad(), 0.3);
+}
+
+TEST(RosMap, BrokenFilesNameTheProblem) {
+  const fs::path d = Scratch();
+  OccupancyGrid g(3, 3, 1.0, 0, 0);
+  SaveRosMap((d / "ok.yaml").string(), g);
+  auto yaml_with = [&](const std::string& name, const std::string& text) {
+    const fs::path p = d / name;
+    std::ofstream(p) << text;
+    return ErrorOf([&] { LoadRosMap(p.string()); });
+  };
+  const std::string base = "image: ok.pgm\nresolution: 1\norigin: [0, 0, 0]\n";
+  EXPECT_NE(yaml_with("a.yaml", base + "free_thresh: 0.2\n").find("occupied_thresh"),
+            std::string::npos);
+  EXPECT_NE(yaml_with("b.yaml", base + "occupied_thresh: 0.6\nfree_thresh: 0.2\ncolour: 1\n")
+                .find("line 6: unknown key 'colour'"),
+            std::string::npos);
+  EXPECT_NE(yaml_with("c.yaml",
+                      "image: ok.pgm\nresolution: -1\norigin: [0, 0, 0]\n"
+                      "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
+                .find("resolution"),
+            std::string::npos);
+  EXPECT_NE(yaml_with("d.yaml",
+                      "image: ok.pgm\nresolution: abc\norigin: [0, 0, 0]\n"
+                      "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
+                .find("line 2: key 'resolution'"),
+            std::string::npos);
+  EXPECT_NE(yaml_with("e.yaml",
+                      "image: missing.pgm\nresolution: 1\norigin: [0, 0, 0]\n"
+                      "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
+                .find("not found"),
+            std::string::npos);
+  EXPECT_NE(
+      yaml_with("f.yaml", base + "occupied_thresh: 0.1\nfree_thresh: 0.2\n").find("free_thresh"),
+      std::string::npos);
+  EXPECT_NE(yaml_with("g.yaml",
+                      "image: ok.pgm\nresolution: 1\norigin: [0, 0]\n"
+                      "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
+                .find("origin"),
+            std::string::npos);
+  EXPECT_NE(yaml_with("h.yaml", base + "occupied_thresh: 0.6\nfree_thresh: 0.2\nmode: fancy\n")
+                .find("mode"),
+            std::string::npos);
+  EXPECT_NE(yaml_with("i.yaml", "image: [unclosed\n").find("i.yaml"), std::string::npos);
+  std::ofstream(d / "garbage.pgm") << "P5\n3 3\n255\n";  // truncated pixel data
+  EXPECT_NE(yaml_with("j.yaml",
+                      "image: garbage.pgm\nresolution: 1\norigin: [0, 0, 0]\n"
+                      "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
+                .find("cannot decode"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { LoadRosMap((d / "nope.yaml").string()); }).find("cannot open"),
+            std::string::npos);
+}
+
+TEST(MovingAi, ArenaMapAndScenarios) {
+  STRNAV_REQUIRE_DATA(map, "movingai/arena.map");
+  STRNAV_REQUIRE_DATA(scen, "movingai/arena.map.scen");
+  const OccupancyGrid g = LoadMovingAiMap(map);
+  EXPECT_EQ(g.width(), 49);
+  EXPECT_EQ(g.height(), 49);
+  EXPECT_EQ(g.at({0, 0}), Cell::kOccupied);  // 'T'
+  const auto s = LoadMovingAiScenarios(scen);
+  ASSERT_EQ(s.size(), 130u);
+  EXPECT_EQ(s[0].start_x, 19);
+  EXPECT_EQ(s[0].goal_y, 29);
+  EXPECT_DOUBLE_EQ(s[1].optimal_length, 2.41421356);
+  EXPECT_EQ(g.at({s[0].start_x, s[0].start_y}), Cell::kFree);
+}
+
+TEST(MovingAi, CrlfStreetMap) {
+  STRNAV_REQUIRE_DATA(map, "movingai/Berlin_0_256.map");
+  const OccupancyGrid g = LoadMovingAiMap(map);
+  EXPECT_EQ(g.width(), 256);
+  EXPECT_EQ(g.height(), 256);
+}
+
+TEST(MovingAi, BrokenCopiesNameTheLine) {
+  STRNAV_REQUIRE_DATA(map, "movingai/arena.map");
+  std::ifstream in(map);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  const fs::path d = Scratch();
+  auto write = [&](const std::string& name, const std::vector<std::string>& ls) {
+    std::ofstream out(d / name);
+    for (const auto& l : ls) out << l << "\n";
+    return (d / name).string();
+  };
+  std::vector<std::string> truncated(lines.begin(), lines.begin() + 20);
+  EXPECT_NE(ErrorOf([&] { LoadMovingAiMap(write("t.map", truncated)); }).find("truncated"),
+            std::string::npos);
+  std::vector<std::string> short_row = lines;
+  short_row[10].pop_back();
+  EXPECT_NE(ErrorOf([&] { LoadMovingAiMap(write("s.map", short_row)); }).find("line 11"),
+            std::string::npos);
+  std::vector<std::string> bad_type = lines;
+  bad_type[0] = "type hex";
+  EXPECT_NE(ErrorOf([&] { LoadMovingAiMap(write("b.map", bad_type)); }).find("line 1"),
+            std::string::npos);
+  std::ofstream(d / "bad.scen") << "version 1\n0\tarena.map\t49\t49\t1\t2\n";
+  EXPECT_NE(ErrorOf([&] { LoadMovingAiScenarios((d / "bad.scen").string()); }).find("line 2"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace strnav::planning
