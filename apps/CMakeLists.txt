@@ -1,5 +1,7 @@
-add_executable(strnav main.cc bench_qp.cc output.cc)
+add_executable(strnav main.cc bench_qp.cc plan_commands.cc output.cc)
 target_link_libraries(strnav PRIVATE strnav::optimization strnav::vehicle strnav::planning
                       strnav::estimation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# Shipped data (configs, the demo map) are found in the source tree by default.
+target_compile_definitions(strnav PRIVATE STRNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 strnav_warnings(strnav)
 install(TARGETS strnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,35 +1,54 @@
 // strnav: the command-line front end. Every error becomes one message on stderr and
-// a non-zero exit code (2 for bad input); outputs are written atomically.
-#include <cstdio>
+// a non-zero exit code (2 for bad input, 1 for a failed run); outputs are written
+// atomically.
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
-#include <fmt/format.h>
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "bench_qp.h"
 #include "output.h"
+#include "plan_commands.h"
 #include "strnav/optimization/solver_registry.h"
 
 namespace {
 
+using strnav::app::Action;
 using strnav::app::InputError;
 
 int RunDemo(const std::string& out_dir) {
-  // The navigation demo (localize, plan, track on the demo map) is issue 9 and needs
-  // the vehicle, planning and estimation modules; until it lands, `demo` runs the
-  // closest real job: the solver benchmark on 1000 random QPs.
+  // The navigation demo (localize, plan, track on the demo map) joins the other
+  // modules (issue 9); until it lands, `demo` runs the closest real job.
   fmt::print(
       "strnav demo: the end-to-end navigation demo is not built yet.\n"
-      "Running the closest real job instead: the QP backends (active set and Ipopt)\n"
-      "on 1000 random convex QPs of 20-80 variables, seed 42.\n\n");
+      "Running the closest real jobs instead:\n"
+      "  1. the QP backends (active set and Ipopt) on 1000 random convex QPs of 20-80\n"
+      "     variables (seed 42): wrong statuses, KKT residuals, solve times;\n"
+      "  2. baseline and improved A* on 20 random queries on the demo map (B1).\n\n");
   strnav::app::BenchQpOptions o;
   o.problems = 1000;
   o.quiet = true;
   const nlohmann::json j = strnav::app::RunBenchQpRandom(o);
   const std::string path = (std::filesystem::path(out_dir) / "qp_random.json").string();
   strnav::app::WriteJsonAtomic(path, j);
-  fmt::print("\nwrote {}\n", path);
+  fmt::print("wrote {}\n", path);
+  const int planning = strnav::app::RunDemoPlanning(out_dir);
+  return j["random"]["status_errors"].get<int>() == 0 ? planning : 1;
+}
+
+int RunQpBench(bool random, const strnav::app::BenchQpOptions& options, const std::string& json) {
+  if (!random) {
+    throw InputError(
+        "bench qp: only --random is available so far (the A-GMPC problem set needs the "
+        "tracking controller)");
+  }
+  const nlohmann::json j = strnav::app::RunBenchQpRandom(options);
+  if (!json.empty()) {
+    strnav::app::WriteJsonAtomic(json, j);
+    fmt::print("wrote {}\n", json);
+  }
   return j["random"]["status_errors"].get<int>() == 0 ? 0 : 1;
 }
 
@@ -38,29 +57,44 @@ int RunDemo(const std::string& out_dir) {
 int main(int argc, char** argv) {
   CLI::App app{"strnav: planning, MPC tracking and estimation for Ackermann robots"};
   app.require_subcommand(1);
+  Action action;
 
-  std::string demo_out = "out/demo";
+  auto demo_out = std::make_shared<std::string>("out/demo");
   CLI::App* demo = app.add_subcommand("demo", "Run the main job (see README)");
-  demo->add_option("--out", demo_out, "Output folder")->capture_default_str();
+  demo->add_option("--out", *demo_out, "Output folder")->capture_default_str();
+  demo->callback([&action, demo_out] { action = [demo_out] { return RunDemo(*demo_out); }; });
 
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (see BENCHMARKS.md)");
   bench->require_subcommand(1);
   CLI::App* qp = bench->add_subcommand("qp", "B4: QP backends on random convex QPs");
-  strnav::app::BenchQpOptions qp_options;
-  bool random = false;
-  std::string qp_json;
-  qp->add_flag("--random", random, "Random convex QPs (feasible, infeasible, degenerate)");
-  qp->add_option("--problems", qp_options.problems, "Number of random QPs")
+  auto qp_options = std::make_shared<strnav::app::BenchQpOptions>();
+  auto random = std::make_shared<bool>(false);
+  auto qp_json = std::make_shared<std::string>();
+  qp->add_flag("--random", *random, "Random convex QPs (feasible, infeasible, degenerate)");
+  qp->add_option("--problems", qp_options->problems, "Number of random QPs")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  qp->add_option("--seed", qp_options.seed, "Seed of the problem generator")->capture_default_str();
-  qp->add_option("--ipopt-every", qp_options.ipopt_every,
+  qp->add_option("--seed", qp_options->seed, "Seed of the problem generator")
+      ->capture_default_str();
+  qp->add_option("--ipopt-every", qp_options->ipopt_every,
                  "Also solve every k-th problem with Ipopt (0: never)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  qp->add_option("--json", qp_json, "Write the figures as JSON to this file");
+  qp->add_option("--json", *qp_json, "Write the figures as JSON to this file");
+  qp->callback([&action, qp_options, random, qp_json] {
+    action = [=] { return RunQpBench(*random, *qp_options, *qp_json); };
+  });
+
+  strnav::app::AddPlanCommands(app, *bench, &action);
 
   CLI::App* solvers = app.add_subcommand("solvers", "List the registered solver backends");
+  solvers->callback([&action] {
+    action = [] {
+      fmt::print("QP:  {}\nNLP: {}\n", fmt::join(strnav::opt::QpSolverNames(), ", "),
+                 fmt::join(strnav::opt::NlpSolverNames(), ", "));
+      return 0;
+    };
+  });
 
   try {
     app.parse(argc, argv);
@@ -72,27 +106,8 @@ int main(int argc, char** argv) {
     std::cerr << "strnav: " << e.what() << "\n(run 'strnav --help' for usage)\n";
     return 2;
   }
-
   try {
-    if (*demo) return RunDemo(demo_out);
-    if (*solvers) {
-      fmt::print("QP:  {}\nNLP: {}\n", fmt::join(strnav::opt::QpSolverNames(), ", "),
-                 fmt::join(strnav::opt::NlpSolverNames(), ", "));
-      return 0;
-    }
-    if (*qp) {
-      if (!random) {
-        throw InputError(
-            "bench qp: only --random is available so far (the A-GMPC problem set needs the "
-            "tracking controller)");
-      }
-      const nlohmann::json j = strnav::app::RunBenchQpRandom(qp_options);
-      if (!qp_json.empty()) {
-        strnav::app::WriteJsonAtomic(qp_json, j);
-        fmt::print("wrote {}\n", qp_json);
-      }
-      return j["random"]["status_errors"].get<int>() == 0 ? 0 : 1;
-    }
+    return action ? action() : 2;
   } catch (const InputError& e) {
     std::cerr << "strnav: " << e.what() << "\n";
     return 2;
@@ -100,5 +115,4 @@ int main(int argc, char** argv) {
     std::cerr << "strnav: " << e.what() << "\n";
     return 1;
   }
-  return 0;
 }

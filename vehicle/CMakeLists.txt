@@ -1,4 +1,6 @@
 # strnav::vehicle — vehicle models, simulator, tracking controllers.
+find_package(yaml-cpp REQUIRED)
 strnav_add_module(vehicle
-  SOURCES src/ackermann.cc
-  PUBLIC_DEPS strnav::optimization)
+  SOURCES src/ackermann.cc src/vehicle_config.cc
+  PUBLIC_DEPS strnav::optimization
+  PRIVATE_DEPS yaml-cpp)

@@ -60,16 +60,11 @@ GridPlanner::GridPlanner(const OccupancyGrid& grid) : grid_(grid), stride_(grid.
   for (int r = 0; r < grid.height(); ++r) {
     for (int c = 0; c < grid.width(); ++c) blocked_[Index({c, r})] = grid.IsBlocked({c, r});
   }
-  g_.assign(cells, 0.0);
-  parent_.assign(cells, -1);
-  dir_.assign(cells, kNoDirection);
-  seen_.assign(cells, 0);
-  closed_.assign(cells, 0);
+  st_.assign(cells, CellState{0.0, -1, 0, 0, kNoDirection});
 }
 
-double GridPlanner::H(int index, const CellIndex& goal, Heuristic h) const {
-  const CellIndex c = Cell(index);
-  const double dx = std::abs(c.col - goal.col), dy = std::abs(c.row - goal.row);
+double GridPlanner::H(int col, int row, const CellIndex& goal, Heuristic h) {
+  const double dx = std::abs(col - goal.col), dy = std::abs(row - goal.row);
   if (h == Heuristic::kOctile) return std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy);
   return std::sqrt(dx * dx + dy * dy);
 }
@@ -179,8 +174,7 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   }
 
   if (++generation_ == 0) {  // wrapped: clear the stamps once every 2^32 queries
-    std::fill(seen_.begin(), seen_.end(), 0);
-    std::fill(closed_.begin(), closed_.end(), 0);
+    for (CellState& c : st_) c.seen = c.closed = 0;
     generation_ = 1;
   }
   const uint32_t gen = generation_;
@@ -188,17 +182,18 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   const double turn_cost = improved ? o.turning_cost_m / grid_.resolution_m() : 0.0;
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
-  auto heap_less = [](const Node& a, const Node& b) {  // top = smallest f, then largest g
-    return a.f > b.f || (a.f == b.f && a.g < b.g);
+  auto heap_less = [](const Node& a, const Node& b) {  // top = smallest f, then smallest h
+    return a.f > b.f || (a.f == b.f && a.h > b.h);
   };
 
   const int s = Index(start), goal_index = Index(goal);
   heap_.clear();
-  g_[s] = 0.0;
-  parent_[s] = -1;
-  dir_[s] = kNoDirection;
-  seen_[s] = gen;
-  heap_.push_back({H(s, goal, o.heuristic), 0.0, s});
+  st_[s].g = 0.0;
+  st_[s].parent = -1;
+  st_[s].dir = kNoDirection;
+  st_[s].seen = gen;
+  const float h0 = static_cast<float>(H(start.col, start.row, goal, o.heuristic));
+  heap_.push_back({h0, h0, s});
   double next_los_h = std::numeric_limits<double>::infinity();
   int reached = -1;  // the node the path ends at (goal, or the node that sees it)
   bool limit = false;
@@ -207,8 +202,10 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
     const Node node = heap_.back();
     heap_.pop_back();
     const int i = node.index;
-    if (closed_[i] == gen || node.g > g_[i]) continue;  // stale entry
-    closed_[i] = gen;
+    // Lazy deletion: a node's best entry has the smallest f and pops first; the
+    // others find it closed.
+    if (st_[i].closed == gen) continue;
+    st_[i].closed = gen;
     ++r.summary.expansions;
     if (i == goal_index) {
       reached = i;
@@ -223,7 +220,8 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
     if (improved && o.line_of_sight_exit) {
       // Check when the node is markedly closer to the goal than the last node
       // checked: at most O(distance) checks per query.
-      const double h = H(i, goal, Heuristic::kEuclidean);
+      const CellIndex ci = Cell(i);
+      const double h = H(ci.col, ci.row, goal, Heuristic::kEuclidean);
       if (h <= next_los_h) {
         next_los_h = h - std::max(1.0, 0.05 * h);
         ++r.summary.line_of_sight_checks;
@@ -234,23 +232,25 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
         }
       }
     }
-    const double gi = g_[i];
-    const uint8_t din = dir_[i];
+    const double gi = st_[i].g;
+    const uint8_t din = st_[i].dir;
+    const CellIndex here = Cell(i);
     for (int d = 0; d < 8; ++d) {
       const int j = i + offset[d];
-      if (Blocked(j) || closed_[j] == gen) continue;
+      if (Blocked(j) || st_[j].closed == gen) continue;
       if ((d & 1) && !o.allow_corner_cutting &&
           (Blocked(i + kDc[d]) || Blocked(i + kDr[d] * stride_))) {
         continue;
       }
       double ng = gi + kStep[d];
       if (improved && din != kNoDirection && din != d) ng += turn_cost;
-      if (seen_[j] != gen || ng < g_[j]) {
-        seen_[j] = gen;
-        g_[j] = ng;
-        parent_[j] = i;
-        dir_[j] = static_cast<uint8_t>(d);
-        heap_.push_back({ng + H(j, goal, o.heuristic), ng, j});
+      if (st_[j].seen != gen || ng < st_[j].g) {
+        st_[j].seen = gen;
+        st_[j].g = ng;
+        st_[j].parent = i;
+        st_[j].dir = static_cast<uint8_t>(d);
+        const double h = H(here.col + kDc[d], here.row + kDr[d], goal, o.heuristic);
+        heap_.push_back({ng + h, static_cast<float>(h), j});
         std::push_heap(heap_.begin(), heap_.end(), heap_less);
       }
     }
@@ -265,7 +265,7 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
     r.summary.total_time_s = r.summary.search_time_s;
     return r;
   }
-  for (int k = reached; k >= 0; k = parent_[k]) r.cells.push_back(Cell(k));
+  for (int k = reached; k >= 0; k = st_[k].parent) r.cells.push_back(Cell(k));
   std::reverse(r.cells.begin(), r.cells.end());
   if (reached != goal_index) r.cells.push_back(goal);
   if (improved && o.simplify) Simplify(&r.cells);

@@ -131,25 +131,28 @@ OccupancyGrid LoadRosMap(const std::string& yaml_path) {
   return grid;
 }
 
-void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid) {
-  const fs::path yp(yaml_path);
-  const fs::path pgm = fs::path(yaml_path).replace_extension(".pgm");
-  std::string bytes =
-      "P5\n" + std::to_string(grid.width()) + " " + std::to_string(grid.height()) + "\n255\n";
-  bytes.reserve(bytes.size() + static_cast<size_t>(grid.width()) * grid.height());
-  for (int r = grid.height() - 1; r >= 0; --r) {
+void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid,
+                const std::string& image_format) {
+  if (image_format != "pgm" && image_format != "png") {
+    Fail(yaml_path, "image_format = '" + image_format + "' (expected pgm or png)");
+  }
+  const fs::path image = fs::path(yaml_path).replace_extension("." + image_format);
+  cv::Mat img(grid.height(), grid.width(), CV_8U);
+  for (int r = 0; r < grid.height(); ++r) {
+    uint8_t* px = img.ptr<uint8_t>(grid.height() - 1 - r);
     for (int c = 0; c < grid.width(); ++c) {
       const Cell v = grid.at({c, r});
-      bytes.push_back(static_cast<char>(v == Cell::kFree ? 254 : v == Cell::kOccupied ? 0 : 205));
+      px[c] = v == Cell::kFree ? 254 : v == Cell::kOccupied ? 0 : 205;
     }
   }
+  std::vector<uint8_t> encoded;
+  if (!cv::imencode("." + image_format, img, encoded)) Fail(image.string(), "cannot encode");
   std::ostringstream y;
   y.precision(17);
-  y << "image: " << pgm.filename().string()
-    << "\nmode: trinary\nresolution: " << grid.resolution_m() << "\norigin: [" << grid.origin_x_m()
-    << ", " << grid.origin_y_m() << ", " << grid.origin_yaw_rad()
-    << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.19\n";
-  WriteAtomic(pgm.string(), bytes);
+  y << "image: " << image.filename().string() << "\nmode: trinary\nresolution: "
+    << grid.resolution_m() << "\norigin: [" << grid.origin_x_m() << ", " << grid.origin_y_m()
+    << ", " << grid.origin_yaw_rad() << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.19\n";
+  WriteAtomic(image.string(), std::string(encoded.begin(), encoded.end()));
   WriteAtomic(yaml_path, y.str());
 }
 

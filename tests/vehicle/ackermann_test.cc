@@ -1,8 +1,13 @@
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
 #include "strnav/vehicle/ackermann.h"
+#include "strnav/vehicle/vehicle_config.h"
 
 namespace strnav::vehicle {
 namespace {
@@ -36,6 +41,46 @@ TEST(Ackermann, StandstillHoldsTheLastSteeringAndNeverNaN) {
   EXPECT_DOUBLE_EQ(SteeringFromYawRate(p, 1e-9, 0.3, -0.7), -p.max_steer_rad);
   EXPECT_DOUBLE_EQ(SteeringFromYawRate(p, std::nan(""), 0.3, 0.1), 0.1);
   EXPECT_DOUBLE_EQ(SteeringFromYawRate(p, 1.0, std::nan(""), std::nan("")), 0.0);
+}
+
+}  // namespace
+}  // namespace strnav::vehicle
+
+namespace strnav::vehicle {
+namespace {
+
+std::string ConfigError(const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / "strnav_vehicle_test.yaml";
+  std::ofstream(p) << text;
+  try {
+    LoadVehicleConfig(p.string());
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(VehicleConfig, ShippedDefaultsLoad) {
+  const char* src = std::getenv("STRNAV_SOURCE_DIR");
+  if (!src) GTEST_SKIP() << "STRNAV_SOURCE_DIR not set (run through ctest)";
+  const VehicleConfig c = LoadVehicleConfig(std::string(src) + "/data/configs/vehicle.yaml");
+  EXPECT_DOUBLE_EQ(c.ackermann.wheelbase_m, 0.65);
+  EXPECT_DOUBLE_EQ(c.ackermann.max_steer_rad, 0.52);
+  EXPECT_DOUBLE_EQ(c.ackermann.max_speed_mps, 2.0);
+  EXPECT_DOUBLE_EQ(c.half_width_m, 0.45);
+  EXPECT_DOUBLE_EQ(c.control_rate_hz, 30.0);
+  EXPECT_EQ(c.mpc_horizon, 20);
+}
+
+TEST(VehicleConfig, BadFilesNameKeyAndLine) {
+  EXPECT_NE(ConfigError("wheelbase_m: 0.65\nwheel_base: 1\n").find(":2: unknown key 'wheel_base'"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("max_speed_mps: -1\n").find(":1: key 'max_speed_mps'"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("wheelbase_m: .nan\n").find("wheelbase_m"), std::string::npos);
+  EXPECT_NE(ConfigError("half_width_m: wide\n").find("needs a number"), std::string::npos);
+  EXPECT_NE(ConfigError("mpc_horizon: 2.5\n").find("integer"), std::string::npos);
+  EXPECT_NE(ConfigError("[1, 2\n").find("strnav_vehicle_test.yaml:"), std::string::npos);
 }
 
 }  // namespace

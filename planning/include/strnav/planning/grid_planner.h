@@ -20,6 +20,7 @@
 // O(E log E) in the expanded nodes E. Not thread-safe; one planner per thread.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -111,23 +112,28 @@ class GridPlanner {
 
  private:
   struct Node {
-    double f, g;
+    double f;  // G + H
+    float h;   // ties in f go to the node nearer the goal
     int index;
   };
   int Index(const CellIndex& c) const { return (c.row + 1) * stride_ + (c.col + 1); }
   CellIndex Cell(int index) const { return {index % stride_ - 1, index / stride_ - 1}; }
   bool Blocked(int index) const { return blocked_[index] != 0; }
-  double H(int index, const CellIndex& goal, Heuristic h) const;
+  static double H(int col, int row, const CellIndex& goal, Heuristic h);
   void Simplify(std::vector<CellIndex>* cells) const;
 
   const OccupancyGrid& grid_;
   int stride_;                    // width + 2 (a blocked border of one cell)
   std::vector<uint8_t> blocked_;  // padded
-  std::vector<double> g_;
-  std::vector<int> parent_;
-  std::vector<uint8_t> dir_;      // direction of arrival (0-7)
-  std::vector<uint32_t> seen_;    // == generation_: g_/parent_ valid
-  std::vector<uint32_t> closed_;  // == generation_: expanded
+  // Search state of a cell, packed so that a neighbourhood is a few cache lines.
+  struct CellState {
+    double g;
+    int32_t parent;
+    uint32_t seen;    // == generation_: g, parent and dir are valid
+    uint32_t closed;  // == generation_: expanded
+    uint8_t dir;      // direction of arrival (0-7, 8 = none)
+  };
+  std::vector<CellState> st_;
   uint32_t generation_ = 0;
   std::vector<Node> heap_;
 };

@@ -28,10 +28,12 @@ namespace strnav::planning {
 /// Loads a map_server YAML file and the image it names (relative to the YAML's folder).
 OccupancyGrid LoadRosMap(const std::string& yaml_path);
 
-/// Writes `yaml_path` and an 8-bit PGM next to it (same stem): free 254, occupied 0,
+/// Writes `yaml_path` and an 8-bit image next to it (same stem, `image_format` "pgm"
+/// or "png"): free 254, occupied 0,
 /// unknown 205 (p = 0.196, between free_thresh 0.19 and occupied_thresh 0.65). Atomic: temporary
 /// names then rename, so a failure leaves neither file half-written.
-void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid);
+void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid,
+                const std::string& image_format = "pgm");
 
 OccupancyGrid LoadMovingAiMap(const std::string& path);
 

@@ -1,0 +1,398 @@
+#include "plan_commands.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "output.h"
+#include "strnav/planning/demo_map.h"
+#include "strnav/planning/grid_planner.h"
+#include "strnav/planning/inflation.h"
+#include "strnav/planning/map_io.h"
+#include "strnav/planning/map_render.h"
+#include "strnav/vehicle/vehicle_config.h"
+
+namespace strnav::app {
+namespace {
+
+namespace fs = std::filesystem;
+using planning::CellIndex;
+using planning::GridPlanner;
+using planning::OccupancyGrid;
+using planning::PlannerKind;
+using planning::PlannerOptions;
+using planning::PlanResult;
+using planning::PlanStatus;
+
+std::string DefaultFile(const char* relative) {
+  return (fs::path(STRNAV_SOURCE_DIR) / relative).string();
+}
+
+OccupancyGrid LoadAnyMap(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path + ": map file not found");
+  try {
+    if (fs::path(path).extension() == ".map") return planning::LoadMovingAiMap(path);
+    return planning::LoadRosMap(path);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
+vehicle::VehicleConfig LoadVehicle(const std::string& path) {
+  try {
+    return vehicle::LoadVehicleConfig(path);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
+Eigen::Vector2d ParsePoint(const std::string& text, const char* what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x)) {
+      throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
+    }
+    v.push_back(x);
+  }
+  if (v.size() != 2 && v.size() != 3) {
+    throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
+  }
+  return {v[0], v[1]};
+}
+
+PlannerOptions Options(const std::string& name, double turning_cost_m) {
+  PlannerOptions o;
+  if (name == "improved") {
+    o.kind = PlannerKind::kImproved;
+  } else if (name != "baseline") {
+    throw InputError("--planner '" + name + "': expected baseline or improved");
+  }
+  o.turning_cost_m = turning_cost_m;
+  return o;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / v.size();
+}
+
+// Labels the 8-connected free components (without corner cutting) and returns the
+// cells of the largest one.
+std::vector<CellIndex> LargestFreeComponent(const OccupancyGrid& g) {
+  std::vector<int> label(static_cast<size_t>(g.width()) * g.height(), -1);
+  std::vector<CellIndex> best, current, stack;
+  int next = 0;
+  for (int r = 0; r < g.height(); ++r) {
+    for (int c = 0; c < g.width(); ++c) {
+      if (g.IsBlocked({c, r}) || label[static_cast<size_t>(r) * g.width() + c] >= 0) continue;
+      current.clear();
+      stack.assign(1, {c, r});
+      label[static_cast<size_t>(r) * g.width() + c] = next;
+      while (!stack.empty()) {
+        const CellIndex u = stack.back();
+        stack.pop_back();
+        current.push_back(u);
+        for (int dr = -1; dr <= 1; ++dr) {
+          for (int dc = -1; dc <= 1; ++dc) {
+            const CellIndex v{u.col + dc, u.row + dr};
+            if ((dr == 0 && dc == 0) || g.IsBlocked(v)) continue;
+            if (dr != 0 && dc != 0 &&
+                (g.IsBlocked({u.col + dc, u.row}) || g.IsBlocked({u.col, u.row + dr}))) {
+              continue;
+            }
+            int& l = label[static_cast<size_t>(v.row) * g.width() + v.col];
+            if (l < 0) {
+              l = next;
+              stack.push_back(v);
+            }
+          }
+        }
+      }
+      if (current.size() > best.size()) best = current;
+      ++next;
+    }
+  }
+  return best;
+}
+
+void WritePathCsv(const std::string& path, const PlanResult& r) {
+  std::string csv = "x_m,y_m\n";
+  for (const auto& p : r.points_m) csv += fmt::format("{:.4f},{:.4f}\n", p.x(), p.y());
+  WriteFileAtomic(path, csv);
+}
+
+// ---- strnav plan -------------------------------------------------------------
+struct PlanArgs {
+  std::string map, start, goal, planner = "improved", vehicle, out_csv, png, json;
+  double inflation_m = -1.0, turning_cost_m = 0.5;
+};
+
+int RunPlan(const PlanArgs& a) {
+  const OccupancyGrid raw = LoadAnyMap(a.map);
+  const double radius =
+      a.inflation_m >= 0 ? a.inflation_m : LoadVehicle(a.vehicle).half_width_m;
+  const OccupancyGrid grid = planning::Inflate(raw, radius);
+  const Eigen::Vector2d s = ParsePoint(a.start, "start"), g = ParsePoint(a.goal, "goal");
+  GridPlanner planner(grid);
+  const PlanResult r = planner.PlanWorld(s, g, Options(a.planner, a.turning_cost_m));
+  if (r.status != PlanStatus::kSolved) {
+    const bool bad_input = r.status != PlanStatus::kNoPath && r.status != PlanStatus::kLimit;
+    const std::string msg = fmt::format("plan: {} ({})", r.message, planning::ToString(r.status));
+    if (bad_input) throw InputError(msg + "; inflation radius " + std::to_string(radius) + " m");
+    throw std::runtime_error(msg);
+  }
+  const planning::PathMetrics m = planning::ComputePathMetrics(r.points_m);
+  fmt::print("{} A*: {} vertices, length {:.2f} m, turning {:.1f} deg, {} inflection points, "
+             "{} expansions, {:.2f} ms\n",
+             a.planner, r.points_m.size(), m.length_m, m.turning_angle_deg, m.inflection_points,
+             r.summary.expansions, r.summary.total_time_s * 1e3);
+  if (!a.out_csv.empty()) WritePathCsv(a.out_csv, r);
+  if (!a.png.empty()) {
+    planning::RenderMapPng(a.png, raw, {{r.points_m, {220, 30, 30}, 2, a.planner}}, &grid);
+  }
+  if (!a.json.empty()) {
+    WriteJsonAtomic(a.json, {{"status", planning::ToString(r.status)},
+                             {"length_m", m.length_m},
+                             {"turning_angle_deg", m.turning_angle_deg},
+                             {"inflection_points", m.inflection_points},
+                             {"expansions", r.summary.expansions},
+                             {"planning_time_ms", r.summary.total_time_s * 1e3}});
+  }
+  return 0;
+}
+
+// ---- strnav bench planning (B1) ------------------------------------------------
+struct PlanningBenchArgs {
+  std::vector<std::string> maps;
+  std::string vehicle, json, png;
+  int queries = 20;
+  unsigned seed = 42;
+  double min_distance_m = 10.0, turning_cost_m = 0.5;
+};
+
+nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs& a,
+                           const std::string& png) {
+  const OccupancyGrid raw = LoadAnyMap(map_path);
+  const OccupancyGrid grid = planning::Inflate(raw, LoadVehicle(a.vehicle).half_width_m);
+  const std::vector<CellIndex> free = LargestFreeComponent(grid);
+  if (free.size() < 2) throw InputError(map_path + ": no free space after inflation");
+  std::mt19937_64 rng(a.seed);
+  std::uniform_int_distribution<size_t> pick(0, free.size() - 1);
+  std::vector<std::pair<CellIndex, CellIndex>> queries;
+  const double min_cells = a.min_distance_m / grid.resolution_m();
+  for (int tries = 0; static_cast<int>(queries.size()) < a.queries && tries < 100000; ++tries) {
+    const CellIndex s = free[pick(rng)], g = free[pick(rng)];
+    if (std::hypot(s.col - g.col, s.row - g.row) >= min_cells) queries.push_back({s, g});
+  }
+  if (static_cast<int>(queries.size()) < a.queries) {
+    throw InputError(fmt::format("{}: cannot draw {} queries at least {} m apart", map_path,
+                                 a.queries, a.min_distance_m));
+  }
+  GridPlanner planner(grid);
+  nlohmann::json out = {{"map", map_path}, {"queries", a.queries}, {"seed", a.seed},
+                        {"inflation_m", LoadVehicle(a.vehicle).half_width_m},
+                        {"turning_cost_m", a.turning_cost_m}};
+  fmt::print("\nB1 planning on {} ({} queries, seed {}, >= {} m apart)\n", map_path, a.queries,
+             a.seed, a.min_distance_m);
+  fmt::print("{:<12}{:>10}{:>12}{:>12}{:>12}{:>12}{:>12}{:>10}\n", "planner", "length m",
+             "turn deg", "inflect.", "mean ms", "median ms", "expansions", "success");
+  std::vector<planning::MapPolyline> drawn;
+  for (const std::string name : {"baseline", "improved"}) {
+    const PlannerOptions o = Options(name, a.turning_cost_m);
+    std::vector<double> length, turn, inflect, ms, expansions;
+    int success = 0;
+    for (size_t q = 0; q < queries.size(); ++q) {
+      const PlanResult r = planner.Plan(queries[q].first, queries[q].second, o);
+      ms.push_back(r.summary.total_time_s * 1e3);
+      expansions.push_back(static_cast<double>(r.summary.expansions));
+      if (r.status != PlanStatus::kSolved) continue;
+      ++success;
+      const planning::PathMetrics m = planning::ComputePathMetrics(r.points_m);
+      length.push_back(m.length_m);
+      turn.push_back(m.turning_angle_deg);
+      inflect.push_back(m.inflection_points);
+      if (q == 0) {
+        drawn.push_back({r.points_m,
+                         name == std::string("baseline") ? std::array<unsigned char, 3>{30, 80, 220}
+                                                         : std::array<unsigned char, 3>{220, 30, 30},
+                         2, name});
+      }
+    }
+    out["planners"][name] = {{"path_length_m", Mean(length)},
+                             {"turning_angle_deg", Mean(turn)},
+                             {"inflection_points", Mean(inflect)},
+                             {"planning_time_ms", {{"mean", Mean(ms)}, {"median", Median(ms)}}},
+                             {"mean_expansions", Mean(expansions)},
+                             {"success", success}};
+    fmt::print("{:<12}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
+               Mean(length), Mean(turn), Mean(inflect), Mean(ms), Median(ms), Mean(expansions),
+               success, a.queries);
+  }
+  if (!png.empty()) {
+    planning::RenderMapPng(png, raw, drawn, &grid);
+    fmt::print("wrote {} (query 0, both planners)\n", png);
+  }
+  return out;
+}
+
+int RunPlanningBench(const PlanningBenchArgs& a) {
+  std::vector<std::string> maps = a.maps;
+  if (maps.empty()) maps.push_back(DefaultFile("data/maps/demo.yaml"));
+  nlohmann::json all;
+  for (size_t k = 0; k < maps.size(); ++k) {
+    std::string png = a.png;
+    if (!png.empty() && maps.size() > 1) {
+      png = (fs::path(png).parent_path() /
+             (fs::path(png).stem().string() + "_" + fs::path(maps[k]).stem().string() + ".png"))
+                .string();
+    }
+    nlohmann::json j = BenchOneMap(maps[k], a, png);
+    if (maps.size() == 1) {
+      all = j;
+    } else {
+      all["maps"].push_back(j);
+    }
+  }
+  if (!a.json.empty()) WriteJsonAtomic(a.json, all);
+  return 0;
+}
+
+// ---- strnav bench movingai (B2) -----------------------------------------------
+struct MovingAiArgs {
+  std::string map, scen, json;
+};
+
+int RunMovingAi(const MovingAiArgs& a) {
+  const OccupancyGrid grid = LoadAnyMap(a.map);
+  std::vector<planning::MovingAiScenario> scen;
+  try {
+    scen = planning::LoadMovingAiScenarios(a.scen);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+  GridPlanner planner(grid);
+  PlannerOptions o;  // baseline, no corner cutting: the MovingAI convention
+  o.heuristic = planning::Heuristic::kOctile;
+  std::vector<double> us;
+  double max_err = 0.0, expansions = 0.0;
+  int failed = 0;
+  for (const auto& s : scen) {
+    if (s.width != grid.width() || s.height != grid.height()) {
+      throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", a.scen,
+                                   s.width, s.height, a.map, grid.width(), grid.height()));
+    }
+    const PlanResult r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
+    us.push_back(r.summary.total_time_s * 1e6);
+    expansions += r.summary.expansions;
+    if (r.status != PlanStatus::kSolved) {
+      ++failed;
+      continue;
+    }
+    max_err = std::max(max_err, std::abs(r.length_m - s.optimal_length));
+  }
+  const nlohmann::json j = {{"map", a.map},
+                            {"scenarios", scen.size()},
+                            {"failed", failed},
+                            {"max_abs_length_error", max_err},
+                            {"mean_query_us", Mean(us)},
+                            {"median_query_us", Median(us)},
+                            {"mean_expansions", expansions / std::max<size_t>(1, scen.size())}};
+  fmt::print("B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
+             "mean {:.1f} us, median {:.1f} us, mean expansions {:.0f}\n",
+             a.map, scen.size(), failed, max_err, Mean(us), Median(us),
+             j["mean_expansions"].get<double>());
+  if (!a.json.empty()) WriteJsonAtomic(a.json, j);
+  return failed == 0 && max_err <= 1e-4 ? 0 : 1;
+}
+
+}  // namespace
+
+int RunDemoPlanning(const std::string& out_dir) {
+  PlanningBenchArgs a;
+  a.vehicle = DefaultFile("data/configs/vehicle.yaml");
+  a.json = (fs::path(out_dir) / "planning.json").string();
+  a.png = (fs::path(out_dir) / "planning.png").string();
+  const int rc = RunPlanningBench(a);
+  fmt::print("wrote {}\n", a.json);
+  return rc;
+}
+
+void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
+  auto plan = std::make_shared<PlanArgs>();
+  plan->vehicle = DefaultFile("data/configs/vehicle.yaml");
+  CLI::App* p = app.add_subcommand("plan", "Plan a path on a map (A*, baseline or improved)");
+  p->add_option("--map", plan->map, "map_server YAML or MovingAI .map")->required();
+  p->add_option("--start", plan->start, "x,y[,yaw] in metres")->required();
+  p->add_option("--goal", plan->goal, "x,y[,yaw] in metres")->required();
+  p->add_option("--planner", plan->planner, "baseline | improved")->capture_default_str();
+  p->add_option("--vehicle", plan->vehicle, "Vehicle YAML (half_width_m inflates obstacles)")
+      ->capture_default_str();
+  p->add_option("--inflation-m", plan->inflation_m, "Override the inflation radius D_s (m)");
+  p->add_option("--turning-cost-m", plan->turning_cost_m, "Turning cost C of Eq. 5 (m)")
+      ->capture_default_str();
+  p->add_option("--out", plan->out_csv, "Write the path as CSV (x_m,y_m)");
+  p->add_option("--png", plan->png, "Write a PNG of the map with the path");
+  p->add_option("--json", plan->json, "Write the path metrics as JSON");
+  p->callback([plan, action] { *action = [plan] { return RunPlan(*plan); }; });
+
+  auto demo_map = std::make_shared<std::pair<std::string, planning::DemoMapOptions>>();
+  demo_map->first = DefaultFile("data/maps/demo.yaml");
+  CLI::App* map = app.add_subcommand("map", "Map tools");
+  map->require_subcommand(1);
+  CLI::App* md = map->add_subcommand("demo", "Regenerate the demo map (YAML + PNG)");
+  md->add_option("--out", demo_map->first, "Output YAML")->capture_default_str();
+  md->add_option("--seed", demo_map->second.seed, "Seed of the tree positions")
+      ->capture_default_str();
+  md->callback([demo_map, action] {
+    *action = [demo_map] {
+      planning::SaveRosMap(demo_map->first, planning::MakeDemoMap(demo_map->second), "png");
+      fmt::print("wrote {} (+ .png)\n", demo_map->first);
+      return 0;
+    };
+  });
+
+  auto pb = std::make_shared<PlanningBenchArgs>();
+  pb->vehicle = DefaultFile("data/configs/vehicle.yaml");
+  CLI::App* b1 = bench.add_subcommand("planning", "B1: baseline vs improved A* on maps");
+  b1->add_option("--map", pb->maps, "map_server YAML (repeatable; default: the demo map)");
+  b1->add_option("--queries", pb->queries, "Start-goal queries per map")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  b1->add_option("--seed", pb->seed, "Seed of the queries")->capture_default_str();
+  b1->add_option("--min-distance-m", pb->min_distance_m, "Least start-goal distance")
+      ->capture_default_str();
+  b1->add_option("--vehicle", pb->vehicle, "Vehicle YAML (inflation)")->capture_default_str();
+  b1->add_option("--turning-cost-m", pb->turning_cost_m, "Turning cost C (m)")
+      ->capture_default_str();
+  b1->add_option("--json", pb->json, "Write the figures as JSON");
+  b1->add_option("--png", pb->png, "PNG of both planners' paths for query 0");
+  b1->callback([pb, action] { *action = [pb] { return RunPlanningBench(*pb); }; });
+
+  auto ma = std::make_shared<MovingAiArgs>();
+  CLI::App* b2 = bench.add_subcommand("movingai", "B2: baseline A* on MovingAI scenarios");
+  b2->add_option("--map", ma->map, "MovingAI .map")->required();
+  b2->add_option("--scen", ma->scen, "MovingAI .map.scen")->required();
+  b2->add_option("--json", ma->json, "Write the figures as JSON");
+  b2->callback([ma, action] { *action = [ma] { return RunMovingAi(*ma); }; });
+}
+
+}  // namespace strnav::app

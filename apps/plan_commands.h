@@ -1,0 +1,24 @@
+// The planning subcommands of the CLI: `strnav plan`, `strnav map demo`,
+// `strnav bench planning` (B1) and `strnav bench movingai` (B2).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace strnav::app {
+
+/// What a parsed subcommand does; returns the exit code, throws InputError (exit 2)
+/// or std::runtime_error (exit 1).
+using Action = std::function<int()>;
+
+/// Adds the subcommands to `app` / `bench`; the one given on the command line sets
+/// `*action` when parsed.
+void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action);
+
+/// B1 on the shipped demo map with the default vehicle, writing
+/// OUT/planning.json and OUT/planning.png (for `strnav demo`).
+int RunDemoPlanning(const std::string& out_dir);
+
+}  // namespace strnav::app
