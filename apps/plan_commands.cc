@@ -17,6 +17,8 @@
 #include "strnav/planning/inflation.h"
 #include "strnav/planning/map_io.h"
 #include "strnav/planning/map_render.h"
+#include "strnav/planning/queries.h"
+#include "strnav/planning/smoothing.h"
 #include "strnav/vehicle/vehicle_config.h"
 
 namespace strnav::app {
@@ -95,45 +97,6 @@ double Mean(const std::vector<double>& v) {
   return s / v.size();
 }
 
-// Labels the 8-connected free components (without corner cutting) and returns the
-// cells of the largest one.
-std::vector<CellIndex> LargestFreeComponent(const OccupancyGrid& g) {
-  std::vector<int> label(static_cast<size_t>(g.width()) * g.height(), -1);
-  std::vector<CellIndex> best, current, stack;
-  int next = 0;
-  for (int r = 0; r < g.height(); ++r) {
-    for (int c = 0; c < g.width(); ++c) {
-      if (g.IsBlocked({c, r}) || label[static_cast<size_t>(r) * g.width() + c] >= 0) continue;
-      current.clear();
-      stack.assign(1, {c, r});
-      label[static_cast<size_t>(r) * g.width() + c] = next;
-      while (!stack.empty()) {
-        const CellIndex u = stack.back();
-        stack.pop_back();
-        current.push_back(u);
-        for (int dr = -1; dr <= 1; ++dr) {
-          for (int dc = -1; dc <= 1; ++dc) {
-            const CellIndex v{u.col + dc, u.row + dr};
-            if ((dr == 0 && dc == 0) || g.IsBlocked(v)) continue;
-            if (dr != 0 && dc != 0 &&
-                (g.IsBlocked({u.col + dc, u.row}) || g.IsBlocked({u.col, u.row + dr}))) {
-              continue;
-            }
-            int& l = label[static_cast<size_t>(v.row) * g.width() + v.col];
-            if (l < 0) {
-              l = next;
-              stack.push_back(v);
-            }
-          }
-        }
-      }
-      if (current.size() > best.size()) best = current;
-      ++next;
-    }
-  }
-  return best;
-}
-
 void WritePathCsv(const std::string& path, const PlanResult& r) {
   std::string csv = "x_m,y_m\n";
   for (const auto& p : r.points_m) csv += fmt::format("{:.4f},{:.4f}\n", p.x(), p.y());
@@ -142,14 +105,14 @@ void WritePathCsv(const std::string& path, const PlanResult& r) {
 
 // ---- strnav plan -------------------------------------------------------------
 struct PlanArgs {
-  std::string map, start, goal, planner = "improved", vehicle, out_csv, png, json;
-  double inflation_m = -1.0, turning_cost_m = 0.5;
+  std::string map, start, goal, planner = "improved", vehicle, out_csv, png, json, reference;
+  double inflation_m = -1.0, turning_cost_m = 0.5, speed_mps = 1.1;
+  bool smooth = false;
 };
 
 int RunPlan(const PlanArgs& a) {
   const OccupancyGrid raw = LoadAnyMap(a.map);
-  const double radius =
-      a.inflation_m >= 0 ? a.inflation_m : LoadVehicle(a.vehicle).half_width_m;
+  const double radius = a.inflation_m >= 0 ? a.inflation_m : LoadVehicle(a.vehicle).half_width_m;
   const OccupancyGrid grid = planning::Inflate(raw, radius);
   const Eigen::Vector2d s = ParsePoint(a.start, "start"), g = ParsePoint(a.goal, "goal");
   GridPlanner planner(grid);
@@ -161,14 +124,44 @@ int RunPlan(const PlanArgs& a) {
     throw std::runtime_error(msg);
   }
   const planning::PathMetrics m = planning::ComputePathMetrics(r.points_m);
-  fmt::print("{} A*: {} vertices, length {:.2f} m, turning {:.1f} deg, {} inflection points, "
-             "{} expansions, {:.2f} ms\n",
-             a.planner, r.points_m.size(), m.length_m, m.turning_angle_deg, m.inflection_points,
-             r.summary.expansions, r.summary.total_time_s * 1e3);
-  if (!a.out_csv.empty()) WritePathCsv(a.out_csv, r);
-  if (!a.png.empty()) {
-    planning::RenderMapPng(a.png, raw, {{r.points_m, {220, 30, 30}, 2, a.planner}}, &grid);
+  fmt::print(
+      "{} A*: {} vertices, length {:.2f} m, turning {:.1f} deg, {} inflection points, "
+      "{} expansions, {:.2f} ms\n",
+      a.planner, r.points_m.size(), m.length_m, m.turning_angle_deg, m.inflection_points,
+      r.summary.expansions, r.summary.total_time_s * 1e3);
+  std::vector<Eigen::Vector2d> path = r.points_m;
+  std::vector<planning::MapPolyline> lines = {{r.points_m, {220, 30, 30}, 2, a.planner}};
+  const vehicle::VehicleConfig vc = LoadVehicle(a.vehicle);
+  if (a.smooth) {
+    const planning::PathSmoother smoother(raw, grid);
+    planning::SmootherOptions so;
+    so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / vc.ackermann.wheelbase_m;
+    so.clearance_m = radius + 0.15;
+    const planning::SmoothResult sr = smoother.Smooth(path, so);
+    fmt::print(
+        "smoothing: {}, {} samples, max curvature {:.2f} 1/m (limit {:.2f}), min "
+        "clearance {:.2f} m, {} evaluations, {:.1f} ms{}\n",
+        sr.smoothed ? "done" : "kept the A* path", sr.points_m.size(), sr.max_curvature_inv_m,
+        so.max_curvature_inv_m, sr.min_clearance_m, sr.evaluations, sr.time_s * 1e3,
+        sr.message.empty() ? "" : " (" + sr.message + ")");
+    path = sr.points_m;
+    lines.push_back({path, {20, 160, 60}, 2, "smoothed"});
   }
+  if (!a.reference.empty()) {
+    planning::ReferenceOptions ro;
+    ro.max_speed_mps = std::min(a.speed_mps, vc.ackermann.max_speed_mps);
+    ro.dt_s = 1.0 / vc.control_rate_hz;
+    const auto ref = planning::MakeReference(path, ro);
+    planning::WriteReferenceCsv(a.reference, ref);
+    fmt::print("reference: {} samples over {:.1f} s (dt {:.4f} s) written to {}\n", ref.size(),
+               ref.back().t_s, ro.dt_s, a.reference);
+  }
+  if (!a.out_csv.empty()) {
+    PlanResult shown = r;
+    shown.points_m = path;
+    WritePathCsv(a.out_csv, shown);
+  }
+  if (!a.png.empty()) planning::RenderMapPng(a.png, raw, lines, &grid);
   if (!a.json.empty()) {
     WriteJsonAtomic(a.json, {{"status", planning::ToString(r.status)},
                              {"length_m", m.length_m},
@@ -193,63 +186,71 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
                            const std::string& png) {
   const OccupancyGrid raw = LoadAnyMap(map_path);
   const OccupancyGrid grid = planning::Inflate(raw, LoadVehicle(a.vehicle).half_width_m);
-  const std::vector<CellIndex> free = LargestFreeComponent(grid);
-  if (free.size() < 2) throw InputError(map_path + ": no free space after inflation");
-  std::mt19937_64 rng(a.seed);
-  std::uniform_int_distribution<size_t> pick(0, free.size() - 1);
   std::vector<std::pair<CellIndex, CellIndex>> queries;
-  const double min_cells = a.min_distance_m / grid.resolution_m();
-  for (int tries = 0; static_cast<int>(queries.size()) < a.queries && tries < 100000; ++tries) {
-    const CellIndex s = free[pick(rng)], g = free[pick(rng)];
-    if (std::hypot(s.col - g.col, s.row - g.row) >= min_cells) queries.push_back({s, g});
-  }
-  if (static_cast<int>(queries.size()) < a.queries) {
-    throw InputError(fmt::format("{}: cannot draw {} queries at least {} m apart", map_path,
-                                 a.queries, a.min_distance_m));
+  try {
+    queries = planning::DrawQueries(grid, a.queries, a.seed, a.min_distance_m);
+  } catch (const std::runtime_error& e) {
+    throw InputError(map_path + ": " + e.what());
   }
   GridPlanner planner(grid);
-  nlohmann::json out = {{"map", map_path}, {"queries", a.queries}, {"seed", a.seed},
+  nlohmann::json out = {{"map", map_path},
+                        {"queries", a.queries},
+                        {"seed", a.seed},
                         {"inflation_m", LoadVehicle(a.vehicle).half_width_m},
                         {"turning_cost_m", a.turning_cost_m}};
   fmt::print("\nB1 planning on {} ({} queries, seed {}, >= {} m apart)\n", map_path, a.queries,
              a.seed, a.min_distance_m);
-  fmt::print("{:<12}{:>10}{:>12}{:>12}{:>12}{:>12}{:>12}{:>10}\n", "planner", "length m",
+  fmt::print("{:<18}{:>10}{:>12}{:>12}{:>12}{:>12}{:>12}{:>10}\n", "planner", "length m",
              "turn deg", "inflect.", "mean ms", "median ms", "expansions", "success");
   std::vector<planning::MapPolyline> drawn;
-  for (const std::string name : {"baseline", "improved"}) {
-    const PlannerOptions o = Options(name, a.turning_cost_m);
+  const planning::PathSmoother smoother(raw, grid);
+  const std::array<unsigned char, 3> colors[] = {{30, 80, 220}, {220, 30, 30}, {20, 160, 60}};
+  int color = 0;
+  for (const std::string name : {"baseline", "improved", "improved_smoothed"}) {
+    const bool smooth = name == "improved_smoothed";
+    const PlannerOptions o = Options(smooth ? "improved" : name, a.turning_cost_m);
     std::vector<double> length, turn, inflect, ms, expansions;
-    int success = 0;
+    int success = 0, smoothed = 0;
     for (size_t q = 0; q < queries.size(); ++q) {
       const PlanResult r = planner.Plan(queries[q].first, queries[q].second, o);
-      ms.push_back(r.summary.total_time_s * 1e3);
+      double total_s = r.summary.total_time_s;
       expansions.push_back(static_cast<double>(r.summary.expansions));
+      std::vector<Eigen::Vector2d> points = r.points_m;
+      if (smooth && r.status == PlanStatus::kSolved) {
+        const planning::SmoothResult sr = smoother.Smooth(points);
+        total_s += sr.time_s;
+        smoothed += sr.smoothed;
+        points = sr.points_m;
+        if (!sr.collision_free) {
+          throw std::runtime_error(fmt::format("query {}: smoothed path collides", q));
+        }
+      }
+      ms.push_back(total_s * 1e3);
       if (r.status != PlanStatus::kSolved) continue;
       ++success;
-      const planning::PathMetrics m = planning::ComputePathMetrics(r.points_m);
+      const planning::PathMetrics m = planning::ComputePathMetrics(points);
       length.push_back(m.length_m);
       turn.push_back(m.turning_angle_deg);
-      inflect.push_back(m.inflection_points);
-      if (q == 0) {
-        drawn.push_back({r.points_m,
-                         name == std::string("baseline") ? std::array<unsigned char, 3>{30, 80, 220}
-                                                         : std::array<unsigned char, 3>{220, 30, 30},
-                         2, name});
-      }
+      // A smooth curve turns at every sample: its inflection points are where the
+      // curvature changes sign.
+      inflect.push_back(smooth ? m.curvature_sign_changes : m.inflection_points);
+      if (q == 0) drawn.push_back({points, colors[color], 2, name});
     }
+    ++color;
     out["planners"][name] = {{"path_length_m", Mean(length)},
                              {"turning_angle_deg", Mean(turn)},
                              {"inflection_points", Mean(inflect)},
                              {"planning_time_ms", {{"mean", Mean(ms)}, {"median", Median(ms)}}},
                              {"mean_expansions", Mean(expansions)},
                              {"success", success}};
-    fmt::print("{:<12}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
+    if (smooth) out["planners"][name]["smoothed"] = smoothed;
+    fmt::print("{:<18}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
                Mean(length), Mean(turn), Mean(inflect), Mean(ms), Median(ms), Mean(expansions),
                success, a.queries);
   }
   if (!png.empty()) {
     planning::RenderMapPng(png, raw, drawn, &grid);
-    fmt::print("wrote {} (query 0, both planners)\n", png);
+    fmt::print("wrote {} (query 0, all planners)\n", png);
   }
   return out;
 }
@@ -316,10 +317,11 @@ int RunMovingAi(const MovingAiArgs& a) {
                             {"mean_query_us", Mean(us)},
                             {"median_query_us", Median(us)},
                             {"mean_expansions", expansions / std::max<size_t>(1, scen.size())}};
-  fmt::print("B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
-             "mean {:.1f} us, median {:.1f} us, mean expansions {:.0f}\n",
-             a.map, scen.size(), failed, max_err, Mean(us), Median(us),
-             j["mean_expansions"].get<double>());
+  fmt::print(
+      "B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
+      "mean {:.1f} us, median {:.1f} us, mean expansions {:.0f}\n",
+      a.map, scen.size(), failed, max_err, Mean(us), Median(us),
+      j["mean_expansions"].get<double>());
   if (!a.json.empty()) WriteJsonAtomic(a.json, j);
   return failed == 0 && max_err <= 1e-4 ? 0 : 1;
 }
@@ -349,6 +351,12 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   p->add_option("--inflation-m", plan->inflation_m, "Override the inflation radius D_s (m)");
   p->add_option("--turning-cost-m", plan->turning_cost_m, "Turning cost C of Eq. 5 (m)")
       ->capture_default_str();
+  p->add_flag("--smooth", plan->smooth, "Smooth the path with NLopt (curvature, clearance)");
+  p->add_option("--reference", plan->reference,
+                "Write the SE(2) reference trajectory CSV (t,x,y,yaw,v,omega)");
+  p->add_option("--speed", plan->speed_mps, "Cruise speed of the reference (m/s)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   p->add_option("--out", plan->out_csv, "Write the path as CSV (x_m,y_m)");
   p->add_option("--png", plan->png, "Write a PNG of the map with the path");
   p->add_option("--json", plan->json, "Write the path metrics as JSON");

@@ -21,6 +21,7 @@ const std::map<std::string, AlgorithmInfo>& Algorithms() {
   static const std::map<std::string, AlgorithmInfo> table = {
       {"slsqp", {NLOPT_LD_SLSQP, true, true, true, false}},
       {"mma", {NLOPT_LD_MMA, true, false, true, false}},
+      {"lbfgs", {NLOPT_LD_LBFGS, false, false, true, false}},
       {"cobyla", {NLOPT_LN_COBYLA, true, true, false, false}},
       {"bobyqa", {NLOPT_LN_BOBYQA, false, false, false, false}},
       {"neldermead", {NLOPT_LN_NELDERMEAD, false, false, false, false}},
@@ -219,6 +220,8 @@ Error NloptSolver::Solve(const NlpProblem& problem, const NlpOptions& options,
       nlopt_set_initial_step1(opt, v);
     } else if (b.name == "population") {
       nlopt_set_population(opt, static_cast<unsigned>(v));
+    } else if (b.name == "vector_storage") {
+      nlopt_set_vector_storage(opt, static_cast<unsigned>(v));
     } else {
       return Invalid(
           fmt::format("backend_options: NLopt has no option '{}' (ftol_abs, "

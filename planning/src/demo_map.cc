@@ -22,8 +22,8 @@ void FillDisk(OccupancyGrid* g, double cx, double cy, double radius) {
   const double res = g->resolution_m();
   for (int r = static_cast<int>((cy - radius) / res); r <= static_cast<int>((cy + radius) / res);
        ++r) {
-    for (int c = static_cast<int>((cx - radius) / res);
-         c <= static_cast<int>((cx + radius) / res); ++c) {
+    for (int c = static_cast<int>((cx - radius) / res); c <= static_cast<int>((cx + radius) / res);
+         ++c) {
       if (!g->Contains({c, r})) continue;
       if (std::hypot((c + 0.5) * res - cx, (r + 0.5) * res - cy) <= radius) {
         g->set({c, r}, Cell::kOccupied);
@@ -54,11 +54,12 @@ OccupancyGrid MakeDemoMap(const DemoMapOptions& o) {
   struct Box {
     double x0, y0, x1, y1;
   };
-  const Box buildings[] = {
-      {2, 36, 14, 39.5},  {18, 35.5, 30, 39.5}, {34, 36, 46, 39.5}, {51, 30, 58, 38},
-      {2, 14, 8, 26},     {52, 14, 58, 24},     {36, 1.5, 42, 5},   {46, 1.5, 58, 5},
-      {20, 16, 30, 24},  // central block: a building ...
-  };
+  const Box buildings[] =
+      {
+          {2, 36, 14, 39.5}, {18, 35.5, 30, 39.5}, {34, 36, 46, 39.5}, {51, 30, 58, 38},
+          {2, 14, 8, 26},    {52, 14, 58, 24},     {36, 1.5, 42, 5},   {46, 1.5, 58, 5},
+          {20, 16, 30, 24},  // central block: a building ...
+      };
   for (const Box& b : buildings) FillRect(&g, b.x0, b.y0, b.x1, b.y1);
   // ... and a pond-like courtyard wall in the central block.
   FillRect(&g, 34, 15, 40, 16);

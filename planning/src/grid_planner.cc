@@ -43,13 +43,20 @@ const char* ToString(PlanStatus s) {
 
 PathMetrics ComputePathMetrics(const std::vector<Eigen::Vector2d>& p) {
   PathMetrics m;
+  int last_sign = 0;
   for (size_t i = 1; i < p.size(); ++i) m.length_m += (p[i] - p[i - 1]).norm();
   for (size_t i = 1; i + 1 < p.size(); ++i) {
     const Eigen::Vector2d a = p[i] - p[i - 1], b = p[i + 1] - p[i];
     if (a.squaredNorm() == 0.0 || b.squaredNorm() == 0.0) continue;
-    const double turn = std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b)));
+    const double signed_turn = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+    const double turn = std::abs(signed_turn);
     m.turning_angle_deg += turn * 180.0 / M_PI;
     if (turn > 1e-6) ++m.inflection_points;
+    if (turn > 1e-4) {
+      const int sign = signed_turn > 0 ? 1 : -1;
+      if (last_sign != 0 && sign != last_sign) ++m.curvature_sign_changes;
+      last_sign = sign;
+    }
   }
   return m;
 }

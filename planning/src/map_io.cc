@@ -149,9 +149,10 @@ void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid,
   if (!cv::imencode("." + image_format, img, encoded)) Fail(image.string(), "cannot encode");
   std::ostringstream y;
   y.precision(17);
-  y << "image: " << image.filename().string() << "\nmode: trinary\nresolution: "
-    << grid.resolution_m() << "\norigin: [" << grid.origin_x_m() << ", " << grid.origin_y_m()
-    << ", " << grid.origin_yaw_rad() << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.19\n";
+  y << "image: " << image.filename().string()
+    << "\nmode: trinary\nresolution: " << grid.resolution_m() << "\norigin: [" << grid.origin_x_m()
+    << ", " << grid.origin_y_m() << ", " << grid.origin_yaw_rad()
+    << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.19\n";
   WriteAtomic(image.string(), std::string(encoded.begin(), encoded.end()));
   WriteAtomic(yaml_path, y.str());
 }

@@ -9,8 +9,7 @@
 namespace strnav::planning {
 
 void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
-                  const std::vector<MapPolyline>& lines, const OccupancyGrid* inflated,
-                  int scale) {
+                  const std::vector<MapPolyline>& lines, const OccupancyGrid* inflated, int scale) {
   scale = std::max(1, scale);
   cv::Mat img(grid.height(), grid.width(), CV_8UC3);
   for (int r = 0; r < grid.height(); ++r) {
@@ -31,7 +30,14 @@ void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
     const double gy = (-s0 * dx + c0 * dy) / grid.resolution_m();
     return cv::Point(static_cast<int>(gx * scale), static_cast<int>((grid.height() - gy) * scale));
   };
-  int legend_y = 18;
+  int labelled = 0;
+  for (const MapPolyline& l : lines) labelled += !l.label.empty();
+  if (labelled > 0) {  // white legend box
+    cv::rectangle(img, cv::Point(2, 2), cv::Point(180, 8 + 18 * labelled),
+                  cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(img, cv::Point(2, 2), cv::Point(180, 8 + 18 * labelled), cv::Scalar(0, 0, 0), 1);
+  }
+  int legend_y = 20;
   for (const MapPolyline& l : lines) {
     const cv::Scalar color(l.rgb[2], l.rgb[1], l.rgb[0]);
     std::vector<cv::Point> pts;

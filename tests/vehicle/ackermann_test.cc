@@ -61,9 +61,8 @@ std::string ConfigError(const std::string& text) {
 }
 
 TEST(VehicleConfig, ShippedDefaultsLoad) {
-  const char* src = std::getenv("STRNAV_SOURCE_DIR");
-  if (!src) GTEST_SKIP() << "STRNAV_SOURCE_DIR not set (run through ctest)";
-  const VehicleConfig c = LoadVehicleConfig(std::string(src) + "/data/configs/vehicle.yaml");
+  const VehicleConfig c =
+      LoadVehicleConfig(std::string(STRNAV_SOURCE_DIR) + "/data/configs/vehicle.yaml");
   EXPECT_DOUBLE_EQ(c.ackermann.wheelbase_m, 0.65);
   EXPECT_DOUBLE_EQ(c.ackermann.max_steer_rad, 0.52);
   EXPECT_DOUBLE_EQ(c.ackermann.max_speed_mps, 2.0);
@@ -75,8 +74,7 @@ TEST(VehicleConfig, ShippedDefaultsLoad) {
 TEST(VehicleConfig, BadFilesNameKeyAndLine) {
   EXPECT_NE(ConfigError("wheelbase_m: 0.65\nwheel_base: 1\n").find(":2: unknown key 'wheel_base'"),
             std::string::npos);
-  EXPECT_NE(ConfigError("max_speed_mps: -1\n").find(":1: key 'max_speed_mps'"),
-            std::string::npos);
+  EXPECT_NE(ConfigError("max_speed_mps: -1\n").find(":1: key 'max_speed_mps'"), std::string::npos);
   EXPECT_NE(ConfigError("wheelbase_m: .nan\n").find("wheelbase_m"), std::string::npos);
   EXPECT_NE(ConfigError("half_width_m: wide\n").find("needs a number"), std::string::npos);
   EXPECT_NE(ConfigError("mpc_horizon: 2.5\n").find("integer"), std::string::npos);

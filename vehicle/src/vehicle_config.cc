@@ -21,8 +21,9 @@ double Positive(const std::string& file, const YAML::Node& key, const YAML::Node
     Fail(file, value.Mark(), "key '" + key.as<std::string>() + "' needs a number");
   }
   if (!(v > 0.0 && v <= max) || !std::isfinite(v)) {
-    Fail(file, value.Mark(), "key '" + key.as<std::string>() + "' = " + std::to_string(v) +
-                                 " must be in (0, " + std::to_string(max) + "]");
+    Fail(file, value.Mark(),
+         "key '" + key.as<std::string>() + "' = " + std::to_string(v) + " must be in (0, " +
+             std::to_string(max) + "]");
   }
   return v;
 }

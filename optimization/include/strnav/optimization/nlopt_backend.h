@@ -1,7 +1,7 @@
 // NLopt 2.7 (Debian's libnlopt-dev) behind the NlpProblem interface: for small
 // problems such as path smoothing and controller tuning, with derivative-free
 // (COBYLA, BOBYQA, Nelder-Mead, Sbplx), global (CRS2, DIRECT, ISRES) and
-// gradient-based (SLSQP, MMA) algorithms chosen by NlpOptions::algorithm.
+// gradient-based (SLSQP, MMA, L-BFGS) algorithms chosen by NlpOptions::algorithm.
 //
 // Constraints c_lower <= c(x) <= c_upper become NLopt vector constraints (equalities
 // where the bounds are equal). An algorithm that cannot take the problem's
@@ -12,7 +12,9 @@
 // violates the constraints by more than constraint_tolerance is reported as
 // kNumericalError with the violation in the summary.
 //
-// Backend options: "ftol_abs", "xtol_abs", "initial_step", "population" (doubles or ints).
+// Backend options: "ftol_abs", "xtol_abs", "initial_step", "population",
+// "vector_storage" (the L-BFGS/SLSQP memory; NLopt's default grows with n, which makes
+// large problems slow) as doubles or ints.
 // Randomized algorithms are seeded from NlpOptions::seed through nlopt_srand, which
 // is global to the process: do not run seeded NLopt solves from several threads.
 #pragma once

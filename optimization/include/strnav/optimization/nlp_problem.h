@@ -59,7 +59,7 @@ struct NlpOptions {
   double tolerance = 1e-8;             ///< convergence tolerance, in (0, 1)
   double constraint_tolerance = 1e-8;  ///< accepted constraint violation, in (0, 1)
   /// Backend algorithm where there is a choice: NLopt's ("slsqp", "cobyla",
-  /// "bobyqa", "neldermead", "sbplx", "crs2", "direct", "isres", "mma", or an
+  /// "bobyqa", "neldermead", "sbplx", "crs2", "direct", "isres", "mma", "lbfgs", or an
   /// NLopt name such as "LN_BOBYQA"). Ignored by Ipopt.
   std::string algorithm = "slsqp";
   /// Seed of the backend's random choices (NLopt's global algorithms).

@@ -90,6 +90,9 @@ struct PathMetrics {
   double length_m = 0.0;
   double turning_angle_deg = 0.0;
   int inflection_points = 0;
+  /// Sign changes of the turn direction (turns below 1e-4 rad ignored): the
+  /// inflection points of a smooth curve, whose every sample turns a little.
+  int curvature_sign_changes = 0;
 };
 PathMetrics ComputePathMetrics(const std::vector<Eigen::Vector2d>& points_m);
 

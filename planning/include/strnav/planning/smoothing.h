@@ -1,0 +1,111 @@
+// Path smoothing with NLopt (through strnav::opt::NloptSolver) and the SE(2)
+// reference trajectory {T_ref,k, u_ref,k} of the STR Robot paper (Eq. 7).
+//
+// Smoothing: the pruned path is resampled evenly (spacing h <= `spacing_m`); the
+// interior samples x_1..x_{N-2} are the decision variables (the endpoints stay
+// fixed). With kappa_i = |x_{i-1} - 2 x_i + x_{i+1}| / h^2 the discrete curvature and
+// d the Euclidean distance field of the raw map (bilinear), the cost approximates
+// integrals along the path:
+//   w_smooth  sum kappa_i^2 h                           (bending energy: smoothness)
+// + w_length  sum |x_{i+1} - x_i|^2 / h                 (length, even spacing)
+// + w_curv    sum max(0, kappa_i - kappa_max)^2 h       (curvature <= 1 / R_min)
+// + w_clear   sum max(0, clearance - d(x_i))^2 h        (clearance) Solved with L-BFGS by default,
+// analytic gradients. The result is then checked on the inflated grid (every cell
+// the polyline touches must be free); when it is not collision-free the clearance
+// weight is raised and the solve repeated, and after `max_attempts` the pruned path
+// is returned unsmoothed with `smoothed = false`, so the output is always
+// collision-free.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strnav/optimization/status.h"
+#include "strnav/planning/occupancy_grid.h"
+
+namespace strnav::planning {
+
+struct SmootherOptions {
+  double spacing_m = 0.2;
+  double w_smooth = 1.0;
+  double w_length = 0.2;
+  double w_curvature = 10.0;  ///< first stage; x10 in each of `curvature_stages`
+  int curvature_stages = 3;
+  double w_clearance = 200.0;
+  double max_curvature_inv_m = 0.8;  ///< 1 / R_min: tan(0.52) / 0.65 = 0.88 for the default car
+  double clearance_m = 0.6;          ///< wanted distance to the nearest obstacle
+  int max_iterations = 300;          ///< function evaluations per stage
+  int max_attempts = 3;
+  std::string algorithm = "lbfgs";  ///< any gradient-based NLopt algorithm of NloptSolver
+};
+
+struct SmoothResult {
+  std::vector<Eigen::Vector2d> points_m;
+  bool smoothed = false;        ///< false: the input path was returned (see message)
+  bool collision_free = false;  ///< on the inflated grid
+  double max_curvature_inv_m = 0.0;
+  double min_clearance_m = 0.0;  ///< over the samples, from the raw map's distance field
+  opt::SolveStatus status = opt::SolveStatus::kNotSolved;
+  int evaluations = 0;
+  int attempts = 0;
+  double time_s = 0.0;
+  std::string message;
+};
+
+class PathSmoother {
+ public:
+  /// `raw` gives the distance field, `inflated` the collision check. Both must outlive
+  /// the smoother and have the same geometry.
+  PathSmoother(const OccupancyGrid& raw, const OccupancyGrid& inflated);
+
+  SmoothResult Smooth(const std::vector<Eigen::Vector2d>& path_m,
+                      const SmootherOptions& options = {}) const;
+
+  /// Distance (m) to the nearest obstacle at a world point, bilinear; 0 outside.
+  double Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
+  /// Every cell the polyline touches is free on the inflated grid.
+  bool CollisionFree(const std::vector<Eigen::Vector2d>& points_m) const;
+
+ private:
+  const OccupancyGrid& raw_;
+  const OccupancyGrid& inflated_;
+  std::vector<float> field_;
+};
+
+/// Evenly spaced points along a polyline, both ends included, spacing <= spacing_m.
+std::vector<Eigen::Vector2d> Resample(const std::vector<Eigen::Vector2d>& points_m,
+                                      double spacing_m);
+
+// ---- the reference trajectory (Eq. 7) -------------------------------------------
+
+struct ReferenceOptions {
+  double max_speed_mps = 1.1;  ///< cruise speed, <= the vehicle's v_max
+  double max_lateral_accel_mps2 = 1.0;
+  double max_accel_mps2 = 0.5;  ///< along the path, speeding up and slowing down
+  double dt_s = 1.0 / 30.0;     ///< the controller's period
+  double start_speed_mps = 0.0;
+  double end_speed_mps = 0.0;
+};
+
+/// One sample: the pose T_ref = (x, y, yaw) on SE(2) and the input u_ref = (v, omega).
+struct ReferencePoint {
+  double t_s = 0.0;
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;  ///< yaw unwrapped (continuous)
+  double v_mps = 0.0, omega_radps = 0.0;
+  double s_m = 0.0;  ///< arc length
+  double curvature_inv_m = 0.0;
+};
+
+/// Arc-length parameterization of the path, the speed profile (v <= max_speed,
+/// v^2 |kappa| <= max_lateral_accel, |dv/dt| <= max_accel, given end speeds),
+/// omega_ref = v kappa, sampled every dt_s. Throws std::invalid_argument for a path
+/// of fewer than 2 distinct points or non-positive limits (naming the field).
+std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& path_m,
+                                          const ReferenceOptions& options = {});
+
+/// CSV with header `t,x,y,yaw,v,omega` (the tracking issue's format), atomic write.
+void WriteReferenceCsv(const std::string& path, const std::vector<ReferencePoint>& ref);
+
+}  // namespace strnav::planning

@@ -1,0 +1,354 @@
+#include "strnav/planning/smoothing.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include "strnav/optimization/nlopt_backend.h"
+#include "strnav/planning/inflation.h"
+
+namespace strnav::planning {
+
+std::vector<Eigen::Vector2d> Resample(const std::vector<Eigen::Vector2d>& p, double spacing) {
+  if (p.size() < 2) return p;
+  std::vector<double> s(p.size(), 0.0);
+  for (size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i] - p[i - 1]).norm();
+  const double length = s.back();
+  if (length <= 0.0) return {p.front(), p.back()};
+  const int n = std::max(2, static_cast<int>(std::ceil(length / spacing)) + 1);
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(n);
+  size_t seg = 1;
+  for (int k = 0; k < n; ++k) {
+    const double sk = length * k / (n - 1);
+    while (seg + 1 < p.size() && s[seg] < sk) ++seg;
+    const double span = s[seg] - s[seg - 1];
+    const double a = span > 0.0 ? std::clamp((sk - s[seg - 1]) / span, 0.0, 1.0) : 0.0;
+    out.push_back((1.0 - a) * p[seg - 1] + a * p[seg]);
+  }
+  out.back() = p.back();
+  return out;
+}
+
+PathSmoother::PathSmoother(const OccupancyGrid& raw, const OccupancyGrid& inflated)
+    : raw_(raw), inflated_(inflated), field_(DistanceField(raw)) {}
+
+double PathSmoother::Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) const {
+  // Grid-frame coordinates in cells, then bilinear interpolation between centres.
+  const double c = std::cos(raw_.origin_yaw_rad()), s = std::sin(raw_.origin_yaw_rad());
+  const double dx = p.x() - raw_.origin_x_m(), dy = p.y() - raw_.origin_y_m();
+  const double res = raw_.resolution_m();
+  const double u = (c * dx + s * dy) / res - 0.5, v = (-s * dx + c * dy) / res - 0.5;
+  if (gradient) gradient->setZero();
+  if (!(u >= 0.0 && v >= 0.0 && u < raw_.width() - 1 && v < raw_.height() - 1)) return 0.0;
+  const int c0 = static_cast<int>(u), r0 = static_cast<int>(v);
+  const double fu = u - c0, fv = v - r0;
+  const auto f = [&](int cc, int rr) {
+    return static_cast<double>(field_[static_cast<size_t>(rr) * raw_.width() + cc]);
+  };
+  const double f00 = f(c0, r0), f10 = f(c0 + 1, r0), f01 = f(c0, r0 + 1), f11 = f(c0 + 1, r0 + 1);
+  const double value =
+      (1 - fu) * (1 - fv) * f00 + fu * (1 - fv) * f10 + (1 - fu) * fv * f01 + fu * fv * f11;
+  if (gradient) {
+    const double du = ((1 - fv) * (f10 - f00) + fv * (f11 - f01)) / res;  // per metre, grid x
+    const double dv = ((1 - fu) * (f01 - f00) + fu * (f11 - f10)) / res;
+    *gradient = Eigen::Vector2d(c * du - s * dv, s * du + c * dv);
+  }
+  return value;
+}
+
+bool PathSmoother::CollisionFree(const std::vector<Eigen::Vector2d>& pts) const {
+  const double step = 0.25 * inflated_.resolution_m();
+  auto free_at = [&](const Eigen::Vector2d& q) {
+    const auto cell = inflated_.WorldToCell(q.x(), q.y());
+    return cell && !inflated_.IsBlocked(*cell);
+  };
+  if (pts.empty() || !free_at(pts.front())) return false;
+  for (size_t i = 1; i < pts.size(); ++i) {
+    const Eigen::Vector2d d = pts[i] - pts[i - 1];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
+    for (int k = 1; k <= n; ++k) {
+      if (!free_at(pts[i - 1] + d * (static_cast<double>(k) / n))) return false;
+    }
+  }
+  return true;
+}
+
+SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
+                                  const SmootherOptions& o) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  SmoothResult out;
+  out.points_m = path;
+  out.collision_free = CollisionFree(path);
+  auto finish = [&]() {
+    out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double kmax = 0.0, dmin = std::numeric_limits<double>::infinity();
+    const auto& q = out.points_m;
+    for (size_t i = 0; i < q.size(); ++i) dmin = std::min(dmin, Clearance(q[i]));
+    for (size_t i = 1; i + 1 < q.size(); ++i) {
+      const Eigen::Vector2d a = q[i] - q[i - 1], b = q[i + 1] - q[i];
+      const double ds = 0.5 * (a.norm() + b.norm());
+      if (ds > 0.0) {
+        kmax = std::max(kmax, std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) / ds);
+      }
+    }
+    out.max_curvature_inv_m = kmax;
+    out.min_clearance_m = dmin;
+    return out;
+  };
+  const std::vector<Eigen::Vector2d> init = Resample(path, o.spacing_m);
+  const int n = static_cast<int>(init.size());
+  if (n < 3) {
+    out.message = "path too short to smooth";
+    return finish();
+  }
+  double length = 0.0;
+  for (int i = 1; i < n; ++i) length += (init[i] - init[i - 1]).norm();
+  const double h = length / (n - 1);
+
+  double w_clear = o.w_clearance, clearance = o.clearance_m;
+  opt::NloptSolver solver;
+  for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
+    out.attempts = attempt;
+    const int m = n - 2;
+    // Cost and gradient over all points (the fixed ends get a gradient we drop).
+    double w_curv = o.w_curvature;
+    auto eval = [&, w_clear, clearance](const opt::ConstVectorRef& z, double* f,
+                                        Eigen::VectorXd* grad) {
+      std::vector<Eigen::Vector2d> x(init);
+      for (int i = 0; i < m; ++i) x[i + 1] = Eigen::Vector2d(z[2 * i], z[2 * i + 1]);
+      std::vector<Eigen::Vector2d> g(n, Eigen::Vector2d::Zero());
+      double cost = 0.0;
+      for (int i = 0; i + 1 < n; ++i) {  // length
+        const Eigen::Vector2d e = x[i + 1] - x[i];
+        cost += o.w_length * e.squaredNorm() / h;
+        g[i + 1] += 2 * o.w_length * e / h;
+        g[i] -= 2 * o.w_length * e / h;
+      }
+      for (int i = 1; i + 1 < n; ++i) {
+        const Eigen::Vector2d sdd = x[i - 1] - 2 * x[i] + x[i + 1];
+        const double h2 = h * h;
+        // Bending: kappa^2 h = |sdd|^2 / h^3.
+        Eigen::Vector2d ds = 2 * o.w_smooth * sdd / (h2 * h);
+        cost += o.w_smooth * sdd.squaredNorm() / (h2 * h);
+        const double kappa = sdd.norm() / h2;
+        if (kappa > o.max_curvature_inv_m) {
+          const double excess = kappa - o.max_curvature_inv_m;
+          cost += w_curv * excess * excess * h;
+          ds += 2 * w_curv * excess * h * (sdd / sdd.norm()) / h2;
+        }
+        g[i - 1] += ds;
+        g[i] -= 2 * ds;
+        g[i + 1] += ds;
+        Eigen::Vector2d dgrad;
+        const double d = Clearance(x[i], &dgrad);
+        if (d < clearance) {
+          cost += w_clear * (clearance - d) * (clearance - d) * h;
+          g[i] -= 2 * w_clear * (clearance - d) * h * dgrad;
+        }
+      }
+      *f = cost;
+      if (grad) {
+        for (int i = 0; i < m; ++i) grad->segment<2>(2 * i) = g[i + 1];
+      }
+      return std::isfinite(cost);
+    };
+    opt::NlpProblem p;
+    p.x0.resize(2 * m);
+    for (int i = 0; i < m; ++i) p.x0.segment<2>(2 * i) = init[i + 1];
+    p.x_lower = Eigen::VectorXd::Constant(2 * m, -std::numeric_limits<double>::infinity());
+    p.x_upper = Eigen::VectorXd::Constant(2 * m, std::numeric_limits<double>::infinity());
+    p.objective = [&](const opt::ConstVectorRef& z, double* f) { return eval(z, f, nullptr); };
+    p.gradient = [&](const opt::ConstVectorRef& z, opt::VectorRef g) {
+      double f = 0.0;
+      Eigen::VectorXd gv(2 * m);
+      const bool ok = eval(z, &f, &gv);
+      g = gv;
+      return ok;
+    };
+    opt::NlpOptions no;
+    no.algorithm = o.algorithm;
+    no.max_iterations = o.max_iterations;
+    no.tolerance = 1e-6;
+    no.backend_options = {{"vector_storage", 10}};
+    // Continuation on the curvature penalty: each stage starts where the last ended,
+    // with a ten times heavier weight, so the limit is approached without the
+    // ill-conditioning of a heavy weight from the start.
+    opt::NlpSolution sol;
+    for (int stage = 0; stage < o.curvature_stages; ++stage) {
+      const opt::Error e = solver.Solve(p, no, &sol);
+      if (!e.ok()) {
+        out.message = "smoother: " + e.message;
+        return finish();
+      }
+      out.evaluations += sol.summary.function_evaluations;
+      if (sol.summary.status != opt::SolveStatus::kSolved &&
+          sol.summary.status != opt::SolveStatus::kMaxIterations) {
+        break;
+      }
+      p.x0 = sol.x;
+      w_curv *= 10.0;
+    }
+    out.status = sol.summary.status;
+    std::vector<Eigen::Vector2d> x(init);
+    for (int i = 0; i < m; ++i) x[i + 1] = sol.x.segment<2>(2 * i);
+    const bool usable = sol.summary.status == opt::SolveStatus::kSolved ||
+                        sol.summary.status == opt::SolveStatus::kMaxIterations;
+    if (usable && CollisionFree(x)) {
+      out.points_m = std::move(x);
+      out.smoothed = true;
+      out.collision_free = true;
+      out.message.clear();
+      return finish();
+    }
+    out.message = usable ? "smoothed path not collision-free; kept the pruned path"
+                         : std::string("NLopt: ") + opt::ToString(sol.summary.status);
+    w_clear *= 10.0;
+    clearance += 0.1;
+  }
+  return finish();
+}
+
+std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& path,
+                                          const ReferenceOptions& o) {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("reference: ") + name + " = " + std::to_string(v) +
+                                  " must be finite and > 0");
+    }
+  };
+  positive(o.max_speed_mps, "max_speed_mps");
+  positive(o.max_lateral_accel_mps2, "max_lateral_accel_mps2");
+  positive(o.max_accel_mps2, "max_accel_mps2");
+  positive(o.dt_s, "dt_s");
+  if (!(o.start_speed_mps >= 0.0) || !(o.end_speed_mps >= 0.0)) {
+    throw std::invalid_argument("reference: start/end speeds must be >= 0");
+  }
+  // Dense, even samples along the path.
+  const std::vector<Eigen::Vector2d> p = Resample(path, 0.05);
+  const int n = static_cast<int>(p.size());
+  if (n < 2 || (p.back() - p.front()).norm() + (n > 2 ? 1.0 : 0.0) == 0.0) {
+    throw std::invalid_argument("reference: the path needs at least 2 distinct points");
+  }
+  double length = 0.0;
+  for (int i = 1; i < n; ++i) length += (p[i] - p[i - 1]).norm();
+  if (length <= 0.0) throw std::invalid_argument("reference: the path has zero length");
+  const double h = length / (n - 1);
+  // Heading of each segment, unwrapped; curvature at each sample from the heading change.
+  std::vector<double> seg_yaw(n - 1);
+  for (int i = 0; i + 1 < n; ++i) {
+    const Eigen::Vector2d d = p[i + 1] - p[i];
+    seg_yaw[i] = std::atan2(d.y(), d.x());
+    if (i > 0) {
+      double delta = seg_yaw[i] - seg_yaw[i - 1];
+      delta = std::remainder(delta, 2.0 * M_PI);
+      seg_yaw[i] = seg_yaw[i - 1] + delta;
+    }
+  }
+  std::vector<double> yaw(n), kappa(n, 0.0), s(n), v(n);
+  for (int i = 0; i < n; ++i) {
+    s[i] = i * h;
+    if (i == 0) {
+      yaw[i] = seg_yaw[0];
+    } else if (i == n - 1) {
+      yaw[i] = seg_yaw[n - 2];
+    } else {
+      yaw[i] = 0.5 * (seg_yaw[i - 1] + seg_yaw[i]);
+      kappa[i] = (seg_yaw[i] - seg_yaw[i - 1]) / h;
+    }
+  }
+  if (n > 2) {  // the ends take their neighbour's curvature
+    kappa[0] = kappa[1];
+    kappa[n - 1] = kappa[n - 2];
+  }
+  // Smooth the curvature a little (a 5-sample moving average): the discrete path's
+  // vertices would otherwise make spikes that the speed profile overreacts to.
+  std::vector<double> k2(kappa);
+  for (int i = 0; i < n; ++i) {
+    double acc = 0.0;
+    int cnt = 0;
+    for (int j = std::max(0, i - 2); j <= std::min(n - 1, i + 2); ++j, ++cnt) acc += kappa[j];
+    k2[i] = acc / cnt;
+  }
+  kappa.swap(k2);
+  for (int i = 0; i < n; ++i) {
+    v[i] = o.max_speed_mps;
+    if (std::abs(kappa[i]) > 1e-9) {
+      v[i] = std::min(v[i], std::sqrt(o.max_lateral_accel_mps2 / std::abs(kappa[i])));
+    }
+  }
+  v[0] = std::min(v[0], o.start_speed_mps);
+  for (int i = 0; i + 1 < n; ++i) {
+    v[i + 1] = std::min(v[i + 1], std::sqrt(v[i] * v[i] + 2 * o.max_accel_mps2 * h));
+  }
+  v[n - 1] = std::min(v[n - 1], o.end_speed_mps);
+  for (int i = n - 1; i > 0; --i) {
+    v[i - 1] = std::min(v[i - 1], std::sqrt(v[i] * v[i] + 2 * o.max_accel_mps2 * h));
+  }
+  // Time at each sample (constant acceleration between samples).
+  std::vector<double> t(n, 0.0);
+  for (int i = 0; i + 1 < n; ++i) {
+    const double vm = v[i] + v[i + 1];
+    if (vm <= 1e-12) {
+      throw std::invalid_argument(
+          "reference: zero speed inside the path (start and end speeds "
+          "0 on a path shorter than one sample?)");
+    }
+    t[i + 1] = t[i] + 2 * h / vm;
+  }
+  // Sample every dt.
+  std::vector<ReferencePoint> out;
+  const double t_end = t.back();
+  const int steps = static_cast<int>(std::floor(t_end / o.dt_s + 1e-9));
+  int seg = 0;
+  for (int k = 0; k <= steps + 1; ++k) {
+    const double tk = std::min(k * o.dt_s, t_end);
+    while (seg + 1 < n - 1 && t[seg + 1] < tk) ++seg;
+    const double dt = t[seg + 1] - t[seg];
+    const double tau = std::clamp(tk - t[seg], 0.0, dt);
+    const double acc = dt > 0 ? (v[seg + 1] - v[seg]) / dt : 0.0;
+    const double ds = std::min(h, v[seg] * tau + 0.5 * acc * tau * tau);
+    const double a = ds / h;
+    ReferencePoint r;
+    r.t_s = tk;
+    r.s_m = s[seg] + ds;
+    r.x_m = (1 - a) * p[seg].x() + a * p[seg + 1].x();
+    r.y_m = (1 - a) * p[seg].y() + a * p[seg + 1].y();
+    r.yaw_rad = (1 - a) * yaw[seg] + a * yaw[seg + 1];
+    r.v_mps = v[seg] + acc * tau;
+    r.curvature_inv_m = (1 - a) * kappa[seg] + a * kappa[seg + 1];
+    r.omega_radps = r.v_mps * r.curvature_inv_m;
+    out.push_back(r);
+    if (tk >= t_end) break;
+  }
+  return out;
+}
+
+void WriteReferenceCsv(const std::string& path, const std::vector<ReferencePoint>& ref) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error(path + ": cannot open for writing");
+    f << "t,x,y,yaw,v,omega\n";
+    char line[256];
+    for (const ReferencePoint& r : ref) {
+      std::snprintf(line, sizeof(line), "%.4f,%.5f,%.5f,%.6f,%.5f,%.6f\n", r.t_s, r.x_m, r.y_m,
+                    r.yaw_rad, r.v_mps, r.omega_radps);
+      f << line;
+    }
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename the temporary file into place");
+  }
+}
+
+}  // namespace strnav::planning
