@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "strnav/optimization/atomic_file.h"
+
 namespace strnav::app {
 
 /// A bad command-line input: the CLI prints it and exits with code 2.
@@ -14,9 +16,7 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Writes `content` to `path` via `path.tmp` + rename; creates parent folders.
-/// Throws std::runtime_error naming the path.
-void WriteFileAtomic(const std::string& path, const std::string& content);
+using strnav::WriteFileAtomic;  // strnav/optimization/atomic_file.h
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 
 }  // namespace strnav::app

@@ -1,6 +1,7 @@
 # strnav::optimization — Lie groups, the problem interface, solver backends.
 strnav_add_module(optimization
   SOURCES
+    src/atomic_file.cc
     src/lie.cc
     src/lie_manifolds.cc
     src/qp_problem.cc

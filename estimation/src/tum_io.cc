@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "strnav/optimization/atomic_file.h"
+
 namespace strnav::estimation {
 
 std::vector<StampedPose> ReadTum(const std::string& path) {
@@ -48,26 +50,14 @@ std::vector<StampedPose> ReadTum(const std::string& path) {
 }
 
 void WriteTum(const std::string& path, const std::vector<StampedPose>& poses) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(path + ": cannot write (" + tmp + ")");
-    out << std::setprecision(9) << std::fixed;
-    for (const StampedPose& p : poses) {
-      const Eigen::Quaterniond& q = p.orientation;
-      out << p.t_s << ' ' << p.position.x() << ' ' << p.position.y() << ' ' << p.position.z() << ' '
-          << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
-    }
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
+  std::ostringstream out;
+  out << std::setprecision(9) << std::fixed;
+  for (const StampedPose& p : poses) {
+    const Eigen::Quaterniond& q = p.orientation;
+    out << p.t_s << ' ' << p.position.x() << ' ' << p.position.y() << ' ' << p.position.z() << ' '
+        << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename " + tmp);
-  }
+  WriteFileAtomic(path, out.str());
 }
 
 }  // namespace strnav::estimation

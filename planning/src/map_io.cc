@@ -10,6 +10,8 @@
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "strnav/optimization/atomic_file.h"
+
 namespace strnav::planning {
 namespace {
 
@@ -42,25 +44,6 @@ void CheckKeys(const YAML::Node& root, const std::string& file) {
       Fail(file,
            "line " + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key + "'");
     }
-  }
-}
-
-// Writes through a temporary file, then renames.
-void WriteAtomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) Fail(path, "cannot open for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      Fail(path, "write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    Fail(path, "cannot rename the temporary file into place");
   }
 }
 
@@ -153,8 +136,8 @@ void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid,
     << "\nmode: trinary\nresolution: " << grid.resolution_m() << "\norigin: [" << grid.origin_x_m()
     << ", " << grid.origin_y_m() << ", " << grid.origin_yaw_rad()
     << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.19\n";
-  WriteAtomic(image.string(), std::string(encoded.begin(), encoded.end()));
-  WriteAtomic(yaml_path, y.str());
+  WriteFileAtomic(image.string(), std::string(encoded.begin(), encoded.end()));
+  WriteFileAtomic(yaml_path, y.str());
 }
 
 OccupancyGrid LoadMovingAiMap(const std::string& path) {

@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "strnav/optimization/atomic_file.h"
+
 namespace strnav::planning {
 
 void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
@@ -57,14 +59,7 @@ void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
   }
   std::vector<uint8_t> encoded;
   if (!cv::imencode(".png", img, encoded)) throw std::runtime_error(png_path + ": cannot encode");
-  const std::string tmp = png_path + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(png_path + ": cannot open for writing");
-  const bool ok = std::fwrite(encoded.data(), 1, encoded.size(), f) == encoded.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), png_path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(png_path + ": write failed");
-  }
+  WriteFileAtomic(png_path, std::string(encoded.begin(), encoded.end()));
 }
 
 }  // namespace strnav::planning

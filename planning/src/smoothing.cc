@@ -7,6 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "strnav/optimization/atomic_file.h"
 #include "strnav/optimization/nlopt_backend.h"
 #include "strnav/planning/inflation.h"
 
@@ -328,27 +329,14 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
 }
 
 void WriteReferenceCsv(const std::string& path, const std::vector<ReferencePoint>& ref) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error(path + ": cannot open for writing");
-    f << "t,x,y,yaw,v,omega\n";
-    char line[256];
-    for (const ReferencePoint& r : ref) {
-      std::snprintf(line, sizeof(line), "%.4f,%.5f,%.5f,%.6f,%.5f,%.6f\n", r.t_s, r.x_m, r.y_m,
-                    r.yaw_rad, r.v_mps, r.omega_radps);
-      f << line;
-    }
-    f.flush();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
+  std::string csv = "t,x,y,yaw,v,omega\n";
+  char line[256];
+  for (const ReferencePoint& r : ref) {
+    std::snprintf(line, sizeof(line), "%.4f,%.5f,%.5f,%.6f,%.5f,%.6f\n", r.t_s, r.x_m, r.y_m,
+                  r.yaw_rad, r.v_mps, r.omega_radps);
+    csv += line;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename the temporary file into place");
-  }
+  WriteFileAtomic(path, csv);
 }
 
 }  // namespace strnav::planning
