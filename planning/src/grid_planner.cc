@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 namespace strnav::planning {
 namespace {
@@ -189,8 +190,17 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   const double turn_cost = improved ? o.turning_cost_m / grid_.resolution_m() : 0.0;
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
-  auto heap_less = [](const Node& a, const Node& b) {  // top = smallest f, then smallest h
-    return a.f > b.f || (a.f == b.f && a.h > b.h);
+  auto heap_less = [](const Node& a, const Node& b) {  // top = smallest key
+    return a.key > b.key;
+  };
+  // f >= 0, so its IEEE bits order like its value; the low 10 bits (about 1e-13
+  // relative) hold the heuristic's rank so that ties in f go to the node nearer the
+  // goal. Integer keys compare without the float compares' extra branches.
+  auto key = [](double f, double h) {
+    uint64_t bits;
+    std::memcpy(&bits, &f, sizeof(bits));
+    const uint64_t rank = static_cast<uint64_t>(std::min(1023.0, h * 0.25));
+    return (bits & ~uint64_t{1023}) | rank;
   };
 
   const int s = Index(start), goal_index = Index(goal);
@@ -200,7 +210,7 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   st_[s].dir = kNoDirection;
   st_[s].seen = gen;
   const float h0 = static_cast<float>(H(start.col, start.row, goal, o.heuristic));
-  heap_.push_back({h0, h0, s});
+  heap_.push_back({key(h0, h0), s});
   double next_los_h = std::numeric_limits<double>::infinity();
   int reached = -1;  // the node the path ends at (goal, or the node that sees it)
   bool limit = false;
@@ -257,7 +267,7 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
         st_[j].parent = i;
         st_[j].dir = static_cast<uint8_t>(d);
         const double h = H(here.col + kDc[d], here.row + kDr[d], goal, o.heuristic);
-        heap_.push_back({ng + h, static_cast<float>(h), j});
+        heap_.push_back({key(ng + h, h), j});
         std::push_heap(heap_.begin(), heap_.end(), heap_less);
       }
     }

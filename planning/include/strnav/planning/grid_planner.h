@@ -115,8 +115,7 @@ class GridPlanner {
 
  private:
   struct Node {
-    double f;  // G + H
-    float h;   // ties in f go to the node nearer the goal
+    uint64_t key;  // f = G + H, with ties to the smaller H (see Plan)
     int index;
   };
   int Index(const CellIndex& c) const { return (c.row + 1) * stride_ + (c.col + 1); }
