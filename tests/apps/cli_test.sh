@@ -3,6 +3,7 @@
 # and a failed run leaves no output file behind.
 set -u
 strnav="$1"
+source_dir="$2"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -34,4 +35,30 @@ if [ "$(id -u)" -ne 0 ]; then
   expect 1 "cannot" -- "$strnav" bench qp --random --problems 4 --json "$tmp/ro/qp.json"
 fi
 expect 1 "cannot" -- "$strnav" bench qp --random --problems 4 --json "/proc/strnav/qp.json"
+
+# Planning: bad input exits 2 naming the problem; a good query writes its files.
+map="$source_dir/data/maps/demo.yaml"
+expect 2 "occupied" -- "$strnav" plan --map "$map" --start 5,20 --goal 55,28
+expect 2 "outside the map" -- "$strnav" plan --map "$map" --start -3,20 --goal 55,28
+expect 2 "expected x,y" -- "$strnav" plan --map "$map" --start 5 --goal 55,28
+expect 2 "expected x,y" -- "$strnav" plan --map "$map" --start 5,nan --goal 55,28
+expect 2 "not found" -- "$strnav" plan --map "$tmp/none.yaml" --start 5,20 --goal 55,28
+expect 2 "baseline or improved" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner fast
+printf 'image: demo.png\nresolution: 0\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n' > "$tmp/bad.yaml"
+expect 2 "resolution" -- "$strnav" plan --map "$tmp/bad.yaml" --start 12,20 --goal 55,28
+expect 0 "smoothing: done" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --smooth \
+  --reference "$tmp/ref.csv" --out "$tmp/path.csv" --png "$tmp/plan.png"
+head -1 "$tmp/ref.csv" | grep -q '^t,x,y,yaw,v,omega$' || { echo "FAIL: reference header"; fail=1; }
+head -1 "$tmp/path.csv" | grep -q '^x_m,y_m$' || { echo "FAIL: path header"; fail=1; }
+[ -s "$tmp/plan.png" ] || { echo "FAIL: no plan.png"; fail=1; }
+ls "$tmp" | grep -q '\.tmp$' && { echo "FAIL: temporary files left"; fail=1; }
+expect 0 "wrote" -- "$strnav" map demo --out "$tmp/demo.yaml"
+cmp -s "$tmp/demo.png" "$source_dir/data/maps/demo.png" || { echo "FAIL: demo map differs from the shipped one"; fail=1; }
+arena="${STRNAV_DATA_DIR:-$source_dir/../shared/data}/movingai/arena.map"
+if [ -f "$arena" ]; then
+  expect 0 "0 failed" -- "$strnav" bench movingai --map "$arena" --scen "$arena.scen"
+  expect 2 "expected 'version 1'" -- "$strnav" bench movingai --map "$arena" --scen "$map"
+else
+  echo "skip: missing data file $arena"
+fi
 exit $fail
