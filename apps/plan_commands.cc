@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
-#include <random>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -185,7 +184,8 @@ struct PlanningBenchArgs {
 nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs& a,
                            const std::string& png) {
   const OccupancyGrid raw = LoadAnyMap(map_path);
-  const OccupancyGrid grid = planning::Inflate(raw, LoadVehicle(a.vehicle).half_width_m);
+  const double inflation_m = LoadVehicle(a.vehicle).half_width_m;
+  const OccupancyGrid grid = planning::Inflate(raw, inflation_m);
   std::vector<std::pair<CellIndex, CellIndex>> queries;
   try {
     queries = planning::DrawQueries(grid, a.queries, a.seed, a.min_distance_m);
@@ -196,7 +196,7 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
   nlohmann::json out = {{"map", map_path},
                         {"queries", a.queries},
                         {"seed", a.seed},
-                        {"inflation_m", LoadVehicle(a.vehicle).half_width_m},
+                        {"inflation_m", inflation_m},
                         {"turning_cost_m", a.turning_cost_m}};
   fmt::print("\nB1 planning on {} ({} queries, seed {}, >= {} m apart)\n", map_path, a.queries,
              a.seed, a.min_distance_m);
