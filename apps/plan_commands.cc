@@ -111,7 +111,8 @@ struct PlanArgs {
 
 int RunPlan(const PlanArgs& a) {
   const OccupancyGrid raw = LoadAnyMap(a.map);
-  const double radius = a.inflation_m >= 0 ? a.inflation_m : LoadVehicle(a.vehicle).half_width_m;
+  const vehicle::VehicleConfig vc = LoadVehicle(a.vehicle);
+  const double radius = a.inflation_m >= 0 ? a.inflation_m : vc.half_width_m;
   const OccupancyGrid grid = planning::Inflate(raw, radius);
   const Eigen::Vector2d s = ParsePoint(a.start, "start"), g = ParsePoint(a.goal, "goal");
   GridPlanner planner(grid);
@@ -130,7 +131,6 @@ int RunPlan(const PlanArgs& a) {
       r.summary.expansions, r.summary.total_time_s * 1e3);
   std::vector<Eigen::Vector2d> path = r.points_m;
   std::vector<planning::MapPolyline> lines = {{r.points_m, {220, 30, 30}, 2, a.planner}};
-  const vehicle::VehicleConfig vc = LoadVehicle(a.vehicle);
   if (a.smooth) {
     const planning::PathSmoother smoother(raw, grid);
     planning::SmootherOptions so;
