@@ -1,5 +1,7 @@
 #include "bench_qp.h"
 
+#include "stats.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,15 +19,6 @@ namespace {
 
 using opt::QpSolution;
 using opt::SolveStatus;
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
 
 // Outcome tally of one backend.
 struct Tally {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "output.h"
+#include "stats.h"
 #include "strnav/planning/demo_map.h"
 #include "strnav/planning/grid_planner.h"
 #include "strnav/planning/inflation.h"
@@ -82,23 +83,9 @@ PlannerOptions Options(const std::string& name, double turning_cost_m) {
   return o;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Mean(const std::vector<double>& v) {
-  if (v.empty()) return std::nan("");
-  double s = 0.0;
-  for (double x : v) s += x;
-  return s / v.size();
-}
-
-void WritePathCsv(const std::string& path, const PlanResult& r) {
+void WritePathCsv(const std::string& path, const std::vector<Eigen::Vector2d>& points_m) {
   std::string csv = "x_m,y_m\n";
-  for (const auto& p : r.points_m) csv += fmt::format("{:.4f},{:.4f}\n", p.x(), p.y());
+  for (const auto& p : points_m) csv += fmt::format("{:.4f},{:.4f}\n", p.x(), p.y());
   WriteFileAtomic(path, csv);
 }
 
@@ -156,9 +143,7 @@ int RunPlan(const PlanArgs& a) {
                ref.back().t_s, ro.dt_s, a.reference);
   }
   if (!a.out_csv.empty()) {
-    PlanResult shown = r;
-    shown.points_m = path;
-    WritePathCsv(a.out_csv, shown);
+    WritePathCsv(a.out_csv, path);
   }
   if (!a.png.empty()) planning::RenderMapPng(a.png, raw, lines, &grid);
   if (!a.json.empty()) {
@@ -237,16 +222,17 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
       if (q == 0) drawn.push_back({points, colors[color], 2, name});
     }
     ++color;
-    out["planners"][name] = {{"path_length_m", Mean(length)},
-                             {"turning_angle_deg", Mean(turn)},
-                             {"inflection_points", Mean(inflect)},
-                             {"planning_time_ms", {{"mean", Mean(ms)}, {"median", Median(ms)}}},
-                             {"mean_expansions", Mean(expansions)},
-                             {"success", success}};
+    out["planners"][name] = {
+        {"path_length_m", Mean(length)},
+        {"turning_angle_deg", Mean(turn)},
+        {"inflection_points", Mean(inflect)},
+        {"planning_time_ms", {{"mean", Mean(ms)}, {"median", Percentile(ms, 0.5)}}},
+        {"mean_expansions", Mean(expansions)},
+        {"success", success}};
     if (smooth) out["planners"][name]["smoothed"] = smoothed;
     fmt::print("{:<18}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
-               Mean(length), Mean(turn), Mean(inflect), Mean(ms), Median(ms), Mean(expansions),
-               success, a.queries);
+               Mean(length), Mean(turn), Mean(inflect), Mean(ms), Percentile(ms, 0.5),
+               Mean(expansions), success, a.queries);
   }
   if (!png.empty()) {
     planning::RenderMapPng(png, raw, drawn, &grid);
@@ -315,12 +301,12 @@ int RunMovingAi(const MovingAiArgs& a) {
                             {"failed", failed},
                             {"max_abs_length_error", max_err},
                             {"mean_query_us", Mean(us)},
-                            {"median_query_us", Median(us)},
+                            {"median_query_us", Percentile(us, 0.5)},
                             {"mean_expansions", expansions / std::max<size_t>(1, scen.size())}};
   fmt::print(
       "B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
       "mean {:.1f} us, median {:.1f} us, mean expansions {:.0f}\n",
-      a.map, scen.size(), failed, max_err, Mean(us), Median(us),
+      a.map, scen.size(), failed, max_err, Mean(us), Percentile(us, 0.5),
       j["mean_expansions"].get<double>());
   if (!a.json.empty()) WriteJsonAtomic(a.json, j);
   return failed == 0 && max_err <= 1e-4 ? 0 : 1;

@@ -56,7 +56,7 @@ struct ActiveSetQpSolver::Workspace {
   std::vector<int> active;  // constraint indices, in R's column order
   std::vector<char> is_active;
   Eigen::VectorXd u;  // multipliers of the active constraints (size n + 1)
-  Eigen::VectorXd x, d, z, r, np, Ax, slack;
+  Eigen::VectorXd x, d, z, r, np;
   int q = 0;
   // Warm start memory: keys of the active inequalities of the last solve.
   std::vector<long> last_active_keys;

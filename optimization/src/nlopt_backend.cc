@@ -39,7 +39,7 @@ struct Context {
   nlopt_opt opt;
   std::vector<int> ineq_rows, eq_rows;  // constraint indices per NLopt constraint block
   std::vector<int> ineq_sign;           // +1: c - c_upper <= 0, -1: c_lower - c <= 0
-  Eigen::VectorXd c, jac_values, grad;
+  Eigen::VectorXd c, jac_values;
   Eigen::MatrixXd jac;  // m x n dense
   int evaluations = 0;
   bool failed = false;
