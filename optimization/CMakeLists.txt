@@ -11,5 +11,6 @@ strnav_add_module(optimization
     src/nlopt_backend.cc
     src/solver_registry.cc
     src/random_qp.cc
+    src/ltv_mpc.cc
   PUBLIC_DEPS Eigen3::Eigen Ceres::ceres
   PRIVATE_DEPS PkgConfig::IPOPT NLopt::nlopt fmt::fmt)

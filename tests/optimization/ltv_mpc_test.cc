@@ -1,0 +1,159 @@
+#include "strnav/optimization/ltv_mpc.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <Eigen/Cholesky>
+
+#include "strnav/optimization/active_set_qp.h"
+
+namespace strnav::opt {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Eigen::MatrixXd RandomMatrix(std::mt19937_64& rng, int r, int c, double scale) {
+  std::normal_distribution<double> n(0.0, scale);
+  Eigen::MatrixXd m(r, c);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < c; ++j) m(i, j) = n(rng);
+  return m;
+}
+
+Eigen::MatrixXd RandomSpd(std::mt19937_64& rng, int n) {
+  const Eigen::MatrixXd m = RandomMatrix(rng, n, n, 1.0);
+  return m * m.transpose() + 0.5 * Eigen::MatrixXd::Identity(n, n);
+}
+
+// A random LTV problem with every feature on: affine terms, per-step Q, offsets,
+// R_delta, input bounds and coupling rows like |omega| <= k v.
+LtvMpcProblem RandomProblem(uint64_t seed, int N = 8, int nx = 3, int nu = 2) {
+  std::mt19937_64 rng(seed);
+  LtvMpcProblem p;
+  p.x0 = RandomMatrix(rng, nx, 1, 1.0);
+  for (int k = 0; k < N; ++k) {
+    p.A.push_back(Eigen::MatrixXd::Identity(nx, nx) + RandomMatrix(rng, nx, nx, 0.1));
+    p.B.push_back(RandomMatrix(rng, nx, nu, 0.3));
+    p.c.push_back(RandomMatrix(rng, nx, 1, 0.05));
+    p.Q.push_back(RandomSpd(rng, nx));
+    p.offset.push_back(RandomMatrix(rng, nu, 1, 0.2));
+  }
+  p.R = RandomSpd(rng, nu) * 0.1;
+  p.R_delta = RandomSpd(rng, nu) * 0.3;
+  p.previous_input = RandomMatrix(rng, nu, 1, 0.2);
+  p.input_lower = Eigen::VectorXd::Constant(nu, -0.4);
+  p.input_upper = Eigen::VectorXd::Constant(nu, 0.5);
+  p.input_rows = Eigen::MatrixXd::Zero(2, nu);
+  p.input_rows(0, 0) = -0.8;  // omega - 0.8 v <= 0.1 and -omega - 0.8 v <= 0.1
+  p.input_rows(0, 1) = 1.0;
+  p.input_rows(1, 0) = -0.8;
+  p.input_rows(1, 1) = -1.0;
+  p.input_rows_lower = Eigen::VectorXd::Constant(2, -kInf);
+  p.input_rows_upper = Eigen::VectorXd::Constant(2, 0.1);
+  return p;
+}
+
+TEST(LtvMpc, CondensedObjectiveEqualsTheSimulatedCost) {
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const LtvMpcProblem p = RandomProblem(seed);
+    for (MpcVariables v : {MpcVariables::kInputs, MpcVariables::kIncrements}) {
+      QpProblem qp;
+      ASSERT_TRUE(Condense(p, v, &qp).ok());
+      ASSERT_TRUE(Validate(qp).ok()) << Validate(qp).message;
+      std::mt19937_64 rng(seed + 100);
+      const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(qp.num_variables());
+      const auto u_of = [&](const Eigen::VectorXd& z) {
+        Eigen::VectorXd w = ActualInputs(p, v, z);
+        for (int k = 0; k < p.horizon(); ++k) w.segment(k * 2, 2) -= p.offset[k];
+        return w;
+      };
+      const double j0 = MpcCost(p, u_of(z0));
+      for (int trial = 0; trial < 20; ++trial) {
+        const Eigen::VectorXd z = RandomMatrix(rng, qp.num_variables(), 1, 1.0);
+        const double expect = MpcCost(p, u_of(z)) - j0;
+        EXPECT_NEAR(qp.Objective(z), expect, 1e-9 * (1.0 + std::abs(expect)));
+      }
+    }
+  }
+}
+
+TEST(LtvMpc, InputAndIncrementFormsHaveTheSameOptimum) {
+  for (uint64_t seed = 11; seed <= 20; ++seed) {
+    const LtvMpcProblem p = RandomProblem(seed, 12);
+    Eigen::VectorXd w[2];
+    int active[2] = {0, 0};
+    for (int i = 0; i < 2; ++i) {
+      const MpcVariables v = i == 0 ? MpcVariables::kInputs : MpcVariables::kIncrements;
+      QpProblem qp;
+      ASSERT_TRUE(Condense(p, v, &qp).ok());
+      ActiveSetQpSolver solver;
+      QpSolution sol;
+      ASSERT_TRUE(solver.Solve(qp, {}, &sol).ok());
+      ASSERT_EQ(sol.summary.status, SolveStatus::kSolved) << sol.summary.BriefReport();
+      w[i] = ActualInputs(p, v, sol.z);
+      active[i] = sol.summary.active_constraints;
+    }
+    EXPECT_LT((w[0] - w[1]).lpNorm<Eigen::Infinity>(), 1e-7) << "seed " << seed;
+    EXPECT_GT(active[0], 0) << "the bounds should bind on these problems";
+    // The actual inputs respect the bounds and the coupling rows.
+    for (int k = 0; k < p.horizon(); ++k) {
+      const Eigen::Vector2d wk = w[0].segment<2>(2 * k);
+      EXPECT_GE(wk.minCoeff(), -0.4 - 1e-9);
+      EXPECT_LE(wk.maxCoeff(), 0.5 + 1e-9);
+      EXPECT_LE((p.input_rows * wk).maxCoeff(), 0.1 + 1e-9);
+    }
+  }
+}
+
+TEST(LtvMpc, UnconstrainedOptimumHasZeroGradientOfTheCost) {
+  LtvMpcProblem p = RandomProblem(7, 10);
+  p.input_lower.resize(0);
+  p.input_upper.resize(0);
+  p.input_rows.resize(0, 2);
+  QpProblem qp;
+  ASSERT_TRUE(Condense(p, MpcVariables::kInputs, &qp).ok());
+  EXPECT_EQ(qp.num_rows(), 0);
+  const Eigen::VectorXd z = qp.H.ldlt().solve(-qp.g);
+  // Central differences of the simulated cost vanish at the optimum.
+  for (int i = 0; i < z.size(); ++i) {
+    Eigen::VectorXd a = z, b = z;
+    a[i] += 1e-5;
+    b[i] -= 1e-5;
+    EXPECT_NEAR((MpcCost(p, a) - MpcCost(p, b)) / 2e-5, 0.0, 1e-6);
+  }
+}
+
+TEST(LtvMpc, ValidationNamesTheField) {
+  LtvMpcProblem p = RandomProblem(3);
+  QpProblem qp;
+  LtvMpcProblem bad = p;
+  bad.B[3] = Eigen::MatrixXd::Zero(3, 3);
+  EXPECT_NE(Condense(bad, MpcVariables::kInputs, &qp).message.find("B[3] is 3x3"),
+            std::string::npos);
+  bad = p;
+  bad.A[2](1, 1) = NAN;
+  EXPECT_EQ(Validate(bad).code, ErrorCode::kNonFinite);
+  EXPECT_NE(Validate(bad).message.find("A[2]"), std::string::npos);
+  bad = p;
+  bad.input_lower[1] = 1.0;
+  EXPECT_EQ(Validate(bad).code, ErrorCode::kInvalidBounds);
+  EXPECT_NE(Validate(bad).message.find("input_lower[1]"), std::string::npos);
+  bad = p;
+  bad.previous_input.resize(0);
+  EXPECT_NE(Validate(bad).message.find("previous_input"), std::string::npos);
+  bad = p;
+  bad.Q.resize(3);
+  EXPECT_NE(Validate(bad).message.find("Q must hold 1 or N"), std::string::npos);
+  bad = p;
+  bad.A.clear();
+  bad.B.clear();
+  EXPECT_EQ(Validate(bad).code, ErrorCode::kDimensionMismatch);
+  bad = p;
+  bad.offset.pop_back();
+  EXPECT_NE(Validate(bad).message.find("offset"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace strnav::opt
