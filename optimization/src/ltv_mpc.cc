@@ -45,7 +45,8 @@ Error CheckBounds(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const st
 }
 
 bool NeedsPreviousInput(const LtvMpcProblem& p, MpcVariables v) {
-  return p.R_delta.size() > 0 || v == MpcVariables::kIncrements;
+  return p.R_delta.size() > 0 || v == MpcVariables::kIncrements || p.increment_lower.size() > 0 ||
+         p.increment_upper.size() > 0;
 }
 
 const Eigen::MatrixXd& QAt(const LtvMpcProblem& p, int k) {  // Q of x_k, k = 1..N
@@ -103,6 +104,13 @@ Error Validate(const LtvMpcProblem& p, MpcVariables variables) {
   }
   if (p.input_lower.size() > 0 || p.input_upper.size() > 0) {
     if (Error e = CheckBounds(p.input_lower, p.input_upper, "input_lower", "input_upper", nu);
+        !e.ok()) {
+      return e;
+    }
+  }
+  if (p.increment_lower.size() > 0 || p.increment_upper.size() > 0) {
+    if (Error e = CheckBounds(p.increment_lower, p.increment_upper, "increment_lower",
+                              "increment_upper", nu);
         !e.ok()) {
       return e;
     }
@@ -176,6 +184,7 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
   g *= 2.0;
 
   const bool has_bounds = p.input_lower.size() > 0;
+  const bool has_increment_bounds = p.increment_lower.size() > 0;
   const int r = static_cast<int>(p.input_rows.rows());
   if (variables == MpcVariables::kInputs) {
     qp->H = std::move(H);
@@ -192,14 +201,26 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
       qp->lower_x.resize(0);
       qp->upper_x.resize(0);
     }
-    qp->A.setZero(N * r, n);
-    qp->lower_a.resize(N * r);
-    qp->upper_a.resize(N * r);
-    for (int k = 0; k < N && r > 0; ++k) {
-      const Eigen::VectorXd go = p.input_rows * OffsetAt(p, k);
-      qp->A.block(k * r, k * nu, r, nu) = p.input_rows;
-      qp->lower_a.segment(k * r, r) = p.input_rows_lower - go;
-      qp->upper_a.segment(k * r, r) = p.input_rows_upper - go;
+    const int ni = has_increment_bounds ? nu : 0, rows = r + ni;
+    qp->A.setZero(N * rows, n);
+    qp->lower_a.resize(N * rows);
+    qp->upper_a.resize(N * rows);
+    for (int k = 0; k < N; ++k) {
+      const int row = k * rows;
+      if (r > 0) {
+        const Eigen::VectorXd go = p.input_rows * OffsetAt(p, k);
+        qp->A.block(row, k * nu, r, nu) = p.input_rows;
+        qp->lower_a.segment(row, r) = p.input_rows_lower - go;
+        qp->upper_a.segment(row, r) = p.input_rows_upper - go;
+      }
+      if (ni > 0) {  // w_k - w_{k-1} = u_k - u_{k-1} + e_k
+        const Eigen::VectorXd e_k = k == 0 ? Eigen::VectorXd(OffsetAt(p, 0) - p.previous_input)
+                                           : Eigen::VectorXd(OffsetAt(p, k) - OffsetAt(p, k - 1));
+        qp->A.block(row + r, k * nu, nu, nu).setIdentity();
+        if (k > 0) qp->A.block(row + r, (k - 1) * nu, nu, nu) = -Eigen::MatrixXd::Identity(nu, nu);
+        qp->lower_a.segment(row + r, nu) = p.increment_lower - e_k;
+        qp->upper_a.segment(row + r, nu) = p.increment_upper - e_k;
+      }
     }
     return Error::Ok();
   }
@@ -218,8 +239,17 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
     qp->g.segment(k * nu, nu) = acc;
   }
   qp->H = std::move(H);
-  qp->lower_x.resize(0);
-  qp->upper_x.resize(0);
+  if (has_increment_bounds) {  // z is the increment itself
+    qp->lower_x.resize(n);
+    qp->upper_x.resize(n);
+    for (int k = 0; k < N; ++k) {
+      qp->lower_x.segment(k * nu, nu) = p.increment_lower;
+      qp->upper_x.segment(k * nu, nu) = p.increment_upper;
+    }
+  } else {
+    qp->lower_x.resize(0);
+    qp->upper_x.resize(0);
+  }
   const int rows_per_step = (has_bounds ? nu : 0) + r;
   qp->A.setZero(N * rows_per_step, n);
   qp->lower_a.resize(N * rows_per_step);

@@ -42,7 +42,7 @@ LtvMpcProblem RandomProblem(uint64_t seed, int N = 8, int nx = 3, int nu = 2) {
   }
   p.R = RandomSpd(rng, nu) * 0.1;
   p.R_delta = RandomSpd(rng, nu) * 0.3;
-  p.previous_input = RandomMatrix(rng, nu, 1, 0.2);
+  p.previous_input = Eigen::VectorXd::Constant(nu, 0.05);  // inside every constraint
   p.input_lower = Eigen::VectorXd::Constant(nu, -0.4);
   p.input_upper = Eigen::VectorXd::Constant(nu, 0.5);
   p.input_rows = Eigen::MatrixXd::Zero(2, nu);
@@ -52,6 +52,8 @@ LtvMpcProblem RandomProblem(uint64_t seed, int N = 8, int nx = 3, int nu = 2) {
   p.input_rows(1, 1) = -1.0;
   p.input_rows_lower = Eigen::VectorXd::Constant(2, -kInf);
   p.input_rows_upper = Eigen::VectorXd::Constant(2, 0.1);
+  p.increment_lower = Eigen::VectorXd::Constant(nu, -0.15);
+  p.increment_upper = Eigen::VectorXd::Constant(nu, 0.15);
   return p;
 }
 
@@ -103,7 +105,23 @@ TEST(LtvMpc, InputAndIncrementFormsHaveTheSameOptimum) {
       EXPECT_GE(wk.minCoeff(), -0.4 - 1e-9);
       EXPECT_LE(wk.maxCoeff(), 0.5 + 1e-9);
       EXPECT_LE((p.input_rows * wk).maxCoeff(), 0.1 + 1e-9);
+      const Eigen::Vector2d prev = k == 0 ? Eigen::Vector2d(p.previous_input)
+                                          : Eigen::Vector2d(w[0].segment<2>(2 * (k - 1)));
+      EXPECT_LE((wk - prev).lpNorm<Eigen::Infinity>(), 0.15 + 1e-9);
     }
+  }
+}
+
+TEST(LtvMpc, AnUnreachablePreviousInputIsInfeasible) {
+  LtvMpcProblem p = RandomProblem(5);
+  p.previous_input << 1.0, 0.0;  // above input_upper = 0.5, one step moves at most 0.15
+  for (MpcVariables v : {MpcVariables::kInputs, MpcVariables::kIncrements}) {
+    QpProblem qp;
+    ASSERT_TRUE(Condense(p, v, &qp).ok());
+    ActiveSetQpSolver solver;
+    QpSolution sol;
+    ASSERT_TRUE(solver.Solve(qp, {}, &sol).ok());
+    EXPECT_EQ(sol.summary.status, SolveStatus::kInfeasible);
   }
 }
 
@@ -112,6 +130,8 @@ TEST(LtvMpc, UnconstrainedOptimumHasZeroGradientOfTheCost) {
   p.input_lower.resize(0);
   p.input_upper.resize(0);
   p.input_rows.resize(0, 2);
+  p.increment_lower.resize(0);
+  p.increment_upper.resize(0);
   QpProblem qp;
   ASSERT_TRUE(Condense(p, MpcVariables::kInputs, &qp).ok());
   EXPECT_EQ(qp.num_rows(), 0);
@@ -150,6 +170,9 @@ TEST(LtvMpc, ValidationNamesTheField) {
   bad.A.clear();
   bad.B.clear();
   EXPECT_EQ(Validate(bad).code, ErrorCode::kDimensionMismatch);
+  bad = p;
+  bad.increment_upper[0] = -1.0;
+  EXPECT_NE(Validate(bad).message.find("increment_lower[0]"), std::string::npos);
   bad = p;
   bad.offset.pop_back();
   EXPECT_NE(Validate(bad).message.find("offset"), std::string::npos);

@@ -9,7 +9,10 @@
 //   J = sum_{k=1..N} x_k' Q_k x_k  +  sum_{k=0..N-1} u_k' R u_k
 //     + sum_{k=0..N-1} (w_k - w_{k-1})' R_delta (w_k - w_{k-1}),   w_{-1} = previous input
 // subject to  input_lower <= w_k <= input_upper  and
-//             input_rows_lower <= G w_k <= input_rows_upper     (every k).
+//             input_rows_lower <= G w_k <= input_rows_upper     (every k)
+//             increment_lower <= w_k - w_{k-1} <= increment_upper (every k; optional,
+//             e.g. an acceleration limit: with w_{-1} outside what one step can
+//             leave, the problem is infeasible).
 // The R_delta term is the input-increment augmentation of the paper (its Eqs. for the
 // augmented state [xi_k; u~_{k-1}] and the increments Delta u_k); with R_delta empty
 // the problem is the plain MPC.
@@ -50,6 +53,8 @@ struct LtvMpcProblem {
   Eigen::MatrixXd input_rows;           ///< G, r x nu (r may be 0)
   Eigen::VectorXd input_rows_lower;     ///< r
   Eigen::VectorXd input_rows_upper;     ///< r
+  Eigen::VectorXd increment_lower;      ///< nu, may be -inf; empty: none
+  Eigen::VectorXd increment_upper;      ///< nu, may be +inf; empty: none
 
   int horizon() const { return static_cast<int>(A.size()); }
   int num_states() const { return static_cast<int>(x0.size()); }
