@@ -12,6 +12,7 @@
 #include "output.h"
 #include "plan_commands.h"
 #include "strnav/optimization/solver_registry.h"
+#include "track_commands.h"
 
 namespace {
 
@@ -86,6 +87,7 @@ int main(int argc, char** argv) {
   });
 
   strnav::app::AddPlanCommands(app, *bench, &action);
+  strnav::app::AddTrackCommands(app, *bench, &action);
 
   CLI::App* solvers = app.add_subcommand("solvers", "List the registered solver backends");
   solvers->callback([&action] {

@@ -1,6 +1,6 @@
 # strnav::vehicle — vehicle models, simulator, tracking controllers.
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(vehicle
-  SOURCES src/ackermann.cc src/vehicle_config.cc src/models.cc src/plant.cc src/yaml_util.cc src/reference.cc
+  SOURCES src/ackermann.cc src/vehicle_config.cc src/models.cc src/plant.cc src/yaml_util.cc src/reference.cc src/tracking_base.cc src/agmpc.cc src/agmpc_nlp.cc src/closed_loop.cc
   PUBLIC_DEPS strnav::optimization
   PRIVATE_DEPS yaml-cpp)

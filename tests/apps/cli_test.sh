@@ -61,4 +61,22 @@ if [ -f "$arena" ]; then
 else
   echo "skip: missing data file $arena"
 fi
+
+# Tracking: bad input exits 2 naming it, leaving no output; a good run writes its files.
+expect 2 "cannot open" -- "$strnav" track --trajectory "$tmp/none.csv" --out "$tmp/trk_bad"
+printf 't,x,y\n0,0,0\n' > "$tmp/bad_ref.csv"
+expect 2 "bad_ref.csv:1: expected the header" -- "$strnav" track --trajectory "$tmp/bad_ref.csv" --out "$tmp/trk_bad"
+printf 'plant:\n  delay: 1\n' > "$tmp/bad_profile.yaml"
+expect 2 "unknown key 'plant.delay'" -- "$strnav" track --profile "$tmp/bad_profile.yaml" --out "$tmp/trk_bad"
+printf 'q: [1, 2]\n' > "$tmp/bad_ctrl.yaml"
+expect 2 "needs 3 numbers" -- "$strnav" track --config "$tmp/bad_ctrl.yaml" --out "$tmp/trk_bad"
+printf 'solver: nope\n' > "$tmp/bad_solver.yaml"
+expect 2 "nope" -- "$strnav" track --config "$tmp/bad_solver.yaml" --out "$tmp/trk_bad"
+expect 2 "controller" -- "$strnav" track --controller pid
+[ -e "$tmp/trk_bad" ] && { echo "FAIL: track wrote output on bad input"; fail=1; }
+expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --speed 1.0 --out "$tmp/trk"
+for f in track.csv summary.json; do
+  [ -s "$tmp/trk/$f" ] || { echo "FAIL: track did not write $f"; fail=1; }
+done
+grep -q '"rmse_crosstrack_m"' "$tmp/trk/summary.json" || { echo "FAIL: summary lacks rmse"; fail=1; }
 exit $fail

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.h"
+
 #include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/vehicle_config.h"
 
@@ -50,14 +52,8 @@ namespace strnav::vehicle {
 namespace {
 
 std::string ConfigError(const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / "strnav_vehicle_test.yaml";
-  std::ofstream(p) << text;
-  try {
-    LoadVehicleConfig(p.string());
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+  return test::ErrorOf(text, "strnav_vehicle_test.yaml",
+                       [](const std::string& f) { LoadVehicleConfig(f); });
 }
 
 TEST(VehicleConfig, ShippedDefaultsLoad) {

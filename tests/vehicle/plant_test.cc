@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.h"
+
 namespace strnav::vehicle {
 namespace {
 
@@ -40,14 +42,8 @@ TEST(Profile, ShippedFilesEqualTheBuiltInProfiles) {
 }
 
 std::string ProfileError(const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / "strnav_profile_test.yaml";
-  std::ofstream(p) << text;
-  try {
-    LoadProfile(p.string());
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+  return test::ErrorOf(text, "strnav_profile_test.yaml",
+                       [](const std::string& f) { LoadProfile(f); });
 }
 
 TEST(Profile, BadFilesNameKeyAndLine) {

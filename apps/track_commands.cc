@@ -1,0 +1,386 @@
+#include "track_commands.h"
+
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "output.h"
+#include "plot.h"
+#include "stats.h"
+#include "strnav/vehicle/vehicle_config.h"
+
+namespace strnav::app {
+namespace {
+
+namespace fs = std::filesystem;
+using vehicle::ControllerConfig;
+using vehicle::LoopResult;
+using vehicle::Profile;
+using vehicle::ReferenceTrajectory;
+
+std::string SourceFile(const std::string& relative) {
+  return (fs::path(STRNAV_SOURCE_DIR) / relative).string();
+}
+
+template <typename F>
+auto AsInputError(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
+// Generated references are sampled finely (the controllers sample them at their own
+// step; the metrics measure the distance to this polyline).
+constexpr double kReferenceStep = 0.01;
+
+struct TrackArgs {
+  std::string controller = "agmpc";
+  std::string trajectory = "lemniscate";
+  double speed_mps = 1.1;
+  std::string profile = "ideal";
+  std::string config;
+  std::string vehicle = SourceFile("data/configs/vehicle.yaml");
+  std::string indexing;
+  bool delay_compensation = false;
+  uint64_t seed = 1;
+  std::string out = "out/track";
+};
+
+vehicle::ClosedLoopOptions LoopOptions(const std::string& vehicle_file, uint64_t seed) {
+  vehicle::ClosedLoopOptions o;
+  o.control_rate_hz =
+      AsInputError([&] { return vehicle::LoadVehicleConfig(vehicle_file); }).control_rate_hz;
+  o.sim_rate_hz = 20.0 * o.control_rate_hz;
+  o.seed = seed;
+  return o;
+}
+
+std::string PathPlotScript(const std::vector<std::pair<std::string, std::string>>& runs,
+                           const std::string& title) {
+  // runs: (label, csv); the first run's reference columns draw the reference.
+  std::string s =
+      "set terminal pngcairo size 900,800\nset output out\nset datafile separator ','\n"
+      "set size ratio -1\nset key outside bottom center horizontal\nset grid\n"
+      "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset title " +
+      GnuplotQuote(title) + "\nplot " + GnuplotQuote(runs.front().second) +
+      " skip 1 using 8:9 with lines lw 3 lc rgb '#999999' title 'reference'";
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+  for (size_t i = 0; i < runs.size(); ++i) {
+    s += ", " + GnuplotQuote(runs[i].second) + " skip 1 using 2:3 with lines lw 2 lc rgb '" +
+         colors[i % 4] + "' title " + GnuplotQuote(runs[i].first);
+  }
+  return s + "\n";
+}
+
+int RunTrack(const TrackArgs& a) {
+  const Profile profile = LoadProfileByName(a.profile);
+  ControllerConfig c =
+      MakeControllerConfig(a.vehicle, a.config, a.controller, profile, a.delay_compensation);
+  if (!a.indexing.empty()) c.indexing = a.indexing;
+  AsInputError([&] {
+    vehicle::ValidateControllerConfig(c);
+    return 0;
+  });
+  const ReferenceTrajectory ref = AsInputError(
+      [&] { return vehicle::MakeReference(a.trajectory, a.speed_mps, kReferenceStep); });
+  auto controller = AsInputError([&] { return vehicle::CreateController(c); });
+  const LoopResult r =
+      vehicle::RunClosedLoop(ref, *controller, profile, c.vehicle, LoopOptions(a.vehicle, a.seed));
+  fs::create_directories(a.out);
+  const std::string csv = (fs::path(a.out) / "track.csv").string();
+  vehicle::WriteLoopCsv(csv, r);
+  nlohmann::json j = LoopMetricsJson(r.metrics);
+  j["controller"] = c.controller;
+  j["trajectory"] = ref.name();
+  j["speed_mps"] = a.speed_mps;
+  j["profile"] = profile.name;
+  j["seed"] = a.seed;
+  j["delay_compensation"] = c.delay_compensation;
+  j["indexing"] = c.indexing;
+  const std::string json = (fs::path(a.out) / "summary.json").string();
+  WriteJsonAtomic(json, j);
+  std::string note;
+  const std::string png = (fs::path(a.out) / "track.png").string();
+  const bool drew = RunGnuplot(
+      PathPlotScript({{c.controller, csv}}, fmt::format("{} on {} at {} m/s ({})", c.controller,
+                                                        ref.name(), a.speed_mps, profile.name)),
+      png, &note);
+  const auto& m = r.metrics;
+  fmt::print(
+      "{} on {} at {:.2f} m/s, {} profile: cross-track RMSE {:.4f} m (max {:.4f}), position "
+      "RMSE {:.4f} m, heading RMSE {:.4f} rad, steer rate RMS {:.3f} rad/s\n"
+      "solve median {:.1f} us, p99 {:.1f} us, max {:.1f} us; fallbacks {}; {}\n"
+      "wrote {}, {}{}\n",
+      c.controller, ref.name(), a.speed_mps, profile.name, m.rmse_crosstrack_m, m.max_crosstrack_m,
+      m.rmse_position_m, m.rmse_heading_rad, m.steer_rate_rms_rad_s, m.solve.median_us,
+      m.solve.p99_us, m.solve.max_us, m.fallbacks,
+      m.completed ? "completed" : "NOT completed: " + m.failure, csv, json, drew ? ", " + png : "");
+  if (!drew) fmt::print("note: {}\n", note);
+  return m.completed ? 0 : 1;
+}
+
+struct BenchTrackingArgs {
+  std::vector<std::string> controllers = {"mpc", "agmpc", "agmpc_nlp"};
+  std::string vehicle = SourceFile("data/configs/vehicle.yaml");
+  std::string ideal_config;  // empty: the built-in defaults
+  std::string realistic_config = SourceFile("data/configs/tracking_realistic.yaml");
+  bool ablation = true;
+  uint64_t seed = 1;
+  std::string json;
+  std::string out = "out/bench_tracking";
+};
+
+struct Row {
+  std::string profile, trajectory, controller, variant;
+  double speed = 0.0;
+  vehicle::LoopMetrics metrics;
+  std::string csv;
+  std::vector<double> solve_us;
+};
+
+Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string& config_file,
+           const std::string& trajectory, double speed, const std::string& controller,
+           const std::string& variant, const std::string& out_dir) {
+  ControllerConfig c = MakeControllerConfig(a.vehicle, config_file, controller, profile, false);
+  if (variant == "plain") {
+    c.delay_compensation = false;
+    c.indexing = "time";
+  } else if (variant == "delay_compensation") {
+    c.delay_compensation = true;
+    c.delay_s = profile.plant.delay_s;
+    c.indexing = "time";
+  } else if (variant == "spatial") {
+    c.delay_compensation = false;
+    c.indexing = "spatial";
+  } else if (variant == "delay_compensation+spatial") {
+    c.delay_compensation = true;
+    c.delay_s = profile.plant.delay_s;
+    c.indexing = "spatial";
+  } else if (variant == "euler") {
+    c.discretization = "euler";
+  }
+  const ReferenceTrajectory ref = vehicle::MakeReference(trajectory, speed, kReferenceStep);
+  auto ctrl = vehicle::CreateController(c);
+  const LoopResult r =
+      vehicle::RunClosedLoop(ref, *ctrl, profile, c.vehicle, LoopOptions(a.vehicle, a.seed));
+  Row row{profile.name, trajectory, controller, variant, speed, r.metrics, "", {}};
+  row.csv =
+      (fs::path(out_dir) / fmt::format("{}_{}_{:.1f}_{}{}.csv", profile.name, trajectory, speed,
+                                       controller, variant.empty() ? "" : "_" + variant))
+          .string();
+  vehicle::WriteLoopCsv(row.csv, r);
+  for (const auto& smp : r.samples) {
+    if (smp.command.source == vehicle::CommandSource::kOptimal) {
+      row.solve_us.push_back(smp.command.solve_time_s * 1e6);
+    }
+  }
+  return row;
+}
+
+int RunBenchTracking(const BenchTrackingArgs& a) {
+  for (const auto& c : a.controllers) {
+    if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
+      throw InputError("bench tracking: unknown controller '" + c + "'");
+    }
+  }
+  fs::create_directories(a.out);
+  const Profile ideal = LoadProfileByName("ideal"), realistic = LoadProfileByName("realistic");
+  struct Case {
+    const Profile* profile;
+    std::string config, trajectory;
+    double speed;
+  };
+  std::vector<Case> cases;
+  for (const char* tr : {"lemniscate", "square"})
+    cases.push_back({&ideal, a.ideal_config, tr, 1.1});
+  for (double sp : {0.6, 1.1, 1.5}) {
+    for (const char* tr : {"lemniscate", "square"}) {
+      cases.push_back({&realistic, a.realistic_config, tr, sp});
+    }
+  }
+  std::vector<Row> rows;
+  fmt::print("{:<10} {:<11} {:>5} {:<10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {}\n", "profile",
+             "trajectory", "speed", "controller", "xtrack_m", "pos_m", "head_rad", "max_xt_m",
+             "steer_rs", "med_us", "p99_us", "completed");
+  auto print_row = [](const Row& r) {
+    const auto& m = r.metrics;
+    fmt::print(
+        "{:<10} {:<11} {:>5.1f} {:<10} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.3f} {:>9.1f} "
+        "{:>9.1f} {}{}\n",
+        r.profile, r.trajectory, r.speed, r.controller + (r.variant.empty() ? "" : "/" + r.variant),
+        m.rmse_crosstrack_m, m.rmse_position_m, m.rmse_heading_rad, m.max_crosstrack_m,
+        m.steer_rate_rms_rad_s, m.solve.median_us, m.solve.p99_us, m.completed ? "yes" : "NO",
+        m.fallbacks ? fmt::format(" ({} fallbacks)", m.fallbacks) : "");
+  };
+  for (const Case& cs : cases) {
+    std::vector<std::pair<std::string, std::string>> runs;
+    for (const auto& c : a.controllers) {
+      rows.push_back(RunRow(a, *cs.profile, cs.config, cs.trajectory, cs.speed, c, "", a.out));
+      print_row(rows.back());
+      runs.push_back({c, rows.back().csv});
+    }
+    std::string note;
+    const std::string png = (fs::path(a.out) / fmt::format("{}_{}_{:.1f}.png", cs.profile->name,
+                                                           cs.trajectory, cs.speed))
+                                .string();
+    if (!RunGnuplot(PathPlotScript(runs, fmt::format("{} at {:.1f} m/s ({})", cs.trajectory,
+                                                     cs.speed, cs.profile->name)),
+                    png, &note)) {
+      fmt::print("note: {}\n", note);
+    }
+  }
+  nlohmann::json j;
+  j["rows"] = nlohmann::json::array();
+  std::string box_csv = "controller,solve_us\n";
+  for (const Row& r : rows) {
+    nlohmann::json row = LoopMetricsJson(r.metrics);
+    row["profile"] = r.profile;
+    row["trajectory"] = r.trajectory;
+    row["speed_mps"] = r.speed;
+    row["controller"] = r.controller;
+    j["rows"].push_back(row);
+    for (double us : r.solve_us) box_csv += fmt::format("{},{:.2f}\n", r.controller, us);
+  }
+  // Solve-time box plot over every row (the paper's runtime figure).
+  const std::string box_data = (fs::path(a.out) / "solve_times.csv").string();
+  WriteFileAtomic(box_data, box_csv);
+  std::string note;
+  if (!RunGnuplot("set terminal pngcairo size 800,600\nset output out\nset datafile separator ','\n"
+                  "set style data boxplot\nset style boxplot outliers pointtype 7\n"
+                  "set style fill solid 0.4\nset logscale y\nset grid y\nset key off\n"
+                  "set ylabel 'solve time per control step [us]'\nset title 'solver time (30 Hz "
+                  "loop = 33333 us)'\nplot " +
+                      GnuplotQuote(box_data) + " skip 1 using (1):2:(0.5):1\n",
+                  (fs::path(a.out) / "solve_times.png").string(), &note)) {
+    fmt::print("note: {}\n", note);
+  }
+  // Ablation: the paper's plain formulation against each addition.
+  if (a.ablation) {
+    fmt::print("\nablation (agmpc):\n");
+    j["ablation"] = nlohmann::json::array();
+    std::vector<Row> ab;
+    for (const char* tr : {"lemniscate", "square"}) {
+      for (const char* v :
+           {"plain", "delay_compensation", "spatial", "delay_compensation+spatial"}) {
+        ab.push_back(RunRow(a, realistic, a.realistic_config, tr, 1.1, "agmpc", v, a.out));
+      }
+      for (const char* v : {"euler", "exact"}) {
+        ab.push_back(RunRow(a, ideal, a.ideal_config, tr, 1.1, "agmpc", v, a.out));
+      }
+    }
+    for (const Row& r : ab) {
+      print_row(r);
+      nlohmann::json row = LoopMetricsJson(r.metrics);
+      row["profile"] = r.profile;
+      row["trajectory"] = r.trajectory;
+      row["speed_mps"] = r.speed;
+      row["controller"] = r.controller;
+      row["variant"] = r.variant;
+      j["ablation"].push_back(row);
+    }
+  }
+  j["seed"] = a.seed;
+  j["realistic_config"] = a.realistic_config;
+  if (!a.json.empty()) {
+    WriteJsonAtomic(a.json, j);
+    fmt::print("wrote {}\n", a.json);
+  }
+  fmt::print("wrote the runs (CSV) and plots (PNG) to {}\n", a.out);
+  return 0;
+}
+
+}  // namespace
+
+Profile LoadProfileByName(const std::string& name) {
+  const std::string path = name == "ideal" || name == "realistic"
+                               ? SourceFile("data/configs/profile_" + name + ".yaml")
+                               : name;
+  return AsInputError([&] { return vehicle::LoadProfile(path); });
+}
+
+ControllerConfig MakeControllerConfig(const std::string& vehicle_file,
+                                      const std::string& config_file, const std::string& controller,
+                                      const Profile& profile, bool delay_compensation) {
+  const vehicle::VehicleConfig v =
+      AsInputError([&] { return vehicle::LoadVehicleConfig(vehicle_file); });
+  ControllerConfig c;
+  c.vehicle = v.ackermann;
+  c.horizon = v.mpc_horizon;
+  if (!config_file.empty()) {
+    c = AsInputError([&] { return vehicle::LoadControllerConfig(config_file, c); });
+  }
+  if (!controller.empty()) c.controller = controller;
+  if (delay_compensation) {
+    c.delay_compensation = true;
+    if (c.delay_s == 0.0) c.delay_s = profile.plant.delay_s;
+  }
+  return c;
+}
+
+nlohmann::json LoopMetricsJson(const vehicle::LoopMetrics& m) {
+  return {{"rmse_crosstrack_m", m.rmse_crosstrack_m},
+          {"rmse_position_m", m.rmse_position_m},
+          {"rmse_heading_rad", m.rmse_heading_rad},
+          {"max_crosstrack_m", m.max_crosstrack_m},
+          {"steer_rate_rms_rad_s", m.steer_rate_rms_rad_s},
+          {"solve_us",
+           {{"median", m.solve.median_us}, {"p99", m.solve.p99_us}, {"max", m.solve.max_us}}},
+          {"completed", m.completed},
+          {"fallbacks", m.fallbacks},
+          {"bound_violations", m.bound_violations},
+          {"failure", m.failure},
+          {"wall_s", m.wall_s}};
+}
+
+void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action) {
+  auto a = std::make_shared<TrackArgs>();
+  CLI::App* t = app.add_subcommand("track", "Track a reference in the simulator (one closed loop)");
+  t->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+  t->add_option("--trajectory", a->trajectory,
+                "lemniscate | square | circle | CSV (t,x,y,yaw,v,omega)")
+      ->capture_default_str();
+  t->add_option("--speed", a->speed_mps, "Speed of the generated references (m/s)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  t->add_option("--profile", a->profile, "ideal | realistic | a profile YAML")
+      ->capture_default_str();
+  t->add_option("--config", a->config, "Controller YAML (weights, horizon, solver, ...)");
+  t->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
+  t->add_flag("--delay-compensation", a->delay_compensation,
+              "Predict over the profile's command delay before solving");
+  t->add_option("--indexing", a->indexing, "time (the paper) | spatial")
+      ->check(CLI::IsMember({"time", "spatial"}));
+  t->add_option("--seed", a->seed, "Seed of the feedback noise")->capture_default_str();
+  t->add_option("--out", a->out, "Output folder (track.csv, summary.json, track.png)")
+      ->capture_default_str();
+  t->callback([action, a] { *action = [a] { return RunTrack(*a); }; });
+
+  auto b = std::make_shared<BenchTrackingArgs>();
+  CLI::App* bt =
+      bench.add_subcommand("tracking", "B3: every profile, trajectory, speed, controller");
+  bt->add_option("--controllers", b->controllers, "Controllers to run")
+      ->delimiter(',')
+      ->capture_default_str();
+  bt->add_option("--vehicle", b->vehicle, "Vehicle YAML")->capture_default_str();
+  bt->add_option("--ideal-config", b->ideal_config, "Controller YAML for the ideal rows");
+  bt->add_option("--realistic-config", b->realistic_config,
+                 "Controller YAML for the realistic rows")
+      ->capture_default_str();
+  bt->add_flag("--ablation,!--no-ablation", b->ablation,
+               "Also run agmpc's ablation (delay compensation, spatial indexing, discretization)")
+      ->capture_default_str();
+  bt->add_option("--seed", b->seed, "Seed of the feedback noise")->capture_default_str();
+  bt->add_option("--json", b->json, "Write the figures as JSON");
+  bt->add_option("--out", b->out, "Folder for the runs (CSV) and plots (PNG)")
+      ->capture_default_str();
+  bt->callback([action, b] { *action = [b] { return RunBenchTracking(*b); }; });
+}
+
+}  // namespace strnav::app

@@ -1,0 +1,315 @@
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "error_of.h"
+
+#include "strnav/optimization/active_set_qp.h"
+#include "strnav/optimization/solver_registry.h"
+#include "strnav/vehicle/closed_loop.h"
+#include "strnav/vehicle/reference.h"
+#include "strnav/vehicle/tracking.h"
+
+namespace strnav::vehicle {
+namespace {
+
+constexpr double kDt = 0.01;
+
+// ---- references -----------------------------------------------------------------------
+
+TEST(Reference, LemniscateMatchesBenchmarkFigures) {
+  const ReferenceTrajectory r = MakeLemniscate(1.1, kDt);
+  EXPECT_NEAR(r.length_m(), 48.8, 0.1);  // BENCHMARKS.md: one loop, 48.8 m
+  EXPECT_NEAR(r.end_time_s(), r.length_m() / 1.1, 0.02);
+  double max_kappa = 0.0;
+  for (const auto& s : r.samples()) max_kappa = std::max(max_kappa, std::abs(s.omega_radps) / 1.1);
+  EXPECT_NEAR(1.0 / max_kappa, 1.67, 0.02);  // its tightest radius
+  EXPECT_NEAR(r.samples().back().x_m, 0.0, 1e-6);
+  EXPECT_NEAR(r.samples().back().y_m, 0.0, 1e-6);
+  // Unwrapped yaw: no step above what the curvature allows between samples.
+  for (size_t i = 1; i < r.samples().size(); ++i) {
+    EXPECT_LT(std::abs(r.samples()[i].yaw_rad - r.samples()[i - 1].yaw_rad), 0.02);
+  }
+}
+
+TEST(Reference, SquareHasSharpCornersAndInterpolates) {
+  const ReferenceTrajectory r = MakeSquare(1.0, 0.1, 10.0);
+  EXPECT_NEAR(r.length_m(), 40.0, 0.02);  // chords cut the corners by < 0.1 m
+  const ReferenceState a = r.At(5.0), b = r.At(15.0), c = r.At(25.0);
+  EXPECT_NEAR(a.x_m, 5.0, 1e-9);
+  EXPECT_NEAR(a.y_m, 0.0, 1e-9);
+  EXPECT_NEAR(b.x_m, 10.0, 1e-9);
+  EXPECT_NEAR(b.y_m, 5.0, 1e-9);
+  EXPECT_NEAR(b.yaw_rad, M_PI / 2, 1e-9);
+  EXPECT_NEAR(c.yaw_rad, M_PI, 1e-9);
+  // After the end: the last pose, standing.
+  const ReferenceState e = r.At(100.0);
+  EXPECT_EQ(e.v_mps, 0.0);
+  EXPECT_NEAR(e.x_m, 0.0, 1e-9);
+  const PathProjection p = r.Project(5.0, 0.3);
+  EXPECT_NEAR(p.distance_m, 0.3, 1e-9);
+  EXPECT_NEAR(p.s_m, 5.0, 1e-9);
+}
+
+std::string CsvError(const std::string& text) {
+  return test::ErrorOf(text, "strnav_ref_test.csv",
+                       [](const std::string& f) { LoadReferenceCsv(f); });
+}
+
+TEST(Reference, CsvReadsAndRejectsBadFiles) {
+  const auto p = std::filesystem::temp_directory_path() / "strnav_ref_ok.csv";
+  std::ofstream(p) << "t,x,y,yaw,v,omega\n0,0,0,3.1,1,0\n1,1,0,-3.1,1,0\n";
+  const ReferenceTrajectory r = LoadReferenceCsv(p.string());
+  ASSERT_EQ(r.samples().size(), 2u);
+  EXPECT_NEAR(r.samples()[1].yaw_rad, 2 * M_PI - 3.1, 1e-12);  // unwrapped, no jump
+  EXPECT_NE(CsvError("t,x,y\n0,0,0\n").find(":1: expected the header"), std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n0,1,0,0,1,0\n").find(":3: time does not"),
+            std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n1,nan,0,0,1,0\n").find(":3: non-finite"),
+            std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1\n").find(":2: expected 6"), std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n").find("at least 2"), std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,zz\n").find("bad number 'zz'"),
+            std::string::npos);
+  EXPECT_NE(CsvError("").find("empty"), std::string::npos);
+}
+
+// ---- controllers in closed loop ----------------------------------------------------------
+
+ReferenceTrajectory Straight(double speed, double length) {
+  std::vector<ReferenceState> s;
+  for (double t = 0; t * speed <= length; t += kDt) {
+    ReferenceState r;
+    r.t_s = t;
+    r.x_m = speed * t;
+    r.v_mps = speed;
+    s.push_back(r);
+  }
+  return ReferenceTrajectory(s, "straight");
+}
+
+ControllerConfig Config(const std::string& name) {
+  ControllerConfig c;
+  c.controller = name;
+  if (name == "agmpc_nlp") c.time_budget_s = 1.0;  // no fallbacks from a busy test machine
+  return c;
+}
+
+class EveryController : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryController, StraightLineHasZeroSteadyError) {
+  const ReferenceTrajectory ref = Straight(1.0, 14.0);
+  auto ctrl = CreateController(Config(GetParam()));
+  ClosedLoopOptions o;
+  o.start_offset = {0.0, 0.3, 0.1};  // 0.3 m to the left, 0.1 rad off
+  const LoopResult r = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{}, o);
+  ASSERT_TRUE(r.metrics.completed) << r.metrics.failure;
+  EXPECT_EQ(r.metrics.bound_violations, 0);
+  // The last 10 s: converged.
+  for (const LoopSample& s : r.samples) {
+    if (s.t_s < 8.0) continue;
+    EXPECT_LT(s.crosstrack_m, 1e-3) << GetParam() << " at t = " << s.t_s;
+    EXPECT_LT(std::abs(s.heading_error_rad), 1e-3);
+  }
+}
+
+TEST_P(EveryController, BoundsHoldOnTheSquare) {
+  const ReferenceTrajectory ref = MakeSquare(1.5, kDt, 4.0);
+  auto ctrl = CreateController(Config(GetParam()));
+  const LoopResult r = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{});
+  EXPECT_EQ(r.metrics.bound_violations, 0);
+  const AckermannParams v;
+  for (const LoopSample& s : r.samples) {
+    EXPECT_GE(s.command.v_mps, 0.0);
+    EXPECT_LE(s.command.v_mps, v.max_speed_mps + 1e-9);
+    EXPECT_LE(std::abs(s.command.steer_rad), v.max_steer_rad + 1e-9);
+    EXPECT_LE(std::abs(s.command.omega_radps),
+              s.command.v_mps * std::tan(v.max_steer_rad) / v.wheelbase_m + 1e-9);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Tracking, EveryController, ::testing::Values("mpc", "agmpc", "agmpc_nlp"));
+
+TEST(Agmpc, MeetsTheIdealLemniscateGoalAndBeatsTheBaseline) {
+  const ReferenceTrajectory ref = MakeLemniscate(1.1, kDt);
+  auto agmpc = CreateController(Config("agmpc"));
+  auto mpc = CreateController(Config("mpc"));
+  const LoopResult a = RunClosedLoop(ref, *agmpc, IdealProfile(), AckermannParams{});
+  const LoopResult m = RunClosedLoop(ref, *mpc, IdealProfile(), AckermannParams{});
+  ASSERT_TRUE(a.metrics.completed) << a.metrics.failure;
+  ASSERT_TRUE(m.metrics.completed) << m.metrics.failure;
+  EXPECT_LE(a.metrics.rmse_crosstrack_m, 0.01);  // the goal
+  EXPECT_LT(a.metrics.rmse_crosstrack_m, m.metrics.rmse_crosstrack_m);
+}
+
+TEST(Agmpc, QpAndNlpAgreeOnAGentleReference) {
+  // A wide circle (curvature 1/4 m, well inside the steering limit) from a small
+  // offset: the linearized QP and the exact NLP give nearly the same first input.
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 4.0);
+  auto qp = CreateController(Config("agmpc"));
+  auto nlp = CreateController(Config("agmpc_nlp"));
+  for (auto* c : {qp.get(), nlp.get()}) c->SetCurrentCommand(1.0, std::atan(0.65 / 4.0));
+  const TrackingInput in{0.0, {0.02, -0.03, 0.01}};
+  const TrackingCommand a = qp->Compute(ref, in);
+  const TrackingCommand b = nlp->Compute(ref, in);
+  ASSERT_EQ(a.source, CommandSource::kOptimal) << a.message;
+  ASSERT_EQ(b.source, CommandSource::kOptimal) << b.message;
+  EXPECT_NEAR(a.v_mps, b.v_mps, 2e-3);
+  EXPECT_NEAR(a.omega_radps, b.omega_radps, 2e-3);
+  EXPECT_NEAR(a.steer_rad, b.steer_rad, 2e-3);
+  // And their predicted paths stay together over the horizon.
+  const auto pa = qp->PredictedPoses(), pb = nlp->PredictedPoses();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t k = 0; k < pa.size(); ++k) {
+    EXPECT_LT(std::hypot(pa[k].x_m - pb[k].x_m, pa[k].y_m - pb[k].y_m), 0.01) << "step " << k;
+  }
+}
+
+TEST(Agmpc, InfeasibleStartFallsBackToAControlledStop) {
+  // Taking over at 3 m/s (above v_max = 2) with an acceleration bound of 1.5 m/s^2:
+  // no input sequence is feasible, the controller says so and stops safely.
+  ControllerConfig c = Config("agmpc");
+  c.max_accel_mps2 = 1.5;
+  auto ctrl = CreateController(c);
+  ctrl->SetCurrentCommand(3.0, 0.0);
+  const ReferenceTrajectory ref = Straight(1.0, 20.0);
+  const TrackingCommand cmd = ctrl->Compute(ref, {0.0, {0.0, 0.0, 0.0}});
+  EXPECT_EQ(cmd.status, opt::SolveStatus::kInfeasible);
+  EXPECT_EQ(cmd.source, CommandSource::kStop);
+  EXPECT_NE(cmd.message.find("controlled stop"), std::string::npos) << cmd.message;
+  EXPECT_NE(cmd.message.find("infeasible"), std::string::npos) << cmd.message;
+  EXPECT_LE(cmd.v_mps, 2.0);
+  // A non-finite pose is refused the same way, never passed to the solver.
+  ctrl->Reset();
+  const TrackingCommand bad = ctrl->Compute(ref, {0.0, {NAN, 0.0, 0.0}});
+  EXPECT_EQ(bad.source, CommandSource::kStop);
+  EXPECT_NE(bad.message.find("non-finite"), std::string::npos);
+}
+
+// A QP backend that fails on demand (registered for the test), to drive the
+// fallback chain: optimal -> shifted previous plan -> controlled stop.
+bool g_fail = false;
+class FlakyQp final : public opt::QpSolver {
+ public:
+  std::string Name() const override { return "test_flaky"; }
+  opt::Error Solve(const opt::QpProblem& p, const opt::QpOptions& o, opt::QpSolution* s) override {
+    const opt::Error e = inner_.Solve(p, o, s);
+    if (e.ok() && g_fail) s->summary.status = opt::SolveStatus::kNumericalError;
+    return e;
+  }
+
+ private:
+  opt::ActiveSetQpSolver inner_;
+};
+
+TEST(Agmpc, FallbackUsesTheShiftedPlanThenStops) {
+  opt::RegisterQpSolver("test_flaky", [] { return std::make_unique<FlakyQp>(); });
+  ControllerConfig c = Config("agmpc");
+  c.solver = "test_flaky";
+  auto ctrl = CreateController(c);
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 4.0);
+  ctrl->SetCurrentCommand(1.0, 0.16);
+  g_fail = false;
+  const TrackingCommand first = ctrl->Compute(ref, {0.0, {0.0, 0.0, 0.0}});
+  ASSERT_EQ(first.source, CommandSource::kOptimal);
+  g_fail = true;
+  const double plan_s = c.horizon * c.dt_s;
+  int shifted = 0, stops = 0;
+  double last_v = first.v_mps;
+  for (double t = 1.0 / 30; t < plan_s + 1.0; t += 1.0 / 30) {
+    const TrackingCommand cmd = ctrl->Compute(ref, {t, {0.0, 0.0, 0.0}});
+    EXPECT_NE(cmd.source, CommandSource::kOptimal);
+    EXPECT_FALSE(cmd.message.empty());
+    if (cmd.source == CommandSource::kShiftedPlan) {
+      ++shifted;
+      EXPECT_EQ(stops, 0) << "the shifted plan comes before the stop";
+      EXPECT_LT(t, plan_s);
+    } else {
+      ++stops;
+      EXPECT_LE(cmd.v_mps, last_v + 1e-12);  // decelerating
+    }
+    last_v = cmd.v_mps;
+  }
+  g_fail = false;
+  EXPECT_GT(shifted, 60);  // 2.5 s of plan at 30 Hz
+  EXPECT_GT(stops, 20);
+  EXPECT_EQ(last_v, 0.0);
+}
+
+TEST(Tracking, DelayCompensationHelpsWithADelayedPlant) {
+  // A kinematic plant whose commands act 0.3 s late: the plain controller (feedback
+  // on a stale state) swings off the lemniscate; predicting over the delay keeps it
+  // on the path.
+  Profile delayed;
+  delayed.plant.delay_s = 0.3;
+  const ReferenceTrajectory ref = MakeLemniscate(1.1, kDt);
+  ControllerConfig c = Config("agmpc");
+  auto plain = CreateController(c);
+  c.delay_compensation = true;
+  c.delay_s = 0.3;
+  auto comp = CreateController(c);
+  const LoopResult a = RunClosedLoop(ref, *plain, delayed, AckermannParams{});
+  const LoopResult b = RunClosedLoop(ref, *comp, delayed, AckermannParams{});
+  ASSERT_TRUE(b.metrics.completed) << b.metrics.failure;
+  EXPECT_GT(a.metrics.rmse_crosstrack_m, 0.1);
+  EXPECT_LT(b.metrics.rmse_crosstrack_m, 0.01);
+  EXPECT_LT(b.metrics.rmse_position_m, 0.05);
+}
+
+TEST(Tracking, RunsAreDeterministicForASeed) {
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
+  auto ctrl = CreateController(Config("agmpc"));
+  ClosedLoopOptions o;
+  o.seed = 7;
+  const Profile p = RealisticProfile();
+  const LoopResult a = RunClosedLoop(ref, *ctrl, p, AckermannParams{}, o);
+  const LoopResult b = RunClosedLoop(ref, *ctrl, p, AckermannParams{}, o);
+  o.seed = 8;
+  const LoopResult c = RunClosedLoop(ref, *ctrl, p, AckermannParams{}, o);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    ASSERT_EQ(a.samples[i].truth.x_m, b.samples[i].truth.x_m);
+    ASSERT_EQ(a.samples[i].command.steer_rad, b.samples[i].command.steer_rad);
+  }
+  EXPECT_NE(a.metrics.rmse_crosstrack_m, c.metrics.rmse_crosstrack_m);
+}
+
+TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
+  ControllerConfig c;
+  c.controller = "mpc";
+  c.q = {1.5, 2.5, 3.5};
+  c.r_delta = {0.25, 4.0};
+  c.horizon = 17;
+  c.indexing = "spatial";
+  c.delay_compensation = true;
+  c.delay_s = 0.1;
+  const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
+  SaveControllerConfig(p.string(), c);
+  const ControllerConfig d = LoadControllerConfig(p.string());
+  EXPECT_EQ(d.controller, "mpc");
+  EXPECT_EQ(d.horizon, 17);
+  EXPECT_EQ(d.q, c.q);
+  EXPECT_EQ(d.r_delta, c.r_delta);
+  EXPECT_EQ(d.indexing, "spatial");
+  EXPECT_TRUE(d.delay_compensation);
+  EXPECT_DOUBLE_EQ(d.dt_s, c.dt_s);
+  auto error = [](const std::string& text) {
+    return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
+                         [](const std::string& f) { LoadControllerConfig(f); });
+  };
+  EXPECT_NE(error("horizon: 20\nweights: 1\n").find(":2: unknown key 'weights'"),
+            std::string::npos);
+  EXPECT_NE(error("q: [1, 2]\n").find("needs 3 numbers"), std::string::npos);
+  EXPECT_NE(error("r: [0, 1]\n").find("'r' entries must be > 0"), std::string::npos);
+  EXPECT_NE(error("controller: pid\n").find("not one of mpc|agmpc|agmpc_nlp"), std::string::npos);
+  EXPECT_NE(error("dt_s: .nan\n").find("dt_s"), std::string::npos);
+  ControllerConfig bad;
+  bad.solver = "no_such_solver";
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace strnav::vehicle

@@ -1,0 +1,143 @@
+// Trajectory-tracking controllers for an Ackermann vehicle (STR Robot paper,
+// Sec. III-C):
+//   mpc        the standard linear MPC baseline (Le et al. 2024): the kinematic
+//              bicycle linearized about the reference, Euclidean error state
+//              (x - x_r, y - y_r, psi - psi_r), inputs (v, delta), the position error
+//              weighted in the reference's frame (longitudinal, lateral) and the
+//              heading error, steering bounds;
+//   agmpc      A-GMPC: error E = T_ref^-1 T, xi = Log(E), xi_{k+1} = A_d,k xi_k +
+//              B_d,k u~_k (Euler, A_c,k = [[0, w_r, 0], [-w_r, 0, v_r], [0, 0, 0]],
+//              B_c = [[1, 0], [0, 0], [0, 1]]), the input-increment cost R_delta,
+//              bounds 0 <= v <= v_max, |omega| <= omega_max and the Ackermann coupling
+//              |omega| <= v tan(delta_max) / L (linear in (v, omega), so exact in the
+//              QP), condensed (optimization/ltv_mpc.h) and solved by a QP backend
+//              warm-started from the previous solve; delta = atan(omega L / v);
+//   agmpc_nlp  the same problem as a nonlinear program (Ipopt by default): the exact
+//              SE(2) dynamics T_{k+1} = T_k Exp(dt [v_k, 0, omega_k]) and the exact
+//              Log error, no linearization; single shooting over the inputs,
+//              derivatives by automatic differentiation, warm-started from the
+//              shifted previous solution.
+// Both MPCs use the same horizon, step, solver and bounds so the comparison is fair.
+//
+// Beyond the paper (options, off by default so the paper's formulation is the
+// default): delay compensation (the state is predicted over the known command
+// delay with the commands already sent, and the problem solved from there) and
+// spatial re-indexing (the reference is indexed from the nearest path point ahead
+// of the robot instead of the clock).
+//
+// Every command carries a status. When a solve fails, returns a non-finite result
+// or exceeds its time budget, the controller falls back to the shifted previous
+// plan (the input it planned for this step last time), and when that is used up or
+// there is none, to a controlled stop (decelerating at `stop_decel_mps2`, steering
+// held); `TrackingCommand::source` and `message` say so.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "strnav/optimization/status.h"
+#include "strnav/vehicle/ackermann.h"
+#include "strnav/vehicle/models.h"
+#include "strnav/vehicle/reference.h"
+
+namespace strnav::vehicle {
+
+/// Defaults: hand-tuned on the B3 ideal runs (lemniscate and square at 1.1 m/s) with
+/// the same grid for both MPCs (prediction step, Q, R, R_delta); the prediction step
+/// is longer than the 30 Hz control period so that the 20-step horizon (2.5 s) sees a
+/// corner in time to turn before it.
+struct ControllerConfig {
+  std::string controller = "agmpc";  ///< mpc | agmpc | agmpc_nlp
+  int horizon = 20;                  ///< N
+  double dt_s = 0.125;               ///< prediction step (the control period may be shorter)
+  /// State weights: agmpc (e_x, e_y, e_psi) of xi; mpc (longitudinal, lateral,
+  /// heading) errors in the reference's frame.
+  std::array<double, 3> q = {2.0, 40.0, 0.5};
+  double q_terminal_scale = 1.0;  ///< Q_N = scale * Q
+  /// Input-deviation weights: agmpc (v~, omega~); mpc (v~, delta~).
+  std::array<double, 2> r = {0.2, 0.1};
+  /// Input-increment weights on (v, omega) for agmpc, (v, delta) for mpc.
+  std::array<double, 2> r_delta = {0.5, 0.05};
+  /// Optional increment bounds per step, as rates: |dv/dt| <= max_accel_mps2 and
+  /// |domega/dt| (agmpc) or |ddelta/dt| (mpc) <= max_turn_rate_rate (0: none).
+  double max_accel_mps2 = 0.0;
+  double max_turn_rate_rate = 0.0;
+  /// QP backend (mpc, agmpc: active_set | ipopt | a registered one) or NLP backend
+  /// (agmpc_nlp: ipopt | nlopt).
+  std::string solver = "active_set";
+  /// A solve that takes longer is treated as failed (fallback). > 0.
+  double time_budget_s = 0.025;
+  bool delay_compensation = false;
+  double delay_s = 0.0;  ///< the known command delay to compensate
+  /// "time": reference at the clock (the paper); "spatial": from the nearest point.
+  std::string indexing = "time";
+  /// agmpc's error dynamics: "euler" (the paper: A_d = I + A_c dt, B_d = B_c dt) or
+  /// "exact" (the discrete error map E_{k+1} = Exp(-tau_r) E_k Exp(tau) linearized:
+  /// A_d = Ad(Exp(-tau_r)), B_d = Jr(tau_r) B_c dt, tau_r = dt [v_r, 0, omega_r]),
+  /// which stays right when omega_r dt is large (a sharp corner).
+  std::string discretization = "exact";
+  double stop_decel_mps2 = 1.0;
+  AckermannParams vehicle;  ///< the controller's model (wheelbase, bounds)
+  /// |omega| bound; 0: v_max tan(delta_max) / L.
+  double max_omega_radps = 0.0;
+};
+
+/// Reads a controller YAML (keys as the fields above: controller, horizon, dt_s,
+/// q [3], q_terminal_scale, r [2], r_delta [2], max_accel_mps2, max_turn_rate_rate,
+/// solver, time_budget_s, delay_compensation, delay_s, indexing, stop_decel_mps2,
+/// max_omega_radps). Keys not given keep the values of `base`. Throws
+/// std::runtime_error naming file, line and key for unknown keys or bad values.
+ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base = {});
+/// Writes the keys above (atomically); LoadControllerConfig reads it back.
+void SaveControllerConfig(const std::string& path, const ControllerConfig& config);
+/// Checks ranges; throws std::invalid_argument naming the field.
+void ValidateControllerConfig(const ControllerConfig& config);
+
+/// What the controller is told at each control tick.
+struct TrackingInput {
+  double t_s = 0.0;
+  Pose2 pose;  ///< measured rear-axle pose
+};
+
+enum class CommandSource {
+  kOptimal,      ///< the solve of this tick
+  kShiftedPlan,  ///< fallback: the previous plan, shifted
+  kStop,         ///< fallback: controlled stop
+};
+const char* ToString(CommandSource source);
+
+struct TrackingCommand {
+  double v_mps = 0.0;
+  double omega_radps = 0.0;
+  double steer_rad = 0.0;  ///< delta = atan(omega L / v), held near standstill
+  CommandSource source = CommandSource::kOptimal;
+  opt::SolveStatus status = opt::SolveStatus::kNotSolved;
+  double solve_time_s = 0.0;  ///< the solver's time (QP/NLP), not the set-up
+  double total_time_s = 0.0;  ///< the whole Compute call
+  int iterations = 0;
+  std::string message;  ///< why a fallback was taken (empty otherwise)
+};
+
+class TrackingController {
+ public:
+  virtual ~TrackingController() = default;
+  virtual std::string Name() const = 0;
+  /// Forgets the previous plan, the warm start and the command history.
+  virtual void Reset() = 0;
+  /// After Reset(): the command the actuators are executing when the controller takes
+  /// over (the "previous input" of the increment cost and bounds). Default (0, 0).
+  virtual void SetCurrentCommand(double v_mps, double steer_rad) = 0;
+  /// One control tick. `reference` must outlive the call.
+  virtual TrackingCommand Compute(const ReferenceTrajectory& reference,
+                                  const TrackingInput& input) = 0;
+  /// The predicted poses of the last optimal solve (for plots), may be empty.
+  virtual std::vector<Pose2> PredictedPoses() const { return {}; }
+};
+
+/// Creates the controller named in config.controller; throws std::invalid_argument
+/// for an unknown name, an invalid config or an unknown solver backend.
+std::unique_ptr<TrackingController> CreateController(const ControllerConfig& config);
+
+}  // namespace strnav::vehicle

@@ -1,0 +1,235 @@
+// A-GMPC as a condensed QP (STR Robot paper, Sec. III-C, error on SE(2) and the
+// input-increment augmentation) and the linear MPC baseline on the same machinery.
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "strnav/optimization/ltv_mpc.h"
+#include "strnav/optimization/se2.h"
+#include "strnav/optimization/solver_registry.h"
+#include "tracking_base.h"
+
+namespace strnav::vehicle {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+opt::SE2 ToSE2(const ReferenceState& r) { return opt::SE2(r.x_m, r.y_m, r.yaw_rad); }
+opt::SE2 ToSE2(const Pose2& p) { return opt::SE2(p.x_m, p.y_m, p.yaw_rad); }
+
+// A QP-based tracker: the derived class fills problem_ (sizes fixed at construction).
+class QpTracker : public MpcTrackerBase {
+ public:
+  explicit QpTracker(const ControllerConfig& c) : MpcTrackerBase(c) {
+    opt::Error e;
+    solver_ = opt::CreateQpSolver(c.solver, &e);
+    if (!solver_) throw std::invalid_argument("controller config: solver: " + e.message);
+    const int N = c.horizon;
+    problem_.A.assign(N, Eigen::MatrixXd::Identity(3, 3));
+    problem_.B.assign(N, Eigen::MatrixXd::Zero(3, 2));
+    problem_.offset.assign(N, Eigen::VectorXd::Zero(2));
+    problem_.Q.assign(N, Eigen::MatrixXd::Zero(3, 3));
+    problem_.R = Eigen::Vector2d(c.r[0], c.r[1]).asDiagonal();
+    if (c.r_delta[0] > 0.0 || c.r_delta[1] > 0.0) {
+      problem_.R_delta = Eigen::Vector2d(c.r_delta[0], c.r_delta[1]).asDiagonal();
+    }
+    if (c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0) {
+      const double a = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
+      const double w = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
+      problem_.increment_lower = Eigen::Vector2d(-a, -w);
+      problem_.increment_upper = Eigen::Vector2d(a, w);
+    }
+    options_.warm_start = true;
+    options_.time_limit_s = c.time_budget_s;
+  }
+
+  /// The QP of the last solve (for the B4 benchmark: the same problems on every
+  /// backend).
+  const opt::QpProblem& last_qp() const { return qp_; }
+
+ protected:
+  virtual void Formulate(const std::vector<ReferenceState>& ref, const Pose2& start,
+                         const Eigen::Vector2d& previous, double previous_steer) = 0;
+  /// Poses 1..N from the predicted states.
+  virtual std::vector<Pose2> Poses(const std::vector<ReferenceState>& ref,
+                                   const Eigen::VectorXd& x) const = 0;
+  /// The actual input of step k as (v, omega).
+  virtual Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const = 0;
+
+  Solution Solve(const std::vector<ReferenceState>& ref, const Pose2& start,
+                 const Eigen::Vector2d& previous, double previous_steer) override {
+    Solution s;
+    Formulate(ref, start, previous, previous_steer);
+    const opt::Error e = opt::Condense(problem_, opt::MpcVariables::kInputs, &qp_);
+    if (!e.ok()) {
+      s.status = opt::SolveStatus::kEvaluationError;
+      s.message = "condensing: " + e.message;
+      return s;
+    }
+    const opt::Error se = solver_->Solve(qp_, options_, &solution_);
+    if (!se.ok()) {
+      s.status = opt::SolveStatus::kEvaluationError;
+      s.message = "QP: " + se.message;
+      return s;
+    }
+    s.status = solution_.summary.status;
+    s.solve_time_s = solution_.summary.solve_time_s + solution_.summary.setup_time_s;
+    s.iterations = solution_.summary.iterations;
+    if (s.status != opt::SolveStatus::kSolved) {
+      s.message = std::string("QP status ") + opt::ToString(s.status);
+      return s;
+    }
+    const Eigen::VectorXd w = opt::ActualInputs(problem_, opt::MpcVariables::kInputs, solution_.z);
+    const int N = config().horizon;
+    s.plan.resize(N);
+    for (int k = 0; k < N; ++k) s.plan[k] = ToVOmega(w.segment<2>(2 * k));
+    Eigen::VectorXd u = solution_.z;
+    s.predicted = Poses(ref, opt::PredictStates(problem_, u));
+    return s;
+  }
+  void ResetSolver() override { solver_->Reset(); }
+
+  opt::LtvMpcProblem problem_;
+  opt::QpProblem qp_;
+  opt::QpSolution solution_;
+  opt::QpOptions options_;
+  std::unique_ptr<opt::QpSolver> solver_;
+};
+
+// ---- A-GMPC ------------------------------------------------------------------------
+
+class Agmpc final : public QpTracker {
+ public:
+  explicit Agmpc(const ControllerConfig& c) : QpTracker(c) {
+    const double wmax = MaxOmega();
+    problem_.input_lower = Eigen::Vector2d(0.0, -wmax);  // 0 <= v <= v_max, |omega| <= w_max
+    problem_.input_upper = Eigen::Vector2d(c.vehicle.max_speed_mps, wmax);
+    // Ackermann coupling |omega| <= v tan(delta_max) / L: omega - k v <= 0, -omega - k v <= 0.
+    const double k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
+    problem_.input_rows.resize(2, 2);
+    problem_.input_rows << -k, 1.0, -k, -1.0;
+    problem_.input_rows_lower = Eigen::Vector2d::Constant(-kInf);
+    problem_.input_rows_upper = Eigen::Vector2d::Zero();
+    const Eigen::Matrix3d Q = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
+    for (int i = 0; i < c.horizon; ++i) problem_.Q[i] = Q;
+    problem_.Q.back() = c.q_terminal_scale * Q;
+    for (auto& B : problem_.B) {  // B_d = B_c dt
+      B.setZero();
+      B(0, 0) = c.dt_s;
+      B(2, 1) = c.dt_s;
+    }
+  }
+  std::string Name() const override { return "agmpc"; }
+
+ protected:
+  void Formulate(const std::vector<ReferenceState>& ref, const Pose2& start,
+                 const Eigen::Vector2d& previous, double) override {
+    const double dt = config().dt_s;
+    // Eq. (E = T_ref^-1 T, xi = Log E): Log reduces the heading error to (-pi, pi].
+    problem_.x0 = (ToSE2(ref[0]).Inverse() * ToSE2(start)).Log();
+    const bool exact = config().discretization == "exact";
+    for (int k = 0; k < config().horizon; ++k) {
+      Eigen::MatrixXd& A = problem_.A[k];
+      if (exact) {
+        const Eigen::Vector3d tau(ref[k].v_mps * dt, 0.0, ref[k].omega_radps * dt);
+        A = opt::SE2::Exp(-tau).Adjoint();
+        const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
+        problem_.B[k].col(0) = jr.col(0) * dt;
+        problem_.B[k].col(1) = jr.col(2) * dt;
+      } else {  // A_d = I + A_c dt
+        A.setIdentity();
+        A(0, 1) = ref[k].omega_radps * dt;
+        A(1, 0) = -ref[k].omega_radps * dt;
+        A(1, 2) = ref[k].v_mps * dt;
+      }
+      problem_.offset[k] << ref[k].v_mps, ref[k].omega_radps;
+    }
+    problem_.previous_input = previous;
+  }
+  std::vector<Pose2> Poses(const std::vector<ReferenceState>& ref,
+                           const Eigen::VectorXd& x) const override {
+    std::vector<Pose2> out;
+    for (int k = 1; k <= config().horizon; ++k) {
+      const opt::SE2 T = ToSE2(ref[k]) * opt::SE2::Exp(x.segment<3>(3 * (k - 1)));
+      out.push_back({T.x(), T.y(), ref[k].yaw_rad + x[3 * (k - 1) + 2]});
+    }
+    return out;
+  }
+  Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const override { return w; }
+};
+
+// ---- the linear MPC baseline -------------------------------------------------------
+
+class LinearMpc final : public QpTracker {
+ public:
+  explicit LinearMpc(const ControllerConfig& c) : QpTracker(c) {
+    problem_.input_lower = Eigen::Vector2d(0.0, -c.vehicle.max_steer_rad);
+    problem_.input_upper = Eigen::Vector2d(c.vehicle.max_speed_mps, c.vehicle.max_steer_rad);
+    problem_.c.assign(c.horizon, Eigen::VectorXd::Zero(3));
+  }
+  std::string Name() const override { return "mpc"; }
+
+ protected:
+  double RefSteer(const ReferenceState& r) const {
+    return SteeringFromYawRate(config().vehicle, r.v_mps, r.omega_radps, 0.0);
+  }
+  void Formulate(const std::vector<ReferenceState>& ref, const Pose2& start,
+                 const Eigen::Vector2d& previous, double previous_steer) override {
+    const ControllerConfig& c = config();
+    const double dt = c.dt_s, L = c.vehicle.wheelbase_m;
+    problem_.x0 = Eigen::Vector3d(start.x_m - ref[0].x_m, start.y_m - ref[0].y_m,
+                                  std::remainder(start.yaw_rad - ref[0].yaw_rad, 2.0 * M_PI));
+    for (int k = 0; k < c.horizon; ++k) {
+      const ReferenceState& r = ref[k];
+      const double dr = RefSteer(r), cs = std::cos(r.yaw_rad), sn = std::sin(r.yaw_rad);
+      // Kinematic bicycle x' = v cos psi, y' = v sin psi, psi' = v tan(delta) / L,
+      // linearized about (x_r, u_r) and discretized by Euler.
+      Eigen::MatrixXd& A = problem_.A[k];
+      A.setIdentity();
+      A(0, 2) = -r.v_mps * sn * dt;
+      A(1, 2) = r.v_mps * cs * dt;
+      Eigen::MatrixXd& B = problem_.B[k];
+      B << cs * dt, 0.0, sn * dt, 0.0, std::tan(dr) / L * dt,
+          r.v_mps / (L * std::cos(dr) * std::cos(dr)) * dt;
+      // Affine term: the model's step from the reference minus the next reference.
+      const ReferenceState& n = ref[k + 1];
+      problem_.c[k] << r.x_m + r.v_mps * cs * dt - n.x_m, r.y_m + r.v_mps * sn * dt - n.y_m,
+          r.yaw_rad + r.v_mps * std::tan(dr) / L * dt - n.yaw_rad;
+      problem_.offset[k] << r.v_mps, dr;
+      // Position error weighted in the reference frame of x_{k+1}: longitudinal, lateral.
+      const double cn = std::cos(n.yaw_rad), snn = std::sin(n.yaw_rad);
+      Eigen::Matrix2d rot;
+      rot << cn, -snn, snn, cn;
+      const double scale = k + 1 == c.horizon ? c.q_terminal_scale : 1.0;
+      Eigen::MatrixXd& Q = problem_.Q[k];
+      Q.setZero();
+      Q.topLeftCorner<2, 2>() =
+          scale * rot * Eigen::Vector2d(c.q[0], c.q[1]).asDiagonal() * rot.transpose();
+      Q(2, 2) = scale * c.q[2];
+    }
+    problem_.previous_input = Eigen::Vector2d(previous[0], previous_steer);
+  }
+  std::vector<Pose2> Poses(const std::vector<ReferenceState>& ref,
+                           const Eigen::VectorXd& x) const override {
+    std::vector<Pose2> out;
+    for (int k = 1; k <= config().horizon; ++k) {
+      const Eigen::Vector3d e = x.segment<3>(3 * (k - 1));
+      out.push_back({ref[k].x_m + e[0], ref[k].y_m + e[1], ref[k].yaw_rad + e[2]});
+    }
+    return out;
+  }
+  Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const override {
+    return {w[0], YawRateFromSteering(config().vehicle, w[0], w[1])};
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<TrackingController> CreateAgmpc(const ControllerConfig& c) {
+  return std::make_unique<Agmpc>(c);
+}
+std::unique_ptr<TrackingController> CreateLinearMpc(const ControllerConfig& c) {
+  return std::make_unique<LinearMpc>(c);
+}
+
+}  // namespace strnav::vehicle

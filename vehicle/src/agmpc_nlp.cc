@@ -1,0 +1,264 @@
+// A-GMPC as a full nonlinear program: the exact SE(2) motion and the exact Log error
+// (no linearization of the paper's error dynamics), solved by an NLP backend.
+//
+// Single shooting over z = [v_0, omega_0, ..., v_{N-1}, omega_{N-1}]:
+//   T_0 = T (measured),  T_{k+1} = T_k Exp(tau_k),  tau_k = dt [v_k, 0, omega_k]
+//   (constant inputs over a step: the exact unicycle/bicycle arc),
+//   e_k = Log(T_ref,k^-1 T_k),
+//   f(z) = sum_k e_k' Q_k e_k + sum_k ||u_k - u_ref,k||_R^2 + sum_k ||u_k - u_{k-1}||_Rd^2,
+// subject to 0 <= v_k <= v_max, |omega_k| <= omega_max, |omega_k| <= v_k tan(delta_max)/L
+// (and the optional increment bounds). Derivatives: right-perturbation sensitivities
+//   S_{k+1} = Ad(Exp(tau_k))^-1 S_k + Jr(tau_k) dtau_k/dz,   de_k/dz = Jr^-1(e_k) S_k,
+// giving the exact gradient and the Gauss-Newton Hessian (the constraints are linear,
+// so the Lagrangian's Hessian is that of f). Warm start: the shifted previous plan.
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "strnav/optimization/se2.h"
+#include "strnav/optimization/solver_registry.h"
+#include "tracking_base.h"
+
+namespace strnav::vehicle {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+class AgmpcNlp final : public MpcTrackerBase {
+ public:
+  explicit AgmpcNlp(const ControllerConfig& c) : MpcTrackerBase(c) {
+    const std::string name = c.solver == "active_set" ? "ipopt" : c.solver;
+    opt::Error e;
+    solver_ = opt::CreateNlpSolver(name, &e);
+    if (!solver_) throw std::invalid_argument("controller config: solver: " + e.message);
+    const int N = c.horizon, n = 2 * N;
+    Q_ = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
+    R_ = Eigen::Vector2d(c.r[0], c.r[1]);
+    Rd_ = Eigen::Vector2d(c.r_delta[0], c.r_delta[1]);
+    const double wmax = MaxOmega(), k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
+    nlp_.x_lower.resize(n);
+    nlp_.x_upper.resize(n);
+    for (int i = 0; i < N; ++i) {
+      nlp_.x_lower.segment<2>(2 * i) << 0.0, -wmax;
+      nlp_.x_upper.segment<2>(2 * i) << c.vehicle.max_speed_mps, wmax;
+    }
+    // Rows: per step  omega - k v <= 0,  -omega - k v <= 0  and optionally the
+    // increments  v_k - v_{k-1},  omega_k - omega_{k-1}  (v_{-1} = previous: constant).
+    const bool inc = c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0;
+    const int rows_per = inc ? 4 : 2;
+    nlp_.c_lower.setConstant(N * rows_per, -kInf);
+    nlp_.c_upper.setZero(N * rows_per);
+    const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
+    const double dw = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
+    for (int i = 0; i < N; ++i) {
+      const int r = rows_per * i;
+      for (int j : {0, 1}) {
+        jac_rows_.insert(jac_rows_.end(), {r + j, r + j});
+        jac_cols_.insert(jac_cols_.end(), {2 * i, 2 * i + 1});
+        jac_vals_.insert(jac_vals_.end(), {-k, j == 0 ? 1.0 : -1.0});
+      }
+      if (inc) {
+        for (int j : {0, 1}) {
+          nlp_.c_lower[r + 2 + j] = -(j == 0 ? da : dw);
+          nlp_.c_upper[r + 2 + j] = j == 0 ? da : dw;
+          jac_rows_.push_back(r + 2 + j);
+          jac_cols_.push_back(2 * i + j);
+          jac_vals_.push_back(1.0);
+          if (i > 0) {
+            jac_rows_.push_back(r + 2 + j);
+            jac_cols_.push_back(2 * (i - 1) + j);
+            jac_vals_.push_back(-1.0);
+          }
+        }
+      }
+    }
+    rows_per_ = rows_per;
+    nlp_.jacobian_rows = jac_rows_;
+    nlp_.jacobian_cols = jac_cols_;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        nlp_.hessian_rows.push_back(i);
+        nlp_.hessian_cols.push_back(j);
+      }
+    }
+    nlp_.objective = [this](const opt::ConstVectorRef& z, double* f) {
+      return Evaluate(z, f, nullptr, nullptr);
+    };
+    nlp_.gradient = [this](const opt::ConstVectorRef& z, opt::VectorRef g) {
+      double f;
+      Eigen::VectorXd grad(z.size());
+      if (!Evaluate(z, &f, &grad, nullptr)) return false;
+      g = grad;
+      return true;
+    };
+    nlp_.constraints = [this](const opt::ConstVectorRef& z, opt::VectorRef cv) {
+      const int N = config().horizon;
+      const double kk = std::tan(config().vehicle.max_steer_rad) / config().vehicle.wheelbase_m;
+      for (int i = 0; i < N; ++i) {
+        const double v = z[2 * i], w = z[2 * i + 1];
+        cv[rows_per_ * i] = w - kk * v;
+        cv[rows_per_ * i + 1] = -w - kk * v;
+        if (rows_per_ == 4) {
+          const double pv = i > 0 ? z[2 * i - 2] : previous_[0];
+          const double pw = i > 0 ? z[2 * i - 1] : previous_[1];
+          cv[rows_per_ * i + 2] = v - pv;
+          cv[rows_per_ * i + 3] = w - pw;
+        }
+      }
+      return true;
+    };
+    nlp_.jacobian = [this](const opt::ConstVectorRef&, opt::VectorRef vals) {
+      for (size_t i = 0; i < jac_vals_.size(); ++i) vals[i] = jac_vals_[i];
+      return true;
+    };
+    nlp_.hessian = [this](const opt::ConstVectorRef& z, double sigma, const opt::ConstVectorRef&,
+                          opt::VectorRef vals) {
+      double f;
+      Eigen::MatrixXd H(z.size(), z.size());
+      if (!Evaluate(z, &f, nullptr, &H)) return false;
+      int idx = 0;
+      for (int i = 0; i < z.size(); ++i)
+        for (int j = 0; j <= i; ++j) vals[idx++] = sigma * H(i, j);
+      return true;
+    };
+    options_.max_iterations = 200;
+    options_.tolerance = 1e-7;
+    options_.constraint_tolerance = 1e-9;
+    options_.time_limit_s = c.time_budget_s;
+    options_.algorithm = "slsqp";
+    if (name == "ipopt") options_.backend_options.push_back({"mumps_mem_percent", 5});
+  }
+  std::string Name() const override { return "agmpc_nlp"; }
+
+  /// The objective of the NLP at z for the current problem (tests compare optima).
+  bool Evaluate(const opt::ConstVectorRef& z, double* f, Eigen::VectorXd* grad,
+                Eigen::MatrixXd* hess) const {
+    const ControllerConfig& c = config();
+    const int N = c.horizon, n = 2 * N;
+    const double dt = c.dt_s;
+    if (!z.allFinite()) return false;
+    double cost = 0.0;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    if (hess) hess->setZero(n, n);
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3, n);  // d(right perturbation of T_k)/dz
+    opt::SE2 T = start_;
+    for (int k = 0; k < N; ++k) {
+      const Eigen::Vector3d tau(dt * z[2 * k], 0.0, dt * z[2 * k + 1]);
+      const opt::SE2 step = opt::SE2::Exp(tau);
+      if (grad || hess) {
+        const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
+        S = step.Inverse().Adjoint() * S;
+        S.col(2 * k) += dt * jr.col(0);
+        S.col(2 * k + 1) += dt * jr.col(2);
+      }
+      T = T * step;
+      const Eigen::Vector3d e = (ref_T_[k + 1].Inverse() * T).Log();
+      const Eigen::Matrix3d& Qk = k + 1 == N ? Qn_ : Q_;
+      cost += e.dot(Qk * e);
+      if (grad || hess) {
+        const Eigen::MatrixXd J = opt::SE2::JrInv(e) * S;
+        if (grad) g += 2.0 * J.transpose() * (Qk * e);
+        if (hess) hess->noalias() += 2.0 * J.transpose() * Qk * J;
+      }
+      for (int j = 0; j < 2; ++j) {
+        const double du = z[2 * k + j] - uref_[k][j];
+        const double prev = k > 0 ? z[2 * (k - 1) + j] : previous_[j];
+        const double dd = z[2 * k + j] - prev;
+        cost += R_[j] * du * du + Rd_[j] * dd * dd;
+        g[2 * k + j] += 2.0 * R_[j] * du + 2.0 * Rd_[j] * dd;
+        if (k > 0) g[2 * (k - 1) + j] -= 2.0 * Rd_[j] * dd;
+        if (hess) {
+          (*hess)(2 * k + j, 2 * k + j) += 2.0 * (R_[j] + Rd_[j]);
+          if (k > 0) {
+            (*hess)(2 * (k - 1) + j, 2 * (k - 1) + j) += 2.0 * Rd_[j];
+            (*hess)(2 * k + j, 2 * (k - 1) + j) -= 2.0 * Rd_[j];
+            (*hess)(2 * (k - 1) + j, 2 * k + j) -= 2.0 * Rd_[j];
+          }
+        }
+      }
+    }
+    *f = cost;
+    if (grad) *grad = g;
+    return std::isfinite(cost);
+  }
+
+ protected:
+  Solution Solve(const std::vector<ReferenceState>& ref, const Pose2& start,
+                 const Eigen::Vector2d& previous, double) override {
+    const ControllerConfig& c = config();
+    const int N = c.horizon;
+    start_ = opt::SE2(start.x_m, start.y_m, start.yaw_rad);
+    ref_T_.resize(N + 1);
+    uref_.resize(N);
+    for (int k = 0; k <= N; ++k) ref_T_[k] = opt::SE2(ref[k].x_m, ref[k].y_m, ref[k].yaw_rad);
+    for (int k = 0; k < N; ++k) uref_[k] = {ref[k].v_mps, ref[k].omega_radps};
+    Qn_ = c.q_terminal_scale * Q_;
+    previous_ = previous;
+    // Start: the previous plan shifted by one step, else the reference inputs; projected
+    // into the bounds and the coupling.
+    nlp_.x0.resize(2 * N);
+    for (int k = 0; k < N; ++k) {
+      Eigen::Vector2d u = uref_[k];
+      if (static_cast<int>(warm_.size()) == N) u = warm_[std::min(k + 1, N - 1)];
+      u[0] = std::clamp(u[0], nlp_.x_lower[2 * k], nlp_.x_upper[2 * k]);
+      const double wk = std::min(nlp_.x_upper[2 * k + 1],
+                                 u[0] * std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m);
+      u[1] = std::clamp(u[1], -wk, wk);
+      nlp_.x0.segment<2>(2 * k) = u;
+    }
+    Solution s;
+    const opt::Error e = solver_->Solve(nlp_, options_, &sol_);
+    if (!e.ok()) {
+      s.status = opt::SolveStatus::kEvaluationError;
+      s.message = "NLP: " + e.message;
+      return s;
+    }
+    s.status = sol_.summary.status;
+    s.solve_time_s = sol_.summary.solve_time_s + sol_.summary.setup_time_s;
+    s.iterations = sol_.summary.iterations;
+    if (s.status != opt::SolveStatus::kSolved) {
+      s.message = std::string("NLP status ") + opt::ToString(s.status) + " (" +
+                  sol_.summary.backend_message + ")";
+      return s;
+    }
+    s.plan.resize(N);
+    opt::SE2 T = start_;
+    double yaw = start.yaw_rad;
+    for (int k = 0; k < N; ++k) {
+      s.plan[k] = sol_.x.segment<2>(2 * k);
+      T = T * opt::SE2::Exp(Eigen::Vector3d(c.dt_s * s.plan[k][0], 0.0, c.dt_s * s.plan[k][1]));
+      yaw += c.dt_s * s.plan[k][1];
+      s.predicted.push_back({T.x(), T.y(), yaw});
+    }
+    warm_ = s.plan;
+    return s;
+  }
+  void ResetSolver() override {
+    solver_->Reset();
+    warm_.clear();
+  }
+
+ private:
+  std::unique_ptr<opt::NlpSolver> solver_;
+  opt::NlpProblem nlp_;
+  opt::NlpOptions options_;
+  opt::NlpSolution sol_;
+  std::vector<int> jac_rows_, jac_cols_;
+  std::vector<double> jac_vals_;
+  int rows_per_ = 2;
+  Eigen::Matrix3d Q_, Qn_;
+  Eigen::Vector2d R_, Rd_, previous_;
+  opt::SE2 start_;
+  std::vector<opt::SE2> ref_T_;
+  std::vector<Eigen::Vector2d> uref_;
+  std::vector<Eigen::Vector2d> warm_;
+};
+
+}  // namespace
+
+std::unique_ptr<TrackingController> CreateAgmpcNlp(const ControllerConfig& c) {
+  return std::make_unique<AgmpcNlp>(c);
+}
+
+}  // namespace strnav::vehicle

@@ -1,0 +1,259 @@
+#include "tracking_base.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "strnav/optimization/atomic_file.h"
+#include "yaml_util.h"
+
+namespace strnav::vehicle {
+
+const char* ToString(CommandSource s) {
+  switch (s) {
+    case CommandSource::kOptimal:
+      return "optimal";
+    case CommandSource::kShiftedPlan:
+      return "shifted_plan";
+    case CommandSource::kStop:
+      return "stop";
+  }
+  return "?";
+}
+
+void ValidateControllerConfig(const ControllerConfig& c) {
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("controller config: " + what);
+  };
+  if (c.controller != "mpc" && c.controller != "agmpc" && c.controller != "agmpc_nlp") {
+    fail("controller '" + c.controller + "' is not one of mpc|agmpc|agmpc_nlp");
+  }
+  if (c.horizon < 1 || c.horizon > 500) fail("horizon must be in [1, 500]");
+  if (!(c.dt_s > 0.0) || !std::isfinite(c.dt_s)) fail("dt_s must be > 0");
+  for (double q : c.q) {
+    if (!(q >= 0.0) || !std::isfinite(q)) fail("q entries must be finite and >= 0");
+  }
+  for (double r : c.r) {
+    if (!(r > 0.0) || !std::isfinite(r)) fail("r entries must be finite and > 0");
+  }
+  for (double r : c.r_delta) {
+    if (!(r >= 0.0) || !std::isfinite(r)) fail("r_delta entries must be finite and >= 0");
+  }
+  if (!(c.q_terminal_scale >= 0.0) || !std::isfinite(c.q_terminal_scale)) {
+    fail("q_terminal_scale must be >= 0");
+  }
+  if (!(c.max_accel_mps2 >= 0.0) || !(c.max_turn_rate_rate >= 0.0)) {
+    fail("max_accel_mps2 and max_turn_rate_rate must be >= 0");
+  }
+  if (!(c.time_budget_s > 0.0)) fail("time_budget_s must be > 0");
+  if (!(c.delay_s >= 0.0) || !std::isfinite(c.delay_s)) fail("delay_s must be >= 0");
+  if (c.indexing != "time" && c.indexing != "spatial") fail("indexing must be time|spatial");
+  if (c.discretization != "euler" && c.discretization != "exact") {
+    fail("discretization must be euler|exact");
+  }
+  if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
+  if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
+  if (!(c.vehicle.wheelbase_m > 0.0) || !(c.vehicle.max_steer_rad > 0.0) ||
+      !(c.vehicle.max_speed_mps > 0.0)) {
+    fail("vehicle wheelbase, max steer and max speed must be > 0");
+  }
+}
+
+ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base) {
+  yaml::MapReader r(path, yaml::LoadFile(path));
+  ControllerConfig c = base;
+  c.controller = r.String("controller", c.controller, {"mpc", "agmpc", "agmpc_nlp"});
+  c.horizon = r.Integer("horizon", c.horizon, 1, 500);
+  c.dt_s = r.Positive("dt_s", c.dt_s, 10.0);
+  const auto q = r.Numbers("q", {c.q.begin(), c.q.end()}, 3);
+  const auto rr = r.Numbers("r", {c.r.begin(), c.r.end()}, 2);
+  const auto rd = r.Numbers("r_delta", {c.r_delta.begin(), c.r_delta.end()}, 2);
+  for (int i = 0; i < 3; ++i) {
+    if (q[i] < 0) r.FailAt("q", "entries must be >= 0");
+    c.q[i] = q[i];
+  }
+  for (int i = 0; i < 2; ++i) {
+    if (!(rr[i] > 0)) r.FailAt("r", "entries must be > 0");
+    if (rd[i] < 0) r.FailAt("r_delta", "entries must be >= 0");
+    c.r[i] = rr[i];
+    c.r_delta[i] = rd[i];
+  }
+  c.q_terminal_scale = r.Number("q_terminal_scale", c.q_terminal_scale, 0.0, 1e6);
+  c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
+  c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
+  c.solver = r.String("solver", c.solver);
+  c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
+  c.delay_compensation = r.Bool("delay_compensation", c.delay_compensation);
+  c.delay_s = r.Number("delay_s", c.delay_s, 0.0, 5.0);
+  c.indexing = r.String("indexing", c.indexing, {"time", "spatial"});
+  c.discretization = r.String("discretization", c.discretization, {"euler", "exact"});
+  c.stop_decel_mps2 = r.Positive("stop_decel_mps2", c.stop_decel_mps2, 100.0);
+  c.max_omega_radps = r.Number("max_omega_radps", c.max_omega_radps, 0.0, 100.0);
+  r.Finish();
+  return c;
+}
+
+void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "# strnav controller configuration (strnav track --config)\n"
+    << "controller: " << c.controller << "\nhorizon: " << c.horizon << "\ndt_s: " << c.dt_s
+    << "\nq: [" << c.q[0] << ", " << c.q[1] << ", " << c.q[2]
+    << "]\nq_terminal_scale: " << c.q_terminal_scale << "\nr: [" << c.r[0] << ", " << c.r[1]
+    << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
+    << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
+    << "\nsolver: " << c.solver << "\ntime_budget_s: " << c.time_budget_s
+    << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
+    << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
+    << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
+    << "\nmax_omega_radps: " << c.max_omega_radps << "\n";
+  WriteFileAtomic(path, o.str());
+}
+
+std::unique_ptr<TrackingController> CreateController(const ControllerConfig& config) {
+  ValidateControllerConfig(config);
+  if (config.controller == "mpc") return CreateLinearMpc(config);
+  if (config.controller == "agmpc") return CreateAgmpc(config);
+  return CreateAgmpcNlp(config);
+}
+
+MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config) : c_(config) {
+  ValidateControllerConfig(c_);
+  ref_.resize(static_cast<size_t>(c_.horizon) + 1);
+}
+
+double MpcTrackerBase::MaxOmega() const {
+  return c_.max_omega_radps > 0.0 ? c_.max_omega_radps
+                                  : MaxYawRate(c_.vehicle, c_.vehicle.max_speed_mps);
+}
+
+void MpcTrackerBase::Reset() {
+  plan_.clear();
+  plan_time_s_ = 0.0;
+  last_ = Eigen::Vector2d::Zero();
+  last_steer_ = 0.0;
+  history_.clear();
+  segment_ = -1;
+  predicted_.clear();
+  ResetSolver();
+}
+
+void MpcTrackerBase::SetCurrentCommand(double v, double steer) {
+  last_steer_ = std::isfinite(steer) ? steer : 0.0;
+  last_ = {std::isfinite(v) ? v : 0.0, YawRateFromSteering(c_.vehicle, v, last_steer_)};
+}
+
+Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) const {
+  // The pose measured at t reflects the commands sent before t - d; those sent in
+  // [t - d, t) act during [t, t + d): replay them on the kinematic model.
+  const double d = c_.delay_s;
+  Pose2 q = pose;
+  const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
+  const double h = d / steps;
+  for (int i = 0; i < steps; ++i) {
+    const double tau = t + (i + 0.5) * h - d;  // sending time of the acting command
+    const Sent* acting = nullptr;
+    for (const Sent& s : history_) {
+      if (s.t_s <= tau + 1e-9) acting = &s;
+    }
+    if (acting == nullptr) continue;  // nothing sent yet: standing
+    q = KinematicStep(c_.vehicle, q, acting->v_mps, acting->steer_rad, h);
+  }
+  return q;
+}
+
+TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
+                                        const TrackingInput& in) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  TrackingCommand cmd;
+  const int N = c_.horizon;
+  bool finite = std::isfinite(in.t_s) && std::isfinite(in.pose.x_m) && std::isfinite(in.pose.y_m) &&
+                std::isfinite(in.pose.yaw_rad);
+  Solution sol;
+  if (!finite) {
+    sol.status = opt::SolveStatus::kEvaluationError;
+    sol.message = "non-finite pose or time";
+  } else {
+    Pose2 start = in.pose;
+    double t0 = in.t_s;
+    if (c_.delay_compensation && c_.delay_s > 0.0) {
+      start = PredictOverDelay(in.pose, in.t_s);
+      t0 += c_.delay_s;
+    }
+    if (c_.indexing == "spatial") {
+      if (segment_ < 0) {  // first tick: start from the clock's segment
+        segment_ = reference.Project(reference.At(t0).x_m, reference.At(t0).y_m).segment;
+      }
+      const PathProjection p = reference.Project(start.x_m, start.y_m, segment_);
+      segment_ = p.segment;
+      t0 = p.t_s;
+    }
+    for (int k = 0; k <= N; ++k) ref_[k] = reference.At(t0 + k * c_.dt_s);
+    // The reference turn rate over each prediction step from the sampled headings, so
+    // that T_ref,k+1 = T_ref,k Exp(dt u_ref,k) holds whatever the reference's own
+    // sampling (a sharp corner between two samples is then seen, never skipped).
+    for (int k = 0; k < N; ++k) {
+      ref_[k].omega_radps = (ref_[k + 1].yaw_rad - ref_[k].yaw_rad) / c_.dt_s;
+    }
+    ref_[N].omega_radps = ref_[N - 1 < 0 ? 0 : N - 1].omega_radps;
+    sol = Solve(ref_, start, last_, last_steer_);
+    if (sol.status == opt::SolveStatus::kSolved) {
+      bool ok = static_cast<int>(sol.plan.size()) == N;
+      for (const auto& u : sol.plan) ok = ok && u.allFinite();
+      if (!ok) {
+        sol.status = opt::SolveStatus::kNumericalError;
+        sol.message = "the solution is not finite";
+      } else if (sol.solve_time_s > c_.time_budget_s) {
+        sol.status = opt::SolveStatus::kTimeLimit;
+        sol.message = "solve took " + std::to_string(sol.solve_time_s * 1e3) + " ms > budget " +
+                      std::to_string(c_.time_budget_s * 1e3) + " ms";
+      }
+    }
+  }
+  cmd.status = sol.status;
+  cmd.solve_time_s = sol.solve_time_s;
+  cmd.iterations = sol.iterations;
+  Eigen::Vector2d u;
+  // The step of the previous plan that applies now (plans may be sampled more
+  // coarsely than the controller is called).
+  const int age = plan_.empty() || !finite
+                      ? -1
+                      : static_cast<int>(std::floor((in.t_s - plan_time_s_) / c_.dt_s + 0.5));
+  if (sol.status == opt::SolveStatus::kSolved) {
+    plan_ = std::move(sol.plan);
+    plan_time_s_ = in.t_s;
+    predicted_ = std::move(sol.predicted);
+    u = plan_[0];
+    cmd.source = CommandSource::kOptimal;
+  } else if (age >= 0 && age < static_cast<int>(plan_.size())) {
+    u = plan_[age];
+    cmd.source = CommandSource::kShiftedPlan;
+    cmd.message =
+        "fallback to the shifted previous plan (step " + std::to_string(age) + "): " + sol.message;
+  } else {
+    plan_.clear();
+    const double v = std::max(0.0, last_[0] - c_.stop_decel_mps2 * c_.dt_s);
+    u = {v, YawRateFromSteering(c_.vehicle, v, last_steer_)};
+    cmd.source = CommandSource::kStop;
+    cmd.message = "fallback to a controlled stop: " + sol.message;
+  }
+  cmd.v_mps = std::clamp(u[0], 0.0, c_.vehicle.max_speed_mps);
+  cmd.omega_radps = u[1];
+  cmd.steer_rad = SteeringFromYawRate(c_.vehicle, cmd.v_mps, cmd.omega_radps, last_steer_);
+  cmd.omega_radps = YawRateFromSteering(c_.vehicle, cmd.v_mps, cmd.steer_rad);
+  last_ = {cmd.v_mps, cmd.omega_radps};
+  last_steer_ = cmd.steer_rad;
+  if (c_.delay_compensation && c_.delay_s > 0.0 && finite) {
+    history_.push_back({in.t_s, cmd.v_mps, cmd.steer_rad});
+    while (!history_.empty() && history_.front().t_s < in.t_s - c_.delay_s - 2.0 * c_.dt_s) {
+      history_.pop_front();
+    }
+  }
+  cmd.total_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return cmd;
+}
+
+}  // namespace strnav::vehicle

@@ -1,0 +1,63 @@
+// Shared machinery of the MPC tracking controllers (internal): reference sampling
+// (time or spatial indexing), delay compensation, the fallback chain and the
+// (v, omega) -> delta conversion. A derived class formulates and solves one problem.
+#pragma once
+
+#include <chrono>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strnav/vehicle/tracking.h"
+
+namespace strnav::vehicle {
+
+class MpcTrackerBase : public TrackingController {
+ public:
+  explicit MpcTrackerBase(const ControllerConfig& config);
+  void Reset() override;
+  void SetCurrentCommand(double v_mps, double steer_rad) override;
+  TrackingCommand Compute(const ReferenceTrajectory& reference, const TrackingInput& input) final;
+  std::vector<Pose2> PredictedPoses() const override { return predicted_; }
+
+ protected:
+  struct Solution {
+    opt::SolveStatus status = opt::SolveStatus::kNotSolved;
+    std::vector<Eigen::Vector2d> plan;  ///< (v, omega) for steps 0..N-1
+    std::vector<Pose2> predicted;       ///< poses 1..N
+    double solve_time_s = 0.0;
+    int iterations = 0;
+    std::string message;  ///< set when status != kSolved
+  };
+  /// Solves from `start` against ref[0..N] (N+1 samples, dt apart). `previous` is
+  /// the last command (v, omega) and `previous_steer` its steering angle.
+  virtual Solution Solve(const std::vector<ReferenceState>& ref, const Pose2& start,
+                         const Eigen::Vector2d& previous, double previous_steer) = 0;
+  virtual void ResetSolver() = 0;
+  const ControllerConfig& config() const { return c_; }
+  /// |omega| bound used by every formulation.
+  double MaxOmega() const;
+
+ private:
+  Pose2 PredictOverDelay(const Pose2& pose, double t_s) const;
+  ControllerConfig c_;
+  std::vector<ReferenceState> ref_;
+  std::vector<Eigen::Vector2d> plan_;
+  double plan_time_s_ = 0.0;        ///< when plan_ was solved (its step 0)
+  Eigen::Vector2d last_{0.0, 0.0};  ///< last command (v, omega)
+  double last_steer_ = 0.0;
+  struct Sent {
+    double t_s, v_mps, steer_rad;
+  };
+  std::deque<Sent> history_;
+  int segment_ = -1;  ///< spatial indexing: the last projection's segment
+  std::vector<Pose2> predicted_;
+};
+
+std::unique_ptr<TrackingController> CreateAgmpc(const ControllerConfig& config);
+std::unique_ptr<TrackingController> CreateLinearMpc(const ControllerConfig& config);
+std::unique_ptr<TrackingController> CreateAgmpcNlp(const ControllerConfig& config);
+
+}  // namespace strnav::vehicle
