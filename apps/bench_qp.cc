@@ -13,6 +13,8 @@
 #include "strnav/optimization/active_set_qp.h"
 #include "strnav/optimization/ipopt_backend.h"
 #include "strnav/optimization/random_qp.h"
+#include "strnav/vehicle/closed_loop.h"
+#include "track_commands.h"
 
 namespace strnav::app {
 namespace {
@@ -141,6 +143,91 @@ nlohmann::json RunBenchQpRandom(const BenchQpOptions& o) {
     for (const auto& e : t->first_errors) fmt::print("status error: {}\n", e);
   }
   return nlohmann::json{{"random", j}};
+}
+
+nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
+  const vehicle::Profile profile = LoadProfileByName("realistic");
+  vehicle::ControllerConfig c = MakeControllerConfig(o.vehicle, o.config, "agmpc", profile, false);
+  // Collect the QPs along the lemniscate (looping the reference until there are enough).
+  std::vector<opt::QpProblem> qps;
+  const vehicle::ReferenceTrajectory ref = vehicle::MakeLemniscate(1.1, 0.01);
+  auto ctrl = vehicle::CreateController(c);
+  vehicle::ClosedLoopOptions lo;
+  lo.seed = o.seed;
+  lo.after_compute = [&](const vehicle::TrackingController& t) {
+    if (static_cast<int>(qps.size()) < o.problems && t.last_qp()) qps.push_back(*t.last_qp());
+  };
+  while (static_cast<int>(qps.size()) < o.problems) {
+    const size_t before = qps.size();
+    vehicle::RunClosedLoop(ref, *ctrl, profile, c.vehicle, lo);
+    if (qps.size() == before) throw std::runtime_error("bench qp: the loop produced no QPs");
+    ++lo.seed;
+  }
+  opt::ActiveSetQpSolver warm_solver, cold_solver;
+  opt::IpoptQpSolver ipopt;
+  opt::QpOptions warm, cold;
+  cold.warm_start = false;
+  std::vector<double> t_warm, t_cold, t_ipopt;
+  double max_diff = 0.0;
+  int mismatches = 0, active = 0;
+  double touch = 0.0;
+  auto timed = [&touch](opt::QpSolver& s, const opt::QpProblem& q, const opt::QpOptions& op,
+                        QpSolution* sol) {
+    // In the loop the QP was just built and sits in cache: read it before timing so
+    // every backend starts alike.
+    touch += q.H.sum() + q.A.sum() + q.g.sum();
+    const auto a = std::chrono::steady_clock::now();
+    const opt::Error e = s.Solve(q, op, sol);
+    const auto b = std::chrono::steady_clock::now();
+    if (!e.ok()) throw std::runtime_error("bench qp: " + e.message);
+    return std::chrono::duration<double, std::micro>(b - a).count();
+  };
+  // Three passes, one backend each, so that no backend runs with caches the other
+  // one just flushed (in the loop only one solver runs).
+  std::vector<QpSolution> as(qps.size()), ip(qps.size());
+  for (size_t k = 0; k < qps.size(); ++k)
+    t_warm.push_back(timed(warm_solver, qps[k], warm, &as[k]));
+  for (size_t k = 0; k < qps.size(); ++k) {
+    QpSolution b;
+    t_cold.push_back(timed(cold_solver, qps[k], cold, &b));
+  }
+  for (size_t k = 0; k < qps.size(); ++k) t_ipopt.push_back(timed(ipopt, qps[k], cold, &ip[k]));
+  for (size_t k = 0; k < qps.size(); ++k) {
+    const QpSolution &a = as[k], &i = ip[k];
+    active += a.summary.active_constraints > 0;
+    if (a.summary.status != i.summary.status) {
+      ++mismatches;
+    } else if (a.summary.status == SolveStatus::kSolved) {
+      max_diff = std::max(max_diff, (a.z - i.z).lpNorm<Eigen::Infinity>());
+    }
+  }
+  if (!std::isfinite(touch)) throw std::runtime_error("bench qp: non-finite QP data");
+  nlohmann::json j;
+  j["problems"] = qps.size();
+  j["horizon"] = c.horizon;
+  j["variables"] = qps.front().num_variables();
+  j["rows"] = qps.front().num_rows();
+  j["with_active_constraints"] = active;
+  j["active_set"] = {{"median_us", Percentile(t_warm, 0.5)},
+                     {"p99_us", Percentile(t_warm, 0.99)},
+                     {"cold_median_us", Percentile(t_cold, 0.5)},
+                     {"cold_p99_us", Percentile(t_cold, 0.99)}};
+  j["ipopt"] = {{"median_us", Percentile(t_ipopt, 0.5)}, {"p99_us", Percentile(t_ipopt, 0.99)}};
+  j["max_solution_diff"] = max_diff;
+  j["status_mismatches"] = mismatches;
+  j["ipopt_over_active_set"] = Percentile(t_ipopt, 0.5) / Percentile(t_warm, 0.5);
+  fmt::print(
+      "B4 A-GMPC QPs: {} problems (horizon {}, {} variables, {} rows; {} with active "
+      "constraints)\n"
+      "  active_set warm  median {:.1f} us  p99 {:.1f} us\n"
+      "  active_set cold  median {:.1f} us  p99 {:.1f} us\n"
+      "  ipopt            median {:.1f} us  p99 {:.1f} us   ({:.0f}x the warm active set)\n"
+      "  max |z_active_set - z_ipopt| {:.2e}, status mismatches {}\n",
+      qps.size(), c.horizon, j["variables"].get<int>(), j["rows"].get<int>(), active,
+      Percentile(t_warm, 0.5), Percentile(t_warm, 0.99), Percentile(t_cold, 0.5),
+      Percentile(t_cold, 0.99), Percentile(t_ipopt, 0.5), Percentile(t_ipopt, 0.99),
+      j["ipopt_over_active_set"].get<double>(), max_diff, mismatches);
+  return j;
 }
 
 }  // namespace strnav::app

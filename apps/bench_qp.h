@@ -2,6 +2,7 @@
 // backends on random convex QPs with known outcomes (see ../shared/BENCHMARKS.md).
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -18,5 +19,20 @@ struct BenchQpOptions {
 /// Runs the benchmark, prints the table on stdout, returns the JSON record
 /// {"random": {...}}.
 nlohmann::json RunBenchQpRandom(const BenchQpOptions& options);
+
+struct BenchQpAgmpcOptions {
+  int problems = 1000;  ///< QPs taken from consecutive control ticks
+  uint64_t seed = 1;    ///< feedback noise of the closed loop
+  std::string config;   ///< controller YAML (the B3 realistic one by default)
+  std::string vehicle;  ///< vehicle YAML
+};
+
+/// B4 on the A-GMPC condensed QP at horizon 20: the QPs of a closed-loop A-GMPC run
+/// on the lemniscate (realistic profile, 1.1 m/s), solved by the active-set backend
+/// (warm-started in sequence, as in the loop, and cold) and by Ipopt; returns
+/// {"problems", "horizon", "active_set": {median_us, p99_us, cold_median_us,
+/// cold_p99_us}, "ipopt": {median_us, p99_us}, "max_solution_diff",
+/// "ipopt_over_active_set", "status_mismatches"}.
+nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& options);
 
 }  // namespace strnav::app

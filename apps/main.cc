@@ -39,18 +39,27 @@ int RunDemo(const std::string& out_dir) {
   return j["random"]["status_errors"].get<int>() == 0 ? planning : 1;
 }
 
-int RunQpBench(bool random, const strnav::app::BenchQpOptions& options, const std::string& json) {
-  if (!random) {
-    throw InputError(
-        "bench qp: only --random is available so far (the A-GMPC problem set needs the "
-        "tracking controller)");
+int RunQpBench(bool random_only, bool agmpc_only, const strnav::app::BenchQpOptions& options,
+               const std::string& json) {
+  if (random_only && agmpc_only)
+    throw InputError("bench qp: --random and --agmpc exclude each other");
+  nlohmann::json j;
+  if (!random_only) {
+    strnav::app::BenchQpAgmpcOptions a;
+    a.config = (std::filesystem::path(STRNAV_SOURCE_DIR) / "data/configs/tracking_realistic.yaml")
+                   .string();
+    a.vehicle = (std::filesystem::path(STRNAV_SOURCE_DIR) / "data/configs/vehicle.yaml").string();
+    const nlohmann::json g = strnav::app::RunBenchQpAgmpc(a);
+    for (const auto& [k, v] : g.items()) j[k] = v;
   }
-  const nlohmann::json j = strnav::app::RunBenchQpRandom(options);
+  if (!agmpc_only) j["random"] = strnav::app::RunBenchQpRandom(options)["random"];
   if (!json.empty()) {
     strnav::app::WriteJsonAtomic(json, j);
     fmt::print("wrote {}\n", json);
   }
-  return j["random"]["status_errors"].get<int>() == 0 ? 0 : 1;
+  const bool ok_random = agmpc_only || j["random"]["status_errors"].get<int>() == 0;
+  const bool ok_agmpc = random_only || j["status_mismatches"].get<int>() == 0;
+  return ok_random && ok_agmpc ? 0 : 1;
 }
 
 }  // namespace
@@ -67,11 +76,15 @@ int main(int argc, char** argv) {
 
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (see BENCHMARKS.md)");
   bench->require_subcommand(1);
-  CLI::App* qp = bench->add_subcommand("qp", "B4: QP backends on random convex QPs");
+  CLI::App* qp = bench->add_subcommand(
+      "qp", "B4: QP backends on the A-GMPC QPs (horizon 20) and on random convex QPs");
   auto qp_options = std::make_shared<strnav::app::BenchQpOptions>();
   auto random = std::make_shared<bool>(false);
+  auto agmpc_only = std::make_shared<bool>(false);
   auto qp_json = std::make_shared<std::string>();
-  qp->add_flag("--random", *random, "Random convex QPs (feasible, infeasible, degenerate)");
+  qp->add_flag("--random", *random,
+               "Only the random convex QPs (feasible, infeasible, degenerate)");
+  qp->add_flag("--agmpc", *agmpc_only, "Only the A-GMPC QPs of a closed-loop lemniscate run");
   qp->add_option("--problems", qp_options->problems, "Number of random QPs")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -82,8 +95,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   qp->add_option("--json", *qp_json, "Write the figures as JSON to this file");
-  qp->callback([&action, qp_options, random, qp_json] {
-    action = [=] { return RunQpBench(*random, *qp_options, *qp_json); };
+  qp->callback([&action, qp_options, random, agmpc_only, qp_json] {
+    action = [=] { return RunQpBench(*random, *agmpc_only, *qp_options, *qp_json); };
   });
 
   strnav::app::AddPlanCommands(app, *bench, &action);

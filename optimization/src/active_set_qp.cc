@@ -192,7 +192,7 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
   w.llt.compute(problem.H);
   bool convex = w.llt.info() == Eigen::Success;
   if (convex) {
-    const Eigen::VectorXd diag = w.llt.matrixL().toDenseMatrix().diagonal();
+    const auto diag = w.llt.matrixLLT().diagonal();  // of L (no n x n copy)
     convex = diag.minCoeff() > 1e-7 * std::max(1.0, diag.maxCoeff());
   }
   auto finish = [&](SolveStatus status, Clock::time_point t_setup, int iterations) {
@@ -213,8 +213,15 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
   w.np.resize(n);
   w.u.setZero(n + 1);
   w.R.setZero(n, n);
-  w.J.setIdentity(n, n);
-  w.llt.matrixU().solveInPlace(w.J);  // J = L^-T (upper triangular)
+  // J = L^-T (upper triangular) is needed only once a constraint is added; an MPC
+  // whose bounds are all inactive never pays for it.
+  bool have_j = false;
+  auto ensure_j = [&] {
+    if (have_j) return;
+    w.J.setIdentity(n, n);
+    w.llt.matrixU().solveInPlace(w.J);
+    have_j = true;
+  };
   w.A_scaled.resize(m, n);
   w.cons.clear();
   w.active.clear();
@@ -255,7 +262,7 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
 
   // Unconstrained minimum x = -H^-1 g.
   const Eigen::VectorXd& g = problem.g;
-  w.x = -(w.J * (w.J.transpose() * g));
+  w.x = -w.llt.solve(g);
 
   int iterations = 0;
   const double deadline = options.time_limit_s;
@@ -272,6 +279,7 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
   // Forces p active along the minimizing direction whatever the sign of its slack
   // (equalities; warm-start constraints). Returns 1 if added, 0 if p is dependent.
   auto forced_step = [&](int p) -> int {
+    ensure_j();
     w.StepDirections(p);
     if (w.q >= n || dependent()) return 0;
     const double dn2 = w.d.tail(n - w.q).squaredNorm();  // = z' n_p
@@ -318,6 +326,7 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
         }
       }
       if (worst < 0) break;
+      ensure_j();
       w.Drop(worst);
       w.Recompute(g);
     }
@@ -351,6 +360,7 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
         break;
       }
       ++iterations;
+      ensure_j();
       w.StepDirections(p);  // (2a)
       // (2b) partial step t1: largest step keeping active inequality multipliers >= 0.
       double t1 = kInf;
@@ -395,7 +405,7 @@ Error ActiveSetQpSolver::Solve(const QpProblem& problem, const QpOptions& option
   }
 
   // Polish: the exact equality-constrained solution on the final active set.
-  if (status == SolveStatus::kSolved) w.Recompute(g);
+  if (status == SolveStatus::kSolved && w.q > 0) w.Recompute(g);
 
   // Remember the active inequalities for the next warm start.
   w.last_active_keys.clear();

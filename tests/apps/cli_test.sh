@@ -19,7 +19,7 @@ expect 0 "Subcommands" -- "$strnav" --help
 expect 0 "random" -- "$strnav" bench qp --help
 expect 2 "strnav:" -- "$strnav"
 expect 2 "subcommand" -- "$strnav" no_such_command
-expect 2 "only --random" -- "$strnav" bench qp --json "$tmp/x.json"
+expect 2 "exclude each other" -- "$strnav" bench qp --random --agmpc --json "$tmp/x.json"
 expect 2 "problems" -- "$strnav" bench qp --random --problems -3
 expect 2 "problems" -- "$strnav" bench qp --random --problems abc
 [ -e "$tmp/x.json" ] && { echo "FAIL: output written on a failed run"; fail=1; }

@@ -43,9 +43,7 @@ class QpTracker : public MpcTrackerBase {
     options_.time_limit_s = c.time_budget_s;
   }
 
-  /// The QP of the last solve (for the B4 benchmark: the same problems on every
-  /// backend).
-  const opt::QpProblem& last_qp() const { return qp_; }
+  const opt::QpProblem* last_qp() const override { return &qp_; }
 
  protected:
   virtual void Formulate(const std::vector<ReferenceState>& ref, const Pose2& start,

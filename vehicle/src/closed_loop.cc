@@ -86,6 +86,7 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
     smp.crosstrack_m = global.distance_m;
     smp.heading_error_rad = std::remainder(s.pose.yaw_rad - local.yaw_rad, 2.0 * M_PI);
     smp.command = controller.Compute(ref, {ref.start_time_s() + t, smp.measured});
+    if (o.after_compute) o.after_compute(controller);
     smp.actual_speed_mps = s.v_mps;
     smp.actual_steer_rad = s.steer_rad;
     const TrackingCommand& c = smp.command;

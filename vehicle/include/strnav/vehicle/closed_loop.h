@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,8 @@ struct ClosedLoopOptions {
   bool charge_compute_latency = false;
   double extra_time_s = 5.0;        ///< at most this long after the reference ends
   double finish_tolerance_m = 0.3;  ///< "reached the end": arc length >= length - this
+  /// Called after each controller call (e.g. to collect the controller's QPs).
+  std::function<void(const TrackingController&)> after_compute;
 };
 
 /// One control tick of the record.

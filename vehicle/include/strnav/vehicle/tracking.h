@@ -37,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "strnav/optimization/qp_problem.h"
 #include "strnav/optimization/status.h"
 #include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/models.h"
@@ -134,6 +135,9 @@ class TrackingController {
                                   const TrackingInput& input) = 0;
   /// The predicted poses of the last optimal solve (for plots), may be empty.
   virtual std::vector<Pose2> PredictedPoses() const { return {}; }
+  /// The condensed QP of the last tick for QP-based controllers (mpc, agmpc), else
+  /// nullptr (benchmarks solve the same problems on other backends).
+  virtual const opt::QpProblem* last_qp() const { return nullptr; }
 };
 
 /// Creates the controller named in config.controller; throws std::invalid_argument
