@@ -1,1 +1,2 @@
-strnav_add_test(vehicle_test SOURCES ackermann_test.cc models_test.cc plant_test.cc LIBS strnav::vehicle)
+strnav_add_test(vehicle_test SOURCES ackermann_test.cc models_test.cc plant_test.cc
+                world_test.cc LIBS strnav::vehicle)

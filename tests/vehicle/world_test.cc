@@ -1,0 +1,169 @@
+#include "strnav/vehicle/world.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace strnav::vehicle {
+namespace {
+
+const Eigen::Vector3d kX(1, 0, 0);
+
+TEST(Scene, AnalyticHitsOnEachShape) {
+  Scene scene(Scene::Options{false, 0.2, 1.0});
+  Box box;
+  box.center_m = {5, 0, 1};
+  box.size_m = {2, 2, 2};
+  box.yaw_rad = M_PI / 4;  // a diamond: its corner faces the ray at x = 5 - sqrt(2)
+  scene.AddBox(box);
+  EXPECT_NEAR(scene.Cast({0, 0, 1}, kX, 20, 0).range_m, 5 - std::sqrt(2.0), 1e-12);
+  Cylinder c;
+  c.x_m = 3, c.y_m = 4, c.radius_m = 0.5, c.height_m = 1.5;
+  scene.AddCylinder(c);
+  EXPECT_NEAR(scene.Cast({0, 4, 1}, kX, 20, 0).range_m, 2.5, 1e-12);
+  // Over the top: at z 1.6 the ray misses it.
+  EXPECT_EQ(scene.Cast({0, 4, 1.6}, kX, 20, 0).kind, HitKind::kNone);
+  ExtrudedPolygon p;  // an L shape
+  p.points_m = {{0, 8}, {4, 8}, {4, 9}, {1, 9}, {1, 12}, {0, 12}};
+  p.height_m = 1;
+  scene.AddPolygon(p);
+  // From (3, 11) going -x: the concave part is empty until x = 1.
+  const RayHit h = scene.Cast({3, 11, 0.5}, -kX, 20, 0);
+  EXPECT_NEAR(h.range_m, 2.0, 1e-12);
+  EXPECT_EQ(h.kind, HitKind::kObject);
+  EXPECT_EQ(h.index, 2);
+  // Down onto the top cap.
+  EXPECT_NEAR(scene.Cast({0.5, 10, 3}, {0, 0, -1}, 20, 0).range_m, 2.0, 1e-12);
+  // Inside a solid: range 0.
+  EXPECT_EQ(scene.Cast({5, 0, 1}, kX, 20, 0).range_m, 0.0);
+  // Beyond max range: no hit.
+  EXPECT_EQ(scene.Cast({0, 0, 1}, kX, 3.0, 0).range_m, kNoHit);
+}
+
+TEST(Scene, RasterColumnsAndGround) {
+  Scene scene;
+  RasterColumns r;
+  r.width = 40, r.height = 20, r.resolution_m = 0.25, r.origin_x_m = -1, r.origin_y_m = -2;
+  r.height_m = 1.0;
+  r.occupied.assign(40 * 20, 0);
+  for (int j = 0; j < 20; ++j) r.occupied[j * 40 + 30] = 1;  // a wall at x = -1 + 7.5 = 6.5
+  scene.SetRaster(r);
+  RayHit h = scene.Cast({0, 0, 0.5}, kX, 20, 0);
+  EXPECT_NEAR(h.range_m, 6.5, 1e-12);
+  EXPECT_EQ(h.kind, HitKind::kColumn);
+  EXPECT_EQ(h.index, 8 * 40 + 30);  // row of y = 0: (0 + 2) / 0.25 = 8
+  // Above the wall: the ray goes on (no ground hit as it rises).
+  EXPECT_EQ(scene.Cast({0, 0, 1.5}, kX, 20, 0).kind, HitKind::kNone);
+  // Down-looking ray: the ground at range z / sin(angle).
+  const double a = 0.2;
+  h = scene.Cast({0, 0, 0.5}, {-std::cos(a), 0, -std::sin(a)}, 20, 0);
+  EXPECT_EQ(h.kind, HitKind::kGround);
+  EXPECT_NEAR(h.range_m, 0.5 / std::sin(a), 1e-12);
+  // Falling onto the wall's top: from z 2 aimed to land at x = 6.6 on z = 1.
+  const Eigen::Vector3d d = Eigen::Vector3d(6.6, 0, -1).normalized();
+  EXPECT_NEAR(scene.Cast({0, 0, 2}, d, 20, 0).range_m, std::hypot(6.6, 1.0), 1e-9);
+}
+
+TEST(Scene, MovingObstaclePositions) {
+  Scene scene;
+  MovingObstacle a;
+  a.motion.start_m = {1, 2};
+  a.motion.velocity_mps = {0.5, -1};
+  scene.AddAgent(a);
+  MovingObstacle loop;
+  loop.motion.kind = AgentMotion::Kind::kWaypoints;
+  loop.motion.waypoints_m = {{0, 0}, {4, 0}, {4, 3}};  // closed: 4 + 3 + 5 = 12 m
+  loop.motion.speed_mps = 2.0;
+  loop.motion.loop = true;
+  scene.AddAgent(loop);
+  MovingObstacle stop = loop;
+  stop.motion.loop = false;
+  stop.shape = MovingObstacle::Shape::kBox;
+  stop.box.size_m = {1, 1, 1};
+  stop.box.center_m.z() = 0.5;
+  scene.AddAgent(stop);
+
+  EXPECT_TRUE(scene.AgentPosition(0, 4.0).isApprox(Eigen::Vector2d(3, -2)));
+  EXPECT_TRUE(scene.AgentPosition(1, 1.0).isApprox(Eigen::Vector2d(2, 0)));
+  EXPECT_TRUE(scene.AgentPosition(1, 2.5).isApprox(Eigen::Vector2d(4, 1)));
+  // 9.5 s: 19 m = one lap (12) + 7 m: the end of the second leg (4, 3).
+  EXPECT_TRUE(scene.AgentPosition(1, 9.5).isApprox(Eigen::Vector2d(4, 3)));
+  // On the closing leg (4, 3) -> (0, 0), 2.5 m along it at t = 4.75 s.
+  EXPECT_TRUE(scene.AgentPosition(1, 4.75).isApprox(Eigen::Vector2d(2, 1.5)));
+  EXPECT_TRUE(scene.AgentPosition(2, 100.0).isApprox(Eigen::Vector2d(4, 3)));
+  // A ray meets the box agent where it is at that time: at t = 1 its centre is (2, 0).
+  const RayHit h = scene.Cast({2, -5, 0.5}, {0, 1, 0}, 20, 1.0);
+  EXPECT_EQ(h.kind, HitKind::kAgent);
+  EXPECT_NEAR(h.range_m, 4.5, 1e-12);
+  EXPECT_THROW(scene.AddAgent([] {
+    MovingObstacle bad;
+    bad.motion.kind = AgentMotion::Kind::kWaypoints;
+    bad.motion.waypoints_m = {{1, 1}};
+    return bad;
+  }()),
+               std::invalid_argument);
+}
+
+TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
+  std::mt19937_64 rng(20240611);
+  std::uniform_real_distribution<double> ux(-5, 25), uy(-5, 15), uz(0, 3), u01(0, 1);
+  Scene scene(Scene::Options{true, 0.2, 1.5});
+  for (int k = 0; k < 30; ++k) {
+    Box b;
+    b.center_m = {ux(rng), uy(rng), 0.3 + uz(rng) * 0.5};
+    b.size_m = {0.2 + u01(rng) * 2, 0.2 + u01(rng) * 2, 0.2 + u01(rng) * 2};
+    b.yaw_rad = u01(rng) * 6;
+    scene.AddBox(b);
+  }
+  for (int k = 0; k < 20; ++k) {
+    Cylinder c;
+    c.x_m = ux(rng), c.y_m = uy(rng), c.radius_m = 0.1 + u01(rng), c.height_m = 0.5 + uz(rng);
+    c.z_min_m = u01(rng) * 0.5;
+    scene.AddCylinder(c);
+  }
+  for (int k = 0; k < 10; ++k) {  // star-shaped (non-convex) prisms
+    ExtrudedPolygon p;
+    const double cx = ux(rng), cy = uy(rng);
+    for (int v = 0; v < 10; ++v) {
+      const double r = (v % 2 ? 0.4 : 1.2) * (0.5 + u01(rng)), a = v * M_PI / 5;
+      p.points_m.emplace_back(cx + r * std::cos(a), cy + r * std::sin(a));
+    }
+    p.height_m = 0.5 + uz(rng);
+    scene.AddPolygon(p);
+  }
+  RasterColumns r;
+  r.width = 120, r.height = 90, r.resolution_m = 0.1, r.origin_x_m = 2, r.origin_y_m = -3;
+  r.origin_yaw_rad = 0.3, r.height_m = 1.7;
+  r.occupied.resize(120 * 90);
+  for (auto& c : r.occupied) c = u01(rng) < 0.03;
+  scene.SetRaster(r);
+  MovingObstacle a;
+  a.motion.start_m = {5, 5};
+  a.motion.velocity_mps = {1, 0.2};
+  scene.AddAgent(a);
+
+  int hits = 0, columns = 0, objects = 0;
+  for (int n = 0; n < 5000; ++n) {
+    const Eigen::Vector3d o(ux(rng), uy(rng), uz(rng));
+    Eigen::Vector3d d(u01(rng) - 0.5, u01(rng) - 0.5, 0.3 * (u01(rng) - 0.5));
+    d.normalize();
+    const double t = u01(rng) * 5;
+    const RayHit fast = scene.Cast(o, d, 30, t);
+    const RayHit slow = scene.CastBruteForce(o, d, 30, t);
+    ASSERT_EQ(fast.kind, slow.kind) << "ray " << n << " " << fast.range_m << " " << slow.range_m;
+    if (slow.kind == HitKind::kNone) continue;
+    ASSERT_NEAR(fast.range_m, slow.range_m, 1e-9) << "ray " << n;
+    ASSERT_EQ(fast.index, slow.index) << "ray " << n;
+    ++hits;
+    columns += slow.kind == HitKind::kColumn;
+    objects += slow.kind == HitKind::kObject;
+  }
+  // The test means something only if every kind of hit occurs often.
+  EXPECT_GT(hits, 3000);
+  EXPECT_GT(columns, 300);
+  EXPECT_GT(objects, 300);
+}
+
+}  // namespace
+}  // namespace strnav::vehicle
