@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "profile_yaml.h"
 #include "yaml_util.h"
 
 namespace strnav::vehicle {
@@ -33,10 +34,18 @@ Profile RealisticProfile() {
 
 Profile LoadProfile(const std::string& path) {
   yaml::MapReader r(path, yaml::LoadFile(path));
+  Profile p = ReadProfile(r);
+  r.Finish();
+  return p;
+}
+
+Profile ReadProfile(yaml::MapReader& r) {
+  const std::string& path = r.file();
+  const std::string ctx = r.Name("");
   Profile p;
   p.name = r.String("name", p.name);
   {
-    yaml::MapReader q(path, r.Node("plant"), "plant.");
+    yaml::MapReader q(path, r.Node("plant"), ctx + "plant.");
     PlantParams& pl = p.plant;
     pl.model = q.String("model", "kinematic", {"kinematic", "dynamic"}) == "dynamic"
                    ? PlantModel::kDynamic
@@ -59,7 +68,7 @@ Profile LoadProfile(const std::string& path) {
     q.Finish();
   }
   {
-    yaml::MapReader f(path, r.Node("feedback"), "feedback.");
+    yaml::MapReader f(path, r.Node("feedback"), ctx + "feedback.");
     p.feedback.source = f.String("source", "truth", {"truth", "noisy_truth"}) == "noisy_truth"
                             ? FeedbackParams::Source::kNoisyTruth
                             : FeedbackParams::Source::kTruth;
@@ -67,7 +76,6 @@ Profile LoadProfile(const std::string& path) {
     p.feedback.yaw_sigma_rad = f.Number("yaw_sigma_rad", 0.0, 0.0, 1.0);
     f.Finish();
   }
-  r.Finish();
   return p;
 }
 
