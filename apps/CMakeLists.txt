@@ -1,4 +1,4 @@
-add_executable(strnav main.cc bench_qp.cc plan_commands.cc output.cc)
+add_executable(strnav main.cc bench_qp.cc plan_commands.cc sim_commands.cc output.cc)
 target_link_libraries(strnav PRIVATE strnav::optimization strnav::vehicle strnav::planning
                       strnav::estimation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 # Shipped data (configs, the demo map) are found in the source tree by default.

@@ -11,6 +11,7 @@
 #include "bench_qp.h"
 #include "output.h"
 #include "plan_commands.h"
+#include "sim_commands.h"
 #include "strnav/optimization/solver_registry.h"
 
 namespace {
@@ -86,6 +87,7 @@ int main(int argc, char** argv) {
   });
 
   strnav::app::AddPlanCommands(app, *bench, &action);
+  strnav::app::AddSimCommands(app, &action);
 
   CLI::App* solvers = app.add_subcommand("solvers", "List the registered solver backends");
   solvers->callback([&action] {

@@ -15,3 +15,20 @@ endif()
 if(STRNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+# ROS1 bags: librosbag-dev's CMake config and pkg-config files are broken on Debian 12,
+# so strnav_rosbag is an INTERFACE target made from the libraries found by name and
+# the include folders the ROS headers expect. Modules link it PRIVATE (only
+# vehicle/src/bag_recorder.cc includes ROS headers).
+set(STRNAV_ROSBAG_LIBRARIES)
+foreach(lib rosbag rosbag_storage roscpp_serialization rostime cpp_common roslz4
+            console_bridge boost_filesystem)
+  find_library(STRNAV_ROSBAG_${lib} NAMES ${lib} REQUIRED)
+  list(APPEND STRNAV_ROSBAG_LIBRARIES ${STRNAV_ROSBAG_${lib}})
+endforeach()
+add_library(strnav_rosbag INTERFACE)
+target_link_libraries(strnav_rosbag INTERFACE ${STRNAV_ROSBAG_LIBRARIES})
+set(STRNAV_ROSBAG_INCLUDE_DIRS /usr/include)
+foreach(dir pluginlib class_loader rcpputils rcutils ament_index_cpp)
+  list(APPEND STRNAV_ROSBAG_INCLUDE_DIRS /usr/include/${dir})
+endforeach()
+target_include_directories(strnav_rosbag SYSTEM INTERFACE ${STRNAV_ROSBAG_INCLUDE_DIRS})

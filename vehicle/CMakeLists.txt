@@ -3,5 +3,6 @@ find_package(yaml-cpp REQUIRED)
 strnav_add_module(vehicle
   SOURCES src/ackermann.cc src/vehicle_config.cc src/models.cc src/plant.cc src/yaml_util.cc
           src/world.cc src/sensors.cc src/simulator.cc src/scenario.cc
+          src/bag_recorder.cc
   PUBLIC_DEPS strnav::optimization
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:strnav_rosbag>)

@@ -1,0 +1,40 @@
+// Records the simulator's messages into a ROS1 bag with the layout of bag_layout.h.
+// The ROS headers stay in bag_recorder.cc. The bag is written to `path.tmp` and
+// renamed to `path` by Close(): a failed run never leaves a half-written bag.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "strnav/vehicle/simulator.h"
+
+namespace strnav::vehicle {
+
+class BagRecorder : public SimulatorListener {
+ public:
+  /// Opens `path`.tmp and writes /tf_static (the mounts of the enabled sensors).
+  /// Throws std::runtime_error naming the path when it cannot.
+  BagRecorder(const std::string& path, const SensorSuite& sensors);
+  /// Removes the temporary file unless Close() succeeded.
+  ~BagRecorder() override;
+  /// Closes the bag and renames it to `path`. Throws std::runtime_error naming it.
+  void Close();
+  /// Messages written per topic.
+  const std::map<std::string, long>& counts() const { return counts_; }
+
+  void OnGroundTruth(const GroundTruthMsg& m) override;
+  void OnEncoders(const EncoderMsg& m, const OdometryMsg& odom) override;
+  void OnImu(const ImuMsg& m) override;
+  void OnGps(const GpsMsg& m) override;
+  void OnScan(const ScanMsg& m) override;
+  void OnCloud(const CloudMsg& m) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string path_;
+  std::map<std::string, long> counts_;
+};
+
+}  // namespace strnav::vehicle

@@ -1,0 +1,245 @@
+// The only file of strnav::vehicle that includes ROS headers.
+#include "strnav/vehicle/bag_recorder.h"
+
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/PointField.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include "strnav/vehicle/bag_layout.h"
+
+namespace strnav::vehicle {
+namespace {
+
+static_assert(bag::kFloat32 == sensor_msgs::PointField::FLOAT32);
+static_assert(bag::kUint16 == sensor_msgs::PointField::UINT16);
+static_assert(sizeof(float) == 4 && sizeof(std::uint16_t) == 2);
+
+ros::Time Stamp(double t_s) { return ros::Time(bag::kEpochS + t_s); }
+
+std_msgs::Header Header(double t_s, const char* frame) {
+  std_msgs::Header h;
+  h.stamp = Stamp(t_s);
+  h.frame_id = frame;
+  return h;
+}
+
+geometry_msgs::Quaternion YawQuaternion(double yaw) {
+  geometry_msgs::Quaternion q;
+  q.z = std::sin(0.5 * yaw);
+  q.w = std::cos(0.5 * yaw);
+  return q;
+}
+
+nav_msgs::Odometry Odometry(double t_s, const char* frame, const Pose2& pose, double v, double vy,
+                            double yaw_rate) {
+  nav_msgs::Odometry o;
+  o.header = Header(t_s, frame);
+  o.child_frame_id = bag::kBaseFrame;
+  o.pose.pose.position.x = pose.x_m;
+  o.pose.pose.position.y = pose.y_m;
+  o.pose.pose.orientation = YawQuaternion(pose.yaw_rad);
+  o.twist.twist.linear.x = v;
+  o.twist.twist.linear.y = vy;
+  o.twist.twist.angular.z = yaw_rate;
+  return o;
+}
+
+geometry_msgs::TransformStamped MountTransform(const Mount& m, const char* child) {
+  geometry_msgs::TransformStamped t;
+  t.header = Header(0.0, bag::kBaseFrame);
+  t.child_frame_id = child;
+  const Eigen::Isometry3d T = m.T_base_sensor();
+  const Eigen::Quaterniond q(T.linear());
+  t.transform.translation.x = T.translation().x();
+  t.transform.translation.y = T.translation().y();
+  t.transform.translation.z = T.translation().z();
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  t.transform.rotation.w = q.w();
+  return t;
+}
+
+}  // namespace
+
+struct BagRecorder::Impl {
+  rosbag::Bag bag;
+  std::string tmp;
+  bool closed = false;
+  sensor_msgs::PointCloud2 cloud;  // reused: its data buffer keeps its capacity
+  template <typename M>
+  void Write(const char* topic, double t_s, const M& msg, std::map<std::string, long>* counts) {
+    bag.write(topic, Stamp(t_s), msg);
+    ++(*counts)[topic];
+  }
+};
+
+BagRecorder::BagRecorder(const std::string& path, const SensorSuite& sensors)
+    : impl_(std::make_unique<Impl>()), path_(path) {
+  impl_->tmp = path + ".tmp";
+  const auto parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  try {
+    impl_->bag.open(impl_->tmp, rosbag::bagmode::Write);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot write the bag (" + e.what() + ")");
+  }
+  tf2_msgs::TFMessage tf;
+  if (sensors.imu.enabled)
+    tf.transforms.push_back(MountTransform(sensors.imu.mount, bag::kImuFrame));
+  if (sensors.lidar_2d.enabled) {
+    tf.transforms.push_back(MountTransform(sensors.lidar_2d.mount, bag::kLaserFrame));
+  }
+  if (sensors.lidar_3d.enabled) {
+    tf.transforms.push_back(MountTransform(sensors.lidar_3d.mount, bag::kLidarFrame));
+  }
+  if (sensors.gps.enabled)
+    tf.transforms.push_back(MountTransform(sensors.gps.mount, bag::kGpsFrame));
+  impl_->Write(bag::kTfStaticTopic, 0.0, tf, &counts_);
+
+  sensor_msgs::PointCloud2& c = impl_->cloud;
+  c.header.frame_id = bag::kLidarFrame;
+  c.height = 1;
+  c.is_bigendian = false;
+  c.is_dense = true;
+  c.point_step = bag::kPointStep;
+  for (const bag::CloudField& f : bag::kCloudFields) {
+    sensor_msgs::PointField pf;
+    pf.name = f.name;
+    pf.offset = f.offset;
+    pf.datatype = f.datatype;
+    pf.count = 1;
+    c.fields.push_back(pf);
+  }
+}
+
+BagRecorder::~BagRecorder() {
+  if (impl_->closed) return;
+  try {
+    impl_->bag.close();
+  } catch (...) {
+  }
+  std::error_code ec;
+  std::filesystem::remove(impl_->tmp, ec);
+}
+
+void BagRecorder::Close() {
+  try {
+    impl_->bag.close();
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path_ + ": cannot write the bag (" + e.what() + ")");
+  }
+  std::error_code ec;
+  std::filesystem::rename(impl_->tmp, path_, ec);
+  if (ec) {
+    std::filesystem::remove(impl_->tmp, ec);
+    throw std::runtime_error(path_ + ": cannot rename the bag into place");
+  }
+  impl_->closed = true;
+}
+
+void BagRecorder::OnGroundTruth(const GroundTruthMsg& m) {
+  const PlantState& s = m.state;
+  impl_->Write(
+      bag::kGroundTruthTopic, m.t_s,
+      Odometry(m.t_s, bag::kWorldFrame, s.pose, s.v_mps, s.lateral_velocity_mps, s.yaw_rate_radps),
+      &counts_);
+}
+
+void BagRecorder::OnEncoders(const EncoderMsg& m, const OdometryMsg& odom) {
+  sensor_msgs::JointState j;
+  j.header = Header(m.t_s, bag::kBaseFrame);
+  j.name = {bag::kSpeedJoint, bag::kSteerJoint};
+  j.position = {0.0, m.steer_rad};
+  j.velocity = {m.speed_mps, 0.0};
+  impl_->Write(bag::kEncodersTopic, m.t_s, j, &counts_);
+  const nav_msgs::Odometry o =
+      Odometry(odom.t_s, bag::kOdomFrame, odom.pose, odom.v_mps, 0.0, odom.yaw_rate_radps);
+  impl_->Write(bag::kOdomTopic, odom.t_s, o, &counts_);
+  tf2_msgs::TFMessage tf;
+  geometry_msgs::TransformStamped t;
+  t.header = o.header;
+  t.child_frame_id = bag::kBaseFrame;
+  t.transform.translation.x = odom.pose.x_m;
+  t.transform.translation.y = odom.pose.y_m;
+  t.transform.rotation = o.pose.pose.orientation;
+  tf.transforms.push_back(t);
+  impl_->Write(bag::kTfTopic, odom.t_s, tf, &counts_);
+}
+
+void BagRecorder::OnImu(const ImuMsg& m) {
+  sensor_msgs::Imu i;
+  i.header = Header(m.t_s, bag::kImuFrame);
+  i.orientation_covariance[0] = -1.0;  // no orientation (REP 145)
+  i.angular_velocity.x = m.gyro_radps.x();
+  i.angular_velocity.y = m.gyro_radps.y();
+  i.angular_velocity.z = m.gyro_radps.z();
+  i.linear_acceleration.x = m.accel_mps2.x();
+  i.linear_acceleration.y = m.accel_mps2.y();
+  i.linear_acceleration.z = m.accel_mps2.z();
+  impl_->Write(bag::kImuTopic, m.t_s, i, &counts_);
+}
+
+void BagRecorder::OnGps(const GpsMsg& m) {
+  sensor_msgs::NavSatFix f;
+  f.header = Header(m.t_s, bag::kGpsFrame);
+  f.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
+  f.status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
+  f.latitude = m.latitude_deg;
+  f.longitude = m.longitude_deg;
+  f.altitude = m.altitude_m;
+  const double h = m.position_sigma_m * m.position_sigma_m;
+  f.position_covariance = {h, 0, 0, 0, h, 0, 0, 0, m.altitude_sigma_m * m.altitude_sigma_m};
+  f.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN;
+  impl_->Write(bag::kGpsTopic, m.t_s, f, &counts_);
+}
+
+void BagRecorder::OnScan(const ScanMsg& m) {
+  sensor_msgs::LaserScan s;
+  s.header = Header(m.t_s, bag::kLaserFrame);
+  s.angle_min = static_cast<float>(m.angle_min_rad);
+  s.angle_increment = static_cast<float>(m.angle_increment_rad);
+  s.angle_max = static_cast<float>(
+      m.angle_min_rad + m.angle_increment_rad * (static_cast<double>(m.ranges_m.size()) - 1));
+  s.time_increment = static_cast<float>(m.time_increment_s);
+  s.scan_time = static_cast<float>(m.scan_time_s);
+  s.range_min = static_cast<float>(m.range_min_m);
+  s.range_max = static_cast<float>(m.range_max_m);
+  s.ranges = m.ranges_m;
+  s.intensities = m.intensities;
+  impl_->Write(bag::kScanTopic, m.t_s, s, &counts_);
+}
+
+void BagRecorder::OnCloud(const CloudMsg& m) {
+  sensor_msgs::PointCloud2& c = impl_->cloud;
+  c.header.stamp = Stamp(m.t_s);
+  c.width = static_cast<std::uint32_t>(m.points.size());
+  c.row_step = c.width * bag::kPointStep;
+  c.data.resize(c.row_step);
+  std::uint8_t* out = c.data.data();
+  for (const LidarPoint& p : m.points) {
+    std::memcpy(out + 0, &p.x_m, 4);
+    std::memcpy(out + 4, &p.y_m, 4);
+    std::memcpy(out + 8, &p.z_m, 4);
+    std::memcpy(out + 12, &p.intensity, 4);
+    std::memcpy(out + 16, &p.ring, 2);
+    std::memcpy(out + 18, &p.time_s, 4);
+    out += bag::kPointStep;
+  }
+  // Recorded when the sweep is complete (its last column), stamped at its start.
+  impl_->Write(bag::kCloudTopic, m.end_t_s, c, &counts_);
+}
+
+}  // namespace strnav::vehicle
