@@ -150,6 +150,8 @@ void LidarModel::Reset() {
   sweep_ = 0;
   column_ = 0;
   current_.range_m.assign(dir_sensor_.size(), std::numeric_limits<float>::infinity());
+  dirs_world_.resize(p_.rings);
+  hits_.resize(p_.rings);
   current_.intensity.assign(dir_sensor_.size(), 0.0f);
 }
 
@@ -169,11 +171,15 @@ void LidarModel::Advance(const Scene& scene, double t0, const Pose2& pose0, doub
     const double c = std::cos(yaw), s = std::sin(yaw);
     const Eigen::Vector3d origin(x + c * tb.x() - s * tb.y(), y + s * tb.x() + c * tb.y(), tb.z());
     if (column_ == 0) current_.t_s = tc;
+    scene.AgentPositions(tc, &agents_);
     const size_t base = static_cast<size_t>(column_) * rings;
     for (int r = 0; r < rings; ++r) {
       const Eigen::Vector3d& db = dir_base_[base + r];
-      const Eigen::Vector3d dw(c * db.x() - s * db.y(), s * db.x() + c * db.y(), db.z());
-      const RayHit hit = scene.Cast(origin, dw, p_.max_range_m, tc);
+      dirs_world_[r] = Eigen::Vector3d(c * db.x() - s * db.y(), s * db.x() + c * db.y(), db.z());
+    }
+    scene.CastFan(origin, dirs_world_.data(), rings, p_.max_range_m, agents_, hits_.data());
+    for (int r = 0; r < rings; ++r) {
+      const RayHit& hit = hits_[r];
       float range = inf;
       if (hit.kind != HitKind::kNone) {
         const double noisy = hit.range_m + p_.range_sigma_m * n_(rng_);

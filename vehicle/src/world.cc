@@ -151,6 +151,80 @@ inline double ColumnHit(double oz, double dz, double h, double t_enter, double t
   return t <= t_exit ? t : kInf;
 }
 
+// Chebyshev (chessboard) distance transform in two raster scans (Rosenfeld & Pfaltz
+// 1966): 0 on occupied cells, else the distance in cells to the nearest one (65535 at
+// most, also when there is none).
+std::vector<std::uint16_t> ChebyshevDistance(const std::vector<bool>& occupied, int w, int h) {
+  std::vector<int> d(occupied.size());
+  for (size_t k = 0; k < d.size(); ++k) d[k] = occupied[k] ? 0 : 65535;
+  auto at = [&](int i, int j) { return d[static_cast<size_t>(j) * w + i]; };
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      int& v = d[static_cast<size_t>(j) * w + i];
+      if (i > 0) v = std::min(v, at(i - 1, j) + 1);
+      if (j > 0) {
+        v = std::min(v, at(i, j - 1) + 1);
+        if (i > 0) v = std::min(v, at(i - 1, j - 1) + 1);
+        if (i + 1 < w) v = std::min(v, at(i + 1, j - 1) + 1);
+      }
+    }
+  }
+  for (int j = h - 1; j >= 0; --j) {
+    for (int i = w - 1; i >= 0; --i) {
+      int& v = d[static_cast<size_t>(j) * w + i];
+      if (i + 1 < w) v = std::min(v, at(i + 1, j) + 1);
+      if (j + 1 < h) {
+        v = std::min(v, at(i, j + 1) + 1);
+        if (i + 1 < w) v = std::min(v, at(i + 1, j + 1) + 1);
+        if (i > 0) v = std::min(v, at(i - 1, j + 1) + 1);
+      }
+    }
+  }
+  std::vector<std::uint16_t> out(d.size());
+  for (size_t k = 0; k < d.size(); ++k) out[k] = static_cast<std::uint16_t>(std::min(d[k], 65535));
+  return out;
+}
+
+// Walks the cells of a w x h grid that the ray (u, v) + t (du, dv) crosses for t in
+// [t0, t1] (cell units), calling visit(cell index, t_enter, t_exit) on each occupied
+// cell (distance 0) until it returns true. A free cell at Chebyshev distance k + 1 has
+// only free cells within k: the walk jumps to the exit of that square. After a jump
+// the cell is found again by floor(); rounding may put it one cell back, which is
+// free too, and every jump or step moves on by at least one cell.
+template <typename Visit>
+void WalkSkipping(double u, double v, double du, double dv, double t0, double t1, int w, int h,
+                  const std::vector<std::uint16_t>& distance, Visit&& visit) {
+  double t = t0;
+  Walk walk;
+  while (t <= t1) {
+    walk.Init(t, u, v, du, dv, ClampCell(u + t * du, w), ClampCell(v + t * dv, h));
+    double t_enter = t;
+    for (;;) {
+      const size_t idx = static_cast<size_t>(walk.j) * w + walk.i;
+      const int dist = distance[idx];
+      if (dist == 0) {
+        if (visit(idx, t_enter, walk.Exit())) return;
+      } else if (dist >= 2) {
+        const int k = dist - 1;
+        const double tu = du > 0   ? (walk.i + k + 1 - u) / du
+                          : du < 0 ? (walk.i - k - u) / du
+                                   : kInf;
+        const double tv = dv > 0   ? (walk.j + k + 1 - v) / dv
+                          : dv < 0 ? (walk.j - k - v) / dv
+                                   : kInf;
+        t = std::max(std::min(tu, tv), t_enter);
+        break;
+      }
+      t_enter = walk.Next();
+      if (t_enter > t1 || walk.i < 0 || walk.j < 0 || walk.i >= w || walk.j >= h) return;
+    }
+  }
+}
+
+inline void Keep(double t, HitKind kind, int index, float reflectivity, RayHit* best) {
+  if (t < best->range_m) *best = {t, kind, index, reflectivity};
+}
+
 }  // namespace
 
 // ---- construction -----------------------------------------------------------------
@@ -207,38 +281,9 @@ void Scene::SetRaster(const RasterColumns& r) {
   raster_ = r;
   raster_c_ = std::cos(r.origin_yaw_rad);
   raster_s_ = std::sin(r.origin_yaw_rad);
-  // Chebyshev (chessboard) distance transform in two raster scans (Rosenfeld &
-  // Pfaltz 1966): 0 on columns, else the distance in cells to the nearest column.
-  const int w = r.width, h = r.height;
-  std::vector<int> d(r.occupied.size());
-  for (size_t k = 0; k < d.size(); ++k) d[k] = r.occupied[k] ? 0 : 65535;
-  auto at = [&](int i, int j) { return d[static_cast<size_t>(j) * w + i]; };
-  for (int j = 0; j < h; ++j) {
-    for (int i = 0; i < w; ++i) {
-      int& v = d[static_cast<size_t>(j) * w + i];
-      if (i > 0) v = std::min(v, at(i - 1, j) + 1);
-      if (j > 0) {
-        v = std::min(v, at(i, j - 1) + 1);
-        if (i > 0) v = std::min(v, at(i - 1, j - 1) + 1);
-        if (i + 1 < w) v = std::min(v, at(i + 1, j - 1) + 1);
-      }
-    }
-  }
-  for (int j = h - 1; j >= 0; --j) {
-    for (int i = w - 1; i >= 0; --i) {
-      int& v = d[static_cast<size_t>(j) * w + i];
-      if (i + 1 < w) v = std::min(v, at(i + 1, j) + 1);
-      if (j + 1 < h) {
-        v = std::min(v, at(i, j + 1) + 1);
-        if (i + 1 < w) v = std::min(v, at(i + 1, j + 1) + 1);
-        if (i > 0) v = std::min(v, at(i - 1, j + 1) + 1);
-      }
-    }
-  }
-  raster_distance_.resize(d.size());
-  for (size_t k = 0; k < d.size(); ++k) {
-    raster_distance_[k] = static_cast<std::uint16_t>(std::min(d[k], 65535));
-  }
+  std::vector<bool> occupied(r.occupied.size());
+  for (size_t k = 0; k < occupied.size(); ++k) occupied[k] = r.occupied[k] != 0;
+  raster_distance_ = ChebyshevDistance(occupied, r.width, r.height);
 }
 
 int Scene::AddAgent(const MovingObstacle& a) {
@@ -328,6 +373,9 @@ void Scene::RebuildGrid() {
   cell_items_.assign(cell_start_.back(), 0);
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (int id = 0; id < n; ++id) cells(id, [&](size_t c) { cell_items_[fill[c]++] = id; });
+  std::vector<bool> occupied(fill.size());
+  for (size_t c = 0; c < occupied.size(); ++c) occupied[c] = cell_start_[c + 1] > cell_start_[c];
+  grid_distance_ = ChebyshevDistance(occupied, grid_w_, grid_h_);
 }
 
 // ---- queries ----------------------------------------------------------------------
@@ -372,9 +420,8 @@ double Scene::HitObject(int id, const Eigen::Vector3d& o, const Eigen::Vector3d&
 }
 
 double Scene::HitAgent(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                       double t_s) const {
+                       const Eigen::Vector2d& p) const {
   const MovingObstacle& a = agents_[id].agent;
-  const Eigen::Vector2d p = AgentPosition(id, t_s);
   if (a.shape == MovingObstacle::Shape::kCylinder) {
     const Cylinder& c = a.cylinder;
     return HitCylinder(p.x(), p.y(), c.radius_m, c.z_min_m, c.z_min_m + c.height_m, o, d);
@@ -384,28 +431,34 @@ double Scene::HitAgent(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& 
                 std::sin(b.yaw_rad), o, d);
 }
 
-namespace {
-inline void Keep(double t, HitKind kind, int index, float reflectivity, RayHit* best) {
-  if (t < best->range_m) *best = {t, kind, index, reflectivity};
+void Scene::AgentPositions(double t_s, AgentSnapshot* out) const {
+  out->positions_m.resize(agents_.size());
+  for (int k = 0; k < num_agents(); ++k) out->positions_m[k] = AgentPosition(k, t_s);
 }
+
+namespace {
 float AgentReflectivity(const MovingObstacle& a) {
   return static_cast<float>(a.shape == MovingObstacle::Shape::kCylinder ? a.cylinder.reflectivity
                                                                         : a.box.reflectivity);
 }
 }  // namespace
 
-void Scene::CastGroundAndAgents(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s,
-                                RayHit* best) const {
-  if (options_.ground) {
-    const float refl = static_cast<float>(options_.ground_reflectivity);
-    if (o.z() < 0.0) {
-      Keep(0.0, HitKind::kGround, -1, refl, best);
-    } else if (d.z() < 0.0) {
-      Keep(-o.z() / d.z(), HitKind::kGround, -1, refl, best);
-    }
+void Scene::CastGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* best) const {
+  if (!options_.ground) return;
+  const float refl = static_cast<float>(options_.ground_reflectivity);
+  if (o.z() < 0.0) {
+    Keep(0.0, HitKind::kGround, -1, refl, best);
+  } else if (d.z() < 0.0) {
+    Keep(-o.z() / d.z(), HitKind::kGround, -1, refl, best);
   }
+}
+
+template <typename Position>
+void Scene::CastAgents(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Position&& position,
+                       RayHit* best) const {
   for (int k = 0; k < num_agents(); ++k) {
-    Keep(HitAgent(k, o, d, t_s), HitKind::kAgent, k, AgentReflectivity(agents_[k].agent), best);
+    Keep(HitAgent(k, o, d, position(k)), HitKind::kAgent, k, AgentReflectivity(agents_[k].agent),
+         best);
   }
 }
 
@@ -429,21 +482,15 @@ void Scene::CastObjects(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
   const double du = d.x() / grid_cell_, dv = d.y() / grid_cell_;
   if (!Slab(u, du, 0.0, grid_w_, &t0, &t1) || !Slab(v, dv, 0.0, grid_h_, &t0, &t1)) return;
   if (d.z() > 0.0) t1 = std::min(t1, (objects_z_max_ - o.z()) / d.z());
-  Walk w;
-  w.Init(t0, u, v, du, dv, ClampCell(u + t0 * du, grid_w_), ClampCell(v + t0 * dv, grid_h_));
-  double t_enter = t0;
-  while (t_enter <= t1) {
-    const size_t c = static_cast<size_t>(w.j) * grid_w_ + w.i;
-    for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-      const int id = cell_items_[k];
-      const double t = HitObject(id, o, d);
-      if (t < best->range_m) *best = {t, HitKind::kObject, id, ObjectReflectivity(id)};
-    }
-    // Every object the ray meets before this cell's exit lies in a cell seen so far.
-    if (best->range_m <= w.Exit()) return;
-    t_enter = w.Next();
-    if (w.i < 0 || w.j < 0 || w.i >= grid_w_ || w.j >= grid_h_) return;
-  }
+  WalkSkipping(u, v, du, dv, t0, t1, grid_w_, grid_h_, grid_distance_,
+               [&](size_t c, double, double t_exit) {
+                 for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+                   const int id = cell_items_[k];
+                   Keep(HitObject(id, o, d), HitKind::kObject, id, ObjectReflectivity(id), best);
+                 }
+                 // Every object the ray meets before this cell's exit is in a cell seen.
+                 return best->range_m <= t_exit;
+               });
 }
 
 void Scene::RasterRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* u, double* v,
@@ -464,51 +511,163 @@ void Scene::CastRaster(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHi
   double t0 = 0.0, t1 = best->range_m;
   if (!Slab(u, du, 0.0, r.width, &t0, &t1) || !Slab(v, dv, 0.0, r.height, &t0, &t1)) return;
   if (d.z() > 0.0) t1 = std::min(t1, (r.height_m - o.z()) / d.z());
-  double t = t0;
-  Walk w;
-  while (t <= t1) {
-    w.Init(t, u, v, du, dv, ClampCell(u + t * du, r.width), ClampCell(v + t * dv, r.height));
-    double t_enter = t;
-    for (;;) {
-      const size_t idx = static_cast<size_t>(w.j) * r.width + w.i;
-      const int dist = raster_distance_[idx];
-      if (dist == 0) {
-        const double hit = ColumnHit(o.z(), d.z(), r.height_m, t_enter, w.Exit());
-        if (hit < kInf) {
-          Keep(hit, HitKind::kColumn, static_cast<int>(idx), static_cast<float>(r.reflectivity),
-               best);
-          return;
-        }
-      } else if (dist >= 2) {
-        // The square of half-size dist - 1 around (i, j) is free: jump to its exit.
-        const int k = dist - 1;
-        const double tu = du > 0 ? (w.i + k + 1 - u) / du : du < 0 ? (w.i - k - u) / du : kInf;
-        const double tv = dv > 0 ? (w.j + k + 1 - v) / dv : dv < 0 ? (w.j - k - v) / dv : kInf;
-        t = std::max(std::min(tu, tv), t_enter);
-        break;
-      }
-      t_enter = w.Next();
-      if (t_enter > t1 || w.i < 0 || w.j < 0 || w.i >= r.width || w.j >= r.height) return;
-    }
-  }
+  const float refl = static_cast<float>(r.reflectivity);
+  WalkSkipping(u, v, du, dv, t0, t1, r.width, r.height, raster_distance_,
+               [&](size_t idx, double t_enter, double t_exit) {
+                 const double hit = ColumnHit(o.z(), d.z(), r.height_m, t_enter, t_exit);
+                 if (hit == kInf) return false;
+                 Keep(hit, HitKind::kColumn, static_cast<int>(idx), refl, best);
+                 return true;  // the first column met is the raster's hit
+               });
 }
 
 RayHit Scene::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
                    double t_s) const {
   RayHit best;
   best.range_m = std::nextafter(max_range_m, kInf);
-  CastGroundAndAgents(o, d, t_s, &best);
+  CastGround(o, d, &best);
+  CastAgents(
+      o, d, [&](int k) { return AgentPosition(k, t_s); }, &best);
   CastRaster(o, d, &best);
   CastObjects(o, d, &best);
   if (best.kind == HitKind::kNone) best.range_m = kNoHit;
   return best;
 }
 
+RayHit Scene::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                   const AgentSnapshot& agents) const {
+  RayHit best;
+  best.range_m = std::nextafter(max_range_m, kInf);
+  CastGround(o, d, &best);
+  CastAgents(
+      o, d, [&](int k) { return agents.positions_m[k]; }, &best);
+  CastRaster(o, d, &best);
+  CastObjects(o, d, &best);
+  if (best.kind == HitKind::kNone) best.range_m = kNoHit;
+  return best;
+}
+
+// ---- fans of rays sharing a horizontal direction -----------------------------------
+
+struct Scene::Fan {
+  Eigen::Vector3d origin;
+  const Eigen::Vector3d* dirs;
+  int n;
+  Eigen::Vector2d h;       // the shared horizontal unit direction
+  double h_norm[kMaxFan];  // |d_xy| of each ray: s = t |d_xy|
+  double slope[kMaxFan];   // dz / |d_xy|: height gained per metre of s
+};
+
+void Scene::CastFan(const Eigen::Vector3d& o, const Eigen::Vector3d* dirs, int n,
+                    double max_range_m, const AgentSnapshot& agents, RayHit* hits) const {
+  Fan fan{o, dirs, n, Eigen::Vector2d::Zero(), {}, {}};
+  bool ok = n <= kMaxFan;
+  for (int k = 0; ok && k < n; ++k) {
+    const double hn = std::hypot(dirs[k].x(), dirs[k].y());
+    ok = hn > 1e-6;
+    if (!ok) break;
+    const Eigen::Vector2d hk(dirs[k].x() / hn, dirs[k].y() / hn);
+    if (k == 0) fan.h = hk;
+    ok = std::abs(Cross(fan.h.x(), fan.h.y(), hk.x(), hk.y())) < 1e-12 && fan.h.dot(hk) > 0;
+    fan.h_norm[k] = hn;
+    fan.slope[k] = dirs[k].z() / hn;
+  }
+  if (!ok) {
+    for (int k = 0; k < n; ++k) hits[k] = Cast(o, dirs[k], max_range_m, agents);
+    return;
+  }
+  for (int k = 0; k < n; ++k) {
+    RayHit& best = hits[k];
+    best = RayHit{};
+    best.range_m = std::nextafter(max_range_m, kInf);
+    CastGround(o, dirs[k], &best);
+    CastAgents(
+        o, dirs[k], [&](int a) { return agents.positions_m[a]; }, &best);
+  }
+  FanRaster(fan, hits);
+  FanObjects(fan, hits);
+  for (int k = 0; k < n; ++k) {
+    if (hits[k].kind == HitKind::kNone) hits[k].range_m = kNoHit;
+  }
+}
+
+void Scene::FanRaster(const Fan& f, RayHit* hits) const {
+  const RasterColumns& r = raster_;
+  if (r.width == 0) return;
+  // Per ray: how far (in s) it can still meet a column first.
+  double limit[kMaxFan];
+  double s1 = 0.0;
+  for (int k = 0; k < f.n; ++k) {
+    limit[k] = hits[k].range_m * f.h_norm[k];
+    if (f.slope[k] > 0.0) limit[k] = std::min(limit[k], (r.height_m - f.origin.z()) / f.slope[k]);
+    if (f.origin.z() > r.height_m && f.slope[k] >= 0.0) limit[k] = -1.0;
+    s1 = std::max(s1, limit[k]);
+  }
+  double u, v, du, dv;
+  RasterRay(f.origin, Eigen::Vector3d(f.h.x(), f.h.y(), 0.0), &u, &v, &du, &dv);
+  double s0 = 0.0;
+  if (!Slab(u, du, 0.0, r.width, &s0, &s1) || !Slab(v, dv, 0.0, r.height, &s0, &s1)) return;
+  const float refl = static_cast<float>(r.reflectivity);
+  WalkSkipping(u, v, du, dv, s0, s1, r.width, r.height, raster_distance_,
+               [&](size_t idx, double s_enter, double s_exit) {
+                 bool open = false;
+                 for (int k = 0; k < f.n; ++k) {
+                   if (limit[k] < s_enter) continue;
+                   const double s =
+                       ColumnHit(f.origin.z(), f.slope[k], r.height_m, s_enter, s_exit);
+                   if (s < kInf) {
+                     Keep(s / f.h_norm[k], HitKind::kColumn, static_cast<int>(idx), refl, &hits[k]);
+                     limit[k] = -1.0;  // its first column
+                   } else {
+                     open = open || limit[k] > s_exit;
+                   }
+                 }
+                 return !open;
+               });
+}
+
+void Scene::FanObjects(const Fan& f, RayHit* hits) const {
+  if (kinds_.empty()) return;
+  double s1 = 0.0;
+  double limit[kMaxFan];
+  for (int k = 0; k < f.n; ++k) {
+    limit[k] = hits[k].range_m * f.h_norm[k];
+    if (f.slope[k] > 0.0) {
+      limit[k] = std::min(limit[k], (objects_z_max_ - f.origin.z()) / f.slope[k]);
+    }
+    if (f.origin.z() > objects_z_max_ && f.slope[k] >= 0.0) limit[k] = -1.0;
+    s1 = std::max(s1, limit[k]);
+  }
+  const double u = (f.origin.x() - grid_x0_) / grid_cell_;
+  const double v = (f.origin.y() - grid_y0_) / grid_cell_;
+  const double du = f.h.x() / grid_cell_, dv = f.h.y() / grid_cell_;
+  double s0 = 0.0;
+  if (!Slab(u, du, 0.0, grid_w_, &s0, &s1) || !Slab(v, dv, 0.0, grid_h_, &s0, &s1)) return;
+  WalkSkipping(u, v, du, dv, s0, s1, grid_w_, grid_h_, grid_distance_,
+               [&](size_t c, double s_enter, double s_exit) {
+                 bool open = false;
+                 for (int k = 0; k < f.n; ++k) {
+                   if (limit[k] < s_enter) continue;
+                   for (int i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+                     const int id = cell_items_[i];
+                     Keep(HitObject(id, f.origin, f.dirs[k]), HitKind::kObject, id,
+                          ObjectReflectivity(id), &hits[k]);
+                   }
+                   limit[k] = std::min(limit[k], hits[k].range_m * f.h_norm[k]);
+                   // Done once its hit is before this cell's exit (as in CastObjects).
+                   open = open || limit[k] > s_exit;
+                 }
+                 return !open;
+               });
+}
+
 RayHit Scene::CastBruteForce(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
                              double t_s) const {
   RayHit best;
   best.range_m = std::nextafter(max_range_m, kInf);
-  CastGroundAndAgents(o, d, t_s, &best);
+  CastGround(o, d, &best);
+  CastAgents(
+      o, d, [&](int k) { return AgentPosition(k, t_s); }, &best);
   // Same order as Cast (ties keep the first).
   const RasterColumns& r = raster_;
   if (r.width > 0) {

@@ -243,6 +243,7 @@ struct LidarSweep {
 /// A spinning LiDAR (LidarParams). Ray directions are precomputed in the base frame;
 /// each column is cast from the base pose interpolated at the column's own time, so
 /// the per-point times and the motion distortion are those of a real spinning sensor.
+/// A column is cast as one fan (Scene::CastFan) when the mount has no roll or pitch.
 class LidarModel {
  public:
   LidarModel(const LidarParams& params, std::uint64_t seed);
@@ -271,6 +272,9 @@ class LidarModel {
   long sweep_ = 0;
   int column_ = 0;
   LidarSweep current_;
+  AgentSnapshot agents_;
+  std::vector<Eigen::Vector3d> dirs_world_;  // one column's rays
+  std::vector<RayHit> hits_;
 };
 
 }  // namespace strnav::vehicle

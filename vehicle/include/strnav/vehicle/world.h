@@ -12,10 +12,10 @@
 //     overlapping them, in one flat array), walked with the Amanatides-Woo DDA
 //     ("A Fast Voxel Traversal Algorithm for Ray Tracing", 1987) until a hit closer
 //     than the current cell's exit is found;
-//   - raster columns: the same DDA over the raster itself, with empty-space skipping:
-//     each free cell stores its Chebyshev distance d to the nearest occupied cell, so
-//     the (2d - 1)^2 cells around it are free and the ray jumps to the exit of that
-//     square in one step;
+//   - raster columns: the same walk over the raster itself;
+//   - both walks skip empty space: each empty cell stores its Chebyshev distance d to
+//     the nearest non-empty cell, so the (2d - 1)^2 cells around it are empty and the
+//     ray jumps to the exit of that square in one step;
 //   - moving obstacles (few) are tested one by one at the ray's time;
 //   - the ground is a plane.
 // No allocation per ray. Cast() is const and may be called from several threads.
@@ -104,6 +104,11 @@ struct RayHit {
   float reflectivity = 0.0f;
 };
 
+/// Where the moving obstacles are at one time (Scene::AgentPositions).
+struct AgentSnapshot {
+  std::vector<Eigen::Vector2d> positions_m;
+};
+
 class Scene {
  public:
   struct Options {
@@ -129,6 +134,19 @@ class Scene {
   /// moving obstacles where they are at time t_s. `unit_dir` must have norm 1.
   RayHit Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir, double max_range_m,
               double t_s) const;
+  /// The same, with the moving obstacles at `agents` (from AgentPositions): for many
+  /// rays at one time (a LiDAR column), positions computed once.
+  RayHit Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir, double max_range_m,
+              const AgentSnapshot& agents) const;
+  /// Up to kMaxFan rays from one origin that share one horizontal direction (a LiDAR
+  /// column of a sensor without roll or pitch): hits[k] is Cast(origin, unit_dirs[k],
+  /// max_range_m, agents), but the grids are walked once for all the rays (in the
+  /// horizontal distance s, where ray k is at height z + s dz_k / |d_xy,k|). Rays
+  /// that are not like that (more than kMaxFan, near vertical, other azimuths) are
+  /// cast one by one.
+  static constexpr int kMaxFan = 64;
+  void CastFan(const Eigen::Vector3d& origin, const Eigen::Vector3d* unit_dirs, int n,
+               double max_range_m, const AgentSnapshot& agents, RayHit* hits) const;
   /// The same answer from a loop over every object and every occupied raster cell
   /// (a reference for tests; slow).
   RayHit CastBruteForce(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir,
@@ -136,6 +154,8 @@ class Scene {
 
   /// The footprint centre of agent `id` at time t_s.
   Eigen::Vector2d AgentPosition(int id, double t_s) const;
+  /// Every agent's footprint centre at t_s (no allocation once sized).
+  void AgentPositions(double t_s, AgentSnapshot* out) const;
 
   int num_objects() const { return static_cast<int>(kinds_.size()); }
   int num_agents() const { return static_cast<int>(agents_.size()); }
@@ -163,14 +183,20 @@ class Scene {
   void FootprintBounds(int id, double* x0, double* y0, double* x1, double* y1) const;
   float ObjectReflectivity(int id) const;
   double HitObject(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d) const;
-  double HitAgent(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s) const;
+  double HitAgent(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                  const Eigen::Vector2d& position) const;
   void CastObjects(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* best) const;
+  struct Fan;
+  void FanRaster(const Fan& fan, RayHit* hits) const;
+  void FanObjects(const Fan& fan, RayHit* hits) const;
   // The ray in raster cell units: (u, v) + s (du, dv), s in metres of range.
   void RasterRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* u, double* v,
                  double* du, double* dv) const;
   void CastRaster(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* best) const;
-  void CastGroundAndAgents(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s,
-                           RayHit* best) const;
+  void CastGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* best) const;
+  template <typename Position>
+  void CastAgents(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Position&& position,
+                  RayHit* best) const;
 
   Options options_;
   std::vector<Kind> kinds_;
@@ -186,6 +212,7 @@ class Scene {
   double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 1.0;
   int grid_w_ = 0, grid_h_ = 0;
   std::vector<int> cell_start_, cell_items_;
+  std::vector<std::uint16_t> grid_distance_;  // Chebyshev cells to the nearest non-empty cell
 
   RasterColumns raster_;
   std::vector<std::uint16_t> raster_distance_;  // Chebyshev cells to the nearest column
