@@ -1,2 +1,2 @@
 strnav_add_test(vehicle_test SOURCES ackermann_test.cc models_test.cc plant_test.cc
-                world_test.cc LIBS strnav::vehicle)
+                world_test.cc sensors_test.cc LIBS strnav::vehicle)

@@ -105,8 +105,8 @@ TEST(Scene, MovingObstaclePositions) {
                std::invalid_argument);
 }
 
-TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
-  std::mt19937_64 rng(20240611);
+// A seeded random scene with every kind of object, a turned raster and an agent.
+Scene RandomScene(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> ux(-5, 25), uy(-5, 15), uz(0, 3), u01(0, 1);
   Scene scene(Scene::Options{true, 0.2, 1.5});
   for (int k = 0; k < 30; ++k) {
@@ -142,7 +142,13 @@ TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
   a.motion.start_m = {5, 5};
   a.motion.velocity_mps = {1, 0.2};
   scene.AddAgent(a);
+  return scene;
+}
 
+TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
+  std::mt19937_64 rng(20240611);
+  const Scene scene = RandomScene(rng);
+  std::uniform_real_distribution<double> ux(-5, 25), uy(-5, 15), uz(0, 3), u01(0, 1);
   int hits = 0, columns = 0, objects = 0;
   for (int n = 0; n < 5000; ++n) {
     const Eigen::Vector3d o(ux(rng), uy(rng), uz(rng));
@@ -163,6 +169,41 @@ TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
   EXPECT_GT(hits, 3000);
   EXPECT_GT(columns, 300);
   EXPECT_GT(objects, 300);
+}
+
+TEST(Scene, FanEqualsRayByRayCasts) {
+  std::mt19937_64 rng(77);
+  const Scene scene = RandomScene(rng);
+  std::uniform_real_distribution<double> ux(-5, 25), uy(-5, 15), uz(0, 3), u01(0, 1);
+  std::vector<Eigen::Vector3d> dirs(16);
+  std::vector<RayHit> fan(16);
+  AgentSnapshot agents;
+  int compared = 0, hits = 0;
+  for (int n = 0; n < 600; ++n) {
+    const Eigen::Vector3d o(ux(rng), uy(rng), uz(rng));
+    const double az = u01(rng) * 2 * M_PI, t = u01(rng) * 5;
+    // Every third fan is tilted (its rays do not share an azimuth): the fallback path.
+    const double tilt = n % 3 == 0 ? 0.2 : 0.0;
+    for (int k = 0; k < 16; ++k) {
+      const double el = (-15 + 2 * k) * M_PI / 180;
+      dirs[k] = Eigen::Vector3d(std::cos(el) * std::cos(az + tilt * k),
+                                std::cos(el) * std::sin(az + tilt * k), std::sin(el));
+    }
+    scene.AgentPositions(t, &agents);
+    scene.CastFan(o, dirs.data(), 16, 40.0, agents, fan.data());
+    for (int k = 0; k < 16; ++k) {
+      const RayHit one = scene.Cast(o, dirs[k], 40.0, t);
+      ASSERT_EQ(fan[k].kind, one.kind) << "fan " << n << " ray " << k;
+      ASSERT_EQ(fan[k].index, one.index) << "fan " << n << " ray " << k;
+      if (one.kind != HitKind::kNone) {
+        ASSERT_NEAR(fan[k].range_m, one.range_m, 1e-9);
+        ++hits;
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 9600);
+  EXPECT_GT(hits, 6000);
 }
 
 }  // namespace
