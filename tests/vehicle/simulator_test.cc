@@ -1,0 +1,119 @@
+#include "strnav/vehicle/simulator.h"
+
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "strnav/vehicle/scenario.h"
+
+namespace strnav::vehicle {
+namespace {
+
+std::string Source(const std::string& relative) {
+  return std::string(STRNAV_SOURCE_DIR) + "/" + relative;
+}
+
+/// Every field of every message, in order, as numbers.
+struct Flatten : SimulatorListener {
+  std::vector<double> all, imu, cloud;
+  std::vector<double> stamps_per_kind[6];
+  void Put(std::vector<double>* v, std::initializer_list<double> x) {
+    v->insert(v->end(), x);
+    all.insert(all.end(), x);
+  }
+  void OnGroundTruth(const GroundTruthMsg& m) override {
+    Put(&stamps_per_kind[0], {m.t_s, m.state.pose.x_m, m.state.pose.y_m, m.state.pose.yaw_rad});
+  }
+  void OnEncoders(const EncoderMsg& m, const OdometryMsg& o) override {
+    Put(&stamps_per_kind[1], {m.t_s, m.speed_mps, m.steer_rad, o.pose.x_m, o.pose.y_m});
+  }
+  void OnImu(const ImuMsg& m) override {
+    stamps_per_kind[2].push_back(m.t_s);
+    Put(&imu, {m.t_s, m.gyro_radps.x(), m.gyro_radps.y(), m.gyro_radps.z(), m.accel_mps2.x(),
+               m.accel_mps2.y(), m.accel_mps2.z()});
+  }
+  void OnGps(const GpsMsg& m) override {
+    Put(&stamps_per_kind[3], {m.t_s, m.latitude_deg, m.longitude_deg, m.altitude_m});
+  }
+  void OnScan(const ScanMsg& m) override {
+    stamps_per_kind[4].push_back(m.t_s);
+    for (float r : m.ranges_m) all.push_back(r);
+  }
+  void OnCloud(const CloudMsg& m) override {
+    stamps_per_kind[5].push_back(m.t_s);
+    for (const LidarPoint& p : m.points) {
+      Put(&cloud, {p.x_m, p.y_m, p.z_m, p.intensity, double(p.ring), p.time_s});
+    }
+  }
+};
+
+Flatten RunDemo(std::uint64_t seed, double duration_s) {
+  const Scenario sc = LoadScenario(Source("data/scenarios/demo_drive.yaml"));  // map not added
+  Simulator sim(sc.sim, sc.scene, seed);
+  Flatten f;
+  sim.set_listener(&f);
+  sim.Reset(sc.start);
+  while (sim.time_s() < duration_s - 1e-9) {
+    const DriveSegment c = sc.CommandAt(sim.time_s());
+    sim.Step(c.v_mps, c.steer_rad);
+  }
+  return f;
+}
+
+TEST(Simulator, SameSeedSameMessagesOtherSeedOtherNoise) {
+  const Flatten a = RunDemo(7, 0.5), b = RunDemo(7, 0.5), c = RunDemo(8, 0.5);
+  ASSERT_GT(a.all.size(), 10000u);
+  ASSERT_EQ(a.all.size(), b.all.size());
+  EXPECT_EQ(std::memcmp(a.all.data(), b.all.data(), a.all.size() * sizeof(double)), 0);
+  // Another seed: the same number of IMU samples, each one different.
+  ASSERT_EQ(a.imu.size(), c.imu.size());
+  int differ = 0;
+  for (size_t k = 0; k < a.imu.size(); ++k) differ += a.imu[k] != c.imu[k];
+  EXPECT_GT(differ, static_cast<int>(a.imu.size() * 6 / 7) - 10);  // all but the stamps
+  EXPECT_NE(a.cloud, c.cloud);
+}
+
+TEST(Simulator, SensorsFireAtTheirRatesOnExactStamps) {
+  const Flatten f = RunDemo(7, 1.0);
+  // [0, 1) s: ground truth 100 Hz, IMU 200 Hz, GPS 5 Hz, 10 Hz LiDARs (the sweep
+  // starting at 0.9 s completes before 1 s).
+  EXPECT_EQ(f.stamps_per_kind[0].size(), 100u * 4);
+  EXPECT_EQ(f.stamps_per_kind[1].size(), 50u * 5);
+  EXPECT_EQ(f.stamps_per_kind[2].size(), 200u);
+  EXPECT_EQ(f.stamps_per_kind[3].size(), 5u * 4);
+  EXPECT_EQ(f.stamps_per_kind[4].size(), 10u);
+  EXPECT_EQ(f.stamps_per_kind[5].size(), 10u);
+  for (size_t k = 0; k < f.stamps_per_kind[2].size(); ++k) {
+    EXPECT_EQ(f.stamps_per_kind[2][k], k / 200.0);
+  }
+}
+
+TEST(Simulator, NonDividingRatesAreStampedExactlyAndInterpolated) {
+  SimulatorConfig cfg;
+  cfg.sensors.ground_truth_rate_hz = 30.0;  // does not divide 200 Hz
+  struct : SimulatorListener {
+    std::vector<GroundTruthMsg> gt;
+    void OnGroundTruth(const GroundTruthMsg& m) override { gt.push_back(m); }
+  } rec;
+  Simulator sim(cfg, Scene(), 1);
+  sim.set_listener(&rec);
+  sim.Reset({});
+  for (int n = 0; n < 200; ++n) sim.Step(1.0, 0.0);  // ideal: x = t from the first step
+  ASSERT_EQ(rec.gt.size(), 30u);
+  for (size_t k = 0; k < rec.gt.size(); ++k) {
+    EXPECT_EQ(rec.gt[k].t_s, k / 30.0);
+    EXPECT_NEAR(rec.gt[k].state.pose.x_m, k / 30.0, 1e-12);
+  }
+  EXPECT_THROW(
+      [] {
+        SimulatorConfig bad;
+        bad.sensors.imu.enabled = true;
+        bad.sensors.imu.rate_hz = 400;
+        Simulator s(bad, Scene(), 1);
+      }(),
+      std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace strnav::vehicle
