@@ -1,3 +1,8 @@
 add_test(NAME cli_errors_and_help
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:strnav> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_errors_and_help PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}")
+# `strnav sim --record` then Debian's python3-rosbag reads the bag (skipped, exit 77,
+# when /usr/bin/python3 cannot import rosbag).
+add_test(NAME sim_bag_python
+         COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; $<TARGET_FILE:strnav> sim --scenario ${CMAKE_SOURCE_DIR}/data/scenarios/box_room.yaml --duration 0.5 --out $d --record $d/room.bag > /dev/null; /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_bag_check.py $d/room.bag 0.5")
+set_tests_properties(sim_bag_python PROPERTIES SKIP_RETURN_CODE 77)

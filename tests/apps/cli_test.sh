@@ -61,4 +61,26 @@ if [ -f "$arena" ]; then
 else
   echo "skip: missing data file $arena"
 fi
+# Simulator: bad scenarios exit 2 naming the key and line, leaving no output; a short
+# run writes the TUM file, the CSV, the summary and the bag (no temporary left).
+room="$source_dir/data/scenarios/box_room.yaml"
+expect 2 "not found" -- "$strnav" sim --scenario "$tmp/none.yaml" --out "$tmp/sim_bad"
+printf 'duration_s: 1\nstart: {x_m: 0, y_m: 0}\nsensors:\n  imu: {rate_hz: -1}\n' > "$tmp/neg.yaml"
+expect 2 "neg.yaml:4: key 'sensors.imu.rate_hz' must be > 0" -- "$strnav" sim --scenario "$tmp/neg.yaml" --out "$tmp/sim_bad" --record "$tmp/sim_bad.bag"
+printf 'duration_s: 1\nstart: {x_m: 0, y_m: 0}\nspeed: 3\n' > "$tmp/unknown.yaml"
+expect 2 "unknown.yaml:3: unknown key 'speed'" -- "$strnav" sim --scenario "$tmp/unknown.yaml" --out "$tmp/sim_bad"
+printf 'duration_s: 1\nstart: {x_m: 5, y_m: -0.1}\n' > "$tmp/inside.yaml"
+cat "$room" | sed -n '/^world:/,/^sensors:/p' | sed '$d' >> "$tmp/inside.yaml"
+expect 2 "inside an obstacle" -- "$strnav" sim --scenario "$tmp/inside.yaml" --out "$tmp/sim_bad"
+expect 2 "duration" -- "$strnav" sim --scenario "$room" --duration -1 --out "$tmp/sim_bad"
+[ -e "$tmp/sim_bad" ] || [ -e "$tmp/sim_bad.bag" ] && { echo "FAIL: sim output written on a failed run"; fail=1; }
+expect 0 "realtime factor" -- "$strnav" sim --scenario "$room" --duration 0.5 --out "$tmp/sim" --record "$tmp/sim/room.bag"
+[ "$(grep -vc '^#' "$tmp/sim/ground_truth.tum")" -eq 50 ] || { echo "FAIL: ground_truth.tum should have 50 poses"; fail=1; }
+head -1 "$tmp/sim/states.csv" | grep -q '^t_s,x_m,y_m,yaw_rad,' || { echo "FAIL: states.csv header"; fail=1; }
+grep -q '"realtime_factor"' "$tmp/sim/summary.json" || { echo "FAIL: summary.json"; fail=1; }
+[ -s "$tmp/sim/room.bag" ] || { echo "FAIL: no bag"; fail=1; }
+ls "$tmp/sim" | grep -q '\.tmp$' && { echo "FAIL: temporary files left by sim"; fail=1; }
+if command -v rosbag > /dev/null; then
+  rosbag info "$tmp/sim/room.bag" | grep -q '/points .* 5 msgs' || { echo "FAIL: rosbag info"; fail=1; }
+fi
 exit $fail
