@@ -13,7 +13,7 @@ PACKAGES=(
   # perception and IO
   libpcl-dev mpi-default-dev libopencv-dev libyaml-cpp-dev libbz2-dev
   # ROS1 bags (librosbag's CMake/pkg-config files are broken on Debian 12; see
-  # CMakeLists.txt for how the libraries are found)
+  # cmake/StrnavDependencies.cmake for how the libraries are found)
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libtf2-msgs-dev pluginlib-dev librcpputils-dev libament-index-cpp-dev
   python3-rosbag

@@ -40,14 +40,21 @@ double RoomRange(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
   return std::min(wall, ground);
 }
 
-TEST(Lidar, TwoDimensionalScanInABoxRoomIsAnalytic) {
-  Scenario sc = LoadScenario(Source("data/scenarios/box_room.yaml"));
-  sc.sim.sensors.lidar_3d.enabled = false;
+/// The box room standing still for 0.1 s (one sweep), with one of its LiDARs.
+Recorder RunBoxRoom(bool lidar_3d, Scenario* sc) {
+  *sc = LoadScenario(Source("data/scenarios/box_room.yaml"));
+  (lidar_3d ? sc->sim.sensors.lidar_2d : sc->sim.sensors.lidar_3d).enabled = false;
   Recorder rec;
-  Simulator sim(sc.sim, sc.scene, sc.seed);
+  Simulator sim(sc->sim, sc->scene, sc->seed);
   sim.set_listener(&rec);
-  sim.Reset(sc.start);
-  for (int n = 0; n < 20; ++n) sim.Step(0.0, 0.0);  // 0.1 s: one sweep
+  sim.Reset(sc->start);
+  for (int n = 0; n < 20; ++n) sim.Step(0.0, 0.0);
+  return rec;
+}
+
+TEST(Lidar, TwoDimensionalScanInABoxRoomIsAnalytic) {
+  Scenario sc;
+  const Recorder rec = RunBoxRoom(false, &sc);
   ASSERT_EQ(rec.scans.size(), 1u);
   const ScanMsg& s = rec.scans[0];
   ASSERT_EQ(s.ranges_m.size(), 360u);
@@ -64,13 +71,8 @@ TEST(Lidar, TwoDimensionalScanInABoxRoomIsAnalytic) {
 }
 
 TEST(Lidar, ThreeDimensionalCloudHitsGroundAndWallsAtAnalyticRanges) {
-  Scenario sc = LoadScenario(Source("data/scenarios/box_room.yaml"));
-  sc.sim.sensors.lidar_2d.enabled = false;
-  Recorder rec;
-  Simulator sim(sc.sim, sc.scene, sc.seed);
-  sim.set_listener(&rec);
-  sim.Reset(sc.start);
-  for (int n = 0; n < 20; ++n) sim.Step(0.0, 0.0);
+  Scenario sc;
+  const Recorder rec = RunBoxRoom(true, &sc);
   ASSERT_EQ(rec.clouds.size(), 1u);
   const LidarParams& p = sc.sim.sensors.lidar_3d;
   const double yaw = 0.3, c = std::cos(yaw), sn = std::sin(yaw);

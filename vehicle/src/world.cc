@@ -229,17 +229,22 @@ inline void Keep(double t, HitKind kind, int index, float reflectivity, RayHit* 
 
 // ---- construction -----------------------------------------------------------------
 
+int Scene::Register(Kind kind, int slot, double z_max) {
+  kinds_.push_back(kind);
+  slot_.push_back(slot);
+  objects_z_max_ = std::max(objects_z_max_, z_max);
+  RebuildGrid();
+  return num_objects() - 1;
+}
+
 int Scene::AddBox(const Box& b) {
   Require(b.center_m.allFinite() && Finite(b.yaw_rad), "box centre and yaw must be finite");
   Require(b.size_m.allFinite() && (b.size_m.array() > 0).all(), "box size_m must be > 0");
   Require(b.reflectivity >= 0 && b.reflectivity <= 1, "reflectivity must be in [0, 1]");
   boxes_.push_back({b.center_m, 0.5 * b.size_m, std::cos(b.yaw_rad), std::sin(b.yaw_rad),
                     static_cast<float>(b.reflectivity)});
-  kinds_.push_back(Kind::kBox);
-  slot_.push_back(static_cast<int>(boxes_.size()) - 1);
-  objects_z_max_ = std::max(objects_z_max_, b.center_m.z() + 0.5 * b.size_m.z());
-  RebuildGrid();
-  return num_objects() - 1;
+  return Register(Kind::kBox, static_cast<int>(boxes_.size()) - 1,
+                  b.center_m.z() + 0.5 * b.size_m.z());
 }
 
 int Scene::AddCylinder(const Cylinder& c) {
@@ -248,11 +253,7 @@ int Scene::AddCylinder(const Cylinder& c) {
   Require(c.height_m > 0 && Finite(c.height_m), "cylinder height_m must be > 0");
   Require(c.reflectivity >= 0 && c.reflectivity <= 1, "reflectivity must be in [0, 1]");
   cylinders_.push_back(c);
-  kinds_.push_back(Kind::kCylinder);
-  slot_.push_back(static_cast<int>(cylinders_.size()) - 1);
-  objects_z_max_ = std::max(objects_z_max_, c.z_min_m + c.height_m);
-  RebuildGrid();
-  return num_objects() - 1;
+  return Register(Kind::kCylinder, static_cast<int>(cylinders_.size()) - 1, c.z_min_m + c.height_m);
 }
 
 int Scene::AddPolygon(const ExtrudedPolygon& p) {
@@ -263,11 +264,7 @@ int Scene::AddPolygon(const ExtrudedPolygon& p) {
   Require(p.reflectivity >= 0 && p.reflectivity <= 1, "reflectivity must be in [0, 1]");
   polygons_.push_back(
       {p.points_m, p.z_min_m, p.z_min_m + p.height_m, static_cast<float>(p.reflectivity)});
-  kinds_.push_back(Kind::kPolygon);
-  slot_.push_back(static_cast<int>(polygons_.size()) - 1);
-  objects_z_max_ = std::max(objects_z_max_, p.z_min_m + p.height_m);
-  RebuildGrid();
-  return num_objects() - 1;
+  return Register(Kind::kPolygon, static_cast<int>(polygons_.size()) - 1, p.z_min_m + p.height_m);
 }
 
 void Scene::SetRaster(const RasterColumns& r) {

@@ -179,6 +179,7 @@ class Scene {
     MovingObstacle agent;
     std::vector<double> cumulative_m;  // path length at each waypoint (closed if loop)
   };
+  int Register(Kind kind, int slot, double z_max);  // a new static object's id
   void RebuildGrid();
   void FootprintBounds(int id, double* x0, double* y0, double* x1, double* y1) const;
   float ObjectReflectivity(int id) const;
