@@ -248,6 +248,32 @@ TEST(Encoders, WheelOdometryFollowsTheTruthWithoutNoise) {
   EXPECT_NEAR(rec.last.pose.yaw_rad, arc.yaw_rad, 0.01);
 }
 
+TEST(Gps, FixesAreTheAntennaPositionOnTheLocalTangentPlane) {
+  GpsParams p;
+  p.enabled = true;
+  p.position_sigma_m = p.altitude_sigma_m = 0.0;
+  p.mount.x_m = 0.5;
+  p.mount.z_m = 1.0;
+  GpsModel gps(p, 1);
+  PlantState s;
+  s.pose = {0.0, 99.5, M_PI / 2};  // facing north: the antenna is at (0, 100)
+  const GpsMsg m = gps.Measure(0.0, s);
+  EXPECT_NEAR(m.position_m.y(), 100.0, 1e-12);
+  EXPECT_NEAR(m.latitude_deg, p.origin_latitude_deg + 100.0 / 6378137.0 * 180 / M_PI, 1e-12);
+  EXPECT_NEAR(m.longitude_deg, p.origin_longitude_deg, 1e-12);
+  EXPECT_NEAR(m.altitude_m, p.origin_altitude_m + 1.0, 1e-12);
+  // With noise: the horizontal error has the stated sigma.
+  p.position_sigma_m = 0.5;
+  GpsModel noisy(p, 2);
+  double sum_sq = 0.0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const double ex = noisy.Measure(0.0, s).position_m.x();  // truth: x = 0
+    sum_sq += ex * ex;
+  }
+  EXPECT_NEAR(std::sqrt(sum_sq / n), 0.5, 0.02);
+}
+
 TEST(Sensors, SeedsDifferPerSensorAndScenario) {
   EXPECT_NE(SensorSeed(1, SensorId::kImu), SensorSeed(1, SensorId::kLidar3d));
   EXPECT_NE(SensorSeed(1, SensorId::kImu), SensorSeed(2, SensorId::kImu));

@@ -142,6 +142,17 @@ Scene RandomScene(std::mt19937_64& rng) {
   a.motion.start_m = {5, 5};
   a.motion.velocity_mps = {1, 0.2};
   scene.AddAgent(a);
+  for (int k = 0; k < 4; ++k) {  // boxes pacing between random points
+    MovingObstacle b;
+    b.shape = MovingObstacle::Shape::kBox;
+    b.box.size_m = {0.5 + u01(rng), 0.5 + u01(rng), 1.0};
+    b.box.center_m.z() = 0.5;
+    b.box.yaw_rad = u01(rng) * 3;
+    b.motion.kind = AgentMotion::Kind::kWaypoints;
+    b.motion.waypoints_m = {{ux(rng), uy(rng)}, {ux(rng), uy(rng)}, {ux(rng), uy(rng)}};
+    b.motion.speed_mps = 1.5;
+    scene.AddAgent(b);
+  }
   return scene;
 }
 
@@ -149,7 +160,7 @@ TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
   std::mt19937_64 rng(20240611);
   const Scene scene = RandomScene(rng);
   std::uniform_real_distribution<double> ux(-5, 25), uy(-5, 15), uz(0, 3), u01(0, 1);
-  int hits = 0, columns = 0, objects = 0;
+  int hits = 0, columns = 0, objects = 0, agents = 0;
   for (int n = 0; n < 5000; ++n) {
     const Eigen::Vector3d o(ux(rng), uy(rng), uz(rng));
     Eigen::Vector3d d(u01(rng) - 0.5, u01(rng) - 0.5, 0.3 * (u01(rng) - 0.5));
@@ -164,11 +175,13 @@ TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
     ++hits;
     columns += slow.kind == HitKind::kColumn;
     objects += slow.kind == HitKind::kObject;
+    agents += slow.kind == HitKind::kAgent;
   }
   // The test means something only if every kind of hit occurs often.
   EXPECT_GT(hits, 3000);
   EXPECT_GT(columns, 300);
   EXPECT_GT(objects, 300);
+  EXPECT_GT(agents, 50);
 }
 
 TEST(Scene, FanEqualsRayByRayCasts) {
@@ -178,7 +191,7 @@ TEST(Scene, FanEqualsRayByRayCasts) {
   std::vector<Eigen::Vector3d> dirs(16);
   std::vector<RayHit> fan(16);
   AgentSnapshot agents;
-  int compared = 0, hits = 0;
+  int compared = 0, hits = 0, agent_hits = 0;
   for (int n = 0; n < 600; ++n) {
     const Eigen::Vector3d o(ux(rng), uy(rng), uz(rng));
     const double az = u01(rng) * 2 * M_PI, t = u01(rng) * 5;
@@ -198,12 +211,14 @@ TEST(Scene, FanEqualsRayByRayCasts) {
       if (one.kind != HitKind::kNone) {
         ASSERT_NEAR(fan[k].range_m, one.range_m, 1e-9);
         ++hits;
+        agent_hits += one.kind == HitKind::kAgent;
       }
       ++compared;
     }
   }
   EXPECT_EQ(compared, 9600);
   EXPECT_GT(hits, 6000);
+  EXPECT_GT(agent_hits, 100);
 }
 
 }  // namespace

@@ -284,7 +284,13 @@ void Scene::SetRaster(const RasterColumns& r) {
 }
 
 int Scene::AddAgent(const MovingObstacle& a) {
-  AgentData data{a, {}};
+  AgentData data{a,
+                 {},
+                 std::cos(a.box.yaw_rad),
+                 std::sin(a.box.yaw_rad),
+                 a.shape == MovingObstacle::Shape::kCylinder
+                     ? a.cylinder.radius_m
+                     : 0.5 * std::hypot(a.box.size_m.x(), a.box.size_m.y())};
   const AgentMotion& m = a.motion;
   Require(m.start_m.allFinite() && m.velocity_mps.allFinite(), "agent motion must be finite");
   if (a.shape == MovingObstacle::Shape::kCylinder) {
@@ -424,8 +430,8 @@ double Scene::HitAgent(int id, const Eigen::Vector3d& o, const Eigen::Vector3d& 
     return HitCylinder(p.x(), p.y(), c.radius_m, c.z_min_m, c.z_min_m + c.height_m, o, d);
   }
   const Box& b = a.box;
-  return HitBox(Eigen::Vector3d(p.x(), p.y(), b.center_m.z()), 0.5 * b.size_m, std::cos(b.yaw_rad),
-                std::sin(b.yaw_rad), o, d);
+  return HitBox(Eigen::Vector3d(p.x(), p.y(), b.center_m.z()), 0.5 * b.size_m, agents_[id].c,
+                agents_[id].s, o, d);
 }
 
 void Scene::AgentPositions(double t_s, AgentSnapshot* out) const {
@@ -560,7 +566,7 @@ void Scene::CastFan(const Eigen::Vector3d& o, const Eigen::Vector3d* dirs, int n
   Fan fan{o, dirs, n, Eigen::Vector2d::Zero(), {}, {}};
   bool ok = n <= kMaxFan;
   for (int k = 0; ok && k < n; ++k) {
-    const double hn = std::hypot(dirs[k].x(), dirs[k].y());
+    const double hn = std::sqrt(dirs[k].x() * dirs[k].x() + dirs[k].y() * dirs[k].y());
     ok = hn > 1e-6;
     if (!ok) break;
     const Eigen::Vector2d hk(dirs[k].x() / hn, dirs[k].y() / hn);
@@ -573,13 +579,33 @@ void Scene::CastFan(const Eigen::Vector3d& o, const Eigen::Vector3d* dirs, int n
     for (int k = 0; k < n; ++k) hits[k] = Cast(o, dirs[k], max_range_m, agents);
     return;
   }
+  // Agents whose footprint circle the shared horizontal half-line misses cannot be hit
+  // by any ray of the fan.
+  int near[kMaxFan];
+  int num_near = 0;
+  const bool all_agents = num_agents() > kMaxFan;
+  for (int a = 0; a < num_agents() && !all_agents; ++a) {
+    const Eigen::Vector2d p = agents.positions_m[a] - o.head<2>();
+    const double reach = agents_[a].reach_m;
+    if (std::abs(Cross(fan.h.x(), fan.h.y(), p.x(), p.y())) <= reach && fan.h.dot(p) >= -reach) {
+      near[num_near++] = a;
+    }
+  }
   for (int k = 0; k < n; ++k) {
     RayHit& best = hits[k];
     best = RayHit{};
     best.range_m = std::nextafter(max_range_m, kInf);
     CastGround(o, dirs[k], &best);
-    CastAgents(
-        o, dirs[k], [&](int a) { return agents.positions_m[a]; }, &best);
+    if (all_agents) {
+      CastAgents(
+          o, dirs[k], [&](int a) { return agents.positions_m[a]; }, &best);
+      continue;
+    }
+    for (int i = 0; i < num_near; ++i) {
+      const int a = near[i];
+      Keep(HitAgent(a, o, dirs[k], agents.positions_m[a]), HitKind::kAgent, a,
+           AgentReflectivity(agents_[a].agent), &best);
+    }
   }
   FanRaster(fan, hits);
   FanObjects(fan, hits);

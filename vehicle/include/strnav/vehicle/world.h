@@ -178,6 +178,8 @@ class Scene {
   struct AgentData {
     MovingObstacle agent;
     std::vector<double> cumulative_m;  // path length at each waypoint (closed if loop)
+    double c = 1.0, s = 0.0;           // cos, sin of a box's yaw
+    double reach_m = 0.0;              // footprint radius about its centre
   };
   int Register(Kind kind, int slot, double z_max);  // a new static object's id
   void RebuildGrid();
