@@ -40,6 +40,11 @@ TEST(Bag, RecordedDemoReadsBackWithTheLayout) {
   int cloud_points = 0;
   for (const rosbag::MessageInstance& m : rosbag::View(in)) {
     ++counts[m.getTopic()];
+    if (m.getTopic() == bag::kTfStaticTopic) {
+      const auto header = m.getConnectionHeader();
+      ASSERT_TRUE(header && header->count("latching"));
+      EXPECT_EQ(header->at("latching"), "1");
+    }
     types[m.getTopic()] = m.getDataType();
     if (auto imu = m.instantiate<sensor_msgs::Imu>()) {
       if (first_imu < 0) first_imu = imu->header.stamp.toSec();

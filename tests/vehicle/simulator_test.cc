@@ -115,5 +115,29 @@ TEST(Simulator, NonDividingRatesAreStampedExactlyAndInterpolated) {
       std::invalid_argument);
 }
 
+TEST(Simulator, FeedbackPoseFollowsTheProfile) {
+  SimulatorConfig cfg;
+  cfg.profile = RealisticProfile();  // noisy truth: 0.02 m, 0.5 deg
+  Simulator sim(cfg, Scene(), 3);
+  sim.Reset({1.0, 2.0, 0.5});
+  const int n = 20000;
+  double sx = 0, sxx = 0, syaw = 0, syy = 0;
+  for (int k = 0; k < n; ++k) {
+    const Pose2 p = sim.FeedbackPose();
+    sx += p.x_m - 1.0;
+    sxx += (p.x_m - 1.0) * (p.x_m - 1.0);
+    syaw += p.yaw_rad - 0.5;
+    syy += (p.yaw_rad - 0.5) * (p.yaw_rad - 0.5);
+  }
+  EXPECT_NEAR(sx / n, 0.0, 5 * 0.02 / std::sqrt(n));
+  EXPECT_NEAR(std::sqrt(sxx / n), 0.02, 0.02 * 0.03);
+  EXPECT_NEAR(syaw / n, 0.0, 5 * 0.0087 / std::sqrt(n));
+  EXPECT_NEAR(std::sqrt(syy / n), 0.5 * M_PI / 180, 0.5 * M_PI / 180 * 0.03);
+  SimulatorConfig ideal;
+  Simulator exact(ideal, Scene(), 3);
+  exact.Reset({1.0, 2.0, 0.5});
+  EXPECT_EQ(exact.FeedbackPose().x_m, 1.0);
+}
+
 }  // namespace
 }  // namespace strnav::vehicle

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <boost/make_shared.hpp>
+
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -107,7 +109,15 @@ BagRecorder::BagRecorder(const std::string& path, const SensorSuite& sensors)
   }
   if (sensors.gps.enabled)
     tf.transforms.push_back(MountTransform(sensors.gps.mount, bag::kGpsFrame));
-  impl_->Write(bag::kTfStaticTopic, 0.0, tf, &counts_);
+  // Latched, as tf2's static broadcaster publishes it (rosbag play then latches it too).
+  auto header = boost::make_shared<ros::M_string>();
+  (*header)["type"] = ros::message_traits::datatype<tf2_msgs::TFMessage>();
+  (*header)["md5sum"] = ros::message_traits::md5sum<tf2_msgs::TFMessage>();
+  (*header)["message_definition"] = ros::message_traits::definition<tf2_msgs::TFMessage>();
+  (*header)["callerid"] = "/strnav_sim";
+  (*header)["latching"] = "1";
+  impl_->bag.write(bag::kTfStaticTopic, Stamp(0.0), tf, header);
+  ++counts_[bag::kTfStaticTopic];
 
   sensor_msgs::PointCloud2& c = impl_->cloud;
   c.header.frame_id = bag::kLidarFrame;
