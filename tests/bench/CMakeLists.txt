@@ -7,4 +7,4 @@ target_compile_definitions(strnav_micro_bench PRIVATE STRNAV_SOURCE_DIR="${CMAKE
 strnav_warnings(strnav_micro_bench)
 # Smoke run only: checks the binary works, asserts nothing about speed.
 add_test(NAME micro_bench_smoke
-         COMMAND strnav_micro_bench --benchmark_min_time=0.001 --benchmark_filter=/20$|Cast)
+         COMMAND strnav_micro_bench --benchmark_min_time=0.001 --benchmark_filter=Cast|/20$)
