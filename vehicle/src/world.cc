@@ -524,13 +524,13 @@ void Scene::CastRaster(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHi
                });
 }
 
-RayHit Scene::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
-                   double t_s) const {
+template <typename Position>
+RayHit Scene::CastWith(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                       Position&& position) const {
   RayHit best;
   best.range_m = std::nextafter(max_range_m, kInf);
   CastGround(o, d, &best);
-  CastAgents(
-      o, d, [&](int k) { return AgentPosition(k, t_s); }, &best);
+  CastAgents(o, d, position, &best);
   CastRaster(o, d, &best);
   CastObjects(o, d, &best);
   if (best.kind == HitKind::kNone) best.range_m = kNoHit;
@@ -538,16 +538,13 @@ RayHit Scene::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double ma
 }
 
 RayHit Scene::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                   double t_s) const {
+  return CastWith(o, d, max_range_m, [&](int k) { return AgentPosition(k, t_s); });
+}
+
+RayHit Scene::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
                    const AgentSnapshot& agents) const {
-  RayHit best;
-  best.range_m = std::nextafter(max_range_m, kInf);
-  CastGround(o, d, &best);
-  CastAgents(
-      o, d, [&](int k) { return agents.positions_m[k]; }, &best);
-  CastRaster(o, d, &best);
-  CastObjects(o, d, &best);
-  if (best.kind == HitKind::kNone) best.range_m = kNoHit;
-  return best;
+  return CastWith(o, d, max_range_m, [&](int k) { return agents.positions_m[k]; });
 }
 
 // ---- fans of rays sharing a horizontal direction -----------------------------------

@@ -196,6 +196,9 @@ class Scene {
   void RasterRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* u, double* v,
                  double* du, double* dv) const;
   void CastRaster(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* best) const;
+  template <typename Position>
+  RayHit CastWith(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range_m,
+                  Position&& position) const;
   void CastGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* best) const;
   template <typename Position>
   void CastAgents(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Position&& position,
