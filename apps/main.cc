@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_qp.h"
+#include "demo_commands.h"
 #include "output.h"
 #include "plan_commands.h"
 #include "sim_commands.h"
@@ -19,26 +20,6 @@ namespace {
 
 using strnav::app::Action;
 using strnav::app::InputError;
-
-int RunDemo(const std::string& out_dir) {
-  // The navigation demo (localize, plan, track on the demo map) joins the other
-  // modules (issue 9); until it lands, `demo` runs the closest real job.
-  fmt::print(
-      "strnav demo: the end-to-end navigation demo is not built yet.\n"
-      "Running the closest real jobs instead:\n"
-      "  1. the QP backends (active set and Ipopt) on 1000 random convex QPs of 20-80\n"
-      "     variables (seed 42): wrong statuses, KKT residuals, solve times;\n"
-      "  2. baseline and improved A* on 20 random queries on the demo map (B1).\n\n");
-  strnav::app::BenchQpOptions o;
-  o.problems = 1000;
-  o.quiet = true;
-  const nlohmann::json j = strnav::app::RunBenchQpRandom(o);
-  const std::string path = (std::filesystem::path(out_dir) / "qp_random.json").string();
-  strnav::app::WriteJsonAtomic(path, j);
-  fmt::print("wrote {}\n", path);
-  const int planning = strnav::app::RunDemoPlanning(out_dir);
-  return j["random"]["status_errors"].get<int>() == 0 ? planning : 1;
-}
 
 int RunQpBench(bool random_only, bool agmpc_only, const strnav::app::BenchQpOptions& options,
                const std::string& json) {
@@ -70,10 +51,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Action action;
 
-  auto demo_out = std::make_shared<std::string>("out/demo");
-  CLI::App* demo = app.add_subcommand("demo", "Run the main job (see README)");
-  demo->add_option("--out", *demo_out, "Output folder")->capture_default_str();
-  demo->callback([&action, demo_out] { action = [demo_out] { return RunDemo(*demo_out); }; });
+  strnav::app::AddDemoCommand(app, &action);
 
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (see BENCHMARKS.md)");
   bench->require_subcommand(1);

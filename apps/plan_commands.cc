@@ -389,4 +389,7 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   b2->callback([ma, action] { *action = [ma] { return RunMovingAi(*ma); }; });
 }
 
+planning::OccupancyGrid LoadMapFile(const std::string& path) { return LoadAnyMap(path); }
+vehicle::VehicleConfig LoadVehicleFile(const std::string& path) { return LoadVehicle(path); }
+
 }  // namespace strnav::app

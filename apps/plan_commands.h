@@ -7,6 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "strnav/planning/occupancy_grid.h"
+#include "strnav/vehicle/vehicle_config.h"
+
 namespace strnav::app {
 
 /// What a parsed subcommand does; returns the exit code, throws InputError (exit 2)
@@ -16,6 +19,11 @@ using Action = std::function<int()>;
 /// Adds the subcommands to `app` / `bench`; the one given on the command line sets
 /// `*action` when parsed.
 void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action);
+
+/// A map_server YAML or MovingAI .map; a bad file is an InputError naming it.
+planning::OccupancyGrid LoadMapFile(const std::string& path);
+/// The vehicle YAML; a bad file is an InputError naming key and line.
+vehicle::VehicleConfig LoadVehicleFile(const std::string& path);
 
 /// B1 on the shipped demo map with the default vehicle, writing
 /// OUT/planning.json and OUT/planning.png (for `strnav demo`).

@@ -101,4 +101,27 @@ ls "$tmp/sim" | grep -q '\.tmp$' && { echo "FAIL: temporary files left by sim"; 
 if command -v rosbag > /dev/null; then
   rosbag info "$tmp/sim/room.bag" | grep -q '/points .* 5 msgs' || { echo "FAIL: rosbag info"; fail=1; }
 fi
+
+# The demo mission: bad input exits 2; the default mission reaches every goal without
+# a collision and writes its files.
+expect 2 "inside an (inflated) obstacle" -- "$strnav" demo --start 0.1,0.1 --out "$tmp/demo_bad"
+expect 2 "expected x,y" -- "$strnav" demo --goals 3 --out "$tmp/demo_bad"
+[ -e "$tmp/demo_bad" ] && { echo "FAIL: demo wrote output on bad input"; fail=1; }
+expect 0 "4/4 goals reached" -- "$strnav" demo --out "$tmp/demo"
+for f in summary.json timeseries.csv truth.tum estimate.tum demo.png; do
+  [ -s "$tmp/demo/$f" ] || { echo "FAIL: demo did not write $f"; fail=1; }
+done
+if command -v python3 >/dev/null; then
+python3 - "$tmp/demo/summary.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["goals_reached"] == j["goals"] == 4, j["goals_reached"]
+assert j["collisions"] == {"map_ticks": 0, "moving_obstacle_ticks": 0}, j["collisions"]
+assert j["detours"] >= 1, "no pedestrian was avoided"
+assert j["crosstrack_rmse_m"] < 0.5, j["crosstrack_rmse_m"]
+print("ok: demo summary", j["goals_reached"], j["crosstrack_rmse_m"])
+PY
+else
+  echo "skip: no python3 to read the demo summary"
+fi
 exit $fail
