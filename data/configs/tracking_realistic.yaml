@@ -1,12 +1,13 @@
-# Controller settings for the realistic profile (B3 realistic rows), shared by the
-# mpc, agmpc and agmpc_nlp controllers (the controller is chosen on the command
-# line). Hand-tuned with one grid for both MPCs (prediction step, Q, R, R_delta;
-# 36 points, mean cross-track RMSE over lemniscate and square at 0.6, 1.1 and
-# 1.5 m/s); the same grid point won for both. `strnav tune` searches further.
+# Controller settings for the realistic profile (the B3 realistic rows and the demo),
+# shared by the mpc, agmpc and agmpc_nlp controllers (the controller is chosen on the
+# command line). Hand-tuned with the same 90-point grid for each MPC (prediction step
+# 0.125-0.2 s, Q, R, R_delta; objective: mean cross-track RMSE over lemniscate and
+# square at 0.6, 1.1 and 1.5 m/s with delay compensation): the same point won for
+# both. `strnav tune` searches further.
 horizon: 20
-dt_s: 0.15
-q: [2, 40, 5]
-r: [0.2, 3]
-r_delta: [2, 10]
+dt_s: 0.2
+q: [2, 40, 1]
+r: [0.2, 0.3]
+r_delta: [2, 30]
 delay_compensation: true   # the profile's 0.1 s command delay, predicted over
 delay_s: 0.1
