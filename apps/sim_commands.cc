@@ -16,6 +16,7 @@
 #include "strnav/vehicle/bag_layout.h"
 #include "strnav/vehicle/bag_recorder.h"
 #include "strnav/vehicle/scenario.h"
+#include "strnav/vehicle/tracking.h"
 
 namespace strnav::app {
 namespace {
@@ -29,7 +30,31 @@ struct SimOptions {
   std::string out_dir = "out/sim";
   std::optional<std::uint64_t> seed;
   std::optional<double> duration_s;
+  // A tracked drive instead of the scenario's scripted one (--controller/--trajectory).
+  std::string controller;
+  std::string trajectory;
+  double speed_mps = 1.0;
+  std::string config;
 };
+
+// The reference of a tracked drive: generated ones (lemniscate, square, circle) are
+// placed so that they start at the scenario's start pose; a CSV is taken as it is.
+vehicle::ReferenceTrajectory PlacedReference(const SimOptions& o, const vehicle::Pose2& start) {
+  vehicle::ReferenceTrajectory ref = vehicle::MakeReference(o.trajectory, o.speed_mps, 0.01);
+  if (o.trajectory != "lemniscate" && o.trajectory != "square" && o.trajectory != "circle") {
+    return ref;
+  }
+  const vehicle::ReferenceState r0 = ref.samples().front();
+  const double dyaw = start.yaw_rad - r0.yaw_rad, c = std::cos(dyaw), sn = std::sin(dyaw);
+  std::vector<vehicle::ReferenceState> placed = ref.samples();
+  for (auto& r : placed) {
+    const double x = r.x_m - r0.x_m, y = r.y_m - r0.y_m;
+    r.x_m = start.x_m + c * x - sn * y;
+    r.y_m = start.y_m + sn * x + c * y;
+    r.yaw_rad += dyaw;
+  }
+  return vehicle::ReferenceTrajectory(std::move(placed), ref.name());
+}
 
 /// Keeps what the outputs need and forwards every message to the bag, if any.
 class Collector : public vehicle::SimulatorListener {
@@ -126,20 +151,55 @@ int RunSim(const SimOptions& o) {
   sim->set_listener(&collector);
   sim->Reset(sc.start);
 
+  // Tracked drive: the controller at the vehicle's control rate on the profile's
+  // feedback pose; otherwise the scenario's scripted commands.
+  std::unique_ptr<vehicle::TrackingController> controller;
+  std::optional<vehicle::ReferenceTrajectory> ref;
+  const double control_dt = 1.0 / 30.0;
+  if (!o.controller.empty() || !o.trajectory.empty()) {
+    vehicle::ControllerConfig cc;
+    cc.vehicle = sc.sim.nominal;
+    try {
+      if (!o.config.empty()) cc = vehicle::LoadControllerConfig(o.config, cc);
+      if (!o.controller.empty()) cc.controller = o.controller;
+      SimOptions with_trajectory = o;
+      if (with_trajectory.trajectory.empty()) with_trajectory.trajectory = "lemniscate";
+      ref = PlacedReference(with_trajectory, sc.start);
+      controller = vehicle::CreateController(cc);
+    } catch (const std::exception& e) {
+      throw InputError(e.what());
+    }
+  }
+  double next_control_s = 0.0, xt2 = 0.0;
+  int ticks = 0, fallbacks = 0;
+  vehicle::DriveSegment tracked;
+
   const long steps = std::lround(sc.duration_s * sc.sim.rate_hz);
   std::string csv = StatesCsvHeader();
   csv.reserve(static_cast<size_t>(steps) * 110);
   double distance_m = 0.0;
   const auto t_start = std::chrono::steady_clock::now();
   for (long n = 0; n < steps; ++n) {
-    const vehicle::DriveSegment cmd = sc.CommandAt(sim->time_s());
+    if (controller && sim->time_s() >= next_control_s - 1e-9) {
+      const vehicle::TrackingCommand c =
+          controller->Compute(*ref, {sim->time_s(), sim->FeedbackPose()});
+      tracked.v_mps = c.v_mps;
+      tracked.steer_rad = c.steer_rad;
+      fallbacks += c.source != vehicle::CommandSource::kOptimal;
+      const double d = ref->Project(sim->state().pose.x_m, sim->state().pose.y_m).distance_m;
+      xt2 += d * d;
+      ++ticks;
+      next_control_s += control_dt;
+    }
+    const vehicle::DriveSegment cmd = controller ? tracked : sc.CommandAt(sim->time_s());
     AppendState(sim->state(), sim->time_s(), cmd, &csv);
     const PlantState before = sim->state();
     sim->Step(cmd.v_mps, cmd.steer_rad);
     distance_m += std::hypot(sim->state().pose.x_m - before.pose.x_m,
                              sim->state().pose.y_m - before.pose.y_m);
   }
-  AppendState(sim->state(), sim->time_s(), sc.CommandAt(sim->time_s()), &csv);
+  AppendState(sim->state(), sim->time_s(), controller ? tracked : sc.CommandAt(sim->time_s()),
+              &csv);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
@@ -165,6 +225,13 @@ int RunSim(const SimOptions& o) {
                               collector.last_odom.pose.yaw_rad};
   j["messages"] = collector.counts;
   j["lidar_3d_points"] = collector.points;
+  if (controller) {
+    j["tracking"] = {{"controller", controller->Name()},
+                     {"trajectory", ref->name()},
+                     {"speed_mps", o.speed_mps},
+                     {"rmse_crosstrack_m", std::sqrt(xt2 / std::max(1, ticks))},
+                     {"fallbacks", fallbacks}};
+  }
   const std::string summary = (dir / "summary.json").string();
   WriteJsonAtomic(summary, j);
 
@@ -174,6 +241,11 @@ int RunSim(const SimOptions& o) {
   if (collector.points > 0) fmt::print("  3D points     {:>7}\n", collector.points);
   fmt::print("  driven {:.2f} m, final pose ({:.3f}, {:.3f}, {:.3f} rad)\n", distance_m,
              end.pose.x_m, end.pose.y_m, end.pose.yaw_rad);
+  if (controller) {
+    fmt::print("  tracked {} at {:.2f} m/s with {}: cross-track RMSE {:.3f} m, {} fallbacks\n",
+               ref->name(), o.speed_mps, controller->Name(), std::sqrt(xt2 / std::max(1, ticks)),
+               fallbacks);
+  }
   fmt::print("wall time {:.3f} s, realtime factor {:.1f}x\n", wall_s, rtf);
   fmt::print("wrote {}, {}, {}{}\n", tum, states, summary, o.record.empty() ? "" : ", " + o.record);
   return 0;
@@ -186,7 +258,9 @@ void AddSimCommands(CLI::App& app, Action* action) {
   auto seed = std::make_shared<long long>(-1);
   auto duration = std::make_shared<double>(-1.0);
   CLI::App* sim = app.add_subcommand(
-      "sim", "Run a scenario in the simulator (scripted drive), optionally recording a ROS1 bag");
+      "sim",
+      "Run a scenario in the simulator (scripted or tracked drive), optionally recording a ROS1 "
+      "bag");
   sim->add_option("--scenario", o->scenario, "Scenario YAML (see data/scenarios)")->required();
   sim->add_option("--record", o->record, "Write the sensor messages to this ROS1 bag");
   sim->add_option("--out", o->out_dir, "Folder for ground_truth.tum, states.csv, summary.json")
@@ -194,6 +268,16 @@ void AddSimCommands(CLI::App& app, Action* action) {
   sim->add_option("--seed", *seed, "Override the scenario's seed")->check(CLI::NonNegativeNumber);
   sim->add_option("--duration", *duration, "Override the scenario's duration (s)")
       ->check(CLI::PositiveNumber);
+  sim->add_option("--controller", o->controller,
+                  "Drive by tracking --trajectory with this controller (mpc | agmpc | agmpc_nlp) "
+                  "instead of the scenario's scripted drive")
+      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+  sim->add_option("--trajectory", o->trajectory,
+                  "lemniscate | square | circle (placed at the scenario's start pose) | CSV");
+  sim->add_option("--speed", o->speed_mps, "Speed of a generated trajectory (m/s)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--config", o->config, "Controller YAML for the tracked drive");
   sim->callback([action, o, seed, duration] {
     if (*seed >= 0) o->seed = static_cast<std::uint64_t>(*seed);
     if (*duration > 0) o->duration_s = *duration;

@@ -102,6 +102,13 @@ if command -v rosbag > /dev/null; then
   rosbag info "$tmp/sim/room.bag" | grep -q '/points .* 5 msgs' || { echo "FAIL: rosbag info"; fail=1; }
 fi
 
+# A tracked drive in the simulator: the controller replaces the scripted commands.
+expect 0 "tracked circle at 0.80 m/s with agmpc" -- "$strnav" sim --scenario "$room" --duration 2 \
+  --controller agmpc --trajectory circle --speed 0.8 --out "$tmp/sim_tracked"
+grep -q '"tracking"' "$tmp/sim_tracked/summary.json" || { echo "FAIL: sim summary lacks tracking"; fail=1; }
+expect 2 "cannot open" -- "$strnav" sim --scenario "$room" --trajectory "$tmp/none.csv" --out "$tmp/sim_bad2"
+[ -e "$tmp/sim_bad2" ] && { echo "FAIL: sim wrote output on bad input"; fail=1; }
+
 # The demo mission: bad input exits 2; the default mission reaches every goal without
 # a collision and writes its files.
 expect 2 "inside an (inflated) obstacle" -- "$strnav" demo --start 0.1,0.1 --out "$tmp/demo_bad"
