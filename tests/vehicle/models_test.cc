@@ -84,6 +84,18 @@ TEST(Actuators, SpeedLagAccelerationLimitOffsetAndBadCommands) {
   EXPECT_NEAR(lag.speed_mps(), 1 - std::exp(-1.0), 1e-9);
 }
 
+TEST(Actuators, GainsScaleTheCommands) {
+  ActuatorParams a;
+  a.steer_gain = 0.9;
+  a.speed_gain = 1.1;
+  Actuators act(a);
+  act.Step(1.0, 0.2, 0.01);
+  EXPECT_NEAR(act.speed_mps(), 1.1, 1e-12);
+  EXPECT_NEAR(act.steer_rad(), 0.18, 1e-12);
+  act.Step(1.0, 0.5, 0.01);  // the gain applies before the bound
+  EXPECT_NEAR(act.steer_rad(), 0.45, 1e-12);
+}
+
 TEST(DynamicBicycle, FollowsTheKinematicModelAtLowSpeed) {
   DynamicBicycle d({});
   const AckermannParams p;

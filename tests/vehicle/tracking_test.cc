@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -257,6 +258,39 @@ TEST(Tracking, DelayCompensationHelpsWithADelayedPlant) {
   EXPECT_GT(a.metrics.rmse_crosstrack_m, 0.1);
   EXPECT_LT(b.metrics.rmse_crosstrack_m, 0.01);
   EXPECT_LT(b.metrics.rmse_position_m, 0.05);
+}
+
+// A controller that takes 5 ms per call and always commands 1 m/s straight ahead.
+class SlowController final : public TrackingController {
+ public:
+  std::string Name() const override { return "slow"; }
+  void Reset() override {}
+  void SetCurrentCommand(double, double) override {}
+  TrackingCommand Compute(const ReferenceTrajectory&, const TrackingInput&) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(5)) {
+    }
+    TrackingCommand c;
+    c.v_mps = 1.0;
+    c.total_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return c;
+  }
+};
+
+TEST(ClosedLoop, ComputeTimeCanBeChargedAsLatency) {
+  const ReferenceTrajectory ref = Straight(1.0, 3.0);
+  SlowController slow;
+  ClosedLoopOptions o;
+  o.rolling_start = false;  // from standstill: the first command decides the first motion
+  const LoopResult free = RunClosedLoop(ref, slow, IdealProfile(), AckermannParams{}, o);
+  o.charge_compute_latency = true;
+  const LoopResult charged = RunClosedLoop(ref, slow, IdealProfile(), AckermannParams{}, o);
+  ASSERT_GE(free.samples.size(), 2u);
+  ASSERT_GE(charged.samples.size(), 2u);
+  // One tick = 20 plant steps of 1/600 s; 5 ms of compute = at least 3 steps late.
+  const double step_m = 1.0 / 600.0;
+  EXPECT_NEAR(free.samples[1].truth.x_m, 20 * step_m, 1e-9);
+  EXPECT_LE(charged.samples[1].truth.x_m, 17 * step_m + 1e-9);
 }
 
 TEST(Tracking, RunsAreDeterministicForASeed) {

@@ -41,8 +41,9 @@ double Lag(double x, double target, double tau, double rate, double dt) {
 void Actuators::Step(double cmd_v, double cmd_delta, double dt) {
   if (!std::isfinite(cmd_v)) cmd_v = 0.0;  // a broken command stops the car
   if (!std::isfinite(cmd_delta)) cmd_delta = delta_;
-  std::pair<double, double> cmd{std::clamp(cmd_v, -p_.max_speed_mps, p_.max_speed_mps),
-                                std::clamp(cmd_delta, -p_.max_steer_rad, p_.max_steer_rad)};
+  std::pair<double, double> cmd{
+      std::clamp(p_.speed_gain * cmd_v, -p_.max_speed_mps, p_.max_speed_mps),
+      std::clamp(p_.steer_gain * cmd_delta, -p_.max_steer_rad, p_.max_steer_rad)};
   if (p_.delay_steps > 0) {
     queue_.push_back(cmd);
     cmd = queue_.front();

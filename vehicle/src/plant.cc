@@ -55,6 +55,8 @@ Profile ReadProfile(yaml::MapReader& r) {
     a.steer_tau_s = q.Number("steer_tau_s", 0.0, 0.0, 10.0);
     a.steer_rate_limit_radps = q.Number("steer_rate_limit_radps", 0.0, 0.0, 100.0);
     a.steer_offset_rad = q.Number("steer_offset_rad", 0.0, -0.5, 0.5);
+    a.steer_gain = q.Number("steer_gain", 1.0, 0.5, 2.0);
+    a.speed_gain = q.Number("speed_gain", 1.0, 0.5, 2.0);
     a.speed_tau_s = q.Number("speed_tau_s", 0.0, 0.0, 10.0);
     a.max_accel_mps2 = q.Number("max_accel_mps2", 0.0, 0.0, 100.0);
     pl.delay_s = q.Number("delay_s", 0.0, 0.0, 5.0);

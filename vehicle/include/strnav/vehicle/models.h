@@ -30,8 +30,11 @@ struct ActuatorParams {
   double steer_rate_limit_radps = 0.0;  ///< |d delta/dt| bound (0: none)
   double max_steer_rad = 0.52;
   double steer_offset_rad = 0.0;  ///< added to the actual angle (a miscalibration)
-  double speed_tau_s = 0.0;       ///< first-order lag of the speed (0: none)
-  double max_accel_mps2 = 0.0;    ///< |dv/dt| bound (0: none)
+  /// Actuator gains (miscalibrations): the actuators aim at gain x command.
+  double steer_gain = 1.0;
+  double speed_gain = 1.0;
+  double speed_tau_s = 0.0;     ///< first-order lag of the speed (0: none)
+  double max_accel_mps2 = 0.0;  ///< |dv/dt| bound (0: none)
   double max_speed_mps = 2.0;
   int delay_steps = 0;  ///< commands act this many steps late
 };

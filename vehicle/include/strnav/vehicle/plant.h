@@ -52,8 +52,8 @@ Profile IdealProfile();
 Profile RealisticProfile();
 
 /// Reads a profile YAML (keys: name, plant: {model, wheelbase_scale, steer_tau_s,
-/// steer_rate_limit_radps, steer_offset_rad, speed_tau_s, max_accel_mps2, delay_s,
-/// mass_kg, yaw_inertia_kgm2, cornering_stiffness_front_npr,
+/// steer_rate_limit_radps, steer_offset_rad, steer_gain, speed_gain, speed_tau_s, max_accel_mps2,
+/// delay_s, mass_kg, yaw_inertia_kgm2, cornering_stiffness_front_npr,
 /// cornering_stiffness_rear_npr}, feedback: {source: truth|noisy_truth,
 /// position_sigma_m, yaw_sigma_rad}). Missing keys take the ideal values; unknown
 /// keys, NaN or out-of-range values throw std::runtime_error naming file, line, key.
