@@ -18,6 +18,7 @@
 #include "strnav/planning/grid_planner.h"
 #include "strnav/planning/inflation.h"
 #include "strnav/planning/map_render.h"
+#include "strnav/planning/queries.h"
 #include "strnav/planning/smoothing.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/reference.h"
@@ -44,6 +45,7 @@ struct DemoArgs {
   std::string vehicle = Source("data/configs/vehicle.yaml");
   double speed_mps = 1.0;
   int obstacles_per_leg = 1;
+  double margin_m = 0.3;  // planned clearance beyond D_s (tracking error, off-tracking)
   uint64_t seed = 1;
   std::string out = "out/demo";
 };
@@ -68,13 +70,22 @@ std::vector<double> ParseNumbers(const std::string& text, const char* what) {
 
 // A pedestrian walking across the route at constant velocity: at the crossing point
 // at t_cross.
-// It is on the scene for kWalkerLife_s either side of the crossing.
+// It is on the scene for kWalkerLife_s either side of the planned crossing, walks at
+// constant velocity, and, like a person, waits while the robot is right in front of
+// it (it does not walk into a machine); the robot must avoid it otherwise.
 constexpr double kWalkerLife_s = 8.0;
 struct Walker {
-  Vector2d cross_m, velocity_mps;
+  Vector2d position_m, velocity_mps;
   double t_cross_s = 0.0, radius_m = 0.3;
-  Vector2d At(double t) const { return cross_m + (t - t_cross_s) * velocity_mps; }
+  Vector2d first_m, last_m;  // for the drawing
   bool Present(double t) const { return std::abs(t - t_cross_s) <= kWalkerLife_s; }
+  void Step(double t, double dt, const Vector2d& robot_centre, double robot_radius) {
+    if (!Present(t)) return;
+    const Vector2d d = robot_centre - position_m;
+    const bool robot_ahead = d.norm() < radius_m + robot_radius + 0.6 && d.dot(velocity_mps) > 0.0;
+    if (!robot_ahead) position_m += dt * velocity_mps;
+    last_m = position_m;
+  }
 };
 
 vehicle::ReferenceTrajectory ToTrajectory(const std::vector<planning::ReferencePoint>& ref,
@@ -128,86 +139,113 @@ std::vector<Vector2d> From(const std::vector<Vector2d>& path, double s0) {
   return out;
 }
 
-int RunDemo(const DemoArgs& a) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  const planning::OccupancyGrid raw = LoadMapFile(a.map);
-  const vehicle::VehicleConfig vc = LoadVehicleFile(a.vehicle);
-  const vehicle::Profile profile = LoadProfileByName(a.profile);
-  std::string config = a.config;
-  if (config.empty() && profile.name == "realistic") {
-    config = Source("data/configs/tracking_realistic.yaml");
-  }
-  vehicle::ControllerConfig cc =
-      MakeControllerConfig(a.vehicle, config, a.controller, profile, false);
-  auto controller = vehicle::CreateController(cc);
-  const std::vector<double> start = ParseNumbers(a.start, "start");
+// One mission: the inputs (maps and the controller are shared, not copied).
+struct MissionSpec {
+  const planning::OccupancyGrid* raw = nullptr;
+  const planning::OccupancyGrid* inflated = nullptr;
+  const planning::PathSmoother* smoother = nullptr;
+  vehicle::VehicleConfig vehicle;
+  vehicle::ControllerConfig controller;
+  vehicle::Profile profile;
+  vehicle::Pose2 start;
   std::vector<Vector2d> goals;
-  for (const auto& g : a.goals) {
-    const auto v = ParseNumbers(g, "goals");
-    goals.push_back({v[0], v[1]});
-  }
-  if (goals.empty()) throw InputError("--goals: at least one goal");
-  if (!(a.speed_mps > 0.0) || a.speed_mps > vc.ackermann.max_speed_mps) {
-    throw InputError("--speed must be in (0, max_speed_mps]");
-  }
+  double speed_mps = 1.0;
+  int obstacles_per_leg = 1;
+  double margin_m = 0.3;  ///< the grid is inflated by D_s + this
+  uint64_t seed = 1;
+  bool verbose = true;  ///< print events as they happen
+  bool record = true;   ///< keep the CSV, the TUM poses and the drawing
+};
+
+struct MissionResult {
+  int goals = 0, reached = 0, static_hits = 0, dynamic_hits = 0, fallbacks = 0, detours = 0;
+  int waits = 0;
+  double min_clearance = 1e9, min_obstacle = 1e9;
+  double xt_rmse = 0.0, ate = 0.0, sim_time_s = 0.0, wall_s = 0.0;
+  std::vector<double> solve_us, leg_times_s;
+  std::vector<std::string> events;
+  std::string csv;
+  std::vector<estimation::StampedPose> truth_tum, est_tum;
+  std::vector<planning::MapPolyline> lines;
+  bool success() const { return reached == goals && static_hits == 0 && dynamic_hits == 0; }
+};
+
+bool BlockedOn(const planning::OccupancyGrid& g, const Vector2d& p) {
+  const auto c = g.WorldToCell(p.x(), p.y());
+  return !c || g.IsBlocked(*c);
+}
+
+MissionResult RunMission(const MissionSpec& m) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  MissionResult res;
+  res.goals = static_cast<int>(m.goals.size());
+  const planning::OccupancyGrid& inflated = *m.inflated;
+  const planning::PathSmoother& smoother = *m.smoother;
+  const vehicle::VehicleConfig& vc = m.vehicle;
+  const vehicle::Profile& profile = m.profile;
+  auto controller = vehicle::CreateController(m.controller);
   const double body_r = vc.half_width_m;  // D_s: the body lies within this of its centre
-  const planning::OccupancyGrid inflated = planning::Inflate(raw, body_r);
-  const planning::PathSmoother smoother(raw, inflated);
   planning::GridPlanner planner(inflated);
   planning::PlannerOptions po;
   po.kind = planning::PlannerKind::kImproved;
-  auto blocked = [&](const Vector2d& p) {
-    const auto c = inflated.WorldToCell(p.x(), p.y());
-    return !c || inflated.IsBlocked(*c);
-  };
-  if (blocked({start[0], start[1]})) {
-    throw InputError(
-        fmt::format("--start {}: inside an (inflated) obstacle or outside the map", a.start));
-  }
+  auto blocked = [&](const Vector2d& p) { return BlockedOn(inflated, p); };
 
   const double control_dt = 1.0 / vc.control_rate_hz;
   const int steps_per_tick = 20;
-  vehicle::Plant plant(profile.plant, cc.vehicle, control_dt / steps_per_tick);
-  plant.Reset({start[0], start[1], start.size() > 2 ? start[2] : 0.0});
+  vehicle::Plant plant(profile.plant, m.controller.vehicle, control_dt / steps_per_tick);
+  plant.Reset(m.start);
   controller->Reset();
-  std::mt19937_64 rng(a.seed);
+  std::mt19937_64 rng(m.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const bool noisy = profile.feedback.source == vehicle::FeedbackParams::Source::kNoisyTruth;
 
-  fs::create_directories(a.out);
   std::ostringstream csv;
   csv.precision(9);
   csv << "t,leg,x,y,yaw,x_meas,y_meas,yaw_meas,crosstrack,clearance,obstacle_distance,cmd_v,"
          "cmd_steer,source,solve_us\n";
-  std::vector<estimation::StampedPose> truth_tum, est_tum;
-  std::vector<planning::MapPolyline> lines;
   std::vector<Vector2d> driven;
   std::vector<Walker> walkers;
-  std::vector<double> solve_us, xt2, ate2;
-  std::vector<std::string> events;
-  int reached = 0, static_hits = 0, dynamic_hits = 0, fallbacks = 0, detours = 0;
-  double min_clearance = 1e9, min_obstacle = 1e9;
+  std::vector<double> xt2, ate2;
+  std::vector<planning::MapPolyline>& lines = res.lines;
+  const std::vector<Vector2d>& goals = m.goals;
   double t = 0.0;
   int tick = 0;
   auto event = [&](const std::string& e) {
-    events.push_back(fmt::format("t={:.1f}s {}", t, e));
-    fmt::print("  [{:6.1f} s] {}\n", t, e);
+    res.events.push_back(fmt::format("t={:.1f}s {}", t, e));
+    if (m.verbose) fmt::print("  [{:6.1f} s] {}\n", t, e);
   };
-  fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n", goals.size(),
-             a.map, profile.name, cc.controller, a.speed_mps, a.seed);
-  fmt::print(
-      "  localization: the profile's feedback (true pose + noise); the EKF + scan-to-map\n"
-      "  estimator is not in the loop yet\n");
-
   for (size_t leg = 0; leg < goals.size(); ++leg) {
     const vehicle::PlantState& st = plant.state();
     const Vector2d pos(st.pose.x_m, st.pose.y_m);
     // Plan from a point ahead of the robot: an Ackermann robot cannot turn on the spot,
-    // and 2 m of straight leave the smoother room for a turn at the minimum radius.
-    const Vector2d ahead =
-        pos + 2.0 * Vector2d(std::cos(st.pose.yaw_rad), std::sin(st.pose.yaw_rad));
-    const Vector2d plan_from = blocked(ahead) ? pos : ahead;
+    // and 2 m of straight leave the smoother room for a turn at the minimum radius
+    // (1 m, or none, where the way ahead is not free).
+    Vector2d plan_from = pos;
+    if (blocked(pos)) {    // tracking error left the robot in the inflated margin: plan from
+      double best = 1e18;  // the nearest free cell within 1 m
+      const double res_m = inflated.resolution_m();
+      for (double dx = -1.0; dx <= 1.0; dx += res_m) {
+        for (double dy = -1.0; dy <= 1.0; dy += res_m) {
+          const Vector2d q = pos + Vector2d(dx, dy);
+          if (!blocked(q) && Vector2d(dx, dy).norm() < best) {
+            best = Vector2d(dx, dy).norm();
+            plan_from = q;
+          }
+        }
+      }
+    }
+    for (double ahead_m : {2.0, 1.0}) {
+      if (blocked(pos)) break;
+      const Vector2d ahead =
+          pos + ahead_m * Vector2d(std::cos(st.pose.yaw_rad), std::sin(st.pose.yaw_rad));
+      bool free = true;
+      for (double f = 0.0; f <= 1.0 && free; f += 0.05) free = !blocked(pos + f * (ahead - pos));
+      if (free) {
+        plan_from = ahead;
+        break;
+      }
+    }
     const planning::PlanResult pr = planner.PlanWorld(plan_from, goals[leg], po);
     if (pr.status != planning::PlanStatus::kSolved) {
       event(fmt::format("goal {} ({:.1f}, {:.1f}) unreachable: {} -- skipped", leg + 1,
@@ -218,14 +256,14 @@ int RunDemo(const DemoArgs& a) {
     path.insert(path.end(), pr.points_m.begin(), pr.points_m.end());
     planning::SmootherOptions so;
     so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / vc.ackermann.wheelbase_m;
-    so.clearance_m = body_r + 0.15;
+    so.clearance_m = body_r + m.margin_m + 0.1;
     const planning::SmoothResult sr = smoother.Smooth(path, so);
     if (sr.smoothed) path = sr.points_m;
     lines.push_back({path, {30, 90, 220}, 2, leg == 0 ? "plan (improved A* + NLopt)" : ""});
     planning::ReferenceOptions ro;
-    ro.max_speed_mps = a.speed_mps;
+    ro.max_speed_mps = m.speed_mps;
     ro.dt_s = 0.01;
-    ro.start_speed_mps = std::min(st.v_mps, a.speed_mps);
+    ro.start_speed_mps = std::min(st.v_mps, m.speed_mps);
     vehicle::ReferenceTrajectory ref =
         ToTrajectory(planning::MakeReference(path, ro), t, fmt::format("leg{}", leg + 1));
     const double length = ref.length_m();
@@ -233,8 +271,8 @@ int RunDemo(const DemoArgs& a) {
                       leg + 1, goals[leg].x(), goals[leg].y(), length,
                       pr.summary.total_time_s * 1e3, ref.end_time_s() - t));
     // Pedestrians crossing this leg's route about when the robot gets there.
-    for (int k = 0; k < a.obstacles_per_leg; ++k) {
-      const double frac = (k + 1.0) / (a.obstacles_per_leg + 1.0) + 0.1 * (uni(rng) - 0.5);
+    for (int k = 0; k < m.obstacles_per_leg; ++k) {
+      const double frac = (k + 1.0) / (m.obstacles_per_leg + 1.0) + 0.1 * (uni(rng) - 0.5);
       const double s_cross = frac * length;
       double t_cross = t;
       Vector2d p_cross = path.front(), tangent = Vector2d::UnitX();
@@ -248,10 +286,13 @@ int RunDemo(const DemoArgs& a) {
       }
       const Vector2d normal(-tangent.y(), tangent.x());
       const double side = uni(rng) < 0.5 ? 1.0 : -1.0;
-      walkers.push_back({p_cross, -side * 0.6 * normal, t_cross, 0.3});
+      const Vector2d vel = -side * 0.6 * normal;
+      const Vector2d p0 = p_cross - kWalkerLife_s * vel;
+      walkers.push_back({p0, vel, t_cross, 0.3, p0, p0});
     }
+    const double t_leg0 = t;
     std::vector<Vector2d> current_path = path;
-    bool done = false;
+    bool done = false, waiting = false;
     int hint = -1;
     while (!done) {
       const vehicle::PlantState& s = plant.state();
@@ -260,8 +301,8 @@ int RunDemo(const DemoArgs& a) {
       if (tick % 15 == 0 && !walkers.empty()) {
         std::vector<planning::MovingObstacle> obs;
         for (const Walker& w : walkers) {
-          if (w.Present(t) && (w.At(t) - p).norm() < 15.0)
-            obs.push_back({w.At(t), w.velocity_mps, w.radius_m});
+          if (w.Present(t) && (w.position_m - p).norm() < 15.0)
+            obs.push_back({w.position_m, w.velocity_mps, w.radius_m});
         }
         planning::AvoidanceOptions ao;
         ao.robot_radius_m = body_r;
@@ -269,19 +310,42 @@ int RunDemo(const DemoArgs& a) {
         const double s_robot = ArcLengthOf(current_path, p);
         const planning::AvoidanceResult av =
             planning::AvoidMovingObstacles(current_path, s_robot, obs, &inflated, ao);
-        if (av.replaced) {
-          ++detours;
-          current_path = av.path_m;
+        if (waiting && !av.blocked) {  // the way is clear again: go on along the path
+          waiting = false;
           planning::ReferenceOptions rr = ro;
-          rr.start_speed_mps = std::min(s.v_mps, a.speed_mps);
+          rr.start_speed_mps = std::min(s.v_mps, m.speed_mps);
           ref = ToTrajectory(
               planning::MakeReference(From(current_path, ArcLengthOf(current_path, p)), rr), t,
               ref.name());
           hint = -1;
-          lines.push_back({av.path_m, {250, 150, 0}, 2, detours == 1 ? "Bezier detour" : ""});
+          event("the way is clear: going on");
+        } else if (av.replaced) {
+          waiting = false;
+          ++res.detours;
+          current_path = av.path_m;
+          planning::ReferenceOptions rr = ro;
+          rr.start_speed_mps = std::min(s.v_mps, m.speed_mps);
+          ref = ToTrajectory(
+              planning::MakeReference(From(current_path, ArcLengthOf(current_path, p)), rr), t,
+              ref.name());
+          hint = -1;
+          lines.push_back({av.path_m, {250, 150, 0}, 2, res.detours == 1 ? "Bezier detour" : ""});
           event(fmt::format("moving obstacle ahead: detour with offset {:+.1f} m", av.offset_m));
-        } else if (av.blocked) {
-          event("moving obstacle ahead, no detour found: " + av.message);
+        } else if (av.blocked && !waiting) {
+          // No detour clears it: stop on the spot and wait (re-checked every 0.5 s).
+          waiting = true;
+          ++res.waits;
+          std::vector<vehicle::ReferenceState> hold(2);
+          hold[0].t_s = t;
+          hold[1].t_s = t + 1e3;
+          for (auto& h : hold) {
+            h.x_m = s.pose.x_m;
+            h.y_m = s.pose.y_m;
+            h.yaw_rad = s.pose.yaw_rad;
+          }
+          ref = vehicle::ReferenceTrajectory(hold, ref.name());
+          hint = -1;
+          event("moving obstacle ahead, no detour: stopping to wait (" + av.message + ")");
         }
       }
       vehicle::Pose2 meas = s.pose;
@@ -292,10 +356,10 @@ int RunDemo(const DemoArgs& a) {
       }
       const vehicle::TrackingCommand cmd = controller->Compute(ref, {t, meas});
       if (cmd.source == vehicle::CommandSource::kOptimal) {
-        solve_us.push_back(cmd.solve_time_s * 1e6);
+        res.solve_us.push_back(cmd.solve_time_s * 1e6);
       } else {
-        ++fallbacks;
-        if (fallbacks < 5) event("controller fallback: " + cmd.message);
+        ++res.fallbacks;
+        if (res.fallbacks < 5) event("controller fallback: " + cmd.message);
       }
       // Checks: the body disc (centre L/2 ahead of the rear axle) against the map and
       // the walkers.
@@ -303,28 +367,31 @@ int RunDemo(const DemoArgs& a) {
                                       Vector2d(std::cos(s.pose.yaw_rad), std::sin(s.pose.yaw_rad));
       const double clearance = smoother.Clearance(centre);
       double obstacle = 1e9;
-      for (const Walker& w : walkers) {
-        if (w.Present(t)) obstacle = std::min(obstacle, (w.At(t) - centre).norm() - w.radius_m);
+      for (Walker& w : walkers) {
+        if (w.Present(t))
+          obstacle = std::min(obstacle, (w.position_m - centre).norm() - w.radius_m);
+        w.Step(t, control_dt, centre, body_r);
       }
       if (clearance < body_r) {
-        if (static_hits == 0)
+        if (res.static_hits == 0)
           event(fmt::format("COLLISION with the map (clearance {:.2f} m)", clearance));
-        ++static_hits;
+        ++res.static_hits;
       }
       if (obstacle < body_r) {
-        if (dynamic_hits == 0) event(fmt::format("COLLISION with a moving obstacle"));
-        ++dynamic_hits;
+        if (res.dynamic_hits == 0) event(fmt::format("COLLISION with a moving obstacle"));
+        ++res.dynamic_hits;
       }
-      min_clearance = std::min(min_clearance, clearance - body_r);
-      min_obstacle = std::min(min_obstacle, obstacle - body_r);
+      res.min_clearance = std::min(res.min_clearance, clearance - body_r);
+      res.min_obstacle = std::min(res.min_obstacle, obstacle - body_r);
       const vehicle::PathProjection proj = ref.Project(p.x(), p.y(), hint);
       hint = proj.segment;
       xt2.push_back(proj.distance_m * proj.distance_m);
       ate2.push_back(std::pow(meas.x_m - p.x(), 2) + std::pow(meas.y_m - p.y(), 2));
-      csv << t << ',' << leg + 1 << ',' << p.x() << ',' << p.y() << ',' << s.pose.yaw_rad << ','
-          << meas.x_m << ',' << meas.y_m << ',' << meas.yaw_rad << ',' << proj.distance_m << ','
-          << clearance << ',' << obstacle << ',' << cmd.v_mps << ',' << cmd.steer_rad << ','
-          << vehicle::ToString(cmd.source) << ',' << cmd.solve_time_s * 1e6 << '\n';
+      if (m.record)
+        csv << t << ',' << leg + 1 << ',' << p.x() << ',' << p.y() << ',' << s.pose.yaw_rad << ','
+            << meas.x_m << ',' << meas.y_m << ',' << meas.yaw_rad << ',' << proj.distance_m << ','
+            << clearance << ',' << obstacle << ',' << cmd.v_mps << ',' << cmd.steer_rad << ','
+            << vehicle::ToString(cmd.source) << ',' << cmd.solve_time_s * 1e6 << '\n';
       auto stamped = [&](const vehicle::Pose2& q) {
         estimation::StampedPose sp;
         sp.t_s = t;
@@ -332,9 +399,9 @@ int RunDemo(const DemoArgs& a) {
         sp.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(q.yaw_rad, Eigen::Vector3d::UnitZ()));
         return sp;
       };
-      if (tick % 3 == 0) {
-        truth_tum.push_back(stamped(s.pose));
-        est_tum.push_back(stamped(meas));
+      if (m.record && tick % 3 == 0) {
+        res.truth_tum.push_back(stamped(s.pose));
+        res.est_tum.push_back(stamped(meas));
         driven.push_back(p);
       }
       for (int i = 0; i < steps_per_tick; ++i) plant.Step(cmd.v_mps, cmd.steer_rad);
@@ -342,10 +409,11 @@ int RunDemo(const DemoArgs& a) {
       ++tick;
       const Vector2d q(plant.state().pose.x_m, plant.state().pose.y_m);
       if ((q - goals[leg]).norm() < 0.5 && t >= ref.end_time_s() - 1.0) {
-        ++reached;
+        ++res.reached;
+        res.leg_times_s.push_back(t - t_leg0);
         done = true;
         event(fmt::format("goal {} reached ({:.2f} m from it)", leg + 1, (q - goals[leg]).norm()));
-      } else if (t > ref.end_time_s() + 15.0) {
+      } else if ((!waiting && t > ref.end_time_s() + 15.0) || t - t_leg0 > 300.0) {
         done = true;
         event(fmt::format("goal {} NOT reached ({:.2f} m from it when the time ran out)", leg + 1,
                           (q - goals[leg]).norm()));
@@ -353,60 +421,282 @@ int RunDemo(const DemoArgs& a) {
     }
   }
 
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double xt_rmse = std::sqrt(Mean(xt2)), ate = std::sqrt(Mean(ate2));
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.sim_time_s = t;
+  res.xt_rmse = std::sqrt(Mean(xt2));
+  res.ate = std::sqrt(Mean(ate2));
+  if (m.record) {
+    res.csv = csv.str();
+    lines.push_back({driven, {220, 30, 30}, 2, "driven (true)"});
+    for (const Walker& w : walkers) {
+      lines.push_back(
+          {{w.first_m, w.last_m}, {140, 140, 140}, 1, &w == &walkers.front() ? "pedestrians" : ""});
+    }
+  }
+  return res;
+}
+
+int RunDemo(const DemoArgs& a) {
+  const planning::OccupancyGrid raw = LoadMapFile(a.map);
+  const vehicle::VehicleConfig vc = LoadVehicleFile(a.vehicle);
+  const vehicle::Profile profile = LoadProfileByName(a.profile);
+  std::string config = a.config;
+  if (config.empty() && profile.name == "realistic") {
+    config = Source("data/configs/tracking_realistic.yaml");
+  }
+  MissionSpec m;
+  m.controller = MakeControllerConfig(a.vehicle, config, a.controller, profile, false);
+  {  // fail early on a bad controller config or solver name
+    auto probe = vehicle::CreateController(m.controller);
+  }
+  const std::vector<double> start = ParseNumbers(a.start, "start");
+  for (const auto& g : a.goals) {
+    const auto v = ParseNumbers(g, "goals");
+    m.goals.push_back({v[0], v[1]});
+  }
+  if (m.goals.empty()) throw InputError("--goals: at least one goal");
+  if (!(a.speed_mps > 0.0) || a.speed_mps > vc.ackermann.max_speed_mps) {
+    throw InputError("--speed must be in (0, max_speed_mps]");
+  }
+  const planning::OccupancyGrid inflated = planning::Inflate(raw, vc.half_width_m + a.margin_m);
+  const planning::PathSmoother smoother(raw, inflated);
+  if (BlockedOn(inflated, {start[0], start[1]})) {
+    throw InputError(
+        fmt::format("--start {}: inside an (inflated) obstacle or outside the map", a.start));
+  }
+  m.raw = &raw;
+  m.inflated = &inflated;
+  m.smoother = &smoother;
+  m.vehicle = vc;
+  m.profile = profile;
+  m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
+  m.speed_mps = a.speed_mps;
+  m.obstacles_per_leg = a.obstacles_per_leg;
+  m.margin_m = a.margin_m;
+  m.seed = a.seed;
+  fs::create_directories(a.out);
+  fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
+             m.goals.size(), a.map, profile.name, m.controller.controller, a.speed_mps, a.seed);
+  fmt::print(
+      "  localization: the profile's feedback (true pose + noise); the EKF + scan-to-map\n"
+      "  estimator is not in the loop yet\n");
+  const MissionResult r = RunMission(m);
+
   nlohmann::json j;
-  j["goals"] = goals.size();
-  j["goals_reached"] = reached;
-  j["collisions"] = {{"map_ticks", static_hits}, {"moving_obstacle_ticks", dynamic_hits}};
-  j["min_clearance_m"] = min_clearance;
-  j["min_obstacle_distance_m"] = min_obstacle;
-  j["crosstrack_rmse_m"] = xt_rmse;
-  j["localization_ate_m"] = ate;
+  j["goals"] = r.goals;
+  j["goals_reached"] = r.reached;
+  j["collisions"] = {{"map_ticks", r.static_hits}, {"moving_obstacle_ticks", r.dynamic_hits}};
+  j["min_clearance_m"] = r.min_clearance;
+  j["min_obstacle_distance_m"] = r.min_obstacle;
+  j["crosstrack_rmse_m"] = r.xt_rmse;
+  j["localization_ate_m"] = r.ate;
   j["localization"] = "profile feedback (true pose + noise); estimator not in the loop yet";
   j["solve_us"] = {
-      {"median", Percentile(solve_us, 0.5)},
-      {"p99", Percentile(solve_us, 0.99)},
-      {"max", solve_us.empty() ? 0.0 : *std::max_element(solve_us.begin(), solve_us.end())}};
-  j["controller"] = cc.controller;
+      {"median", Percentile(r.solve_us, 0.5)},
+      {"p99", Percentile(r.solve_us, 0.99)},
+      {"max", r.solve_us.empty() ? 0.0 : *std::max_element(r.solve_us.begin(), r.solve_us.end())}};
+  j["controller"] = m.controller.controller;
   j["profile"] = profile.name;
-  j["detours"] = detours;
-  j["fallbacks"] = fallbacks;
-  j["sim_time_s"] = t;
-  j["wall_s"] = wall;
-  j["realtime_factor"] = t / wall;
+  j["detours"] = r.detours;
+  j["waits"] = r.waits;
+  j["fallbacks"] = r.fallbacks;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_s"] = r.wall_s;
+  j["realtime_factor"] = r.sim_time_s / r.wall_s;
   j["seed"] = a.seed;
-  j["events"] = events;
+  j["events"] = r.events;
   const std::string dir = a.out;
-  WriteFileAtomic((fs::path(dir) / "timeseries.csv").string(), csv.str());
-  estimation::WriteTum((fs::path(dir) / "truth.tum").string(), truth_tum);
-  estimation::WriteTum((fs::path(dir) / "estimate.tum").string(), est_tum);
-  lines.push_back({driven, {220, 30, 30}, 2, "driven (true)"});
-  for (const Walker& w : walkers) {
-    lines.push_back({{w.At(w.t_cross_s - kWalkerLife_s), w.At(w.t_cross_s + kWalkerLife_s)},
-                     {140, 140, 140},
-                     1,
-                     &w == &walkers.front() ? "pedestrians" : ""});
-  }
-  planning::RenderMapPng((fs::path(dir) / "demo.png").string(), raw, lines, &inflated, 2);
+  WriteFileAtomic((fs::path(dir) / "timeseries.csv").string(), r.csv);
+  estimation::WriteTum((fs::path(dir) / "truth.tum").string(), r.truth_tum);
+  estimation::WriteTum((fs::path(dir) / "estimate.tum").string(), r.est_tum);
+  planning::RenderMapPng((fs::path(dir) / "demo.png").string(), raw, r.lines, &inflated, 2);
   WriteJsonAtomic((fs::path(dir) / "summary.json").string(), j);
   fmt::print(
       "\nsummary: {}/{} goals reached, collisions: map {} ticks, moving obstacles {} ticks; "
       "min clearance {:.2f} m beyond the body, min distance to a pedestrian {:.2f} m\n"
-      "cross-track RMSE {:.3f} m, localization ATE {:.3f} m, {} detours, {} fallbacks\n"
+      "cross-track RMSE {:.3f} m, localization ATE {:.3f} m, {} detours, {} waits, {} fallbacks\n"
       "controller solve median {:.1f} us, p99 {:.1f} us; {:.1f} s simulated in {:.2f} s "
       "({:.0f}x realtime)\nwrote {}/summary.json, timeseries.csv, truth.tum, estimate.tum, "
       "demo.png\n",
-      reached, goals.size(), static_hits, dynamic_hits, min_clearance, min_obstacle, xt_rmse, ate,
-      detours, fallbacks, Percentile(solve_us, 0.5), Percentile(solve_us, 0.99), t, wall, t / wall,
-      dir);
-  return reached == static_cast<int>(goals.size()) && static_hits == 0 && dynamic_hits == 0 ? 0 : 1;
+      r.reached, r.goals, r.static_hits, r.dynamic_hits, r.min_clearance, r.min_obstacle, r.xt_rmse,
+      r.ate, r.detours, r.waits, r.fallbacks, Percentile(r.solve_us, 0.5),
+      Percentile(r.solve_us, 0.99), r.sim_time_s, r.wall_s, r.sim_time_s / r.wall_s, dir);
+  return r.success() ? 0 : 1;
+}
+
+// ---- strnav bench navigation -----------------------------------------------------
+
+struct BenchNavArgs {
+  std::vector<std::string> maps = {Source("data/maps/demo.yaml")};
+  int missions = 50;
+  int goals_per_mission = 3;
+  std::string controller = "agmpc";
+  std::string profile = "realistic";
+  std::string config;
+  std::string vehicle = Source("data/configs/vehicle.yaml");
+  double speed_mps = 1.0;
+  int obstacles_per_leg = 1;
+  double margin_m = 0.3;
+  uint64_t seed = 1;
+  std::string json;
+};
+
+int RunBenchNavigation(const BenchNavArgs& a) {
+  const vehicle::VehicleConfig vc = LoadVehicleFile(a.vehicle);
+  const vehicle::Profile profile = LoadProfileByName(a.profile);
+  std::string config = a.config;
+  if (config.empty() && profile.name == "realistic") {
+    config = Source("data/configs/tracking_realistic.yaml");
+  }
+  const vehicle::ControllerConfig cc =
+      MakeControllerConfig(a.vehicle, config, a.controller, profile, false);
+  nlohmann::json out;
+  out["missions_per_map"] = a.missions;
+  out["goals_per_mission"] = a.goals_per_mission;
+  out["seed"] = a.seed;
+  out["controller"] = cc.controller;
+  out["profile"] = profile.name;
+  bool all_ok = true;
+  fmt::print("{:<14} {:>8} {:>9} {:>10} {:>11} {:>10} {:>9} {:>8} {:>9}\n", "map", "missions",
+             "success", "collisions", "goal_time_s", "xtrack_m", "ate_m", "detours", "realtime");
+  for (const std::string& map_path : a.maps) {
+    const planning::OccupancyGrid raw = LoadMapFile(map_path);
+    const planning::OccupancyGrid inflated = planning::Inflate(raw, vc.half_width_m + a.margin_m);
+    const planning::PathSmoother smoother(raw, inflated);
+    // Starts and goals: cells of the largest free region, at least 8 m apart in turn.
+    const std::vector<planning::CellIndex> region = planning::LargestFreeRegion(inflated);
+    if (region.empty()) throw InputError(map_path + ": no free region after inflation");
+    std::mt19937_64 rng(a.seed);
+    std::uniform_int_distribution<size_t> pick(0, region.size() - 1);
+    std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
+    auto world = [&](const planning::CellIndex& c) {
+      Vector2d p;
+      inflated.CellToWorld(c, &p.x(), &p.y());
+      return p;
+    };
+    int successes = 0, collisions = 0, reached = 0, goals = 0;
+    std::vector<double> leg_times, xts, ates;
+    double sim = 0.0, wall = 0.0;
+    int detours = 0;
+    std::vector<std::string> failures;
+    for (int k = 0; k < a.missions; ++k) {
+      MissionSpec m;
+      m.raw = &raw;
+      m.inflated = &inflated;
+      m.smoother = &smoother;
+      m.vehicle = vc;
+      m.controller = cc;
+      m.profile = profile;
+      m.speed_mps = a.speed_mps;
+      m.obstacles_per_leg = a.obstacles_per_leg;
+      m.margin_m = a.margin_m;
+      m.seed = a.seed * 1000003ULL + static_cast<uint64_t>(k);
+      m.verbose = false;
+      m.record = false;
+      Vector2d prev = world(region[pick(rng)]);
+      m.start = {prev.x(), prev.y(), yaw(rng)};
+      const Vector2d first_start = prev;
+      for (int g = 0; g < a.goals_per_mission; ++g) {
+        Vector2d q = prev;
+        for (int tries = 0; tries < 1000 && (q - prev).norm() < 8.0; ++tries) {
+          q = world(region[pick(rng)]);
+        }
+        m.goals.push_back(q);
+        prev = q;
+      }
+      {  // the robot starts facing along its first plan (it cannot turn on the spot)
+        planning::GridPlanner gp(inflated);
+        planning::PlannerOptions po;
+        po.kind = planning::PlannerKind::kImproved;
+        const planning::PlanResult pr = gp.PlanWorld(first_start, m.goals.front(), po);
+        if (pr.status == planning::PlanStatus::kSolved && pr.points_m.size() >= 2) {
+          const Vector2d d = pr.points_m[1] - pr.points_m[0];
+          m.start.yaw_rad = std::atan2(d.y(), d.x());
+        }
+      }
+      const MissionResult r = RunMission(m);
+      successes += r.success();
+      collisions += (r.static_hits > 0) + (r.dynamic_hits > 0);
+      reached += r.reached;
+      goals += r.goals;
+      leg_times.insert(leg_times.end(), r.leg_times_s.begin(), r.leg_times_s.end());
+      if (std::isfinite(r.xt_rmse)) xts.push_back(r.xt_rmse);
+      if (std::isfinite(r.ate)) ates.push_back(r.ate);
+      sim += r.sim_time_s;
+      wall += r.wall_s;
+      detours += r.detours;
+      if (!r.success()) {
+        std::string why;
+        for (const auto& e : r.events) {
+          if (e.find("NOT") != std::string::npos || e.find("COLLISION") != std::string::npos ||
+              e.find("unreachable") != std::string::npos) {
+            why += (why.empty() ? "" : "; ") + e;
+          }
+        }
+        failures.push_back(fmt::format("mission {}: {}", k, why));
+      }
+    }
+    const double rate = static_cast<double>(successes) / a.missions;
+    all_ok = all_ok && successes == a.missions;
+    nlohmann::json j = {
+        {"map", map_path},
+        {"missions", a.missions},
+        {"success_rate", rate},
+        {"goals_reached", reached},
+        {"goals", goals},
+        {"missions_with_collisions", collisions},
+        {"time_to_goal_s", {{"mean", Mean(leg_times)}, {"median", Percentile(leg_times, 0.5)}}},
+        {"crosstrack_rmse_m", Mean(xts)},
+        {"localization_ate_m", Mean(ates)},
+        {"detours", detours},
+        {"sim_time_s", sim},
+        {"wall_s", wall},
+        {"realtime_factor", sim / wall},
+        {"failures", failures}};
+    out["maps"].push_back(j);
+    fmt::print("{:<14} {:>8} {:>8.1f}% {:>10} {:>11.1f} {:>10.3f} {:>9.3f} {:>8} {:>8.0f}x\n",
+               fs::path(map_path).stem().string(), a.missions, 100.0 * rate, collisions,
+               Mean(leg_times), Mean(xts), Mean(ates), detours, sim / wall);
+    for (const auto& f : failures) fmt::print("  {}\n", f);
+  }
+  if (!a.json.empty()) {
+    WriteJsonAtomic(a.json, out);
+    fmt::print("wrote {}\n", a.json);
+  }
+  return all_ok ? 0 : 1;
 }
 
 }  // namespace
 
-void AddDemoCommand(CLI::App& app, Action* action) {
+void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
+  auto b = std::make_shared<BenchNavArgs>();
+  CLI::App* bn = bench.add_subcommand("navigation", "Random missions: plan, track, avoid");
+  bn->add_option("--map", b->maps, "map_server YAML (repeatable; default: the demo map)")
+      ->capture_default_str();
+  bn->add_option("--missions", b->missions, "Missions per map")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bn->add_option("--goals", b->goals_per_mission, "Goals per mission")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bn->add_option("--controller", b->controller, "mpc | agmpc | agmpc_nlp")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+  bn->add_option("--profile", b->profile, "ideal | realistic | a profile YAML")
+      ->capture_default_str();
+  bn->add_option("--config", b->config, "Controller YAML");
+  bn->add_option("--vehicle", b->vehicle, "Vehicle YAML")->capture_default_str();
+  bn->add_option("--speed", b->speed_mps, "Cruise speed (m/s)")->capture_default_str();
+  bn->add_option("--obstacles-per-leg", b->obstacles_per_leg, "Pedestrians crossing each leg")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10));
+  bn->add_option("--margin", b->margin_m, "Planned clearance beyond the half-width D_s (m)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  bn->add_option("--seed", b->seed, "Seed of the missions")->capture_default_str();
+  bn->add_option("--json", b->json, "Write the figures as JSON");
+  bn->callback([action, b] { *action = [b] { return RunBenchNavigation(*b); }; });
+
   auto a = std::make_shared<DemoArgs>();
   CLI::App* d = app.add_subcommand("demo", "The main job: plan and track a mission in simulation");
   d->add_option("--map", a->map, "map_server YAML")->capture_default_str();
@@ -424,6 +714,9 @@ void AddDemoCommand(CLI::App& app, Action* action) {
   d->add_option("--obstacles-per-leg", a->obstacles_per_leg, "Pedestrians crossing each leg")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
+  d->add_option("--margin", a->margin_m, "Planned clearance beyond the half-width D_s (m)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   d->add_option("--seed", a->seed, "Seed (noise, pedestrians)")->capture_default_str();
   d->add_option("--out", a->out, "Output folder")->capture_default_str();
   d->callback([action, a] { *action = [a] { return RunDemo(*a); }; });

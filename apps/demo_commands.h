@@ -13,6 +13,7 @@
 
 namespace strnav::app {
 
-void AddDemoCommand(CLI::App& app, Action* action);
+/// `strnav demo` and `strnav bench navigation` (random missions on maps).
+void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action);
 
 }  // namespace strnav::app

@@ -51,8 +51,6 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Action action;
 
-  strnav::app::AddDemoCommand(app, &action);
-
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (see BENCHMARKS.md)");
   bench->require_subcommand(1);
   CLI::App* qp = bench->add_subcommand(
@@ -79,6 +77,7 @@ int main(int argc, char** argv) {
   });
 
   strnav::app::AddPlanCommands(app, *bench, &action);
+  strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
   strnav::app::AddSimCommands(app, &action);
 

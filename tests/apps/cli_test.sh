@@ -131,4 +131,10 @@ PY
 else
   echo "skip: no python3 to read the demo summary"
 fi
+# Random missions: a tiny run prints the table and writes the JSON keys.
+"$strnav" bench navigation --missions 2 --goals 1 --json "$tmp/nav.json" > "$tmp/nav.txt" 2>&1
+for key in '"success_rate"' '"missions_with_collisions"' '"realtime_factor"' '"time_to_goal_s"'; do
+  grep -q "$key" "$tmp/nav.json" || { echo "FAIL: bench navigation JSON lacks $key"; fail=1; }
+done
+expect 2 "missions" -- "$strnav" bench navigation --missions 0
 exit $fail
