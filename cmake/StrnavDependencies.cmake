@@ -9,6 +9,8 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# The CARMEN logs of the SLAM benchmark are bzip2-compressed (estimation/ reads them).
+find_package(BZip2 REQUIRED)
 if(STRNAV_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
@@ -18,7 +20,7 @@ endif()
 # ROS1 bags: librosbag-dev's CMake config and pkg-config files are broken on Debian 12,
 # so strnav_rosbag is an INTERFACE target made from the libraries found by name and
 # the include folders the ROS headers expect. Modules link it PRIVATE (only
-# vehicle/src/bag_recorder.cc includes ROS headers).
+# vehicle/src/bag_recorder.cc and estimation/src/bag_reader.cc include ROS headers).
 set(STRNAV_ROSBAG_LIBRARIES)
 foreach(lib rosbag rosbag_storage roscpp_serialization rostime cpp_common roslz4
             console_bridge boost_filesystem)

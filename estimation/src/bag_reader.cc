@@ -1,0 +1,296 @@
+// The only file of strnav::estimation that includes ROS headers.
+#include "strnav/estimation/bag_reader.h"
+
+#include <cstring>
+#include <functional>
+#include <stdexcept>
+
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/PointField.h>
+#include <tf2_msgs/TFMessage.h>
+
+namespace strnav::estimation {
+namespace {
+
+MessageHeader Header(const std_msgs::Header& h, const ros::Time& record) {
+  return {h.stamp.toSec(), record.toSec(), h.frame_id};
+}
+
+template <int N>
+Eigen::Matrix<double, N, N> Covariance(const boost::array<double, N * N>& a) {
+  return Eigen::Map<const Eigen::Matrix<double, N, N, Eigen::RowMajor>>(a.data());
+}
+
+Eigen::Quaterniond Quaternion(const geometry_msgs::Quaternion& q) {
+  return Eigen::Quaterniond(q.w, q.x, q.y, q.z);
+}
+
+Eigen::Vector3d Vector(const geometry_msgs::Vector3& v) { return {v.x, v.y, v.z}; }
+Eigen::Vector3d Vector(const geometry_msgs::Point& v) { return {v.x, v.y, v.z}; }
+
+// A pose from a message's translation and quaternion; a zero quaternion (unset) is
+// the identity, any other is normalized.
+template <typename P>
+Eigen::Isometry3d Pose(const P& translation, const geometry_msgs::Quaternion& q) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Quaterniond e = Quaternion(q);
+  if (e.norm() > 1e-9) T.linear() = e.normalized().toRotationMatrix();
+  T.translation() = Vector(translation);
+  return T;
+}
+
+}  // namespace
+
+struct BagReader::Impl {
+  rosbag::Bag bag;
+
+  // Calls `f` for each message of `topic` (of one of `types`) in time order, with the
+  // deserialized message and its record time. Errors name the bag, topic and index.
+  template <typename M>
+  void ForEach(const BagReader& r, const std::string& topic,
+               std::initializer_list<const char*> types,
+               const std::function<void(const M&, const ros::Time&, long)>& f) const {
+    const auto it = r.topics_.find(topic);
+    if (it == r.topics_.end()) {
+      std::string have;
+      for (const auto& [name, info] : r.topics_)
+        have += (have.empty() ? "" : ", ") + name + " (" + info.type + ")";
+      throw std::runtime_error(r.path_ + ": topic '" + topic +
+                               "' is not in the bag (topics: " + have + ")");
+    }
+    bool type_ok = false;
+    std::string expected;
+    for (const char* t : types) {
+      type_ok = type_ok || it->second.type == t;
+      expected += (expected.empty() ? "" : " or ") + std::string(t);
+    }
+    if (!type_ok) {
+      throw std::runtime_error(r.path_ + ": topic '" + topic + "' has type " + it->second.type +
+                               ", expected " + expected);
+    }
+    long index = 0;
+    try {
+      rosbag::View view(bag, rosbag::TopicQuery(topic));
+      for (const rosbag::MessageInstance& m : view) {
+        const boost::shared_ptr<M> msg = m.instantiate<M>();
+        if (!msg) throw std::runtime_error("cannot be read as " + expected);
+        f(*msg, m.getTime(), index);
+        ++index;
+      }
+    } catch (const std::exception& e) {
+      throw std::runtime_error(r.path_ + ": topic '" + topic + "', message " +
+                               std::to_string(index) + ": " + e.what());
+    }
+    if (index != it->second.messages) {
+      throw std::runtime_error(r.path_ + ": topic '" + topic + "': read " + std::to_string(index) +
+                               " of " + std::to_string(it->second.messages) + " messages");
+    }
+  }
+};
+
+BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()), path_(path) {
+  try {
+    impl_->bag.open(path, rosbag::bagmode::Read);
+    rosbag::View view(impl_->bag);
+    for (const rosbag::ConnectionInfo* c : view.getConnections())
+      topics_[c->topic].type = c->datatype;
+    for (auto& [topic, info] : topics_) {
+      info.messages = static_cast<long>(rosbag::View(impl_->bag, rosbag::TopicQuery(topic)).size());
+    }
+    if (view.size() > 0) {
+      begin_s_ = view.getBeginTime().toSec();
+      end_s_ = view.getEndTime().toSec();
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot read the bag (" + e.what() + ")");
+  }
+}
+
+BagReader::~BagReader() = default;
+
+std::vector<ImuMessage> BagReader::ReadImu(const std::string& topic) const {
+  std::vector<ImuMessage> out;
+  impl_->ForEach<sensor_msgs::Imu>(
+      *this, topic, {"sensor_msgs/Imu"}, [&](const sensor_msgs::Imu& m, const ros::Time& t, long) {
+        ImuMessage o;
+        o.header = Header(m.header, t);
+        o.has_orientation = m.orientation_covariance[0] != -1.0;
+        o.orientation = Quaternion(m.orientation);
+        if (o.has_orientation && o.orientation.norm() > 1e-9) o.orientation.normalize();
+        o.orientation_covariance = Covariance<3>(m.orientation_covariance);
+        o.angular_velocity_radps = Vector(m.angular_velocity);
+        o.angular_velocity_covariance = Covariance<3>(m.angular_velocity_covariance);
+        o.linear_acceleration_mps2 = Vector(m.linear_acceleration);
+        o.linear_acceleration_covariance = Covariance<3>(m.linear_acceleration_covariance);
+        out.push_back(o);
+      });
+  return out;
+}
+
+std::vector<OdometryMessage> BagReader::ReadOdometry(const std::string& topic) const {
+  std::vector<OdometryMessage> out;
+  impl_->ForEach<nav_msgs::Odometry>(*this, topic, {"nav_msgs/Odometry"},
+                                     [&](const nav_msgs::Odometry& m, const ros::Time& t, long) {
+                                       OdometryMessage o;
+                                       o.header = Header(m.header, t);
+                                       o.child_frame_id = m.child_frame_id;
+                                       o.T_frame_child =
+                                           Pose(m.pose.pose.position, m.pose.pose.orientation);
+                                       o.pose_covariance = Covariance<6>(m.pose.covariance);
+                                       o.linear_velocity_mps = Vector(m.twist.twist.linear);
+                                       o.angular_velocity_radps = Vector(m.twist.twist.angular);
+                                       o.twist_covariance = Covariance<6>(m.twist.covariance);
+                                       out.push_back(o);
+                                     });
+  return out;
+}
+
+std::vector<NavSatFixMessage> BagReader::ReadNavSatFix(const std::string& topic) const {
+  std::vector<NavSatFixMessage> out;
+  impl_->ForEach<sensor_msgs::NavSatFix>(
+      *this, topic, {"sensor_msgs/NavSatFix"},
+      [&](const sensor_msgs::NavSatFix& m, const ros::Time& t, long) {
+        NavSatFixMessage o;
+        o.header = Header(m.header, t);
+        o.status = m.status.status;
+        o.service = m.status.service;
+        o.latitude_deg = m.latitude;
+        o.longitude_deg = m.longitude;
+        o.altitude_m = m.altitude;
+        o.position_covariance_m2 = Covariance<3>(m.position_covariance);
+        o.position_covariance_type = m.position_covariance_type;
+        out.push_back(o);
+      });
+  return out;
+}
+
+std::vector<LaserScanMessage> BagReader::ReadLaserScans(const std::string& topic) const {
+  std::vector<LaserScanMessage> out;
+  impl_->ForEach<sensor_msgs::LaserScan>(
+      *this, topic, {"sensor_msgs/LaserScan"},
+      [&](const sensor_msgs::LaserScan& m, const ros::Time& t, long) {
+        LaserScanMessage o;
+        o.header = Header(m.header, t);
+        o.angle_min_rad = m.angle_min;
+        o.angle_max_rad = m.angle_max;
+        o.angle_increment_rad = m.angle_increment;
+        o.time_increment_s = m.time_increment;
+        o.scan_time_s = m.scan_time;
+        o.range_min_m = m.range_min;
+        o.range_max_m = m.range_max;
+        o.ranges_m = m.ranges;
+        o.intensities = m.intensities;
+        out.push_back(std::move(o));
+      });
+  return out;
+}
+
+std::vector<PointCloudMessage> BagReader::ReadPointClouds(const std::string& topic) const {
+  using sensor_msgs::PointField;
+  std::vector<PointCloudMessage> out;
+  impl_->ForEach<sensor_msgs::PointCloud2>(
+      *this, topic, {"sensor_msgs/PointCloud2"},
+      [&](const sensor_msgs::PointCloud2& m, const ros::Time& t, long) {
+        if (m.is_bigendian) throw std::runtime_error("big-endian data are not supported");
+        const size_t points = static_cast<size_t>(m.height) * m.width;
+        if (m.row_step < static_cast<size_t>(m.width) * m.point_step ||
+            m.data.size() < static_cast<size_t>(m.height) * m.row_step) {
+          throw std::runtime_error(
+              "data of " + std::to_string(m.data.size()) + " bytes for " +
+              std::to_string(m.height) + " rows of " + std::to_string(m.row_step) + " bytes (" +
+              std::to_string(m.width) + " points of " + std::to_string(m.point_step) + ")");
+        }
+        // Offsets of the fields read, -1 when absent; checked types and bounds.
+        auto field = [&](const char* name, std::initializer_list<std::uint8_t> types, bool required,
+                         std::uint8_t* type) -> long {
+          for (const PointField& f : m.fields) {
+            if (f.name != name) continue;
+            bool ok = false;
+            for (std::uint8_t ty : types) ok = ok || f.datatype == ty;
+            if (!ok) {
+              throw std::runtime_error("field '" + f.name + "' has datatype " +
+                                       std::to_string(f.datatype) + " (not supported)");
+            }
+            const unsigned size = f.datatype == PointField::FLOAT64  ? 8
+                                  : f.datatype == PointField::UINT16 ? 2
+                                                                     : 4;
+            if (f.offset + size > m.point_step)
+              throw std::runtime_error("field '" + f.name + "' lies outside point_step");
+            *type = f.datatype;
+            return static_cast<long>(f.offset);
+          }
+          if (required) throw std::runtime_error(std::string("no field '") + name + "'");
+          return -1;
+        };
+        std::uint8_t tx = 0, ty = 0, tz = 0, ti = 0, tr = 0, tt = 0;
+        const long ox = field("x", {PointField::FLOAT32}, true, &tx);
+        const long oy = field("y", {PointField::FLOAT32}, true, &ty);
+        const long oz = field("z", {PointField::FLOAT32}, true, &tz);
+        const long oi = field("intensity", {PointField::FLOAT32}, false, &ti);
+        const long orr = field("ring", {PointField::UINT16}, false, &tr);
+        const long ot = field("time", {PointField::FLOAT32, PointField::FLOAT64}, false, &tt);
+        PointCloudMessage o;
+        o.header = Header(m.header, t);
+        o.has_intensity = oi >= 0;
+        o.has_ring = orr >= 0;
+        o.has_time = ot >= 0;
+        o.points.resize(points);
+        for (size_t k = 0; k < points; ++k) {
+          const std::uint8_t* p =
+              m.data.data() + (k / m.width) * m.row_step + (k % m.width) * m.point_step;
+          CloudPoint& c = o.points[k];
+          std::memcpy(&c.x_m, p + ox, 4);
+          std::memcpy(&c.y_m, p + oy, 4);
+          std::memcpy(&c.z_m, p + oz, 4);
+          if (oi >= 0) std::memcpy(&c.intensity, p + oi, 4);
+          if (orr >= 0) std::memcpy(&c.ring, p + orr, 2);
+          if (ot >= 0 && tt == PointField::FLOAT32) std::memcpy(&c.time_s, p + ot, 4);
+          if (ot >= 0 && tt == PointField::FLOAT64) {
+            double d;
+            std::memcpy(&d, p + ot, 8);
+            c.time_s = static_cast<float>(d);
+          }
+        }
+        out.push_back(std::move(o));
+      });
+  return out;
+}
+
+std::vector<TransformMessage> BagReader::ReadTransforms(const std::string& topic) const {
+  std::vector<TransformMessage> out;
+  // tf/tfMessage has the same definition and md5sum as tf2_msgs/TFMessage.
+  impl_->ForEach<tf2_msgs::TFMessage>(
+      *this, topic, {"tf2_msgs/TFMessage", "tf/tfMessage"},
+      [&](const tf2_msgs::TFMessage& m, const ros::Time& t, long) {
+        for (const geometry_msgs::TransformStamped& ts : m.transforms) {
+          TransformMessage o;
+          o.header = Header(ts.header, t);
+          o.child_frame_id = ts.child_frame_id;
+          o.T_parent_child = Pose(ts.transform.translation, ts.transform.rotation);
+          out.push_back(o);
+        }
+      });
+  return out;
+}
+
+std::vector<PoseStampedMessage> BagReader::ReadPoses(const std::string& topic) const {
+  std::vector<PoseStampedMessage> out;
+  impl_->ForEach<geometry_msgs::PoseStamped>(
+      *this, topic, {"geometry_msgs/PoseStamped"},
+      [&](const geometry_msgs::PoseStamped& m, const ros::Time& t, long) {
+        PoseStampedMessage o;
+        o.header = Header(m.header, t);
+        o.T_frame_body = Pose(m.pose.position, m.pose.orientation);
+        out.push_back(o);
+      });
+  return out;
+}
+
+}  // namespace strnav::estimation
