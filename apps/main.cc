@@ -10,6 +10,7 @@
 
 #include "bench_qp.h"
 #include "demo_commands.h"
+#include "eval_commands.h"
 #include "output.h"
 #include "plan_commands.h"
 #include "sim_commands.h"
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
   strnav::app::AddPlanCommands(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
   strnav::app::AddSimCommands(app, &action);
+  strnav::app::AddEvalCommands(app, &action);
 
   CLI::App* solvers = app.add_subcommand("solvers", "List the registered solver backends");
   solvers->callback([&action] {

@@ -16,6 +16,19 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Runs `f`, turning the std::invalid_argument / std::runtime_error with which the
+/// libraries report bad files and options into an InputError (exit code 2).
+template <typename F>
+auto AsInputError(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
 using strnav::WriteFileAtomic;  // strnav/optimization/atomic_file.h
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 

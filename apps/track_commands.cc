@@ -23,17 +23,6 @@ std::string SourceFile(const std::string& relative) {
   return (fs::path(STRNAV_SOURCE_DIR) / relative).string();
 }
 
-template <typename F>
-auto AsInputError(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const std::invalid_argument& e) {
-    throw InputError(e.what());
-  } catch (const std::runtime_error& e) {
-    throw InputError(e.what());
-  }
-}
-
 // Generated references are sampled finely (the controllers sample them at their own
 // step; the metrics measure the distance to this polyline).
 constexpr double kReferenceStep = 0.01;

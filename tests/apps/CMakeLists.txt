@@ -6,3 +6,7 @@ set_tests_properties(cli_errors_and_help PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR
 add_test(NAME sim_bag_python
          COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; $<TARGET_FILE:strnav> sim --scenario ${CMAKE_SOURCE_DIR}/data/scenarios/box_room.yaml --duration 0.5 --out $d --record $d/room.bag > /dev/null; /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_bag_check.py $d/room.bag 0.5")
 set_tests_properties(sim_bag_python PROPERTIES SKIP_RETURN_CODE 77)
+# `strnav eval traj|slam2d` on bad input and on the real data (parts skip without it).
+add_test(NAME cli_eval
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_cli_test.sh $<TARGET_FILE:strnav>)
+set_tests_properties(cli_eval PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}")

@@ -1,0 +1,213 @@
+#include "eval_commands.h"
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "output.h"
+#include "strnav/estimation/carmen.h"
+#include "strnav/estimation/kitti_io.h"
+#include "strnav/estimation/metrics.h"
+#include "strnav/estimation/tum_io.h"
+
+namespace strnav::app {
+namespace {
+
+namespace est = strnav::estimation;
+using Poses = std::vector<Eigen::Isometry3d>;
+
+nlohmann::json StatsJson(const est::ErrorStats& s) {
+  return {{"mean", s.mean},
+          {"std", s.std},
+          {"rmse", s.rmse},
+          {"median", s.median},
+          {"max", s.max},
+          {"count", s.count},
+          {"squared_mean", s.squared_mean}};
+}
+
+void PrintRow(const char* name, const char* unit, const est::ErrorStats& s) {
+  fmt::print("  {:<22} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}  {}\n", name, s.rmse,
+             s.mean, s.median, s.std, s.max, unit);
+}
+
+struct TrajArgs {
+  std::string ref, est, format = "tum", align = "se3", json;
+  double max_dt_s = 0.02;
+  int rpe_frames = 1;
+  double rpe_m = 0.0;
+};
+
+int RunTraj(const TrajArgs& a) {
+  const est::Alignment alignment = AsInputError([&] { return est::ParseAlignment(a.align); });
+  Poses ref, estimate;
+  if (a.format == "kitti") {
+    ref = AsInputError([&] { return est::ReadKittiPoses(a.ref); });
+    estimate = AsInputError([&] { return est::ReadKittiPoses(a.est); });
+    if (ref.size() != estimate.size()) {
+      throw InputError(fmt::format("{} has {} poses but {} has {} (KITTI poses pair by index)",
+                                   a.ref, ref.size(), a.est, estimate.size()));
+    }
+  } else if (a.format == "tum") {
+    const auto r = AsInputError([&] { return est::ReadTum(a.ref); });
+    const auto e = AsInputError([&] { return est::ReadTum(a.est); });
+    for (const auto& [i, j] : est::AssociateByTime(r, e, a.max_dt_s)) {
+      ref.push_back(est::ToIsometry(r[static_cast<size_t>(i)]));
+      estimate.push_back(est::ToIsometry(e[static_cast<size_t>(j)]));
+    }
+    fmt::print("associated {} of {} estimated poses with the {} reference poses (max dt {} s)\n",
+               ref.size(), e.size(), r.size(), a.max_dt_s);
+  } else {
+    throw InputError("--format: '" + a.format + "' is not one of tum, kitti");
+  }
+  const est::AteResult ate =
+      AsInputError([&] { return est::ComputeAte(ref, estimate, alignment); });
+  est::RpeOptions rpe_options;
+  rpe_options.delta_frames = a.rpe_frames;
+  rpe_options.delta_m = a.rpe_m;
+  const est::RpeResult rpe =
+      AsInputError([&] { return est::ComputeRpe(ref, estimate, rpe_options); });
+  const est::KittiSegmentErrors kitti = est::ComputeKittiSegmentErrors(ref, estimate);
+
+  const std::string rpe_delta =
+      a.rpe_m > 0 ? fmt::format("{} m", a.rpe_m) : fmt::format("{} frames", a.rpe_frames);
+  fmt::print("{} poses, ATE alignment {} (scale {:.6f}), RPE over {}\n", ref.size(),
+             est::AlignmentName(alignment), ate.T_ref_est.scale, rpe_delta);
+  fmt::print("  {:<22} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "metric", "rmse", "mean", "median",
+             "std", "max");
+  PrintRow("ATE translation", "m", ate.translation_m);
+  PrintRow("RPE translation", "m", rpe.translation_m);
+  PrintRow("RPE rotation", "deg", rpe.rotation_deg);
+  if (kitti.segments > 0) {
+    fmt::print("KITTI segment errors ({} segments): {:.4f} %, {:.6f} deg/m\n", kitti.segments,
+               kitti.translation_percent, kitti.rotation_deg_per_m);
+    for (const auto& p : kitti.per_length) {
+      fmt::print("  {:>5.0f} m {:>6} segments {:>9.4f} % {:>10.6f} deg/m\n", p.length_m, p.segments,
+                 p.translation_percent, p.rotation_deg_per_m);
+    }
+  } else {
+    fmt::print("KITTI segment errors: none (the reference is shorter than 100 m)\n");
+  }
+  if (!a.json.empty()) {
+    nlohmann::json j;
+    j["poses"] = ref.size();
+    j["ate"] = {{"alignment", est::AlignmentName(alignment)},
+                {"scale", ate.T_ref_est.scale},
+                {"translation_m", StatsJson(ate.translation_m)}};
+    j["rpe"] = {{"delta_frames", a.rpe_m > 0 ? 0 : a.rpe_frames},
+                {"delta_m", a.rpe_m},
+                {"translation_m", StatsJson(rpe.translation_m)},
+                {"rotation_deg", StatsJson(rpe.rotation_deg)}};
+    nlohmann::json per = nlohmann::json::array();
+    for (const auto& p : kitti.per_length) {
+      per.push_back({{"length_m", p.length_m},
+                     {"segments", p.segments},
+                     {"translation_percent", p.translation_percent},
+                     {"rotation_deg_per_m", p.rotation_deg_per_m}});
+    }
+    j["kitti"] = {{"segments", kitti.segments},
+                  {"translation_percent", kitti.translation_percent},
+                  {"rotation_deg_per_m", kitti.rotation_deg_per_m},
+                  {"per_length", per}};
+    WriteJsonAtomic(a.json, j);
+    fmt::print("wrote {}\n", a.json);
+  }
+  return 0;
+}
+
+struct Slam2dArgs {
+  std::string log, relations, estimator = "odometry", json, out;
+};
+
+int RunSlam2d(const Slam2dArgs& a) {
+  if (a.estimator != "odometry") {
+    throw InputError("--estimator: '" + a.estimator + "' is not available (available: odometry)");
+  }
+  const est::CarmenLog log = AsInputError([&] { return est::ReadCarmenLog(a.log); });
+  const auto relations = AsInputError([&] { return est::ReadRelations(a.relations); });
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<est::StampedPose> trajectory = est::ScanOdometryTrajectory(log);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const est::RelationsResult r =
+      AsInputError([&] { return est::EvaluateRelations(relations, trajectory); });
+  const double scans_per_s = static_cast<double>(log.scans.size()) / std::max(wall_s, 1e-9);
+
+  fmt::print("slam2d {} with {}: {} scans, {} relations ({})\n",
+             std::filesystem::path(a.log).filename().string(), a.estimator, log.scans.size(),
+             r.relations, a.relations);
+  fmt::print("  {:<22} {:>10} {:>10} {:>10} {:>12}\n", "error", "mean", "std", "max",
+             "mean square");
+  fmt::print("  {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>12.3f}\n", "translation [m]",
+             r.translation_m.mean, r.translation_m.std, r.translation_m.max,
+             r.translation_m.squared_mean);
+  fmt::print("  {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>12.3f}\n", "rotation [deg]",
+             r.rotation_deg.mean, r.rotation_deg.std, r.rotation_deg.max,
+             r.rotation_deg.squared_mean);
+  fmt::print("  {:.0f} scans/s\n", scans_per_s);
+  if (!a.out.empty()) {
+    const std::string tum = (std::filesystem::path(a.out) / "trajectory.tum").string();
+    est::WriteTum(tum, trajectory);
+    fmt::print("wrote {}\n", tum);
+  }
+  if (!a.json.empty()) {
+    const nlohmann::json j = {{"log", std::filesystem::path(a.log).filename().string()},
+                              {"estimator", a.estimator},
+                              {"translation_m",
+                               {{"mean", r.translation_m.mean},
+                                {"std", r.translation_m.std},
+                                {"squared_mean", r.translation_m.squared_mean}}},
+                              {"rotation_deg",
+                               {{"mean", r.rotation_deg.mean},
+                                {"std", r.rotation_deg.std},
+                                {"squared_mean", r.rotation_deg.squared_mean}}},
+                              {"relations", r.relations},
+                              {"scans", log.scans.size()},
+                              {"scans_per_s", scans_per_s}};
+    WriteJsonAtomic(a.json, j);
+    fmt::print("wrote {}\n", a.json);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommands(CLI::App& app, Action* action) {
+  CLI::App* eval = app.add_subcommand("eval", "Evaluate trajectories and estimators (B5)");
+  eval->require_subcommand(1);
+
+  auto t = std::make_shared<TrajArgs>();
+  CLI::App* traj = eval->add_subcommand(
+      "traj", "ATE (Umeyama-aligned), RPE and KITTI segment errors of an estimate");
+  traj->add_option("--ref", t->ref, "Reference trajectory")->required();
+  traj->add_option("--est", t->est, "Estimated trajectory")->required();
+  traj->add_option("--format", t->format, "tum (paired by time) or kitti (paired by line)")
+      ->capture_default_str();
+  traj->add_option("--align", t->align, "ATE alignment: none, se2, se3, sim3")
+      ->capture_default_str();
+  traj->add_option("--max-dt", t->max_dt_s, "TUM: largest time difference of a pair (s)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  traj->add_option("--rpe-frames", t->rpe_frames, "RPE over this many frames")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  traj->add_option("--rpe-m", t->rpe_m, "RPE over this distance (m) instead of frames")
+      ->check(CLI::PositiveNumber);
+  traj->add_option("--json", t->json, "Write the figures as JSON to this file");
+  traj->callback([action, t] { *action = [t] { return RunTraj(*t); }; });
+
+  auto s = std::make_shared<Slam2dArgs>();
+  CLI::App* slam2d = eval->add_subcommand(
+      "slam2d", "The relations metric (Kuemmerle et al. 2009) of an estimator on a CARMEN log");
+  slam2d->add_option("--log", s->log, "CARMEN log (.clf or .clf.bz2)")->required();
+  slam2d->add_option("--relations", s->relations, "The log's .relations file")->required();
+  slam2d->add_option("--estimator", s->estimator, "odometry (raw wheel odometry)")
+      ->capture_default_str();
+  slam2d->add_option("--json", s->json, "Write the B5 record as JSON to this file");
+  slam2d->add_option("--out", s->out, "Write the estimated trajectory as DIR/trajectory.tum");
+  slam2d->callback([action, s] { *action = [s] { return RunSlam2d(*s); }; });
+}
+
+}  // namespace strnav::app

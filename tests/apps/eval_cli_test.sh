@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# `strnav eval`: bad input exits 2 naming it; figures on known perturbations of the
+# real data (KITTI 00 shifted by 1 m in x: unaligned ATE 1 m, aligned 0) and the raw
+# odometry of mit-csail scored as in BENCHMARKS.md (1.68 +- 5.29 m, 5.1 deg).
+set -u
+strnav="$1"
+data="${STRNAV_DATA_DIR:-../shared/data}"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+run() {  # run CODE PATTERN command...: exit code and a pattern of the output
+  local code="$1" pattern="$2" out rc; shift 2
+  out=$("$@" 2>&1); rc=$?
+  if [ "$rc" -ne "$code" ] || ! grep -q -- "$pattern" <<<"$out"; then
+    echo "FAIL ($rc, wanted $code and '$pattern'): $* -> $out"; fail=1
+  else echo "ok: $*"; fi
+}
+run 2 "subcommand" "$strnav" eval
+run 2 "none.txt: cannot open" "$strnav" eval traj --ref "$tmp/none.txt" --est "$tmp/none.txt"
+printf '0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 1 0 0 0 0 1\n' > "$tmp/a.tum"
+printf '0 0 0 0 0 0 0 1\nx 1 0 0 0 0 0 1\n' > "$tmp/bad.tum"
+run 2 "bad.tum:2" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/bad.tum" --json "$tmp/x.json"
+run 2 "'affine' is not one of" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/a.tum" --align affine
+run 2 "'csv' is not one of" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/a.tum" --format csv
+run 0 "ATE translation" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/a.tum" --json "$tmp/a.json"
+run 2 "not available" "$strnav" eval slam2d --log "$tmp/a.tum" --relations "$tmp/a.tum" --estimator icp
+[ -e "$tmp/x.json" ] && { echo "FAIL: output written on bad input"; fail=1; }
+
+kitti="$data/kitti_poses/00.txt"
+if [ -f "$kitti" ]; then
+  awk 'BEGIN { CONVFMT = OFMT = "%.12g" } { $4 = $4 + 1.0; print }' "$kitti" > "$tmp/00_shifted.txt"
+  head -n 100 "$kitti" > "$tmp/00_short.txt"
+  run 2 "pair by index" "$strnav" eval traj --format kitti --ref "$kitti" --est "$tmp/00_short.txt"
+  run 0 "KITTI segment errors (" "$strnav" eval traj --format kitti --ref "$kitti" \
+      --est "$tmp/00_shifted.txt" --align none --json "$tmp/none.json"
+  run 0 "wrote" "$strnav" eval traj --format kitti --ref "$kitti" --est "$tmp/00_shifted.txt" \
+      --align se3 --json "$tmp/se3.json"
+  python3 - "$tmp/none.json" "$tmp/se3.json" <<'PY' || fail=1
+import json, sys
+none, se3 = (json.load(open(p)) for p in sys.argv[1:3])
+assert abs(none["ate"]["translation_m"]["mean"] - 1.0) < 1e-6, none["ate"]
+assert se3["ate"]["translation_m"]["max"] < 1e-5, se3["ate"]
+assert none["kitti"]["translation_percent"] < 1e-5, none["kitti"]
+assert len(none["kitti"]["per_length"]) == 8 and none["poses"] == 4541
+print("ok: shifted KITTI 00 figures")
+PY
+else
+  echo "skip: missing data file $kitti"
+fi
+
+log="$data/slam2d/mit-csail.clf.bz2"
+if [ -f "$log" ]; then
+  run 0 "relations" "$strnav" eval slam2d --log "$log" --relations "${log%.clf.bz2}.relations" \
+      --estimator odometry --json "$tmp/mit.json" --out "$tmp/mit"
+  [ -s "$tmp/mit/trajectory.tum" ] || { echo "FAIL: no trajectory.tum"; fail=1; }
+  python3 - "$tmp/mit.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert abs(j["translation_m"]["mean"] - 1.68) < 0.006 and abs(j["translation_m"]["std"] - 5.29) < 0.006, j
+assert abs(j["rotation_deg"]["mean"] - 5.1) < 0.06 and j["relations"] == 1172, j
+print("ok: mit-csail odometry", j["translation_m"], j["rotation_deg"])
+PY
+else
+  echo "skip: missing data file $log"
+fi
+ls "$tmp" | grep -q '\.tmp$' && { echo "FAIL: temporary files left"; fail=1; }
+exit $fail
