@@ -8,6 +8,7 @@
 
 #include "output.h"
 #include "strnav/estimation/carmen.h"
+#include "strnav/estimation/ekf.h"
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
 #include "strnav/estimation/tum_io.h"
@@ -172,6 +173,41 @@ int RunSlam2d(const Slam2dArgs& a) {
   return 0;
 }
 
+struct EkfArgs {
+  std::string bag, config, json, out;
+};
+
+int RunEkf(const EkfArgs& a) {
+  const est::EkfConfig config = AsInputError([&] { return est::LoadEkfConfig(a.config); });
+  const auto start = std::chrono::steady_clock::now();
+  const est::EkfRunResult r = AsInputError([&] { return est::RunEkfOnBag(a.bag, config); });
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Eigen::Vector3d p = r.final_state.head<3>();
+  const double rtf = r.duration_s / std::max(wall_s, 1e-9);
+  fmt::print("ekf on {}: {} measurements ({} gated out), {:.1f} s of data in {:.3f} s ({:.0f}x)\n",
+             a.bag, r.measurements, r.rejected, r.duration_s, wall_s, rtf);
+  fmt::print("  final position [{:.4f}, {:.4f}, {:.4f}] m, yaw {:.4f} rad\n", p.x(), p.y(), p.z(),
+             r.final_state(est::kYaw));
+  if (!a.out.empty()) {
+    const std::string tum = (std::filesystem::path(a.out) / "trajectory.tum").string();
+    std::vector<est::StampedPose> poses;
+    for (size_t k = 0; k < r.poses.size(); ++k)
+      poses.push_back(est::FromIsometry(r.t_s[k], r.poses[k]));
+    est::WriteTum(tum, poses);
+    fmt::print("wrote {}\n", tum);
+  }
+  if (!a.json.empty()) {
+    WriteJsonAtomic(a.json, {{"final_position", {p.x(), p.y(), p.z()}},
+                             {"measurements", r.measurements},
+                             {"rejected", r.rejected},
+                             {"duration_s", r.duration_s},
+                             {"realtime_factor", rtf}});
+    fmt::print("wrote {}\n", a.json);
+  }
+  return 0;
+}
+
 }  // namespace
 
 void AddEvalCommands(CLI::App& app, Action* action) {
@@ -208,6 +244,16 @@ void AddEvalCommands(CLI::App& app, Action* action) {
   slam2d->add_option("--json", s->json, "Write the B5 record as JSON to this file");
   slam2d->add_option("--out", s->out, "Write the estimated trajectory as DIR/trajectory.tum");
   slam2d->callback([action, s] { *action = [s] { return RunSlam2d(*s); }; });
+
+  auto k = std::make_shared<EkfArgs>();
+  CLI::App* ekf = eval->add_subcommand(
+      "ekf", "The 15-state EKF (robot_localization's model and parameters) over a ROS1 bag");
+  ekf->add_option("--bag", k->bag, "ROS1 bag")->required();
+  ekf->add_option("--config", k->config, "EKF YAML (robot_localization's parameter names)")
+      ->required();
+  ekf->add_option("--json", k->json, "Write final_position, realtime_factor, ... as JSON");
+  ekf->add_option("--out", k->out, "Write the filtered trajectory as DIR/trajectory.tum");
+  ekf->callback([action, k] { *action = [k] { return RunEkf(*k); }; });
 }
 
 }  // namespace strnav::app

@@ -2,6 +2,7 @@
 //   strnav eval traj --ref R --est E --format tum|kitti [--align none|se2|se3|sim3]
 //                    [--max-dt S] [--rpe-frames N | --rpe-m D] [--json F]
 //   strnav eval slam2d --log L --relations R --estimator odometry [--json F] [--out DIR]
+//   strnav eval ekf --bag B --config C.yaml [--json F] [--out DIR]
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,7 +11,7 @@
 
 namespace strnav::app {
 
-/// Adds `eval` (with `traj` and `slam2d`) to `app`; when parsed it sets `*action`.
+/// Adds `eval` (with `traj`, `slam2d` and `ekf`) to `app`; when parsed it sets `*action`.
 void AddEvalCommands(CLI::App& app, Action* action);
 
 }  // namespace strnav::app

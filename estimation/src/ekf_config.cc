@@ -1,0 +1,137 @@
+// LoadEkfConfig: robot_localization's parameter names in a YAML file.
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <stdexcept>
+
+#include "strnav/estimation/ekf.h"
+
+namespace strnav::estimation {
+namespace {
+
+struct Reader {
+  const std::string& path;
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw std::runtime_error(path + ": key '" + key + "': " + what);
+  }
+  template <typename T>
+  T Scalar(const YAML::Node& n, const std::string& key) const {
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      Fail(key, "bad value '" + (n.IsScalar() ? n.Scalar() : std::string("(not a scalar)")) + "'");
+    }
+  }
+  std::vector<double> Numbers(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence()) Fail(key, "expected a list of numbers");
+    std::vector<double> v;
+    for (const YAML::Node& e : n) v.push_back(Scalar<double>(e, key));
+    return v;
+  }
+  EkfMatrix Matrix15(const YAML::Node& n, const std::string& key) const {
+    const std::vector<double> v = Numbers(n, key);
+    EkfMatrix M = EkfMatrix::Zero();
+    if (v.size() == 225) {
+      for (int k = 0; k < 225; ++k) M(k / 15, k % 15) = v[static_cast<size_t>(k)];
+    } else if (v.size() == 15) {
+      for (int k = 0; k < 15; ++k) M(k, k) = v[static_cast<size_t>(k)];
+    } else {
+      Fail(key, "expected 225 numbers (15x15, row-major) or 15 (the diagonal), got " +
+                    std::to_string(v.size()));
+    }
+    return M;
+  }
+};
+
+}  // namespace
+
+EkfConfig LoadEkfConfig(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(path + ": cannot open");
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of parameters");
+  const Reader r{path};
+  EkfConfig c;
+  static const std::set<std::string> kIgnored = {"map_frame",
+                                                 "odom_frame",
+                                                 "base_link_frame",
+                                                 "world_frame",
+                                                 "transform_time_offset",
+                                                 "transform_timeout",
+                                                 "print_diagnostics",
+                                                 "debug",
+                                                 "debug_out_file",
+                                                 "publish_tf"};
+  std::set<std::string> used;
+  auto get = [&](const std::string& key) {
+    used.insert(key);
+    return root[key];
+  };
+  if (auto n = get("frequency")) c.frequency_hz = r.Scalar<double>(n, "frequency");
+  if (c.frequency_hz <= 0) r.Fail("frequency", "must be > 0");
+  if (auto n = get("sensor_timeout")) c.sensor_timeout_s = r.Scalar<double>(n, "sensor_timeout");
+  if (auto n = get("two_d_mode")) c.options.two_d_mode = r.Scalar<bool>(n, "two_d_mode");
+  if (auto n = get("gravitational_acceleration"))
+    c.gravity_mps2 = r.Scalar<double>(n, "gravitational_acceleration");
+  if (auto n = get("process_noise_covariance"))
+    c.options.process_noise = r.Matrix15(n, "process_noise_covariance");
+  if (auto n = get("initial_estimate_covariance"))
+    c.options.initial_covariance = r.Matrix15(n, "initial_estimate_covariance");
+
+  for (const auto& [prefix, kind] : {std::pair{"odom", EkfSensorConfig::Kind::kOdometry},
+                                     std::pair{"imu", EkfSensorConfig::Kind::kImu}}) {
+    for (int k = 0;; ++k) {
+      const std::string name = prefix + std::to_string(k);
+      const YAML::Node topic = get(name);
+      if (!topic) break;
+      EkfSensorConfig s;
+      s.kind = kind;
+      s.name = name;
+      s.topic = r.Scalar<std::string>(topic, name);
+      const std::string config_key = name + "_config";
+      const YAML::Node mask = get(config_key);
+      if (!mask) r.Fail(config_key, "missing (15 booleans: the fused variables)");
+      if (!mask.IsSequence() || mask.size() != 15) r.Fail(config_key, "expected 15 booleans");
+      for (int i = 0; i < 15; ++i) s.mask[i] = r.Scalar<bool>(mask[i], config_key);
+      auto flag = [&](const std::string& suffix, bool* out) {
+        if (auto n = get(name + suffix)) *out = r.Scalar<bool>(n, name + suffix);
+      };
+      auto number = [&](const std::string& suffix, double* out) {
+        if (auto n = get(name + suffix)) *out = r.Scalar<double>(n, name + suffix);
+      };
+      flag("_differential", &s.differential);
+      flag("_relative", &s.relative);
+      if (kind == EkfSensorConfig::Kind::kImu) {
+        flag("_remove_gravitational_acceleration", &s.remove_gravitational_acceleration);
+        number("_linear_acceleration_rejection_threshold",
+               &s.linear_acceleration_rejection_threshold);
+      }
+      number("_pose_rejection_threshold", &s.pose_rejection_threshold);
+      number("_twist_rejection_threshold", &s.twist_rejection_threshold);
+      get(name + "_queue_size");  // accepted, not needed offline
+      if (auto n = get(name + "_mount")) {
+        const std::vector<double> v = r.Numbers(n, name + "_mount");
+        if (v.size() != 6) r.Fail(name + "_mount", "expected [x, y, z, roll, pitch, yaw]");
+        s.T_base_sensor.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+        s.T_base_sensor.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
+                                       .toRotationMatrix();
+      }
+      c.sensors.push_back(s);
+    }
+  }
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (!used.count(key) && !kIgnored.count(key)) r.Fail(key, "unknown parameter");
+  }
+  if (c.sensors.empty()) throw std::runtime_error(path + ": no sensor (odom0, imu0, ...)");
+  return c;
+}
+
+}  // namespace strnav::estimation
