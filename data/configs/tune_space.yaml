@@ -1,0 +1,10 @@
+# Search space of `strnav tune` (--space): bounds of each parameter group that
+# --params may name (Q -> q, R -> r, Rdelta -> r_delta, dt -> dt_s, horizon).
+# Weights are searched log-uniformly (scale: log, the default for q, r, r_delta),
+# dt_s and the integer horizon linearly. Both shipped controller configs (the
+# built-in defaults and tracking_realistic.yaml) lie inside these bounds.
+q:       {lower: [0.1, 2, 0.02], upper: [50, 1000, 50]}     # (longitudinal, lateral, heading)
+r:       {lower: [0.01, 0.01], upper: [10, 10]}             # (v, omega) / (v, delta)
+r_delta: {lower: [0.01, 0.005], upper: [50, 500]}           # increments of the inputs
+dt_s:    {lower: 0.05, upper: 0.3}                          # prediction step (s)
+horizon: {lower: 8, upper: 40}                              # steps
