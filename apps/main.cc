@@ -15,6 +15,7 @@
 #include "sim_commands.h"
 #include "strnav/optimization/solver_registry.h"
 #include "track_commands.h"
+#include "tune_commands.h"
 
 namespace {
 
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
   strnav::app::AddPlanCommands(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
   strnav::app::AddSimCommands(app, &action);
+  strnav::app::AddTuneCommand(app, &action);
 
   CLI::App* solvers = app.add_subcommand("solvers", "List the registered solver backends");
   solvers->callback([&action] {

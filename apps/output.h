@@ -16,6 +16,24 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Runs f(), turning std::invalid_argument and std::runtime_error (bad files, bad
+/// values, named by the loaders) into InputError (exit 2).
+template <typename F>
+auto AsInputError(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
+/// A shipped file (configs, maps) in the source tree, e.g. "data/configs/vehicle.yaml".
+inline std::string SourceFile(const std::string& relative) {
+  return std::string(STRNAV_SOURCE_DIR) + "/" + relative;
+}
+
 using strnav::WriteFileAtomic;  // strnav/optimization/atomic_file.h
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 

@@ -1,6 +1,7 @@
 #include "track_commands.h"
 
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include <fmt/format.h>
@@ -19,25 +20,6 @@ using vehicle::LoopResult;
 using vehicle::Profile;
 using vehicle::ReferenceTrajectory;
 
-std::string SourceFile(const std::string& relative) {
-  return (fs::path(STRNAV_SOURCE_DIR) / relative).string();
-}
-
-template <typename F>
-auto AsInputError(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const std::invalid_argument& e) {
-    throw InputError(e.what());
-  } catch (const std::runtime_error& e) {
-    throw InputError(e.what());
-  }
-}
-
-// Generated references are sampled finely (the controllers sample them at their own
-// step; the metrics measure the distance to this polyline).
-constexpr double kReferenceStep = 0.01;
-
 struct TrackArgs {
   std::string controller = "agmpc";
   std::string trajectory = "lemniscate";
@@ -51,6 +33,8 @@ struct TrackArgs {
   std::string out = "out/track";
 };
 
+}  // namespace
+
 vehicle::ClosedLoopOptions LoopOptions(const std::string& vehicle_file, uint64_t seed) {
   vehicle::ClosedLoopOptions o;
   o.control_rate_hz =
@@ -62,7 +46,6 @@ vehicle::ClosedLoopOptions LoopOptions(const std::string& vehicle_file, uint64_t
 
 std::string PathPlotScript(const std::vector<std::pair<std::string, std::string>>& runs,
                            const std::string& title) {
-  // runs: (label, csv); the first run's reference columns draw the reference.
   std::string s =
       "set terminal pngcairo size 900,800\nset output out\nset datafile separator ','\n"
       "set size ratio -1\nset key outside bottom center horizontal\nset grid\n"
@@ -76,6 +59,8 @@ std::string PathPlotScript(const std::vector<std::pair<std::string, std::string>
   }
   return s + "\n";
 }
+
+namespace {
 
 int RunTrack(const TrackArgs& a) {
   const Profile profile = LoadProfileByName(a.profile);
@@ -133,7 +118,24 @@ struct BenchTrackingArgs {
   uint64_t seed = 1;
   std::string json;
   std::string out = "out/bench_tracking";
+  /// `strnav tune` output folders: DIR/best.yaml replaces realistic_config for the
+  /// realistic rows of the controller it was tuned for.
+  std::vector<std::string> tuned;
 };
+
+// controller -> DIR/best.yaml of the --tuned folders.
+std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& dirs) {
+  std::map<std::string, std::string> tuned;
+  for (const std::string& dir : dirs) {
+    const std::string file = (fs::path(dir) / "best.yaml").string();
+    const std::string c =
+        AsInputError([&] { return vehicle::LoadControllerConfig(file); }).controller;
+    if (!tuned.emplace(c, file).second) {
+      throw InputError("bench tracking: --tuned gives two configs for '" + c + "'");
+    }
+  }
+  return tuned;
+}
 
 struct Row {
   std::string profile, trajectory, controller, variant;
@@ -188,6 +190,7 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
       throw InputError("bench tracking: unknown controller '" + c + "'");
     }
   }
+  const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
   fs::create_directories(a.out);
   const Profile ideal = LoadProfileByName("ideal"), realistic = LoadProfileByName("realistic");
   struct Case {
@@ -220,7 +223,10 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
   for (const Case& cs : cases) {
     std::vector<std::pair<std::string, std::string>> runs;
     for (const auto& c : a.controllers) {
-      rows.push_back(RunRow(a, *cs.profile, cs.config, cs.trajectory, cs.speed, c, "", a.out));
+      const auto t = tuned.find(c);
+      const bool use_tuned = cs.profile == &realistic && t != tuned.end();
+      rows.push_back(RunRow(a, *cs.profile, use_tuned ? t->second : cs.config, cs.trajectory,
+                            cs.speed, c, "", a.out));
       print_row(rows.back());
       runs.push_back({c, rows.back().csv});
     }
@@ -286,6 +292,7 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
   }
   j["seed"] = a.seed;
   j["realistic_config"] = a.realistic_config;
+  for (const auto& [c, file] : tuned) j["tuned"][c] = file;
   if (!a.json.empty()) {
     WriteJsonAtomic(a.json, j);
     fmt::print("wrote {}\n", a.json);
@@ -376,6 +383,10 @@ void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action) {
   bt->add_flag("--ablation,!--no-ablation", b->ablation,
                "Also run agmpc's ablation (delay compensation, spatial indexing, discretization)")
       ->capture_default_str();
+  bt->add_option("--tuned", b->tuned,
+                 "strnav tune output folders (DIR_mpc,DIR_agmpc): DIR/best.yaml for the "
+                 "realistic rows of its controller")
+      ->delimiter(',');
   bt->add_option("--seed", b->seed, "Seed of the feedback noise")->capture_default_str();
   bt->add_option("--json", b->json, "Write the figures as JSON");
   bt->add_option("--out", b->out, "Folder for the runs (CSV) and plots (PNG)")

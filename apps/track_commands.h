@@ -2,7 +2,9 @@
 // `strnav bench tracking` (B3: every profile, trajectory, speed and controller).
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -26,6 +28,19 @@ vehicle::ControllerConfig MakeControllerConfig(const std::string& vehicle_file,
                                                const std::string& controller,
                                                const vehicle::Profile& profile,
                                                bool delay_compensation);
+
+/// Generated references are sampled this finely (the controllers sample them at their
+/// own step; the metrics measure the distance to this polyline).
+constexpr double kReferenceStep = 0.01;
+
+/// The loop of `strnav track`: the vehicle file's control rate, the plant at 20x it,
+/// the feedback noise seeded with `seed`.
+vehicle::ClosedLoopOptions LoopOptions(const std::string& vehicle_file, uint64_t seed);
+
+/// A gnuplot script drawing tracked paths: runs are (label, loop CSV); the first
+/// run's reference columns draw the reference.
+std::string PathPlotScript(const std::vector<std::pair<std::string, std::string>>& runs,
+                           const std::string& title);
 
 /// "ideal" | "realistic" (the shipped files) or a profile YAML.
 vehicle::Profile LoadProfileByName(const std::string& name_or_file);

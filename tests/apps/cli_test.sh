@@ -124,4 +124,58 @@ PY
 else
   echo "skip: no python3 to read the demo summary"
 fi
+# Tuning: bad input exits 2 naming it (the search-space file by line and key); a tiny
+# random search writes its files; an interrupted one resumes to the same result; jobs
+# emitted for a scheduler and collected give the same result as a local grid.
+# (CLI11 appends repeated list options, so each call gives --params and --seed once.)
+tune_base=("$strnav" tune --controller agmpc --profile realistic --train circle --speeds 1.0)
+tune=("${tune_base[@]}" --validate-speeds 1.4 --seed 3)
+expect 2 "unknown parameter group 'Kp'" -- "${tune[@]}" --params Kp --out "$tmp/tune_bad"
+printf 'r: {lower: [0.1], upper: [1, 2]}\n' > "$tmp/bad_space.yaml"
+expect 2 "bad_space.yaml:1: key 'r.lower' needs 2 numbers, got 1" -- "${tune[@]}" --space "$tmp/bad_space.yaml" --out "$tmp/tune_bad"
+printf 'r: {lower: [0.1, 0.1], upper: [1, 2]}\nq: {lower: [1, 1, 1], upper: [2, 2, 2], scale: exp}\n' > "$tmp/bad_space.yaml"
+expect 2 "bad_space.yaml:2: key 'q.scale' = 'exp' is not one of log|linear" -- "${tune[@]}" --space "$tmp/bad_space.yaml" --out "$tmp/tune_bad"
+expect 2 "method = 'annealing'" -- "${tune[@]}" --method annealing --out "$tmp/tune_bad"
+expect 2 "needs gradients" -- "${tune[@]}" --method nlopt:slsqp --out "$tmp/tune_bad"
+expect 2 "budget" -- "${tune[@]}" --budget 0 --out "$tmp/tune_bad"
+expect 2 "fewer than 2 points per axis" -- "${tune[@]}" --method grid --budget 3 --out "$tmp/tune_bad"
+expect 2 "exclude each other" -- "${tune[@]}" --emit-jobs "$tmp/jobs.jsonl" --collect "$tmp" --out "$tmp/tune_bad"
+expect 2 "only grid and random" -- "${tune[@]}" --method nlopt:bobyqa --emit-jobs "$tmp/jobs.jsonl" --out "$tmp/tune_bad"
+expect 2 "no held-out run" -- "${tune_base[@]}" --validate circle --validate-speeds 1.0 --out "$tmp/tune_bad"
+expect 2 "cannot open" -- "${tune[@]}" --train "$tmp/none.csv" --out "$tmp/tune_bad"
+[ -e "$tmp/tune_bad" ] || [ -e "$tmp/jobs.jsonl" ] && { echo "FAIL: tune wrote output on bad input"; fail=1; }
+expect 0 "held-out cross-track RMSE" -- "${tune[@]}" --params R --method random --budget 5 --threads 2 --out "$tmp/tune"
+for f in best.yaml report.json evaluations.jsonl evaluations.csv settings.json; do
+  [ -s "$tmp/tune/$f" ] || { echo "FAIL: tune did not write $f"; fail=1; }
+done
+[ "$(wc -l < "$tmp/tune/evaluations.jsonl")" -eq 5 ] || { echo "FAIL: 5 evaluation records expected"; fail=1; }
+expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --profile realistic --config "$tmp/tune/best.yaml" --out "$tmp/tune_track"
+expect 2 "exists: pass --resume" -- "${tune[@]}" --params R --method random --budget 5 --out "$tmp/tune"
+expect 2 "settings.json: key 'seed' was 3, now 4" -- "${tune_base[@]}" --validate-speeds 1.4 --params R --seed 4 --method random --budget 5 --resume --out "$tmp/tune"
+# Interrupted after two records and half of a third: --resume (on one thread) ends
+# with the same best config as the uninterrupted run on two.
+mkdir -p "$tmp/tune_cut"; cp "$tmp/tune/settings.json" "$tmp/tune_cut/"
+{ head -2 "$tmp/tune/evaluations.jsonl"; sed -n 3p "$tmp/tune/evaluations.jsonl" | head -c 40; } > "$tmp/tune_cut/evaluations.jsonl"
+expect 0 "dropping a truncated last record" -- "${tune[@]}" --params R --method random --budget 5 --threads 1 --resume --out "$tmp/tune_cut"
+cmp -s "$tmp/tune/best.yaml" "$tmp/tune_cut/best.yaml" || { echo "FAIL: resumed tuning differs"; fail=1; }
+[ "$(wc -l < "$tmp/tune_cut/evaluations.jsonl")" -eq 5 ] || { echo "FAIL: resume should add 3 records"; fail=1; }
+# Beyond one machine: one command per grid point (5 values of dt_s), run here one by one, collected.
+expect 0 "wrote 5 jobs" -- "${tune[@]}" --method grid --budget 5 --params dt --emit-jobs "$tmp/jobs.jsonl" --out "$tmp/tune_jobs"
+python3 -c 'import json,sys; [print(json.loads(l)["command"]) for l in open(sys.argv[1])]' "$tmp/jobs.jsonl" > "$tmp/jobs.sh"
+bash -e "$tmp/jobs.sh" > /dev/null || { echo "FAIL: a job failed"; fail=1; }
+expect 0 "collected 5 of 5 evaluations" -- "${tune[@]}" --method grid --budget 5 --params dt --collect "$tmp/tune_jobs/jobs" --out "$tmp/tune_jobs"
+expect 0 "held-out" -- "${tune[@]}" --method grid --budget 5 --params dt --out "$tmp/tune_grid"
+cmp -s "$tmp/tune_grid/best.yaml" "$tmp/tune_jobs/best.yaml" || { echo "FAIL: collected jobs differ from the local grid"; fail=1; }
+python3 - "$tmp/tune/report.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+for k in ("default", "tuned"):
+    for m in ("train_rmse_m", "validation_rmse_m", "steer_rate_rms_rad_s"):
+        assert j[k][m] > 0, (k, m)
+assert j["evaluations"] == 5 and j["method"] == "random" and j["seed"] == 3, j
+assert set(j["tuned_parameters"]) == {"r0", "r1"}, j["tuned_parameters"]
+assert j["wall_s"] > 0
+print("ok: tune report keys")
+PY
+
 exit $fail
