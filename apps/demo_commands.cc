@@ -31,18 +31,14 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector2d;
 
-std::string Source(const char* relative) {
-  return (fs::path(STRNAV_SOURCE_DIR) / relative).string();
-}
-
 struct DemoArgs {
-  std::string map = Source("data/maps/demo.yaml");
+  std::string map = SourceFile("data/maps/demo.yaml");
   std::string start = "16,9,0";
   std::vector<std::string> goals = {"44,10", "45,28", "15,30", "10,14"};
   std::string controller = "agmpc";
   std::string profile = "realistic";
   std::string config;  // default: data/configs/tracking_realistic.yaml for realistic
-  std::string vehicle = Source("data/configs/vehicle.yaml");
+  std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   double speed_mps = 1.0;
   int obstacles_per_leg = 1;
   double margin_m = 0.3;  // planned clearance beyond D_s (tracking error, off-tracking)
@@ -442,7 +438,7 @@ int RunDemo(const DemoArgs& a) {
   const vehicle::Profile profile = LoadProfileByName(a.profile);
   std::string config = a.config;
   if (config.empty() && profile.name == "realistic") {
-    config = Source("data/configs/tracking_realistic.yaml");
+    config = SourceFile("data/configs/tracking_realistic.yaml");
   }
   MissionSpec m;
   m.controller = MakeControllerConfig(a.vehicle, config, a.controller, profile, false);
@@ -527,13 +523,13 @@ int RunDemo(const DemoArgs& a) {
 // ---- strnav bench navigation -----------------------------------------------------
 
 struct BenchNavArgs {
-  std::vector<std::string> maps = {Source("data/maps/demo.yaml")};
+  std::vector<std::string> maps = {SourceFile("data/maps/demo.yaml")};
   int missions = 50;
   int goals_per_mission = 3;
   std::string controller = "agmpc";
   std::string profile = "realistic";
   std::string config;
-  std::string vehicle = Source("data/configs/vehicle.yaml");
+  std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   double speed_mps = 1.0;
   int obstacles_per_leg = 1;
   double margin_m = 0.3;
@@ -546,7 +542,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
   const vehicle::Profile profile = LoadProfileByName(a.profile);
   std::string config = a.config;
   if (config.empty() && profile.name == "realistic") {
-    config = Source("data/configs/tracking_realistic.yaml");
+    config = SourceFile("data/configs/tracking_realistic.yaml");
   }
   const vehicle::ControllerConfig cc =
       MakeControllerConfig(a.vehicle, config, a.controller, profile, false);

@@ -16,8 +16,8 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Runs `f`, turning the std::invalid_argument / std::runtime_error with which the
-/// libraries report bad files and options into an InputError (exit code 2).
+/// Runs f(), turning std::invalid_argument and std::runtime_error (bad files, bad
+/// values, named by the loaders) into InputError (exit 2).
 template <typename F>
 auto AsInputError(F&& f) -> decltype(f()) {
   try {
@@ -27,6 +27,11 @@ auto AsInputError(F&& f) -> decltype(f()) {
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
+}
+
+/// A shipped file (configs, maps) in the source tree, e.g. "data/configs/vehicle.yaml".
+inline std::string SourceFile(const std::string& relative) {
+  return std::string(STRNAV_SOURCE_DIR) + "/" + relative;
 }
 
 using strnav::WriteFileAtomic;  // strnav/optimization/atomic_file.h
