@@ -489,7 +489,11 @@ SearchResult RunSearch(
     const opt::Error e = solver.Solve(p, no, &s);
     if (error) std::rethrow_exception(error);
     if (!e.ok()) throw std::invalid_argument("tuning: method = '" + o.method + "': " + e.message);
-    result.message = s.summary.backend_message + " (" + opt::ToString(s.summary.status) + ")";
+    // The objective refuses points beyond the budget, which NLopt reports as a forced
+    // stop (an evaluation error): say what it was.
+    result.message = static_cast<int>(result.evaluations.size()) >= o.budget
+                         ? "the budget of " + std::to_string(o.budget) + " evaluations is used"
+                         : s.summary.backend_message + " (" + opt::ToString(s.summary.status) + ")";
   }
   result.best = BestEvaluation(result.evaluations);
   result.reused = book.reused();
