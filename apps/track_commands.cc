@@ -149,9 +149,12 @@ Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string
            const std::string& trajectory, double speed, const std::string& controller,
            const std::string& variant, const std::string& out_dir) {
   ControllerConfig c = MakeControllerConfig(a.vehicle, config_file, controller, profile, false);
+  // Ablation variants: "plain" is the paper's formulation (no delay compensation,
+  // time indexing, no slip model); the others change one thing of the config.
   if (variant == "plain") {
     c.delay_compensation = false;
     c.indexing = "time";
+    c.slip_coefficient_s2pm = 0.0;
   } else if (variant == "delay_compensation") {
     c.delay_compensation = true;
     c.delay_s = profile.plant.delay_s;
@@ -165,6 +168,8 @@ Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string
     c.indexing = "spatial";
   } else if (variant == "euler") {
     c.discretization = "euler";
+  } else if (variant == "no_slip_model") {
+    c.slip_coefficient_s2pm = 0.0;
   }
   const ReferenceTrajectory ref = vehicle::MakeReference(trajectory, speed, kReferenceStep);
   auto ctrl = vehicle::CreateController(c);
@@ -271,8 +276,8 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
     j["ablation"] = nlohmann::json::array();
     std::vector<Row> ab;
     for (const char* tr : {"lemniscate", "square"}) {
-      for (const char* v :
-           {"plain", "delay_compensation", "spatial", "delay_compensation+spatial"}) {
+      for (const char* v : {"plain", "delay_compensation", "spatial", "delay_compensation+spatial",
+                            "no_slip_model"}) {
         ab.push_back(RunRow(a, realistic, a.realistic_config, tr, 1.1, "agmpc", v, a.out));
       }
       for (const char* v : {"euler", "exact"}) {

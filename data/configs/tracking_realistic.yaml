@@ -11,3 +11,7 @@ r: [0.2, 0.3]
 r_delta: [2, 30]
 delay_compensation: true   # the profile's 0.1 s command delay, predicted over
 delay_s: 0.1
+# The plant's steady-state tyre slip, m l_f / (L C_r) = 50 * 0.341 / (0.683 * 800)
+# (vehicle::SteadyStateSlipCoefficient of the realistic profile): the same knowledge
+# for both MPCs. 0 gives the paper's slip-free models.
+slip_coefficient_s2pm: 0.03125

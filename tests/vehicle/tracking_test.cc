@@ -293,6 +293,30 @@ TEST(ClosedLoop, ComputeTimeCanBeChargedAsLatency) {
   EXPECT_LE(charged.samples[1].truth.x_m, 17 * step_m + 1e-9);
 }
 
+TEST(Tracking, SlipModelRemovesTheSlipBias) {
+  // The dynamic bicycle alone (no lag, delay, mismatch or noise) at 1.5 m/s: the
+  // rear axle slides outwards in every turn. With the plant's slip coefficient the
+  // A-GMPC (QP and NLP) follow the lemniscate an order of magnitude closer.
+  Profile slip;
+  slip.plant.model = PlantModel::kDynamic;
+  const AckermannParams v;
+  const double k = SteadyStateSlipCoefficient(slip.plant, v);
+  EXPECT_NEAR(k, 50.0 * 0.325 / (0.65 * 800.0), 1e-12);
+  EXPECT_EQ(SteadyStateSlipCoefficient(IdealProfile().plant, v), 0.0);
+  const ReferenceTrajectory ref = MakeLemniscate(1.5, kDt);
+  for (const char* name : {"agmpc", "agmpc_nlp"}) {
+    ControllerConfig c = Config(name);
+    auto plain = CreateController(c);
+    c.slip_coefficient_s2pm = k;
+    auto aware = CreateController(c);
+    const LoopResult a = RunClosedLoop(ref, *plain, slip, v);
+    const LoopResult b = RunClosedLoop(ref, *aware, slip, v);
+    ASSERT_TRUE(b.metrics.completed) << b.metrics.failure;
+    EXPECT_GT(a.metrics.rmse_crosstrack_m, 0.005) << name;
+    EXPECT_LT(b.metrics.rmse_crosstrack_m, 0.2 * a.metrics.rmse_crosstrack_m) << name;
+  }
+}
+
 TEST(Tracking, RunsAreDeterministicForASeed) {
   const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
   auto ctrl = CreateController(Config("agmpc"));

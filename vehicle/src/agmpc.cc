@@ -129,7 +129,7 @@ class Agmpc final : public QpTracker {
     for (int k = 0; k < config().horizon; ++k) {
       Eigen::MatrixXd& A = problem_.A[k];
       if (exact) {
-        const Eigen::Vector3d tau(ref[k].v_mps * dt, 0.0, ref[k].omega_radps * dt);
+        const Eigen::Vector3d tau(ref[k].v_mps * dt, ref[k].vy_mps * dt, ref[k].omega_radps * dt);
         A = opt::SE2::Exp(-tau).Adjoint();
         const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
         problem_.B[k].col(0) = jr.col(0) * dt;
@@ -139,6 +139,7 @@ class Agmpc final : public QpTracker {
         A(0, 1) = ref[k].omega_radps * dt;
         A(1, 0) = -ref[k].omega_radps * dt;
         A(1, 2) = ref[k].v_mps * dt;
+        A(0, 2) = -ref[k].vy_mps * dt;  // -ad of the twist (v, v_y, omega)
       }
       problem_.offset[k] << ref[k].v_mps, ref[k].omega_radps;
     }
@@ -184,14 +185,16 @@ class LinearMpc final : public QpTracker {
       // linearized about (x_r, u_r) and discretized by Euler.
       Eigen::MatrixXd& A = problem_.A[k];
       A.setIdentity();
-      A(0, 2) = -r.v_mps * sn * dt;
-      A(1, 2) = r.v_mps * cs * dt;
+      // with the reference's lateral velocity v_y (0 without the slip model)
+      A(0, 2) = -(r.v_mps * sn + r.vy_mps * cs) * dt;
+      A(1, 2) = (r.v_mps * cs - r.vy_mps * sn) * dt;
       Eigen::MatrixXd& B = problem_.B[k];
       B << cs * dt, 0.0, sn * dt, 0.0, std::tan(dr) / L * dt,
           r.v_mps / (L * std::cos(dr) * std::cos(dr)) * dt;
       // Affine term: the model's step from the reference minus the next reference.
       const ReferenceState& n = ref[k + 1];
-      problem_.c[k] << r.x_m + r.v_mps * cs * dt - n.x_m, r.y_m + r.v_mps * sn * dt - n.y_m,
+      problem_.c[k] << r.x_m + (r.v_mps * cs - r.vy_mps * sn) * dt - n.x_m,
+          r.y_m + (r.v_mps * sn + r.vy_mps * cs) * dt - n.y_m,
           r.yaw_rad + r.v_mps * std::tan(dr) / L * dt - n.yaw_rad;
       problem_.offset[k] << r.v_mps, dr;
       // Position error weighted in the reference frame of x_{k+1}: longitudinal, lateral.

@@ -144,13 +144,15 @@ class AgmpcNlp final : public MpcTrackerBase {
     Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3, n);  // d(right perturbation of T_k)/dz
     opt::SE2 T = start_;
     for (int k = 0; k < N; ++k) {
-      const Eigen::Vector3d tau(dt * z[2 * k], 0.0, dt * z[2 * k + 1]);
+      // Twist (v, v_y, omega) with the slip model's v_y = -k v^2 omega (0 by default).
+      const double vk = z[2 * k], wk = z[2 * k + 1], ks = config().slip_coefficient_s2pm;
+      const Eigen::Vector3d tau(dt * vk, -dt * ks * vk * vk * wk, dt * wk);
       const opt::SE2 step = opt::SE2::Exp(tau);
       if (grad || hess) {
         const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
         S = step.Inverse().Adjoint() * S;
-        S.col(2 * k) += dt * jr.col(0);
-        S.col(2 * k + 1) += dt * jr.col(2);
+        S.col(2 * k) += dt * (jr.col(0) - 2.0 * ks * vk * wk * jr.col(1));
+        S.col(2 * k + 1) += dt * (jr.col(2) - ks * vk * vk * jr.col(1));
       }
       T = T * step;
       const Eigen::Vector3d e = (ref_T_[k + 1].Inverse() * T).Log();
@@ -227,7 +229,9 @@ class AgmpcNlp final : public MpcTrackerBase {
     double yaw = start.yaw_rad;
     for (int k = 0; k < N; ++k) {
       s.plan[k] = sol_.x.segment<2>(2 * k);
-      T = T * opt::SE2::Exp(Eigen::Vector3d(c.dt_s * s.plan[k][0], 0.0, c.dt_s * s.plan[k][1]));
+      const double vy = -c.slip_coefficient_s2pm * s.plan[k][0] * s.plan[k][0] * s.plan[k][1];
+      T = T *
+          opt::SE2::Exp(Eigen::Vector3d(c.dt_s * s.plan[k][0], c.dt_s * vy, c.dt_s * s.plan[k][1]));
       yaw += c.dt_s * s.plan[k][1];
       s.predicted.push_back({T.x(), T.y(), yaw});
     }

@@ -81,6 +81,12 @@ Profile ReadProfile(yaml::MapReader& r) {
   return p;
 }
 
+double SteadyStateSlipCoefficient(const PlantParams& p, const AckermannParams& nominal) {
+  if (p.model != PlantModel::kDynamic) return 0.0;
+  const double L = nominal.wheelbase_m * p.wheelbase_scale, lf = 0.5 * L;  // CoG midway
+  return p.dynamics.mass_kg * lf / (L * p.dynamics.cornering_stiffness_rear_npr);
+}
+
 namespace {
 ActuatorParams PlantActuators(const PlantParams& p, const AckermannParams& nominal, double dt) {
   ActuatorParams a = p.actuators;

@@ -55,6 +55,9 @@ void ValidateControllerConfig(const ControllerConfig& c) {
   }
   if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
   if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
+  if (!(c.slip_coefficient_s2pm >= 0.0) || !std::isfinite(c.slip_coefficient_s2pm)) {
+    fail("slip_coefficient_s2pm must be >= 0");
+  }
   if (!(c.vehicle.wheelbase_m > 0.0) || !(c.vehicle.max_steer_rad > 0.0) ||
       !(c.vehicle.max_speed_mps > 0.0)) {
     fail("vehicle wheelbase, max steer and max speed must be > 0");
@@ -91,6 +94,7 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.discretization = r.String("discretization", c.discretization, {"euler", "exact"});
   c.stop_decel_mps2 = r.Positive("stop_decel_mps2", c.stop_decel_mps2, 100.0);
   c.max_omega_radps = r.Number("max_omega_radps", c.max_omega_radps, 0.0, 100.0);
+  c.slip_coefficient_s2pm = r.Number("slip_coefficient_s2pm", c.slip_coefficient_s2pm, 0.0, 1.0);
   r.Finish();
   return c;
 }
@@ -108,7 +112,8 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
     << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
     << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
-    << "\nmax_omega_radps: " << c.max_omega_radps << "\n";
+    << "\nmax_omega_radps: " << c.max_omega_radps
+    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\n";
   WriteFileAtomic(path, o.str());
 }
 
@@ -198,6 +203,19 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
       ref_[k].omega_radps = (ref_[k + 1].yaw_rad - ref_[k].yaw_rad) / c_.dt_s;
     }
     ref_[N].omega_radps = ref_[N - 1 < 0 ? 0 : N - 1].omega_radps;
+    if (c_.slip_coefficient_s2pm > 0.0) {
+      // Side-slip beta = -k v omega: the heading that makes the slipping vehicle
+      // travel along the path is the tangent minus beta.
+      for (int k = 0; k <= N; ++k) {
+        const double beta = -c_.slip_coefficient_s2pm * ref_[k].v_mps * ref_[k].omega_radps;
+        ref_[k].yaw_rad -= beta;
+        ref_[k].vy_mps = ref_[k].v_mps * std::tan(beta);
+      }
+      for (int k = 0; k < N; ++k) {
+        ref_[k].omega_radps = (ref_[k + 1].yaw_rad - ref_[k].yaw_rad) / c_.dt_s;
+      }
+      ref_[N].omega_radps = ref_[N - 1 < 0 ? 0 : N - 1].omega_radps;
+    }
     sol = Solve(ref_, start, last_, last_steer_);
     if (sol.status == opt::SolveStatus::kSolved) {
       bool ok = static_cast<int>(sol.plan.size()) == N;

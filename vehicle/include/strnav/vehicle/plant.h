@@ -59,6 +59,12 @@ Profile RealisticProfile();
 /// keys, NaN or out-of-range values throw std::runtime_error naming file, line, key.
 Profile LoadProfile(const std::string& path);
 
+/// The steady-state slip coefficient k of the plant, for the controllers' slip model
+/// (ControllerConfig::slip_coefficient_s2pm): with linear tyres the rear axle carries
+/// the lateral force m a_y l_f / L, so its slip angle is m l_f / (L C_r) * v omega
+/// (a_y = v omega): k = m l_f / (L C_r) in s^2/m; 0 for the kinematic model.
+double SteadyStateSlipCoefficient(const PlantParams& params, const AckermannParams& nominal);
+
 /// The true state of the plant.
 struct PlantState {
   double t_s = 0.0;

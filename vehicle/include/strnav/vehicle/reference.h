@@ -21,6 +21,9 @@ struct ReferenceState {
   double yaw_rad = 0.0;  ///< unwrapped (continuous along the trajectory)
   double v_mps = 0.0, omega_radps = 0.0;
   double s_m = 0.0;  ///< arc length from the start
+  /// Body-frame lateral velocity of the reference (0 unless a controller models tyre
+  /// slip, see ControllerConfig::slip_coefficient_s2pm).
+  double vy_mps = 0.0;
 };
 
 /// Where a point projects onto the reference path.

@@ -79,6 +79,13 @@ struct ControllerConfig {
   /// A_d = Ad(Exp(-tau_r)), B_d = Jr(tau_r) B_c dt, tau_r = dt [v_r, 0, omega_r]),
   /// which stays right when omega_r dt is large (a sharp corner).
   std::string discretization = "exact";
+  /// Beyond the paper: steady-state tyre slip. With linear tyres the rear axle slides
+  /// outwards with side-slip beta = -k v omega (k = m l_f / (L C_r) for a bicycle);
+  /// with k > 0 the reference heading is turned by -beta, so that the slipping
+  /// vehicle travels along the path, and every model moves with the reference's
+  /// lateral velocity v_y = v tan(beta) (agmpc_nlp: v_y = -k v^2 omega of its own
+  /// inputs). 0 (default): no slip, the paper's models.
+  double slip_coefficient_s2pm = 0.0;
   double stop_decel_mps2 = 1.0;
   AckermannParams vehicle;  ///< the controller's model (wheelbase, bounds)
   /// |omega| bound; 0: v_max tan(delta_max) / L.
