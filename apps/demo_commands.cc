@@ -242,19 +242,53 @@ MissionResult RunMission(const MissionSpec& m) {
         break;
       }
     }
-    const planning::PlanResult pr = planner.PlanWorld(plan_from, goals[leg], po);
+    planning::PlanResult pr = planner.PlanWorld(plan_from, goals[leg], po);
     if (pr.status != planning::PlanStatus::kSolved) {
       event(fmt::format("goal {} ({:.1f}, {:.1f}) unreachable: {} -- skipped", leg + 1,
                         goals[leg].x(), goals[leg].y(), pr.message));
       continue;
     }
-    std::vector<Vector2d> path = {pos};
-    path.insert(path.end(), pr.points_m.begin(), pr.points_m.end());
+    // A turn-around first when the plan leaves far from the robot's heading: an arc at
+    // 1.3 x the minimum turning radius towards the plan's direction (or, if that one
+    // is not free, the other way round), then the plan from its end. Without it the
+    // tracker improvises the loop, wherever it lands.
+    std::vector<Vector2d> turn = {pos};
+    if (pr.points_m.size() >= 2 && !blocked(pos)) {
+      const Vector2d d0 = pr.points_m[1] - pr.points_m[0];
+      const double delta = std::remainder(std::atan2(d0.y(), d0.x()) - st.pose.yaw_rad, 2 * M_PI);
+      const double radius = 1.3 * vc.ackermann.wheelbase_m / std::tan(vc.ackermann.max_steer_rad);
+      for (int attempt = 0; attempt < 2 && turn.size() == 1 && std::abs(delta) > M_PI / 3;
+           ++attempt) {
+        const double side = (delta > 0 ? 1.0 : -1.0) * (attempt == 0 ? 1.0 : -1.0);
+        const double angle = attempt == 0 ? std::abs(delta) : 2 * M_PI - std::abs(delta);
+        const Vector2d centre =
+            pos + side * radius * Vector2d(-std::sin(st.pose.yaw_rad), std::cos(st.pose.yaw_rad));
+        std::vector<Vector2d> arc = {pos};
+        bool free = true;
+        const int n = std::max(4, static_cast<int>(std::ceil(angle * radius / 0.1)));
+        for (int i = 1; i <= n && free; ++i) {
+          const double a = st.pose.yaw_rad - side * M_PI / 2 + side * angle * i / n;
+          const Vector2d q = centre + radius * Vector2d(std::cos(a), std::sin(a));
+          free = !blocked(q);
+          arc.push_back(q);
+        }
+        if (!free) continue;
+        const planning::PlanResult rest = planner.PlanWorld(arc.back(), goals[leg], po);
+        if (rest.status != planning::PlanStatus::kSolved) continue;
+        turn = arc;
+        pr = rest;
+        event(fmt::format("turning round first ({:.0f} deg {})", angle * 180 / M_PI,
+                          side > 0 ? "left" : "right"));
+      }
+    }
+    std::vector<Vector2d> path = {turn.back()};
+    path.insert(path.end(), pr.points_m.begin() + (turn.size() > 1 ? 1 : 0), pr.points_m.end());
     planning::SmootherOptions so;
     so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / vc.ackermann.wheelbase_m;
     so.clearance_m = body_r + m.margin_m + 0.1;
     const planning::SmoothResult sr = smoother.Smooth(path, so);
     if (sr.smoothed) path = sr.points_m;
+    if (turn.size() > 1) path.insert(path.begin(), turn.begin(), turn.end() - 1);
     lines.push_back({path, {30, 90, 220}, 2, leg == 0 ? "plan (improved A* + NLopt)" : ""});
     planning::ReferenceOptions ro;
     ro.max_speed_mps = m.speed_mps;
@@ -629,7 +663,12 @@ int RunBenchNavigation(const BenchNavArgs& a) {
             why += (why.empty() ? "" : "; ") + e;
           }
         }
-        failures.push_back(fmt::format("mission {}: {}", k, why));
+        std::string goals_arg;
+        for (const Vector2d& g : m.goals) goals_arg += fmt::format(" {:.2f},{:.2f}", g.x(), g.y());
+        failures.push_back(fmt::format(
+            "mission {}: {} (reproduce: strnav demo --map {} --start "
+            "{:.2f},{:.2f},{:.3f} --goals{} --seed {})",
+            k, why, map_path, m.start.x_m, m.start.y_m, m.start.yaw_rad, goals_arg, m.seed));
       }
     }
     const double rate = static_cast<double>(successes) / a.missions;
