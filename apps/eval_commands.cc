@@ -11,6 +11,7 @@
 #include "strnav/estimation/ekf.h"
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
+#include "strnav/estimation/scan_matching.h"
 #include "strnav/estimation/tum_io.h"
 
 namespace strnav::app {
@@ -123,13 +124,21 @@ struct Slam2dArgs {
 };
 
 int RunSlam2d(const Slam2dArgs& a) {
-  if (a.estimator != "odometry") {
-    throw InputError("--estimator: '" + a.estimator + "' is not available (available: odometry)");
+  if (a.estimator != "odometry" && a.estimator != "scan_to_scan") {
+    throw InputError("--estimator: '" + a.estimator +
+                     "' is not available (available: odometry, scan_to_scan)");
   }
   const est::CarmenLog log = AsInputError([&] { return est::ReadCarmenLog(a.log); });
   const auto relations = AsInputError([&] { return est::ReadRelations(a.relations); });
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<est::StampedPose> trajectory = est::ScanOdometryTrajectory(log);
+  std::vector<est::StampedPose> trajectory;
+  est::ScanOdometryResult scan_result;
+  if (a.estimator == "scan_to_scan") {
+    scan_result = est::RunScanOdometry(log);
+    trajectory = scan_result.trajectory;
+  } else {
+    trajectory = est::ScanOdometryTrajectory(log);
+  }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const est::RelationsResult r =
@@ -148,6 +157,10 @@ int RunSlam2d(const Slam2dArgs& a) {
              r.rotation_deg.mean, r.rotation_deg.std, r.rotation_deg.max,
              r.rotation_deg.squared_mean);
   fmt::print("  {:.0f} scans/s\n", scans_per_s);
+  if (a.estimator == "scan_to_scan") {
+    fmt::print("  {} increments matched, {} from odometry (rejected), mean residual {:.4f} m\n",
+               scan_result.matched, scan_result.rejected, scan_result.mean_residual_m);
+  }
   if (!a.out.empty()) {
     const std::string tum = (std::filesystem::path(a.out) / "trajectory.tum").string();
     est::WriteTum(tum, trajectory);
@@ -239,7 +252,9 @@ void AddEvalCommands(CLI::App& app, Action* action) {
       "slam2d", "The relations metric (Kuemmerle et al. 2009) of an estimator on a CARMEN log");
   slam2d->add_option("--log", s->log, "CARMEN log (.clf or .clf.bz2)")->required();
   slam2d->add_option("--relations", s->relations, "The log's .relations file")->required();
-  slam2d->add_option("--estimator", s->estimator, "odometry (raw wheel odometry)")
+  slam2d
+      ->add_option("--estimator", s->estimator,
+                   "odometry (raw wheel odometry) | scan_to_scan (point-to-line ICP)")
       ->capture_default_str();
   slam2d->add_option("--json", s->json, "Write the B5 record as JSON to this file");
   slam2d->add_option("--out", s->out, "Write the estimated trajectory as DIR/trajectory.tum");

@@ -1,0 +1,133 @@
+#include "strnav/estimation/scan_matching.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "../planning/data_dir.h"
+#include "strnav/estimation/metrics.h"
+
+namespace strnav::estimation {
+namespace {
+
+using opt::SE2;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+struct Segment {
+  Eigen::Vector2d a, b;
+};
+
+// A 361-beam, 180-degree scan ray-cast from the laser pose T_world_laser against the
+// segments; beams without a hit (or beyond 80 m) get the no-return range 81.91 m.
+CarmenLaserScan RayCast(const std::vector<Segment>& walls, const SE2& T_world_laser) {
+  CarmenLaserScan scan;
+  scan.angle_min_rad = -kPi / 2;
+  scan.angle_increment_rad = kPi / 360;
+  for (int k = 0; k < 361; ++k) {
+    const double a = scan.angle_min_rad + k * scan.angle_increment_rad;
+    const Eigen::Vector2d o = T_world_laser.translation();
+    const Eigen::Vector2d d(std::cos(T_world_laser.angle() + a),
+                            std::sin(T_world_laser.angle() + a));
+    double best = std::numeric_limits<double>::infinity();
+    for (const Segment& s : walls) {
+      const Eigen::Vector2d e = s.b - s.a;
+      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
+      if (std::abs(den) < 1e-12) continue;
+      const Eigen::Vector2d w = s.a - o;
+      const double t = (w.x() * (-e.y()) - w.y() * (-e.x())) / den;
+      const double u = (d.x() * w.y() - d.y() * w.x()) / den;
+      if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+    }
+    scan.ranges_m.push_back(best < 80.0 ? best : 81.91);
+  }
+  return scan;
+}
+
+std::vector<Segment> Room() {
+  // An 8 m x 6 m room with a 1 m x 1 m pillar off-centre.
+  return {{{-4, -3}, {4, -3}}, {{4, -3}, {4, 3}}, {{4, 3}, {-4, 3}}, {{-4, 3}, {-4, -3}},
+          {{1, 1}, {2, 1}},    {{2, 1}, {2, 2}},  {{2, 2}, {1, 2}},  {{1, 2}, {1, 1}}};
+}
+
+ScanReference Reference(const CarmenLaserScan& scan, const ScanMatchOptions& o = {}) {
+  return ScanReference(ScanToPoints(scan, 80.0), o.normal_radius_m, o.initial_max_distance_m);
+}
+
+TEST(ScanToPoints, DropsMaxRangeAndConvertsAngles) {
+  CarmenLaserScan scan;
+  scan.angle_min_rad = -kPi / 2;
+  scan.angle_increment_rad = kPi / 2;
+  scan.ranges_m = {1.0, 81.91, 2.0};
+  const auto points = ScanToPoints(scan, 80.0);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_NEAR(points[0].x(), 0.0, 1e-12);
+  EXPECT_NEAR(points[0].y(), -1.0, 1e-12);
+  EXPECT_NEAR(points[1].x(), 0.0, 1e-12);
+  EXPECT_NEAR(points[1].y(), 2.0, 1e-12);
+}
+
+TEST(MatchScans, RecoversKnownDisplacementInRoom) {
+  const auto walls = Room();
+  const SE2 T_w_ref(-1.0, -0.5, 0.2);
+  const SE2 T_ref_cur_true(0.25, -0.08, 4.0 * kDeg);
+  const SE2 T_w_cur = T_w_ref * T_ref_cur_true;
+  const ScanReference ref = Reference(RayCast(walls, T_w_ref));
+  const auto cur = ScanToPoints(RayCast(walls, T_w_cur), 80.0);
+  // Odometry off by 4 cm, 3 cm and 1.5 degrees.
+  const SE2 guess = T_ref_cur_true * SE2(0.04, -0.03, 1.5 * kDeg);
+  const ScanMatchResult r = MatchScans(ref, cur, guess);
+  ASSERT_EQ(r.status, ScanMatchStatus::kConverged) << ScanMatchStatusName(r.status);
+  EXPECT_NEAR(r.T_ref_cur.x(), T_ref_cur_true.x(), 1e-3);
+  EXPECT_NEAR(r.T_ref_cur.y(), T_ref_cur_true.y(), 1e-3);
+  EXPECT_NEAR(r.T_ref_cur.angle(), T_ref_cur_true.angle(), 0.01 * kDeg);
+  EXPECT_LT(r.mean_residual_m, 1e-3);
+  EXPECT_GT(r.correspondences, 200);
+}
+
+TEST(MatchScans, CorridorAxisStaysAtOdometryPrior) {
+  // Two parallel walls 3 m apart, far longer than the gated range: nothing constrains x.
+  const std::vector<Segment> walls = {{{-500, -1.5}, {500, -1.5}}, {{-500, 1.5}, {500, 1.5}}};
+  const SE2 T_w_ref(0.0, 0.2, 0.0);
+  const SE2 T_ref_cur_true(0.5, 0.05, 2.0 * kDeg);
+  const ScanReference ref = Reference(RayCast(walls, T_w_ref));
+  const auto cur = ScanToPoints(RayCast(walls, T_w_ref * T_ref_cur_true), 80.0);
+  const SE2 guess = T_ref_cur_true * SE2(-0.2, 0.03, 1.0 * kDeg);
+  const ScanMatchResult r = MatchScans(ref, cur, guess);
+  if (r.accepted()) {
+    // Along the corridor: no jump away from the odometry guess.
+    EXPECT_NEAR(r.T_ref_cur.x(), guess.x(), 0.02);
+    // Across it and in heading: the walls constrain the estimate.
+    EXPECT_NEAR(r.T_ref_cur.y(), T_ref_cur_true.y(), 2e-3);
+    EXPECT_NEAR(r.T_ref_cur.angle(), T_ref_cur_true.angle(), 0.05 * kDeg);
+  } else {
+    EXPECT_NEAR(r.T_ref_cur.x(), guess.x(), 1e-12);
+  }
+}
+
+TEST(MatchScans, TooFewCorrespondencesFallsBackToGuess) {
+  const ScanReference ref({{1.0, 0.0}, {1.0, 0.1}, {1.0, 0.2}}, 0.3, 0.5);
+  const SE2 guess(0.1, 0.0, 0.0);
+  const ScanMatchResult r = MatchScans(ref, {{0.9, 0.1}}, guess);
+  EXPECT_EQ(r.status, ScanMatchStatus::kTooFewCorrespondences);
+  EXPECT_NEAR(r.T_ref_cur.x(), 0.1, 1e-12);
+}
+
+TEST(ScanOdometry, BeatsRawOdometryOnMitCsail) {
+  STRNAV_REQUIRE_DATA(clf, "slam2d/mit-csail.clf.bz2");
+  STRNAV_REQUIRE_DATA(rel, "slam2d/mit-csail.relations");
+  const CarmenLog log = ReadCarmenLog(clf);
+  const auto relations = ReadRelations(rel);
+  const RelationsResult odom = EvaluateRelations(relations, ScanOdometryTrajectory(log));
+  const ScanOdometryResult s = RunScanOdometry(log);
+  ASSERT_EQ(s.trajectory.size(), log.scans.size());
+  const RelationsResult scan = EvaluateRelations(relations, s.trajectory);
+  EXPECT_NEAR(odom.translation_m.mean, 1.68, 0.01);
+  EXPECT_LT(scan.translation_m.mean, odom.translation_m.mean);
+  EXPECT_GT(s.matched, static_cast<int>(log.scans.size()) / 2);
+}
+
+}  // namespace
+}  // namespace strnav::estimation
