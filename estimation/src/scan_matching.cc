@@ -250,30 +250,41 @@ ScanOdometryResult RunScanOdometry(const CarmenLog& log, const ScanOdometryOptio
   };
   SE2 T_odom_robot = ToSE2(log.scans[0].odom_pose);  // the estimate, started at odometry
   out.trajectory.push_back(to_pose(log.scans[0].ipc_timestamp_s, T_odom_robot));
-  ScanReference reference(ScanToPoints(log.scans[0], options.max_range_m),
-                          options.match.normal_radius_m, cell);
+  ScanReference keyframe(ScanToPoints(log.scans[0], options.max_range_m),
+                         options.match.normal_radius_m, cell);
+  SE2 T_rl_kf = ToSE2(log.scans[0].odom_pose).Inverse() * ToSE2(log.scans[0].laser_pose);
+  SE2 T_kf_robot;  // the estimated pose of the robot in the keyframe's robot frame
   double residual_sum = 0.0;
   for (size_t k = 1; k < log.scans.size(); ++k) {
     const CarmenLaserScan& prev = log.scans[k - 1];
     const CarmenLaserScan& cur = log.scans[k];
-    // T_robot_laser of each scan, from the two poses the line carries.
-    const SE2 T_rl_prev = ToSE2(prev.odom_pose).Inverse() * ToSE2(prev.laser_pose);
+    // T_robot_laser of the scan, from the two poses the line carries.
     const SE2 T_rl_cur = ToSE2(cur.odom_pose).Inverse() * ToSE2(cur.laser_pose);
     const SE2 odom_increment = ToSE2(prev.odom_pose).Inverse() * ToSE2(cur.odom_pose);
-    const SE2 guess = T_rl_prev.Inverse() * odom_increment * T_rl_cur;  // laser to laser
+    const SE2 predicted = T_kf_robot * odom_increment;           // keyframe robot -> current robot
+    const SE2 guess = T_rl_kf.Inverse() * predicted * T_rl_cur;  // laser to laser
     std::vector<Eigen::Vector2d> points = ScanToPoints(cur, options.max_range_m);
-    const ScanMatchResult m = MatchScans(reference, points, guess, options.match);
-    SE2 increment = odom_increment;
+    const ScanMatchResult m = MatchScans(keyframe, points, guess, options.match);
+    SE2 T_kf_cur = predicted;
     if (m.accepted()) {
-      increment = T_rl_prev * m.T_ref_cur * T_rl_cur.Inverse();
+      T_kf_cur = T_rl_kf * m.T_ref_cur * T_rl_cur.Inverse();
       ++out.matched;
       residual_sum += m.mean_residual_m;
     } else {
       ++out.rejected;
     }
-    T_odom_robot = T_odom_robot * increment;
+    // T_odom_kf * T_kf_cur, with T_odom_kf = T_odom_robot(previous) * T_kf_robot^-1.
+    T_odom_robot = T_odom_robot * T_kf_robot.Inverse() * T_kf_cur;
+    T_kf_robot = T_kf_cur;
     out.trajectory.push_back(to_pose(cur.ipc_timestamp_s, T_odom_robot));
-    reference = ScanReference(std::move(points), options.match.normal_radius_m, cell);
+    const bool new_keyframe = T_kf_cur.translation().norm() >= options.keyframe_distance_m ||
+                              std::abs(T_kf_cur.angle()) >= options.keyframe_angle_rad ||
+                              !m.accepted();
+    if (new_keyframe) {
+      keyframe = ScanReference(std::move(points), options.match.normal_radius_m, cell);
+      T_rl_kf = T_rl_cur;
+      T_kf_robot = SE2();
+    }
   }
   out.mean_residual_m = out.matched > 0 ? residual_sum / out.matched : 0.0;
   return out;

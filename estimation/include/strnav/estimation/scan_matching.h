@@ -93,6 +93,11 @@ ScanMatchResult MatchScans(const ScanReference& reference,
 struct ScanOdometryOptions {
   ScanMatchOptions match;
   double max_range_m = 80.0;  ///< returns at or above are dropped (no return)
+  /// Scans are matched against the last keyframe, which is replaced by the current scan
+  /// once the robot has moved this far from it (either bound; 0, 0: every scan). Fewer
+  /// links in the chain accumulate less drift.
+  double keyframe_distance_m = 2.0;
+  double keyframe_angle_rad = 0.5;
 };
 struct ScanOdometryResult {
   std::vector<StampedPose> trajectory;  ///< robot pose at each scan's ipc_timestamp
@@ -100,8 +105,8 @@ struct ScanOdometryResult {
   int rejected = 0;                     ///< increments from odometry
   double mean_residual_m = 0.0;         ///< over the accepted matches
 };
-/// Chains the scan-to-scan increments of consecutive FLASER scans (the odometry
-/// increment where a match is rejected), starting at the first scan's odometry pose.
+/// Chains the scan-to-keyframe increments of the FLASER scans (the odometry increment
+/// where a match is rejected), starting at the first scan's odometry pose.
 /// The laser's mounting (odom_pose^-1 * laser_pose of each scan) is taken into account.
 ScanOdometryResult RunScanOdometry(const CarmenLog& log, const ScanOdometryOptions& options = {});
 
