@@ -115,6 +115,40 @@ TEST(MatchScans, TooFewCorrespondencesFallsBackToGuess) {
   EXPECT_NEAR(r.T_ref_cur.x(), 0.1, 1e-12);
 }
 
+TEST(ScanOdometry, CorrectsDriftingOdometryInRoom) {
+  // 40 scans along an arc in the room; the odometry under-reads each turn by 20 % and
+  // each step by 5 %, the scans are exact.
+  const auto walls = Room();
+  CarmenLog log;
+  SE2 truth(-2.0, -1.5, 0.3), odom = truth;
+  const SE2 step(0.08, 0.0, 2.0 * kDeg), odom_step(0.076, 0.0, 1.6 * kDeg);
+  for (int k = 0; k < 40; ++k) {
+    CarmenLaserScan scan = RayCast(walls, truth);
+    scan.odom_pose = {odom.x(), odom.y(), odom.angle()};
+    scan.laser_pose = scan.odom_pose;
+    scan.ipc_timestamp_s = 0.1 * k;
+    log.scans.push_back(scan);
+    truth = truth * step;
+    odom = odom * odom_step;
+  }
+  const ScanOdometryResult r = RunScanOdometry(log);
+  ASSERT_EQ(r.trajectory.size(), 40u);
+  EXPECT_EQ(r.rejected, 0);
+  const SE2 truth_last = SE2(-2.0, -1.5, 0.3) * [&] {
+    SE2 t;
+    for (int k = 0; k < 39; ++k) t = t * step;
+    return t;
+  }();
+  const Eigen::Vector3d& p = r.trajectory.back().position;
+  EXPECT_NEAR(p.x(), truth_last.x(), 5e-3);
+  EXPECT_NEAR(p.y(), truth_last.y(), 5e-3);
+  const Eigen::Matrix3d R = r.trajectory.back().orientation.toRotationMatrix();
+  EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), truth_last.angle(), 0.05 * kDeg);
+  // The odometry alone ends off by more than 10 cm.
+  const auto& o = log.scans.back().odom_pose;
+  EXPECT_GT(std::hypot(o.x_m - truth_last.x(), o.y_m - truth_last.y()), 0.1);
+}
+
 TEST(ScanOdometry, BeatsRawOdometryOnMitCsail) {
   STRNAV_REQUIRE_DATA(clf, "slam2d/mit-csail.clf.bz2");
   STRNAV_REQUIRE_DATA(rel, "slam2d/mit-csail.relations");
@@ -127,6 +161,18 @@ TEST(ScanOdometry, BeatsRawOdometryOnMitCsail) {
   EXPECT_NEAR(odom.translation_m.mean, 1.68, 0.01);
   EXPECT_LT(scan.translation_m.mean, odom.translation_m.mean);
   EXPECT_GT(s.matched, static_cast<int>(log.scans.size()) / 2);
+}
+
+TEST(ScanOdometry, BeatsRawOdometryOnIntel) {
+  STRNAV_REQUIRE_DATA(clf, "slam2d/intel.clf.bz2");
+  STRNAV_REQUIRE_DATA(rel, "slam2d/intel.relations");
+  const CarmenLog log = ReadCarmenLog(clf);
+  const auto relations = ReadRelations(rel);
+  const RelationsResult odom = EvaluateRelations(relations, ScanOdometryTrajectory(log));
+  const RelationsResult scan = EvaluateRelations(relations, RunScanOdometry(log).trajectory);
+  // Measured: odometry 7.37 m / 39.2 deg, scan_to_scan 0.72 m / 3.0 deg.
+  EXPECT_LT(scan.translation_m.mean, 0.5 * odom.translation_m.mean);
+  EXPECT_LT(scan.rotation_deg.mean, 0.5 * odom.rotation_deg.mean);
 }
 
 }  // namespace
