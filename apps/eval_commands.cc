@@ -167,19 +167,24 @@ int RunSlam2d(const Slam2dArgs& a) {
     fmt::print("wrote {}\n", tum);
   }
   if (!a.json.empty()) {
-    const nlohmann::json j = {{"log", std::filesystem::path(a.log).filename().string()},
-                              {"estimator", a.estimator},
-                              {"translation_m",
-                               {{"mean", r.translation_m.mean},
-                                {"std", r.translation_m.std},
-                                {"squared_mean", r.translation_m.squared_mean}}},
-                              {"rotation_deg",
-                               {{"mean", r.rotation_deg.mean},
-                                {"std", r.rotation_deg.std},
-                                {"squared_mean", r.rotation_deg.squared_mean}}},
-                              {"relations", r.relations},
-                              {"scans", log.scans.size()},
-                              {"scans_per_s", scans_per_s}};
+    nlohmann::json j = {{"log", std::filesystem::path(a.log).filename().string()},
+                        {"estimator", a.estimator},
+                        {"translation_m",
+                         {{"mean", r.translation_m.mean},
+                          {"std", r.translation_m.std},
+                          {"squared_mean", r.translation_m.squared_mean}}},
+                        {"rotation_deg",
+                         {{"mean", r.rotation_deg.mean},
+                          {"std", r.rotation_deg.std},
+                          {"squared_mean", r.rotation_deg.squared_mean}}},
+                        {"relations", r.relations},
+                        {"scans", log.scans.size()},
+                        {"scans_per_s", scans_per_s}};
+    if (a.estimator == "scan_to_scan") {
+      j["matched"] = scan_result.matched;
+      j["rejected"] = scan_result.rejected;
+      j["mean_residual_m"] = scan_result.mean_residual_m;
+    }
     WriteJsonAtomic(a.json, j);
     fmt::print("wrote {}\n", a.json);
   }

@@ -60,6 +60,16 @@ assert abs(j["translation_m"]["mean"] - 1.68) < 0.006 and abs(j["translation_m"]
 assert abs(j["rotation_deg"]["mean"] - 5.1) < 0.06 and j["relations"] == 1172, j
 print("ok: mit-csail odometry", j["translation_m"], j["rotation_deg"])
 PY
+  run 0 "increments matched" "$strnav" eval slam2d --log "$log" \
+      --relations "${log%.clf.bz2}.relations" --estimator scan_to_scan --json "$tmp/mit_scan.json"
+  python3 - "$tmp/mit_scan.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+# Measured 1.157 m; raw odometry 1.681 m.
+assert j["estimator"] == "scan_to_scan" and j["translation_m"]["mean"] < 1.5, j
+assert j["scans_per_s"] > 0 and j["matched"] > 1900 and j["relations"] == 1172, j
+print("ok: mit-csail scan_to_scan", j["translation_m"], j["rotation_deg"])
+PY
 else
   echo "skip: missing data file $log"
 fi
