@@ -56,6 +56,48 @@ ScanReference Reference(const CarmenLaserScan& scan, const ScanMatchOptions& o =
   return ScanReference(ScanToPoints(scan, 80.0), o.normal_radius_m, o.initial_max_distance_m);
 }
 
+TEST(ScanMatchOptions, InvalidOptionsNameTheField) {
+  auto message = [](const ScanMatchOptions& o) {
+    try {
+      ValidateScanMatchOptions(o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message({}), "");
+  ScanMatchOptions o;
+  o.outer_iterations = 0;
+  EXPECT_NE(message(o).find("outer_iterations"), std::string::npos);
+  o = {};
+  o.inner_iterations = 0;
+  EXPECT_NE(message(o).find("inner_iterations"), std::string::npos);
+  o = {};
+  o.min_correspondences = 2;
+  EXPECT_NE(message(o).find("min_correspondences"), std::string::npos);
+  o = {};
+  o.huber_m = -1.0;
+  EXPECT_NE(message(o).find("huber_m"), std::string::npos);
+  o = {};
+  o.point_sigma_m = std::nan("");
+  EXPECT_NE(message(o).find("point_sigma_m"), std::string::npos);
+  o = {};
+  o.distance_shrink = 1.5;
+  EXPECT_NE(message(o).find("distance_shrink"), std::string::npos);
+  o = {};
+  o.max_jump_rad = 0.0;
+  EXPECT_NE(message(o).find("max_jump_rad"), std::string::npos);
+  ScanOdometryOptions so;
+  so.max_range_m = 0.0;
+  EXPECT_THROW(ValidateScanOdometryOptions(so), std::invalid_argument);
+  so = {};
+  so.keyframe_angle_rad = -1.0;
+  EXPECT_THROW(ValidateScanOdometryOptions(so), std::invalid_argument);
+  so = {};
+  so.match.prior_sigma_rad = 0.0;
+  EXPECT_THROW(ValidateScanOdometryOptions(so), std::invalid_argument);
+}
+
 TEST(ScanToPoints, DropsMaxRangeAndConvertsAngles) {
   CarmenLaserScan scan;
   scan.angle_min_rad = -kPi / 2;

@@ -48,6 +48,11 @@ struct ScanMatchOptions {
   double convergence_m = 1e-5;          ///< update below (and rad) -> converged
 };
 
+/// Throws std::invalid_argument naming the field and the value for options out of
+/// range (iterations < 1, non-positive distances or sigmas, a shrink factor outside
+/// (0, 1], NaN).
+void ValidateScanMatchOptions(const ScanMatchOptions& options);
+
 enum class ScanMatchStatus {
   kConverged,              ///< accepted
   kTooFewCorrespondences,  ///< rejected: the guess is returned
@@ -86,6 +91,7 @@ class ScanReference {
 
 /// Point-to-line ICP of `current` (points in its own frame) against `reference`,
 /// starting from (and with a weak prior at) `guess` = T_ref_cur from odometry.
+/// Invalid options throw std::invalid_argument (ValidateScanMatchOptions).
 ScanMatchResult MatchScans(const ScanReference& reference,
                            const std::vector<Eigen::Vector2d>& current, const opt::SE2& guess,
                            const ScanMatchOptions& options = {});
@@ -99,6 +105,9 @@ struct ScanOdometryOptions {
   double keyframe_distance_m = 2.0;
   double keyframe_angle_rad = 0.5;
 };
+/// As ValidateScanMatchOptions, for the odometry options (and their `match`).
+void ValidateScanOdometryOptions(const ScanOdometryOptions& options);
+
 struct ScanOdometryResult {
   std::vector<StampedPose> trajectory;  ///< robot pose at each scan's ipc_timestamp
   int matched = 0;                      ///< increments from accepted matches
