@@ -31,10 +31,8 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector2d;
 
-struct DemoArgs {
-  std::string map = SourceFile("data/maps/demo.yaml");
-  std::string start = "16,9,0";
-  std::vector<std::string> goals = {"44,10", "45,28", "15,30", "10,14"};
+// The options `demo` and `bench navigation` share.
+struct MissionArgs {
   std::string controller = "agmpc";
   std::string profile = "realistic";
   std::string config;  // default: data/configs/tracking_realistic.yaml for realistic
@@ -43,26 +41,32 @@ struct DemoArgs {
   int obstacles_per_leg = 1;
   double margin_m = 0.3;  // planned clearance beyond D_s (tracking error, off-tracking)
   uint64_t seed = 1;
-  std::string out = "out/demo";
 };
 
-std::vector<double> ParseNumbers(const std::string& text, const char* what) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(x)) {
-      throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
-    }
-    v.push_back(x);
-  }
-  if (v.size() != 2 && v.size() != 3) {
-    throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
-  }
-  return v;
+void AddMissionOptions(CLI::App* c, MissionArgs* a) {
+  c->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+  c->add_option("--profile", a->profile, "ideal | realistic | a profile YAML")
+      ->capture_default_str();
+  c->add_option("--config", a->config, "Controller YAML (default: the realistic-profile one)");
+  c->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
+  c->add_option("--speed", a->speed_mps, "Cruise speed (m/s)")->capture_default_str();
+  c->add_option("--obstacles-per-leg", a->obstacles_per_leg, "Pedestrians crossing each leg")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10));
+  c->add_option("--margin", a->margin_m, "Planned clearance beyond the half-width D_s (m)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--seed", a->seed, "Seed (noise, pedestrians, missions)")->capture_default_str();
 }
+
+struct DemoArgs : MissionArgs {
+  std::string map = SourceFile("data/maps/demo.yaml");
+  std::string start = "16,9,0";
+  std::vector<std::string> goals = {"44,10", "45,28", "15,30", "10,14"};
+  std::string out = "out/demo";
+};
 
 // A pedestrian walking across the route at constant velocity: at the crossing point
 // at t_cross.
@@ -151,6 +155,8 @@ struct MissionSpec {
   uint64_t seed = 1;
   bool verbose = true;  ///< print events as they happen
   bool record = true;   ///< keep the CSV, the TUM poses and the drawing
+  /// Turn the start pose to face along the first leg's plan (random missions).
+  bool face_first_plan = false;
 };
 
 struct MissionResult {
@@ -189,7 +195,15 @@ MissionResult RunMission(const MissionSpec& m) {
   const double control_dt = 1.0 / vc.control_rate_hz;
   const int steps_per_tick = 20;
   vehicle::Plant plant(profile.plant, m.controller.vehicle, control_dt / steps_per_tick);
-  plant.Reset(m.start);
+  vehicle::Pose2 start = m.start;
+  if (m.face_first_plan && !m.goals.empty()) {
+    const planning::PlanResult pr = planner.PlanWorld({start.x_m, start.y_m}, m.goals.front(), po);
+    if (pr.status == planning::PlanStatus::kSolved && pr.points_m.size() >= 2) {
+      const Vector2d d = pr.points_m[1] - pr.points_m[0];
+      start.yaw_rad = std::atan2(d.y(), d.x());
+    }
+  }
+  plant.Reset(start);
   controller->Reset();
   std::mt19937_64 rng(m.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -466,29 +480,42 @@ MissionResult RunMission(const MissionSpec& m) {
   return res;
 }
 
-int RunDemo(const DemoArgs& a) {
-  const planning::OccupancyGrid raw = LoadMapFile(a.map);
-  const vehicle::VehicleConfig vc = LoadVehicleFile(a.vehicle);
-  const vehicle::Profile profile = LoadProfileByName(a.profile);
+// The mission's inputs that do not depend on the map: vehicle, profile, controller.
+MissionSpec BaseSpec(const MissionArgs& a) {
+  MissionSpec m;
+  m.vehicle = LoadVehicleFile(a.vehicle);
+  m.profile = LoadProfileByName(a.profile);
   std::string config = a.config;
-  if (config.empty() && profile.name == "realistic") {
+  if (config.empty() && m.profile.name == "realistic") {
     config = SourceFile("data/configs/tracking_realistic.yaml");
   }
-  MissionSpec m;
-  m.controller = MakeControllerConfig(a.vehicle, config, a.controller, profile, false);
-  {  // fail early on a bad controller config or solver name
-    auto probe = vehicle::CreateController(m.controller);
+  m.controller = MakeControllerConfig(a.vehicle, config, a.controller, m.profile, false);
+  AsInputError([&] {  // fail early on a bad controller config or solver name
+    vehicle::CreateController(m.controller);
+    return 0;
+  });
+  if (!(a.speed_mps > 0.0) || a.speed_mps > m.vehicle.ackermann.max_speed_mps) {
+    throw InputError("--speed must be in (0, max_speed_mps]");
   }
-  const std::vector<double> start = ParseNumbers(a.start, "start");
+  m.speed_mps = a.speed_mps;
+  m.obstacles_per_leg = a.obstacles_per_leg;
+  m.margin_m = a.margin_m;
+  m.seed = a.seed;
+  return m;
+}
+
+int RunDemo(const DemoArgs& a) {
+  const planning::OccupancyGrid raw = LoadMapFile(a.map);
+  MissionSpec m = BaseSpec(a);
+  const vehicle::Profile& profile = m.profile;
+  const std::vector<double> start = ParsePose(a.start, "start");
   for (const auto& g : a.goals) {
-    const auto v = ParseNumbers(g, "goals");
+    const auto v = ParsePose(g, "goals");
     m.goals.push_back({v[0], v[1]});
   }
   if (m.goals.empty()) throw InputError("--goals: at least one goal");
-  if (!(a.speed_mps > 0.0) || a.speed_mps > vc.ackermann.max_speed_mps) {
-    throw InputError("--speed must be in (0, max_speed_mps]");
-  }
-  const planning::OccupancyGrid inflated = planning::Inflate(raw, vc.half_width_m + a.margin_m);
+  const planning::OccupancyGrid inflated =
+      planning::Inflate(raw, m.vehicle.half_width_m + a.margin_m);
   const planning::PathSmoother smoother(raw, inflated);
   if (BlockedOn(inflated, {start[0], start[1]})) {
     throw InputError(
@@ -497,13 +524,7 @@ int RunDemo(const DemoArgs& a) {
   m.raw = &raw;
   m.inflated = &inflated;
   m.smoother = &smoother;
-  m.vehicle = vc;
-  m.profile = profile;
   m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
-  m.speed_mps = a.speed_mps;
-  m.obstacles_per_leg = a.obstacles_per_leg;
-  m.margin_m = a.margin_m;
-  m.seed = a.seed;
   fs::create_directories(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
              m.goals.size(), a.map, profile.name, m.controller.controller, a.speed_mps, a.seed);
@@ -556,30 +577,18 @@ int RunDemo(const DemoArgs& a) {
 
 // ---- strnav bench navigation -----------------------------------------------------
 
-struct BenchNavArgs {
+struct BenchNavArgs : MissionArgs {
   std::vector<std::string> maps = {SourceFile("data/maps/demo.yaml")};
   int missions = 50;
   int goals_per_mission = 3;
-  std::string controller = "agmpc";
-  std::string profile = "realistic";
-  std::string config;
-  std::string vehicle = SourceFile("data/configs/vehicle.yaml");
-  double speed_mps = 1.0;
-  int obstacles_per_leg = 1;
-  double margin_m = 0.3;
-  uint64_t seed = 1;
   std::string json;
 };
 
 int RunBenchNavigation(const BenchNavArgs& a) {
-  const vehicle::VehicleConfig vc = LoadVehicleFile(a.vehicle);
-  const vehicle::Profile profile = LoadProfileByName(a.profile);
-  std::string config = a.config;
-  if (config.empty() && profile.name == "realistic") {
-    config = SourceFile("data/configs/tracking_realistic.yaml");
-  }
-  const vehicle::ControllerConfig cc =
-      MakeControllerConfig(a.vehicle, config, a.controller, profile, false);
+  const MissionSpec base = BaseSpec(a);
+  const vehicle::VehicleConfig& vc = base.vehicle;
+  const vehicle::Profile& profile = base.profile;
+  const vehicle::ControllerConfig& cc = base.controller;
   nlohmann::json out;
   out["missions_per_map"] = a.missions;
   out["goals_per_mission"] = a.goals_per_mission;
@@ -610,22 +619,15 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     int detours = 0;
     std::vector<std::string> failures;
     for (int k = 0; k < a.missions; ++k) {
-      MissionSpec m;
+      MissionSpec m = base;
       m.raw = &raw;
       m.inflated = &inflated;
       m.smoother = &smoother;
-      m.vehicle = vc;
-      m.controller = cc;
-      m.profile = profile;
-      m.speed_mps = a.speed_mps;
-      m.obstacles_per_leg = a.obstacles_per_leg;
-      m.margin_m = a.margin_m;
       m.seed = a.seed * 1000003ULL + static_cast<uint64_t>(k);
       m.verbose = false;
       m.record = false;
       Vector2d prev = world(region[pick(rng)]);
       m.start = {prev.x(), prev.y(), yaw(rng)};
-      const Vector2d first_start = prev;
       for (int g = 0; g < a.goals_per_mission; ++g) {
         Vector2d q = prev;
         for (int tries = 0; tries < 1000 && (q - prev).norm() < 8.0; ++tries) {
@@ -634,16 +636,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
         m.goals.push_back(q);
         prev = q;
       }
-      {  // the robot starts facing along its first plan (it cannot turn on the spot)
-        planning::GridPlanner gp(inflated);
-        planning::PlannerOptions po;
-        po.kind = planning::PlannerKind::kImproved;
-        const planning::PlanResult pr = gp.PlanWorld(first_start, m.goals.front(), po);
-        if (pr.status == planning::PlanStatus::kSolved && pr.points_m.size() >= 2) {
-          const Vector2d d = pr.points_m[1] - pr.points_m[0];
-          m.start.yaw_rad = std::atan2(d.y(), d.x());
-        }
-      }
+      m.face_first_plan = true;  // it cannot turn on the spot
       const MissionResult r = RunMission(m);
       successes += r.success();
       collisions += (r.static_hits > 0) + (r.dynamic_hits > 0);
@@ -714,21 +707,7 @@ void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
   bn->add_option("--goals", b->goals_per_mission, "Goals per mission")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  bn->add_option("--controller", b->controller, "mpc | agmpc | agmpc_nlp")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
-  bn->add_option("--profile", b->profile, "ideal | realistic | a profile YAML")
-      ->capture_default_str();
-  bn->add_option("--config", b->config, "Controller YAML");
-  bn->add_option("--vehicle", b->vehicle, "Vehicle YAML")->capture_default_str();
-  bn->add_option("--speed", b->speed_mps, "Cruise speed (m/s)")->capture_default_str();
-  bn->add_option("--obstacles-per-leg", b->obstacles_per_leg, "Pedestrians crossing each leg")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10));
-  bn->add_option("--margin", b->margin_m, "Planned clearance beyond the half-width D_s (m)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  bn->add_option("--seed", b->seed, "Seed of the missions")->capture_default_str();
+  AddMissionOptions(bn, b.get());
   bn->add_option("--json", b->json, "Write the figures as JSON");
   bn->callback([action, b] { *action = [b] { return RunBenchNavigation(*b); }; });
 
@@ -738,21 +717,7 @@ void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
   d->add_option("--start", a->start, "x,y[,yaw] start pose (m, rad)")->capture_default_str();
   d->add_option("--goals", a->goals, "Goals x,y (repeat or separate by spaces)")
       ->capture_default_str();
-  d->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
-  d->add_option("--profile", a->profile, "ideal | realistic | a profile YAML")
-      ->capture_default_str();
-  d->add_option("--config", a->config, "Controller YAML (default: the realistic-profile one)");
-  d->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
-  d->add_option("--speed", a->speed_mps, "Cruise speed (m/s)")->capture_default_str();
-  d->add_option("--obstacles-per-leg", a->obstacles_per_leg, "Pedestrians crossing each leg")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10));
-  d->add_option("--margin", a->margin_m, "Planned clearance beyond the half-width D_s (m)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  d->add_option("--seed", a->seed, "Seed (noise, pedestrians)")->capture_default_str();
+  AddMissionOptions(d, a.get());
   d->add_option("--out", a->out, "Output folder")->capture_default_str();
   d->callback([action, a] { *action = [a] { return RunDemo(*a); }; });
 }

@@ -33,10 +33,6 @@ using planning::PlannerOptions;
 using planning::PlanResult;
 using planning::PlanStatus;
 
-std::string DefaultFile(const char* relative) {
-  return (fs::path(STRNAV_SOURCE_DIR) / relative).string();
-}
-
 OccupancyGrid LoadAnyMap(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path + ": map file not found");
   try {
@@ -56,19 +52,7 @@ vehicle::VehicleConfig LoadVehicle(const std::string& path) {
 }
 
 Eigen::Vector2d ParsePoint(const std::string& text, const char* what) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(x)) {
-      throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
-    }
-    v.push_back(x);
-  }
-  if (v.size() != 2 && v.size() != 3) {
-    throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
-  }
+  const std::vector<double> v = ParsePose(text, what);
   return {v[0], v[1]};
 }
 
@@ -243,7 +227,7 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
 
 int RunPlanningBench(const PlanningBenchArgs& a) {
   std::vector<std::string> maps = a.maps;
-  if (maps.empty()) maps.push_back(DefaultFile("data/maps/demo.yaml"));
+  if (maps.empty()) maps.push_back(SourceFile("data/maps/demo.yaml"));
   nlohmann::json all;
   for (size_t k = 0; k < maps.size(); ++k) {
     std::string png = a.png;
@@ -316,7 +300,7 @@ int RunMovingAi(const MovingAiArgs& a) {
 
 int RunDemoPlanning(const std::string& out_dir) {
   PlanningBenchArgs a;
-  a.vehicle = DefaultFile("data/configs/vehicle.yaml");
+  a.vehicle = SourceFile("data/configs/vehicle.yaml");
   a.json = (fs::path(out_dir) / "planning.json").string();
   a.png = (fs::path(out_dir) / "planning.png").string();
   const int rc = RunPlanningBench(a);
@@ -326,7 +310,7 @@ int RunDemoPlanning(const std::string& out_dir) {
 
 void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   auto plan = std::make_shared<PlanArgs>();
-  plan->vehicle = DefaultFile("data/configs/vehicle.yaml");
+  plan->vehicle = SourceFile("data/configs/vehicle.yaml");
   CLI::App* p = app.add_subcommand("plan", "Plan a path on a map (A*, baseline or improved)");
   p->add_option("--map", plan->map, "map_server YAML or MovingAI .map")->required();
   p->add_option("--start", plan->start, "x,y[,yaw] in metres")->required();
@@ -349,7 +333,7 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   p->callback([plan, action] { *action = [plan] { return RunPlan(*plan); }; });
 
   auto demo_map = std::make_shared<std::pair<std::string, planning::DemoMapOptions>>();
-  demo_map->first = DefaultFile("data/maps/demo.yaml");
+  demo_map->first = SourceFile("data/maps/demo.yaml");
   CLI::App* map = app.add_subcommand("map", "Map tools");
   map->require_subcommand(1);
   CLI::App* md = map->add_subcommand("demo", "Regenerate the demo map (YAML + PNG)");
@@ -365,7 +349,7 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   });
 
   auto pb = std::make_shared<PlanningBenchArgs>();
-  pb->vehicle = DefaultFile("data/configs/vehicle.yaml");
+  pb->vehicle = SourceFile("data/configs/vehicle.yaml");
   CLI::App* b1 = bench.add_subcommand("planning", "B1: baseline vs improved A* on maps");
   b1->add_option("--map", pb->maps, "map_server YAML (repeatable; default: the demo map)");
   b1->add_option("--queries", pb->queries, "Start-goal queries per map")
@@ -391,5 +375,22 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
 
 planning::OccupancyGrid LoadMapFile(const std::string& path) { return LoadAnyMap(path); }
 vehicle::VehicleConfig LoadVehicleFile(const std::string& path) { return LoadVehicle(path); }
+
+std::vector<double> ParsePose(const std::string& text, const char* what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x)) {
+      throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
+    }
+    v.push_back(x);
+  }
+  if (v.size() != 2 && v.size() != 3) {
+    throw InputError(fmt::format("--{} '{}': expected x,y[,yaw] in metres", what, text));
+  }
+  return v;
+}
 
 }  // namespace strnav::app

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -19,6 +20,10 @@ using Action = std::function<int()>;
 /// Adds the subcommands to `app` / `bench`; the one given on the command line sets
 /// `*action` when parsed.
 void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action);
+
+/// "x,y" or "x,y,yaw" (metres, radians) of the option --`what`; anything else is an
+/// InputError naming the option.
+std::vector<double> ParsePose(const std::string& text, const char* what);
 
 /// A map_server YAML or MovingAI .map; a bad file is an InputError naming it.
 planning::OccupancyGrid LoadMapFile(const std::string& path);
