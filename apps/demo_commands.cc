@@ -17,9 +17,11 @@
 #include "strnav/planning/avoidance.h"
 #include "strnav/planning/grid_planner.h"
 #include "strnav/planning/inflation.h"
+#include "strnav/planning/maneuver.h"
 #include "strnav/planning/map_render.h"
 #include "strnav/planning/queries.h"
 #include "strnav/planning/smoothing.h"
+#include "strnav/vehicle/path_follower.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/reference.h"
 #include "strnav/vehicle/tracking.h"
@@ -105,6 +107,12 @@ vehicle::ReferenceTrajectory ToTrajectory(const std::vector<planning::ReferenceP
   return vehicle::ReferenceTrajectory(std::move(s), name);
 }
 
+double Length(const std::vector<Vector2d>& path) {
+  double s = 0.0;
+  for (size_t i = 1; i < path.size(); ++i) s += (path[i] - path[i - 1]).norm();
+  return s;
+}
+
 // Arc length of the projection of p onto a polyline.
 double ArcLengthOf(const std::vector<Vector2d>& path, const Vector2d& p) {
   double best = 1e18, s_best = 0.0, s = 0.0;
@@ -161,7 +169,7 @@ struct MissionSpec {
 
 struct MissionResult {
   int goals = 0, reached = 0, static_hits = 0, dynamic_hits = 0, fallbacks = 0, detours = 0;
-  int waits = 0;
+  int waits = 0, maneuvers = 0;
   double min_clearance = 1e9, min_obstacle = 1e9;
   double xt_rmse = 0.0, ate = 0.0, sim_time_s = 0.0, wall_s = 0.0;
   std::vector<double> solve_us, leg_times_s;
@@ -225,124 +233,160 @@ MissionResult RunMission(const MissionSpec& m) {
     res.events.push_back(fmt::format("t={:.1f}s {}", t, e));
     if (m.verbose) fmt::print("  [{:6.1f} s] {}\n", t, e);
   };
+  const double wheelbase = vc.ackermann.wheelbase_m;
+  auto body_centre = [&](const vehicle::Pose2& q) -> Vector2d {
+    return Vector2d(q.x_m, q.y_m) +
+           0.5 * wheelbase * Vector2d(std::cos(q.yaw_rad), std::sin(q.yaw_rad));
+  };
+  // The manoeuvre search keeps the body disc this far off the map's obstacles.
+  constexpr double kManeuverClearance_m = 0.1;
+  auto body_hits = [&](const vehicle::Pose2& q) {
+    return smoother.Clearance(body_centre(q)) < body_r + kManeuverClearance_m;
+  };
+  // Manoeuvres are planned at 85 % of full lock: the plant's wheelbase error and
+  // steering offset leave the follower no authority on a full-lock arc.
+  vehicle::AckermannParams maneuver_vehicle = vc.ackermann;
+  maneuver_vehicle.max_steer_rad *= 0.85;
   for (size_t leg = 0; leg < goals.size(); ++leg) {
     const vehicle::PlantState& st = plant.state();
     const Vector2d pos(st.pose.x_m, st.pose.y_m);
-    // Plan from a point ahead of the robot: an Ackermann robot cannot turn on the spot,
-    // and 2 m of straight leave the smoother room for a turn at the minimum radius
-    // (1 m, or none, where the way ahead is not free).
-    Vector2d plan_from = pos;
-    if (blocked(pos)) {    // tracking error left the robot in the inflated margin: plan from
-      double best = 1e18;  // the nearest free cell within 1 m
+    // Where the route may start: the robot's position, or, when tracking error left it
+    // in the inflated margin, the nearest free cell within 1.5 m.
+    Vector2d free_from = pos;
+    if (blocked(pos)) {
+      double best = 1e18;
       const double res_m = inflated.resolution_m();
-      for (double dx = -1.0; dx <= 1.0; dx += res_m) {
-        for (double dy = -1.0; dy <= 1.0; dy += res_m) {
+      for (double dx = -1.5; dx <= 1.5; dx += res_m) {
+        for (double dy = -1.5; dy <= 1.5; dy += res_m) {
           const Vector2d q = pos + Vector2d(dx, dy);
           if (!blocked(q) && Vector2d(dx, dy).norm() < best) {
             best = Vector2d(dx, dy).norm();
-            plan_from = q;
+            free_from = q;
           }
         }
       }
     }
+    // Plan from a point ahead of the robot when the way ahead is free (2 m of straight
+    // leave the smoother room for a turn at the minimum radius; else 1 m) and the plan
+    // leaves within 60 degrees of the heading: the tracker drives on from where it is.
+    planning::PlanResult pr;
+    bool aligned = false;
     for (double ahead_m : {2.0, 1.0}) {
-      if (blocked(pos)) break;
+      if (blocked(pos) || aligned) break;
       const Vector2d ahead =
           pos + ahead_m * Vector2d(std::cos(st.pose.yaw_rad), std::sin(st.pose.yaw_rad));
       bool free = true;
       for (double f = 0.0; f <= 1.0 && free; f += 0.05) free = !blocked(pos + f * (ahead - pos));
-      if (free) {
-        plan_from = ahead;
-        break;
-      }
+      if (!free) continue;
+      pr = planner.PlanWorld(ahead, goals[leg], po);
+      if (pr.status != planning::PlanStatus::kSolved) break;
+      const Vector2d d0 = pr.points_m.size() >= 2 ? Vector2d(pr.points_m[1] - pr.points_m[0])
+                                                  : Vector2d(ahead - pos);
+      aligned = std::abs(std::remainder(std::atan2(d0.y(), d0.x()) - st.pose.yaw_rad, 2 * M_PI)) <=
+                M_PI / 3;
     }
-    planning::PlanResult pr = planner.PlanWorld(plan_from, goals[leg], po);
+    if (!aligned) pr = planner.PlanWorld(free_from, goals[leg], po);
     if (pr.status != planning::PlanStatus::kSolved) {
       event(fmt::format("goal {} ({:.1f}, {:.1f}) unreachable: {} -- skipped", leg + 1,
                         goals[leg].x(), goals[leg].y(), pr.message));
       continue;
     }
-    // A turn-around first when the plan leaves far from the robot's heading: an arc at
-    // 1.3 x the minimum turning radius towards the plan's direction (or, if that one
-    // is not free, the other way round), then the plan from its end. Without it the
-    // tracker improvises the loop, wherever it lands.
-    std::vector<Vector2d> turn = {pos};
-    if (pr.points_m.size() >= 2 && !blocked(pos)) {
-      const Vector2d d0 = pr.points_m[1] - pr.points_m[0];
-      const double delta = std::remainder(std::atan2(d0.y(), d0.x()) - st.pose.yaw_rad, 2 * M_PI);
-      const double radius = 1.3 * vc.ackermann.wheelbase_m / std::tan(vc.ackermann.max_steer_rad);
-      for (int attempt = 0; attempt < 2 && turn.size() == 1 && std::abs(delta) > M_PI / 3;
-           ++attempt) {
-        const double side = (delta > 0 ? 1.0 : -1.0) * (attempt == 0 ? 1.0 : -1.0);
-        const double angle = attempt == 0 ? std::abs(delta) : 2 * M_PI - std::abs(delta);
-        const Vector2d centre =
-            pos + side * radius * Vector2d(-std::sin(st.pose.yaw_rad), std::cos(st.pose.yaw_rad));
-        std::vector<Vector2d> arc = {pos};
-        bool free = true;
-        const int n = std::max(4, static_cast<int>(std::ceil(angle * radius / 0.1)));
-        for (int i = 1; i <= n && free; ++i) {
-          const double a = st.pose.yaw_rad - side * M_PI / 2 + side * angle * i / n;
-          const Vector2d q = centre + radius * Vector2d(std::cos(a), std::sin(a));
-          free = !blocked(q);
-          arc.push_back(q);
-        }
-        if (!free) continue;
-        const planning::PlanResult rest = planner.PlanWorld(arc.back(), goals[leg], po);
-        if (rest.status != planning::PlanStatus::kSolved) continue;
-        turn = arc;
-        pr = rest;
-        event(fmt::format("turning round first ({:.0f} deg {})", angle * 180 / M_PI,
-                          side > 0 ? "left" : "right"));
+    // Otherwise a manoeuvre first (forward and reverse arcs, planning/maneuver.h) onto
+    // the plan, a few metres along it and along its direction there.
+    std::vector<vehicle::PathFollower> maneuver;
+    double s_entry = 0.0;
+    if (!aligned) {
+      const double plan_length = Length(pr.points_m);
+      for (double s_e : {2.5, 1.5, 4.0}) {
+        s_e = std::min(s_e, 0.8 * plan_length);
+        const std::vector<Vector2d> rest = From(pr.points_m, s_e);
+        const Vector2d dir = rest[1] - rest[0];
+        const vehicle::Pose2 entry{rest[0].x(), rest[0].y(), std::atan2(dir.y(), dir.x())};
+        const planning::ManeuverResult mr =
+            planning::PlanManeuver(st.pose, entry, maneuver_vehicle, body_hits);
+        if (!mr.found) continue;
+        for (const auto& seg : mr.segments)
+          maneuver.emplace_back(vc.ackermann, seg.poses, seg.reverse);
+        std::vector<Vector2d> drawn;
+        for (const auto& seg : mr.segments)
+          for (const auto& q : seg.poses) drawn.emplace_back(q.x_m, q.y_m);
+        lines.push_back({drawn, {160, 60, 200}, 2, res.maneuvers == 0 ? "manoeuvre" : ""});
+        ++res.maneuvers;
+        s_entry = s_e;
+        event(
+            fmt::format("manoeuvre onto the route first: {:.1f} m in {} stretch{} ({} gear "
+                        "change{}, {} expansions)",
+                        mr.length_m, mr.segments.size(), mr.segments.size() > 1 ? "es" : "",
+                        mr.gear_changes, mr.gear_changes == 1 ? "" : "s", mr.expansions));
+        break;
       }
+      if (maneuver.empty())
+        event("no manoeuvre onto the route found: the tracker drives from here");
     }
-    std::vector<Vector2d> path = {turn.back()};
-    path.insert(path.end(), pr.points_m.begin() + (turn.size() > 1 ? 1 : 0), pr.points_m.end());
-    planning::SmootherOptions so;
-    so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / vc.ackermann.wheelbase_m;
-    so.clearance_m = body_r + m.margin_m + 0.1;
-    const planning::SmoothResult sr = smoother.Smooth(path, so);
-    if (sr.smoothed) path = sr.points_m;
-    if (turn.size() > 1) path.insert(path.begin(), turn.begin(), turn.end() - 1);
-    lines.push_back({path, {30, 90, 220}, 2, leg == 0 ? "plan (improved A* + NLopt)" : ""});
+    const planning::PlanResult plan = pr;
+    const double t_leg0 = t;
+    const size_t leg_index = leg;
     planning::ReferenceOptions ro;
     ro.max_speed_mps = m.speed_mps;
     ro.dt_s = 0.01;
-    ro.start_speed_mps = std::min(st.v_mps, m.speed_mps);
-    vehicle::ReferenceTrajectory ref =
-        ToTrajectory(planning::MakeReference(path, ro), t, fmt::format("leg{}", leg + 1));
-    const double length = ref.length_m();
-    event(fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s",
-                      leg + 1, goals[leg].x(), goals[leg].y(), length,
-                      pr.summary.total_time_s * 1e3, ref.end_time_s() - t));
-    // Pedestrians crossing this leg's route about when the robot gets there.
-    for (int k = 0; k < m.obstacles_per_leg; ++k) {
-      const double frac = (k + 1.0) / (m.obstacles_per_leg + 1.0) + 0.1 * (uni(rng) - 0.5);
-      const double s_cross = frac * length;
-      double t_cross = t;
-      Vector2d p_cross = path.front(), tangent = Vector2d::UnitX();
-      for (const auto& smp : ref.samples()) {
-        if (smp.s_m >= s_cross) {
-          t_cross = smp.t_s;
-          p_cross = {smp.x_m, smp.y_m};
-          tangent = {std::cos(smp.yaw_rad), std::sin(smp.yaw_rad)};
-          break;
-        }
+    vehicle::ReferenceTrajectory ref;
+    std::vector<Vector2d> current_path;
+    // The tracked leg from the robot's position: smoothed, timed, and with pedestrians
+    // crossing it about when the robot gets there.
+    auto start_tracking = [&]() {
+      const vehicle::PlantState& s0 = plant.state();
+      const Vector2d p0(s0.pose.x_m, s0.pose.y_m);
+      std::vector<Vector2d> path = {p0};
+      if (maneuver.empty()) {
+        path.insert(path.end(), plan.points_m.begin(), plan.points_m.end());
+      } else {
+        const std::vector<Vector2d> rest = From(plan.points_m, s_entry);
+        path.insert(path.end(), rest.begin() + 1, rest.end());
       }
-      const Vector2d normal(-tangent.y(), tangent.x());
-      const double side = uni(rng) < 0.5 ? 1.0 : -1.0;
-      const Vector2d vel = -side * 0.6 * normal;
-      const Vector2d p0 = p_cross - kWalkerLife_s * vel;
-      walkers.push_back({p0, vel, t_cross, 0.3, p0, p0});
-    }
-    const double t_leg0 = t;
-    std::vector<Vector2d> current_path = path;
+      planning::SmootherOptions so;
+      so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / wheelbase;
+      so.clearance_m = body_r + m.margin_m + 0.1;
+      const planning::SmoothResult sr = smoother.Smooth(path, so);
+      if (sr.smoothed) path = sr.points_m;
+      lines.push_back({path, {30, 90, 220}, 2, leg_index == 0 ? "plan (improved A* + NLopt)" : ""});
+      ro.start_speed_mps = std::clamp(s0.v_mps, 0.0, m.speed_mps);
+      ref = ToTrajectory(planning::MakeReference(path, ro), t, fmt::format("leg{}", leg_index + 1));
+      const double length = ref.length_m();
+      event(
+          fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s",
+                      leg_index + 1, goals[leg_index].x(), goals[leg_index].y(), length,
+                      plan.summary.total_time_s * 1e3, ref.end_time_s() - t));
+      for (int k = 0; k < m.obstacles_per_leg; ++k) {
+        const double frac = (k + 1.0) / (m.obstacles_per_leg + 1.0) + 0.1 * (uni(rng) - 0.5);
+        const double s_cross = frac * length;
+        double t_cross = t;
+        Vector2d p_cross = path.front(), tangent = Vector2d::UnitX();
+        for (const auto& smp : ref.samples()) {
+          if (smp.s_m >= s_cross) {
+            t_cross = smp.t_s;
+            p_cross = {smp.x_m, smp.y_m};
+            tangent = {std::cos(smp.yaw_rad), std::sin(smp.yaw_rad)};
+            break;
+          }
+        }
+        const Vector2d normal(-tangent.y(), tangent.x());
+        const double side = uni(rng) < 0.5 ? 1.0 : -1.0;
+        const Vector2d vel = -side * 0.6 * normal;
+        const Vector2d w0 = p_cross - kWalkerLife_s * vel;
+        walkers.push_back({w0, vel, t_cross, 0.3, w0, w0});
+      }
+      current_path = path;
+    };
+    size_t stretch = 0;
+    bool tracking = maneuver.empty();
+    if (tracking) start_tracking();
     bool done = false, waiting = false;
     int hint = -1;
     while (!done) {
       const vehicle::PlantState& s = plant.state();
       const Vector2d p(s.pose.x_m, s.pose.y_m);
       // Local avoidance every 0.5 s (Eq. 8 detour), on the predicted walkers.
-      if (tick % 15 == 0 && !walkers.empty()) {
+      if (tracking && tick % 15 == 0 && !walkers.empty()) {
         std::vector<planning::MovingObstacle> obs;
         for (const Walker& w : walkers) {
           if (w.Present(t) && (w.position_m - p).norm() < 15.0)
@@ -357,7 +401,7 @@ MissionResult RunMission(const MissionSpec& m) {
         if (waiting && !av.blocked) {  // the way is clear again: go on along the path
           waiting = false;
           planning::ReferenceOptions rr = ro;
-          rr.start_speed_mps = std::min(s.v_mps, m.speed_mps);
+          rr.start_speed_mps = std::clamp(s.v_mps, 0.0, m.speed_mps);
           ref = ToTrajectory(
               planning::MakeReference(From(current_path, ArcLengthOf(current_path, p)), rr), t,
               ref.name());
@@ -368,7 +412,7 @@ MissionResult RunMission(const MissionSpec& m) {
           ++res.detours;
           current_path = av.path_m;
           planning::ReferenceOptions rr = ro;
-          rr.start_speed_mps = std::min(s.v_mps, m.speed_mps);
+          rr.start_speed_mps = std::clamp(s.v_mps, 0.0, m.speed_mps);
           ref = ToTrajectory(
               planning::MakeReference(From(current_path, ArcLengthOf(current_path, p)), rr), t,
               ref.name());
@@ -398,12 +442,28 @@ MissionResult RunMission(const MissionSpec& m) {
         meas.y_m += profile.feedback.position_sigma_m * gauss(rng);
         meas.yaw_rad += profile.feedback.yaw_sigma_rad * gauss(rng);
       }
-      const vehicle::TrackingCommand cmd = controller->Compute(ref, {t, meas});
-      if (cmd.source == vehicle::CommandSource::kOptimal) {
-        res.solve_us.push_back(cmd.solve_time_s * 1e6);
-      } else {
-        ++res.fallbacks;
-        if (res.fallbacks < 5) event("controller fallback: " + cmd.message);
+      vehicle::TrackingCommand cmd;
+      std::string source = "maneuver";
+      if (!tracking) {
+        const vehicle::PathFollower::Command fc = maneuver[stretch].Compute(meas, s.steer_rad);
+        cmd.v_mps = fc.v_mps;
+        cmd.steer_rad = fc.steer_rad;
+        if (fc.done && std::abs(s.v_mps) < 0.05 && ++stretch == maneuver.size()) {
+          tracking = true;  // on the route: the tracker takes over from here
+          controller->Reset();
+          start_tracking();
+          hint = -1;
+        }
+      }
+      if (tracking) {
+        cmd = controller->Compute(ref, {t, meas});
+        source = vehicle::ToString(cmd.source);
+        if (cmd.source == vehicle::CommandSource::kOptimal) {
+          res.solve_us.push_back(cmd.solve_time_s * 1e6);
+        } else {
+          ++res.fallbacks;
+          if (res.fallbacks < 5) event("controller fallback: " + cmd.message);
+        }
       }
       // Checks: the body disc (centre L/2 ahead of the rear axle) against the map and
       // the walkers.
@@ -427,15 +487,22 @@ MissionResult RunMission(const MissionSpec& m) {
       }
       res.min_clearance = std::min(res.min_clearance, clearance - body_r);
       res.min_obstacle = std::min(res.min_obstacle, obstacle - body_r);
-      const vehicle::PathProjection proj = ref.Project(p.x(), p.y(), hint);
-      hint = proj.segment;
-      xt2.push_back(proj.distance_m * proj.distance_m);
+      // Cross-track error of the tracked legs (not of the manoeuvres).
+      double crosstrack = maneuver.empty()
+                              ? 0.0
+                              : maneuver[std::min(stretch, maneuver.size() - 1)].CrossTrack(s.pose);
+      if (tracking) {
+        const vehicle::PathProjection proj = ref.Project(p.x(), p.y(), hint);
+        hint = proj.segment;
+        crosstrack = proj.distance_m;
+        xt2.push_back(crosstrack * crosstrack);
+      }
       ate2.push_back(std::pow(meas.x_m - p.x(), 2) + std::pow(meas.y_m - p.y(), 2));
       if (m.record)
         csv << t << ',' << leg + 1 << ',' << p.x() << ',' << p.y() << ',' << s.pose.yaw_rad << ','
-            << meas.x_m << ',' << meas.y_m << ',' << meas.yaw_rad << ',' << proj.distance_m << ','
+            << meas.x_m << ',' << meas.y_m << ',' << meas.yaw_rad << ',' << crosstrack << ','
             << clearance << ',' << obstacle << ',' << cmd.v_mps << ',' << cmd.steer_rad << ','
-            << vehicle::ToString(cmd.source) << ',' << cmd.solve_time_s * 1e6 << '\n';
+            << source << ',' << cmd.solve_time_s * 1e6 << '\n';
       auto stamped = [&](const vehicle::Pose2& q) {
         estimation::StampedPose sp;
         sp.t_s = t;
@@ -452,12 +519,12 @@ MissionResult RunMission(const MissionSpec& m) {
       t += control_dt;
       ++tick;
       const Vector2d q(plant.state().pose.x_m, plant.state().pose.y_m);
-      if ((q - goals[leg]).norm() < 0.5 && t >= ref.end_time_s() - 1.0) {
+      if (tracking && (q - goals[leg]).norm() < 0.5 && t >= ref.end_time_s() - 1.0) {
         ++res.reached;
         res.leg_times_s.push_back(t - t_leg0);
         done = true;
         event(fmt::format("goal {} reached ({:.2f} m from it)", leg + 1, (q - goals[leg]).norm()));
-      } else if ((!waiting && t > ref.end_time_s() + 15.0) || t - t_leg0 > 300.0) {
+      } else if ((tracking && !waiting && t > ref.end_time_s() + 15.0) || t - t_leg0 > 300.0) {
         done = true;
         event(fmt::format("goal {} NOT reached ({:.2f} m from it when the time ran out)", leg + 1,
                           (q - goals[leg]).norm()));
@@ -498,6 +565,10 @@ MissionSpec BaseSpec(const MissionArgs& a) {
     throw InputError("--speed must be in (0, max_speed_mps]");
   }
   m.speed_mps = a.speed_mps;
+  // The mission speed is a speed limit: the tracker may speed up by a quarter to catch
+  // up with its reference, not race round a loop at the vehicle's top speed.
+  m.controller.vehicle.max_speed_mps =
+      std::min(m.controller.vehicle.max_speed_mps, 1.25 * a.speed_mps);
   m.obstacles_per_leg = a.obstacles_per_leg;
   m.margin_m = a.margin_m;
   m.seed = a.seed;
@@ -637,7 +708,13 @@ int RunBenchNavigation(const BenchNavArgs& a) {
         prev = q;
       }
       m.face_first_plan = true;  // it cannot turn on the spot
-      const MissionResult r = RunMission(m);
+      MissionResult r;
+      try {
+        r = RunMission(m);
+      } catch (const std::exception& e) {  // a failed mission, reported, not the end of the run
+        r.goals = static_cast<int>(m.goals.size());
+        r.events.push_back(std::string("ERROR: ") + e.what());
+      }
       successes += r.success();
       collisions += (r.static_hits > 0) + (r.dynamic_hits > 0);
       reached += r.reached;
@@ -652,7 +729,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
         std::string why;
         for (const auto& e : r.events) {
           if (e.find("NOT") != std::string::npos || e.find("COLLISION") != std::string::npos ||
-              e.find("unreachable") != std::string::npos) {
+              e.find("ERROR") != std::string::npos || e.find("unreachable") != std::string::npos) {
             why += (why.empty() ? "" : "; ") + e;
           }
         }

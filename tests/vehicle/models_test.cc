@@ -129,5 +129,18 @@ TEST(DynamicBicycle, SlipGrowsWithSpeedAndSteering) {
   EXPECT_NEAR(fast.second, 1.5 * std::tan(0.2) / 0.65, 0.05 * 1.5 * std::tan(0.2) / 0.65);
 }
 
+// In reverse the tyres must still resist sliding: the steady turn is the kinematic one
+// (yaw rate v tan(delta) / L with v < 0), not a spin. (A sign error in the reverse slip
+// angles once made the equilibrium unstable: the truck spun on the spot backing up.)
+TEST(DynamicBicycle, ReversesStablyIntoTheKinematicTurn) {
+  for (double delta : {0.2, -0.4}) {
+    DynamicBicycle d({});
+    for (int step = 0; step < 300; ++step) d.Step(-1.0, delta, 1.0 / 30);  // 10 s
+    const double kinematic = -1.0 * std::tan(delta) / 0.65;
+    EXPECT_NEAR(d.yaw_rate_radps(), kinematic, 0.05 * std::abs(kinematic)) << delta;
+    EXPECT_LT(std::abs(d.side_slip_rad()), 0.3) << delta;
+  }
+}
+
 }  // namespace
 }  // namespace strnav::vehicle

@@ -86,8 +86,11 @@ void DynamicBicycle::Derivatives(const double s[5], double vx, double delta, dou
   const double w = std::clamp((std::abs(vx) - p_.kinematic_below_mps) / p_.kinematic_below_mps, 0.0,
                               1.0);  // 0: kinematic, 1: dynamic
   if (w > 0.0) {
-    const double af = delta - std::atan2(vy + lf * r, std::abs(vx)) * (vx >= 0 ? 1 : -1);
-    const double ar = -std::atan2(vy - lr * r, std::abs(vx)) * (vx >= 0 ? 1 : -1);
+    // Slip angles: the tyre's lateral velocity over its rolling speed |vx|. In reverse
+    // the wheel's heading relative to its direction of travel is -delta, and the lateral
+    // velocities keep their sign (a tyre resists sliding whichever way it rolls).
+    const double af = (vx >= 0 ? delta : -delta) - std::atan2(vy + lf * r, std::abs(vx));
+    const double ar = -std::atan2(vy - lr * r, std::abs(vx));
     const double ff = p_.cornering_stiffness_front_npr * af;
     const double fr = p_.cornering_stiffness_rear_npr * ar;
     dvy = (ff * std::cos(delta) + fr) / p_.mass_kg - vx * r;
