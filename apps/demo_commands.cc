@@ -74,18 +74,33 @@ struct DemoArgs : MissionArgs {
 // at t_cross.
 // It is on the scene for kWalkerLife_s either side of the planned crossing, walks at
 // constant velocity, and, like a person, waits while the robot is right in front of
-// it (it does not walk into a machine); the robot must avoid it otherwise.
+// it (it does not walk into a machine); when the robot stands still for a second it
+// walks round it. The robot must avoid it otherwise. `moving_mps` is its actual
+// velocity (zero while it waits): what the robot's tracker of obstacles sees.
 constexpr double kWalkerLife_s = 8.0;
 struct Walker {
   Vector2d position_m, velocity_mps;
   double t_cross_s = 0.0, radius_m = 0.3;
   Vector2d first_m, last_m;  // for the drawing
+  Vector2d moving_mps = Vector2d::Zero();
+  double robot_still_s = 0.0;
   bool Present(double t) const { return std::abs(t - t_cross_s) <= kWalkerLife_s; }
-  void Step(double t, double dt, const Vector2d& robot_centre, double robot_radius) {
+  void Step(double t, double dt, const Vector2d& robot_centre, double robot_radius,
+            double robot_speed) {
+    moving_mps.setZero();
     if (!Present(t)) return;
     const Vector2d d = robot_centre - position_m;
     const bool robot_ahead = d.norm() < radius_m + robot_radius + 0.6 && d.dot(velocity_mps) > 0.0;
-    if (!robot_ahead) position_m += dt * velocity_mps;
+    robot_still_s = std::abs(robot_speed) < 0.05 ? robot_still_s + dt : 0.0;
+    if (!robot_ahead) {
+      moving_mps = velocity_mps;
+    } else if (robot_still_s > 1.0) {  // walk round the robot, on the side it was heading
+      const Vector2d u = d.normalized();
+      Vector2d tangent(-u.y(), u.x());
+      if (tangent.dot(velocity_mps) < 0.0) tangent = -tangent;
+      moving_mps = velocity_mps.norm() * (tangent - 0.3 * u).normalized();
+    }
+    position_m += dt * moving_mps;
     last_m = position_m;
   }
 };
@@ -163,13 +178,12 @@ struct MissionSpec {
   uint64_t seed = 1;
   bool verbose = true;  ///< print events as they happen
   bool record = true;   ///< keep the CSV, the TUM poses and the drawing
-  /// Turn the start pose to face along the first leg's plan (random missions).
-  bool face_first_plan = false;
 };
 
 struct MissionResult {
   int goals = 0, reached = 0, static_hits = 0, dynamic_hits = 0, fallbacks = 0, detours = 0;
-  int waits = 0, maneuvers = 0;
+  int waits = 0, maneuvers = 0, protective_stops = 0;
+  int contacts = 0;  ///< collisions: episodes of contact (with the map or a pedestrian)
   double min_clearance = 1e9, min_obstacle = 1e9;
   double xt_rmse = 0.0, ate = 0.0, sim_time_s = 0.0, wall_s = 0.0;
   std::vector<double> solve_us, leg_times_s;
@@ -203,15 +217,7 @@ MissionResult RunMission(const MissionSpec& m) {
   const double control_dt = 1.0 / vc.control_rate_hz;
   const int steps_per_tick = 20;
   vehicle::Plant plant(profile.plant, m.controller.vehicle, control_dt / steps_per_tick);
-  vehicle::Pose2 start = m.start;
-  if (m.face_first_plan && !m.goals.empty()) {
-    const planning::PlanResult pr = planner.PlanWorld({start.x_m, start.y_m}, m.goals.front(), po);
-    if (pr.status == planning::PlanStatus::kSolved && pr.points_m.size() >= 2) {
-      const Vector2d d = pr.points_m[1] - pr.points_m[0];
-      start.yaw_rad = std::atan2(d.y(), d.x());
-    }
-  }
-  plant.Reset(start);
+  plant.Reset(m.start);
   controller->Reset();
   std::mt19937_64 rng(m.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -227,6 +233,7 @@ MissionResult RunMission(const MissionSpec& m) {
   std::vector<double> xt2, ate2;
   std::vector<planning::MapPolyline>& lines = res.lines;
   const std::vector<Vector2d>& goals = m.goals;
+  bool in_static_contact = false, in_dynamic_contact = false;
   double t = 0.0;
   int tick = 0;
   auto event = [&](const std::string& e) {
@@ -238,6 +245,10 @@ MissionResult RunMission(const MissionSpec& m) {
     return Vector2d(q.x_m, q.y_m) +
            0.5 * wheelbase * Vector2d(std::cos(q.yaw_rad), std::sin(q.yaw_rad));
   };
+  // Routes are smoothed to this share of the vehicle's maximum curvature: the realistic
+  // plant (longer wheelbase, steering offset, slip) turns wider than the model, and the
+  // tracker needs steering authority left to correct on the tightest turns.
+  constexpr double kCurvatureShare = 0.75;
   // The manoeuvre search keeps the body disc this far off the map's obstacles.
   constexpr double kManeuverClearance_m = 0.1;
   auto body_hits = [&](const vehicle::Pose2& q) {
@@ -247,7 +258,19 @@ MissionResult RunMission(const MissionSpec& m) {
   // steering offset leave the follower no authority on a full-lock arc.
   vehicle::AckermannParams maneuver_vehicle = vc.ackermann;
   maneuver_vehicle.max_steer_rad *= 0.85;
+  // A leg whose reference ends short of the goal (a wait or a detour left the robot
+  // off its route) is planned again from where the robot stands, up to kRetries times.
+  constexpr int kRetries = 2;
+  int retries = 0;
+  double leg_t_first = 0.0;
+  size_t last_leg = goals.size();
   for (size_t leg = 0; leg < goals.size(); ++leg) {
+    if (leg != last_leg) {
+      last_leg = leg;
+      retries = 0;
+      leg_t_first = t;
+    }
+    bool retry = false;
     const vehicle::PlantState& st = plant.state();
     const Vector2d pos(st.pose.x_m, st.pose.y_m);
     // Where the route may start: the robot's position, or, when tracking error left it
@@ -344,7 +367,7 @@ MissionResult RunMission(const MissionSpec& m) {
         path.insert(path.end(), rest.begin() + 1, rest.end());
       }
       planning::SmootherOptions so;
-      so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / wheelbase;
+      so.max_curvature_inv_m = kCurvatureShare * std::tan(vc.ackermann.max_steer_rad) / wheelbase;
       so.clearance_m = body_r + m.margin_m + 0.1;
       const planning::SmoothResult sr = smoother.Smooth(path, so);
       if (sr.smoothed) path = sr.points_m;
@@ -380,8 +403,24 @@ MissionResult RunMission(const MissionSpec& m) {
     size_t stretch = 0;
     bool tracking = maneuver.empty();
     if (tracking) start_tracking();
-    bool done = false, waiting = false;
+    bool done = false, waiting = false, guarding = false;
     int hint = -1;
+    // Stop on the spot and wait: the reference holds the current pose.
+    auto hold_here = [&]() {
+      const vehicle::Pose2& q = plant.state().pose;
+      waiting = true;
+      ++res.waits;
+      std::vector<vehicle::ReferenceState> hold(2);
+      hold[0].t_s = t;
+      hold[1].t_s = t + 1e3;
+      for (auto& h : hold) {
+        h.x_m = q.x_m;
+        h.y_m = q.y_m;
+        h.yaw_rad = q.yaw_rad;
+      }
+      ref = vehicle::ReferenceTrajectory(hold, ref.name());
+      hint = -1;
+    };
     while (!done) {
       const vehicle::PlantState& s = plant.state();
       const Vector2d p(s.pose.x_m, s.pose.y_m);
@@ -390,7 +429,7 @@ MissionResult RunMission(const MissionSpec& m) {
         std::vector<planning::MovingObstacle> obs;
         for (const Walker& w : walkers) {
           if (w.Present(t) && (w.position_m - p).norm() < 15.0)
-            obs.push_back({w.position_m, w.velocity_mps, w.radius_m});
+            obs.push_back({w.position_m, w.moving_mps, w.radius_m});
         }
         planning::AvoidanceOptions ao;
         ao.robot_radius_m = body_r;
@@ -421,18 +460,7 @@ MissionResult RunMission(const MissionSpec& m) {
           event(fmt::format("moving obstacle ahead: detour with offset {:+.1f} m", av.offset_m));
         } else if (av.blocked && !waiting) {
           // No detour clears it: stop on the spot and wait (re-checked every 0.5 s).
-          waiting = true;
-          ++res.waits;
-          std::vector<vehicle::ReferenceState> hold(2);
-          hold[0].t_s = t;
-          hold[1].t_s = t + 1e3;
-          for (auto& h : hold) {
-            h.x_m = s.pose.x_m;
-            h.y_m = s.pose.y_m;
-            h.yaw_rad = s.pose.yaw_rad;
-          }
-          ref = vehicle::ReferenceTrajectory(hold, ref.name());
-          hint = -1;
+          hold_here();
           event("moving obstacle ahead, no detour: stopping to wait (" + av.message + ")");
         }
       }
@@ -465,26 +493,49 @@ MissionResult RunMission(const MissionSpec& m) {
           if (res.fallbacks < 5) event("controller fallback: " + cmd.message);
         }
       }
+      // Protective stop (the safety field of a real robot's scanner): a pedestrian close
+      // in the direction of travel stops the robot, whatever the planner thinks.
+      const Vector2d centre = body_centre(s.pose);
+      const Vector2d travel = (cmd.v_mps >= 0.0 ? 1.0 : -1.0) *
+                              Vector2d(std::cos(s.pose.yaw_rad), std::sin(s.pose.yaw_rad));
+      bool guard = false;
+      for (const Walker& w : walkers) {
+        const Vector2d rel = w.position_m - centre;
+        const double gap = rel.norm() - w.radius_m - body_r;
+        guard =
+            guard || (w.Present(t) && gap < 0.3 + 0.8 * std::abs(s.v_mps) && rel.dot(travel) > 0.0);
+      }
+      if (guard) {
+        cmd.v_mps = 0.0;
+        if (!guarding) {
+          ++res.protective_stops;
+          event("protective stop: a pedestrian close ahead");
+        }
+        if (tracking && !waiting) hold_here();
+      }
+      guarding = guard;
       // Checks: the body disc (centre L/2 ahead of the rear axle) against the map and
       // the walkers.
-      const Vector2d centre = p + 0.5 * vc.ackermann.wheelbase_m *
-                                      Vector2d(std::cos(s.pose.yaw_rad), std::sin(s.pose.yaw_rad));
       const double clearance = smoother.Clearance(centre);
       double obstacle = 1e9;
       for (Walker& w : walkers) {
         if (w.Present(t))
           obstacle = std::min(obstacle, (w.position_m - centre).norm() - w.radius_m);
-        w.Step(t, control_dt, centre, body_r);
+        w.Step(t, control_dt, centre, body_r, s.v_mps);
       }
       if (clearance < body_r) {
         if (res.static_hits == 0)
           event(fmt::format("COLLISION with the map (clearance {:.2f} m)", clearance));
+        res.contacts += !in_static_contact;
         ++res.static_hits;
       }
       if (obstacle < body_r) {
         if (res.dynamic_hits == 0) event(fmt::format("COLLISION with a moving obstacle"));
+        res.contacts += !in_dynamic_contact;
         ++res.dynamic_hits;
       }
+      in_static_contact = clearance < body_r;
+      in_dynamic_contact = obstacle < body_r;
       res.min_clearance = std::min(res.min_clearance, clearance - body_r);
       res.min_obstacle = std::min(res.min_obstacle, obstacle - body_r);
       // Cross-track error of the tracked legs (not of the manoeuvres).
@@ -521,15 +572,24 @@ MissionResult RunMission(const MissionSpec& m) {
       const Vector2d q(plant.state().pose.x_m, plant.state().pose.y_m);
       if (tracking && (q - goals[leg]).norm() < 0.5 && t >= ref.end_time_s() - 1.0) {
         ++res.reached;
-        res.leg_times_s.push_back(t - t_leg0);
+        res.leg_times_s.push_back(t - leg_t_first);
         done = true;
         event(fmt::format("goal {} reached ({:.2f} m from it)", leg + 1, (q - goals[leg]).norm()));
+      } else if (tracking && !waiting && t > ref.end_time_s() + 3.0 &&
+                 std::abs(plant.state().v_mps) < 0.05 && retries < kRetries) {
+        done = retry = true;
+        ++retries;
+        event(
+            fmt::format("goal {} not reached at the end of its reference ({:.2f} m from it): "
+                        "planning again",
+                        leg + 1, (q - goals[leg]).norm()));
       } else if ((tracking && !waiting && t > ref.end_time_s() + 15.0) || t - t_leg0 > 300.0) {
         done = true;
         event(fmt::format("goal {} NOT reached ({:.2f} m from it when the time ran out)", leg + 1,
                           (q - goals[leg]).norm()));
       }
     }
+    if (retry) --leg;  // the same leg again (unsigned wrap-around at 0 is undone by ++leg)
   }
 
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -605,12 +665,13 @@ int RunDemo(const DemoArgs& a) {
   const MissionResult r = RunMission(m);
 
   nlohmann::json j;
-  j["goals"] = r.goals;
+  j["goals_total"] = r.goals;
   j["goals_reached"] = r.reached;
-  j["collisions"] = {{"map_ticks", r.static_hits}, {"moving_obstacle_ticks", r.dynamic_hits}};
+  j["collisions"] = r.contacts;
+  j["collision_ticks"] = {{"map", r.static_hits}, {"moving_obstacles", r.dynamic_hits}};
   j["min_clearance_m"] = r.min_clearance;
   j["min_obstacle_distance_m"] = r.min_obstacle;
-  j["crosstrack_rmse_m"] = r.xt_rmse;
+  j["rmse_crosstrack_m"] = r.xt_rmse;
   j["localization_ate_m"] = r.ate;
   j["localization"] = "profile feedback (true pose + noise); estimator not in the loop yet";
   j["solve_us"] = {
@@ -621,6 +682,8 @@ int RunDemo(const DemoArgs& a) {
   j["profile"] = profile.name;
   j["detours"] = r.detours;
   j["waits"] = r.waits;
+  j["maneuvers"] = r.maneuvers;
+  j["protective_stops"] = r.protective_stops;
   j["fallbacks"] = r.fallbacks;
   j["sim_time_s"] = r.sim_time_s;
   j["wall_s"] = r.wall_s;
@@ -655,6 +718,28 @@ struct BenchNavArgs : MissionArgs {
   std::string json;
 };
 
+// The B7 keys (BENCHMARKS.md) over a set of missions. Cross-track error and ATE: the
+// root mean square over the missions' RMSEs.
+nlohmann::json Summary(int missions, int successes, int collisions,
+                       const std::vector<double>& leg_times, const std::vector<double>& xts,
+                       const std::vector<double>& ates, double sim_s, double wall_s) {
+  auto rms = [](const std::vector<double>& v) {
+    double s2 = 0.0;
+    for (double x : v) s2 += x * x;
+    return v.empty() ? 0.0 : std::sqrt(s2 / static_cast<double>(v.size()));
+  };
+  return {{"missions", missions},
+          {"success_rate", missions > 0 ? static_cast<double>(successes) / missions : 0.0},
+          {"collisions", collisions},
+          {"mean_time_to_goal_s", Mean(leg_times)},
+          {"median_time_to_goal_s", Percentile(leg_times, 0.5)},
+          {"rmse_crosstrack_m", rms(xts)},
+          {"localization_ate_m", rms(ates)},
+          {"sim_time_s", sim_s},
+          {"wall_s", wall_s},
+          {"realtime_factor", wall_s > 0.0 ? sim_s / wall_s : 0.0}};
+}
+
 int RunBenchNavigation(const BenchNavArgs& a) {
   const MissionSpec base = BaseSpec(a);
   const vehicle::VehicleConfig& vc = base.vehicle;
@@ -667,6 +752,11 @@ int RunBenchNavigation(const BenchNavArgs& a) {
   out["controller"] = cc.controller;
   out["profile"] = profile.name;
   bool all_ok = true;
+  struct {
+    int missions = 0, successes = 0, collisions = 0;
+    std::vector<double> leg_times, xts, ates;
+    double sim = 0.0, wall = 0.0;
+  } all;
   fmt::print("{:<14} {:>8} {:>9} {:>10} {:>11} {:>10} {:>9} {:>8} {:>9}\n", "map", "missions",
              "success", "collisions", "goal_time_s", "xtrack_m", "ate_m", "detours", "realtime");
   for (const std::string& map_path : a.maps) {
@@ -679,10 +769,13 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     std::mt19937_64 rng(a.seed);
     std::uniform_int_distribution<size_t> pick(0, region.size() - 1);
     std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
+    // Coordinates rounded to what the failure report prints (mm, and 1e-6 rad for the
+    // heading), so that its `strnav demo` command reproduces the mission exactly.
+    auto snap = [](double v, double per_unit) { return std::round(v * per_unit) / per_unit; };
     auto world = [&](const planning::CellIndex& c) {
       Vector2d p;
       inflated.CellToWorld(c, &p.x(), &p.y());
-      return p;
+      return Vector2d(snap(p.x(), 1e3), snap(p.y(), 1e3));
     };
     int successes = 0, collisions = 0, reached = 0, goals = 0;
     std::vector<double> leg_times, xts, ates;
@@ -698,7 +791,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
       m.verbose = false;
       m.record = false;
       Vector2d prev = world(region[pick(rng)]);
-      m.start = {prev.x(), prev.y(), yaw(rng)};
+      m.start = {prev.x(), prev.y(), snap(yaw(rng), 1e6)};
       for (int g = 0; g < a.goals_per_mission; ++g) {
         Vector2d q = prev;
         for (int tries = 0; tries < 1000 && (q - prev).norm() < 8.0; ++tries) {
@@ -707,7 +800,6 @@ int RunBenchNavigation(const BenchNavArgs& a) {
         m.goals.push_back(q);
         prev = q;
       }
-      m.face_first_plan = true;  // it cannot turn on the spot
       MissionResult r;
       try {
         r = RunMission(m);
@@ -734,36 +826,39 @@ int RunBenchNavigation(const BenchNavArgs& a) {
           }
         }
         std::string goals_arg;
-        for (const Vector2d& g : m.goals) goals_arg += fmt::format(" {:.2f},{:.2f}", g.x(), g.y());
+        for (const Vector2d& g : m.goals) goals_arg += fmt::format(" {:.3f},{:.3f}", g.x(), g.y());
         failures.push_back(fmt::format(
             "mission {}: {} (reproduce: strnav demo --map {} --start "
-            "{:.2f},{:.2f},{:.3f} --goals{} --seed {})",
+            "{:.3f},{:.3f},{:.6f} --goals{} --seed {})",
             k, why, map_path, m.start.x_m, m.start.y_m, m.start.yaw_rad, goals_arg, m.seed));
       }
     }
-    const double rate = static_cast<double>(successes) / a.missions;
     all_ok = all_ok && successes == a.missions;
-    nlohmann::json j = {
-        {"map", map_path},
-        {"missions", a.missions},
-        {"success_rate", rate},
-        {"goals_reached", reached},
-        {"goals", goals},
-        {"missions_with_collisions", collisions},
-        {"time_to_goal_s", {{"mean", Mean(leg_times)}, {"median", Percentile(leg_times, 0.5)}}},
-        {"crosstrack_rmse_m", Mean(xts)},
-        {"localization_ate_m", Mean(ates)},
-        {"detours", detours},
-        {"sim_time_s", sim},
-        {"wall_s", wall},
-        {"realtime_factor", sim / wall},
-        {"failures", failures}};
-    out["maps"].push_back(j);
-    fmt::print("{:<14} {:>8} {:>8.1f}% {:>10} {:>11.1f} {:>10.3f} {:>9.3f} {:>8} {:>8.0f}x\n",
-               fs::path(map_path).stem().string(), a.missions, 100.0 * rate, collisions,
-               Mean(leg_times), Mean(xts), Mean(ates), detours, sim / wall);
+    const std::string name = fs::path(map_path).stem().string();
+    nlohmann::json j = Summary(a.missions, successes, collisions, leg_times, xts, ates, sim, wall);
+    j["map"] = map_path;
+    j["goals"] = goals;
+    j["goals_reached"] = reached;
+    j["detours"] = detours;
+    j["failures"] = failures;
+    out["maps"][name] = j;
+    fmt::print("{:<14} {:>8} {:>8.1f}% {:>10} {:>11.1f} {:>10.3f} {:>9.3f} {:>8} {:>8.0f}x\n", name,
+               a.missions, 100.0 * j["success_rate"].get<double>(), collisions, Mean(leg_times),
+               j["rmse_crosstrack_m"].get<double>(), j["localization_ate_m"].get<double>(), detours,
+               sim / wall);
     for (const auto& f : failures) fmt::print("  {}\n", f);
+    all.missions += a.missions;
+    all.successes += successes;
+    all.collisions += collisions;
+    all.leg_times.insert(all.leg_times.end(), leg_times.begin(), leg_times.end());
+    all.xts.insert(all.xts.end(), xts.begin(), xts.end());
+    all.ates.insert(all.ates.end(), ates.begin(), ates.end());
+    all.sim += sim;
+    all.wall += wall;
   }
+  const nlohmann::json total = Summary(all.missions, all.successes, all.collisions, all.leg_times,
+                                       all.xts, all.ates, all.sim, all.wall);
+  for (auto it = total.begin(); it != total.end(); ++it) out[it.key()] = it.value();
   if (!a.json.empty()) {
     WriteJsonAtomic(a.json, out);
     fmt::print("wrote {}\n", a.json);

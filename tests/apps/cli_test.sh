@@ -122,18 +122,22 @@ if command -v python3 >/dev/null; then
 python3 - "$tmp/demo/summary.json" <<'PY' || fail=1
 import json, sys
 j = json.load(open(sys.argv[1]))
-assert j["goals_reached"] == j["goals"] == 4, j["goals_reached"]
-assert j["collisions"] == {"map_ticks": 0, "moving_obstacle_ticks": 0}, j["collisions"]
+assert j["goals_reached"] == j["goals_total"] == 4, j["goals_reached"]
+assert j["collisions"] == 0, j["collisions"]
+assert j["collision_ticks"] == {"map": 0, "moving_obstacles": 0}, j["collision_ticks"]
 assert j["detours"] >= 1, "no pedestrian was avoided"
-assert j["crosstrack_rmse_m"] < 0.5, j["crosstrack_rmse_m"]
-print("ok: demo summary", j["goals_reached"], j["crosstrack_rmse_m"])
+assert j["rmse_crosstrack_m"] < 0.5, j["rmse_crosstrack_m"]
+for k in ("localization_ate_m", "solve_us", "realtime_factor"):
+    assert k in j, k
+print("ok: demo summary", j["goals_reached"], j["rmse_crosstrack_m"])
 PY
 else
   echo "skip: no python3 to read the demo summary"
 fi
 # Random missions: a tiny run prints the table and writes the JSON keys.
 "$strnav" bench navigation --missions 2 --goals 1 --json "$tmp/nav.json" > "$tmp/nav.txt" 2>&1
-for key in '"success_rate"' '"missions_with_collisions"' '"realtime_factor"' '"time_to_goal_s"'; do
+for key in '"missions"' '"success_rate"' '"collisions"' '"mean_time_to_goal_s"' \
+    '"rmse_crosstrack_m"' '"localization_ate_m"' '"realtime_factor"' '"maps"'; do
   grep -q "$key" "$tmp/nav.json" || { echo "FAIL: bench navigation JSON lacks $key"; fail=1; }
 done
 expect 2 "missions" -- "$strnav" bench navigation --missions 0
