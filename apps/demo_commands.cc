@@ -13,6 +13,7 @@
 
 #include "output.h"
 #include "stats.h"
+#include "strnav/estimation/localizer.h"
 #include "strnav/estimation/tum_io.h"
 #include "strnav/planning/avoidance.h"
 #include "strnav/planning/grid_planner.h"
@@ -20,10 +21,12 @@
 #include "strnav/planning/maneuver.h"
 #include "strnav/planning/map_render.h"
 #include "strnav/planning/queries.h"
+#include "strnav/planning/scene_from_grid.h"
 #include "strnav/planning/smoothing.h"
 #include "strnav/vehicle/path_follower.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/reference.h"
+#include "strnav/vehicle/simulator.h"
 #include "strnav/vehicle/tracking.h"
 #include "track_commands.h"
 
@@ -42,6 +45,7 @@ struct MissionArgs {
   double speed_mps = 1.0;
   int obstacles_per_leg = 1;
   double margin_m = 0.3;  // planned clearance beyond D_s (tracking error, off-tracking)
+  std::string localization = "estimator";
   uint64_t seed = 1;
 };
 
@@ -60,6 +64,11 @@ void AddMissionOptions(CLI::App* c, MissionArgs* a) {
   c->add_option("--margin", a->margin_m, "Planned clearance beyond the half-width D_s (m)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--localization", a->localization,
+                "estimator (EKF + scan-to-map on the simulated sensors) | feedback (the "
+                "profile's noisy true pose)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"estimator", "feedback"}));
   c->add_option("--seed", a->seed, "Seed (noise, pedestrians, missions)")->capture_default_str();
 }
 
@@ -162,6 +171,26 @@ std::vector<Vector2d> From(const std::vector<Vector2d>& path, double s0) {
   return out;
 }
 
+// What the controller and the planner take for the robot's pose.
+enum class Localization {
+  kEstimator,  ///< the dual-layer localizer on the simulated sensors
+  kFeedback,   ///< the profile's feedback: the true pose with its noise
+};
+
+// The robot's sensors in the missions: wheel encoders (50 Hz), an IMU (200 Hz) and a
+// 2D LiDAR (10 Hz, 360 degrees at 1 degree, 20 m, 1 cm noise) on the roof.
+vehicle::SensorSuite MissionSensors() {
+  vehicle::SensorSuite s;
+  s.encoders.enabled = true;
+  s.imu.enabled = true;
+  s.lidar_2d.enabled = true;
+  s.lidar_2d.rate_hz = 10.0;
+  s.lidar_2d.mount.x_m = 0.3;
+  s.lidar_2d.mount.z_m = 0.5;
+  s.lidar_2d.max_range_m = 20.0;
+  return s;
+}
+
 // One mission: the inputs (maps and the controller are shared, not copied).
 struct MissionSpec {
   const planning::OccupancyGrid* raw = nullptr;
@@ -176,13 +205,16 @@ struct MissionSpec {
   int obstacles_per_leg = 1;
   double margin_m = 0.3;  ///< the grid is inflated by D_s + this
   uint64_t seed = 1;
-  bool verbose = true;  ///< print events as they happen
-  bool record = true;   ///< keep the CSV, the TUM poses and the drawing
+  Localization localization = Localization::kEstimator;
+  estimation::MapMatcher matcher;  ///< the map layer (empty: odometry only)
+  bool verbose = true;             ///< print events as they happen
+  bool record = true;              ///< keep the CSV, the TUM poses and the drawing
 };
 
 struct MissionResult {
   int goals = 0, reached = 0, static_hits = 0, dynamic_hits = 0, fallbacks = 0, detours = 0;
   int waits = 0, maneuvers = 0, protective_stops = 0;
+  int localization_losses = 0;
   int contacts = 0;  ///< collisions: episodes of contact (with the map or a pedestrian)
   double min_clearance = 1e9, min_obstacle = 1e9;
   double xt_rmse = 0.0, ate = 0.0, sim_time_s = 0.0, wall_s = 0.0;
@@ -216,8 +248,47 @@ MissionResult RunMission(const MissionSpec& m) {
 
   const double control_dt = 1.0 / vc.control_rate_hz;
   const int steps_per_tick = 20;
-  vehicle::Plant plant(profile.plant, m.controller.vehicle, control_dt / steps_per_tick);
-  plant.Reset(m.start);
+  // The simulator: the profile's plant at 600 Hz, the map's occupied cells as 2 m
+  // columns for the LiDAR, wheel encoders, an IMU and a 2D LiDAR.
+  vehicle::SimulatorConfig sc;
+  sc.rate_hz = steps_per_tick / control_dt;
+  sc.profile = profile;
+  sc.nominal = m.controller.vehicle;
+  sc.sensors = MissionSensors();
+  vehicle::Scene scene;
+  planning::AddGridToScene(*m.raw, 2.0, &scene);
+  vehicle::Simulator sim(sc, std::move(scene), m.seed);
+  sim.Reset(m.start);
+  // The localization the controller and the planner see: the dual-layer estimator on
+  // the simulated sensors, or (MissionSpec::localization == kFeedback) the profile's
+  // feedback pose (the truth with its noise).
+  const vehicle::Mount& lidar_mount = sc.sensors.lidar_2d.mount;
+  const opt::SE2 T_base_laser(lidar_mount.x_m, lidar_mount.y_m, lidar_mount.yaw_rad);
+  estimation::DualLayerLocalizer localizer(opt::SE2(m.start.x_m, m.start.y_m, m.start.yaw_rad),
+                                           m.matcher);
+  struct Listener : vehicle::SimulatorListener {
+    estimation::DualLayerLocalizer* loc = nullptr;
+    opt::SE2 T_base_laser;
+    int scans = 0, usable = 0;
+    void OnEncoders(const vehicle::EncoderMsg&, const vehicle::OdometryMsg& o) override {
+      loc->AddOdometry(o.t_s, o.v_mps, o.yaw_rate_radps);
+    }
+    void OnImu(const vehicle::ImuMsg& imu) override { loc->AddImu(imu.t_s, imu.gyro_radps.z()); }
+    void OnScan(const vehicle::ScanMsg& scan) override {
+      const auto r = loc->AddScan(scan, T_base_laser);
+      scans += r.has_value();
+      usable += r && r->usable;
+    }
+  } listener;
+  listener.loc = &localizer;
+  listener.T_base_laser = T_base_laser;
+  const bool estimated = m.localization == Localization::kEstimator;
+  if (estimated) sim.set_listener(&listener);
+  struct PlantView {  // the mission reads the true state and steps through the simulator
+    vehicle::Simulator* sim;
+    const vehicle::PlantState& state() const { return sim->state(); }
+    void Step(double v, double delta) { sim->Step(v, delta); }
+  } plant{&sim};
   controller->Reset();
   std::mt19937_64 rng(m.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -233,6 +304,8 @@ MissionResult RunMission(const MissionSpec& m) {
   std::vector<double> xt2, ate2;
   std::vector<planning::MapPolyline>& lines = res.lines;
   const std::vector<Vector2d>& goals = m.goals;
+  double last_meas_yaw = m.start.yaw_rad;
+  estimation::LocalizationStatus last_status = estimation::LocalizationStatus::kTracking;
   bool in_static_contact = false, in_dynamic_contact = false;
   double t = 0.0;
   int tick = 0;
@@ -465,11 +538,21 @@ MissionResult RunMission(const MissionSpec& m) {
         }
       }
       vehicle::Pose2 meas = s.pose;
-      if (noisy) {
+      if (estimated) {
+        localizer.Update(t);
+        const opt::SE2 T = localizer.T_map_base();
+        meas = {T.x(), T.y(), last_meas_yaw + std::remainder(T.angle() - last_meas_yaw, 2 * M_PI)};
+        if (localizer.status() != last_status) {
+          last_status = localizer.status();
+          event(fmt::format("localization {}", estimation::ToString(last_status)));
+          if (last_status == estimation::LocalizationStatus::kLost) ++res.localization_losses;
+        }
+      } else if (noisy) {
         meas.x_m += profile.feedback.position_sigma_m * gauss(rng);
         meas.y_m += profile.feedback.position_sigma_m * gauss(rng);
         meas.yaw_rad += profile.feedback.yaw_sigma_rad * gauss(rng);
       }
+      last_meas_yaw = meas.yaw_rad;
       vehicle::TrackingCommand cmd;
       std::string source = "maneuver";
       if (!tracking) {
@@ -492,6 +575,11 @@ MissionResult RunMission(const MissionSpec& m) {
           ++res.fallbacks;
           if (res.fallbacks < 5) event("controller fallback: " + cmd.message);
         }
+      }
+      // Lost localization: stop where it stands (and wait for the map layer to recover).
+      if (estimated && localizer.status() == estimation::LocalizationStatus::kLost) {
+        cmd.v_mps = 0.0;
+        if (tracking && !waiting) hold_here();
       }
       // Protective stop (the safety field of a real robot's scanner): a pedestrian close
       // in the direction of travel stops the robot, whatever the planner thinks.
@@ -607,6 +695,13 @@ MissionResult RunMission(const MissionSpec& m) {
   return res;
 }
 
+std::string LocalizationLabel(const MissionSpec& m) {
+  if (m.localization == Localization::kFeedback)
+    return "the profile's feedback (true pose + noise)";
+  return m.matcher ? "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map"
+                   : "EKF (wheel odometry + IMU) only: no map layer";
+}
+
 // The mission's inputs that do not depend on the map: vehicle, profile, controller.
 MissionSpec BaseSpec(const MissionArgs& a) {
   MissionSpec m;
@@ -631,6 +726,8 @@ MissionSpec BaseSpec(const MissionArgs& a) {
       std::min(m.controller.vehicle.max_speed_mps, 1.25 * a.speed_mps);
   m.obstacles_per_leg = a.obstacles_per_leg;
   m.margin_m = a.margin_m;
+  m.localization =
+      a.localization == "feedback" ? Localization::kFeedback : Localization::kEstimator;
   m.seed = a.seed;
   return m;
 }
@@ -659,9 +756,7 @@ int RunDemo(const DemoArgs& a) {
   fs::create_directories(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
              m.goals.size(), a.map, profile.name, m.controller.controller, a.speed_mps, a.seed);
-  fmt::print(
-      "  localization: the profile's feedback (true pose + noise); the EKF + scan-to-map\n"
-      "  estimator is not in the loop yet\n");
+  fmt::print("  localization: {}\n", LocalizationLabel(m));
   const MissionResult r = RunMission(m);
 
   nlohmann::json j;
@@ -673,7 +768,8 @@ int RunDemo(const DemoArgs& a) {
   j["min_obstacle_distance_m"] = r.min_obstacle;
   j["rmse_crosstrack_m"] = r.xt_rmse;
   j["localization_ate_m"] = r.ate;
-  j["localization"] = "profile feedback (true pose + noise); estimator not in the loop yet";
+  j["localization"] = LocalizationLabel(m);
+  j["localization_losses"] = r.localization_losses;
   j["solve_us"] = {
       {"median", Percentile(r.solve_us, 0.5)},
       {"p99", Percentile(r.solve_us, 0.99)},

@@ -1,0 +1,103 @@
+// Dual-layer localization (the paper's Section III-D) for a planar robot, online:
+//
+//   local layer  the EKF (ekf.h, 2D mode) in the odom frame at the sensors' rates:
+//                wheel odometry (forward speed, yaw rate, and the non-holonomic
+//                constraint v_y = 0 as a pseudo-measurement) and the IMU's yaw rate;
+//                smooth and continuous, drifting;
+//   map layer    every map_period_s, a scan (deskewed with the EKF's twist) matched
+//                against the map by a MapMatcher (scan-to-map, e.g. Ceres on a distance
+//                field), from the prediction T_map_odom T_odom_base; an accepted match
+//                gives the correction
+//                   T_map_odom = T_map_base(match) T_odom_base^-1,
+//                and the pose for the planner and the controller is
+//                   T_map_base = T_map_odom T_odom_base.
+//
+// The map layer's matcher is a function, so any registration (or a GPS, or a test's
+// oracle) can stand in. When no usable match came for lost_after_s the localizer
+// reports itself lost (the robot must stop: its pose is then dead reckoning only).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strnav/estimation/ekf.h"
+#include "strnav/optimization/se2.h"
+#include "strnav/vehicle/sensors.h"
+
+namespace strnav::estimation {
+
+/// One map-layer registration: the scan's pose in the map, or why not.
+struct MapMatch {
+  bool usable = false;
+  opt::SE2 T_map_scan;  ///< the pose of the scan's frame in the map (when usable)
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double inlier_fraction = 0.0;
+  std::string status;  ///< the matcher's status name
+};
+/// points: the scan's returns in its own frame; prediction: that frame's pose in the map.
+using MapMatcher =
+    std::function<MapMatch(const std::vector<Eigen::Vector2d>& points, const opt::SE2& prediction)>;
+
+struct LocalizerOptions {
+  double odom_speed_sigma_mps = 0.05;
+  double odom_yaw_rate_sigma_radps = 0.05;
+  double nonholonomic_sigma_mps = 0.02;  ///< the v_y = 0 pseudo-measurement
+  double imu_yaw_rate_sigma_radps = 0.01;
+  double map_period_s = 0.2;  ///< the map layer matches a scan at most this often
+  double lost_after_s = 3.0;  ///< no usable match for this long: lost
+  double min_range_m = 0.1, max_range_m = 25.0;
+  int beam_stride = 1;  ///< use every k-th beam
+};
+/// Throws std::invalid_argument naming the field for options out of range.
+void ValidateLocalizerOptions(const LocalizerOptions& o);
+
+enum class LocalizationStatus {
+  kTracking,  ///< a usable match within lost_after_s
+  kLost,      ///< none for lost_after_s (dead reckoning only)
+};
+const char* ToString(LocalizationStatus s);
+
+class DualLayerLocalizer {
+ public:
+  /// `T_map_base0`: the initial pose (the odom frame starts there). `matcher` may be
+  /// empty: then the map layer never runs (odometry only; never reported lost).
+  DualLayerLocalizer(const opt::SE2& T_map_base0, MapMatcher matcher,
+                     const LocalizerOptions& options = {});
+
+  /// Wheel odometry twist at t_s: forward speed and yaw rate of the base.
+  void AddOdometry(double t_s, double v_mps, double yaw_rate_radps);
+  /// Gyro yaw rate at t_s (in the base frame: the mount's rotation already applied).
+  void AddImu(double t_s, double yaw_rate_radps);
+  /// A planar scan (ScanMsg: beam i at angle_min + i increment, measured at t_s + i
+  /// time_increment) from a laser at T_base_laser. Runs the map layer when its period
+  /// is due and returns its result; std::nullopt when it did not run. Non-finite or
+  /// out-of-range returns are dropped.
+  std::optional<MapMatch> AddScan(const vehicle::ScanMsg& scan, const opt::SE2& T_base_laser);
+  /// Declares the localizer lost when no usable match came for lost_after_s by t_s.
+  void Update(double t_s);
+
+  opt::SE2 T_odom_base() const;
+  const opt::SE2& T_map_odom() const { return T_map_odom_; }
+  opt::SE2 T_map_base() const { return T_map_odom_ * T_odom_base(); }
+  LocalizationStatus status() const { return status_; }
+  double last_match_time_s() const { return last_match_s_; }
+  int matches() const { return matches_; }
+  int rejected() const { return rejected_; }
+  const Ekf& ekf() const { return ekf_; }
+
+ private:
+  LocalizerOptions o_;
+  MapMatcher matcher_;
+  Ekf ekf_;
+  opt::SE2 T_map_odom_;
+  LocalizationStatus status_ = LocalizationStatus::kTracking;
+  double last_match_s_ = 0.0, last_attempt_s_ = -1e18;
+  int matches_ = 0, rejected_ = 0;
+  std::vector<Eigen::Vector2d> points_;
+};
+
+}  // namespace strnav::estimation

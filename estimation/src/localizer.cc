@@ -1,0 +1,133 @@
+#include "strnav/estimation/localizer.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace strnav::estimation {
+namespace {
+
+EkfOptions LocalEkfOptions() {
+  EkfOptions o;
+  o.two_d_mode = true;
+  // Process noise per second, robot_localization's defaults for the planar variables.
+  o.process_noise = EkfMatrix::Identity() * 1e-3;
+  o.process_noise(kX, kX) = o.process_noise(kY, kY) = 0.05;
+  o.process_noise(kYaw, kYaw) = 0.06;
+  o.process_noise(kVx, kVx) = o.process_noise(kVy, kVy) = 0.025;
+  o.process_noise(kVyaw, kVyaw) = 0.02;
+  o.process_noise(kAx, kAx) = o.process_noise(kAy, kAy) = 0.01;
+  o.initial_covariance = EkfMatrix::Identity() * 1e-9;
+  return o;
+}
+
+}  // namespace
+
+void ValidateLocalizerOptions(const LocalizerOptions& o) {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(fmt::format("localizer option {} must be > 0 (got {})", name, v));
+  };
+  positive(o.odom_speed_sigma_mps, "odom_speed_sigma_mps");
+  positive(o.odom_yaw_rate_sigma_radps, "odom_yaw_rate_sigma_radps");
+  positive(o.nonholonomic_sigma_mps, "nonholonomic_sigma_mps");
+  positive(o.imu_yaw_rate_sigma_radps, "imu_yaw_rate_sigma_radps");
+  positive(o.map_period_s, "map_period_s");
+  positive(o.lost_after_s, "lost_after_s");
+  positive(o.max_range_m, "max_range_m");
+  if (!(o.min_range_m >= 0.0) || !(o.min_range_m < o.max_range_m))
+    throw std::invalid_argument("localizer option min_range_m must be in [0, max_range_m)");
+  if (o.beam_stride < 1)
+    throw std::invalid_argument(
+        fmt::format("localizer option beam_stride must be >= 1 (got {})", o.beam_stride));
+}
+
+const char* ToString(LocalizationStatus s) {
+  switch (s) {
+    case LocalizationStatus::kTracking:
+      return "tracking";
+    case LocalizationStatus::kLost:
+      return "lost";
+  }
+  return "?";
+}
+
+DualLayerLocalizer::DualLayerLocalizer(const opt::SE2& T_map_base0, MapMatcher matcher,
+                                       const LocalizerOptions& options)
+    : o_(options), matcher_(std::move(matcher)), ekf_(LocalEkfOptions()), T_map_odom_(T_map_base0) {
+  ValidateLocalizerOptions(o_);
+}
+
+opt::SE2 DualLayerLocalizer::T_odom_base() const {
+  const EkfVector& x = ekf_.state();
+  return opt::SE2(x(kX), x(kY), x(kYaw));
+}
+
+void DualLayerLocalizer::AddOdometry(double t_s, double v_mps, double yaw_rate_radps) {
+  if (!std::isfinite(t_s) || !std::isfinite(v_mps) || !std::isfinite(yaw_rate_radps)) return;
+  EkfMeasurement m;
+  m.t_s = t_s;
+  m.mask[kVx] = m.mask[kVy] = m.mask[kVyaw] = true;
+  m.z(kVx) = v_mps;
+  m.z(kVy) = 0.0;  // non-holonomic: the rear axle does not slide sideways
+  m.z(kVyaw) = yaw_rate_radps;
+  m.R(kVx, kVx) = o_.odom_speed_sigma_mps * o_.odom_speed_sigma_mps;
+  m.R(kVy, kVy) = o_.nonholonomic_sigma_mps * o_.nonholonomic_sigma_mps;
+  m.R(kVyaw, kVyaw) = o_.odom_yaw_rate_sigma_radps * o_.odom_yaw_rate_sigma_radps;
+  ekf_.Process(m);
+}
+
+void DualLayerLocalizer::AddImu(double t_s, double yaw_rate_radps) {
+  if (!std::isfinite(t_s) || !std::isfinite(yaw_rate_radps)) return;
+  EkfMeasurement m;
+  m.t_s = t_s;
+  m.mask[kVyaw] = true;
+  m.z(kVyaw) = yaw_rate_radps;
+  m.R(kVyaw, kVyaw) = o_.imu_yaw_rate_sigma_radps * o_.imu_yaw_rate_sigma_radps;
+  m.sensor = 1;
+  ekf_.Process(m);
+}
+
+void DualLayerLocalizer::Update(double t_s) {
+  if (matcher_ && t_s - last_match_s_ > o_.lost_after_s) status_ = LocalizationStatus::kLost;
+}
+
+std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan,
+                                                    const opt::SE2& T_base_laser) {
+  const double t_ref = ekf_.initialized() ? ekf_.time_s() : scan.t_s;
+  if (!matcher_ || !std::isfinite(scan.t_s) || t_ref - last_attempt_s_ < o_.map_period_s - 1e-9) {
+    return std::nullopt;
+  }
+  last_attempt_s_ = t_ref;
+  // Deskew (constant twist over the sweep): beam i, measured at t_i, is moved into the
+  // base frame at t_ref, T_ref_i = Exp((t_i - t_ref) [v_x, v_y, w]).
+  const EkfVector& x = ekf_.state();
+  const opt::SE2::Tangent twist(x(kVx), x(kVy), x(kVyaw));
+  points_.clear();
+  for (size_t i = 0; i < scan.ranges_m.size(); i += static_cast<size_t>(o_.beam_stride)) {
+    const double r = scan.ranges_m[i];
+    if (!std::isfinite(r) || r < o_.min_range_m || r > o_.max_range_m || r < scan.range_min_m ||
+        r >= scan.range_max_m) {
+      continue;
+    }
+    const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
+    const double t_i = scan.t_s + static_cast<double>(i) * scan.time_increment_s;
+    const opt::SE2 T_ref_i = opt::SE2::Exp((t_i - t_ref) * twist);
+    points_.push_back(T_ref_i * (T_base_laser * Eigen::Vector2d(r * std::cos(a), r * std::sin(a))));
+  }
+  const opt::SE2 T_odom_base_ref = T_odom_base();
+  MapMatch match = matcher_(points_, T_map_odom_ * T_odom_base_ref);
+  if (match.usable) {
+    T_map_odom_ = match.T_map_scan * T_odom_base_ref.Inverse();
+    last_match_s_ = t_ref;
+    status_ = LocalizationStatus::kTracking;
+    ++matches_;
+  } else {
+    ++rejected_;
+  }
+  Update(t_ref);
+  return match;
+}
+
+}  // namespace strnav::estimation

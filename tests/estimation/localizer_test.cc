@@ -1,0 +1,142 @@
+#include "strnav/estimation/localizer.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace strnav::estimation {
+namespace {
+
+// The robot drives a circle (v = 1 m/s, w = 0.2 rad/s) from the origin; wheel odometry
+// at 50 Hz with a yaw-rate bias, the IMU at 200 Hz exact; a scan every 0.1 s.
+struct Drive {
+  double v = 1.0, w = 0.2;
+  opt::SE2 Truth(double t) const {
+    return opt::SE2(v / w * std::sin(w * t), v / w * (1 - std::cos(w * t)), w * t);
+  }
+};
+
+vehicle::ScanMsg EmptyScan(double t) {
+  vehicle::ScanMsg s;
+  s.t_s = t;
+  s.range_min_m = 0.1;
+  s.range_max_m = 30.0;
+  return s;
+}
+
+// Runs 30 s with the given matcher; returns the final position error (m).
+double FinalError(const MapMatcher& matcher) {
+  const Drive d;
+  DualLayerLocalizer loc(opt::SE2(), matcher);
+  for (int k = 0; k <= 6000; ++k) {  // 200 Hz ticks
+    const double t = k / 200.0;
+    if (k % 4 == 0) loc.AddOdometry(t, d.v, d.w + 0.05);  // a biased odometry yaw rate
+    loc.AddImu(t, d.w);
+    if (k % 20 == 0) loc.AddScan(EmptyScan(t), opt::SE2());
+  }
+  return (loc.T_map_base().translation() - d.Truth(30.0).translation()).norm();
+}
+
+TEST(Localizer, OdometryAndImuFusedInTheOdomFrame) {
+  // Without a map layer the EKF weighs the gyro (sigma 0.01) against the biased
+  // odometry yaw rate (0.05): the heading error stays small, the position drifts a bit.
+  const double err = FinalError({});
+  EXPECT_GT(err, 0.01);
+  EXPECT_LT(err, 1.5);
+}
+
+TEST(Localizer, MapLayerCorrectsTheDrift) {
+  const Drive d;
+  double t_now = 0.0;
+  int calls = 0;
+  // An oracle matcher: the truth (the scan's frame is the base at the EKF's time).
+  MapMatcher oracle = [&](const std::vector<Eigen::Vector2d>&, const opt::SE2&) {
+    ++calls;
+    MapMatch m;
+    m.usable = true;
+    m.T_map_scan = d.Truth(t_now);
+    return m;
+  };
+  DualLayerLocalizer loc(opt::SE2(), oracle);
+  for (int k = 0; k <= 6000; ++k) {
+    const double t = k / 200.0;
+    t_now = t;
+    if (k % 4 == 0) loc.AddOdometry(t, d.v, d.w + 0.05);
+    loc.AddImu(t, d.w);
+    if (k % 20 == 0) loc.AddScan(EmptyScan(t), opt::SE2());
+  }
+  EXPECT_EQ(loc.status(), LocalizationStatus::kTracking);
+  EXPECT_NEAR(calls, 151, 1);  // every map_period_s = 0.2 s, not every scan
+  EXPECT_EQ(loc.matches(), calls);
+  // Between matches the drift is 0.2 s worth of it: millimetres.
+  EXPECT_LT((loc.T_map_base().translation() - d.Truth(30.0).translation()).norm(), 0.01);
+  EXPECT_LT(FinalError({}), 1.5);
+}
+
+TEST(Localizer, ReportsLossAndRecovers) {
+  bool usable = true;
+  MapMatcher matcher = [&](const std::vector<Eigen::Vector2d>&, const opt::SE2& prediction) {
+    MapMatch m;
+    m.usable = usable;
+    m.T_map_scan = prediction;
+    return m;
+  };
+  DualLayerLocalizer loc(opt::SE2(), matcher);
+  for (int k = 0; k <= 100; ++k) {  // 10 s at 10 Hz; the matcher fails from 2 s to 7 s
+    const double t = k / 10.0;
+    usable = t < 2.0 || t >= 7.0;
+    loc.AddOdometry(t, 0.5, 0.0);
+    loc.AddScan(EmptyScan(t), opt::SE2());
+    if (t >= 5.1 && t < 7.0) {
+      EXPECT_EQ(loc.status(), LocalizationStatus::kLost) << t;
+    }
+    if (t < 5.0 || t >= 7.0) {
+      EXPECT_EQ(loc.status(), LocalizationStatus::kTracking) << t;
+    }
+  }
+  EXPECT_GT(loc.rejected(), 10);
+}
+
+TEST(Localizer, DeskewsTheScanWithTheTwist) {
+  std::vector<Eigen::Vector2d> seen;
+  MapMatcher capture = [&](const std::vector<Eigen::Vector2d>& points, const opt::SE2& p) {
+    seen = points;
+    MapMatch m;
+    m.usable = true;
+    m.T_map_scan = p;
+    return m;
+  };
+  DualLayerLocalizer loc(opt::SE2(), capture);
+  for (int k = 0; k <= 10; ++k) loc.AddOdometry(k * 0.01, 1.0, 0.0);  // at 1 m/s, t = 0.1 s
+  vehicle::ScanMsg scan = EmptyScan(0.0);  // beams at t = 0, 0.05 (and a dropped one)
+  scan.angle_min_rad = 0.0;
+  scan.angle_increment_rad = 0.0;
+  scan.time_increment_s = 0.05;
+  scan.ranges_m = {5.0f, 5.0f, std::numeric_limits<float>::infinity()};
+  loc.AddScan(scan, opt::SE2(0.3, 0.0, 0.0));  // laser 0.3 m ahead of the base
+  ASSERT_EQ(seen.size(), 2u);
+  // The base was 0.1 m (0.05 m) behind its pose at 0.1 s when the beam was measured.
+  EXPECT_NEAR(seen[0].x(), 5.3 - 0.1, 1e-3);
+  EXPECT_NEAR(seen[1].x(), 5.3 - 0.05, 1e-3);
+  EXPECT_NEAR(seen[0].y(), 0.0, 1e-9);
+}
+
+TEST(Localizer, InvalidOptionsNameTheField) {
+  LocalizerOptions o;
+  o.map_period_s = 0.0;
+  try {
+    DualLayerLocalizer loc(opt::SE2(), {}, o);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("map_period_s"), std::string::npos);
+  }
+  o = {};
+  o.beam_stride = 0;
+  EXPECT_THROW(ValidateLocalizerOptions(o), std::invalid_argument);
+  o = {};
+  o.min_range_m = 30.0;
+  EXPECT_THROW(ValidateLocalizerOptions(o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace strnav::estimation
