@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mission_faults.h"
 #include "output.h"
 #include "stats.h"
 #include "strnav/estimation/localizer.h"
@@ -77,6 +78,7 @@ struct DemoArgs : MissionArgs {
   std::string start = "16,9,0";
   std::vector<std::string> goals = {"44,10", "45,28", "15,30", "10,14"};
   std::string out = "out/demo";
+  std::vector<std::string> faults;
 };
 
 // A pedestrian walking across the route at constant velocity: at the crossing point
@@ -207,8 +209,9 @@ struct MissionSpec {
   uint64_t seed = 1;
   Localization localization = Localization::kEstimator;
   estimation::MapMatcher matcher;  ///< the map layer (empty: odometry only)
-  bool verbose = true;             ///< print events as they happen
-  bool record = true;              ///< keep the CSV, the TUM poses and the drawing
+  std::vector<Fault> faults;
+  bool verbose = true;  ///< print events as they happen
+  bool record = true;   ///< keep the CSV, the TUM poses and the drawing
 };
 
 struct MissionResult {
@@ -235,11 +238,39 @@ MissionResult RunMission(const MissionSpec& m) {
   const auto wall0 = std::chrono::steady_clock::now();
   MissionResult res;
   res.goals = static_cast<int>(m.goals.size());
-  const planning::OccupancyGrid& inflated = *m.inflated;
-  const planning::PathSmoother& smoother = *m.smoother;
   const vehicle::VehicleConfig& vc = m.vehicle;
   const vehicle::Profile& profile = m.profile;
-  auto controller = vehicle::CreateController(m.controller);
+  // Fault blocked_goal: an obstacle 1 m across on the goal, in the world and the map.
+  std::unique_ptr<planning::OccupancyGrid> raw_own, inflated_own;
+  std::unique_ptr<planning::PathSmoother> smoother_own;
+  for (const Fault& f : m.faults) {
+    if (f.kind != FaultKind::kBlockedGoal || f.goal > static_cast<int>(m.goals.size())) continue;
+    if (!raw_own) raw_own = std::make_unique<planning::OccupancyGrid>(*m.raw);
+    const Vector2d g = m.goals[static_cast<size_t>(f.goal - 1)];
+    for (double dx = -0.5; dx <= 0.5; dx += 0.5 * raw_own->resolution_m()) {
+      for (double dy = -0.5; dy <= 0.5; dy += 0.5 * raw_own->resolution_m()) {
+        const auto c = raw_own->WorldToCell(g.x() + dx, g.y() + dy);
+        if (c && dx * dx + dy * dy <= 0.25) raw_own->set(*c, planning::Cell::kOccupied);
+      }
+    }
+  }
+  if (raw_own) {
+    inflated_own = std::make_unique<planning::OccupancyGrid>(
+        planning::Inflate(*raw_own, vc.half_width_m + m.margin_m));
+    smoother_own = std::make_unique<planning::PathSmoother>(*raw_own, *inflated_own);
+  }
+  const planning::OccupancyGrid& raw = raw_own ? *raw_own : *m.raw;
+  const planning::OccupancyGrid& inflated = inflated_own ? *inflated_own : *m.inflated;
+  const planning::PathSmoother& smoother = smoother_own ? *smoother_own : *m.smoother;
+  vehicle::ControllerConfig controller_config = m.controller;
+  const bool solver_faults = std::any_of(m.faults.begin(), m.faults.end(), [](const Fault& f) {
+    return f.kind == FaultKind::kSolverFailure;
+  });
+  if (solver_faults) {
+    RegisterFaultInjectionQp();
+    controller_config.solver = "fault_injection";
+  }
+  auto controller = vehicle::CreateController(controller_config);
   const double body_r = vc.half_width_m;  // D_s: the body lies within this of its centre
   planning::GridPlanner planner(inflated);
   planning::PlannerOptions po;
@@ -256,7 +287,7 @@ MissionResult RunMission(const MissionSpec& m) {
   sc.nominal = m.controller.vehicle;
   sc.sensors = MissionSensors();
   vehicle::Scene scene;
-  planning::AddGridToScene(*m.raw, 2.0, &scene);
+  planning::AddGridToScene(raw, 2.0, &scene);
   vehicle::Simulator sim(sc, std::move(scene), m.seed);
   sim.Reset(m.start);
   // The localization the controller and the planner see: the dual-layer estimator on
@@ -270,11 +301,17 @@ MissionResult RunMission(const MissionSpec& m) {
     estimation::DualLayerLocalizer* loc = nullptr;
     opt::SE2 T_base_laser;
     int scans = 0, usable = 0;
+    bool drop_scans = false, freeze_odometry = false, imu_spike = false;  // faults
     void OnEncoders(const vehicle::EncoderMsg&, const vehicle::OdometryMsg& o) override {
-      loc->AddOdometry(o.t_s, o.v_mps, o.yaw_rate_radps);
+      loc->AddOdometry(o.t_s, freeze_odometry ? 0.0 : o.v_mps,
+                       freeze_odometry ? 0.0 : o.yaw_rate_radps);
     }
-    void OnImu(const vehicle::ImuMsg& imu) override { loc->AddImu(imu.t_s, imu.gyro_radps.z()); }
+    void OnImu(const vehicle::ImuMsg& imu) override {
+      loc->AddImu(imu.t_s, imu.gyro_radps.z() + (imu_spike ? 20.0 : 0.0));
+      imu_spike = false;
+    }
     void OnScan(const vehicle::ScanMsg& scan) override {
+      if (drop_scans) return;
       const auto r = loc->AddScan(scan, T_base_laser);
       scans += r.has_value();
       usable += r && r->usable;
@@ -305,6 +342,7 @@ MissionResult RunMission(const MissionSpec& m) {
   std::vector<planning::MapPolyline>& lines = res.lines;
   const std::vector<Vector2d>& goals = m.goals;
   double last_meas_yaw = m.start.yaw_rad;
+  vehicle::CommandSource last_source = vehicle::CommandSource::kOptimal;
   estimation::LocalizationStatus last_status = estimation::LocalizationStatus::kTracking;
   bool in_static_contact = false, in_dynamic_contact = false;
   double t = 0.0;
@@ -573,7 +611,13 @@ MissionResult RunMission(const MissionSpec& m) {
           res.solve_us.push_back(cmd.solve_time_s * 1e6);
         } else {
           ++res.fallbacks;
-          if (res.fallbacks < 5) event("controller fallback: " + cmd.message);
+        }
+        if (cmd.source != last_source) {  // each change of the command's source is told
+          event(cmd.source == vehicle::CommandSource::kOptimal
+                    ? std::string("controller solving again")
+                    : fmt::format("controller fallback ({}): {}", vehicle::ToString(cmd.source),
+                                  cmd.message));
+          last_source = cmd.source;
         }
       }
       // Lost localization: stop where it stands (and wait for the map layer to recover).
@@ -654,6 +698,46 @@ MissionResult RunMission(const MissionSpec& m) {
         res.est_tum.push_back(stamped(meas));
         driven.push_back(p);
       }
+      // Faults due in the coming tick.
+      listener.drop_scans = listener.freeze_odometry = false;
+      QpFailureSwitch() = false;
+      for (const Fault& f : m.faults) {
+        const bool starts =
+            f.t_s >= t && f.t_s < t + control_dt && f.kind != FaultKind::kBlockedGoal;
+        if (starts) {
+          event(fmt::format("FAULT {}{}", FaultName(f.kind),
+                            f.duration_s > 0 ? fmt::format(" for {:.1f} s", f.duration_s) : ""));
+        }
+        const bool on = f.Active(t + control_dt) || starts;
+        switch (f.kind) {
+          case FaultKind::kLidarDropout:
+            listener.drop_scans = listener.drop_scans || on;
+            break;
+          case FaultKind::kOdometryFreeze:
+            listener.freeze_odometry = listener.freeze_odometry || on;
+            break;
+          case FaultKind::kSolverFailure:
+            QpFailureSwitch() = QpFailureSwitch() || f.Active(t);
+            break;
+          case FaultKind::kImuSpike:
+            listener.imu_spike = listener.imu_spike || starts;
+            break;
+          case FaultKind::kKidnap:
+            if (starts) {  // 1 m to the left, or to the right if the left is not free
+              const vehicle::Pose2 q = plant.state().pose;
+              const Vector2d left(-std::sin(q.yaw_rad), std::cos(q.yaw_rad));
+              vehicle::Pose2 to = q;
+              for (double side : {1.0, -1.0}) {
+                to = {q.x_m + side * left.x(), q.y_m + side * left.y(), q.yaw_rad};
+                if (!body_hits(to)) break;
+              }
+              sim.Relocate(to);
+            }
+            break;
+          case FaultKind::kBlockedGoal:
+            break;
+        }
+      }
       for (int i = 0; i < steps_per_tick; ++i) plant.Step(cmd.v_mps, cmd.steer_rad);
       t += control_dt;
       ++tick;
@@ -680,6 +764,7 @@ MissionResult RunMission(const MissionSpec& m) {
     if (retry) --leg;  // the same leg again (unsigned wrap-around at 0 is undone by ++leg)
   }
 
+  QpFailureSwitch() = false;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.sim_time_s = t;
   res.xt_rmse = std::sqrt(Mean(xt2));
@@ -742,6 +827,14 @@ int RunDemo(const DemoArgs& a) {
     m.goals.push_back({v[0], v[1]});
   }
   if (m.goals.empty()) throw InputError("--goals: at least one goal");
+  for (const std::string& f : a.faults) m.faults.push_back(ParseFault(f));
+  for (const Fault& f : m.faults) {
+    if (f.kind == FaultKind::kSolverFailure && m.controller.controller == "agmpc_nlp")
+      throw InputError("--fault solver_failure: needs a QP controller (mpc or agmpc)");
+    if (f.kind == FaultKind::kBlockedGoal && f.goal > static_cast<int>(m.goals.size()))
+      throw InputError(
+          fmt::format("--fault blocked_goal@{}: there are {} goals", f.goal, m.goals.size()));
+  }
   const planning::OccupancyGrid inflated =
       planning::Inflate(raw, m.vehicle.half_width_m + a.margin_m);
   const planning::PathSmoother smoother(raw, inflated);
@@ -987,6 +1080,9 @@ void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
       ->capture_default_str();
   AddMissionOptions(d, a.get());
   d->add_option("--out", a->out, "Output folder")->capture_default_str();
+  d->add_option("--fault", a->faults,
+                "Inject a fault (repeatable): lidar_dropout@T:D, odometry_freeze@T:D, "
+                "imu_spike@T, kidnap@T, blocked_goal@K, solver_failure@T:D (T, D in s)");
   d->callback([action, a] { *action = [a] { return RunDemo(*a); }; });
 }
 

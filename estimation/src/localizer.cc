@@ -75,7 +75,8 @@ void DualLayerLocalizer::AddOdometry(double t_s, double v_mps, double yaw_rate_r
   m.R(kVx, kVx) = o_.odom_speed_sigma_mps * o_.odom_speed_sigma_mps;
   m.R(kVy, kVy) = o_.nonholonomic_sigma_mps * o_.nonholonomic_sigma_mps;
   m.R(kVyaw, kVyaw) = o_.odom_yaw_rate_sigma_radps * o_.odom_yaw_rate_sigma_radps;
-  ekf_.Process(m);
+  m.mahalanobis_threshold = o_.gate_sigmas;
+  gated_ += !ekf_.Process(m);
 }
 
 void DualLayerLocalizer::AddImu(double t_s, double yaw_rate_radps) {
@@ -86,7 +87,8 @@ void DualLayerLocalizer::AddImu(double t_s, double yaw_rate_radps) {
   m.z(kVyaw) = yaw_rate_radps;
   m.R(kVyaw, kVyaw) = o_.imu_yaw_rate_sigma_radps * o_.imu_yaw_rate_sigma_radps;
   m.sensor = 1;
-  ekf_.Process(m);
+  m.mahalanobis_threshold = o_.gate_sigmas;
+  gated_ += !ekf_.Process(m);
 }
 
 void DualLayerLocalizer::Update(double t_s) {

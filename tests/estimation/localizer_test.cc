@@ -121,6 +121,29 @@ TEST(Localizer, DeskewsTheScanWithTheTwist) {
   EXPECT_NEAR(seen[0].y(), 0.0, 1e-9);
 }
 
+TEST(Localizer, GatesAnImuSpikeAndFrozenOdometry) {
+  auto run = [](bool faults, int* gated) {
+    const Drive d;
+    DualLayerLocalizer loc(opt::SE2(), {});
+    for (int k = 0; k <= 2000; ++k) {  // 10 s at 200 Hz
+      const double t = k / 200.0;
+      const bool frozen = faults && t >= 4.0 && t < 5.0;  // encoders stuck at zero
+      if (k % 4 == 0) loc.AddOdometry(t, frozen ? 0.0 : d.v, frozen ? 0.0 : d.w);
+      loc.AddImu(t, faults && k == 600 ? 20.0 : d.w);  // one spike at 3 s
+    }
+    *gated = loc.gated();
+    return loc.T_map_base();
+  };
+  int clean_gated = 0, faulty_gated = 0;
+  const opt::SE2 clean = run(false, &clean_gated), faulty = run(true, &faulty_gated);
+  EXPECT_EQ(clean_gated, 0);
+  EXPECT_GE(faulty_gated, 1 + 40);  // the spike and the frozen second's odometry
+  // The fused estimate barely notices: the heading within 0.02 rad, the position within
+  // what coasting through one second on the IMU costs.
+  EXPECT_LT(std::abs(std::remainder(faulty.angle() - clean.angle(), 2 * M_PI)), 0.02);
+  EXPECT_LT((faulty.translation() - clean.translation()).norm(), 0.2);
+}
+
 TEST(Localizer, InvalidOptionsNameTheField) {
   LocalizerOptions o;
   o.map_period_s = 0.0;

@@ -139,5 +139,32 @@ TEST(Simulator, FeedbackPoseFollowsTheProfile) {
   EXPECT_EQ(exact.FeedbackPose().x_m, 1.0);
 }
 
+// A kidnapping: the vehicle is somewhere else, at rest; the clock goes on and the wheel
+// odometry (integrated from the encoders) does not see the jump.
+TEST(Simulator, RelocateMovesTheVehicleNotTheOdometry) {
+  SimulatorConfig cfg;
+  cfg.sensors.encoders.enabled = true;
+  cfg.sensors.encoders.speed_sigma_mps = 0.0;
+  cfg.sensors.encoders.steer_sigma_rad = 0.0;
+  struct : SimulatorListener {
+    OdometryMsg last;
+    void OnEncoders(const EncoderMsg&, const OdometryMsg& o) override { last = o; }
+  } rec;
+  Simulator sim(cfg, Scene(), 1);
+  sim.set_listener(&rec);
+  sim.Reset({});
+  for (int n = 0; n < 200; ++n) sim.Step(1.0, 0.0);  // 1 s at 1 m/s (ideal plant)
+  const double odom_x = rec.last.pose.x_m;
+  sim.Relocate({5.0, 3.0, 1.0});
+  EXPECT_DOUBLE_EQ(sim.state().pose.x_m, 5.0);
+  EXPECT_DOUBLE_EQ(sim.state().pose.y_m, 3.0);
+  EXPECT_DOUBLE_EQ(sim.state().v_mps, 0.0);
+  EXPECT_DOUBLE_EQ(sim.time_s(), 1.0);
+  sim.Step(0.0, 0.0);
+  EXPECT_NEAR(sim.state().pose.x_m, 5.0, 1e-12);
+  EXPECT_NEAR(rec.last.pose.x_m, odom_x, 0.03);  // at most one encoder period on
+  EXPECT_NEAR(rec.last.pose.y_m, 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace strnav::vehicle

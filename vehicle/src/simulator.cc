@@ -103,6 +103,13 @@ void Simulator::Reset(const Pose2& start) {
   feedback_rng_.seed(SensorSeed(seed_, SensorId::kFeedback));
 }
 
+void Simulator::Relocate(const Pose2& pose) {
+  plant_.Reset(pose);
+  const double t = state_.t_s;
+  state_ = plant_.state();
+  state_.t_s = t;
+}
+
 Pose2 Simulator::FeedbackPose() {
   const FeedbackParams& f = config_.profile.feedback;
   Pose2 p = state_.pose;

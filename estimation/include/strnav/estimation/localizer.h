@@ -47,6 +47,9 @@ struct LocalizerOptions {
   double odom_yaw_rate_sigma_radps = 0.05;
   double nonholonomic_sigma_mps = 0.02;  ///< the v_y = 0 pseudo-measurement
   double imu_yaw_rate_sigma_radps = 0.01;
+  /// Mahalanobis gate (sigmas) on odometry and IMU measurements: a spike or a frozen
+  /// encoder is rejected, not fused (<= 0: no gate).
+  double gate_sigmas = 5.0;
   double map_period_s = 0.2;  ///< the map layer matches a scan at most this often
   double lost_after_s = 3.0;  ///< no usable match for this long: lost
   double min_range_m = 0.1, max_range_m = 25.0;
@@ -87,6 +90,8 @@ class DualLayerLocalizer {
   double last_match_time_s() const { return last_match_s_; }
   int matches() const { return matches_; }
   int rejected() const { return rejected_; }
+  /// Odometry and IMU measurements rejected by the gate.
+  int gated() const { return gated_; }
   const Ekf& ekf() const { return ekf_; }
 
  private:
@@ -96,7 +101,7 @@ class DualLayerLocalizer {
   opt::SE2 T_map_odom_;
   LocalizationStatus status_ = LocalizationStatus::kTracking;
   double last_match_s_ = 0.0, last_attempt_s_ = -1e18;
-  int matches_ = 0, rejected_ = 0;
+  int matches_ = 0, rejected_ = 0, gated_ = 0;
   std::vector<Eigen::Vector2d> points_;
 };
 

@@ -62,6 +62,9 @@ class Simulator {
   /// Puts the vehicle at rest at `start` (world frame), the clock at 0 and every
   /// sensor at its first sample; the odom frame is the base pose at time 0.
   void Reset(const Pose2& start);
+  /// Moves the vehicle to `pose` and stops it there (a kidnapping: the robot carried
+  /// off). The clock and the sensors go on; the wheel odometry does not see the move.
+  void Relocate(const Pose2& pose);
   /// Not owned; nullptr: messages are made and dropped.
   void set_listener(SimulatorListener* listener) { listener_ = listener; }
   /// Advances one step with the command (v, delta) and delivers the messages due.
