@@ -1,5 +1,6 @@
 #include "eval_commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -12,7 +13,10 @@
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
 #include "strnav/estimation/scan_matching.h"
+#include "strnav/estimation/scan_to_map_slam.h"
 #include "strnav/estimation/tum_io.h"
+#include "strnav/planning/map_io.h"
+#include "strnav/planning/map_render.h"
 
 namespace strnav::app {
 namespace {
@@ -123,31 +127,12 @@ struct Slam2dArgs {
   std::string log, relations, estimator = "odometry", json, out;
 };
 
-int RunSlam2d(const Slam2dArgs& a) {
-  if (a.estimator != "odometry" && a.estimator != "scan_to_scan") {
-    throw InputError("--estimator: '" + a.estimator +
-                     "' is not available (available: odometry, scan_to_scan)");
-  }
-  const est::CarmenLog log = AsInputError([&] { return est::ReadCarmenLog(a.log); });
-  const auto relations = AsInputError([&] { return est::ReadRelations(a.relations); });
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<est::StampedPose> trajectory;
-  est::ScanOdometryResult scan_result;
-  if (a.estimator == "scan_to_scan") {
-    scan_result = est::RunScanOdometry(log);
-    trajectory = scan_result.trajectory;
-  } else {
-    trajectory = est::ScanOdometryTrajectory(log);
-  }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const est::RelationsResult r =
-      AsInputError([&] { return est::EvaluateRelations(relations, trajectory); });
-  const double scans_per_s = static_cast<double>(log.scans.size()) / std::max(wall_s, 1e-9);
-
+void PrintSlam2d(const std::string& log_path, const std::string& relations_path,
+                 const Slam2dRun& run, size_t scans) {
+  const est::RelationsResult& r = run.relations;
   fmt::print("slam2d {} with {}: {} scans, {} relations ({})\n",
-             std::filesystem::path(a.log).filename().string(), a.estimator, log.scans.size(),
-             r.relations, a.relations);
+             std::filesystem::path(log_path).filename().string(), run.estimator, scans,
+             r.relations, relations_path);
   fmt::print("  {:<22} {:>10} {:>10} {:>10} {:>12}\n", "error", "mean", "std", "max",
              "mean square");
   fmt::print("  {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>12.3f}\n", "translation [m]",
@@ -156,35 +141,57 @@ int RunSlam2d(const Slam2dArgs& a) {
   fmt::print("  {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>12.3f}\n", "rotation [deg]",
              r.rotation_deg.mean, r.rotation_deg.std, r.rotation_deg.max,
              r.rotation_deg.squared_mean);
-  fmt::print("  {:.0f} scans/s\n", scans_per_s);
-  if (a.estimator == "scan_to_scan") {
+  fmt::print("  {:.0f} scans/s\n", run.scans_per_s);
+  if (run.estimator == "scan_to_scan") {
     fmt::print("  {} increments matched, {} from odometry (rejected), mean residual {:.4f} m\n",
-               scan_result.matched, scan_result.rejected, scan_result.mean_residual_m);
+               run.extra["matched"].get<int>(), run.extra["rejected"].get<int>(),
+               run.extra["mean_residual_m"].get<double>());
+  } else if (run.estimator == "scan_to_map") {
+    fmt::print(
+        "  {} matches accepted, {} degenerate (used), {} rejected (odometry kept: {} low score, "
+        "{} diverged), {} scans mapped, mean inlier fraction {:.3f}\n",
+        run.extra["accepted"].get<int>(), run.extra["degenerate"].get<int>(),
+        run.extra["rejected"].get<int>(), run.extra["low_score"].get<int>(),
+        run.extra["diverged"].get<int>(), run.extra["inserted"].get<int>(),
+        run.extra["mean_inlier_fraction"].get<double>());
   }
-  if (!a.out.empty()) {
-    const std::string tum = (std::filesystem::path(a.out) / "trajectory.tum").string();
-    est::WriteTum(tum, trajectory);
-    fmt::print("wrote {}\n", tum);
+}
+
+void WriteSlam2dOutputs(const std::string& dir, const Slam2dRun& run) {
+  std::filesystem::create_directories(dir);
+  const std::string tum = (std::filesystem::path(dir) / "trajectory.tum").string();
+  est::WriteTum(tum, run.trajectory);
+  fmt::print("wrote {}\n", tum);
+  if (run.map) {
+    const std::string yaml = (std::filesystem::path(dir) / "map.yaml").string();
+    const std::string png = (std::filesystem::path(dir) / "map.png").string();
+    planning::SaveRosMap(yaml, *run.map, "pgm");
+    planning::MapPolyline line;
+    for (const est::StampedPose& p : run.trajectory)
+      line.points_m.emplace_back(p.position.x(), p.position.y());
+    line.rgb = {220, 30, 30};
+    line.thickness_px = 1;
+    line.label = run.estimator;
+    planning::RenderMapPng(png, *run.map, {line});
+    fmt::print("wrote {} (+ map.pgm), {}\n", yaml, png);
   }
+}
+
+int RunSlam2d(const Slam2dArgs& a) {
+  CheckSlam2dEstimator(a.estimator);
+  const est::CarmenLog log = AsInputError([&] { return est::ReadCarmenLog(a.log); });
+  const auto relations = AsInputError([&] { return est::ReadRelations(a.relations); });
+  const Slam2dRun run = EvaluateSlam2d(log, relations, a.estimator);
+  PrintSlam2d(a.log, a.relations, run, log.scans.size());
+  if (!a.out.empty()) WriteSlam2dOutputs(a.out, run);
   if (!a.json.empty()) {
-    nlohmann::json j = {{"log", std::filesystem::path(a.log).filename().string()},
-                        {"estimator", a.estimator},
-                        {"translation_m",
-                         {{"mean", r.translation_m.mean},
-                          {"std", r.translation_m.std},
-                          {"squared_mean", r.translation_m.squared_mean}}},
-                        {"rotation_deg",
-                         {{"mean", r.rotation_deg.mean},
-                          {"std", r.rotation_deg.std},
-                          {"squared_mean", r.rotation_deg.squared_mean}}},
-                        {"relations", r.relations},
-                        {"scans", log.scans.size()},
-                        {"scans_per_s", scans_per_s}};
-    if (a.estimator == "scan_to_scan") {
-      j["matched"] = scan_result.matched;
-      j["rejected"] = scan_result.rejected;
-      j["mean_residual_m"] = scan_result.mean_residual_m;
-    }
+    nlohmann::json j = Slam2dRecord(run);
+    j["log"] = std::filesystem::path(a.log).filename().string();
+    j["estimator"] = a.estimator;
+    j["scans"] = log.scans.size();
+    j["translation_m"]["squared_mean"] = run.relations.translation_m.squared_mean;
+    j["rotation_deg"]["squared_mean"] = run.relations.rotation_deg.squared_mean;
+    for (const auto& [k, v] : run.extra.items()) j[k] = v;
     WriteJsonAtomic(a.json, j);
     fmt::print("wrote {}\n", a.json);
   }
@@ -196,15 +203,11 @@ struct EkfArgs {
 };
 
 int RunEkf(const EkfArgs& a) {
-  const est::EkfConfig config = AsInputError([&] { return est::LoadEkfConfig(a.config); });
-  const auto start = std::chrono::steady_clock::now();
-  const est::EkfRunResult r = AsInputError([&] { return est::RunEkfOnBag(a.bag, config); });
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const EkfBagRun run = EvaluateEkfBag(a.bag, a.config);
+  const est::EkfRunResult& r = run.result;
   const Eigen::Vector3d p = r.final_state.head<3>();
-  const double rtf = r.duration_s / std::max(wall_s, 1e-9);
   fmt::print("ekf on {}: {} measurements ({} gated out), {:.1f} s of data in {:.3f} s ({:.0f}x)\n",
-             a.bag, r.measurements, r.rejected, r.duration_s, wall_s, rtf);
+             a.bag, r.measurements, r.rejected, r.duration_s, run.wall_s, run.realtime_factor);
   fmt::print("  final position [{:.4f}, {:.4f}, {:.4f}] m, yaw {:.4f} rad\n", p.x(), p.y(), p.z(),
              r.final_state(est::kYaw));
   if (!a.out.empty()) {
@@ -220,13 +223,77 @@ int RunEkf(const EkfArgs& a) {
                              {"measurements", r.measurements},
                              {"rejected", r.rejected},
                              {"duration_s", r.duration_s},
-                             {"realtime_factor", rtf}});
+                             {"realtime_factor", run.realtime_factor}});
     fmt::print("wrote {}\n", a.json);
   }
   return 0;
 }
 
 }  // namespace
+
+const std::vector<std::string>& Slam2dEstimators() {
+  static const std::vector<std::string> names = {"odometry", "scan_to_scan", "scan_to_map"};
+  return names;
+}
+
+void CheckSlam2dEstimator(const std::string& estimator) {
+  const auto& names = Slam2dEstimators();
+  if (std::find(names.begin(), names.end(), estimator) == names.end()) {
+    throw InputError(fmt::format("--estimator: '{}' is not available (available: {})", estimator,
+                                 fmt::join(names, ", ")));
+  }
+}
+
+Slam2dRun EvaluateSlam2d(const est::CarmenLog& log, const std::vector<est::Relation>& relations,
+                         const std::string& estimator) {
+  CheckSlam2dEstimator(estimator);
+  Slam2dRun run;
+  run.estimator = estimator;
+  const auto start = std::chrono::steady_clock::now();
+  if (estimator == "scan_to_scan") {
+    const est::ScanOdometryResult r = est::RunScanOdometry(log);
+    run.trajectory = r.trajectory;
+    run.extra = {{"matched", r.matched},
+                 {"rejected", r.rejected},
+                 {"mean_residual_m", r.mean_residual_m}};
+  } else if (estimator == "scan_to_map") {
+    est::ScanToMapSlamResult r = est::RunScanToMapSlam(log);
+    run.trajectory = std::move(r.trajectory);
+    run.map = std::move(r.map);
+    run.extra = {{"accepted", r.accepted},
+                 {"degenerate", r.degenerate},
+                 {"rejected", r.rejected},
+                 {"low_score", r.low_score},
+                 {"diverged", r.diverged},
+                 {"inserted", r.inserted},
+                 {"mean_inlier_fraction", r.mean_inlier_fraction}};
+  } else {
+    run.trajectory = est::ScanOdometryTrajectory(log);
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.scans_per_s = static_cast<double>(log.scans.size()) / std::max(wall_s, 1e-9);
+  run.relations = AsInputError([&] { return est::EvaluateRelations(relations, run.trajectory); });
+  return run;
+}
+
+nlohmann::json Slam2dRecord(const Slam2dRun& run) {
+  const est::RelationsResult& r = run.relations;
+  return {{"translation_m", {{"mean", r.translation_m.mean}, {"std", r.translation_m.std}}},
+          {"rotation_deg", {{"mean", r.rotation_deg.mean}, {"std", r.rotation_deg.std}}},
+          {"relations", r.relations},
+          {"scans_per_s", run.scans_per_s}};
+}
+
+EkfBagRun EvaluateEkfBag(const std::string& bag, const std::string& config_path) {
+  const est::EkfConfig config = AsInputError([&] { return est::LoadEkfConfig(config_path); });
+  EkfBagRun run;
+  const auto start = std::chrono::steady_clock::now();
+  run.result = AsInputError([&] { return est::RunEkfOnBag(bag, config); });
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.realtime_factor = run.result.duration_s / std::max(run.wall_s, 1e-9);
+  return run;
+}
 
 void AddEvalCommands(CLI::App& app, Action* action) {
   CLI::App* eval = app.add_subcommand("eval", "Evaluate trajectories and estimators (B5)");
@@ -259,10 +326,13 @@ void AddEvalCommands(CLI::App& app, Action* action) {
   slam2d->add_option("--relations", s->relations, "The log's .relations file")->required();
   slam2d
       ->add_option("--estimator", s->estimator,
-                   "odometry (raw wheel odometry) | scan_to_scan (point-to-line ICP)")
+                   "odometry (raw wheel odometry) | scan_to_scan (point-to-line ICP) | "
+                   "scan_to_map (matching against the map built online)")
       ->capture_default_str();
   slam2d->add_option("--json", s->json, "Write the B5 record as JSON to this file");
-  slam2d->add_option("--out", s->out, "Write the estimated trajectory as DIR/trajectory.tum");
+  slam2d->add_option("--out", s->out,
+                     "Write DIR/trajectory.tum; scan_to_map also the built map (map.yaml + "
+                     "map.pgm) and map.png with the trajectory");
   slam2d->callback([action, s] { *action = [s] { return RunSlam2d(*s); }; });
 
   auto k = std::make_shared<EkfArgs>();

@@ -1,17 +1,58 @@
 // The evaluation subcommands of the CLI (BENCHMARKS.md B5):
 //   strnav eval traj --ref R --est E --format tum|kitti [--align none|se2|se3|sim3]
 //                    [--max-dt S] [--rpe-frames N | --rpe-m D] [--json F]
-//   strnav eval slam2d --log L --relations R --estimator odometry [--json F] [--out DIR]
+//   strnav eval slam2d --log L --relations R --estimator odometry|scan_to_scan|scan_to_map
+//                      [--json F] [--out DIR]
 //   strnav eval ekf --bag B --config C.yaml [--json F] [--out DIR]
+// and the runs behind them, shared with `strnav bench estimation`.
 #pragma once
 
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 #include <CLI/CLI.hpp>
 
 #include "plan_commands.h"  // Action
+#include "strnav/estimation/carmen.h"
+#include "strnav/estimation/ekf.h"
+#include "strnav/estimation/metrics.h"
+#include "strnav/planning/occupancy_grid.h"
 
 namespace strnav::app {
 
 /// Adds `eval` (with `traj`, `slam2d` and `ekf`) to `app`; when parsed it sets `*action`.
 void AddEvalCommands(CLI::App& app, Action* action);
+
+/// The slam2d estimators, in the order the benchmark runs them.
+const std::vector<std::string>& Slam2dEstimators();
+/// Throws InputError naming the estimator and the available ones when it is not one.
+void CheckSlam2dEstimator(const std::string& estimator);
+
+/// One estimator over one log, scored by the relations metric.
+struct Slam2dRun {
+  std::string estimator;
+  std::vector<estimation::StampedPose> trajectory;
+  estimation::RelationsResult relations;
+  double scans_per_s = 0.0;  ///< scans / wall time of the estimator (reading excluded)
+  nlohmann::json extra;      ///< the estimator's own counts (matched, rejected, ...)
+  std::optional<planning::OccupancyGrid> map;  ///< the built map (scan_to_map)
+};
+Slam2dRun EvaluateSlam2d(const estimation::CarmenLog& log,
+                         const std::vector<estimation::Relation>& relations,
+                         const std::string& estimator);
+/// The B5 record: translation_m {mean, std}, rotation_deg {mean, std}, relations,
+/// scans_per_s.
+nlohmann::json Slam2dRecord(const Slam2dRun& run);
+
+/// The EKF over a ROS1 bag with a YAML config (`eval ekf`, B5 robot_localization_bag1).
+struct EkfBagRun {
+  estimation::EkfRunResult result;
+  double wall_s = 0.0;
+  double realtime_factor = 0.0;  ///< bag duration / wall time
+};
+/// Bad files or config throw InputError.
+EkfBagRun EvaluateEkfBag(const std::string& bag, const std::string& config_path);
 
 }  // namespace strnav::app

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_estimation.h"
 #include "bench_qp.h"
 #include "demo_commands.h"
 #include "eval_commands.h"
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
   });
 
   strnav::app::AddPlanCommands(app, *bench, &action);
+  strnav::app::AddBenchEstimationCommand(*bench, &action);
   strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
   strnav::app::AddSimCommands(app, &action);

@@ -3,6 +3,7 @@ find_package(yaml-cpp REQUIRED)
 strnav_add_module(estimation
   SOURCES src/tum_io.cc src/text_lines.cc src/carmen.cc src/kitti_io.cc src/mat_v5.cc
           src/metrics.cc src/bag_reader.cc src/ekf.cc src/ekf_config.cc src/scan_matching.cc
+          src/scan_to_map.cc src/grid_mapping.cc src/scan_to_map_slam.cc
   PUBLIC_DEPS strnav::planning Eigen3::Eigen
   # Only src/bag_reader.cc includes ROS headers.
   PRIVATE_DEPS $<BUILD_INTERFACE:strnav_rosbag> BZip2::BZip2 yaml-cpp)

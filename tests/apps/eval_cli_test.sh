@@ -24,7 +24,19 @@ run 2 "'affine' is not one of" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tm
 run 2 "'csv' is not one of" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/a.tum" --format csv
 run 0 "ATE translation" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/a.tum" --json "$tmp/a.json"
 run 2 "not available" "$strnav" eval slam2d --log "$tmp/a.tum" --relations "$tmp/a.tum" --estimator icp
+run 2 "available: odometry, scan_to_scan, scan_to_map" "$strnav" eval slam2d --log "$tmp/a.tum" \
+    --relations "$tmp/a.tum" --estimator icp
+run 2 "a.tum:1" "$strnav" eval slam2d --log "$tmp/a.tum" --relations "$tmp/a.tum" \
+    --estimator scan_to_map --json "$tmp/x.json" --out "$tmp/xout"
+run 2 "is not a directory" "$strnav" bench estimation --data "$tmp/none" --json "$tmp/x.json"
+mkdir -p "$tmp/empty"
+run 2 "test1.bag: robot_localization bag not found" "$strnav" bench estimation --data "$tmp/empty" \
+    --json "$tmp/x.json"
+run 2 "intel.clf.bz2: CARMEN log not found" "$strnav" bench estimation --data "$tmp/empty" --no-ekf \
+    --json "$tmp/x.json"
+run 2 "'icp' is not available" "$strnav" bench estimation --data "$tmp/empty" --estimators icp
 [ -e "$tmp/x.json" ] && { echo "FAIL: output written on bad input"; fail=1; }
+[ -e "$tmp/xout" ] && { echo "FAIL: output folder written on bad input"; fail=1; }
 
 kitti="$data/kitti_poses/00.txt"
 if [ -f "$kitti" ]; then
@@ -69,6 +81,31 @@ j = json.load(open(sys.argv[1]))
 assert j["estimator"] == "scan_to_scan" and j["translation_m"]["mean"] < 1.5, j
 assert j["scans_per_s"] > 0 and j["matched"] > 1900 and j["relations"] == 1172, j
 print("ok: mit-csail scan_to_scan", j["translation_m"], j["rotation_deg"])
+PY
+  run 0 "scans mapped" "$strnav" eval slam2d --log "$log" \
+      --relations "${log%.clf.bz2}.relations" --estimator scan_to_map --json "$tmp/mit_s2m.json" \
+      --out "$tmp/mit_s2m"
+  for f in trajectory.tum map.yaml map.pgm map.png; do
+    [ -s "$tmp/mit_s2m/$f" ] || { echo "FAIL: no $f"; fail=1; }
+  done
+  python3 - "$tmp/mit_s2m.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+# Measured MIT_S2M_MEASURED; raw odometry 1.681 m / 5.07 deg.
+assert j["estimator"] == "scan_to_map" and j["translation_m"]["mean"] < MIT_S2M_BOUND, j
+assert j["accepted"] > 1500 and j["relations"] == 1172, j
+print("ok: mit-csail scan_to_map", j["translation_m"], j["rotation_deg"])
+PY
+  run 0 "mit-csail  odometry" "$strnav" bench estimation --data "$data" --no-ekf --logs mit-csail \
+      --estimators odometry --json "$tmp/b5.json"
+  python3 - "$tmp/b5.json" <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+r = j["slam2d"]["mit-csail"]["odometry"]
+assert abs(r["translation_m"]["mean"] - 1.68) < 0.006 and r["relations"] == 1172, r
+assert set(r) == {"translation_m", "rotation_deg", "relations", "scans_per_s"}, r
+assert "robot_localization_bag1" not in j, j
+print("ok: bench estimation record", r)
 PY
 else
   echo "skip: missing data file $log"

@@ -1,0 +1,123 @@
+#include "bench_estimation.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "eval_commands.h"
+#include "output.h"
+
+namespace strnav::app {
+namespace {
+
+namespace fs = std::filesystem;
+namespace est = strnav::estimation;
+
+struct BenchEstimationArgs {
+  std::string data, json;
+  std::vector<std::string> logs = {"intel", "mit-csail"};
+  std::vector<std::string> estimators;  ///< empty: all of Slam2dEstimators()
+  bool skip_ekf = false;
+};
+
+// The peer's reference final position of robot_localization's bag1 test
+// (test_ekf_localization_node_bag1.test).
+const Eigen::Vector3d kBag1Reference(-40.0454, -76.9988, -2.6974);
+
+std::string RequireFile(const fs::path& p, const std::string& what) {
+  if (!fs::exists(p)) {
+    throw InputError(fmt::format("{}: {} not found (set --data or STRNAV_DATA_DIR to the shared "
+                                 "data folder)",
+                                 p.string(), what));
+  }
+  return p.string();
+}
+
+nlohmann::json BenchBag1(const fs::path& data) {
+  const std::string bag =
+      RequireFile(data / "odom_imu/robot_localization/test1.bag", "robot_localization bag");
+  const std::string config = RequireFile(SourceFile("data/configs/ekf_robot_localization_bag1.yaml"),
+                                         "EKF configuration");
+  const EkfBagRun run = EvaluateEkfBag(bag, config);
+  const Eigen::Vector3d p = run.result.final_state.head<3>();
+  const double distance = (p - kBag1Reference).norm();
+  fmt::print("robot_localization_bag1: final [{:.4f}, {:.4f}, {:.4f}], {:.4f} m from the "
+             "reference, {:.0f}x realtime\n",
+             p.x(), p.y(), p.z(), distance, run.realtime_factor);
+  return {{"final_position", {p.x(), p.y(), p.z()}},
+          {"distance_to_reference_m", distance},
+          {"realtime_factor", run.realtime_factor}};
+}
+
+nlohmann::json BenchSlam2d(const fs::path& data, const std::vector<std::string>& logs,
+                           const std::vector<std::string>& estimators) {
+  nlohmann::json out;
+  fmt::print("{:<10} {:<13} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10}\n", "log", "estimator", "t mean",
+             "t std", "r mean", "r std", "relations", "scans/s");
+  for (const std::string& name : logs) {
+    const std::string log_path = RequireFile(data / "slam2d" / (name + ".clf.bz2"), "CARMEN log");
+    const std::string rel_path =
+        RequireFile(data / "slam2d" / (name + ".relations"), "relations file");
+    const est::CarmenLog log = AsInputError([&] { return est::ReadCarmenLog(log_path); });
+    const auto relations = AsInputError([&] { return est::ReadRelations(rel_path); });
+    for (const std::string& estimator : estimators) {
+      const Slam2dRun run = EvaluateSlam2d(log, relations, estimator);
+      const est::RelationsResult& r = run.relations;
+      fmt::print("{:<10} {:<13} {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>9} {:>10.0f}\n", name,
+                 estimator, r.translation_m.mean, r.translation_m.std, r.rotation_deg.mean,
+                 r.rotation_deg.std, r.relations, run.scans_per_s);
+      out[name][estimator] = Slam2dRecord(run);
+    }
+  }
+  return out;
+}
+
+// The place of B5's `icp3d` key (icp3d.<fast_gicp|libpointmatcher>.<strnav|pcl_icp|
+// pcl_gicp>): not implemented yet, returns null and the key is left out.
+nlohmann::json BenchIcp3d(const fs::path& /*data*/) { return nullptr; }
+
+int RunBenchEstimation(const BenchEstimationArgs& a) {
+  fs::path data = a.data;
+  if (data.empty()) {
+    const char* env = std::getenv("STRNAV_DATA_DIR");
+    data = env != nullptr ? fs::path(env) : fs::path(SourceFile("../shared/data"));
+  }
+  if (!fs::is_directory(data)) {
+    throw InputError(fmt::format("--data: {} is not a directory", data.string()));
+  }
+  std::vector<std::string> estimators = a.estimators;
+  if (estimators.empty()) estimators = Slam2dEstimators();
+  for (const std::string& e : estimators) CheckSlam2dEstimator(e);
+  nlohmann::json j;
+  if (!a.skip_ekf) j["robot_localization_bag1"] = BenchBag1(data);
+  j["slam2d"] = BenchSlam2d(data, a.logs, estimators);
+  const nlohmann::json icp3d = BenchIcp3d(data);
+  if (!icp3d.is_null()) j["icp3d"] = icp3d;
+  if (!a.json.empty()) {
+    WriteJsonAtomic(a.json, j);
+    fmt::print("wrote {}\n", a.json);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
+  auto a = std::make_shared<BenchEstimationArgs>();
+  CLI::App* b5 = bench.add_subcommand(
+      "estimation", "B5: the EKF on robot_localization's bag1 and the slam2d estimators");
+  b5->add_option("--data", a->data,
+                 "Shared data folder (default: $STRNAV_DATA_DIR, else ../shared/data next to "
+                 "the source tree)");
+  b5->add_option("--json", a->json, "Write the B5 record as JSON to this file");
+  b5->add_option("--logs", a->logs, "slam2d logs (names in DIR/slam2d)")->capture_default_str();
+  b5->add_option("--estimators", a->estimators, "slam2d estimators (default: all)");
+  b5->add_flag("--no-ekf", a->skip_ekf, "Leave out robot_localization_bag1");
+  b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
+}
+
+}  // namespace strnav::app

@@ -1,0 +1,17 @@
+// `strnav bench estimation --json F`: BENCHMARKS.md B5 on the shared real data.
+//   robot_localization_bag1 = {final_position, distance_to_reference_m, realtime_factor}
+//   slam2d.<intel|mit-csail>.<estimator> = {translation_m {mean, std},
+//       rotation_deg {mean, std}, relations, scans_per_s}
+// The runs are those of `strnav eval ekf` and `strnav eval slam2d` (eval_commands.h).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "plan_commands.h"  // Action
+
+namespace strnav::app {
+
+/// Adds `estimation` to the `bench` subcommand.
+void AddBenchEstimationCommand(CLI::App& bench, Action* action);
+
+}  // namespace strnav::app
