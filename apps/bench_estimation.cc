@@ -114,8 +114,11 @@ void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
                  "Shared data folder (default: $STRNAV_DATA_DIR, else ../shared/data next to "
                  "the source tree)");
   b5->add_option("--json", a->json, "Write the B5 record as JSON to this file");
-  b5->add_option("--logs", a->logs, "slam2d logs (names in DIR/slam2d)")->capture_default_str();
-  b5->add_option("--estimators", a->estimators, "slam2d estimators (default: all)");
+  b5->add_option("--logs", a->logs, "slam2d logs (names in DIR/slam2d), comma separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  b5->add_option("--estimators", a->estimators, "slam2d estimators, comma separated (default: all)")
+      ->delimiter(',');
   b5->add_flag("--no-ekf", a->skip_ekf, "Leave out robot_localization_bag1");
   b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
 }

@@ -26,7 +26,7 @@ run 0 "ATE translation" "$strnav" eval traj --ref "$tmp/a.tum" --est "$tmp/a.tum
 run 2 "not available" "$strnav" eval slam2d --log "$tmp/a.tum" --relations "$tmp/a.tum" --estimator icp
 run 2 "available: odometry, scan_to_scan, scan_to_map" "$strnav" eval slam2d --log "$tmp/a.tum" \
     --relations "$tmp/a.tum" --estimator icp
-run 2 "a.tum:1" "$strnav" eval slam2d --log "$tmp/a.tum" --relations "$tmp/a.tum" \
+run 2 "a.tum: no ODOM or FLASER line" "$strnav" eval slam2d --log "$tmp/a.tum" --relations "$tmp/a.tum" \
     --estimator scan_to_map --json "$tmp/x.json" --out "$tmp/xout"
 run 2 "is not a directory" "$strnav" bench estimation --data "$tmp/none" --json "$tmp/x.json"
 mkdir -p "$tmp/empty"
@@ -91,8 +91,8 @@ PY
   python3 - "$tmp/mit_s2m.json" <<'PY' || fail=1
 import json, sys
 j = json.load(open(sys.argv[1]))
-# Measured MIT_S2M_MEASURED; raw odometry 1.681 m / 5.07 deg.
-assert j["estimator"] == "scan_to_map" and j["translation_m"]["mean"] < MIT_S2M_BOUND, j
+# Measured 0.030 m / 0.34 deg; raw odometry 1.681 m / 5.07 deg.
+assert j["estimator"] == "scan_to_map" and j["translation_m"]["mean"] < 0.05 and j["rotation_deg"]["mean"] < 0.6, j
 assert j["accepted"] > 1500 and j["relations"] == 1172, j
 print("ok: mit-csail scan_to_map", j["translation_m"], j["rotation_deg"])
 PY

@@ -308,7 +308,11 @@ TEST(RunScanToMapSlam, BeatsRawOdometryOnMitCsail) {
   const ScanToMapSlamResult r = RunScanToMapSlam(log);
   const RelationsResult s2m = EvaluateRelations(relations, r.trajectory);
   EXPECT_EQ(s2m.relations, 1172);
-  EXPECT_LT(s2m.translation_m.mean, odom.translation_m.mean / 2.0);
+  // Measured 0.030 m / 0.34 deg against raw odometry's 1.681 m / 5.07 deg (56x).
+  EXPECT_LT(s2m.translation_m.mean, 0.05);
+  EXPECT_LT(s2m.translation_m.mean, odom.translation_m.mean / 30.0);
+  EXPECT_LT(s2m.rotation_deg.mean, 0.6);
+  EXPECT_EQ(r.rejected, 0);
 }
 
 }  // namespace
