@@ -15,6 +15,7 @@
 #include "output.h"
 #include "stats.h"
 #include "strnav/estimation/localizer.h"
+#include "strnav/estimation/scan_to_map.h"
 #include "strnav/estimation/tum_io.h"
 #include "strnav/planning/avoidance.h"
 #include "strnav/planning/grid_planner.h"
@@ -173,6 +174,9 @@ std::vector<Vector2d> From(const std::vector<Vector2d>& path, double s0) {
   return out;
 }
 
+// The map layer's distance field is truncated here (m): farther points do not pull.
+constexpr double kFieldTruncation_m = 1.0;
+
 // What the controller and the planner take for the robot's pose.
 enum class Localization {
   kEstimator,  ///< the dual-layer localizer on the simulated sensors
@@ -208,7 +212,8 @@ struct MissionSpec {
   double margin_m = 0.3;  ///< the grid is inflated by D_s + this
   uint64_t seed = 1;
   Localization localization = Localization::kEstimator;
-  estimation::MapMatcher matcher;  ///< the map layer (empty: odometry only)
+  /// The map layer's field (scan-to-map against it); nullptr: odometry only.
+  const estimation::DistanceGrid* field = nullptr;
   std::vector<Fault> faults;
   bool verbose = true;  ///< print events as they happen
   bool record = true;   ///< keep the CSV, the TUM poses and the drawing
@@ -295,8 +300,35 @@ MissionResult RunMission(const MissionSpec& m) {
   // feedback pose (the truth with its noise).
   const vehicle::Mount& lidar_mount = sc.sensors.lidar_2d.mount;
   const opt::SE2 T_base_laser(lidar_mount.x_m, lidar_mount.y_m, lidar_mount.yaw_rad);
+  // The map layer: scan-to-map (Ceres on the map's distance field, scan_to_map.h);
+  // while localization is lost, with a wider search window to find the robot again.
+  bool recovering = false;
+  estimation::MapMatcher matcher;
+  if (m.field) {
+    matcher = [&m, &recovering](const std::vector<Vector2d>& points, const opt::SE2& prediction) {
+      estimation::ScanToMapOptions o;
+      if (recovering) {
+        o.search_below_inliers = 1.0;
+        o.search_window_m = 1.5;
+        o.search_window_rad = 0.5;
+        o.search_step_rad = 0.02;
+        o.max_jump_m = 2.0;
+      }
+      const estimation::ScanToMapResult r =
+          estimation::MatchScanToMap(*m.field, points, prediction, o);
+      estimation::MapMatch out;
+      out.usable = r.usable();
+      out.T_map_scan = r.T_map_laser;
+      out.covariance = r.covariance;
+      out.inlier_fraction = r.inlier_fraction;
+      out.status = estimation::ScanToMapStatusName(r.status);
+      return out;
+    };
+  }
+  estimation::LocalizerOptions lo;
+  lo.lost_after_s = 1.0;  // five map periods without a usable match: stop
   estimation::DualLayerLocalizer localizer(opt::SE2(m.start.x_m, m.start.y_m, m.start.yaw_rad),
-                                           m.matcher);
+                                           matcher, lo);
   struct Listener : vehicle::SimulatorListener {
     estimation::DualLayerLocalizer* loc = nullptr;
     opt::SE2 T_base_laser;
@@ -310,9 +342,12 @@ MissionResult RunMission(const MissionSpec& m) {
       loc->AddImu(imu.t_s, imu.gyro_radps.z() + (imu_spike ? 20.0 : 0.0));
       imu_spike = false;
     }
+    double max_jump_m = 0.0;  // the largest map-layer correction of one match
     void OnScan(const vehicle::ScanMsg& scan) override {
       if (drop_scans) return;
+      const opt::SE2 before = loc->T_map_base();
       const auto r = loc->AddScan(scan, T_base_laser);
+      max_jump_m = std::max(max_jump_m, (loc->T_map_base().translation() - before.translation()).norm());
       scans += r.has_value();
       usable += r && r->usable;
     }
@@ -360,6 +395,9 @@ MissionResult RunMission(const MissionSpec& m) {
   // plant (longer wheelbase, steering offset, slip) turns wider than the model, and the
   // tracker needs steering authority left to correct on the tightest turns.
   constexpr double kCurvatureShare = 0.75;
+  // ... and slowed down in the turns to this lateral acceleration: less tyre slip, and
+  // time for the lagged, rate-limited steering.
+  constexpr double kLateralAccel_mps2 = 0.4;
   // The manoeuvre search keeps the body disc this far off the map's obstacles.
   constexpr double kManeuverClearance_m = 0.1;
   auto body_hits = [&](const vehicle::Pose2& q) {
@@ -462,6 +500,7 @@ MissionResult RunMission(const MissionSpec& m) {
     const size_t leg_index = leg;
     planning::ReferenceOptions ro;
     ro.max_speed_mps = m.speed_mps;
+    ro.max_lateral_accel_mps2 = kLateralAccel_mps2;
     ro.dt_s = 0.01;
     vehicle::ReferenceTrajectory ref;
     std::vector<Vector2d> current_path;
@@ -577,7 +616,12 @@ MissionResult RunMission(const MissionSpec& m) {
       }
       vehicle::Pose2 meas = s.pose;
       if (estimated) {
+        if (listener.max_jump_m > 0.3) {
+          event(fmt::format("map layer: the pose corrected by {:.2f} m", listener.max_jump_m));
+        }
+        listener.max_jump_m = 0.0;
         localizer.Update(t);
+        recovering = localizer.status() == estimation::LocalizationStatus::kLost;
         const opt::SE2 T = localizer.T_map_base();
         meas = {T.x(), T.y(), last_meas_yaw + std::remainder(T.angle() - last_meas_yaw, 2 * M_PI)};
         if (localizer.status() != last_status) {
@@ -783,7 +827,7 @@ MissionResult RunMission(const MissionSpec& m) {
 std::string LocalizationLabel(const MissionSpec& m) {
   if (m.localization == Localization::kFeedback)
     return "the profile's feedback (true pose + noise)";
-  return m.matcher ? "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map"
+  return m.field ? "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map"
                    : "EKF (wheel odometry + IMU) only: no map layer";
 }
 
@@ -845,6 +889,9 @@ int RunDemo(const DemoArgs& a) {
   m.raw = &raw;
   m.inflated = &inflated;
   m.smoother = &smoother;
+  const estimation::DistanceGrid field =
+      estimation::DistanceGrid::FromOccupancyGrid(raw, kFieldTruncation_m);
+  if (m.localization == Localization::kEstimator) m.field = &field;
   m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
   fs::create_directories(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
@@ -904,6 +951,7 @@ struct BenchNavArgs : MissionArgs {
   std::vector<std::string> maps = {SourceFile("data/maps/demo.yaml")};
   int missions = 50;
   int goals_per_mission = 3;
+  int only = -1;  ///< run only this mission (its random draws are made as in a full run)
   std::string json;
 };
 
@@ -952,6 +1000,8 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     const planning::OccupancyGrid raw = LoadMapFile(map_path);
     const planning::OccupancyGrid inflated = planning::Inflate(raw, vc.half_width_m + a.margin_m);
     const planning::PathSmoother smoother(raw, inflated);
+    const estimation::DistanceGrid field =
+        estimation::DistanceGrid::FromOccupancyGrid(raw, kFieldTruncation_m);
     // Starts and goals: cells of the largest free region, at least 8 m apart in turn.
     const std::vector<planning::CellIndex> region = planning::LargestFreeRegion(inflated);
     if (region.empty()) throw InputError(map_path + ": no free region after inflation");
@@ -976,6 +1026,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
       m.raw = &raw;
       m.inflated = &inflated;
       m.smoother = &smoother;
+      if (m.localization == Localization::kEstimator) m.field = &field;
       m.seed = a.seed * 1000003ULL + static_cast<uint64_t>(k);
       m.verbose = false;
       m.record = false;
@@ -989,6 +1040,10 @@ int RunBenchNavigation(const BenchNavArgs& a) {
         m.goals.push_back(q);
         prev = q;
       }
+      if (a.only >= 0 && k != a.only) continue;
+      fmt::print(stderr, "\r  {}: mission {}/{}", fs::path(map_path).stem().string(), k + 1,
+                 a.missions);
+      std::fflush(stderr);
       MissionResult r;
       try {
         r = RunMission(m);
@@ -1022,9 +1077,11 @@ int RunBenchNavigation(const BenchNavArgs& a) {
             k, why, map_path, m.start.x_m, m.start.y_m, m.start.yaw_rad, goals_arg, m.seed));
       }
     }
-    all_ok = all_ok && successes == a.missions;
+    fmt::print(stderr, "\r{:40}\r", "");
+    const int ran = a.only < 0 ? a.missions : (a.only < a.missions ? 1 : 0);
+    all_ok = all_ok && successes == ran;
     const std::string name = fs::path(map_path).stem().string();
-    nlohmann::json j = Summary(a.missions, successes, collisions, leg_times, xts, ates, sim, wall);
+    nlohmann::json j = Summary(ran, successes, collisions, leg_times, xts, ates, sim, wall);
     j["map"] = map_path;
     j["goals"] = goals;
     j["goals_reached"] = reached;
@@ -1032,11 +1089,11 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     j["failures"] = failures;
     out["maps"][name] = j;
     fmt::print("{:<14} {:>8} {:>8.1f}% {:>10} {:>11.1f} {:>10.3f} {:>9.3f} {:>8} {:>8.0f}x\n", name,
-               a.missions, 100.0 * j["success_rate"].get<double>(), collisions, Mean(leg_times),
+               ran, 100.0 * j["success_rate"].get<double>(), collisions, Mean(leg_times),
                j["rmse_crosstrack_m"].get<double>(), j["localization_ate_m"].get<double>(), detours,
                sim / wall);
     for (const auto& f : failures) fmt::print("  {}\n", f);
-    all.missions += a.missions;
+    all.missions += ran;
     all.successes += successes;
     all.collisions += collisions;
     all.leg_times.insert(all.leg_times.end(), leg_times.begin(), leg_times.end());
@@ -1068,6 +1125,9 @@ void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
   bn->add_option("--goals", b->goals_per_mission, "Goals per mission")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  bn->add_option("--only", b->only,
+                 "Run only mission K (0-based) of each map, as drawn in the full run")
+      ->check(CLI::NonNegativeNumber);
   AddMissionOptions(bn, b.get());
   bn->add_option("--json", b->json, "Write the figures as JSON");
   bn->callback([action, b] { *action = [b] { return RunBenchNavigation(*b); }; });

@@ -292,12 +292,11 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
   // Time at each sample (constant acceleration between samples).
   std::vector<double> t(n, 0.0);
   for (int i = 0; i + 1 < n; ++i) {
-    const double vm = v[i] + v[i + 1];
-    if (vm <= 1e-12) {
-      throw std::invalid_argument(
-          "reference: zero speed inside the path (start and end speeds "
-          "0 on a path shorter than one sample?)");
-    }
+    // Constant acceleration over the sample: dt = 2 h / (v_i + v_i+1). Where both ends
+    // are (nearly) at rest, as on a path shorter than one sample from a standstill to a
+    // stop, the vehicle still has to speed up and slow down over it: at least
+    // sqrt(a h) on average, so dt <= 2 sqrt(h / a) (never a near-infinite time).
+    const double vm = std::max(v[i] + v[i + 1], std::sqrt(o.max_accel_mps2 * h));
     t[i + 1] = t[i] + 2 * h / vm;
   }
   // Sample every dt.
@@ -311,7 +310,14 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
     const double dt = t[seg + 1] - t[seg];
     const double tau = std::clamp(tk - t[seg], 0.0, dt);
     const double acc = dt > 0 ? (v[seg + 1] - v[seg]) / dt : 0.0;
-    const double ds = std::min(h, v[seg] * tau + 0.5 * acc * tau * tau);
+    // The distance along the sample: constant acceleration; on a sample whose time was
+    // floored above (both ends at rest), scaled so that the sample is still covered.
+    const double covered = 0.5 * (v[seg] + v[seg + 1]) * dt;
+    const double kin = v[seg] * tau + 0.5 * acc * tau * tau;
+    const double ds = covered >= h * (1 - 1e-9) ? std::min(h, kin)
+                      : covered > 1e-12         ? std::min(h, kin * h / covered)
+                      : dt > 0                  ? h * tau / dt
+                                                : h;
     const double a = ds / h;
     ReferencePoint r;
     r.t_s = tk;

@@ -141,6 +141,21 @@ TEST(Reference, BadInputIsRefused) {
   EXPECT_THROW(MakeReference({{0, 0}, {1, 0}}, o), std::invalid_argument);
 }
 
+// A path shorter than one sample, from (almost) a standstill to a stop: a short,
+// finite reference, not ~1e8 samples of a near-zero speed (a mission once hung there).
+TEST(Reference, TinyPathFromRestIsShortAndFinite) {
+  ReferenceOptions o;
+  o.dt_s = 0.01;
+  for (double v0 : {0.0, 1e-9, 1e-7}) {
+    o.start_speed_mps = v0;
+    const auto ref = MakeReference({{3.0, 4.0}, {3.001, 4.0}}, o);
+    ASSERT_GE(ref.size(), 2u) << v0;
+    EXPECT_LT(ref.size(), 100u) << v0;
+    EXPECT_LE(ref.back().t_s, 2.0 * std::sqrt(0.05 / o.max_accel_mps2) + 1e-9) << v0;
+    EXPECT_NEAR(ref.back().x_m, 3.001, 1e-9) << v0;
+  }
+}
+
 TEST(Reference, CsvHasTheTrackingHeader) {
   const auto ref = MakeReference({{0, 0}, {2, 0}});
   const auto path = std::filesystem::temp_directory_path() / "strnav_ref.csv";
