@@ -250,6 +250,7 @@ int RunPlanningBench(const PlanningBenchArgs& a) {
 // ---- strnav bench movingai (B2) -----------------------------------------------
 struct MovingAiArgs {
   std::string map, scen, json;
+  int repeat = 1;
 };
 
 int RunMovingAi(const MovingAiArgs& a) {
@@ -271,8 +272,15 @@ int RunMovingAi(const MovingAiArgs& a) {
       throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", a.scen,
                                    s.width, s.height, a.map, grid.width(), grid.height()));
     }
-    const PlanResult r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
-    us.push_back(r.summary.total_time_s * 1e6);
+    // The query alone (the map and planner are set up above); with --repeat the
+    // fastest of the runs, which filters out the time other processes take.
+    PlanResult r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
+    double best_s = r.summary.total_time_s;
+    for (int k = 1; k < a.repeat; ++k) {
+      r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
+      best_s = std::min(best_s, r.summary.total_time_s);
+    }
+    us.push_back(best_s * 1e6);
     expansions += r.summary.expansions;
     if (r.status != PlanStatus::kSolved) {
       ++failed;
@@ -282,6 +290,7 @@ int RunMovingAi(const MovingAiArgs& a) {
   }
   const nlohmann::json j = {{"map", a.map},
                             {"scenarios", scen.size()},
+                            {"repeat", a.repeat},
                             {"failed", failed},
                             {"max_abs_length_error", max_err},
                             {"mean_query_us", Mean(us)},
@@ -289,8 +298,9 @@ int RunMovingAi(const MovingAiArgs& a) {
                             {"mean_expansions", expansions / std::max<size_t>(1, scen.size())}};
   fmt::print(
       "B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
-      "mean {:.1f} us, median {:.1f} us, mean expansions {:.0f}\n",
+      "mean {:.1f} us, median {:.1f} us{}, mean expansions {:.0f}\n",
       a.map, scen.size(), failed, max_err, Mean(us), Percentile(us, 0.5),
+      a.repeat > 1 ? fmt::format(" (fastest of {} runs per query)", a.repeat) : "",
       j["mean_expansions"].get<double>());
   if (!a.json.empty()) WriteJsonAtomic(a.json, j);
   return failed == 0 && max_err <= 1e-4 ? 0 : 1;
@@ -369,6 +379,10 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   CLI::App* b2 = bench.add_subcommand("movingai", "B2: baseline A* on MovingAI scenarios");
   b2->add_option("--map", ma->map, "MovingAI .map")->required();
   b2->add_option("--scen", ma->scen, "MovingAI .map.scen")->required();
+  b2->add_option("--repeat", ma->repeat,
+                 "Run each query N times and time the fastest (filters machine load)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   b2->add_option("--json", ma->json, "Write the figures as JSON");
   b2->callback([ma, action] { *action = [ma] { return RunMovingAi(*ma); }; });
 }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 
 namespace strnav::planning {
 namespace {
@@ -68,13 +67,52 @@ GridPlanner::GridPlanner(const OccupancyGrid& grid) : grid_(grid), stride_(grid.
   for (int r = 0; r < grid.height(); ++r) {
     for (int c = 0; c < grid.width(); ++c) blocked_[Index({c, r})] = grid.IsBlocked({c, r});
   }
-  st_.assign(cells, CellState{0.0, -1, 0, 0, kNoDirection});
+  moves_.assign(cells, 0);
+  moves_cutting_.assign(cells, 0);
+  for (int r = 0; r < grid.height(); ++r) {
+    for (int c = 0; c < grid.width(); ++c) {
+      const int i = Index({c, r});
+      for (int d = 0; d < 8; ++d) {
+        if (Blocked(i + kDr[d] * stride_ + kDc[d])) continue;
+        moves_cutting_[i] |= 1u << d;
+        const bool cuts = (d & 1) && (Blocked(i + kDc[d]) || Blocked(i + kDr[d] * stride_));
+        if (!cuts) moves_[i] |= 1u << d;
+      }
+    }
+  }
+  st_.assign(cells, CellState{0.0, 0, kNoDirection});
+  closed_.assign((cells + 63) / 64, 0);
 }
 
-double GridPlanner::H(int col, int row, const CellIndex& goal, Heuristic h) {
-  const double dx = std::abs(col - goal.col), dy = std::abs(row - goal.row);
-  if (h == Heuristic::kOctile) return std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy);
-  return std::sqrt(dx * dx + dy * dy);
+inline void GridPlanner::RadixHeap::Clear() {
+  for (auto& b : buckets_) b.clear();
+  last_ = 0;
+  size_ = 0;
+}
+
+inline void GridPlanner::RadixHeap::Push(uint64_t key, int32_t index) {
+  key = std::max(key, last_);  // rounding in f could put a tie an ulp below
+  buckets_[Bucket(key, last_)].push_back({key, index});
+  ++size_;
+}
+
+inline GridPlanner::RadixHeap::Item GridPlanner::RadixHeap::Pop() {
+  if (buckets_[0].empty()) {
+    // Move the first non-empty bucket down: its smallest key becomes the new last
+    // key, and each of its items lands in a lower bucket (at most 64 moves per item).
+    int b = 1;
+    while (buckets_[b].empty()) ++b;
+    std::vector<Item>& from = buckets_[b];
+    uint64_t smallest = from.front().key;
+    for (const Item& it : from) smallest = std::min(smallest, it.key);
+    last_ = smallest;
+    for (const Item& it : from) buckets_[Bucket(it.key, last_)].push_back(it);
+    from.clear();
+  }
+  const Item it = buckets_[0].back();
+  buckets_[0].pop_back();
+  --size_;
+  return it;
 }
 
 bool GridPlanner::LineOfSight(const CellIndex& a, const CellIndex& b) const {
@@ -133,6 +171,101 @@ void GridPlanner::Simplify(std::vector<CellIndex>* cells) const {
   v.swap(out);
 }
 
+template <bool kImproved, Heuristic kHeuristic>
+int GridPlanner::Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& o,
+                        PlanSummary* summary, bool* limit) {
+  const auto t0 = Clock::now();
+  if (++generation_ == 0) {  // wrapped: clear the stamps once every 2^32 queries
+    for (CellState& c : st_) c.stamp = 0;
+    generation_ = 1;
+  }
+  const uint32_t seen = generation_;
+  // Expanded cells: a bit each, cleared per query (tens of kB that stay in cache;
+  // the neighbours of an expanded cell are mostly expanded ones, so their state is
+  // rarely read).
+  std::fill(closed_.begin(), closed_.end(), 0);
+  uint64_t* const closed = closed_.data();
+  const auto is_closed = [closed](int k) { return (closed[k >> 6] >> (k & 63)) & 1; };
+  CellState* const st = st_.data();
+  const double turn_cost = kImproved ? o.turning_cost_m / grid_.resolution_m() : 0.0;
+  const uint8_t* const moves = o.allow_corner_cutting ? moves_cutting_.data() : moves_.data();
+  int offset[8];
+  for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
+  const auto h_of = [&](int col, int row) {
+    const double dx = std::abs(col - goal_cell.col), dy = std::abs(row - goal_cell.row);
+    if constexpr (kHeuristic == Heuristic::kOctile) {
+      return std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy);
+    } else {
+      return std::sqrt(dx * dx + dy * dy);
+    }
+  };
+  // f >= 0 in cells as fixed point with 16 fractional bits (see the header).
+  const auto key = [](double f) { return static_cast<uint64_t>(f * 65536.0 + 0.5); };
+  const long max_expansions = o.max_expansions > 0 ? o.max_expansions : -1;
+  const bool timed = std::isfinite(o.time_limit_s);
+
+  heap_.Clear();
+  st[start] = {0.0, seen, kNoDirection};
+  {
+    const CellIndex c = Cell(start);
+    heap_.Push(key(h_of(c.col, c.row)), start);
+  }
+  double next_los_h = std::numeric_limits<double>::infinity();
+  long expansions = 0;
+  int reached = -1;  // the node the path ends at (goal, or the node that sees it)
+  while (!heap_.Empty()) {
+    const int i = heap_.Pop().index;
+    // Lazy deletion: a node's best entry has the smallest f and pops first; the
+    // others find it closed.
+    if (is_closed(i)) continue;
+    closed[i >> 6] |= uint64_t{1} << (i & 63);
+    ++expansions;
+    if (i == goal) {
+      reached = i;
+      break;
+    }
+    if (expansions == max_expansions ||
+        (timed && (expansions & 255) == 0 && Seconds(t0, Clock::now()) > o.time_limit_s)) {
+      *limit = true;
+      break;
+    }
+    const int row = i / stride_ - 1, col = i - (row + 1) * stride_ - 1;
+    if (kImproved && o.line_of_sight_exit) {
+      // Check when the node is markedly closer to the goal than the last node
+      // checked: at most O(distance) checks per query.
+      const double dx = col - goal_cell.col, dy = row - goal_cell.row;
+      const double h = std::sqrt(dx * dx + dy * dy);
+      if (h <= next_los_h) {
+        next_los_h = h - std::max(1.0, 0.05 * h);
+        ++summary->line_of_sight_checks;
+        if (LineOfSight({col, row}, goal_cell)) {
+          reached = i;
+          summary->early_exit = true;
+          break;
+        }
+      }
+    }
+    const double gi = st[i].g;
+    const uint8_t din = st[i].dir;
+    for (unsigned m = moves[i]; m != 0; m &= m - 1) {
+      const int d = __builtin_ctz(m);
+      const int j = i + offset[d];
+      if (is_closed(j)) continue;
+      CellState& sj = st[j];
+      double ng = gi + kStep[d];
+      if (kImproved && din != kNoDirection && din != d) ng += turn_cost;
+      if (sj.stamp != seen || ng < sj.g) {
+        sj.g = ng;
+        sj.stamp = seen;
+        sj.dir = static_cast<uint8_t>(d);
+        heap_.Push(key(ng + h_of(col + kDc[d], row + kDr[d])), j);
+      }
+    }
+  }
+  summary->expansions = expansions;
+  return reached;
+}
+
 PlanResult GridPlanner::PlanWorld(const Eigen::Vector2d& s, const Eigen::Vector2d& g,
                                   const PlannerOptions& o) {
   const auto sc = grid_.WorldToCell(s.x(), s.y());
@@ -181,96 +314,19 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
     return r;
   }
 
-  if (++generation_ == 0) {  // wrapped: clear the stamps once every 2^32 queries
-    for (CellState& c : st_) c.seen = c.closed = 0;
-    generation_ = 1;
-  }
-  const uint32_t gen = generation_;
-  const bool improved = o.kind == PlannerKind::kImproved;
-  const double turn_cost = improved ? o.turning_cost_m / grid_.resolution_m() : 0.0;
-  int offset[8];
-  for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
-  auto heap_less = [](const Node& a, const Node& b) {  // top = smallest key
-    return a.key > b.key;
-  };
-  // f >= 0, so its IEEE bits order like its value; the low 10 bits (about 1e-13
-  // relative) hold the heuristic's rank so that ties in f go to the node nearer the
-  // goal. Integer keys compare without the float compares' extra branches.
-  auto key = [](double f, double h) {
-    uint64_t bits;
-    std::memcpy(&bits, &f, sizeof(bits));
-    const uint64_t rank = static_cast<uint64_t>(std::min(1023.0, h * 0.25));
-    return (bits & ~uint64_t{1023}) | rank;
-  };
-
-  const int s = Index(start), goal_index = Index(goal);
-  heap_.clear();
-  st_[s].g = 0.0;
-  st_[s].parent = -1;
-  st_[s].dir = kNoDirection;
-  st_[s].seen = gen;
-  const float h0 = static_cast<float>(H(start.col, start.row, goal, o.heuristic));
-  heap_.push_back({key(h0, h0), s});
-  double next_los_h = std::numeric_limits<double>::infinity();
-  int reached = -1;  // the node the path ends at (goal, or the node that sees it)
   bool limit = false;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), heap_less);
-    const Node node = heap_.back();
-    heap_.pop_back();
-    const int i = node.index;
-    // Lazy deletion: a node's best entry has the smallest f and pops first; the
-    // others find it closed.
-    if (st_[i].closed == gen) continue;
-    st_[i].closed = gen;
-    ++r.summary.expansions;
-    if (i == goal_index) {
-      reached = i;
-      break;
-    }
-    if ((o.max_expansions > 0 && r.summary.expansions >= o.max_expansions) ||
-        ((r.summary.expansions & 255) == 0 && std::isfinite(o.time_limit_s) &&
-         Seconds(t0, Clock::now()) > o.time_limit_s)) {
-      limit = true;
-      break;
-    }
-    if (improved && o.line_of_sight_exit) {
-      // Check when the node is markedly closer to the goal than the last node
-      // checked: at most O(distance) checks per query.
-      const CellIndex ci = Cell(i);
-      const double h = H(ci.col, ci.row, goal, Heuristic::kEuclidean);
-      if (h <= next_los_h) {
-        next_los_h = h - std::max(1.0, 0.05 * h);
-        ++r.summary.line_of_sight_checks;
-        if (LineOfSight(Cell(i), goal)) {
-          reached = i;
-          r.summary.early_exit = true;
-          break;
-        }
-      }
-    }
-    const double gi = st_[i].g;
-    const uint8_t din = st_[i].dir;
-    const CellIndex here = Cell(i);
-    for (int d = 0; d < 8; ++d) {
-      const int j = i + offset[d];
-      if (Blocked(j) || st_[j].closed == gen) continue;
-      if ((d & 1) && !o.allow_corner_cutting &&
-          (Blocked(i + kDc[d]) || Blocked(i + kDr[d] * stride_))) {
-        continue;
-      }
-      double ng = gi + kStep[d];
-      if (improved && din != kNoDirection && din != d) ng += turn_cost;
-      if (st_[j].seen != gen || ng < st_[j].g) {
-        st_[j].seen = gen;
-        st_[j].g = ng;
-        st_[j].parent = i;
-        st_[j].dir = static_cast<uint8_t>(d);
-        const double h = H(here.col + kDc[d], here.row + kDr[d], goal, o.heuristic);
-        heap_.push_back({key(ng + h, h), j});
-        std::push_heap(heap_.begin(), heap_.end(), heap_less);
-      }
-    }
+  const int s = Index(start), goal_index = Index(goal);
+  const bool improved = o.kind == PlannerKind::kImproved;
+  const bool octile = o.heuristic == Heuristic::kOctile;
+  int reached;
+  if (improved) {
+    reached = octile
+                  ? Search<true, Heuristic::kOctile>(s, goal_index, goal, o, &r.summary, &limit)
+                  : Search<true, Heuristic::kEuclidean>(s, goal_index, goal, o, &r.summary, &limit);
+  } else {
+    reached =
+        octile ? Search<false, Heuristic::kOctile>(s, goal_index, goal, o, &r.summary, &limit)
+               : Search<false, Heuristic::kEuclidean>(s, goal_index, goal, o, &r.summary, &limit);
   }
   const auto t_search = Clock::now();
   r.summary.search_time_s = Seconds(t0, t_search);
@@ -282,7 +338,12 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
     r.summary.total_time_s = r.summary.search_time_s;
     return r;
   }
-  for (int k = reached; k >= 0; k = st_[k].parent) r.cells.push_back(Cell(k));
+  int offset[8];
+  for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
+  for (int k = reached;; k -= offset[st_[k].dir]) {
+    r.cells.push_back(Cell(k));
+    if (st_[k].dir == kNoDirection) break;
+  }
   std::reverse(r.cells.begin(), r.cells.end());
   if (reached != goal_index) r.cells.push_back(goal);
   if (improved && o.simplify) Simplify(&r.cells);

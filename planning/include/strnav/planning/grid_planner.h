@@ -15,9 +15,17 @@
 // and occupied cells are blocked. Diagonal moves past a blocked orthogonal neighbour
 // are forbidden by default (the MovingAI convention, no corner cutting).
 //
-// Cost: the planner keeps its buffers (costs, parents, a binary heap with lazy
-// deletion) between queries and allocates nothing per expanded node; a query is
-// O(E log E) in the expanded nodes E. Not thread-safe; one planner per thread.
+// Cost: the planner keeps its buffers between queries and allocates nothing per
+// expanded node. The cell state (G, direction of arrival, a generation stamp in
+// place of clearing; an expanded bit per cell, cleared per query) lives in flat
+// arrays over a padded grid whose blocked border removes the bounds checks; the allowed moves of
+// every cell (free target, no corner cut) are precomputed as 8-bit masks. The open list is a radix
+// heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990, "Faster algorithms for the shortest path problem", J.
+// ACM 37(2)) on fixed-point f = G + H keys: A* with a consistent heuristic pops keys in
+// non-decreasing order, which is all a radix heap needs; among equal keys the last pushed pops
+// first (ties go deep, toward larger G). Keys are f rounded to 2^-16 cells, so the returned length
+// is within 2^-16 cells of the optimum (far below the B2 tolerance of 1e-4). Not thread-safe; one
+// planner per thread.
 #pragma once
 
 #include <cstdint>
@@ -114,30 +122,52 @@ class GridPlanner {
   const OccupancyGrid& grid() const { return grid_; }
 
  private:
-  struct Node {
-    uint64_t key;  // f = G + H, with ties to the smaller H (see Plan)
-    int index;
-  };
   int Index(const CellIndex& c) const { return (c.row + 1) * stride_ + (c.col + 1); }
   CellIndex Cell(int index) const { return {index % stride_ - 1, index / stride_ - 1}; }
   bool Blocked(int index) const { return blocked_[index] != 0; }
-  static double H(int col, int row, const CellIndex& goal, Heuristic h);
   void Simplify(std::vector<CellIndex>* cells) const;
+  template <bool kImproved, Heuristic kHeuristic>
+  int Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
+             PlanSummary* summary, bool* limit);
+
+  /// A monotone priority queue on 64-bit keys (see the header comment): push keys
+  /// >= the last popped key (smaller ones are raised to it), pop the smallest.
+  class RadixHeap {
+   public:
+    struct Item {
+      uint64_t key;
+      int32_t index;
+    };
+    void Clear();
+    bool Empty() const { return size_ == 0; }
+    void Push(uint64_t key, int32_t index);
+    Item Pop();  ///< not empty
+
+   private:
+    static int Bucket(uint64_t key, uint64_t last) {
+      return key == last ? 0 : 64 - __builtin_clzll(key ^ last);
+    }
+    std::vector<Item> buckets_[65];
+    uint64_t last_ = 0;
+    size_t size_ = 0;
+  };
 
   const OccupancyGrid& grid_;
   int stride_;                    // width + 2 (a blocked border of one cell)
   std::vector<uint8_t> blocked_;  // padded
-  // Search state of a cell, packed so that a neighbourhood is a few cache lines.
+  // Bit d set: the move in direction d (0-7, see grid_planner.cc) leaves the cell for
+  // a free cell; without / with corner cutting.
+  std::vector<uint8_t> moves_, moves_cutting_;
+  // Search state of a cell of the padded grid: 16 bytes.
   struct CellState {
     double g;
-    int32_t parent;
-    uint32_t seen;    // == generation_: g, parent and dir are valid
-    uint32_t closed;  // == generation_: expanded
-    uint8_t dir;      // direction of arrival (0-7, 8 = none)
+    uint32_t stamp;  // == generation_: g and dir valid (seen in this query)
+    uint8_t dir;     // direction of arrival (0-7, 8 = none); the parent is one step back
   };
   std::vector<CellState> st_;
   uint32_t generation_ = 0;
-  std::vector<Node> heap_;
+  std::vector<uint64_t> closed_;  // a bit per cell: expanded in this query
+  RadixHeap heap_;
 };
 
 }  // namespace strnav::planning
