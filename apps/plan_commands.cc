@@ -148,6 +148,7 @@ struct PlanningBenchArgs {
   int queries = 20;
   unsigned seed = 42;
   double min_distance_m = 10.0, turning_cost_m = 0.5;
+  std::string curvature = "hard";  // the smoother's curvature limit: hard | penalty
 };
 
 nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs& a,
@@ -178,17 +179,22 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
   for (const std::string name : {"baseline", "improved", "improved_smoothed"}) {
     const bool smooth = name == "improved_smoothed";
     const PlannerOptions o = Options(smooth ? "improved" : name, a.turning_cost_m);
-    std::vector<double> length, turn, inflect, ms, expansions;
+    std::vector<double> length, turn, inflect, ms, expansions, smooth_ms;
     int success = 0, smoothed = 0;
+    double max_kappa = 0.0;
     for (size_t q = 0; q < queries.size(); ++q) {
       const PlanResult r = planner.Plan(queries[q].first, queries[q].second, o);
       double total_s = r.summary.total_time_s;
       expansions.push_back(static_cast<double>(r.summary.expansions));
       std::vector<Eigen::Vector2d> points = r.points_m;
       if (smooth && r.status == PlanStatus::kSolved) {
-        const planning::SmoothResult sr = smoother.Smooth(points);
+        planning::SmootherOptions so;
+        so.hard_curvature = a.curvature == "hard";
+        const planning::SmoothResult sr = smoother.Smooth(points, so);
         total_s += sr.time_s;
+        smooth_ms.push_back(sr.time_s * 1e3);
         smoothed += sr.smoothed;
+        max_kappa = std::max(max_kappa, sr.max_curvature_inv_m);
         points = sr.points_m;
         if (!sr.collision_free) {
           throw std::runtime_error(fmt::format("query {}: smoothed path collides", q));
@@ -213,10 +219,26 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
         {"planning_time_ms", {{"mean", Mean(ms)}, {"median", Percentile(ms, 0.5)}}},
         {"mean_expansions", Mean(expansions)},
         {"success", success}};
-    if (smooth) out["planners"][name]["smoothed"] = smoothed;
+    if (smooth) {
+      const planning::SmootherOptions so;
+      out["planners"][name]["smoothed"] = smoothed;
+      out["planners"][name]["curvature_limit"] = a.curvature;
+      out["planners"][name]["max_curvature_inv_m"] = max_kappa;
+      out["planners"][name]["limit_curvature_inv_m"] = so.max_curvature_inv_m;
+      out["planners"][name]["smoothing_time_ms"] = {{"mean", Mean(smooth_ms)},
+                                                    {"median", Percentile(smooth_ms, 0.5)}};
+    }
     fmt::print("{:<18}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
                Mean(length), Mean(turn), Mean(inflect), Mean(ms), Percentile(ms, 0.5),
                Mean(expansions), success, a.queries);
+  }
+  {
+    const auto& sm = out["planners"]["improved_smoothed"];
+    fmt::print(
+        "smoothing ({} curvature limit): {}/{} smoothed, max curvature {:.3f} 1/m (limit "
+        "{:.3f}), median {:.1f} ms per query\n",
+        a.curvature, sm["smoothed"].get<int>(), a.queries, sm["max_curvature_inv_m"].get<double>(),
+        sm["limit_curvature_inv_m"].get<double>(), sm["smoothing_time_ms"]["median"].get<double>());
   }
   if (!png.empty()) {
     planning::RenderMapPng(png, raw, drawn, &grid);
@@ -371,6 +393,10 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   b1->add_option("--vehicle", pb->vehicle, "Vehicle YAML (inflation)")->capture_default_str();
   b1->add_option("--turning-cost-m", pb->turning_cost_m, "Turning cost C (m)")
       ->capture_default_str();
+  b1->add_option("--smoother-curvature", pb->curvature,
+                 "The smoother's curvature limit: hard (a constraint) or penalty")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hard", "penalty"}));
   b1->add_option("--json", pb->json, "Write the figures as JSON");
   b1->add_option("--png", pb->png, "PNG of both planners' paths for query 0");
   b1->callback([pb, action] { *action = [pb] { return RunPlanningBench(*pb); }; });

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 
 #include "strnav/optimization/atomic_file.h"
@@ -32,6 +33,38 @@ std::vector<Eigen::Vector2d> Resample(const std::vector<Eigen::Vector2d>& p, dou
   }
   out.back() = p.back();
   return out;
+}
+
+double DiscreteCurvature(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                         const Eigen::Vector2d& p2, Eigen::Vector2d* gradient) {
+  const Eigen::Vector2d a = p1 - p0, b = p2 - p1;
+  const double la = a.norm(), lb = b.norm();
+  const double ds = 0.5 * (la + lb);
+  if (!(la > 0.0 && lb > 0.0)) {
+    if (gradient) gradient[0] = gradient[1] = gradient[2] = Eigen::Vector2d::Zero();
+    return 0.0;
+  }
+  const double theta = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+  const double kappa = theta / ds;
+  if (gradient) {
+    // theta = angle(b) - angle(a), d angle(v) / dv = perp(v) / |v|^2 with
+    // perp(v) = (-v_y, v_x); d ds / da = a / (2 |a|), likewise for b.
+    const Eigen::Vector2d perp_a(-a.y(), a.x()), perp_b(-b.y(), b.x());
+    const Eigen::Vector2d dk_da = (-perp_a / (la * la) - kappa * 0.5 * a / la) / ds;
+    const Eigen::Vector2d dk_db = (perp_b / (lb * lb) - kappa * 0.5 * b / lb) / ds;
+    gradient[0] = -dk_da;
+    gradient[1] = dk_da - dk_db;
+    gradient[2] = dk_db;
+  }
+  return kappa;
+}
+
+double MaxDiscreteCurvature(const std::vector<Eigen::Vector2d>& q) {
+  double kmax = 0.0;
+  for (size_t i = 1; i + 1 < q.size(); ++i) {
+    kmax = std::max(kmax, std::abs(DiscreteCurvature(q[i - 1], q[i], q[i + 1])));
+  }
+  return kmax;
 }
 
 PathSmoother::PathSmoother(const OccupancyGrid& raw, const OccupancyGrid& inflated)
@@ -78,6 +111,132 @@ bool PathSmoother::CollisionFree(const std::vector<Eigen::Vector2d>& pts) const 
   return true;
 }
 
+namespace {
+
+using Eval = std::function<bool(const opt::ConstVectorRef& z, double* f, Eigen::VectorXd* grad)>;
+
+// The curvature limit as a hard constraint, from the penalty solution sol->x (the
+// interior points of an n-point path, 2 coordinates each): every interior vertex
+// must satisfy |kappa_i| <= (1 - margin) kappa_max, kappa_i = theta_i / ds_i (turn
+// angle over the mean of the two segment lengths: DiscreteCurvature, the measure
+// SmoothResult reports). The violations are local (tight corners, the first samples
+// next to a fixed end), so only windows of +-curvature_window samples around them
+// are free: a constrained NLopt solve (SLSQP by default, analytic Jacobian) on those
+// points with the constraints of every vertex they move, the rest of the path fixed,
+// the same cost `eval` (without the curvature penalty). Repeated with grown windows
+// while a vertex still violates the limit, at most three rounds.
+opt::Error ImposeCurvature(const Eval& eval, const SmootherOptions& o, const Eigen::Vector2d& first,
+                           const Eigen::Vector2d& last, int n, opt::NlpSolution* sol,
+                           int* evaluations, bool* usable) {
+  const int m = n - 2;
+  const double target = o.max_curvature_inv_m * (1.0 - o.curvature_margin);
+  Eigen::VectorXd z = sol->x;
+  std::vector<Eigen::Vector2d> x(n);
+  x[0] = first;
+  x[n - 1] = last;
+  const auto points = [&](const Eigen::VectorXd& zz) {
+    for (int i = 0; i < m; ++i) x[i + 1] = zz.segment<2>(2 * i);
+  };
+  std::vector<char> free_point(n, 0);  // the window points (1 .. n-2)
+  opt::NloptSolver solver;
+  for (int round = 0; round < 3; ++round) {
+    points(z);
+    bool violated = false;
+    for (int v = 1; v + 1 < n; ++v) {
+      if (std::abs(DiscreteCurvature(x[v - 1], x[v], x[v + 1])) <= target) continue;
+      violated = true;
+      for (int q = std::max(1, v - o.curvature_window);
+           q <= std::min(n - 2, v + o.curvature_window); ++q) {
+        free_point[q] = 1;
+      }
+    }
+    if (!violated) break;
+    std::vector<int> var_of(n, -1), vars, rows;  // rows: the constrained vertices
+    for (int q = 1; q + 1 < n; ++q) {
+      if (free_point[q]) {
+        var_of[q] = static_cast<int>(vars.size());
+        vars.push_back(q);
+      }
+    }
+    for (int v = 1; v + 1 < n; ++v) {
+      if (free_point[v - 1] || free_point[v] || free_point[v + 1]) rows.push_back(v);
+    }
+    const int k = static_cast<int>(vars.size()), r = static_cast<int>(rows.size());
+    const auto full = [&](const opt::ConstVectorRef& y) {
+      Eigen::VectorXd zz = z;
+      for (int j = 0; j < k; ++j) zz.segment<2>(2 * (vars[j] - 1)) = y.segment<2>(2 * j);
+      return zz;
+    };
+    opt::NlpProblem p;
+    p.x0.resize(2 * k);
+    for (int j = 0; j < k; ++j) p.x0.segment<2>(2 * j) = z.segment<2>(2 * (vars[j] - 1));
+    p.x_lower = Eigen::VectorXd::Constant(2 * k, -std::numeric_limits<double>::infinity());
+    p.x_upper = Eigen::VectorXd::Constant(2 * k, std::numeric_limits<double>::infinity());
+    p.objective = [&](const opt::ConstVectorRef& y, double* f) {
+      return eval(full(y), f, nullptr);
+    };
+    p.gradient = [&](const opt::ConstVectorRef& y, opt::VectorRef g) {
+      double f = 0.0;
+      Eigen::VectorXd gz(2 * m);
+      if (!eval(full(y), &f, &gz)) return false;
+      for (int j = 0; j < k; ++j) g.segment<2>(2 * j) = gz.segment<2>(2 * (vars[j] - 1));
+      return true;
+    };
+    p.c_lower = Eigen::VectorXd::Constant(r, -target);
+    p.c_upper = Eigen::VectorXd::Constant(r, target);
+    for (int c = 0; c < r; ++c) {
+      for (int q = rows[c] - 1; q <= rows[c] + 1; ++q) {
+        if (var_of[q] < 0) continue;
+        for (int d = 0; d < 2; ++d) {
+          p.jacobian_rows.push_back(c);
+          p.jacobian_cols.push_back(2 * var_of[q] + d);
+        }
+      }
+    }
+    p.constraints = [&](const opt::ConstVectorRef& y, opt::VectorRef c) {
+      points(full(y));
+      for (int i = 0; i < r; ++i) {
+        const int v = rows[i];
+        c[i] = DiscreteCurvature(x[v - 1], x[v], x[v + 1]);
+      }
+      return true;
+    };
+    p.jacobian = [&](const opt::ConstVectorRef& y, opt::VectorRef values) {
+      points(full(y));
+      int e = 0;
+      for (int i = 0; i < r; ++i) {
+        const int v = rows[i];
+        Eigen::Vector2d d[3];
+        DiscreteCurvature(x[v - 1], x[v], x[v + 1], d);
+        for (int q = v - 1; q <= v + 1; ++q) {
+          if (var_of[q] < 0) continue;
+          values[e++] = d[q - v + 1].x();
+          values[e++] = d[q - v + 1].y();
+        }
+      }
+      return true;
+    };
+    opt::NlpOptions co;
+    co.algorithm = o.constrained_algorithm;
+    co.max_iterations = o.max_constrained_iterations;
+    co.tolerance = 1e-6;
+    co.constraint_tolerance = 1e-6;
+    opt::NlpSolution s;
+    if (opt::Error e = solver.Solve(p, co, &s); !e.ok()) return e;
+    *evaluations += s.summary.function_evaluations;
+    sol->summary = s.summary;
+    *usable = s.summary.status == opt::SolveStatus::kSolved ||
+              s.summary.status == opt::SolveStatus::kMaxIterations ||
+              s.summary.status == opt::SolveStatus::kNumericalError;  // checked by the caller
+    if (!*usable) return {};
+    z = full(s.x);
+  }
+  sol->x = z;
+  return {};
+}
+
+}  // namespace
+
 SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
                                   const SmootherOptions& o) const {
   const auto t0 = std::chrono::steady_clock::now();
@@ -86,17 +245,9 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
   out.collision_free = CollisionFree(path);
   auto finish = [&]() {
     out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    double kmax = 0.0, dmin = std::numeric_limits<double>::infinity();
-    const auto& q = out.points_m;
-    for (size_t i = 0; i < q.size(); ++i) dmin = std::min(dmin, Clearance(q[i]));
-    for (size_t i = 1; i + 1 < q.size(); ++i) {
-      const Eigen::Vector2d a = q[i] - q[i - 1], b = q[i + 1] - q[i];
-      const double ds = 0.5 * (a.norm() + b.norm());
-      if (ds > 0.0) {
-        kmax = std::max(kmax, std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) / ds);
-      }
-    }
-    out.max_curvature_inv_m = kmax;
+    double dmin = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& q : out.points_m) dmin = std::min(dmin, Clearance(q));
+    out.max_curvature_inv_m = MaxDiscreteCurvature(out.points_m);
     out.min_clearance_m = dmin;
     return out;
   };
@@ -111,14 +262,19 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
   const double h = length / (n - 1);
 
   double w_clear = o.w_clearance, clearance = o.clearance_m;
+  const int m = n - 2;
+  const auto points_of = [&](const Eigen::VectorXd& z) {
+    std::vector<Eigen::Vector2d> x(init);
+    for (int i = 0; i < m; ++i) x[i + 1] = z.segment<2>(2 * i);
+    return x;
+  };
   opt::NloptSolver solver;
   for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
     out.attempts = attempt;
-    const int m = n - 2;
     // Cost and gradient over all points (the fixed ends get a gradient we drop).
     double w_curv = o.w_curvature;
-    auto eval = [&, w_clear, clearance](const opt::ConstVectorRef& z, double* f,
-                                        Eigen::VectorXd* grad) {
+    const Eval eval = [&, w_clear, clearance](const opt::ConstVectorRef& z, double* f,
+                                              Eigen::VectorXd* grad) {
       std::vector<Eigen::Vector2d> x(init);
       for (int i = 0; i < m; ++i) x[i + 1] = Eigen::Vector2d(z[2 * i], z[2 * i + 1]);
       std::vector<Eigen::Vector2d> g(n, Eigen::Vector2d::Zero());
@@ -136,7 +292,7 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
         Eigen::Vector2d ds = 2 * o.w_smooth * sdd / (h2 * h);
         cost += o.w_smooth * sdd.squaredNorm() / (h2 * h);
         const double kappa = sdd.norm() / h2;
-        if (kappa > o.max_curvature_inv_m) {
+        if (w_curv > 0.0 && kappa > o.max_curvature_inv_m) {
           const double excess = kappa - o.max_curvature_inv_m;
           cost += w_curv * excess * excess * h;
           ds += 2 * w_curv * excess * h * (sdd / sdd.norm()) / h2;
@@ -193,20 +349,30 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
       p.x0 = sol.x;
       w_curv *= 10.0;
     }
+    w_curv = 0.0;  // from here on the curvature limit is a constraint (when hard)
+    bool usable = sol.summary.status == opt::SolveStatus::kSolved ||
+                  sol.summary.status == opt::SolveStatus::kMaxIterations;
+    if (usable && o.hard_curvature) {
+      const opt::Error e =
+          ImposeCurvature(eval, o, init.front(), init.back(), n, &sol, &out.evaluations, &usable);
+      if (!e.ok()) {
+        out.message = "smoother: " + e.message;
+        return finish();
+      }
+    }
     out.status = sol.summary.status;
-    std::vector<Eigen::Vector2d> x(init);
-    for (int i = 0; i < m; ++i) x[i + 1] = sol.x.segment<2>(2 * i);
-    const bool usable = sol.summary.status == opt::SolveStatus::kSolved ||
-                        sol.summary.status == opt::SolveStatus::kMaxIterations;
-    if (usable && CollisionFree(x)) {
+    std::vector<Eigen::Vector2d> x = points_of(sol.x);
+    const bool curvature_ok = !o.hard_curvature || MaxDiscreteCurvature(x) <= o.max_curvature_inv_m;
+    if (usable && curvature_ok && CollisionFree(x)) {
       out.points_m = std::move(x);
       out.smoothed = true;
       out.collision_free = true;
       out.message.clear();
       return finish();
     }
-    out.message = usable ? "smoothed path not collision-free; kept the pruned path"
-                         : std::string("NLopt: ") + opt::ToString(sol.summary.status);
+    out.message = !usable         ? std::string("NLopt: ") + opt::ToString(sol.summary.status)
+                  : !curvature_ok ? "curvature above the limit; kept the pruned path"
+                                  : "smoothed path not collision-free; kept the pruned path";
     w_clear *= 10.0;
     clearance += 0.1;
   }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "data_dir.h"
 #include "strnav/planning/demo_map.h"
 #include "strnav/planning/grid_planner.h"
 #include "strnav/planning/inflation.h"
@@ -45,31 +46,103 @@ TEST(Resample, EvenSpacingWithEnds) {
   EXPECT_NEAR(r[6].x(), 3.0, 1e-12);
 }
 
-// The smoother on every B1 query of the demo map: collision-free on the inflated
-// grid, endpoints kept, smoother than the A* path, curvature near the limit.
-TEST(Smoothing, EveryB1QueryOnTheDemoMapStaysCollisionFree) {
+// The smoother on every B1 query (20 queries, seed 42, >= 10 m apart) of a map:
+// every path is smoothed, collision-free on the inflated grid, keeps its endpoints,
+// is not much longer than the A* path, and its discrete curvature (turn angle over
+// the mean segment length at every vertex) is at most 1 / R_min = 0.8 1/m. The
+// solver aims at 0.99 of the limit (curvature_margin); the check allows no excess
+// over the limit itself.
+void ExpectEveryB1QuerySmoothedWithinTheLimits(const OccupancyGrid& raw) {
+  const OccupancyGrid inflated = Inflate(raw, 0.45);
+  GridPlanner planner(inflated);
+  const PathSmoother smoother(raw, inflated);
+  const SmootherOptions so;
+  ASSERT_TRUE(so.hard_curvature);
+  PlannerOptions o;
+  o.kind = PlannerKind::kImproved;
+  int q = 0;
+  for (const auto& [s, g] : DrawQueries(inflated, 20, 42, 10.0)) {
+    SCOPED_TRACE("query " + std::to_string(q++));
+    const PlanResult r = planner.Plan(s, g, o);
+    ASSERT_EQ(r.status, PlanStatus::kSolved);
+    const SmoothResult sr = smoother.Smooth(r.points_m, so);
+    EXPECT_TRUE(sr.smoothed) << sr.message;
+    EXPECT_TRUE(sr.collision_free);
+    EXPECT_TRUE(smoother.CollisionFree(sr.points_m));
+    EXPECT_EQ(sr.points_m.front(), r.points_m.front());
+    EXPECT_EQ(sr.points_m.back(), r.points_m.back());
+    EXPECT_LE(MaxDiscreteCurvature(sr.points_m), so.max_curvature_inv_m);
+    EXPECT_DOUBLE_EQ(sr.max_curvature_inv_m, MaxDiscreteCurvature(sr.points_m));
+    EXPECT_LT(ComputePathMetrics(sr.points_m).length_m, 1.05 * r.length_m);
+  }
+}
+
+TEST(Smoothing, EveryB1QueryOnTheDemoMapMeetsTheCurvatureLimitCollisionFree) {
+  ExpectEveryB1QuerySmoothedWithinTheLimits(MakeDemoMap());
+}
+
+TEST(Smoothing, EveryB1QueryOnDepotMeetsTheCurvatureLimitCollisionFree) {
+  STRNAV_REQUIRE_DATA(yaml, "ros_maps/depot.yaml");
+  ExpectEveryB1QuerySmoothedWithinTheLimits(LoadRosMap(yaml));
+}
+
+TEST(Smoothing, EveryB1QueryOnWarehouseMeetsTheCurvatureLimitCollisionFree) {
+  STRNAV_REQUIRE_DATA(yaml, "ros_maps/warehouse.yaml");
+  ExpectEveryB1QuerySmoothedWithinTheLimits(LoadRosMap(yaml));
+}
+
+// With the curvature as a penalty only (the former smoother) the paths stay
+// collision-free but may exceed the limit: what the constraint is for.
+TEST(Smoothing, PenaltyOnlyStaysCollisionFree) {
   const OccupancyGrid raw = MakeDemoMap();
   const OccupancyGrid inflated = Inflate(raw, 0.45);
   GridPlanner planner(inflated);
   const PathSmoother smoother(raw, inflated);
+  SmootherOptions so;
+  so.hard_curvature = false;
   PlannerOptions o;
   o.kind = PlannerKind::kImproved;
   int smoothed = 0;
   for (const auto& [s, g] : DrawQueries(inflated, 20, 42, 10.0)) {
     const PlanResult r = planner.Plan(s, g, o);
     ASSERT_EQ(r.status, PlanStatus::kSolved);
-    const SmoothResult sr = smoother.Smooth(r.points_m);
-    EXPECT_TRUE(sr.collision_free);
+    const SmoothResult sr = smoother.Smooth(r.points_m, so);
     EXPECT_TRUE(smoother.CollisionFree(sr.points_m));
-    EXPECT_EQ(sr.points_m.front(), r.points_m.front());
-    EXPECT_EQ(sr.points_m.back(), r.points_m.back());
-    if (!sr.smoothed) continue;
-    ++smoothed;
-    EXPECT_LT(sr.max_curvature_inv_m, 1.5);  // the vertices of the A* path are corners
-    const double length = ComputePathMetrics(sr.points_m).length_m;
-    EXPECT_LT(length, 1.05 * r.length_m);
+    smoothed += sr.smoothed;
   }
   EXPECT_GE(smoothed, 18);
+}
+
+TEST(DiscreteCurvature, CircleStraightAndGradient) {
+  // Three points on a circle of radius R, 0.2 m apart: the turn angle over the
+  // chord length is 1/R up to O(h^2 / R^2).
+  const double R = 1.25, dphi = 0.2 / R;
+  const auto on_circle = [&](double phi) {
+    return Eigen::Vector2d(R * std::sin(phi), R - R * std::cos(phi));
+  };
+  const double chord = 2 * R * std::sin(dphi / 2);
+  EXPECT_NEAR(DiscreteCurvature(on_circle(0), on_circle(dphi), on_circle(2 * dphi)), dphi / chord,
+              1e-12);
+  EXPECT_NEAR(DiscreteCurvature(on_circle(0), on_circle(dphi), on_circle(2 * dphi)), 1 / R, 1e-3);
+  EXPECT_LT(DiscreteCurvature(on_circle(2 * dphi), on_circle(dphi), on_circle(0)), 0.0);  // right
+  EXPECT_EQ(DiscreteCurvature({0, 0}, {1, 0}, {2, 0}), 0.0);
+  EXPECT_EQ(DiscreteCurvature({0, 0}, {0, 0}, {2, 0}), 0.0);  // a zero-length segment
+  // Analytic gradient against central differences.
+  const Eigen::Vector2d p[3] = {{0.1, -0.2}, {0.9, 0.15}, {1.4, 0.9}};
+  Eigen::Vector2d grad[3];
+  DiscreteCurvature(p[0], p[1], p[2], grad);
+  for (int k = 0; k < 3; ++k) {
+    for (int d = 0; d < 2; ++d) {
+      Eigen::Vector2d q[3] = {p[0], p[1], p[2]};
+      const double eps = 1e-6;
+      q[k][d] += eps;
+      const double up = DiscreteCurvature(q[0], q[1], q[2]);
+      q[k][d] -= 2 * eps;
+      const double down = DiscreteCurvature(q[0], q[1], q[2]);
+      EXPECT_NEAR(grad[k][d], (up - down) / (2 * eps), 1e-7) << "point " << k << " coord " << d;
+    }
+  }
+  EXPECT_NEAR(MaxDiscreteCurvature({{0, 0}, {1, 0}, {1, 1}}), (M_PI / 2) / 1.0, 1e-12);
 }
 
 TEST(Smoothing, RoundsACornerAwayFromObstacles) {
@@ -79,7 +152,7 @@ TEST(Smoothing, RoundsACornerAwayFromObstacles) {
   const std::vector<Eigen::Vector2d> corner = {{2, 2}, {8, 2}, {8, 8}};
   const SmoothResult sr = smoother.Smooth(corner);
   ASSERT_TRUE(sr.smoothed) << sr.message;
-  EXPECT_LT(sr.max_curvature_inv_m, 1.0);  // the limit is 0.8; a corner is infinite
+  EXPECT_LE(sr.max_curvature_inv_m, 0.8);  // the limit; a corner is infinite
   // The rounded corner passes inside the original one.
   double closest = 1e9;
   for (const auto& p : sr.points_m) closest = std::min(closest, (p - Eigen::Vector2d(8, 2)).norm());

@@ -39,14 +39,23 @@ struct SmootherOptions {
   int max_iterations = 300;          ///< function evaluations per stage
   int max_attempts = 3;
   std::string algorithm = "lbfgs";  ///< any gradient-based NLopt algorithm of NloptSolver
+  /// After the penalty stages, impose |kappa_i| <= (1 - curvature_margin) *
+  /// max_curvature_inv_m at every interior sample as constraints, solved by
+  /// `constrained_algorithm`; a result above max_curvature_inv_m is refused. false:
+  /// the penalty alone (the curvature may then exceed the limit).
+  bool hard_curvature = true;
+  double curvature_margin = 0.01;
+  std::string constrained_algorithm = "slsqp";  ///< NLopt, takes inequality constraints
+  int max_constrained_iterations = 400;         ///< function evaluations per round
+  int curvature_window = 8;  ///< samples freed on each side of a vertex above the limit
 };
 
 struct SmoothResult {
   std::vector<Eigen::Vector2d> points_m;
-  bool smoothed = false;        ///< false: the input path was returned (see message)
-  bool collision_free = false;  ///< on the inflated grid
-  double max_curvature_inv_m = 0.0;
-  double min_clearance_m = 0.0;  ///< over the samples, from the raw map's distance field
+  bool smoothed = false;             ///< false: the input path was returned (see message)
+  bool collision_free = false;       ///< on the inflated grid
+  double max_curvature_inv_m = 0.0;  ///< MaxDiscreteCurvature of points_m
+  double min_clearance_m = 0.0;      ///< over the samples, from the raw map's distance field
   opt::SolveStatus status = opt::SolveStatus::kNotSolved;
   int evaluations = 0;
   int attempts = 0;
@@ -73,6 +82,14 @@ class PathSmoother {
   const OccupancyGrid& inflated_;
   std::vector<float> field_;
 };
+
+/// The discrete curvature at p1 of the polyline p0 p1 p2: the signed turn angle
+/// over the mean of the two segment lengths (0 when a segment has zero length);
+/// `gradient` (3 entries, optional) receives d kappa / d p0, d p1, d p2.
+double DiscreteCurvature(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                         const Eigen::Vector2d& p2, Eigen::Vector2d* gradient = nullptr);
+/// The largest |DiscreteCurvature| over the interior vertices of a polyline.
+double MaxDiscreteCurvature(const std::vector<Eigen::Vector2d>& points_m);
 
 /// Evenly spaced points along a polyline, both ends included, spacing <= spacing_m.
 std::vector<Eigen::Vector2d> Resample(const std::vector<Eigen::Vector2d>& points_m,
