@@ -1,4 +1,5 @@
 #include <cmath>
+#include <queue>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -79,6 +80,81 @@ TEST(GridPlanner, FailuresAreReported) {
   PlannerOptions limited = Baseline();
   limited.max_expansions = 3;
   EXPECT_EQ(p.Plan({2, 2}, {2, 9}, limited).status, PlanStatus::kLimit);
+}
+
+// A plain Dijkstra (std::priority_queue, no heuristic) as the reference for the
+// planner's search core: on seeded random grids (25 % blocked), the baseline with
+// either heuristic and either corner convention finds the optimal length, also when
+// one planner answers many queries in a row (its buffers are reused).
+double ReferenceLength(const OccupancyGrid& g, CellIndex s, CellIndex t, bool cut) {
+  const int w = g.width(), h = g.height();
+  std::vector<double> dist(static_cast<size_t>(w) * h, 1e18);
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  dist[s.row * w + s.col] = 0.0;
+  open.push({0.0, s.row * w + s.col});
+  while (!open.empty()) {
+    const auto [d, k] = open.top();
+    open.pop();
+    if (d > dist[k]) continue;
+    const int c = k % w, r = k / w;
+    if (c == t.col && r == t.row) return d;
+    for (int dc = -1; dc <= 1; ++dc) {
+      for (int dr = -1; dr <= 1; ++dr) {
+        if ((dc == 0 && dr == 0) || g.IsBlocked({c + dc, r + dr})) continue;
+        if (dc != 0 && dr != 0 && !cut && (g.IsBlocked({c + dc, r}) || g.IsBlocked({c, r + dr}))) {
+          continue;
+        }
+        const double nd = d + ((dc != 0 && dr != 0) ? kSqrt2 : 1.0);
+        const int nk = (r + dr) * w + c + dc;
+        if (nd < dist[nk]) {
+          dist[nk] = nd;
+          open.push({nd, nk});
+        }
+      }
+    }
+  }
+  return -1.0;
+}
+
+TEST(GridPlanner, MatchesDijkstraOnRandomGrids) {
+  std::mt19937 rng(7);
+  int solved = 0, unreachable = 0;
+  for (int map = 0; map < 4; ++map) {
+    OccupancyGrid g(60, 45, 1.0, 0, 0);
+    std::bernoulli_distribution blocked(0.25);
+    for (int r = 0; r < g.height(); ++r) {
+      for (int c = 0; c < g.width(); ++c) {
+        if (blocked(rng)) g.set({c, r}, Cell::kOccupied);
+      }
+    }
+    GridPlanner p(g);
+    std::uniform_int_distribution<int> uc(0, g.width() - 1), ur(0, g.height() - 1);
+    for (int q = 0; q < 40; ++q) {
+      const CellIndex s{uc(rng), ur(rng)}, t{uc(rng), ur(rng)};
+      if (g.IsBlocked(s) || g.IsBlocked(t)) continue;
+      for (const bool cut : {false, true}) {
+        for (const Heuristic hk : {Heuristic::kOctile, Heuristic::kEuclidean}) {
+          PlannerOptions o;
+          o.allow_corner_cutting = cut;
+          o.heuristic = hk;
+          const PlanResult r = p.Plan(s, t, o);
+          const double ref = ReferenceLength(g, s, t, cut);
+          if (ref < 0) {
+            EXPECT_EQ(r.status, PlanStatus::kNoPath);
+            ++unreachable;
+            continue;
+          }
+          ASSERT_EQ(r.status, PlanStatus::kSolved) << r.message;
+          EXPECT_NEAR(r.length_m, ref, 1e-9) << "map " << map << " query " << q;
+          if (!cut) ExpectCollisionFree(p, r);  // a cut corner is not a line of sight
+          ++solved;
+        }
+      }
+    }
+  }
+  EXPECT_GT(solved, 300);
+  EXPECT_GT(unreachable, 0);  // 25 % blocked leaves some cells cut off
 }
 
 TEST(GridPlanner, LineOfSight) {

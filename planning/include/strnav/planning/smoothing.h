@@ -3,15 +3,21 @@
 //
 // Smoothing: the pruned path is resampled evenly (spacing h <= `spacing_m`); the
 // interior samples x_1..x_{N-2} are the decision variables (the endpoints stay
-// fixed). With kappa_i = |x_{i-1} - 2 x_i + x_{i+1}| / h^2 the discrete curvature and
-// d the Euclidean distance field of the raw map (bilinear), the cost approximates
-// integrals along the path:
+// fixed). With kappa_i = |x_{i-1} - 2 x_i + x_{i+1}| / h^2 the curvature of evenly
+// spaced samples and d the Euclidean distance field of the raw map (bilinear), the
+// cost approximates integrals along the path:
 //   w_smooth  sum kappa_i^2 h                           (bending energy: smoothness)
 // + w_length  sum |x_{i+1} - x_i|^2 / h                 (length, even spacing)
 // + w_curv    sum max(0, kappa_i - kappa_max)^2 h       (curvature <= 1 / R_min)
-// + w_clear   sum max(0, clearance - d(x_i))^2 h        (clearance) Solved with L-BFGS by default,
-// analytic gradients. The result is then checked on the inflated grid (every cell
-// the polyline touches must be free); when it is not collision-free the clearance
+// + w_clear   sum max(0, clearance - d(x_i))^2 h        (clearance)
+// solved with L-BFGS in `curvature_stages` stages of growing w_curv, analytic
+// gradients. Then (hard_curvature, the default) the limit becomes a constraint:
+// |DiscreteCurvature| <= (1 - curvature_margin) kappa_max at every interior vertex
+// (turn angle over mean segment length, which does not assume even spacing), solved
+// by SLSQP with analytic Jacobians on windows of samples around the vertices that
+// violate it (see ImposeCurvature in smoothing.cc), the rest of the path fixed; a
+// result above kappa_max is refused. The result is then checked on the inflated grid
+// (every cell the polyline touches must be free); when it is refused the clearance
 // weight is raised and the solve repeated, and after `max_attempts` the pruned path
 // is returned unsmoothed with `smoothed = false`, so the output is always
 // collision-free.
