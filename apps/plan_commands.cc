@@ -148,6 +148,7 @@ struct PlanningBenchArgs {
   int queries = 20;
   unsigned seed = 42;
   double min_distance_m = 10.0, turning_cost_m = 0.5;
+  std::string curvature = "hard";  // the smoother's curvature limit: hard | penalty
 };
 
 nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs& a,
@@ -178,17 +179,22 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
   for (const std::string name : {"baseline", "improved", "improved_smoothed"}) {
     const bool smooth = name == "improved_smoothed";
     const PlannerOptions o = Options(smooth ? "improved" : name, a.turning_cost_m);
-    std::vector<double> length, turn, inflect, ms, expansions;
+    std::vector<double> length, turn, inflect, ms, expansions, smooth_ms;
     int success = 0, smoothed = 0;
+    double max_kappa = 0.0;
     for (size_t q = 0; q < queries.size(); ++q) {
       const PlanResult r = planner.Plan(queries[q].first, queries[q].second, o);
       double total_s = r.summary.total_time_s;
       expansions.push_back(static_cast<double>(r.summary.expansions));
       std::vector<Eigen::Vector2d> points = r.points_m;
       if (smooth && r.status == PlanStatus::kSolved) {
-        const planning::SmoothResult sr = smoother.Smooth(points);
+        planning::SmootherOptions so;
+        so.hard_curvature = a.curvature == "hard";
+        const planning::SmoothResult sr = smoother.Smooth(points, so);
         total_s += sr.time_s;
+        smooth_ms.push_back(sr.time_s * 1e3);
         smoothed += sr.smoothed;
+        max_kappa = std::max(max_kappa, sr.max_curvature_inv_m);
         points = sr.points_m;
         if (!sr.collision_free) {
           throw std::runtime_error(fmt::format("query {}: smoothed path collides", q));
@@ -213,10 +219,26 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
         {"planning_time_ms", {{"mean", Mean(ms)}, {"median", Percentile(ms, 0.5)}}},
         {"mean_expansions", Mean(expansions)},
         {"success", success}};
-    if (smooth) out["planners"][name]["smoothed"] = smoothed;
+    if (smooth) {
+      const planning::SmootherOptions so;
+      out["planners"][name]["smoothed"] = smoothed;
+      out["planners"][name]["curvature_limit"] = a.curvature;
+      out["planners"][name]["max_curvature_inv_m"] = max_kappa;
+      out["planners"][name]["limit_curvature_inv_m"] = so.max_curvature_inv_m;
+      out["planners"][name]["smoothing_time_ms"] = {{"mean", Mean(smooth_ms)},
+                                                    {"median", Percentile(smooth_ms, 0.5)}};
+    }
     fmt::print("{:<18}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
                Mean(length), Mean(turn), Mean(inflect), Mean(ms), Percentile(ms, 0.5),
                Mean(expansions), success, a.queries);
+  }
+  {
+    const auto& sm = out["planners"]["improved_smoothed"];
+    fmt::print(
+        "smoothing ({} curvature limit): {}/{} smoothed, max curvature {:.3f} 1/m (limit "
+        "{:.3f}), median {:.1f} ms per query\n",
+        a.curvature, sm["smoothed"].get<int>(), a.queries, sm["max_curvature_inv_m"].get<double>(),
+        sm["limit_curvature_inv_m"].get<double>(), sm["smoothing_time_ms"]["median"].get<double>());
   }
   if (!png.empty()) {
     planning::RenderMapPng(png, raw, drawn, &grid);
@@ -250,6 +272,7 @@ int RunPlanningBench(const PlanningBenchArgs& a) {
 // ---- strnav bench movingai (B2) -----------------------------------------------
 struct MovingAiArgs {
   std::string map, scen, json;
+  int repeat = 1;
 };
 
 int RunMovingAi(const MovingAiArgs& a) {
@@ -271,8 +294,15 @@ int RunMovingAi(const MovingAiArgs& a) {
       throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", a.scen,
                                    s.width, s.height, a.map, grid.width(), grid.height()));
     }
-    const PlanResult r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
-    us.push_back(r.summary.total_time_s * 1e6);
+    // The query alone (the map and planner are set up above); with --repeat the
+    // fastest of the runs, which filters out the time other processes take.
+    PlanResult r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
+    double best_s = r.summary.total_time_s;
+    for (int k = 1; k < a.repeat; ++k) {
+      r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
+      best_s = std::min(best_s, r.summary.total_time_s);
+    }
+    us.push_back(best_s * 1e6);
     expansions += r.summary.expansions;
     if (r.status != PlanStatus::kSolved) {
       ++failed;
@@ -282,6 +312,7 @@ int RunMovingAi(const MovingAiArgs& a) {
   }
   const nlohmann::json j = {{"map", a.map},
                             {"scenarios", scen.size()},
+                            {"repeat", a.repeat},
                             {"failed", failed},
                             {"max_abs_length_error", max_err},
                             {"mean_query_us", Mean(us)},
@@ -289,8 +320,9 @@ int RunMovingAi(const MovingAiArgs& a) {
                             {"mean_expansions", expansions / std::max<size_t>(1, scen.size())}};
   fmt::print(
       "B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
-      "mean {:.1f} us, median {:.1f} us, mean expansions {:.0f}\n",
+      "mean {:.1f} us, median {:.1f} us{}, mean expansions {:.0f}\n",
       a.map, scen.size(), failed, max_err, Mean(us), Percentile(us, 0.5),
+      a.repeat > 1 ? fmt::format(" (fastest of {} runs per query)", a.repeat) : "",
       j["mean_expansions"].get<double>());
   if (!a.json.empty()) WriteJsonAtomic(a.json, j);
   return failed == 0 && max_err <= 1e-4 ? 0 : 1;
@@ -361,6 +393,10 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   b1->add_option("--vehicle", pb->vehicle, "Vehicle YAML (inflation)")->capture_default_str();
   b1->add_option("--turning-cost-m", pb->turning_cost_m, "Turning cost C (m)")
       ->capture_default_str();
+  b1->add_option("--smoother-curvature", pb->curvature,
+                 "The smoother's curvature limit: hard (a constraint) or penalty")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hard", "penalty"}));
   b1->add_option("--json", pb->json, "Write the figures as JSON");
   b1->add_option("--png", pb->png, "PNG of both planners' paths for query 0");
   b1->callback([pb, action] { *action = [pb] { return RunPlanningBench(*pb); }; });
@@ -369,6 +405,10 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   CLI::App* b2 = bench.add_subcommand("movingai", "B2: baseline A* on MovingAI scenarios");
   b2->add_option("--map", ma->map, "MovingAI .map")->required();
   b2->add_option("--scen", ma->scen, "MovingAI .map.scen")->required();
+  b2->add_option("--repeat", ma->repeat,
+                 "Run each query N times and time the fastest (filters machine load)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   b2->add_option("--json", ma->json, "Write the figures as JSON");
   b2->callback([ma, action] { *action = [ma] { return RunMovingAi(*ma); }; });
 }
