@@ -1,8 +1,10 @@
 add_executable(strnav main.cc bench_qp.cc plan_commands.cc track_commands.cc tune_commands.cc
                sim_commands.cc demo_commands.cc eval_commands.cc
-               plot.cc output.cc)
+               plot.cc output.cc bench_icp3d.cc bench_icp3d_pcl.cc)
 target_link_libraries(strnav PRIVATE strnav::optimization strnav::vehicle strnav::planning
-                      strnav::estimation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+                      strnav::estimation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                      # only bench_icp3d_pcl.cc includes PCL (ICP and GICP for B5 icp3d)
+                      pcl_registration)
 # Shipped data (configs, the demo map) are found in the source tree by default.
 target_compile_definitions(strnav PRIVATE STRNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 strnav_warnings(strnav)

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_icp3d.h"
 #include "bench_qp.h"
 #include "demo_commands.h"
 #include "eval_commands.h"
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
     action = [=] { return RunQpBench(*random, *agmpc_only, *qp_options, *qp_json); };
   });
 
+  strnav::app::AddBenchIcp3dCommand(*bench, &action);
   strnav::app::AddPlanCommands(app, *bench, &action);
   strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);

@@ -11,6 +11,12 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # The CARMEN logs of the SLAM benchmark are bzip2-compressed (estimation/ reads them).
 find_package(BZip2 REQUIRED)
+# PCL 1.13: estimation/src/pcd_reader.cc (io) and apps/bench_icp3d_pcl.cc (the PCL ICP
+# and GICP of the B5 icp3d comparison) are the only files that include PCL headers;
+# both link the component targets PRIVATE. PCL's config pulls VTK, whose MPI target
+# needs MPI's C component found first (and the C language enabled, see CMakeLists.txt).
+find_package(MPI COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search registration)
 if(STRNAV_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

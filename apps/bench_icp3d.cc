@@ -1,0 +1,163 @@
+#include "bench_icp3d.h"
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "bench_icp3d_pcl.h"
+#include "output.h"
+#include "stats.h"
+#include "strnav/estimation/icp3d.h"
+#include "strnav/estimation/point_cloud_io.h"
+
+namespace strnav::app {
+namespace {
+
+namespace est = strnav::estimation;
+
+// One registration pair of the benchmark. `reference` is T_target_source.
+struct Pair {
+  const char* name;
+  const char* target;
+  const char* source;
+  const char* reference;
+  double voxel_m;             ///< downsampling of both clouds (the same for every method)
+  double max_distance_m;      ///< first correspondence gate (PCL's max distance too)
+  double min_max_distance_m;  ///< strnav's adaptive gate floor
+};
+
+// fast_gicp's own test aligns 251371071 (source) to 251370668 (target), relative.txt
+// being T_target_source; libpointmatcher's reference maps cloud.00001 (the reading) into
+// cloud.00000 (the reference cloud). Both directions were checked on the data: the
+// other one misses the reference by the full motion.
+const Pair kPairs[] = {
+    {"fast_gicp", "fast_gicp/251370668.pcd", "fast_gicp/251371071.pcd", "fast_gicp/relative.txt",
+     0.1, 1.0, 0.1},
+    {"libpointmatcher", "libpointmatcher/cloud.00000.vtk", "libpointmatcher/cloud.00001.vtk",
+     "libpointmatcher/defaultIdentityDataPointsFilter.ref_trans", 0.1, 1.0, 0.1},
+};
+
+double Ms(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+nlohmann::json Record(const opt::SE3& estimate, const opt::SE3& reference,
+                      const std::vector<double>& times, int iterations, bool converged) {
+  const auto err = est::PoseError(estimate, reference);
+  return {{"translation_error_m", err[0]},
+          {"rotation_error_deg", err[1]},
+          {"time_ms", Percentile(times, 0.5)},
+          {"iterations", iterations},
+          {"converged", converged}};
+}
+
+nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
+  const std::filesystem::path dir(o.data_dir);
+  auto file = [&](const char* rel) {
+    const std::string p = (dir / rel).string();
+    if (!std::filesystem::exists(p)) throw std::runtime_error(p + ": missing data file");
+    return p;
+  };
+  const opt::SE3 reference = est::ReadTransform4x4(file(pair.reference));
+  const auto target = est::VoxelDownsample(
+      est::RemoveNonFinitePoints(est::ReadPointCloud(file(pair.target))).points, pair.voxel_m);
+  const auto source = est::VoxelDownsample(
+      est::RemoveNonFinitePoints(est::ReadPointCloud(file(pair.source))).points, pair.voxel_m);
+  nlohmann::json j;
+  j["inputs"] = {{"target_points", target.size()},
+                 {"source_points", source.size()},
+                 {"voxel_m", pair.voxel_m},
+                 {"repetitions", o.repetitions}};
+  // strnav: the timing includes the KD-tree and normals/covariances of the clouds.
+  for (const auto method : {est::Icp3dMethod::kPointToPlane, est::Icp3dMethod::kGicp}) {
+    const bool gicp = method == est::Icp3dMethod::kGicp;
+    est::Icp3dOptions io;
+    io.method = method;
+    io.initial_max_distance_m = pair.max_distance_m;
+    io.min_max_distance_m = pair.min_max_distance_m;
+    io.num_threads = o.threads;
+    std::vector<double> times;
+    est::Icp3dResult r;
+    for (int k = 0; k < o.repetitions; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const est::RegistrationCloud t(target, 20, 1e-3, o.threads);
+      const est::RegistrationCloud s(source, gicp ? 20 : 0, 1e-3, o.threads);
+      r = est::RegisterIcp3d(t, s, opt::SE3(), io);
+      times.push_back(Ms(std::chrono::steady_clock::now() - t0));
+    }
+    j[gicp ? "strnav_gicp" : "strnav"] = Record(r.T_target_source, reference, times, r.iterations,
+                                                r.status == est::Icp3dStatus::kConverged);
+  }
+  for (const bool gicp : {false, true}) {
+    PclRegistrationSettings s;
+    s.gicp = gicp;
+    s.max_correspondence_distance_m = pair.max_distance_m;
+    std::vector<double> times;
+    PclRegistrationRun run;
+    for (int k = 0; k < o.repetitions; ++k) {
+      run = RunPclRegistration(target, source, s);
+      times.push_back(run.time_ms);
+    }
+    j[gicp ? "pcl_gicp" : "pcl_icp"] = Record(opt::SE3::FromMatrix(run.T_target_source), reference,
+                                              times, s.max_iterations, run.converged);
+    j[gicp ? "pcl_gicp" : "pcl_icp"].erase("iterations");  // PCL does not report them
+  }
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& o) {
+  if (o.repetitions < 1) throw std::invalid_argument("bench icp3d: --repetitions must be >= 1");
+  if (o.threads < 1) throw std::invalid_argument("bench icp3d: --threads must be >= 1");
+  nlohmann::json j;
+  for (const Pair& pair : kPairs) {
+    j[pair.name] = RunPair(pair, o);
+    if (o.quiet) continue;
+    const auto& d = j[pair.name];
+    fmt::print("{} ({} source / {} target points after a {} m voxel filter)\n", pair.name,
+               d["inputs"]["source_points"].get<int>(), d["inputs"]["target_points"].get<int>(),
+               pair.voxel_m);
+    fmt::print("  {:<12} {:>10} {:>10} {:>10}\n", "method", "trans_m", "rot_deg", "time_ms");
+    for (const char* m : {"strnav", "strnav_gicp", "pcl_icp", "pcl_gicp"}) {
+      fmt::print("  {:<12} {:>10.4f} {:>10.4f} {:>10.1f}\n", m,
+                 d[m]["translation_error_m"].get<double>(),
+                 d[m]["rotation_error_deg"].get<double>(), d[m]["time_ms"].get<double>());
+    }
+  }
+  return j;
+}
+
+void AddBenchIcp3dCommand(CLI::App& bench, Action* action) {
+  CLI::App* c = bench.add_subcommand(
+      "icp3d",
+      "B5 icp3d: strnav's point-to-plane ICP and GICP vs PCL's ICP and GICP on the fast_gicp "
+      "and libpointmatcher pairs (same downsampled clouds, identity guess)");
+  auto o = std::make_shared<BenchIcp3dOptions>();
+  o->data_dir = SourceFile("../shared/data/pointclouds");
+  auto json = std::make_shared<std::string>();
+  c->add_option("--data", o->data_dir, "Folder holding fast_gicp/ and libpointmatcher/")
+      ->capture_default_str();
+  c->add_option("--json", *json, "Write the figures as JSON to this file");
+  c->add_option("--repetitions", o->repetitions, "Runs per method (time_ms is the median)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  c->add_option("--threads", o->threads, "strnav's threads (neighbour search, Ceres)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  c->callback([action, o, json] {
+    *action = [o, json] {
+      const nlohmann::json j = AsInputError([&] { return RunBenchIcp3d(*o); });
+      if (!json->empty()) {
+        WriteJsonAtomic(*json, j);
+        fmt::print("wrote {}\n", *json);
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace strnav::app

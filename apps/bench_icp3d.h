@@ -1,0 +1,35 @@
+// `strnav bench icp3d`: the B5 icp3d benchmark (BENCHMARKS.md). On the fast_gicp pair and
+// libpointmatcher's cloud.00000/cloud.00001, strnav's point-to-plane ICP (`strnav`) and
+// GICP (`strnav_gicp`) and PCL's IterativeClosestPoint (`pcl_icp`) and
+// GeneralizedIterativeClosestPoint (`pcl_gicp`) register the same voxel-downsampled
+// clouds from the identity; each is scored against the reference transform.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "plan_commands.h"  // Action
+
+namespace strnav::app {
+
+struct BenchIcp3dOptions {
+  std::string data_dir;  ///< the folder holding fast_gicp/ and libpointmatcher/
+  int repetitions = 5;   ///< runs per method; time_ms is their median
+  int threads = 1;       ///< strnav's threads (PCL's registration is single-threaded)
+  bool quiet = false;    ///< no table on stdout
+};
+
+/// Runs the benchmark; returns {"fast_gicp": {...}, "libpointmatcher": {...}}, each with
+/// `strnav`, `strnav_gicp`, `pcl_icp`, `pcl_gicp` = {translation_error_m,
+/// rotation_error_deg, time_ms, iterations, converged} and `inputs` = {source_points,
+/// target_points, voxel_m, repetitions}. Throws std::runtime_error naming a missing or
+/// bad data file.
+nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& options);
+
+/// Adds `icp3d` to `bench`: strnav bench icp3d [--data DIR] [--json F] [--repetitions N]
+/// [--threads N].
+void AddBenchIcp3dCommand(CLI::App& bench, Action* action);
+
+}  // namespace strnav::app

@@ -1,0 +1,182 @@
+// Readers of point_cloud_io.h on the real clouds and on broken copies written here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "../planning/data_dir.h"
+#include "strnav/estimation/point_cloud_io.h"
+#include "test_files.h"
+
+namespace strnav::estimation {
+namespace {
+
+using strnav::testing::ErrorOf;
+using strnav::testing::ReadBytes;
+using strnav::testing::ScratchPath;
+using strnav::testing::WriteBytes;
+
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+TEST(PcdReader, FastGicpBinary) {
+  STRNAV_REQUIRE_DATA(path, "pointclouds/fast_gicp/251370668.pcd");
+  const PointCloud3 c = ReadPcd(path);
+  EXPECT_EQ(c.size(), 69088u);
+  ASSERT_EQ(c.intensity.size(), c.size());
+  size_t removed = 0;
+  const PointCloud3 finite = RemoveNonFinitePoints(c, &removed);
+  EXPECT_EQ(finite.size() + removed, c.size());
+  // A LiDAR scan: points within 150 m of the sensor.
+  for (const auto& p : finite.points) ASSERT_LT(p.norm(), 150.0);
+}
+
+TEST(PcdReader, BunnyAscii) {
+  STRNAV_REQUIRE_DATA(path, "pointclouds/pcl/bun0.pcd");
+  const PointCloud3 c = ReadPcd(path);
+  ASSERT_EQ(c.size(), 397u);
+  EXPECT_TRUE(c.intensity.empty());
+  // First data line of the file: 0.0054215998 0.11349 0.040748999 ...
+  EXPECT_NEAR(c.points[0].x(), 0.0054215998, 1e-7);
+  EXPECT_NEAR(c.points[0].y(), 0.11349, 1e-7);
+  EXPECT_NEAR(c.points[0].z(), 0.040748999, 1e-7);
+}
+
+TEST(PcdReader, RoundTripEveryEncoding) {
+  PointCloud3 c;
+  for (int i = 0; i < 500; ++i) {
+    c.points.emplace_back(0.01 * i, std::sin(0.1 * i), -2.0 + 0.003 * i);
+    c.intensity.push_back(static_cast<float>(i % 17));
+  }
+  for (const auto enc :
+       {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    const std::string path =
+        ScratchPath("roundtrip_" + std::to_string(static_cast<int>(enc)) + ".pcd");
+    WritePcd(path, c, enc);
+    const PointCloud3 r = ReadPcd(path);
+    ASSERT_EQ(r.size(), c.size());
+    ASSERT_EQ(r.intensity.size(), c.size());
+    for (size_t i = 0; i < c.size(); ++i) {
+      ASSERT_LT((r.points[i] - c.points[i]).norm(), 1e-6) << i;
+      ASSERT_EQ(r.intensity[i], c.intensity[i]);
+    }
+  }
+  const std::string text = ReadBytes(ScratchPath("roundtrip_2.pcd"));
+  EXPECT_TRUE(Contains(text, "DATA binary_compressed"));
+}
+
+TEST(PcdReader, BrokenFilesNameLineAndField) {
+  const std::string good =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+      "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  EXPECT_EQ(ReadPcd(WriteBytes("good.pcd", good)).size(), 2u);
+  auto broken = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return ErrorOf([&] { ReadPcd(WriteBytes(name, s)); });
+  };
+  std::string e = broken("nofield.pcd", "FIELDS x y z", "FIELDS x y w");
+  EXPECT_TRUE(Contains(e, "nofield.pcd:11:")) << e;
+  EXPECT_TRUE(Contains(e, "lacks 'z'")) << e;
+  e = broken("keyword.pcd", "VIEWPOINT", "VIEWPIONT");
+  EXPECT_TRUE(Contains(e, "keyword.pcd:9:")) << e;
+  EXPECT_TRUE(Contains(e, "VIEWPIONT")) << e;
+  e = broken("size.pcd", "SIZE 4 4 4", "SIZE 4 4");
+  EXPECT_TRUE(Contains(e, "size.pcd:4:")) << e;
+  e = broken("points.pcd", "POINTS 2", "POINTS 3");
+  EXPECT_TRUE(Contains(e, "points.pcd:11:")) << e;
+  EXPECT_TRUE(Contains(e, "WIDTH * HEIGHT")) << e;
+  e = broken("data.pcd", "DATA ascii", "DATA binary_lzf");
+  EXPECT_TRUE(Contains(e, "data.pcd:11:")) << e;
+  e = broken("type.pcd", "TYPE F F F", "TYPE F U F");
+  EXPECT_TRUE(Contains(e, "field 'y'")) << e;
+  e = ErrorOf([&] { ReadPcd(WriteBytes("empty.pcd", "")); });
+  EXPECT_TRUE(Contains(e, "no DATA line")) << e;
+  e = ErrorOf([&] { ReadPcd(ScratchPath("does_not_exist.pcd")); });
+  EXPECT_TRUE(Contains(e, "cannot open")) << e;
+}
+
+TEST(PcdReader, TruncatedBinaryData) {
+  PointCloud3 c;
+  for (int i = 0; i < 100; ++i) c.points.emplace_back(i, 2 * i, 3 * i);
+  const std::string path = ScratchPath("full.pcd");
+  WritePcd(path, c, PcdEncoding::kBinary);
+  const std::string bytes = ReadBytes(path);
+  // Keep the header and 600 of the 1200 data bytes (PCL pads the file to a page).
+  const size_t data_start = bytes.find("DATA binary\n") + 12;
+  const std::string cut = WriteBytes("truncated.pcd", bytes.substr(0, data_start + 600));
+  const std::string e = ErrorOf([&] { ReadPcd(cut); });
+  EXPECT_TRUE(Contains(e, "truncated.pcd")) << e;
+  EXPECT_TRUE(Contains(e, "binary point data truncated: 600 bytes for 100 points")) << e;
+  // A compressed file cut short: PCL's decompression fails.
+  WritePcd(path, c, PcdEncoding::kBinaryCompressed);
+  const std::string zbytes = ReadBytes(path);
+  const size_t zstart = zbytes.find("DATA binary_compressed\n") + 23;
+  const std::string zcut = WriteBytes("ztruncated.pcd", zbytes.substr(0, zstart + 8 + 10));
+  const std::string ze = ErrorOf([&] { ReadPcd(zcut); });
+  EXPECT_TRUE(Contains(ze, "ztruncated.pcd: compressed point data truncated")) << ze;
+}
+
+TEST(VtkReader, LibpointmatcherCloud) {
+  STRNAV_REQUIRE_DATA(path, "pointclouds/libpointmatcher/cloud.00000.vtk");
+  const PointCloud3 c = ReadVtkPoints(path);
+  ASSERT_EQ(c.size(), 24989u);
+  // First point of the file: -3.79521 0.0131325 -0.95763.
+  EXPECT_NEAR(c.points[0].x(), -3.79521, 1e-9);
+  EXPECT_NEAR(c.points[0].y(), 0.0131325, 1e-9);
+  EXPECT_NEAR(c.points[0].z(), -0.95763, 1e-9);
+  EXPECT_EQ(ReadPointCloud(path).size(), c.size());
+}
+
+TEST(VtkReader, FreeLayoutAndBrokenFiles) {
+  const std::string good =
+      "# vtk DataFile Version 3.0\n\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n"
+      "1 2 3 4\n5 6\n7 8 9\nVERTICES 3 6\n1 0\n1 1\n1 2\n";
+  const PointCloud3 c = ReadVtkPoints(WriteBytes("good.vtk", good));
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c.points[1], Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(c.points[2], Eigen::Vector3d(7, 8, 9));
+  auto broken = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return ErrorOf([&] { ReadVtkPoints(WriteBytes(name, s)); });
+  };
+  std::string e = broken("coord.vtk", "5 6", "5 x6");
+  EXPECT_TRUE(Contains(e, "coord.vtk:7:")) << e;
+  EXPECT_TRUE(Contains(e, "coordinate 2 of point 1")) << e;
+  e = broken("count.vtk", "POINTS 3 float", "POINTS 30 float");
+  EXPECT_TRUE(Contains(e, "count.vtk:9: coordinate 0 of point 3 is not a number: 'VERTICES'")) << e;
+  const std::string cut = good.substr(0, good.find("VERTICES"));
+  std::string four = cut;
+  four.replace(four.find("POINTS 3"), 8, "POINTS 4");
+  e = ErrorOf([&] { ReadVtkPoints(WriteBytes("cut.vtk", four + "10 11\n")); });
+  EXPECT_TRUE(Contains(e, "POINTS announced 4 points, the file ends after 11 coordinates")) << e;
+  e = ErrorOf([&] { ReadVtkPoints(WriteBytes("more.vtk", four + "10 11 12 13\n")); });
+  EXPECT_TRUE(Contains(e, "more.vtk:9: more coordinates than POINTS announced")) << e;
+  e = broken("type.vtk", "POINTS 3 float", "POINTS 3 int");
+  EXPECT_TRUE(Contains(e, "type.vtk:5:")) << e;
+  e = broken("binary.vtk", "ASCII", "BINARY");
+  EXPECT_TRUE(Contains(e, "binary.vtk:3:")) << e;
+  EXPECT_TRUE(Contains(e, "BINARY")) << e;
+  e = broken("magic.vtk", "# vtk DataFile", "# vtx DataFile");
+  EXPECT_TRUE(Contains(e, "magic.vtk:1:")) << e;
+  e = broken("dataset.vtk", "DATASET POLYDATA", "DATASET RECTILINEAR");
+  EXPECT_TRUE(Contains(e, "dataset.vtk:4:")) << e;
+  e = ErrorOf([&] { ReadPointCloud(WriteBytes("cloud.xyz", "1 2 3\n")); });
+  EXPECT_TRUE(Contains(e, "unknown point cloud extension")) << e;
+}
+
+TEST(PointCloud, RemoveNonFinite) {
+  PointCloud3 c;
+  c.points = {{1, 2, 3}, {std::nan(""), 0, 0}, {4, 5, 6}};
+  c.intensity = {1.f, 2.f, 3.f};
+  size_t removed = 0;
+  const PointCloud3 r = RemoveNonFinitePoints(c, &removed);
+  EXPECT_EQ(removed, 1u);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r.intensity[1], 3.f);
+}
+
+}  // namespace
+}  // namespace strnav::estimation
