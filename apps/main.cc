@@ -10,6 +10,7 @@
 
 #include "bench_icp3d.h"
 #include "bench_qp.h"
+#include "cloud_commands.h"
 #include "demo_commands.h"
 #include "eval_commands.h"
 #include "output.h"
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
 
   strnav::app::AddBenchIcp3dCommand(*bench, &action);
   strnav::app::AddPlanCommands(app, *bench, &action);
+  strnav::app::AddMapFromCloudCommand(*app.get_subcommand("map"), &action);
   strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
   strnav::app::AddSimCommands(app, &action);

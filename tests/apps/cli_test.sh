@@ -191,4 +191,21 @@ assert j["wall_s"] > 0
 print("ok: tune report keys")
 PY
 
+# 3D: a cloud map -> occupancy grid that `plan` reads; bad inputs exit 2.
+{
+  printf '# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n'
+  printf 'WIDTH 6\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 6\nDATA ascii\n'
+  printf '0 0 0\n10 10 0\n5 5 1\n5.2 5 1\n5 5 3\n2 8 0.05\n'
+} > "$tmp/c.pcd"
+expect 0 "1 occupied" -- "$strnav" map from-cloud --cloud "$tmp/c.pcd" --z-min 0.2 --z-max 1.5 \
+    --resolution 0.5 --out "$tmp/c.yaml"
+expect 0 "length" -- "$strnav" plan --map "$tmp/c.yaml" --start 1,1 --goal 9,9
+expect 2 "z_min_m" -- "$strnav" map from-cloud --cloud "$tmp/c.pcd" --z-min 2 --z-max 1 \
+    --out "$tmp/d.yaml"
+expect 2 "c.xyz" -- "$strnav" map from-cloud --cloud "$tmp/c.xyz" --out "$tmp/d.yaml"
+[ -e "$tmp/d.yaml" ] && { echo "FAIL: map written on a failed run"; fail=1; }
+expect 2 "missing data file" -- "$strnav" bench icp3d --data "$tmp/none" --json "$tmp/i.json"
+[ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
+expect 0 "PCL's ICP and GICP" -- "$strnav" bench icp3d --help
+
 exit $fail

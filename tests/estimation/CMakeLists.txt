@@ -1,4 +1,5 @@
 strnav_add_test(estimation_test
   SOURCES tum_io_test.cc carmen_test.cc metrics_test.cc mat_v5_test.cc bag_reader_test.cc
           ekf_test.cc scan_matching_test.cc icp3d_test.cc point_cloud_io_test.cc
+          cloud_to_grid_test.cc
   LIBS strnav::estimation strnav::vehicle)
