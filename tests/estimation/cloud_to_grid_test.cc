@@ -1,6 +1,7 @@
 // 3D cloud -> 2D occupancy (Eq. 16) on a constructed scene with known footprints.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -62,7 +63,8 @@ TEST(CloudToGrid, FootprintsOfAConstructedScene) {
     }
   }
   const double iou = static_cast<double>(inter) / uni;
-  EXPECT_GE(iou, 0.9) << inter << " / " << uni;
+  std::printf("footprint IoU %.3f (%d / %d cells)\n", iou, inter, uni);
+  EXPECT_GE(iou, 0.9);
   // The canopy (z = 3 m) and the ground leave their cells free.
   const auto canopy = g.WorldToCell(16.0, 4.0);
   ASSERT_TRUE(canopy.has_value());

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "../planning/data_dir.h"
 #include "strnav/estimation/point_cloud_io.h"
@@ -18,6 +19,24 @@ using strnav::testing::WriteBytes;
 
 bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
+}
+
+// A copy of `good` with `from` replaced by `to`, written as `file`, must fail to read
+// with a message holding every one of `parts`.
+struct Edit {
+  const char* file;
+  const char* from;
+  const char* to;
+  std::vector<std::string> parts;
+};
+template <typename Reader>
+void ExpectEditErrors(Reader read, const std::string& good, const std::vector<Edit>& edits) {
+  for (const Edit& e : edits) {
+    std::string s = good;
+    s.replace(s.find(e.from), std::string(e.from).size(), e.to);
+    const std::string msg = ErrorOf([&] { read(WriteBytes(e.file, s)); });
+    for (const auto& part : e.parts) EXPECT_TRUE(Contains(msg, part)) << e.file << ": " << msg;
+  }
 }
 
 TEST(PcdReader, FastGicpBinary) {
@@ -71,27 +90,15 @@ TEST(PcdReader, BrokenFilesNameLineAndField) {
       "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
       "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
   EXPECT_EQ(ReadPcd(WriteBytes("good.pcd", good)).size(), 2u);
-  auto broken = [&](const std::string& name, const std::string& from, const std::string& to) {
-    std::string s = good;
-    s.replace(s.find(from), from.size(), to);
-    return ErrorOf([&] { ReadPcd(WriteBytes(name, s)); });
-  };
-  std::string e = broken("nofield.pcd", "FIELDS x y z", "FIELDS x y w");
-  EXPECT_TRUE(Contains(e, "nofield.pcd:11:")) << e;
-  EXPECT_TRUE(Contains(e, "lacks 'z'")) << e;
-  e = broken("keyword.pcd", "VIEWPOINT", "VIEWPIONT");
-  EXPECT_TRUE(Contains(e, "keyword.pcd:9:")) << e;
-  EXPECT_TRUE(Contains(e, "VIEWPIONT")) << e;
-  e = broken("size.pcd", "SIZE 4 4 4", "SIZE 4 4");
-  EXPECT_TRUE(Contains(e, "size.pcd:4:")) << e;
-  e = broken("points.pcd", "POINTS 2", "POINTS 3");
-  EXPECT_TRUE(Contains(e, "points.pcd:11:")) << e;
-  EXPECT_TRUE(Contains(e, "WIDTH * HEIGHT")) << e;
-  e = broken("data.pcd", "DATA ascii", "DATA binary_lzf");
-  EXPECT_TRUE(Contains(e, "data.pcd:11:")) << e;
-  e = broken("type.pcd", "TYPE F F F", "TYPE F U F");
-  EXPECT_TRUE(Contains(e, "field 'y'")) << e;
-  e = ErrorOf([&] { ReadPcd(WriteBytes("empty.pcd", "")); });
+  ExpectEditErrors(
+      [](const std::string& f) { ReadPcd(f); }, good,
+      {{"nofield.pcd", "FIELDS x y z", "FIELDS x y w", {"nofield.pcd:11:", "lacks 'z'"}},
+       {"keyword.pcd", "VIEWPOINT", "VIEWPIONT", {"keyword.pcd:9:", "VIEWPIONT"}},
+       {"size.pcd", "SIZE 4 4 4", "SIZE 4 4", {"size.pcd:4:"}},
+       {"points.pcd", "POINTS 2", "POINTS 3", {"points.pcd:11:", "WIDTH * HEIGHT"}},
+       {"data.pcd", "DATA ascii", "DATA binary_lzf", {"data.pcd:11:"}},
+       {"type.pcd", "TYPE F F F", "TYPE F U F", {"field 'y'"}}});
+  std::string e = ErrorOf([&] { ReadPcd(WriteBytes("empty.pcd", "")); });
   EXPECT_TRUE(Contains(e, "no DATA line")) << e;
   e = ErrorOf([&] { ReadPcd(ScratchPath("does_not_exist.pcd")); });
   EXPECT_TRUE(Contains(e, "cannot open")) << e;
@@ -137,16 +144,18 @@ TEST(VtkReader, FreeLayoutAndBrokenFiles) {
   ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c.points[1], Eigen::Vector3d(4, 5, 6));
   EXPECT_EQ(c.points[2], Eigen::Vector3d(7, 8, 9));
-  auto broken = [&](const std::string& name, const std::string& from, const std::string& to) {
-    std::string s = good;
-    s.replace(s.find(from), from.size(), to);
-    return ErrorOf([&] { ReadVtkPoints(WriteBytes(name, s)); });
-  };
-  std::string e = broken("coord.vtk", "5 6", "5 x6");
-  EXPECT_TRUE(Contains(e, "coord.vtk:7:")) << e;
-  EXPECT_TRUE(Contains(e, "coordinate 2 of point 1")) << e;
-  e = broken("count.vtk", "POINTS 3 float", "POINTS 30 float");
-  EXPECT_TRUE(Contains(e, "count.vtk:9: coordinate 0 of point 3 is not a number: 'VERTICES'")) << e;
+  ExpectEditErrors(
+      [](const std::string& f) { ReadVtkPoints(f); }, good,
+      {{"coord.vtk", "5 6", "5 x6", {"coord.vtk:7:", "coordinate 2 of point 1"}},
+       {"count.vtk",
+        "POINTS 3 float",
+        "POINTS 30 float",
+        {"count.vtk:9: coordinate 0 of point 3 is not a number: 'VERTICES'"}},
+       {"type.vtk", "POINTS 3 float", "POINTS 3 int", {"type.vtk:5:"}},
+       {"binary.vtk", "ASCII", "BINARY", {"binary.vtk:3:", "BINARY"}},
+       {"magic.vtk", "# vtk DataFile", "# vtx DataFile", {"magic.vtk:1:"}},
+       {"dataset.vtk", "DATASET POLYDATA", "DATASET RECTILINEAR", {"dataset.vtk:4:"}}});
+  std::string e;
   const std::string cut = good.substr(0, good.find("VERTICES"));
   std::string four = cut;
   four.replace(four.find("POINTS 3"), 8, "POINTS 4");
@@ -154,15 +163,6 @@ TEST(VtkReader, FreeLayoutAndBrokenFiles) {
   EXPECT_TRUE(Contains(e, "POINTS announced 4 points, the file ends after 11 coordinates")) << e;
   e = ErrorOf([&] { ReadVtkPoints(WriteBytes("more.vtk", four + "10 11 12 13\n")); });
   EXPECT_TRUE(Contains(e, "more.vtk:9: more coordinates than POINTS announced")) << e;
-  e = broken("type.vtk", "POINTS 3 float", "POINTS 3 int");
-  EXPECT_TRUE(Contains(e, "type.vtk:5:")) << e;
-  e = broken("binary.vtk", "ASCII", "BINARY");
-  EXPECT_TRUE(Contains(e, "binary.vtk:3:")) << e;
-  EXPECT_TRUE(Contains(e, "BINARY")) << e;
-  e = broken("magic.vtk", "# vtk DataFile", "# vtx DataFile");
-  EXPECT_TRUE(Contains(e, "magic.vtk:1:")) << e;
-  e = broken("dataset.vtk", "DATASET POLYDATA", "DATASET RECTILINEAR");
-  EXPECT_TRUE(Contains(e, "dataset.vtk:4:")) << e;
   e = ErrorOf([&] { ReadPointCloud(WriteBytes("cloud.xyz", "1 2 3\n")); });
   EXPECT_TRUE(Contains(e, "unknown point cloud extension")) << e;
 }
