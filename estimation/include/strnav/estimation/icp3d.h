@@ -9,10 +9,10 @@
 //  - GICP (Segal et al. 2009, Eq. (2) with the plane-to-plane covariances of Sec. III-B):
 //    r = W (T p - q), W^T W = (C_q + R C_p R^T)^-1, where C = U diag(1, 1, eps) U^T is the
 //    covariance of the k neighbours with its eigenvalues replaced (U its eigenvectors).
-//    R is held at the current estimate within one Ceres solve (re-evaluated at every
-//    re-association), as in Segal et al.'s own implementation. W is scaled by
-//    sqrt(2 eps) so that r is in metres along the normal (the robust loss scale is then
-//    the same for both methods).
+//    R in W is held at the estimate of the last re-association within one Ceres solve
+//    (an approximation: W is re-evaluated at every re-association). W is scaled by
+//    sqrt(eps_target + eps_source) so that r is in metres along the normal of two
+//    aligned planes (the robust loss scale then means the same for both methods).
 // Every residual goes through a robust loss (ceres::HuberLoss or CauchyLoss). Between
 // Ceres solves the correspondences are re-associated with an adaptive gate: it starts at
 // initial_max_distance_m and becomes max(min_max_distance_m, min(gate, adaptive_factor *
@@ -77,9 +77,9 @@ class KdTree3 {
 
 /// A cloud prepared for registration: its points, a KD-tree, and (when built with
 /// num_neighbors > 0) the unit normal and the GICP covariance U diag(1, 1, eps) U^T of
-/// every point from its num_neighbors nearest neighbours (itself included). Points with
-/// fewer than 3 distinct neighbours get normal 0 (never matched by point-to-plane) and an
-/// isotropic covariance.
+/// every point from its num_neighbors nearest neighbours (itself included). Points whose
+/// neighbours coincide get normal 0 and an identity covariance; a target point with
+/// normal 0 is never matched.
 class RegistrationCloud {
  public:
   /// Throws std::invalid_argument for an empty cloud, a non-finite point (naming its
