@@ -23,9 +23,9 @@ struct BenchIcp3dOptions {
 
 /// Runs the benchmark; returns {"fast_gicp": {...}, "libpointmatcher": {...}}, each with
 /// `strnav`, `strnav_gicp`, `pcl_icp`, `pcl_gicp` = {translation_error_m,
-/// rotation_error_deg, time_ms, iterations, converged} and `inputs` = {source_points,
-/// target_points, voxel_m, repetitions}. Throws std::runtime_error naming a missing or
-/// bad data file.
+/// rotation_error_deg, time_ms (median), converged, and for strnav iterations} and
+/// `inputs` = {source_points, target_points, voxel_m, repetitions}. Throws std::runtime_error
+/// naming a missing or bad data file.
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& options);
 
 /// Adds `icp3d` to `bench`: strnav bench icp3d [--data DIR] [--json F] [--repetitions N]

@@ -81,58 +81,33 @@ void TransformWithJacobian(const double* x, const Eigen::Vector3d& p, Eigen::Vec
 struct Match {
   bool active = false;  ///< false: residual 0 (no correspondence within the gate)
   Eigen::Vector3d q = Eigen::Vector3d::Zero();
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();  ///< point-to-plane: target normal
-  Eigen::Matrix3d W = Eigen::Matrix3d::Zero();  ///< GICP: the square-root information
+  /// r = A (T p - q) uses the first K rows: the target normal n^T (point-to-plane, K = 1)
+  /// or W (GICP, K = 3), the square root of (C_q + R C_p R^T)^-1 (scaled, see the header).
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
 };
 
-// Point-to-plane: r = n^T (T p - q).
-class PointToPlaneCost final : public ceres::SizedCostFunction<1, 7> {
+// r = A (T p - q) with the first K rows of A: K = 1 point-to-plane, K = 3 GICP.
+template <int K>
+class CorrespondenceCost final : public ceres::SizedCostFunction<K, 7> {
  public:
-  PointToPlaneCost(const Eigen::Vector3d& p, const Match* m) : p_(p), m_(m) {}
+  CorrespondenceCost(const Eigen::Vector3d& p, const Match* m) : p_(p), m_(m) {}
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
+    Eigen::Map<Eigen::Matrix<double, K, 1>> res(residuals);
     if (!m_->active) {
-      residuals[0] = 0.0;
-      if (want_j) std::fill(jacobians[0], jacobians[0] + 7, 0.0);
+      res.setZero();
+      if (want_j) std::fill(jacobians[0], jacobians[0] + 7 * K, 0.0);
       return true;
     }
     Eigen::Vector3d tp;
     Eigen::Matrix<double, 3, 7> J;
     TransformWithJacobian(parameters[0], p_, &tp, want_j ? &J : nullptr);
-    residuals[0] = m_->n.dot(tp - m_->q);
+    const auto A = m_->A.template topRows<K>();
+    res = A * (tp - m_->q);
     if (want_j) {
-      Eigen::Map<Eigen::Matrix<double, 1, 7>> jac(jacobians[0]);
-      jac = m_->n.transpose() * J;
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d p_;
-  const Match* m_;
-};
-
-// GICP: r = W (T p - q), W^T W the (scaled) inverse of C_q + R C_p R^T.
-class PlaneToPlaneCost final : public ceres::SizedCostFunction<3, 7> {
- public:
-  PlaneToPlaneCost(const Eigen::Vector3d& p, const Match* m) : p_(p), m_(m) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
-    if (!m_->active) {
-      std::fill(residuals, residuals + 3, 0.0);
-      if (want_j) std::fill(jacobians[0], jacobians[0] + 21, 0.0);
-      return true;
-    }
-    Eigen::Vector3d tp;
-    Eigen::Matrix<double, 3, 7> J;
-    TransformWithJacobian(parameters[0], p_, &tp, want_j ? &J : nullptr);
-    Eigen::Map<Eigen::Vector3d> res(residuals);
-    res = m_->W * (tp - m_->q);
-    if (want_j) {
-      Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> jac(jacobians[0]);
-      jac = m_->W * J;
+      Eigen::Map<Eigen::Matrix<double, K, 7, Eigen::RowMajor>> jac(jacobians[0]);
+      jac = A * J;
     }
     return true;
   }
@@ -428,8 +403,8 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   // One residual block per source point, built once; the correspondences change in
   // place (deque: stable addresses, no moves of the non-movable cost functions).
   std::vector<Match> matches(n);
-  std::deque<PointToPlaneCost> p2l;
-  std::deque<PlaneToPlaneCost> p2p;
+  std::deque<CorrespondenceCost<1>> p2l;
+  std::deque<CorrespondenceCost<3>> p2p;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -438,11 +413,10 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   ceres::Problem problem(problem_options);
   problem.AddParameterBlock(x, 7, new opt::SE3Manifold);
   for (size_t i = 0; i < n; ++i) {
-    if (gicp) {
-      problem.AddResidualBlock(&p2p.emplace_back(src[i], &matches[i]), loss.get(), x);
-    } else {
-      problem.AddResidualBlock(&p2l.emplace_back(src[i], &matches[i]), loss.get(), x);
-    }
+    ceres::CostFunction* cost =
+        gicp ? static_cast<ceres::CostFunction*>(&p2p.emplace_back(src[i], &matches[i]))
+             : &p2l.emplace_back(src[i], &matches[i]);
+    problem.AddResidualBlock(cost, loss.get(), x);
   }
   double gate = o.initial_max_distance_m;
   bool converged = false;
@@ -471,9 +445,9 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
             target.covariances()[j] + R * source.covariances()[i] * R.transpose();
         // W^T W = C^-1: W = L^-1 with C = L L^T.
         const Eigen::Matrix3d L = C.llt().matrixL();
-        m.W = w_scale * L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
+        m.A = w_scale * L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
       } else {
-        m.n = target.normals()[j];
+        m.A.row(0) = target.normals()[j].transpose();
       }
     }
     ceres::Solver::Summary summary;
