@@ -71,39 +71,44 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
                  {"source_points", source.size()},
                  {"voxel_m", pair.voxel_m},
                  {"repetitions", o.repetitions}};
-  // strnav: the timing includes the KD-tree and normals/covariances of the clouds.
-  for (const auto method : {est::Icp3dMethod::kPointToPlane, est::Icp3dMethod::kGicp}) {
-    const bool gicp = method == est::Icp3dMethod::kGicp;
-    est::Icp3dOptions io;
-    io.method = method;
-    io.initial_max_distance_m = pair.max_distance_m;
-    io.min_max_distance_m = pair.min_max_distance_m;
-    io.num_threads = o.threads;
-    std::vector<double> times;
-    est::Icp3dResult r;
-    for (int k = 0; k < o.repetitions; ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const est::RegistrationCloud t(target, 20, 1e-3, o.threads);
-      const est::RegistrationCloud s(source, gicp ? 20 : 0, 1e-3, o.threads);
-      r = est::RegisterIcp3d(t, s, opt::SE3(), io);
-      times.push_back(Ms(std::chrono::steady_clock::now() - t0));
+  // Method k of the four: 0 strnav, 1 strnav_gicp, 2 pcl_icp, 3 pcl_gicp. The
+  // repetitions interleave the methods, so that a change of the machine's load (it is
+  // shared) reaches all of them alike. strnav's time includes its KD-tree and
+  // normals/covariances; PCL's setInputTarget/Source + align.
+  const char* kNames[4] = {"strnav", "strnav_gicp", "pcl_icp", "pcl_gicp"};
+  std::vector<double> times[4];
+  est::Icp3dResult strnav_result[2];
+  PclRegistrationRun pcl_run[2];
+  for (int rep = 0; rep < o.repetitions; ++rep) {
+    for (int k = 0; k < 4; ++k) {
+      const bool gicp = k % 2 == 1;
+      if (k < 2) {
+        est::Icp3dOptions io;
+        io.method = gicp ? est::Icp3dMethod::kGicp : est::Icp3dMethod::kPointToPlane;
+        io.initial_max_distance_m = pair.max_distance_m;
+        io.min_max_distance_m = pair.min_max_distance_m;
+        io.num_threads = o.threads;
+        const auto t0 = std::chrono::steady_clock::now();
+        const est::RegistrationCloud t(target, 20, 1e-3, o.threads);
+        const est::RegistrationCloud s(source, gicp ? 20 : 0, 1e-3, o.threads);
+        strnav_result[k] = est::RegisterIcp3d(t, s, opt::SE3(), io);
+        times[k].push_back(Ms(std::chrono::steady_clock::now() - t0));
+      } else {
+        PclRegistrationSettings s;
+        s.gicp = gicp;
+        s.max_correspondence_distance_m = pair.max_distance_m;
+        pcl_run[k - 2] = RunPclRegistration(target, source, s);
+        times[k].push_back(pcl_run[k - 2].time_ms);
+      }
     }
-    j[gicp ? "strnav_gicp" : "strnav"] = Record(r.T_target_source, reference, times, r.iterations,
-                                                r.status == est::Icp3dStatus::kConverged);
   }
-  for (const bool gicp : {false, true}) {
-    PclRegistrationSettings s;
-    s.gicp = gicp;
-    s.max_correspondence_distance_m = pair.max_distance_m;
-    std::vector<double> times;
-    PclRegistrationRun run;
-    for (int k = 0; k < o.repetitions; ++k) {
-      run = RunPclRegistration(target, source, s);
-      times.push_back(run.time_ms);
-    }
-    j[gicp ? "pcl_gicp" : "pcl_icp"] = Record(opt::SE3::FromMatrix(run.T_target_source), reference,
-                                              times, s.max_iterations, run.converged);
-    j[gicp ? "pcl_gicp" : "pcl_icp"].erase("iterations");  // PCL does not report them
+  for (int k = 0; k < 2; ++k) {
+    const est::Icp3dResult& r = strnav_result[k];
+    j[kNames[k]] = Record(r.T_target_source, reference, times[k], r.iterations,
+                          r.status == est::Icp3dStatus::kConverged);
+    j[kNames[k + 2]] = Record(opt::SE3::FromMatrix(pcl_run[k].T_target_source), reference,
+                              times[k + 2], 0, pcl_run[k].converged);
+    j[kNames[k + 2]].erase("iterations");  // PCL does not report them
   }
   return j;
 }
