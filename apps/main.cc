@@ -9,7 +9,9 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_estimation.h"
+#include "bench_icp3d.h"
 #include "bench_qp.h"
+#include "cloud_commands.h"
 #include "demo_commands.h"
 #include "eval_commands.h"
 #include "output.h"
@@ -79,8 +81,10 @@ int main(int argc, char** argv) {
     action = [=] { return RunQpBench(*random, *agmpc_only, *qp_options, *qp_json); };
   });
 
+  strnav::app::AddBenchIcp3dCommand(*bench, &action);
   strnav::app::AddPlanCommands(app, *bench, &action);
   strnav::app::AddBenchEstimationCommand(*bench, &action);
+  strnav::app::AddMapFromCloudCommand(*app.get_subcommand("map"), &action);
   strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
   strnav::app::AddSimCommands(app, &action);
