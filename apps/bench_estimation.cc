@@ -30,9 +30,10 @@ const Eigen::Vector3d kBag1Reference(-40.0454, -76.9988, -2.6974);
 
 std::string RequireFile(const fs::path& p, const std::string& what) {
   if (!fs::exists(p)) {
-    throw InputError(fmt::format("{}: {} not found (set --data or STRNAV_DATA_DIR to the shared "
-                                 "data folder)",
-                                 p.string(), what));
+    throw InputError(
+        fmt::format("{}: {} not found (set --data or STRNAV_DATA_DIR to the shared "
+                    "data folder)",
+                    p.string(), what));
   }
   return p.string();
 }
@@ -40,14 +41,15 @@ std::string RequireFile(const fs::path& p, const std::string& what) {
 nlohmann::json BenchBag1(const fs::path& data) {
   const std::string bag =
       RequireFile(data / "odom_imu/robot_localization/test1.bag", "robot_localization bag");
-  const std::string config = RequireFile(SourceFile("data/configs/ekf_robot_localization_bag1.yaml"),
-                                         "EKF configuration");
+  const std::string config =
+      RequireFile(SourceFile("data/configs/ekf_robot_localization_bag1.yaml"), "EKF configuration");
   const EkfBagRun run = EvaluateEkfBag(bag, config);
   const Eigen::Vector3d p = run.result.final_state.head<3>();
   const double distance = (p - kBag1Reference).norm();
-  fmt::print("robot_localization_bag1: final [{:.4f}, {:.4f}, {:.4f}], {:.4f} m from the "
-             "reference, {:.0f}x realtime\n",
-             p.x(), p.y(), p.z(), distance, run.realtime_factor);
+  fmt::print(
+      "robot_localization_bag1: final [{:.4f}, {:.4f}, {:.4f}], {:.4f} m from the "
+      "reference, {:.0f}x realtime\n",
+      p.x(), p.y(), p.z(), distance, run.realtime_factor);
   return {{"final_position", {p.x(), p.y(), p.z()}},
           {"distance_to_reference_m", distance},
           {"realtime_factor", run.realtime_factor}};

@@ -131,8 +131,8 @@ void PrintSlam2d(const std::string& log_path, const std::string& relations_path,
                  const Slam2dRun& run, size_t scans) {
   const est::RelationsResult& r = run.relations;
   fmt::print("slam2d {} with {}: {} scans, {} relations ({})\n",
-             std::filesystem::path(log_path).filename().string(), run.estimator, scans,
-             r.relations, relations_path);
+             std::filesystem::path(log_path).filename().string(), run.estimator, scans, r.relations,
+             relations_path);
   fmt::print("  {:<22} {:>10} {:>10} {:>10} {:>12}\n", "error", "mean", "std", "max",
              "mean square");
   fmt::print("  {:<22} {:>10.3f} {:>10.3f} {:>10.3f} {:>12.3f}\n", "translation [m]",
@@ -146,7 +146,7 @@ void PrintSlam2d(const std::string& log_path, const std::string& relations_path,
     fmt::print("  {} increments matched, {} from odometry (rejected), mean residual {:.4f} m\n",
                run.extra["matched"].get<int>(), run.extra["rejected"].get<int>(),
                run.extra["mean_residual_m"].get<double>());
-  } else if (run.estimator == "scan_to_map") {
+  } else if (run.estimator == "scan_to_map" || run.estimator == "ekf") {
     fmt::print(
         "  {} matches accepted, {} degenerate (used), {} rejected (odometry kept: {} low score, "
         "{} diverged), {} scans mapped, mean inlier fraction {:.3f}\n",
@@ -232,7 +232,7 @@ int RunEkf(const EkfArgs& a) {
 }  // namespace
 
 const std::vector<std::string>& Slam2dEstimators() {
-  static const std::vector<std::string> names = {"odometry", "scan_to_scan", "scan_to_map"};
+  static const std::vector<std::string> names = {"odometry", "scan_to_scan", "scan_to_map", "ekf"};
   return names;
 }
 
@@ -253,11 +253,11 @@ Slam2dRun EvaluateSlam2d(const est::CarmenLog& log, const std::vector<est::Relat
   if (estimator == "scan_to_scan") {
     const est::ScanOdometryResult r = est::RunScanOdometry(log);
     run.trajectory = r.trajectory;
-    run.extra = {{"matched", r.matched},
-                 {"rejected", r.rejected},
-                 {"mean_residual_m", r.mean_residual_m}};
-  } else if (estimator == "scan_to_map") {
-    est::ScanToMapSlamResult r = est::RunScanToMapSlam(log);
+    run.extra = {
+        {"matched", r.matched}, {"rejected", r.rejected}, {"mean_residual_m", r.mean_residual_m}};
+  } else if (estimator == "scan_to_map" || estimator == "ekf") {
+    est::ScanToMapSlamResult r =
+        estimator == "ekf" ? est::RunEkfScanToMapSlam(log) : est::RunScanToMapSlam(log);
     run.trajectory = std::move(r.trajectory);
     run.map = std::move(r.map);
     run.extra = {{"accepted", r.accepted},
@@ -327,11 +327,12 @@ void AddEvalCommands(CLI::App& app, Action* action) {
   slam2d
       ->add_option("--estimator", s->estimator,
                    "odometry (raw wheel odometry) | scan_to_scan (point-to-line ICP) | "
-                   "scan_to_map (matching against the map built online)")
+                   "scan_to_map (matching against the map built online) | ekf (the EKF "
+                   "fusing wheel odometry and scan_to_map)")
       ->capture_default_str();
   slam2d->add_option("--json", s->json, "Write the B5 record as JSON to this file");
   slam2d->add_option("--out", s->out,
-                     "Write DIR/trajectory.tum; scan_to_map also the built map (map.yaml + "
+                     "Write DIR/trajectory.tum; scan_to_map and ekf also the built map (map.yaml + "
                      "map.pgm) and map.png with the trajectory");
   slam2d->callback([action, s] { *action = [s] { return RunSlam2d(*s); }; });
 

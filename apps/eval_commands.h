@@ -1,7 +1,7 @@
 // The evaluation subcommands of the CLI (BENCHMARKS.md B5):
 //   strnav eval traj --ref R --est E --format tum|kitti [--align none|se2|se3|sim3]
 //                    [--max-dt S] [--rpe-frames N | --rpe-m D] [--json F]
-//   strnav eval slam2d --log L --relations R --estimator odometry|scan_to_scan|scan_to_map
+//   strnav eval slam2d --log L --relations R --estimator odometry|scan_to_scan|scan_to_map|ekf
 //                      [--json F] [--out DIR]
 //   strnav eval ekf --bag B --config C.yaml [--json F] [--out DIR]
 // and the runs behind them, shared with `strnav bench estimation`.
@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "plan_commands.h"  // Action
 #include "strnav/estimation/carmen.h"

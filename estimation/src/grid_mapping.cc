@@ -37,9 +37,9 @@ void ValidateGridMapOptions(const GridMapOptions& o) {
         std::to_string(o.obstacle_on_log_odds));
   }
   if (o.resolution_m > o.truncation_m) {
-    throw std::invalid_argument("GridMapOptions::truncation_m = " + std::to_string(o.truncation_m) +
-                                " must be at least resolution_m = " +
-                                std::to_string(o.resolution_m));
+    throw std::invalid_argument(
+        "GridMapOptions::truncation_m = " + std::to_string(o.truncation_m) +
+        " must be at least resolution_m = " + std::to_string(o.resolution_m));
   }
 }
 

@@ -176,8 +176,8 @@ void ValidateScanToMapOptions(const ScanToMapOptions& o) {
     }
   };
   if (o.max_iterations < 1) {
-    throw std::invalid_argument("ScanToMapOptions::max_iterations = " +
-                                std::to_string(o.max_iterations) + " must be >= 1");
+    throw std::invalid_argument(
+        "ScanToMapOptions::max_iterations = " + std::to_string(o.max_iterations) + " must be >= 1");
   }
   if (o.min_points < 1) {
     throw std::invalid_argument("ScanToMapOptions::min_points = " + std::to_string(o.min_points) +
@@ -199,8 +199,9 @@ void ValidateScanToMapOptions(const ScanToMapOptions& o) {
   }
   if (!(o.search_window_m >= 0.0) || !(o.search_window_rad >= 0.0) ||
       !std::isfinite(o.search_window_m) || !std::isfinite(o.search_window_rad)) {
-    throw std::invalid_argument("ScanToMapOptions::search_window_m / search_window_rad must be "
-                                "finite and >= 0");
+    throw std::invalid_argument(
+        "ScanToMapOptions::search_window_m / search_window_rad must be "
+        "finite and >= 0");
   }
   positive(o.search_step_rad, "search_step_rad");
   if (!(o.wide_search_factor >= 1.0) || !std::isfinite(o.wide_search_factor)) {
@@ -236,8 +237,7 @@ int SolveFromStart(const DistanceGrid& field, const Interpolator& interpolator,
   // robust scale, so points far from their wall still pull at first.
   const bool two_stages = o.coarse_loss_factor > 1.0;
   for (int stage = two_stages ? 0 : 1; stage < 2; ++stage) {
-    scan_cost->set_loss_scale(stage == 0 ? o.loss_scale_m * o.coarse_loss_factor
-                                         : o.loss_scale_m);
+    scan_cost->set_loss_scale(stage == 0 ? o.loss_scale_m * o.coarse_loss_factor : o.loss_scale_m);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
@@ -305,8 +305,9 @@ Eigen::Vector3d SearchWindow(const DistanceGrid& field, const std::vector<Eigen:
 
 }  // namespace
 
-ScanToMapResult MatchScanToMap(const DistanceGrid& field, const std::vector<Eigen::Vector2d>& points,
-                               const SE2& prediction, const ScanToMapOptions& o) {
+ScanToMapResult MatchScanToMap(const DistanceGrid& field,
+                               const std::vector<Eigen::Vector2d>& points, const SE2& prediction,
+                               const ScanToMapOptions& o) {
   ValidateScanToMapOptions(o);
   ScanToMapResult result;
   result.T_map_laser = prediction;
@@ -404,8 +405,8 @@ ScanToMapResult MatchScanToMap(const DistanceGrid& field, const std::vector<Eige
     return result;
   }
   result.T_map_laser = SE2(x[0], x[1], WrapAngle(x[2]));
-  result.status =
-      result.constraint < o.min_constraint ? ScanToMapStatus::kDegenerate : ScanToMapStatus::kAccepted;
+  result.status = result.constraint < o.min_constraint ? ScanToMapStatus::kDegenerate
+                                                       : ScanToMapStatus::kAccepted;
   return result;
 }
 

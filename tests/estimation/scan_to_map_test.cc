@@ -47,9 +47,7 @@ std::vector<Eigen::Vector2d> Points(const std::vector<Segment>& walls, const SE2
   return ScanToPoints(RayCast(walls, T_world_laser), 80.0);
 }
 
-std::vector<Segment> Corridor() {
-  return {{{-500, -1.0}, {500, -1.0}}, {{-500, 1.0}, {500, 1.0}}};
-}
+std::vector<Segment> Corridor() { return {{{-500, -1.0}, {500, -1.0}}, {{-500, 1.0}, {500, 1.0}}}; }
 
 TEST(ScanToMapOptions, InvalidOptionsNameTheField) {
   auto message = [](const ScanToMapOptions& o) {
@@ -226,8 +224,8 @@ TEST(OccupancyMapper, WallsBecomeOccupiedAndFieldMatchesARecomputation) {
       const DistanceGrid& f = mapper.field();
       const int fc = static_cast<int>(std::floor((x - f.origin_x_m()) / f.resolution_m()));
       const int fr = static_cast<int>(std::floor((y - f.origin_y_m()) / f.resolution_m()));
-      max_diff = std::max(max_diff, std::abs(static_cast<double>(f.at(fc, fr)) -
-                                             recomputed.at(c, r)));
+      max_diff =
+          std::max(max_diff, std::abs(static_cast<double>(f.at(fc, fr)) - recomputed.at(c, r)));
     }
   }
   EXPECT_LT(max_diff, 1e-4);
@@ -242,7 +240,8 @@ CarmenLog RoomLog() {
   for (int k = 0; k < 60; ++k) {
     const SE2 step(0.08, 0.0, (k / 15) % 2 == 0 ? 0.05 : -0.04);
     truth = truth * step;
-    odom = odom * SE2(0.08 * 1.05 + 0.005 * noise(rng), 0.0, step.angle() + 0.01 + 0.005 * noise(rng));
+    odom =
+        odom * SE2(0.08 * 1.05 + 0.005 * noise(rng), 0.0, step.angle() + 0.01 + 0.005 * noise(rng));
     CarmenLaserScan scan = RayCast(Room(), truth);
     scan.odom_pose = {odom.x(), odom.y(), odom.angle()};
     scan.laser_pose = scan.odom_pose;
@@ -279,24 +278,50 @@ TEST(LocalizeInMap, TracksAPrebuiltMapLoadedFromYaml) {
   EXPECT_GT(std::hypot(last.x_m - TruthOfRoomLog(59).x(), last.y_m - TruthOfRoomLog(59).y()), 0.3);
 }
 
+// The largest distance of the estimate from the truth of RoomLog, in the map frame
+// (the first scan's odometry pose).
+double MaxRoomLogError(const CarmenLog& log, const ScanToMapSlamResult& r) {
+  const SE2 first = TruthOfRoomLog(0);
+  const SE2 o(log.scans[0].odom_pose.x_m, log.scans[0].odom_pose.y_m,
+              log.scans[0].odom_pose.theta_rad);
+  double max_err = 0.0;
+  for (size_t k = 0; k < log.scans.size(); ++k) {
+    const SE2 expected = o * first.Inverse() * TruthOfRoomLog(static_cast<int>(k));
+    max_err =
+        std::max(max_err, (r.trajectory[k].position.head<2>() - expected.translation()).norm());
+  }
+  return max_err;
+}
+
 TEST(RunScanToMapSlam, MapsTheRoomAndCorrectsOdometry) {
   const CarmenLog log = RoomLog();
   const ScanToMapSlamResult r = RunScanToMapSlam(log);
   ASSERT_EQ(r.trajectory.size(), log.scans.size());
   EXPECT_GT(r.accepted, 50);
-  // The map frame is the first scan's odometry pose (the truth there): the estimate
-  // stays within a few cm of the truth, while odometry drifts by decimetres.
-  double max_err = 0.0;
-  for (size_t k = 0; k < log.scans.size(); ++k) {
-    const SE2 t = TruthOfRoomLog(static_cast<int>(k));
-    const SE2 first = TruthOfRoomLog(0);
-    const SE2 o(log.scans[0].odom_pose.x_m, log.scans[0].odom_pose.y_m,
-                log.scans[0].odom_pose.theta_rad);
-    const SE2 expected = o * first.Inverse() * t;
-    max_err = std::max(max_err, (r.trajectory[k].position.head<2>() - expected.translation()).norm());
-  }
-  EXPECT_LT(max_err, 0.05);
+  // The estimate stays within a few cm of the truth, while odometry drifts by
+  // decimetres (LocalizeInMap.TracksAPrebuiltMapLoadedFromYaml).
+  EXPECT_LT(MaxRoomLogError(log, r), 0.05);
   EXPECT_GT(r.map.width(), 100);
+}
+
+TEST(RunEkfScanToMapSlam, FusesOdometryAndMatchesInTheRoom) {
+  const CarmenLog log = RoomLog();
+  const ScanToMapSlamResult r = RunEkfScanToMapSlam(log);
+  ASSERT_EQ(r.trajectory.size(), log.scans.size());
+  EXPECT_GT(r.accepted, 50);
+  EXPECT_LT(MaxRoomLogError(log, r), 0.05);
+  // The filter's covariance: positive, and a few cm at most after a match.
+  const Eigen::Matrix3d& P = r.covariances.back();
+  EXPECT_GT(P(0, 0), 0.0);
+  EXPECT_LT(std::sqrt(P(0, 0)), 0.05);
+  EkfSlamOptions bad;
+  bad.odom_sigma_mps = 0.0;
+  try {
+    RunEkfScanToMapSlam(log, bad);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("odom_sigma_mps"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RunScanToMapSlam, BeatsRawOdometryOnMitCsail) {

@@ -29,9 +29,9 @@ namespace strnav::estimation {
 
 struct GridMapOptions {
   double resolution_m = 0.05;
-  double truncation_m = 0.5;         ///< distance-field truncation (m)
-  double log_odds_hit = 0.85;        ///< p = 0.7
-  double log_odds_miss = -0.4;       ///< p = 0.4
+  double truncation_m = 0.5;    ///< distance-field truncation (m)
+  double log_odds_hit = 0.85;   ///< p = 0.7
+  double log_odds_miss = -0.4;  ///< p = 0.4
   double min_log_odds = -2.0;
   double max_log_odds = 3.5;
   double obstacle_on_log_odds = 0.5;    ///< above: an obstacle of the field

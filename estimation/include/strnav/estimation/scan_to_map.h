@@ -90,17 +90,17 @@ class DistanceGrid {
 };
 
 struct ScanToMapOptions {
-  int max_iterations = 40;            ///< Ceres iterations per stage (Levenberg-Marquardt)
-  double loss_scale_m = 0.1;          ///< ceres::CauchyLoss scale on r (m)
-  double point_sigma_m = 0.05;        ///< std of r, weighs the prior against r
-  double prior_sigma_m = 0.5;         ///< prior on the prediction, translation std (m)
-  double prior_sigma_rad = 0.2;       ///< prior on the prediction, heading std (rad)
-  int min_points = 30;                ///< fewer scan points -> kTooFewPoints
-  double inlier_distance_m = 0.1;     ///< a point within this of the map is an inlier
-  double min_inlier_fraction = 0.3;   ///< fewer inliers (of all points) -> kLowScore
-  double min_constraint = 0.03;       ///< weakest-direction fraction below -> kDegenerate
-  double max_jump_m = 0.8;            ///< |t - t0| above -> kDiverged ...
-  double max_jump_rad = 0.8;          ///< |theta - theta0| above -> kDiverged ...
+  int max_iterations = 40;           ///< Ceres iterations per stage (Levenberg-Marquardt)
+  double loss_scale_m = 0.1;         ///< ceres::CauchyLoss scale on r (m)
+  double point_sigma_m = 0.05;       ///< std of r, weighs the prior against r
+  double prior_sigma_m = 0.5;        ///< prior on the prediction, translation std (m)
+  double prior_sigma_rad = 0.2;      ///< prior on the prediction, heading std (rad)
+  int min_points = 30;               ///< fewer scan points -> kTooFewPoints
+  double inlier_distance_m = 0.1;    ///< a point within this of the map is an inlier
+  double min_inlier_fraction = 0.3;  ///< fewer inliers (of all points) -> kLowScore
+  double min_constraint = 0.03;      ///< weakest-direction fraction below -> kDegenerate
+  double max_jump_m = 0.8;           ///< |t - t0| above -> kDiverged ...
+  double max_jump_rad = 0.8;         ///< |theta - theta0| above -> kDiverged ...
   /// ... unless at least this fraction of the points are inliers: the prediction was
   /// wrong (odometry that stalled then caught up in one step), the match is not.
   double confident_inlier_fraction = 0.9;
@@ -130,25 +130,25 @@ struct ScanToMapOptions {
 void ValidateScanToMapOptions(const ScanToMapOptions& options);
 
 enum class ScanToMapStatus {
-  kAccepted,     ///< the match is good
-  kTooFewPoints, ///< rejected: the prediction is returned
-  kLowScore,     ///< rejected: too few inliers after the solve (wrong map, unmapped place)
-  kDegenerate,   ///< the scan leaves a direction unconstrained (corridor): the pose is
-                 ///< the solution (the prior holds the weak direction), flagged
-  kDiverged,     ///< rejected: the solution jumped too far from the prediction
+  kAccepted,      ///< the match is good
+  kTooFewPoints,  ///< rejected: the prediction is returned
+  kLowScore,      ///< rejected: too few inliers after the solve (wrong map, unmapped place)
+  kDegenerate,    ///< the scan leaves a direction unconstrained (corridor): the pose is
+                  ///< the solution (the prior holds the weak direction), flagged
+  kDiverged,      ///< rejected: the solution jumped too far from the prediction
 };
 const char* ScanToMapStatusName(ScanToMapStatus s);
 
 struct ScanToMapResult {
   ScanToMapStatus status = ScanToMapStatus::kTooFewPoints;
-  opt::SE2 T_map_laser;                               ///< the estimate (prediction if rejected)
+  opt::SE2 T_map_laser;                                  ///< the estimate (prediction if rejected)
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of [x, y, theta], Eq. (3)
-  double inlier_fraction = 0.0;   ///< points within inlier_distance_m of the map
-  double mean_distance_m = 0.0;   ///< mean |r| over the inliers
-  double constraint = 0.0;        ///< weakest-direction fraction (see the header comment)
+  double inlier_fraction = 0.0;  ///< points within inlier_distance_m of the map
+  double mean_distance_m = 0.0;  ///< mean |r| over the inliers
+  double constraint = 0.0;       ///< weakest-direction fraction (see the header comment)
   Eigen::Vector2d weak_direction = Eigen::Vector2d::Zero();  ///< its unit direction (map)
-  int iterations = 0;             ///< Ceres iterations, all stages
-  bool searched = false;          ///< the global search ran
+  int iterations = 0;                                        ///< Ceres iterations, all stages
+  bool searched = false;                                     ///< the global search ran
   /// Accepted, or degenerate (usable: the weak direction stays at the prediction).
   bool usable() const {
     return status == ScanToMapStatus::kAccepted || status == ScanToMapStatus::kDegenerate;
@@ -159,7 +159,8 @@ struct ScanToMapResult {
 /// Registers `points` (laser frame) against `field`, starting from and with a prior at
 /// `prediction` = T_map_laser. Invalid options throw std::invalid_argument. Cost: a
 /// few Ceres solves over points.size() residuals; allocates the problem.
-ScanToMapResult MatchScanToMap(const DistanceGrid& field, const std::vector<Eigen::Vector2d>& points,
+ScanToMapResult MatchScanToMap(const DistanceGrid& field,
+                               const std::vector<Eigen::Vector2d>& points,
                                const opt::SE2& prediction, const ScanToMapOptions& options = {});
 
 }  // namespace strnav::estimation
