@@ -9,6 +9,8 @@
 #include <ceres/ceres.h>
 #include <Eigen/Eigenvalues>
 
+#include "scan2d_common.h"
+
 namespace strnav::estimation {
 namespace {
 
@@ -37,27 +39,10 @@ class PointToLineCost final : public ceres::SizedCostFunction<1, 3> {
   Eigen::Vector2d p_, q_, n_;
 };
 
-// Weak prior at the odometry increment: diag(w_t, w_t, w_r) (x - x_odom).
-class PriorCost final : public ceres::SizedCostFunction<3, 3> {
- public:
-  PriorCost(const Eigen::Vector3d& x0, const Eigen::Vector3d& w) : x0_(x0), w_(w) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    for (int i = 0; i < 3; ++i) residuals[i] = w_[i] * (parameters[0][i] - x0_[i]);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < 9; ++i) jacobians[0][i] = 0.0;
-      for (int i = 0; i < 3; ++i) jacobians[0][4 * i] = w_[i];
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d x0_, w_;
-};
-
-double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-
-SE2 ToSE2(const Pose2D& p) { return SE2(p.x_m, p.y_m, p.theta_rad); }
+using internal::ToSE2;
+using internal::WrapAngle;
+// Weak prior at the odometry increment.
+using PriorCost = internal::Se2PriorCost;
 
 }  // namespace
 
@@ -293,13 +278,7 @@ ScanOdometryResult RunScanOdometry(const CarmenLog& log, const ScanOdometryOptio
   ScanOdometryResult out;
   if (log.scans.empty()) return out;
   const double cell = std::max(options.match.initial_max_distance_m, 1e-3);
-  auto to_pose = [](double t, const SE2& T) {
-    StampedPose p;
-    p.t_s = t;
-    p.position = Eigen::Vector3d(T.x(), T.y(), 0.0);
-    p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(T.angle(), Eigen::Vector3d::UnitZ()));
-    return p;
-  };
+  const auto& to_pose = internal::ToStampedPose;
   SE2 T_odom_robot = ToSE2(log.scans[0].odom_pose);  // the estimate, started at odometry
   out.trajectory.push_back(to_pose(log.scans[0].ipc_timestamp_s, T_odom_robot));
   ScanReference keyframe(ScanToPoints(log.scans[0], options.max_range_m),

@@ -10,6 +10,7 @@
 #include <ceres/cubic_interpolation.h>
 #include <Eigen/Eigenvalues>
 
+#include "scan2d_common.h"
 #include "strnav/planning/inflation.h"
 
 namespace strnav::estimation {
@@ -18,7 +19,8 @@ namespace {
 using opt::SE2;
 using Interpolator = ceres::BiCubicInterpolator<DistanceGrid>;
 
-double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+using internal::WrapAngle;
+using PriorCost = internal::Se2PriorCost;  // Eq. (2)
 
 // All the points' residuals of Eq. (1) in one block, each robustified by the Cauchy
 // loss rho(s) = c^2 log(1 + s / c^2) as r'_i = sqrt(rho(r_i^2)) (sign kept), so that
@@ -69,26 +71,6 @@ class ScanFieldCost final : public ceres::CostFunction {
   const DistanceGrid& field_;
   const std::vector<Eigen::Vector2d>& points_;
   double c2_ = 0.01;
-};
-
-// The prior of Eq. (2): diag(w) (x - x0), heading difference wrapped.
-class PriorCost final : public ceres::SizedCostFunction<3, 3> {
- public:
-  PriorCost(const Eigen::Vector3d& x0, const Eigen::Vector3d& w) : x0_(x0), w_(w) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    residuals[0] = w_[0] * (parameters[0][0] - x0_[0]);
-    residuals[1] = w_[1] * (parameters[0][1] - x0_[1]);
-    residuals[2] = w_[2] * WrapAngle(parameters[0][2] - x0_[2]);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < 9; ++i) jacobians[0][i] = 0.0;
-      for (int i = 0; i < 3; ++i) jacobians[0][4 * i] = w_[i];
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d x0_, w_;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <string>
 #include <unordered_set>
 
+#include "scan2d_common.h"
 #include "strnav/estimation/scan_matching.h"  // ScanToPoints
 
 namespace strnav::estimation {
@@ -14,15 +15,7 @@ namespace {
 
 using opt::SE2;
 
-SE2 ToSE2(const Pose2D& p) { return SE2(p.x_m, p.y_m, p.theta_rad); }
-
-StampedPose ToStamped(double t, const SE2& T) {
-  StampedPose p;
-  p.t_s = t;
-  p.position = Eigen::Vector3d(T.x(), T.y(), 0.0);
-  p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(T.angle(), Eigen::Vector3d::UnitZ()));
-  return p;
-}
+using internal::ToSE2;
 
 // One point per voxel_m cell, the first in beam order (all for voxel_m <= 0).
 std::vector<Eigen::Vector2d> Thin(const std::vector<Eigen::Vector2d>& points, double voxel_m) {
@@ -149,7 +142,7 @@ ScanToMapSlamResult Track(const CarmenLog& log, const SE2& T_map_robot0,
         ++out.inserted;
       }
     }
-    out.trajectory.push_back(ToStamped(cur.ipc_timestamp_s, T_map_robot));
+    out.trajectory.push_back(internal::ToStampedPose(cur.ipc_timestamp_s, T_map_robot));
     out.covariances.push_back(covariance);
   }
   const int used = out.accepted + out.degenerate;
