@@ -21,7 +21,7 @@ struct BenchEstimationArgs {
   std::string data, json;
   std::vector<std::string> logs = {"intel", "mit-csail"};
   std::vector<std::string> estimators;  ///< empty: all of Slam2dEstimators()
-  bool skip_ekf = false;
+  bool skip_bag = false;
 };
 
 // The peer's reference final position of robot_localization's bag1 test
@@ -95,7 +95,7 @@ int RunBenchEstimation(const BenchEstimationArgs& a) {
   if (estimators.empty()) estimators = Slam2dEstimators();
   for (const std::string& e : estimators) CheckSlam2dEstimator(e);
   nlohmann::json j;
-  if (!a.skip_ekf) j["robot_localization_bag1"] = BenchBag1(data);
+  if (!a.skip_bag) j["robot_localization_bag1"] = BenchBag1(data);
   j["slam2d"] = BenchSlam2d(data, a.logs, estimators);
   const nlohmann::json icp3d = BenchIcp3d(data);
   if (!icp3d.is_null()) j["icp3d"] = icp3d;
@@ -121,7 +121,7 @@ void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
       ->capture_default_str();
   b5->add_option("--estimators", a->estimators, "slam2d estimators, comma separated (default: all)")
       ->delimiter(',');
-  b5->add_flag("--no-ekf", a->skip_ekf, "Leave out robot_localization_bag1");
+  b5->add_flag("--no-bag", a->skip_bag, "Leave out robot_localization_bag1");
   b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
 }
 

@@ -32,7 +32,7 @@ run 2 "is not a directory" "$strnav" bench estimation --data "$tmp/none" --json 
 mkdir -p "$tmp/empty"
 run 2 "test1.bag: robot_localization bag not found" "$strnav" bench estimation --data "$tmp/empty" \
     --json "$tmp/x.json"
-run 2 "intel.clf.bz2: CARMEN log not found" "$strnav" bench estimation --data "$tmp/empty" --no-ekf \
+run 2 "intel.clf.bz2: CARMEN log not found" "$strnav" bench estimation --data "$tmp/empty" --no-bag \
     --json "$tmp/x.json"
 run 2 "'icp' is not available" "$strnav" bench estimation --data "$tmp/empty" --estimators icp
 [ -e "$tmp/x.json" ] && { echo "FAIL: output written on bad input"; fail=1; }
@@ -96,7 +96,7 @@ assert j["estimator"] == "scan_to_map" and j["translation_m"]["mean"] < 0.05 and
 assert j["accepted"] > 1500 and j["relations"] == 1172, j
 print("ok: mit-csail scan_to_map", j["translation_m"], j["rotation_deg"])
 PY
-  run 0 "mit-csail  odometry" "$strnav" bench estimation --data "$data" --no-ekf --logs mit-csail \
+  run 0 "mit-csail  odometry" "$strnav" bench estimation --data "$data" --no-bag --logs mit-csail \
       --estimators odometry --json "$tmp/b5.json"
   python3 - "$tmp/b5.json" <<'PY' || fail=1
 import json, sys
