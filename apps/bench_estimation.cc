@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "eval_commands.h"
+#include "bench_icp3d.h"
 #include "output.h"
 
 namespace strnav::app {
@@ -21,7 +22,7 @@ struct BenchEstimationArgs {
   std::string data, json;
   std::vector<std::string> logs = {"intel", "mit-csail"};
   std::vector<std::string> estimators;  ///< empty: all of Slam2dEstimators()
-  bool skip_ekf = false;
+  bool skip_bag = false;
 };
 
 // The peer's reference final position of robot_localization's bag1 test
@@ -30,9 +31,10 @@ const Eigen::Vector3d kBag1Reference(-40.0454, -76.9988, -2.6974);
 
 std::string RequireFile(const fs::path& p, const std::string& what) {
   if (!fs::exists(p)) {
-    throw InputError(fmt::format("{}: {} not found (set --data or STRNAV_DATA_DIR to the shared "
-                                 "data folder)",
-                                 p.string(), what));
+    throw InputError(
+        fmt::format("{}: {} not found (set --data or STRNAV_DATA_DIR to the shared "
+                    "data folder)",
+                    p.string(), what));
   }
   return p.string();
 }
@@ -40,14 +42,15 @@ std::string RequireFile(const fs::path& p, const std::string& what) {
 nlohmann::json BenchBag1(const fs::path& data) {
   const std::string bag =
       RequireFile(data / "odom_imu/robot_localization/test1.bag", "robot_localization bag");
-  const std::string config = RequireFile(SourceFile("data/configs/ekf_robot_localization_bag1.yaml"),
-                                         "EKF configuration");
+  const std::string config =
+      RequireFile(SourceFile("data/configs/ekf_robot_localization_bag1.yaml"), "EKF configuration");
   const EkfBagRun run = EvaluateEkfBag(bag, config);
   const Eigen::Vector3d p = run.result.final_state.head<3>();
   const double distance = (p - kBag1Reference).norm();
-  fmt::print("robot_localization_bag1: final [{:.4f}, {:.4f}, {:.4f}], {:.4f} m from the "
-             "reference, {:.0f}x realtime\n",
-             p.x(), p.y(), p.z(), distance, run.realtime_factor);
+  fmt::print(
+      "robot_localization_bag1: final [{:.4f}, {:.4f}, {:.4f}], {:.4f} m from the "
+      "reference, {:.0f}x realtime\n",
+      p.x(), p.y(), p.z(), distance, run.realtime_factor);
   return {{"final_position", {p.x(), p.y(), p.z()}},
           {"distance_to_reference_m", distance},
           {"realtime_factor", run.realtime_factor}};
@@ -76,9 +79,13 @@ nlohmann::json BenchSlam2d(const fs::path& data, const std::vector<std::string>&
   return out;
 }
 
-// The place of B5's `icp3d` key (icp3d.<fast_gicp|libpointmatcher>.<strnav|pcl_icp|
-// pcl_gicp>): not implemented yet, returns null and the key is left out.
-nlohmann::json BenchIcp3d(const fs::path& /*data*/) { return nullptr; }
+// B5's `icp3d` key (icp3d.<fast_gicp|libpointmatcher>.<strnav|strnav_gicp|pcl_icp|
+// pcl_gicp>): the same run as `strnav bench icp3d` on DATA/pointclouds.
+nlohmann::json BenchIcp3d(const fs::path& data) {
+  BenchIcp3dOptions o;
+  o.data_dir = (data / "pointclouds").string();
+  return AsInputError([&] { return RunBenchIcp3d(o); });
+}
 
 int RunBenchEstimation(const BenchEstimationArgs& a) {
   fs::path data = a.data;
@@ -93,7 +100,7 @@ int RunBenchEstimation(const BenchEstimationArgs& a) {
   if (estimators.empty()) estimators = Slam2dEstimators();
   for (const std::string& e : estimators) CheckSlam2dEstimator(e);
   nlohmann::json j;
-  if (!a.skip_ekf) j["robot_localization_bag1"] = BenchBag1(data);
+  if (!a.skip_bag) j["robot_localization_bag1"] = BenchBag1(data);
   j["slam2d"] = BenchSlam2d(data, a.logs, estimators);
   const nlohmann::json icp3d = BenchIcp3d(data);
   if (!icp3d.is_null()) j["icp3d"] = icp3d;
@@ -119,7 +126,7 @@ void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
       ->capture_default_str();
   b5->add_option("--estimators", a->estimators, "slam2d estimators, comma separated (default: all)")
       ->delimiter(',');
-  b5->add_flag("--no-ekf", a->skip_ekf, "Leave out robot_localization_bag1");
+  b5->add_flag("--no-bag", a->skip_bag, "Leave out robot_localization_bag1");
   b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
 }
 

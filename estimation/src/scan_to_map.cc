@@ -10,6 +10,7 @@
 #include <ceres/cubic_interpolation.h>
 #include <Eigen/Eigenvalues>
 
+#include "scan2d_common.h"
 #include "strnav/planning/inflation.h"
 
 namespace strnav::estimation {
@@ -18,7 +19,8 @@ namespace {
 using opt::SE2;
 using Interpolator = ceres::BiCubicInterpolator<DistanceGrid>;
 
-double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+using internal::WrapAngle;
+using PriorCost = internal::Se2PriorCost;  // Eq. (2)
 
 // All the points' residuals of Eq. (1) in one block, each robustified by the Cauchy
 // loss rho(s) = c^2 log(1 + s / c^2) as r'_i = sqrt(rho(r_i^2)) (sign kept), so that
@@ -69,26 +71,6 @@ class ScanFieldCost final : public ceres::CostFunction {
   const DistanceGrid& field_;
   const std::vector<Eigen::Vector2d>& points_;
   double c2_ = 0.01;
-};
-
-// The prior of Eq. (2): diag(w) (x - x0), heading difference wrapped.
-class PriorCost final : public ceres::SizedCostFunction<3, 3> {
- public:
-  PriorCost(const Eigen::Vector3d& x0, const Eigen::Vector3d& w) : x0_(x0), w_(w) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    residuals[0] = w_[0] * (parameters[0][0] - x0_[0]);
-    residuals[1] = w_[1] * (parameters[0][1] - x0_[1]);
-    residuals[2] = w_[2] * WrapAngle(parameters[0][2] - x0_[2]);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < 9; ++i) jacobians[0][i] = 0.0;
-      for (int i = 0; i < 3; ++i) jacobians[0][4 * i] = w_[i];
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d x0_, w_;
 };
 
 }  // namespace
@@ -176,8 +158,8 @@ void ValidateScanToMapOptions(const ScanToMapOptions& o) {
     }
   };
   if (o.max_iterations < 1) {
-    throw std::invalid_argument("ScanToMapOptions::max_iterations = " +
-                                std::to_string(o.max_iterations) + " must be >= 1");
+    throw std::invalid_argument(
+        "ScanToMapOptions::max_iterations = " + std::to_string(o.max_iterations) + " must be >= 1");
   }
   if (o.min_points < 1) {
     throw std::invalid_argument("ScanToMapOptions::min_points = " + std::to_string(o.min_points) +
@@ -199,8 +181,9 @@ void ValidateScanToMapOptions(const ScanToMapOptions& o) {
   }
   if (!(o.search_window_m >= 0.0) || !(o.search_window_rad >= 0.0) ||
       !std::isfinite(o.search_window_m) || !std::isfinite(o.search_window_rad)) {
-    throw std::invalid_argument("ScanToMapOptions::search_window_m / search_window_rad must be "
-                                "finite and >= 0");
+    throw std::invalid_argument(
+        "ScanToMapOptions::search_window_m / search_window_rad must be "
+        "finite and >= 0");
   }
   positive(o.search_step_rad, "search_step_rad");
   if (!(o.wide_search_factor >= 1.0) || !std::isfinite(o.wide_search_factor)) {
@@ -236,8 +219,7 @@ int SolveFromStart(const DistanceGrid& field, const Interpolator& interpolator,
   // robust scale, so points far from their wall still pull at first.
   const bool two_stages = o.coarse_loss_factor > 1.0;
   for (int stage = two_stages ? 0 : 1; stage < 2; ++stage) {
-    scan_cost->set_loss_scale(stage == 0 ? o.loss_scale_m * o.coarse_loss_factor
-                                         : o.loss_scale_m);
+    scan_cost->set_loss_scale(stage == 0 ? o.loss_scale_m * o.coarse_loss_factor : o.loss_scale_m);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
@@ -305,8 +287,9 @@ Eigen::Vector3d SearchWindow(const DistanceGrid& field, const std::vector<Eigen:
 
 }  // namespace
 
-ScanToMapResult MatchScanToMap(const DistanceGrid& field, const std::vector<Eigen::Vector2d>& points,
-                               const SE2& prediction, const ScanToMapOptions& o) {
+ScanToMapResult MatchScanToMap(const DistanceGrid& field,
+                               const std::vector<Eigen::Vector2d>& points, const SE2& prediction,
+                               const ScanToMapOptions& o) {
   ValidateScanToMapOptions(o);
   ScanToMapResult result;
   result.T_map_laser = prediction;
@@ -404,8 +387,8 @@ ScanToMapResult MatchScanToMap(const DistanceGrid& field, const std::vector<Eige
     return result;
   }
   result.T_map_laser = SE2(x[0], x[1], WrapAngle(x[2]));
-  result.status =
-      result.constraint < o.min_constraint ? ScanToMapStatus::kDegenerate : ScanToMapStatus::kAccepted;
+  result.status = result.constraint < o.min_constraint ? ScanToMapStatus::kDegenerate
+                                                       : ScanToMapStatus::kAccepted;
   return result;
 }
 
