@@ -8,8 +8,8 @@
 
 #include <fmt/format.h>
 
-#include "eval_commands.h"
 #include "bench_icp3d.h"
+#include "eval_commands.h"
 #include "output.h"
 
 namespace strnav::app {

@@ -347,7 +347,8 @@ MissionResult RunMission(const MissionSpec& m) {
       if (drop_scans) return;
       const opt::SE2 before = loc->T_map_base();
       const auto r = loc->AddScan(scan, T_base_laser);
-      max_jump_m = std::max(max_jump_m, (loc->T_map_base().translation() - before.translation()).norm());
+      max_jump_m =
+          std::max(max_jump_m, (loc->T_map_base().translation() - before.translation()).norm());
       scans += r.has_value();
       usable += r && r->usable;
     }
@@ -828,7 +829,7 @@ std::string LocalizationLabel(const MissionSpec& m) {
   if (m.localization == Localization::kFeedback)
     return "the profile's feedback (true pose + noise)";
   return m.field ? "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map"
-                   : "EKF (wheel odometry + IMU) only: no map layer";
+                 : "EKF (wheel odometry + IMU) only: no map layer";
 }
 
 // The mission's inputs that do not depend on the map: vehicle, profile, controller.

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "output.h"
+#include "strnav/optimization/active_set_qp.h"
 #include "strnav/optimization/solver_registry.h"
 
 namespace strnav::app {
@@ -92,7 +93,6 @@ namespace {
 
 class FaultInjectionQp : public opt::QpSolver {
  public:
-  // The inner solver is made on first use: the registry's factory call holds its lock.
   std::string Name() const override { return "fault_injection"; }
   opt::Error Solve(const opt::QpProblem& problem, const opt::QpOptions& options,
                    opt::QpSolution* solution) override {
@@ -102,15 +102,12 @@ class FaultInjectionQp : public opt::QpSolver {
       solution->summary.status = opt::SolveStatus::kNumericalError;
       return {};
     }
-    if (!inner_) inner_ = opt::CreateQpSolver("active_set", nullptr);
-    return inner_->Solve(problem, options, solution);
+    return inner_.Solve(problem, options, solution);
   }
-  void Reset() override {
-    if (inner_) inner_->Reset();
-  }
+  void Reset() override { inner_.Reset(); }
 
  private:
-  std::unique_ptr<opt::QpSolver> inner_;
+  opt::ActiveSetQpSolver inner_;
 };
 
 }  // namespace

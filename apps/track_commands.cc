@@ -323,6 +323,7 @@ ControllerConfig MakeControllerConfig(const std::string& vehicle_file,
   ControllerConfig c;
   c.vehicle = v.ackermann;
   c.horizon = v.mpc_horizon;
+  c.wall_clock_budget = false;  // simulations are reproducible (a config may say true)
   if (!config_file.empty()) {
     c = AsInputError([&] { return vehicle::LoadControllerConfig(config_file, c); });
   }

@@ -95,7 +95,7 @@ ReferenceTrajectory Straight(double speed, double length) {
 ControllerConfig Config(const std::string& name) {
   ControllerConfig c;
   c.controller = name;
-  if (name == "agmpc_nlp") c.time_budget_s = 1.0;  // no fallbacks from a busy test machine
+  c.wall_clock_budget = false;  // the same results however busy the test machine is
   return c;
 }
 
@@ -188,6 +188,26 @@ TEST(Agmpc, InfeasibleStartFallsBackToAControlledStop) {
   const TrackingCommand bad = ctrl->Compute(ref, {0.0, {NAN, 0.0, 0.0}});
   EXPECT_EQ(bad.source, CommandSource::kStop);
   EXPECT_NE(bad.message.find("non-finite"), std::string::npos);
+}
+
+// The time budget on the wall clock: a solve slower than it is a fallback (a robot's
+// deadline); without the wall clock (simulations) it is only flagged.
+TEST(Agmpc, OverBudgetSolvesFallBackOnlyOnTheWallClock) {
+  const ReferenceTrajectory ref = Straight(1.0, 20.0);
+  ControllerConfig c = Config("agmpc");
+  c.time_budget_s = 1e-12;  // no solve is that fast
+  c.wall_clock_budget = true;
+  auto robot = CreateController(c);
+  const TrackingCommand late = robot->Compute(ref, {0.0, {0.0, 0.1, 0.0}});
+  EXPECT_TRUE(late.over_budget);
+  EXPECT_NE(late.source, CommandSource::kOptimal);
+  EXPECT_EQ(late.status, opt::SolveStatus::kTimeLimit);
+  c.wall_clock_budget = false;
+  auto sim = CreateController(c);
+  const TrackingCommand flagged = sim->Compute(ref, {0.0, {0.0, 0.1, 0.0}});
+  EXPECT_TRUE(flagged.over_budget);
+  EXPECT_EQ(flagged.source, CommandSource::kOptimal);
+  EXPECT_EQ(flagged.status, opt::SolveStatus::kSolved);
 }
 
 // A QP backend that fails on demand (registered for the test), to drive the

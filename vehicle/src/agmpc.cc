@@ -40,7 +40,7 @@ class QpTracker : public MpcTrackerBase {
       problem_.increment_upper = Eigen::Vector2d(a, w);
     }
     options_.warm_start = true;
-    options_.time_limit_s = c.time_budget_s;
+    options_.time_limit_s = c.wall_clock_budget ? c.time_budget_s : kInf;
   }
 
   const opt::QpProblem* last_qp() const override { return &qp_; }

@@ -125,7 +125,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     options_.max_iterations = 200;
     options_.tolerance = 1e-7;
     options_.constraint_tolerance = 1e-9;
-    options_.time_limit_s = c.time_budget_s;
+    options_.time_limit_s =
+        c.wall_clock_budget ? c.time_budget_s : std::numeric_limits<double>::infinity();
     options_.algorithm = "slsqp";
     if (name == "ipopt") options_.backend_options.push_back({"mumps_mem_percent", 5});
   }

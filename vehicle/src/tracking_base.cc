@@ -88,6 +88,7 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
   c.solver = r.String("solver", c.solver);
   c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
+  c.wall_clock_budget = r.Bool("wall_clock_budget", c.wall_clock_budget);
   c.delay_compensation = r.Bool("delay_compensation", c.delay_compensation);
   c.delay_s = r.Number("delay_s", c.delay_s, 0.0, 5.0);
   c.indexing = r.String("indexing", c.indexing, {"time", "spatial"});
@@ -109,6 +110,7 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
     << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
     << "\nsolver: " << c.solver << "\ntime_budget_s: " << c.time_budget_s
+    << "\nwall_clock_budget: " << (c.wall_clock_budget ? "true" : "false")
     << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
     << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
     << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
@@ -223,7 +225,7 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
       if (!ok) {
         sol.status = opt::SolveStatus::kNumericalError;
         sol.message = "the solution is not finite";
-      } else if (sol.solve_time_s > c_.time_budget_s) {
+      } else if (sol.solve_time_s > c_.time_budget_s && c_.wall_clock_budget) {
         sol.status = opt::SolveStatus::kTimeLimit;
         sol.message = "solve took " + std::to_string(sol.solve_time_s * 1e3) + " ms > budget " +
                       std::to_string(c_.time_budget_s * 1e3) + " ms";
@@ -232,6 +234,7 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   }
   cmd.status = sol.status;
   cmd.solve_time_s = sol.solve_time_s;
+  cmd.over_budget = sol.solve_time_s > c_.time_budget_s;
   cmd.iterations = sol.iterations;
   Eigen::Vector2d u;
   // The step of the previous plan that applies now (plans may be sampled more

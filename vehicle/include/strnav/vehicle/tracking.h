@@ -70,6 +70,12 @@ struct ControllerConfig {
   std::string solver = "active_set";
   /// A solve that takes longer is treated as failed (fallback). > 0.
   double time_budget_s = 0.025;
+  /// Enforce time_budget_s on the wall clock (a robot's control deadline: the solvers
+  /// stop at it, and a later answer is a fallback). false makes simulations
+  /// reproducible whatever the machine's load: the solvers run to their iteration
+  /// limits, and over-budget solves are only flagged (TrackingCommand::over_budget).
+  /// The strnav CLI's simulations set it false unless the config file says otherwise.
+  bool wall_clock_budget = true;
   bool delay_compensation = false;
   double delay_s = 0.0;  ///< the known command delay to compensate
   /// "time": reference at the clock (the paper); "spatial": from the nearest point.
@@ -125,7 +131,8 @@ struct TrackingCommand {
   double solve_time_s = 0.0;  ///< the solver's time (QP/NLP), not the set-up
   double total_time_s = 0.0;  ///< the whole Compute call
   int iterations = 0;
-  std::string message;  ///< why a fallback was taken (empty otherwise)
+  bool over_budget = false;  ///< the solve took longer than time_budget_s
+  std::string message;       ///< why a fallback was taken (empty otherwise)
 };
 
 class TrackingController {
