@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_all.h"
 #include "bench_estimation.h"
 #include "bench_icp3d.h"
 #include "bench_qp.h"
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
   strnav::app::AddBenchIcp3dCommand(*bench, &action);
   strnav::app::AddPlanCommands(app, *bench, &action);
   strnav::app::AddBenchEstimationCommand(*bench, &action);
+  strnav::app::AddBenchAllCommand(*bench, &action);
   strnav::app::AddMapFromCloudCommand(*app.get_subcommand("map"), &action);
   strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);

@@ -153,16 +153,9 @@ void SetBlock(EkfMeasurement* m, int at, const Eigen::Vector3d& v, const Eigen::
   m->R.block<3, 3>(at, at) = cov;
 }
 
-// Differential and relative modes act on the pose variables (x..yaw): relative
-// subtracts the first measurement's pose; differential replaces the pose by its rate
-// of change since the previous measurement, fused as body velocities.
-struct PoseModes {
-  bool have_first = false, have_prev = false;
-  Eigen::Isometry3d T_first, T_prev;
-  double t_prev = 0.0;
-};
+}  // namespace
 
-void ApplyPoseModes(const EkfSensorConfig& s, const Eigen::Isometry3d& T_in, PoseModes* st,
+void ApplyPoseModes(const EkfSensorConfig& s, const Eigen::Isometry3d& T_in, PoseModeState* st,
                     EkfMeasurement* m) {
   Eigen::Isometry3d T = T_in;
   if (s.relative) {
@@ -194,15 +187,13 @@ void ApplyPoseModes(const EkfSensorConfig& s, const Eigen::Isometry3d& T_in, Pos
   st->have_prev = true;
 }
 
-}  // namespace
-
 EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
   const BagReader bag(bag_path);
   std::vector<EkfMeasurement> all;
   for (size_t k = 0; k < config.sensors.size(); ++k) {
     const EkfSensorConfig& s = config.sensors[k];
     const Eigen::Matrix3d Rm = s.T_base_sensor.linear();  // R_base_sensor
-    PoseModes modes;
+    PoseModeState modes;
     auto base = [&](double t) {
       EkfMeasurement m;
       m.t_s = t;
@@ -249,6 +240,10 @@ EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
   }
   std::stable_sort(all.begin(), all.end(),
                    [](const EkfMeasurement& a, const EkfMeasurement& b) { return a.t_s < b.t_s; });
+  return RunEkfOnMeasurements(all, config);
+}
+
+EkfRunResult RunEkfOnMeasurements(const std::vector<EkfMeasurement>& all, const EkfConfig& config) {
   EkfRunResult r;
   if (all.empty()) return r;
   Ekf ekf(config.options);

@@ -57,6 +57,101 @@ TEST(Ekf, MahalanobisGateRejectsAnOutlier) {
   EXPECT_LT(std::abs(ekf.state()(kX)), 0.1);
 }
 
+// Relative mode: the sensor's first pose is the origin. A sensor whose frame has the
+// robot at (5, 2, yaw 1) first, then 1 m further along its heading, reads (0, 0, 0)
+// and then (1, 0, 0).
+Eigen::Isometry3d Pose2d(double x, double y, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 0.0);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+TEST(EkfModes, RelativeSubtractsTheFirstPose) {
+  EkfSensorConfig s;
+  s.relative = true;
+  for (int i : {kX, kY, kYaw}) s.mask[i] = true;
+  PoseModeState st;
+  EkfMeasurement m0, m1;
+  m0.mask = m1.mask = s.mask;
+  ApplyPoseModes(s, Pose2d(5, 2, 1), &st, &m0);
+  EXPECT_NEAR(m0.z(kX), 0.0, 1e-12);
+  EXPECT_NEAR(m0.z(kY), 0.0, 1e-12);
+  EXPECT_NEAR(m0.z(kYaw), 0.0, 1e-12);
+  ApplyPoseModes(s, Pose2d(5 + std::cos(1.0), 2 + std::sin(1.0), 1.2), &st, &m1);
+  EXPECT_NEAR(m1.z(kX), 1.0, 1e-12);
+  EXPECT_NEAR(m1.z(kY), 0.0, 1e-12);
+  EXPECT_NEAR(m1.z(kYaw), 0.2, 1e-12);
+}
+
+// Differential mode: the pose's change over dt, fused as body velocities. 0.2 m along
+// the heading and 0.05 rad in 0.1 s: vx = 2 m/s, vyaw = 0.5 rad/s; the pose entries
+// are no longer fused, the velocity ones are, with variance 2 R / dt^2.
+TEST(EkfModes, DifferentialFusesThePoseRateAsBodyVelocity) {
+  EkfSensorConfig s;
+  s.differential = true;
+  for (int i : {kX, kY, kYaw}) s.mask[i] = true;
+  PoseModeState st;
+  EkfMeasurement m0, m1;
+  m0.mask = m1.mask = s.mask;
+  m1.t_s = 0.1;
+  m1.R(kX, kX) = m1.R(kY, kY) = 0.01;
+  m1.R(kYaw, kYaw) = 0.001;
+  ApplyPoseModes(s, Pose2d(3, 4, 0.7), &st, &m0);
+  for (int i = 0; i < kEkfStateSize; ++i) EXPECT_FALSE(m0.mask[i]) << i;  // nothing yet
+  ApplyPoseModes(s, Pose2d(3 + 0.2 * std::cos(0.7), 4 + 0.2 * std::sin(0.7), 0.75), &st, &m1);
+  for (int i : {kX, kY, kYaw}) EXPECT_FALSE(m1.mask[i]) << i;
+  for (int i : {kVx, kVy, kVyaw}) EXPECT_TRUE(m1.mask[i]) << i;
+  EXPECT_NEAR(m1.z(kVx), 2.0, 1e-9);
+  EXPECT_NEAR(m1.z(kVy), 0.0, 1e-9);
+  EXPECT_NEAR(m1.z(kVyaw), 0.5, 1e-9);
+  EXPECT_NEAR(m1.R(kVx, kVx), 2 * 0.01 / 0.01, 1e-9);
+  EXPECT_NEAR(m1.R(kVyaw, kVyaw), 2 * 0.001 / 0.01, 1e-9);
+}
+
+// Sensor timeout: one measurement at 0 s and the next at 1 s, a 30 Hz filter with a
+// 0.1 s timeout predicts alone at the ticks in between once 0.1 s have passed.
+TEST(EkfModes, TimeoutPredictsAloneBetweenMeasurements) {
+  EkfConfig c;
+  c.frequency_hz = 30.0;
+  c.sensor_timeout_s = 0.1;
+  c.options.two_d_mode = true;
+  std::vector<EkfMeasurement> ms(2);
+  for (auto& m : ms) {
+    m.mask[kVx] = true;
+    m.z(kVx) = 1.0;
+    m.R(kVx, kVx) = 1e-6;
+  }
+  ms[1].t_s = 1.0;
+  const EkfRunResult r = RunEkfOnMeasurements(ms, c);
+  EXPECT_EQ(r.measurements, 2);
+  // Ticks at k/30 s; a tick more than 0.1 s after the filter's last update predicts
+  // alone (and is then the last update, as in robot_localization): k = 4, 8, ..., 28.
+  EXPECT_EQ(r.timeout_predictions, 7);
+  // The prediction carries the speed: at 1 s the robot is about 1 m along x.
+  EXPECT_NEAR(r.final_state(kX), 1.0, 0.05);
+}
+
+// Out of order: an older measurement is fused without predicting backwards (as
+// robot_localization does): the filter's clock stays at the newest time.
+TEST(EkfModes, AnOlderMeasurementIsFusedWithoutGoingBack) {
+  Ekf ekf(EkfOptions{});
+  EkfMeasurement m;
+  m.mask[kX] = true;
+  m.R(kX, kX) = 0.01;
+  m.t_s = 1.0;
+  ASSERT_TRUE(ekf.Process(m));
+  m.t_s = 2.0;
+  m.z(kX) = 1.0;
+  ASSERT_TRUE(ekf.Process(m));
+  const double x_before = ekf.state()(kX);
+  m.t_s = 1.5;  // late
+  m.z(kX) = 2.0;
+  ASSERT_TRUE(ekf.Process(m));
+  EXPECT_EQ(ekf.time_s(), 2.0);
+  EXPECT_GT(ekf.state()(kX), x_before);  // it still pulls the state
+}
+
 TEST(EkfConfig, ErrorsNameTheKey) {
   auto error = [](const std::string& name, const std::string& yaml) {
     const std::string p = WriteBytes(name, yaml);

@@ -135,6 +135,26 @@ struct EkfRunResult {
   double duration_s = 0.0;  ///< bag time covered
 };
 
+/// robot_localization's differential and relative modes on a pose measurement (the
+/// pose variables x..yaw): `relative` subtracts the sensor's first pose
+/// (T_first^-1 T); `differential` replaces the pose by its rate of change since the
+/// sensor's previous measurement, D = T_prev^-1 T over dt, fused as body velocities
+/// (the pose mask moves to the matching velocity entries, variances 2 R / dt^2); the
+/// first differential measurement fuses nothing. Sets m->z's pose entries from T.
+struct PoseModeState {
+  bool have_first = false, have_prev = false;
+  Eigen::Isometry3d T_first, T_prev;
+  double t_prev = 0.0;
+};
+void ApplyPoseModes(const EkfSensorConfig& sensor, const Eigen::Isometry3d& T, PoseModeState* state,
+                    EkfMeasurement* m);
+
+/// The filter loop of RunEkfOnBag over measurements sorted by time: each processed
+/// in order; between them, at frequency_hz, a prediction alone wherever no measurement
+/// came for sensor_timeout_s (counted in timeout_predictions).
+EkfRunResult RunEkfOnMeasurements(const std::vector<EkfMeasurement>& sorted,
+                                  const EkfConfig& config);
+
 /// Runs the filter over a bag: reads each sensor's topic (BagReader), turns the
 /// messages into measurements (odometry: pose in its frame, twist in its child frame;
 /// IMU: orientation, angular velocity and linear acceleration rotated from the
