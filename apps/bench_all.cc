@@ -254,14 +254,7 @@ int RunBenchAll(const BenchAllArgs& a) {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("bench all: cannot find its own executable");
-  fs::path data = a.data;
-  if (data.empty()) {
-    const char* env = std::getenv("STRNAV_DATA_DIR");
-    data = env != nullptr ? fs::path(env) : fs::path(SourceFile("../shared/data"));
-  }
-  if (!fs::is_directory(data)) {
-    throw InputError(fmt::format("--data: {} is not a directory", data.string()));
-  }
+  const fs::path data = SharedDataDir(a.data);
   if (a.missions < 1) throw InputError("--missions must be >= 1");
   const fs::path dir = a.out;
   fs::create_directories(dir);

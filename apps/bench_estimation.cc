@@ -88,14 +88,7 @@ nlohmann::json BenchIcp3d(const fs::path& data) {
 }
 
 int RunBenchEstimation(const BenchEstimationArgs& a) {
-  fs::path data = a.data;
-  if (data.empty()) {
-    const char* env = std::getenv("STRNAV_DATA_DIR");
-    data = env != nullptr ? fs::path(env) : fs::path(SourceFile("../shared/data"));
-  }
-  if (!fs::is_directory(data)) {
-    throw InputError(fmt::format("--data: {} is not a directory", data.string()));
-  }
+  const fs::path data = SharedDataDir(a.data);
   std::vector<std::string> estimators = a.estimators;
   if (estimators.empty()) estimators = Slam2dEstimators();
   for (const std::string& e : estimators) CheckSlam2dEstimator(e);

@@ -30,6 +30,11 @@ auto AsInputError(F&& f) -> decltype(f()) {
 }
 
 /// A shipped file (configs, maps) in the source tree, e.g. "data/configs/vehicle.yaml".
+/// The shared data folder: `given` if not empty, else $STRNAV_DATA_DIR, else
+/// ../shared/data next to the source tree. Throws InputError (naming `option`) when it
+/// is not a directory.
+std::string SharedDataDir(const std::string& given, const std::string& option = "--data");
+
 inline std::string SourceFile(const std::string& relative) {
   return std::string(STRNAV_SOURCE_DIR) + "/" + relative;
 }

@@ -141,6 +141,11 @@ for key in '"missions"' '"success_rate"' '"collisions"' '"mean_time_to_goal_s"' 
   grep -q "$key" "$tmp/nav.json" || { echo "FAIL: bench navigation JSON lacks $key"; fail=1; }
 done
 expect 2 "missions" -- "$strnav" bench navigation --missions 0
+expect 2 "only" -- "$strnav" bench navigation --only -1
+expect 2 "not a directory" -- "$strnav" bench all --data "$tmp/no_such_dir" --out "$tmp/all"
+[ -e "$tmp/all" ] && { echo "FAIL: bench all made its folder on bad input"; fail=1; }
+expect 0 "B1-B5" -- "$strnav" bench all --help
+expect 2 "localization" -- "$strnav" demo --localization gps
 # Tuning: bad input exits 2 naming it (the search-space file by line and key); a tiny
 # random search writes its files; an interrupted one resumes to the same result; jobs
 # emitted for a scheduler and collected give the same result as a local grid.
