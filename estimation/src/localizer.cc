@@ -33,6 +33,8 @@ void ValidateLocalizerOptions(const LocalizerOptions& o) {
   positive(o.odom_yaw_rate_sigma_radps, "odom_yaw_rate_sigma_radps");
   positive(o.nonholonomic_sigma_mps, "nonholonomic_sigma_mps");
   positive(o.imu_yaw_rate_sigma_radps, "imu_yaw_rate_sigma_radps");
+  positive(o.scan_odometry_sigma_mps, "scan_odometry_sigma_mps");
+  positive(o.scan_odometry_sigma_radps, "scan_odometry_sigma_radps");
   positive(o.map_period_s, "map_period_s");
   positive(o.lost_after_s, "lost_after_s");
   positive(o.max_range_m, "max_range_m");
@@ -95,13 +97,46 @@ void DualLayerLocalizer::Update(double t_s) {
   if (matcher_ && t_s - last_match_s_ > o_.lost_after_s) status_ = LocalizationStatus::kLost;
 }
 
+// Scan odometry: the current scan against the previous one from the EKF's motion
+// between them (MatchScans, point-to-line ICP); an accepted match's increment
+// T_prev_cur over the interval is fused as the body twist Log(T_prev_cur) / dt.
+void DualLayerLocalizer::ScanOdometry(double t_ref) {
+  const opt::SE2 pose = T_odom_base();
+  if (prev_scan_ && t_ref > prev_scan_t_ + 1e-3 && points_.size() >= 30) {
+    const opt::SE2 guess = prev_scan_pose_.Inverse() * pose;
+    const ScanMatchResult m = MatchScans(*prev_scan_, points_, guess);
+    if (m.accepted()) {
+      const double dt = t_ref - prev_scan_t_;
+      const opt::SE2::Tangent twist = m.T_ref_cur.Log() / dt;
+      EkfMeasurement z;
+      z.t_s = t_ref;
+      z.mask[kVx] = z.mask[kVy] = z.mask[kVyaw] = true;
+      z.z(kVx) = twist(0);
+      z.z(kVy) = twist(1);
+      z.z(kVyaw) = twist(2);
+      z.R(kVx, kVx) = z.R(kVy, kVy) = o_.scan_odometry_sigma_mps * o_.scan_odometry_sigma_mps;
+      z.R(kVyaw, kVyaw) = o_.scan_odometry_sigma_radps * o_.scan_odometry_sigma_radps;
+      z.mahalanobis_threshold = o_.gate_sigmas;
+      z.sensor = 2;
+      if (ekf_.Process(z)) {
+        ++scan_updates_;
+      } else {
+        ++gated_;
+      }
+    }
+  }
+  if (points_.size() >= 30) {
+    prev_scan_ = std::make_unique<ScanReference>(points_, 0.3, 0.5);
+    prev_scan_pose_ = T_odom_base();
+    prev_scan_t_ = t_ref;
+  }
+}
+
 std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan,
                                                     const opt::SE2& T_base_laser) {
   const double t_ref = ekf_.initialized() ? ekf_.time_s() : scan.t_s;
-  if (!matcher_ || !std::isfinite(scan.t_s) || t_ref - last_attempt_s_ < o_.map_period_s - 1e-9) {
-    return std::nullopt;
-  }
-  last_attempt_s_ = t_ref;
+  const bool map_due = matcher_ && t_ref - last_attempt_s_ >= o_.map_period_s - 1e-9;
+  if (!std::isfinite(scan.t_s) || (!map_due && !o_.scan_odometry)) return std::nullopt;
   // Deskew (constant twist over the sweep): beam i, measured at t_i, is moved into the
   // base frame at t_ref, T_ref_i = Exp((t_i - t_ref) [v_x, v_y, w]).
   const EkfVector& x = ekf_.state();
@@ -118,6 +153,9 @@ std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan
     const opt::SE2 T_ref_i = opt::SE2::Exp((t_i - t_ref) * twist);
     points_.push_back(T_ref_i * (T_base_laser * Eigen::Vector2d(r * std::cos(a), r * std::sin(a))));
   }
+  if (o_.scan_odometry) ScanOdometry(t_ref);
+  if (!map_due) return std::nullopt;
+  last_attempt_s_ = t_ref;
   const opt::SE2 T_odom_base_ref = T_odom_base();
   MapMatch match = matcher_(points_, T_map_odom_ * T_odom_base_ref);
   if (match.usable) {

@@ -144,6 +144,46 @@ TEST(Localizer, GatesAnImuSpikeAndFrozenOdometry) {
   EXPECT_LT((faulty.translation() - clean.translation()).norm(), 0.2);
 }
 
+// A scan of a 10 m x 8 m room (walls x = +-5, y = +-4) from a base pose, 360 beams.
+vehicle::ScanMsg RoomScan(double t, const opt::SE2& T_world_base) {
+  vehicle::ScanMsg s = EmptyScan(t);
+  s.angle_min_rad = -M_PI;
+  s.angle_increment_rad = 2 * M_PI / 360;
+  for (int i = 0; i < 360; ++i) {
+    const double a = T_world_base.angle() + s.angle_min_rad + i * s.angle_increment_rad;
+    const Eigen::Vector2d d(std::cos(a), std::sin(a)), p = T_world_base.translation();
+    double r = 1e9;
+    for (double wall : {5.0, -5.0}) {
+      if (std::abs(d.x()) > 1e-9 && (wall - p.x()) / d.x() > 0)
+        r = std::min(r, (wall - p.x()) / d.x());
+    }
+    for (double wall : {4.0, -4.0}) {
+      if (std::abs(d.y()) > 1e-9 && (wall - p.y()) / d.y() > 0)
+        r = std::min(r, (wall - p.y()) / d.y());
+    }
+    s.ranges_m.push_back(static_cast<float>(r));
+  }
+  return s;
+}
+
+// Scan odometry alone (no wheel odometry, no map layer): scans of a room every 0.1 s
+// while the robot speeds up along x at 0.5 m/s^2 for 3 s (2.25 m, 1.5 m/s), turning
+// slowly; the EKF follows from the scan-to-scan increments.
+TEST(Localizer, ScanOdometryTracksTheMotionWithoutWheels) {
+  DualLayerLocalizer loc(opt::SE2(-2.0, 0.5, 0.0), {});
+  opt::SE2 truth(-2.0, 0.5, 0.0);
+  for (int k = 0; k <= 30; ++k) {
+    const double t = 0.1 * k;
+    truth = opt::SE2(-2.0 + 0.25 * t * t, 0.5, 0.05 * t);
+    loc.AddImu(t, 0.05);
+    loc.AddScan(RoomScan(t, truth), opt::SE2());
+  }
+  EXPECT_GE(loc.scan_odometry_updates(), 27);
+  EXPECT_NEAR(loc.T_map_base().x(), truth.x(), 0.15);
+  EXPECT_NEAR(loc.T_map_base().y(), truth.y(), 0.1);
+  EXPECT_NEAR(loc.ekf().state()(kVx), 1.5, 0.2);
+}
+
 TEST(Localizer, InvalidOptionsNameTheField) {
   LocalizerOptions o;
   o.map_period_s = 0.0;

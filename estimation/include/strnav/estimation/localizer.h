@@ -2,8 +2,10 @@
 //
 //   local layer  the EKF (ekf.h, 2D mode) in the odom frame at the sensors' rates:
 //                wheel odometry (forward speed, yaw rate, and the non-holonomic
-//                constraint v_y = 0 as a pseudo-measurement) and the IMU's yaw rate;
-//                smooth and continuous, drifting;
+//                constraint v_y = 0 as a pseudo-measurement), the IMU's yaw rate, and
+//                scan odometry (each scan matched to the previous one by the
+//                point-to-line ICP of scan_matching.h, its motion over the interval
+//                fused as the body twist); smooth and continuous, drifting;
 //   map layer    every map_period_s, a scan (deskewed with the EKF's twist) matched
 //                against the map by a MapMatcher (scan-to-map, e.g. Ceres on a distance
 //                field), from the prediction T_map_odom T_odom_base; an accepted match
@@ -18,6 +20,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "strnav/estimation/ekf.h"
+#include "strnav/estimation/scan_matching.h"
 #include "strnav/optimization/se2.h"
 #include "strnav/vehicle/sensors.h"
 
@@ -47,6 +51,10 @@ struct LocalizerOptions {
   double odom_yaw_rate_sigma_radps = 0.05;
   double nonholonomic_sigma_mps = 0.02;  ///< the v_y = 0 pseudo-measurement
   double imu_yaw_rate_sigma_radps = 0.01;
+  /// Scan odometry (scan-to-scan ICP) fused into the local EKF as a twist.
+  bool scan_odometry = true;
+  double scan_odometry_sigma_mps = 0.05;
+  double scan_odometry_sigma_radps = 0.05;
   /// Mahalanobis gate (sigmas) on odometry and IMU measurements: a spike or a frozen
   /// encoder is rejected, not fused (<= 0: no gate).
   double gate_sigmas = 5.0;
@@ -92,6 +100,8 @@ class DualLayerLocalizer {
   int rejected() const { return rejected_; }
   /// Odometry and IMU measurements rejected by the gate.
   int gated() const { return gated_; }
+  /// Scan-odometry increments fused (accepted scan-to-scan matches).
+  int scan_odometry_updates() const { return scan_updates_; }
   const Ekf& ekf() const { return ekf_; }
 
  private:
@@ -101,8 +111,13 @@ class DualLayerLocalizer {
   opt::SE2 T_map_odom_;
   LocalizationStatus status_ = LocalizationStatus::kTracking;
   double last_match_s_ = 0.0, last_attempt_s_ = -1e18;
-  int matches_ = 0, rejected_ = 0, gated_ = 0;
+  int matches_ = 0, rejected_ = 0, gated_ = 0, scan_updates_ = 0;
   std::vector<Eigen::Vector2d> points_;
+  // Scan odometry: the previous scan (deskewed, base frame) and the EKF pose then.
+  std::unique_ptr<ScanReference> prev_scan_;
+  opt::SE2 prev_scan_pose_;
+  double prev_scan_t_ = 0.0;
+  void ScanOdometry(double t_ref);
 };
 
 }  // namespace strnav::estimation
