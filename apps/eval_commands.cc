@@ -181,7 +181,15 @@ int RunSlam2d(const Slam2dArgs& a) {
   CheckSlam2dEstimator(a.estimator);
   const est::CarmenLog log = AsInputError([&] { return est::ReadCarmenLog(a.log); });
   const auto relations = AsInputError([&] { return est::ReadRelations(a.relations); });
-  const Slam2dRun run = EvaluateSlam2d(log, relations, a.estimator);
+  // A progress bar on stderr (the table and JSON go to stdout).
+  const auto bar = [](size_t done, size_t all) {
+    const int width = 30, filled = static_cast<int>(width * done / std::max<size_t>(all, 1));
+    fmt::print(stderr, "\r  [{}{}] {}/{} scans{}", std::string(filled, '#'),
+               std::string(width - filled, ' '), done, all, done == all ? "\n" : "");
+    std::fflush(stderr);
+  };
+  const Slam2dRun run =
+      EvaluateSlam2d(log, relations, a.estimator, std::function<void(size_t, size_t)>(bar));
   PrintSlam2d(a.log, a.relations, run, log.scans.size());
   if (!a.out.empty()) WriteSlam2dOutputs(a.out, run);
   if (!a.json.empty()) {
@@ -245,19 +253,24 @@ void CheckSlam2dEstimator(const std::string& estimator) {
 }
 
 Slam2dRun EvaluateSlam2d(const est::CarmenLog& log, const std::vector<est::Relation>& relations,
-                         const std::string& estimator) {
+                         const std::string& estimator,
+                         const std::function<void(size_t, size_t)>& progress) {
   CheckSlam2dEstimator(estimator);
   Slam2dRun run;
   run.estimator = estimator;
   const auto start = std::chrono::steady_clock::now();
   if (estimator == "scan_to_scan") {
-    const est::ScanOdometryResult r = est::RunScanOdometry(log);
+    est::ScanOdometryOptions so;
+    if (progress) so.progress = &progress;
+    const est::ScanOdometryResult r = est::RunScanOdometry(log, so);
     run.trajectory = r.trajectory;
     run.extra = {
         {"matched", r.matched}, {"rejected", r.rejected}, {"mean_residual_m", r.mean_residual_m}};
   } else if (estimator == "scan_to_map" || estimator == "ekf") {
-    est::ScanToMapSlamResult r =
-        estimator == "ekf" ? est::RunEkfScanToMapSlam(log) : est::RunScanToMapSlam(log);
+    est::EkfSlamOptions eo;
+    if (progress) eo.slam.progress = &progress;
+    est::ScanToMapSlamResult r = estimator == "ekf" ? est::RunEkfScanToMapSlam(log, eo)
+                                                    : est::RunScanToMapSlam(log, eo.slam);
     run.trajectory = std::move(r.trajectory);
     run.map = std::move(r.map);
     run.extra = {{"accepted", r.accepted},

@@ -7,6 +7,7 @@
 // and the runs behind them, shared with `strnav bench estimation`.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,9 +40,11 @@ struct Slam2dRun {
   nlohmann::json extra;      ///< the estimator's own counts (matched, rejected, ...)
   std::optional<planning::OccupancyGrid> map;  ///< the built map (scan_to_map)
 };
+/// `progress` (optional): called with (scans done, scans in all) as the estimator runs.
 Slam2dRun EvaluateSlam2d(const estimation::CarmenLog& log,
                          const std::vector<estimation::Relation>& relations,
-                         const std::string& estimator);
+                         const std::string& estimator,
+                         const std::function<void(size_t, size_t)>& progress = {});
 /// The B5 record: translation_m {mean, std}, rotation_deg {mean, std}, relations,
 /// scans_per_s.
 nlohmann::json Slam2dRecord(const Slam2dRun& run);

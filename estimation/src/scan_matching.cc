@@ -287,6 +287,8 @@ ScanOdometryResult RunScanOdometry(const CarmenLog& log, const ScanOdometryOptio
   SE2 T_kf_robot;  // the estimated pose of the robot in the keyframe's robot frame
   double residual_sum = 0.0;
   for (size_t k = 1; k < log.scans.size(); ++k) {
+    if (options.progress && ((k + 1) % 100 == 0 || k + 1 == log.scans.size()))
+      (*options.progress)(k + 1, log.scans.size());
     const CarmenLaserScan& prev = log.scans[k - 1];
     const CarmenLaserScan& cur = log.scans[k];
     // T_robot_laser of the scan, from the two poses the line carries.

@@ -59,6 +59,8 @@ ScanToMapSlamResult Track(const CarmenLog& log, const SE2& T_map_robot0,
   }
   auto ekf_pose = [&] { return SE2(ekf->state()(kX), ekf->state()(kY), ekf->state()(kYaw)); };
   for (size_t k = 0; k < log.scans.size(); ++k) {
+    if (o.progress && ((k + 1) % 100 == 0 || k + 1 == log.scans.size()))
+      (*o.progress)(k + 1, log.scans.size());
     const CarmenLaserScan& cur = log.scans[k];
     const SE2 T_robot_laser = ToSE2(cur.odom_pose).Inverse() * ToSE2(cur.laser_pose);
     if (k > 0) {

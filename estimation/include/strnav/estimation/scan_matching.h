@@ -14,6 +14,7 @@
 // (a corridor's axis) at the odometry value.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,9 @@ struct ScanOdometryOptions {
   /// links in the chain accumulate less drift.
   double keyframe_distance_m = 2.0;
   double keyframe_angle_rad = 0.5;
+  /// Called with (scans done, scans in all) every 100 scans and at the end; optional,
+  /// not owned (must outlive the run).
+  const std::function<void(size_t, size_t)>* progress = nullptr;
 };
 /// As ValidateScanMatchOptions, for the odometry options (and their `match`).
 void ValidateScanOdometryOptions(const ScanOdometryOptions& options);

@@ -13,6 +13,7 @@
 // used, the prior holding the unconstrained direction at the prediction.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "strnav/estimation/carmen.h"
@@ -36,6 +37,9 @@ struct ScanToMapSlamOptions {
   bool insert_low_score = true;
   /// Matching uses one point per cell of this size (the first in beam order), 0: all.
   double match_voxel_m = 0.0;
+  /// Called with (scans done, scans in all) every 100 scans and at the end; optional,
+  /// not owned (must outlive the run).
+  const std::function<void(size_t, size_t)>* progress = nullptr;
 };
 /// As ValidateScanToMapOptions / ValidateGridMapOptions, and the runner's own fields.
 void ValidateScanToMapSlamOptions(const ScanToMapSlamOptions& options);
