@@ -307,7 +307,7 @@ void AddBenchAllCommand(CLI::App& bench, Action* action) {
   CLI::App* c = bench.add_subcommand(
       "all",
       "B1-B5 and the B7 missions, then OUT/report.md with every table next to the "
-      "paper's numbers (about 15 min; --quick: fewer missions and QPs)");
+      "paper's numbers (about 20 min; --quick: fewer missions and QPs)");
   c->add_option("--out", a->out, "Output folder")->capture_default_str();
   c->add_option("--data", a->data,
                 "Shared data folder (default: $STRNAV_DATA_DIR, else ../shared/data next to "
