@@ -372,7 +372,7 @@ MissionResult RunMission(const MissionSpec& m) {
   csv.precision(9);
   csv << "t,leg,x,y,yaw,x_meas,y_meas,yaw_meas,crosstrack,clearance,obstacle_distance,cmd_v,"
          "cmd_steer,source,solve_us\n";
-  std::vector<Vector2d> driven;
+  std::vector<Vector2d> driven, estimate_path;
   std::vector<Walker> walkers;
   std::vector<double> xt2, ate2;
   std::vector<planning::MapPolyline>& lines = res.lines;
@@ -742,6 +742,7 @@ MissionResult RunMission(const MissionSpec& m) {
         res.truth_tum.push_back(stamped(s.pose));
         res.est_tum.push_back(stamped(meas));
         driven.push_back(p);
+        estimate_path.emplace_back(meas.x_m, meas.y_m);
       }
       // Faults due in the coming tick.
       listener.drop_scans = listener.freeze_odometry = false;
@@ -817,6 +818,7 @@ MissionResult RunMission(const MissionSpec& m) {
   if (m.record) {
     res.csv = csv.str();
     lines.push_back({driven, {220, 30, 30}, 2, "driven (true)"});
+    lines.push_back({estimate_path, {20, 160, 60}, 1, "estimate (the pose the stack sees)"});
     for (const Walker& w : walkers) {
       lines.push_back(
           {{w.first_m, w.last_m}, {140, 140, 140}, 1, &w == &walkers.front() ? "pedestrians" : ""});
