@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -86,35 +85,68 @@ struct Match {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
 };
 
-// r = A (T p - q) with the first K rows of A: K = 1 point-to-plane, K = 3 GICP.
+// The residuals of up to kChunk consecutive source points in one Ceres block: each
+// point's e = A (T p - q) (first K rows of A: K = 1 point-to-plane, K = 3 GICP) passed
+// through the robust loss rho exactly, as f = sqrt(rho(s) / s) e with s = |e|^2, so
+// that |f|^2 = rho(s) and Ceres (without a loss of its own on the block) minimizes
+// sum_i rho(|e_i|^2), the same objective as one robustified block per point. The
+// Jacobian is the exact one of f:
+//   df = g J_e + e g'(s) 2 e^T J_e,  g(s) = sqrt(rho(s) / s),
+//   g'(s) = (rho'(s) s - rho(s)) / (2 s^2 g(s)).
+// One block per point cost a virtual call, a loss call and a Jacobian block of
+// bookkeeping per point and per Levenberg-Marquardt iteration, plus Ceres's
+// per-solve preprocessing of every block; the chunks take that down by kChunk.
+constexpr int kChunk = 64;
+
 template <int K>
-class CorrespondenceCost final : public ceres::SizedCostFunction<K, 7> {
+class ChunkCost final : public ceres::CostFunction {
  public:
-  CorrespondenceCost(const Eigen::Vector3d& p, const Match* m) : p_(p), m_(m) {}
+  ChunkCost(const Eigen::Vector3d* points, const Match* matches, int count,
+            const ceres::LossFunction* loss)
+      : p_(points), m_(matches), count_(count), loss_(loss) {
+    set_num_residuals(K * count);
+    mutable_parameter_block_sizes()->push_back(7);
+  }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
-    Eigen::Map<Eigen::Matrix<double, K, 1>> res(residuals);
-    if (!m_->active) {
-      res.setZero();
-      if (want_j) std::fill(jacobians[0], jacobians[0] + 7 * K, 0.0);
-      return true;
-    }
     Eigen::Vector3d tp;
     Eigen::Matrix<double, 3, 7> J;
-    TransformWithJacobian(parameters[0], p_, &tp, want_j ? &J : nullptr);
-    const auto A = m_->A.template topRows<K>();
-    res = A * (tp - m_->q);
-    if (want_j) {
-      Eigen::Map<Eigen::Matrix<double, K, 7, Eigen::RowMajor>> jac(jacobians[0]);
-      jac = A * J;
+    for (int i = 0; i < count_; ++i) {
+      Eigen::Map<Eigen::Matrix<double, K, 1>> res(residuals + K * i);
+      Eigen::Map<Eigen::Matrix<double, K, 7, Eigen::RowMajor>> jac(want_j ? jacobians[0] + 7 * K * i
+                                                                          : nullptr);
+      const Match& m = m_[i];
+      if (!m.active) {
+        res.setZero();
+        if (want_j) jac.setZero();
+        continue;
+      }
+      TransformWithJacobian(parameters[0], p_[i], &tp, want_j ? &J : nullptr);
+      const auto A = m.A.template topRows<K>();
+      const Eigen::Matrix<double, K, 1> e = A * (tp - m.q);
+      const double s = e.squaredNorm();
+      double g = 1.0, dg = 0.0;
+      if (loss_ != nullptr && s > 1e-300) {
+        double rho[3];
+        loss_->Evaluate(s, rho);
+        g = std::sqrt(rho[0] / s);
+        dg = (rho[1] * s - rho[0]) / (2.0 * s * s * g);
+      }
+      res = g * e;
+      if (want_j) {
+        const Eigen::Matrix<double, K, 7> Je = A * J;
+        jac = g * Je + (2.0 * dg) * e * (e.transpose() * Je);
+      }
     }
     return true;
   }
 
  private:
-  Eigen::Vector3d p_;
+  const Eigen::Vector3d* p_;
   const Match* m_;
+  int count_;
+  const ceres::LossFunction* loss_;
 };
 
 void Positive(double v, const char* name) {
@@ -400,23 +432,24 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   // See the header: W scaled so that r is in metres along the normal.
   const double w_scale = std::sqrt(target.gicp_epsilon() + source.gicp_epsilon());
 
-  // One residual block per source point, built once; the correspondences change in
-  // place (deque: stable addresses, no moves of the non-movable cost functions).
+  // The residual blocks (kChunk source points each, see ChunkCost) are built once; the
+  // correspondences change in place between the solves.
   std::vector<Match> matches(n);
-  std::deque<CorrespondenceCost<1>> p2l;
-  std::deque<CorrespondenceCost<3>> p2p;
+  std::vector<std::unique_ptr<ceres::CostFunction>> chunks;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.disable_all_safety_checks = true;
   ceres::Problem problem(problem_options);
   problem.AddParameterBlock(x, 7, new opt::SE3Manifold);
-  for (size_t i = 0; i < n; ++i) {
-    ceres::CostFunction* cost =
-        gicp ? static_cast<ceres::CostFunction*>(&p2p.emplace_back(src[i], &matches[i]))
-             : &p2l.emplace_back(src[i], &matches[i]);
-    problem.AddResidualBlock(cost, loss.get(), x);
+  for (size_t b = 0; b < n; b += kChunk) {
+    const int count = static_cast<int>(std::min<size_t>(kChunk, n - b));
+    if (gicp) {
+      chunks.push_back(std::make_unique<ChunkCost<3>>(&src[b], &matches[b], count, loss.get()));
+    } else {
+      chunks.push_back(std::make_unique<ChunkCost<1>>(&src[b], &matches[b], count, loss.get()));
+    }
+    problem.AddResidualBlock(chunks.back().get(), nullptr, x);
   }
   double gate = o.initial_max_distance_m;
   bool converged = false;

@@ -13,7 +13,10 @@
 //    (an approximation: W is re-evaluated at every re-association). W is scaled by
 //    sqrt(eps_target + eps_source) so that r is in metres along the normal of two
 //    aligned planes (the robust loss scale then means the same for both methods).
-// Every residual goes through a robust loss (ceres::HuberLoss or CauchyLoss). Between
+// Every residual goes through a robust loss (ceres::HuberLoss or CauchyLoss), applied
+// exactly inside blocks of 64 points (residual f = sqrt(rho(|r|^2) / |r|^2) r, so that
+// |f|^2 = rho: the objective of one robustified block per point at a fraction of
+// Ceres's per-block cost). Between
 // Ceres solves the correspondences are re-associated with an adaptive gate: it starts at
 // initial_max_distance_m and becomes max(min_max_distance_m, min(gate, adaptive_factor *
 // RMS of the point distances of the current inliers)), so it tightens as the clouds
