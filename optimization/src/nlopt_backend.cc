@@ -1,8 +1,10 @@
 #include "strnav/optimization/nlopt_backend.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlopt.h>
@@ -33,29 +35,57 @@ const std::map<std::string, AlgorithmInfo>& Algorithms() {
   return table;
 }
 
-// What the C callbacks need.
+// What the C callbacks need. NLopt's vector constraints take dense gradients (one row of
+// n per constraint); the problem's Jacobian is sparse triplets. The triplets are grouped
+// by constraint row once (CSR: row_start, entries), and each NLopt row is zeroed and
+// scattered from its own entries: no m x n intermediate. The inequality and equality
+// callbacks of one iterate share one evaluation of c and of the Jacobian (x cached).
 struct Context {
   const NlpProblem* problem;
   nlopt_opt opt;
   std::vector<int> ineq_rows, eq_rows;  // constraint indices per NLopt constraint block
   std::vector<int> ineq_sign;           // +1: c - c_upper <= 0, -1: c_lower - c <= 0
+  std::vector<int> row_start;           // entries of constraint i: row_start[i] .. [i + 1]
+  std::vector<int> entries;             // triplet indices, grouped by row
   Eigen::VectorXd c, jac_values;
-  Eigen::MatrixXd jac;  // m x n dense
+  Eigen::VectorXd cached_x;  // the x of c (and of jac_values when jac_cached)
+  bool c_cached = false, jac_cached = false;
   int evaluations = 0;
   bool failed = false;
 
+  void GroupJacobianByRow() {
+    const int m = problem->num_constraints();
+    row_start.assign(static_cast<size_t>(m) + 1, 0);
+    for (int r : problem->jacobian_rows) ++row_start[static_cast<size_t>(r) + 1];
+    for (int i = 0; i < m; ++i) row_start[i + 1] += row_start[i];
+    entries.resize(problem->jacobian_rows.size());
+    std::vector<int> next(row_start.begin(), row_start.end() - 1);
+    for (size_t k = 0; k < problem->jacobian_rows.size(); ++k) {
+      entries[next[problem->jacobian_rows[k]]++] = static_cast<int>(k);
+    }
+  }
   bool EvalConstraints(const double* x, bool with_jacobian) {
     const int n = problem->num_variables();
     Eigen::Map<const Eigen::VectorXd> xm(x, n);
-    if (!problem->constraints(xm, c) || !c.allFinite()) return false;
-    if (with_jacobian) {
+    if (!c_cached || cached_x != xm) {
+      c_cached = jac_cached = false;
+      cached_x = xm;
+      if (!problem->constraints(xm, c) || !c.allFinite()) return false;
+      c_cached = true;
+    }
+    if (with_jacobian && !jac_cached) {
       if (!problem->jacobian(xm, jac_values)) return false;
-      jac.setZero();
-      for (size_t k = 0; k < problem->jacobian_rows.size(); ++k) {
-        jac(problem->jacobian_rows[k], problem->jacobian_cols[k]) += jac_values[k];
-      }
+      jac_cached = true;
     }
     return true;
+  }
+  // Row k of an NLopt gradient (n values) = sign * d c_i / dx.
+  void ScatterRow(int i, double sign, unsigned n, double* row) const {
+    std::fill(row, row + n, 0.0);
+    for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+      const int k = entries[e];
+      row[problem->jacobian_cols[k]] += sign * jac_values[k];
+    }
   }
   void Fail() {
     failed = true;
@@ -90,9 +120,7 @@ void Inequalities(unsigned m, double* result, unsigned n, const double* x, doubl
     const int i = ctx->ineq_rows[k];
     const double s = ctx->ineq_sign[k];
     result[k] = s > 0 ? ctx->c[i] - ctx->problem->c_upper[i] : ctx->problem->c_lower[i] - ctx->c[i];
-    if (grad != nullptr) {
-      for (unsigned j = 0; j < n; ++j) grad[k * n + j] = s * ctx->jac(i, j);
-    }
+    if (grad != nullptr) ctx->ScatterRow(i, s, n, grad + static_cast<size_t>(k) * n);
   }
 }
 
@@ -105,9 +133,7 @@ void Equalities(unsigned m, double* result, unsigned n, const double* x, double*
   for (unsigned k = 0; k < m; ++k) {
     const int i = ctx->eq_rows[k];
     result[k] = ctx->c[i] - ctx->problem->c_lower[i];
-    if (grad != nullptr) {
-      for (unsigned j = 0; j < n; ++j) grad[k * n + j] = ctx->jac(i, j);
-    }
+    if (grad != nullptr) ctx->ScatterRow(i, 1.0, n, grad + static_cast<size_t>(k) * n);
   }
 }
 
@@ -150,7 +176,7 @@ Error NloptSolver::Solve(const NlpProblem& problem, const NlpOptions& options,
   ctx.problem = &problem;
   ctx.c.resize(m);
   ctx.jac_values.resize(static_cast<Eigen::Index>(problem.jacobian_rows.size()));
-  ctx.jac.resize(m, n);
+  ctx.GroupJacobianByRow();
   for (int i = 0; i < m; ++i) {
     if (problem.c_lower[i] == problem.c_upper[i]) {
       ctx.eq_rows.push_back(i);

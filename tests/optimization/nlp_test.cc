@@ -155,6 +155,43 @@ TEST(NloptNlp, Hs71WithSlsqpAndCobyla) {
   }
 }
 
+// HS71 with its Jacobian given as triplets out of row order, with d c0 / d x2 split into
+// two entries that must be summed (the triplet convention), and the structural zero-free
+// rows interleaved: a backend that assumed row-major, duplicate-free triplets would
+// solve a different problem.
+NlpProblem Hs71ShuffledTriplets() {
+  NlpProblem p = Hs71(false);
+  // (row, col) pairs; entry 8 repeats (0, 2).
+  p.jacobian_rows = {1, 0, 1, 0, 1, 0, 1, 0, 0};
+  p.jacobian_cols = {3, 2, 0, 1, 2, 0, 1, 3, 2};
+  p.jacobian = [](const ConstVectorRef& x, VectorRef v) {
+    const double dc0_dx2 = x[0] * x[1] * x[3];
+    v << 2 * x[3], 0.25 * dc0_dx2, 2 * x[0], x[0] * x[2] * x[3], 2 * x[2], x[1] * x[2] * x[3],
+        2 * x[1], x[0] * x[1] * x[2], 0.75 * dc0_dx2;
+    return true;
+  };
+  return p;
+}
+
+TEST(NlpBackends, SparseTripletsInAnyOrderWithDuplicates) {
+  NloptSolver nlopt;
+  IpoptNlpSolver ipopt;
+  for (NlpSolver* solver : {static_cast<NlpSolver*>(&nlopt), static_cast<NlpSolver*>(&ipopt)}) {
+    NlpOptions o;
+    if (solver == &nlopt) {
+      o.algorithm = "slsqp";
+      o.tolerance = 1e-10;
+      o.max_iterations = 20000;
+    }
+    NlpSolution s;
+    const Error e = solver->Solve(Hs71ShuffledTriplets(), o, &s);
+    ASSERT_TRUE(e.ok()) << e.message;
+    ASSERT_EQ(s.summary.status, SolveStatus::kSolved) << s.summary.BriefReport();
+    EXPECT_LT((s.x - kHs71Optimum).norm(), 1e-4) << s.summary.backend;
+    EXPECT_NEAR(s.summary.objective, kHs71Objective, 1e-5) << s.summary.backend;
+  }
+}
+
 NlpProblem Rosenbrock() {
   NlpProblem p;
   p.x0 = Eigen::Vector2d(-1.2, 1.0);
