@@ -44,7 +44,13 @@ struct Step {
   std::string tail;  // the end of its output
 };
 
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
+// A POSIX shell word: single quotes, an embedded ' written as '\'' (close, escaped
+// quote, reopen), so that any path survives std::system's /bin/sh.
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
 
 // Runs this binary with `args`, output to DIR/<name>.log.
 void Run(const std::string& self, const fs::path& dir, Step* s) {
