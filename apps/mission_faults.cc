@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "output.h"
-#include "strnav/optimization/active_set_qp.h"
+#include "strnav/optimization/fault_injection_qp.h"
 #include "strnav/optimization/solver_registry.h"
 
 namespace strnav::app {
@@ -89,33 +89,11 @@ bool& QpFailureSwitch() {
   return failing;
 }
 
-namespace {
-
-class FaultInjectionQp : public opt::QpSolver {
- public:
-  std::string Name() const override { return "fault_injection"; }
-  opt::Error Solve(const opt::QpProblem& problem, const opt::QpOptions& options,
-                   opt::QpSolution* solution) override {
-    if (QpFailureSwitch()) {
-      solution->summary = {};
-      solution->summary.backend = Name();
-      solution->summary.status = opt::SolveStatus::kNumericalError;
-      return {};
-    }
-    return inner_.Solve(problem, options, solution);
-  }
-  void Reset() override { inner_.Reset(); }
-
- private:
-  opt::ActiveSetQpSolver inner_;
-};
-
-}  // namespace
-
 void RegisterFaultInjectionQp() {
   static const bool registered = [] {
     opt::RegisterQpSolver(
-        "fault_injection", [] { return std::make_unique<FaultInjectionQp>(); }, true);
+        "fault_injection",
+        [] { return std::make_unique<opt::FaultInjectionQpSolver>(&QpFailureSwitch()); }, true);
     return true;
   }();
   (void)registered;

@@ -36,8 +36,9 @@ const char* FaultName(FaultKind kind);
 /// Parses "NAME@T[:D]"; throws InputError naming the spec and what is wrong.
 Fault ParseFault(const std::string& spec);
 
-/// The QP backend "fault_injection": the active-set solver, except that every solve
-/// fails (status kNumericalError) while QpFailureSwitch() is true. Registered once.
+/// Registers the QP backend "fault_injection" (opt::FaultInjectionQpSolver): the
+/// active-set solver, except that every solve fails (status kNumericalError) while
+/// QpFailureSwitch() is true. Registers once.
 void RegisterFaultInjectionQp();
 bool& QpFailureSwitch();
 

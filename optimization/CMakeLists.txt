@@ -10,6 +10,7 @@ strnav_add_module(optimization
     src/ipopt_backend.cc
     src/nlopt_backend.cc
     src/solver_registry.cc
+    src/fault_injection_qp.cc
     src/random_qp.cc
     src/ltv_mpc.cc
   PUBLIC_DEPS Eigen3::Eigen Ceres::ceres

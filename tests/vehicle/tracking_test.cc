@@ -8,7 +8,7 @@
 
 #include "error_of.h"
 
-#include "strnav/optimization/active_set_qp.h"
+#include "strnav/optimization/fault_injection_qp.h"
 #include "strnav/optimization/solver_registry.h"
 #include "strnav/vehicle/closed_loop.h"
 #include "strnav/vehicle/reference.h"
@@ -213,21 +213,11 @@ TEST(Agmpc, OverBudgetSolvesFallBackOnlyOnTheWallClock) {
 // A QP backend that fails on demand (registered for the test), to drive the
 // fallback chain: optimal -> shifted previous plan -> controlled stop.
 bool g_fail = false;
-class FlakyQp final : public opt::QpSolver {
- public:
-  std::string Name() const override { return "test_flaky"; }
-  opt::Error Solve(const opt::QpProblem& p, const opt::QpOptions& o, opt::QpSolution* s) override {
-    const opt::Error e = inner_.Solve(p, o, s);
-    if (e.ok() && g_fail) s->summary.status = opt::SolveStatus::kNumericalError;
-    return e;
-  }
-
- private:
-  opt::ActiveSetQpSolver inner_;
-};
 
 TEST(Agmpc, FallbackUsesTheShiftedPlanThenStops) {
-  opt::RegisterQpSolver("test_flaky", [] { return std::make_unique<FlakyQp>(); });
+  opt::RegisterQpSolver("test_flaky", [] {
+    return std::make_unique<opt::FaultInjectionQpSolver>(&g_fail, "test_flaky");
+  });
   ControllerConfig c = Config("agmpc");
   c.solver = "test_flaky";
   auto ctrl = CreateController(c);
