@@ -1,5 +1,7 @@
 #include "bench_estimation.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -11,6 +13,8 @@
 #include "bench_icp3d.h"
 #include "eval_commands.h"
 #include "output.h"
+#include "strnav/vehicle/bag_recorder.h"
+#include "strnav/vehicle/scenario.h"
 
 namespace strnav::app {
 namespace {
@@ -23,6 +27,7 @@ struct BenchEstimationArgs {
   std::vector<std::string> logs = {"intel", "mit-csail"};
   std::vector<std::string> estimators;  ///< empty: all of Slam2dEstimators()
   bool skip_bag = false;
+  bool skip_lio = false;
 };
 
 // The peer's reference final position of robot_localization's bag1 test
@@ -87,6 +92,40 @@ nlohmann::json BenchIcp3d(const fs::path& data) {
   return AsInputError([&] { return RunBenchIcp3d(o); });
 }
 
+// B5's `lio` key: lio.sequences = [{name, ate_rmse_m, drift_percent, realtime_factor,
+// lidar_only: {the same three}}], on the bags of data/scenarios/lio_*.yaml recorded into
+// a temporary folder (deterministic: the scenarios are seeded).
+nlohmann::json BenchLio() {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("strnav_bench_lio_{}", ::getpid());
+  fs::create_directories(dir);
+  nlohmann::json sequences = nlohmann::json::array();
+  fmt::print("{:<14} {:>12} {:>10} {:>9} | lidar only {:>8} {:>10} {:>9}\n", "lio sequence",
+             "ATE RMSE m", "drift %", "realtime", "ATE m", "drift %", "realtime");
+  try {
+    for (const char* name : {"lio_outdoor", "lio_turns", "lio_corridor"}) {
+      const vehicle::Scenario sc = AsInputError([&] {
+        return vehicle::LoadScenario(SourceFile(std::string("data/scenarios/") + name + ".yaml"));
+      });
+      const std::string bag = (dir / (std::string(name) + ".bag")).string();
+      vehicle::RecordScenarioBag(sc, bag);
+      const LioBagRun lio = EvaluateLioBag(bag, "", "", false);
+      const LioBagRun lo = EvaluateLioBag(bag, "", "", true);
+      nlohmann::json rec = LioRecord(lio);
+      rec["name"] = name;
+      rec["lidar_only"] = LioRecord(lo);
+      sequences.push_back(rec);
+      fmt::print("{:<14} {:>12.4f} {:>10.3f} {:>8.1f}x | {:>19.4f} {:>10.3f} {:>8.1f}x\n", name,
+                 lio.metrics->ate_rmse_m, lio.metrics->drift_percent, lio.realtime_factor,
+                 lo.metrics->ate_rmse_m, lo.metrics->drift_percent, lo.realtime_factor);
+    }
+  } catch (...) {
+    fs::remove_all(dir);
+    throw;
+  }
+  fs::remove_all(dir);
+  return {{"sequences", sequences}};
+}
+
 int RunBenchEstimation(const BenchEstimationArgs& a) {
   const fs::path data = SharedDataDir(a.data);
   std::vector<std::string> estimators = a.estimators;
@@ -97,6 +136,7 @@ int RunBenchEstimation(const BenchEstimationArgs& a) {
   j["slam2d"] = BenchSlam2d(data, a.logs, estimators);
   const nlohmann::json icp3d = BenchIcp3d(data);
   if (!icp3d.is_null()) j["icp3d"] = icp3d;
+  if (!a.skip_lio) j["lio"] = BenchLio();
   if (!a.json.empty()) {
     WriteJsonAtomic(a.json, j);
     fmt::print("wrote {}\n", a.json);
@@ -120,6 +160,8 @@ void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
   b5->add_option("--estimators", a->estimators, "slam2d estimators, comma separated (default: all)")
       ->delimiter(',');
   b5->add_flag("--no-bag", a->skip_bag, "Leave out robot_localization_bag1");
+  b5->add_flag("--no-lio", a->skip_lio,
+               "Leave out lio (the LIO and LiDAR-only odometry on the simulated sequences)");
   b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
 }
 

@@ -2,7 +2,11 @@
 //   robot_localization_bag1 = {final_position, distance_to_reference_m, realtime_factor}
 //   slam2d.<intel|mit-csail>.<estimator> = {translation_m {mean, std},
 //       rotation_deg {mean, std}, relations, scans_per_s}
-// The runs are those of `strnav eval ekf` and `strnav eval slam2d` (eval_commands.h).
+//   icp3d (bench_icp3d.h)
+//   lio.sequences = [{name, ate_rmse_m, drift_percent, realtime_factor, lidar_only:
+//       {ate_rmse_m, drift_percent, realtime_factor}}] on lio_outdoor, lio_turns,
+//       lio_corridor (data/scenarios), recorded into a temporary folder first
+// The runs are those of `strnav eval ekf`, `eval slam2d` and `eval lio` (eval_commands.h).
 #pragma once
 
 #include <CLI/CLI.hpp>

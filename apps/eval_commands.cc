@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 
@@ -12,6 +13,7 @@
 #include "strnav/estimation/ekf.h"
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
+#include "strnav/estimation/point_cloud_io.h"
 #include "strnav/estimation/scan_matching.h"
 #include "strnav/estimation/scan_to_map_slam.h"
 #include "strnav/estimation/tum_io.h"
@@ -22,6 +24,7 @@ namespace strnav::app {
 namespace {
 
 namespace est = strnav::estimation;
+namespace fs = std::filesystem;
 using Poses = std::vector<Eigen::Isometry3d>;
 
 nlohmann::json StatsJson(const est::ErrorStats& s) {
@@ -237,7 +240,82 @@ int RunEkf(const EkfArgs& a) {
   return 0;
 }
 
+struct LioArgs {
+  std::string bag, config, gt, out;
+  bool lidar_only = false;
+};
+
+int RunLioCommand(const LioArgs& a) {
+  const LioBagRun run = EvaluateLioBag(a.bag, a.config, a.gt, a.lidar_only);
+  const est::LioResult& r = run.result;
+  fmt::print(
+      "lio{} on {}: {} scans ({} degenerate), {:.1f} s of data in {:.3f} s ({:.1f}x realtime; "
+      "CPU {:.3f} s, {:.1f}x)\n",
+      a.lidar_only ? " (lidar only)" : "", a.bag, r.scans, r.degenerate_scans, r.duration_s,
+      run.wall_s, run.realtime_factor, run.cpu_s, run.cpu_realtime_factor);
+  fmt::print("  {:.0f} plane correspondences and {:.2f} re-associations per scan, {} map points\n",
+             r.mean_correspondences, r.mean_iterations, r.map.size());
+  if (run.metrics) {
+    fmt::print("  ATE RMSE {:.4f} m, drift {:.3f} % of {:.1f} m\n", run.metrics->ate_rmse_m,
+               run.metrics->drift_percent, run.metrics->distance_m);
+  } else {
+    fmt::print("  no reference (no --gt, no /ground_truth in the bag): no ATE or drift\n");
+  }
+  if (!a.out.empty()) {
+    const fs::path dir(a.out);
+    fs::create_directories(dir);
+    est::WriteTum((dir / "trajectory.tum").string(), r.trajectory);
+    est::PointCloud3 map;
+    map.points = r.map;
+    est::WritePcd((dir / "map.pcd").string(), map);
+    nlohmann::json j = LioRecord(run);
+    j["scans"] = r.scans;
+    j["degenerate_scans"] = r.degenerate_scans;
+    j["duration_s"] = r.duration_s;
+    j["wall_s"] = run.wall_s;
+    j["lidar_only"] = a.lidar_only;
+    j["map_points"] = r.map.size();
+    if (run.metrics) j["distance_m"] = run.metrics->distance_m;
+    WriteJsonAtomic((dir / "summary.json").string(), j);
+    fmt::print("wrote {}/trajectory.tum, map.pcd, summary.json\n", a.out);
+  }
+  return 0;
+}
+
 }  // namespace
+
+LioBagRun EvaluateLioBag(const std::string& bag, const std::string& config_path,
+                         const std::string& gt_path, bool lidar_only) {
+  est::LioOptions options;
+  if (!config_path.empty())
+    options = AsInputError([&] { return est::LoadLioOptions(config_path); });
+  if (lidar_only) options.lidar_only = true;
+  const est::LioSequence seq =
+      AsInputError([&] { return est::ReadLioBag(bag, !options.lidar_only); });
+  std::vector<est::StampedPose> reference = seq.ground_truth;
+  if (!gt_path.empty()) reference = AsInputError([&] { return est::ReadTum(gt_path); });
+  LioBagRun run;
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
+  run.result = AsInputError([&] { return est::RunLio(seq, options); });
+  run.cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.realtime_factor = run.result.duration_s / std::max(run.wall_s, 1e-9);
+  run.cpu_realtime_factor = run.result.duration_s / std::max(run.cpu_s, 1e-9);
+  if (!reference.empty()) {
+    run.metrics = AsInputError([&] { return est::EvaluateLio(run.result.trajectory, reference); });
+  }
+  return run;
+}
+
+nlohmann::json LioRecord(const LioBagRun& run) {
+  nlohmann::json j;
+  j["ate_rmse_m"] = run.metrics ? nlohmann::json(run.metrics->ate_rmse_m) : nlohmann::json();
+  j["drift_percent"] = run.metrics ? nlohmann::json(run.metrics->drift_percent) : nlohmann::json();
+  j["realtime_factor"] = run.realtime_factor;
+  j["cpu_realtime_factor"] = run.cpu_realtime_factor;
+  return j;
+}
 
 const std::vector<std::string>& Slam2dEstimators() {
   static const std::vector<std::string> names = {"odometry", "scan_to_scan", "scan_to_map", "ekf"};
@@ -358,6 +436,23 @@ void AddEvalCommands(CLI::App& app, Action* action) {
   ekf->add_option("--json", k->json, "Write final_position, realtime_factor, ... as JSON");
   ekf->add_option("--out", k->out, "Write the filtered trajectory as DIR/trajectory.tum");
   ekf->callback([action, k] { *action = [k] { return RunEkf(*k); }; });
+
+  auto l = std::make_shared<LioArgs>();
+  CLI::App* lio = eval->add_subcommand(
+      "lio",
+      "LiDAR-inertial odometry (IMU preintegration + point-to-plane to a local map, Ceres) over "
+      "a ROS1 bag with /imu/data and /points (per-point time), e.g. from `strnav sim --record`");
+  lio->add_option("--bag", l->bag, "ROS1 bag")->required();
+  lio->add_option("--config", l->config, "LIO YAML (the LioOptions keys of estimation/lio.h)");
+  lio->add_option("--gt", l->gt,
+                  "Reference trajectory (TUM) of the base frame; default: the bag's "
+                  "/ground_truth, if any");
+  lio->add_flag("--lidar-only", l->lidar_only,
+                "No IMU: constant-velocity prediction, deskew and prior (same code otherwise)");
+  lio->add_option("--out", l->out,
+                  "Write DIR/trajectory.tum, DIR/summary.json (ate_rmse_m, drift_percent, "
+                  "realtime_factor, scans) and DIR/map.pcd (the registered map)");
+  lio->callback([action, l] { *action = [l] { return RunLioCommand(*l); }; });
 }
 
 }  // namespace strnav::app

@@ -4,6 +4,7 @@
 //   strnav eval slam2d --log L --relations R --estimator odometry|scan_to_scan|scan_to_map|ekf
 //                      [--json F] [--out DIR]
 //   strnav eval ekf --bag B --config C.yaml [--json F] [--out DIR]
+//   strnav eval lio --bag B [--config C.yaml] [--gt GT.tum] [--lidar-only] [--out DIR]
 // and the runs behind them, shared with `strnav bench estimation`.
 #pragma once
 
@@ -18,12 +19,13 @@
 #include "plan_commands.h"  // Action
 #include "strnav/estimation/carmen.h"
 #include "strnav/estimation/ekf.h"
+#include "strnav/estimation/lio.h"
 #include "strnav/estimation/metrics.h"
 #include "strnav/planning/occupancy_grid.h"
 
 namespace strnav::app {
 
-/// Adds `eval` (with `traj`, `slam2d` and `ekf`) to `app`; when parsed it sets `*action`.
+/// Adds `eval` (with `traj`, `slam2d`, `ekf` and `lio`) to `app`; when parsed it sets `*action`.
 void AddEvalCommands(CLI::App& app, Action* action);
 
 /// The slam2d estimators, in the order the benchmark runs them.
@@ -57,5 +59,22 @@ struct EkfBagRun {
 };
 /// Bad files or config throw InputError.
 EkfBagRun EvaluateEkfBag(const std::string& bag, const std::string& config_path);
+
+/// The LIO over a ROS1 bag (`eval lio`, B5 lio).
+struct LioBagRun {
+  estimation::LioResult result;
+  std::optional<estimation::LioMetrics> metrics;  ///< when there is a reference
+  double wall_s = 0.0;                            ///< RunLio alone (reading the bag excluded)
+  double realtime_factor = 0.0;                   ///< result.duration_s / wall_s
+  double cpu_s = 0.0;                ///< the process CPU time of RunLio (single-threaded)
+  double cpu_realtime_factor = 0.0;  ///< result.duration_s / cpu_s (less load-dependent)
+};
+/// config_path empty: the defaults; gt_path empty: the bag's /ground_truth, if any.
+/// lidar_only overrides the config's. Bad files, topics or config throw InputError.
+LioBagRun EvaluateLioBag(const std::string& bag, const std::string& config_path,
+                         const std::string& gt_path, bool lidar_only);
+/// {ate_rmse_m, drift_percent, realtime_factor, cpu_realtime_factor} (ate and drift null
+/// without reference).
+nlohmann::json LioRecord(const LioBagRun& run);
 
 }  // namespace strnav::app

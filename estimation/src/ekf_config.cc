@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "strnav/estimation/ekf.h"
+#include "yaml_file.h"
 
 namespace strnav::estimation {
 namespace {
@@ -46,14 +47,7 @@ struct Reader {
 }  // namespace
 
 EkfConfig LoadEkfConfig(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot open");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = LoadYamlFile(path);
   if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of parameters");
   const Reader r{path};
   EkfConfig c;

@@ -3,3 +3,7 @@ strnav_add_test(estimation_test
           ekf_test.cc scan_matching_test.cc scan_to_map_test.cc localizer_test.cc icp3d_test.cc
           point_cloud_io_test.cc cloud_to_grid_test.cc
   LIBS strnav::estimation strnav::vehicle)
+# IMU preintegration and the LIO (the LIO tests record short simulated bags).
+strnav_add_test(lio_test
+  SOURCES imu_preintegration_test.cc lio_test.cc
+  LIBS strnav::estimation strnav::vehicle Ceres::ceres)

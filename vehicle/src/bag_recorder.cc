@@ -1,6 +1,7 @@
 // The only file of strnav::vehicle that includes ROS headers.
 #include "strnav/vehicle/bag_recorder.h"
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -250,6 +251,23 @@ void BagRecorder::OnCloud(const CloudMsg& m) {
   }
   // Recorded when the sweep is complete (its last column), stamped at its start.
   impl_->Write(bag::kCloudTopic, m.end_t_s, c, &counts_);
+}
+
+double RecordScenarioBag(const Scenario& sc, const std::string& path) {
+  Simulator sim(sc.sim, sc.scene, sc.seed);
+  BagRecorder bag(path, sc.sim.sensors);
+  sim.set_listener(&bag);
+  sim.Reset(sc.start);
+  const long steps = std::lround(sc.duration_s * sc.sim.rate_hz);
+  double distance_m = 0.0;
+  for (long n = 0; n < steps; ++n) {
+    const DriveSegment cmd = sc.CommandAt(sim.time_s());
+    const Pose2 before = sim.state().pose;
+    sim.Step(cmd.v_mps, cmd.steer_rad);
+    distance_m += std::hypot(sim.state().pose.x_m - before.x_m, sim.state().pose.y_m - before.y_m);
+  }
+  bag.Close();
+  return distance_m;
 }
 
 }  // namespace strnav::vehicle

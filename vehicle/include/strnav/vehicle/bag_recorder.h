@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "strnav/vehicle/scenario.h"
 #include "strnav/vehicle/simulator.h"
 
 namespace strnav::vehicle {
@@ -36,5 +37,12 @@ class BagRecorder : public SimulatorListener {
   std::string path_;
   std::map<std::string, long> counts_;
 };
+
+/// Runs the scenario's scripted drive (its scene as loaded: a scenario `map` is not
+/// added) for duration_s and records every message into the bag `path`, as `strnav sim
+/// --scenario S --record path` does for a scenario without a map. Returns the distance
+/// driven (m). Throws std::runtime_error (the bag) or std::invalid_argument (the
+/// simulator's configuration).
+double RecordScenarioBag(const Scenario& scenario, const std::string& path);
 
 }  // namespace strnav::vehicle

@@ -1,0 +1,181 @@
+// LiDAR-inertial odometry (LIO): per-scan registration of a deskewed 3D LiDAR sweep to a
+// local voxel map, jointly with a preintegrated IMU factor (imu_preintegration.h), as one
+// Ceres problem per scan. A `lidar_only` mode runs the same code without the IMU.
+//
+// The window, and why. Each scan j is solved in a two-state window (i = the previous
+// scan, j = this one): pose_i is held constant (the map was built with it, so moving it
+// would not move the map), v_i and b_i are free with a prior at their previous estimates
+// (prior_velocity_sigma_mps, prior_*_bias_sigma), pose_j, v_j, b_j are free. The factors:
+// Forster's IMU factor (i -> j), the bias random walk (b_i -> b_j), the point-to-plane
+// residuals of scan j, the two priors. The priors are fixed-sigma (no marginalization,
+// no covariance recovery): this keeps the problem at 21 tangent parameters whatever the
+// length of the run, which is what lets it run many times faster than real time on two
+// cores; the price is that the priors are not the exact marginals (the bias in
+// particular is observed only through one IMU interval per solve, and its prior keeps it
+// from following the noise). Freeing v_i and b_i (rather than fixing state i) is what
+// lets the LiDAR correct the velocity and the biases through the bias Jacobians.
+//
+// Per scan (times: a sweep's state is at its last point, t_j = stamp + max point time):
+//  1. IMU propagation from state i over [t_i, t_j] (samples held piecewise constant),
+//     recording the pose at every IMU sample; it gives the initial guess of state j.
+//  2. Deskew: each point, measured at t = stamp + time, is moved into the body frame at
+//     t_j with the propagated poses (interpolated): p_j = T_j^-1 T(t) T_imu_lidar p.
+//  3. Voxel downsampling (scan_voxel_m, icp3d.h's VoxelDownsample).
+//  4. Re-associations (max_iterations): for each point, its plane_neighbors nearest map
+//     points (icp3d.h's KdTree3); the plane through them (centroid, eigenvector of the
+//     smallest eigenvalue of their covariance) is used when the farthest neighbour is
+//     within max_plane_distance_m, every neighbour is within max_plane_thickness_m of
+//     the plane and they spread at least min_plane_width_m (RMS) along its second axis
+//     (not one line: a ring's arc on the ground fixes no plane); residual r = n^T (T_j p - c) /
+//     point_sigma_m through a robust loss (Cauchy or Huber, loss_scale_m in metres). Then
+//     ceres_iterations Levenberg-Marquardt iterations of the whole window. Stop when pose_j moved
+//     less than convergence_m and convergence_rad.
+//  5. Map maintenance: the deskewed points (voxel-downsampled at map_voxel_m / 2),
+//     registered with T_j, are inserted into the local map unless their voxel
+//     (map_voxel_m) already holds a point;
+//     every map_rebuild_every scans the points farther than map_radius_m from the robot
+//     are dropped and the KD-tree is rebuilt. A second voxel map (same voxel, never
+//     cropped) collects the whole registered map for output (map.pcd).
+//
+// lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
+// the initial guess come from a constant-velocity model (the twist of the last two
+// poses), and a weak constant-velocity prior on pose_j (cv_prior_*_sigma) keeps
+// degenerate directions (a featureless corridor) at the prediction.
+//
+// Gravity and the world frame: the first init_static_s seconds of IMU samples must be
+// static (the robot standing still; checked: the spread of the specific force and the
+// mean rate). Their mean specific force gives the direction of gravity, hence roll and
+// pitch of the IMU (yaw 0); the world frame W is the IMU frame at the start rotated so
+// that z is up, origin at the IMU; g_W = (0, 0, -gravity_mps2); the mean rate is the
+// initial gyro bias and the accelerometer bias starts at mean - R^T (0, 0, g). Without
+// IMU (lidar_only) the world frame is the first body frame.
+//
+// Metrics (EvaluateLio):
+//  - ate_rmse_m: ATE (metrics.h, SE(3) Umeyama alignment) of the base_link poses at the
+//    scan times against the ground truth (associated by time within 0.02 s);
+//  - drift_percent: end-point drift: the estimate anchored at its first pose onto the
+//    reference's first pose, 100 * |p_est(end) - p_ref(end)| / (the reference's path
+//    length);
+//  - distance_m: that path length.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strnav/estimation/icp3d.h"
+#include "strnav/estimation/imu_preintegration.h"
+#include "strnav/estimation/tum_io.h"
+#include "strnav/optimization/se3.h"
+
+namespace strnav::estimation {
+
+struct LioOptions {
+  bool lidar_only = false;
+  // Scan preprocessing.
+  double min_range_m = 1.0;    ///< closer returns are dropped
+  double max_range_m = 100.0;  ///< farther returns are dropped
+  double scan_voxel_m = 0.6;   ///< downsampling of the points registered
+  // Map.
+  double map_voxel_m = 0.3;    ///< one point per voxel
+  double map_radius_m = 60.0;  ///< crop radius around the robot
+  int map_rebuild_every = 4;   ///< scans between crops/KD-tree rebuilds
+  // Registration.
+  int plane_neighbors = 5;
+  double max_plane_distance_m = 1.0;   ///< farthest neighbour
+  double max_plane_thickness_m = 0.1;  ///< every neighbour this close to the plane
+  double min_plane_width_m = 0.05;     ///< RMS spread along the plane's second axis
+  int max_iterations = 4;              ///< re-associations per scan
+  int ceres_iterations = 3;            ///< LM iterations per re-association
+  RobustLoss loss = RobustLoss::kCauchy;
+  double loss_scale_m = 0.1;    ///< of the robust loss, on r in metres
+  double point_sigma_m = 0.05;  ///< r is whitened by it (weighs the LiDAR against the IMU)
+  double convergence_m = 1e-3;
+  double convergence_rad = 1e-4;
+  int min_correspondences = 30;  ///< fewer: the scan keeps its prediction
+  // IMU.
+  ImuNoise imu_noise;
+  double gravity_mps2 = 9.80665;
+  double init_static_s = 0.5;
+  double prior_velocity_sigma_mps = 0.05;
+  double prior_gyro_bias_sigma = 1e-3;   ///< rad/s
+  double prior_accel_bias_sigma = 1e-2;  ///< m/s^2
+  // lidar_only.
+  double cv_prior_translation_sigma_m = 0.1;
+  double cv_prior_rotation_sigma_rad = 0.02;
+};
+
+/// Throws std::invalid_argument naming the field and the value for an option out of range.
+void ValidateLioOptions(const LioOptions& options);
+
+/// Reads a LIO YAML: the keys of LioOptions by their names (loss: cauchy | huber | none;
+/// imu_noise: {gyro_noise_density, ...}), every key optional, unknown keys rejected.
+/// Throws std::runtime_error "path: key 'K' ..." (missing file, bad YAML, unknown key,
+/// wrong type, value out of range).
+LioOptions LoadLioOptions(const std::string& path);
+
+struct LioImuSample {
+  double t_s = 0.0;
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  ///< specific force
+};
+
+struct LioScan {
+  double t_s = 0.0;                     ///< stamp (the sweep's first point)
+  std::vector<Eigen::Vector3f> points;  ///< in the LiDAR frame at their own time
+  std::vector<float> time_s;            ///< per point, offset from t_s
+};
+
+/// What the odometry needs of a recording.
+struct LioSequence {
+  std::vector<LioImuSample> imu;          ///< time-sorted; may be empty for lidar_only
+  std::vector<LioScan> scans;             ///< time-sorted
+  opt::SE3 T_imu_lidar;                   ///< extrinsics (body = IMU frame)
+  opt::SE3 T_base_imu;                    ///< the trajectory is reported for the base frame
+  std::vector<StampedPose> ground_truth;  ///< base in its world; may be empty
+};
+
+/// Reads /imu/data (sensor_msgs/Imu), /points (sensor_msgs/PointCloud2 with a per-point
+/// `time`), /tf_static (the base -> imu and base -> lidar mounts) and, when present,
+/// /ground_truth (nav_msgs/Odometry) from a ROS1 bag (the layout of
+/// strnav/vehicle/bag_layout.h). The IMU is optional when require_imu is false. Throws
+/// std::runtime_error naming the bag and what is wrong: a missing topic, a cloud without
+/// the time field, no scan, a non-finite sample, a missing mount of a sensor frame.
+LioSequence ReadLioBag(const std::string& path, bool require_imu = true,
+                       const std::string& imu_topic = "/imu/data",
+                       const std::string& cloud_topic = "/points");
+
+struct LioResult {
+  std::vector<StampedPose> trajectory;  ///< base frame in W, one per scan (at t_j)
+  std::vector<Eigen::Vector3d> map;     ///< the whole registered map (W)
+  int scans = 0;
+  int degenerate_scans = 0;  ///< fewer than min_correspondences: kept the prediction
+  double mean_correspondences = 0.0;
+  double mean_iterations = 0.0;
+  double duration_s = 0.0;  ///< data time from the first scan's stamp to the last t_j
+  ImuBias final_bias;
+  Eigen::Vector3d gravity_w = Eigen::Vector3d::Zero();  ///< zero for lidar_only
+};
+
+/// Runs the odometry over the sequence. `progress` (scans done, scans), when given, is
+/// called after every scan. Throws std::invalid_argument for invalid options,
+/// std::runtime_error for a sequence it cannot run on (no scan; IMU mode: no IMU sample,
+/// no IMU sample before the first scan ends, a start that is not static).
+LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
+                 const std::function<void(size_t, size_t)>& progress = {});
+
+struct LioMetrics {
+  double ate_rmse_m = 0.0;
+  double drift_percent = 0.0;
+  double distance_m = 0.0;
+  int associated = 0;  ///< estimated poses matched to the reference
+};
+
+/// The metrics of the header against the reference (std::invalid_argument when fewer
+/// than 3 poses associate, or the reference path is shorter than 1 m).
+LioMetrics EvaluateLio(const std::vector<StampedPose>& estimate,
+                       const std::vector<StampedPose>& reference);
+
+}  // namespace strnav::estimation

@@ -1,0 +1,584 @@
+// LiDAR-inertial odometry: see lio.h.
+#include "strnav/estimation/lio.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+#include <ceres/ceres.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include "strnav/estimation/kitti_io.h"
+#include "strnav/estimation/metrics.h"
+#include "strnav/optimization/lie_manifolds.h"
+
+namespace strnav::estimation {
+namespace {
+
+using opt::SE3;
+using opt::SO3;
+
+// ---- map ---------------------------------------------------------------------------
+
+// A voxel-deduplicated point set: one point (the first inserted) per voxel.
+class VoxelSet {
+ public:
+  explicit VoxelSet(double voxel_m) : inv_(1.0 / voxel_m) {}
+  bool Insert(const Eigen::Vector3d& p) {
+    if (!index_.emplace(Key(p), points_.size()).second) return false;
+    points_.push_back(p);
+    return true;
+  }
+  /// Drops the points farther than radius from c (horizontally and vertically).
+  void Crop(const Eigen::Vector3d& c, double radius) {
+    std::vector<Eigen::Vector3d> kept;
+    kept.reserve(points_.size());
+    for (const Eigen::Vector3d& p : points_) {
+      if ((p - c).squaredNorm() <= radius * radius) kept.push_back(p);
+    }
+    if (kept.size() == points_.size()) return;
+    points_.clear();
+    index_.clear();
+    for (const Eigen::Vector3d& p : kept) Insert(p);
+  }
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+
+ private:
+  // 21 bits per axis (+-1e6 voxels), packed into 64 bits.
+  std::uint64_t Key(const Eigen::Vector3d& p) const {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const auto c = static_cast<std::int64_t>(std::floor(p[a] * inv_));
+      key = (key << 21) |
+            (static_cast<std::uint64_t>(c + (std::int64_t{1} << 20)) & ((1u << 21) - 1));
+    }
+    return key;
+  }
+  double inv_;
+  std::unordered_map<std::uint64_t, size_t> index_;
+  std::vector<Eigen::Vector3d> points_;
+};
+
+// ---- Ceres costs -----------------------------------------------------------------
+
+// A plane correspondence of one scan point, updated in place between Ceres solves.
+struct PlaneMatch {
+  bool active = false;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();  ///< unit normal
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();  ///< centroid of the neighbours
+};
+
+// r = w n^T (T p - c) on the SE3Manifold block [t, q] (w = 1 / point_sigma_m). The Jacobian is
+// derived in the tangent of the right perturbation T Exp(xi) (d/drho = n^T R, d/dphi = -n^T R [p]x)
+// and lifted to the ambient parameters by SE3Manifold's MinusJacobian M (6x7), since M *
+// PlusJacobian = I: Ceres' product with PlusJacobian then gives back the tangent one.
+class PointToPlaneCost final : public ceres::SizedCostFunction<1, 7> {
+ public:
+  PointToPlaneCost(const Eigen::Vector3d& p, const PlaneMatch* m, double weight)
+      : p_(p), m_(m), w_(weight) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
+    if (!m_->active) {
+      residuals[0] = 0.0;
+      if (want_j) std::fill(jacobians[0], jacobians[0] + 7, 0.0);
+      return true;
+    }
+    const double* x = parameters[0];
+    const Eigen::Quaterniond q = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized();
+    const Eigen::Matrix3d R = q.toRotationMatrix();
+    const Eigen::Vector3d t(x[0], x[1], x[2]);
+    residuals[0] = w_ * m_->n.dot(R * p_ + t - m_->c);
+    if (want_j) {
+      const Eigen::RowVector3d nR = w_ * m_->n.transpose() * R;
+      const Eigen::RowVector3d j_phi = -nR * SO3::Hat(p_);
+      // M = [R^T, 0, 0; 0, 2 (w I - [v]x), -2 v] (lie_manifolds.h).
+      const Eigen::Vector3d v = q.vec();
+      const double w = q.w();
+      const Eigen::Matrix3d Mq = 2.0 * (w * Eigen::Matrix3d::Identity() - SO3::Hat(v));
+      Eigen::Map<Eigen::Matrix<double, 1, 7>> J(jacobians[0]);
+      J.head<3>() = nR * R.transpose();  // = w n^T
+      J.segment<3>(3) = j_phi * Mq;
+      J(6) = -2.0 * j_phi.dot(v);
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d p_;
+  const PlaneMatch* m_;
+  double w_;
+};
+
+// (x - x0) / sigma on an N-vector block.
+template <int N>
+class VectorPrior {
+ public:
+  VectorPrior(const Eigen::Matrix<double, N, 1>& x0, const Eigen::Matrix<double, N, 1>& sigma)
+      : x0_(x0), inv_sigma_(sigma.cwiseInverse()) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    for (int k = 0; k < N; ++k) r[k] = (x[k] - T(x0_[k])) * T(inv_sigma_[k]);
+    return true;
+  }
+
+ private:
+  Eigen::Matrix<double, N, 1> x0_, inv_sigma_;
+};
+
+// The constant-velocity prior of lidar_only on a pose block: (t - t0) / sigma_t and
+// 2 vec(q0^-1 q) / sigma_r (the rotation angle to first order).
+class PosePrior {
+ public:
+  PosePrior(const SE3& pose, double sigma_t, double sigma_r)
+      : t0_(pose.translation()),
+        q0_inv_(pose.rotation().quaternion().conjugate()),
+        it_(1.0 / sigma_t),
+        ir_(1.0 / sigma_r) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    for (int k = 0; k < 3; ++k) r[k] = (x[k] - T(t0_[k])) * T(it_);
+    const Eigen::Quaternion<T> q(x[6], x[3], x[4], x[5]);
+    Eigen::Quaternion<T> e = q0_inv_.cast<T>() * q;
+    const T s = e.w() < T(0.0) ? T(-2.0) : T(2.0);
+    r[3] = s * e.x() * T(ir_);
+    r[4] = s * e.y() * T(ir_);
+    r[5] = s * e.z() * T(ir_);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d t0_;
+  Eigen::Quaterniond q0_inv_;
+  double it_, ir_;
+};
+
+ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
+  switch (loss) {
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case RobustLoss::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+// ---- helpers -----------------------------------------------------------------------
+
+// A pose at a time (for deskewing).
+struct TimedPose {
+  double t_s = 0.0;
+  SE3 pose;
+};
+
+// The pose at t interpolated between the recorded ones (held beyond the ends).
+SE3 PoseAt(const std::vector<TimedPose>& poses, double t) {
+  if (t <= poses.front().t_s) return poses.front().pose;
+  if (t >= poses.back().t_s) return poses.back().pose;
+  const auto it = std::upper_bound(poses.begin(), poses.end(), t,
+                                   [](double v, const TimedPose& p) { return v < p.t_s; });
+  const TimedPose& b = *it;
+  const TimedPose& a = *(it - 1);
+  const double s = (t - a.t_s) / std::max(b.t_s - a.t_s, 1e-12);
+  const Eigen::Quaterniond q =
+      a.pose.rotation().quaternion().slerp(s, b.pose.rotation().quaternion());
+  return SE3(q, (1.0 - s) * a.pose.translation() + s * b.pose.translation());
+}
+
+// Fits the plane of one point's neighbours (lio.h step 4); false when it is not one.
+bool FitPlane(const KdTree3& tree, const Eigen::Vector3d& w, const LioOptions& o,
+              std::vector<int>* idx, std::vector<double>* d2, PlaneMatch* m) {
+  tree.KNearest(w, o.plane_neighbors, idx, d2);
+  if (static_cast<int>(idx->size()) < o.plane_neighbors) return false;
+  if (d2->back() > o.max_plane_distance_m * o.max_plane_distance_m) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : *idx) c += tree.points()[static_cast<size_t>(i)];
+  c /= static_cast<double>(idx->size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int i : *idx) {
+    const Eigen::Vector3d d = tree.points()[static_cast<size_t>(i)] - c;
+    C += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(C);
+  // Points along one line (a ring's arc on the ground, the usual case for a sparse
+  // spinning LiDAR) fix no plane: their smallest eigenvector is noise, and matching to
+  // it would drag the scan towards the poses that drew the arc. Require a width.
+  const double k = static_cast<double>(idx->size());
+  if (es.eigenvalues()(1) / k < o.min_plane_width_m * o.min_plane_width_m) return false;
+  const Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
+  for (int i : *idx) {
+    if (std::abs(n.dot(tree.points()[static_cast<size_t>(i)] - c)) > o.max_plane_thickness_m) {
+      return false;
+    }
+  }
+  m->n = n;
+  m->c = c;
+  return true;
+}
+
+void Require(bool ok, const std::string& field, double value, const char* what) {
+  if (!ok) {
+    throw std::invalid_argument("LioOptions::" + field + " = " + std::to_string(value) + " " +
+                                what);
+  }
+}
+
+constexpr int kPose = 7;
+
+}  // namespace
+
+void ValidateLioOptions(const LioOptions& o) {
+  const auto positive = [](const char* f, double v) {
+    Require(v > 0.0 && std::isfinite(v), f, v, "must be finite and > 0");
+  };
+  Require(o.min_range_m >= 0.0 && std::isfinite(o.min_range_m), "min_range_m", o.min_range_m,
+          "must be finite and >= 0");
+  Require(o.max_range_m > o.min_range_m, "max_range_m", o.max_range_m, "must be > min_range_m");
+  positive("scan_voxel_m", o.scan_voxel_m);
+  positive("map_voxel_m", o.map_voxel_m);
+  positive("map_radius_m", o.map_radius_m);
+  Require(o.map_rebuild_every >= 1, "map_rebuild_every", o.map_rebuild_every, "must be >= 1");
+  Require(o.plane_neighbors >= 3, "plane_neighbors", o.plane_neighbors, "must be >= 3");
+  positive("max_plane_distance_m", o.max_plane_distance_m);
+  positive("max_plane_thickness_m", o.max_plane_thickness_m);
+  Require(o.min_plane_width_m >= 0.0 && std::isfinite(o.min_plane_width_m), "min_plane_width_m",
+          o.min_plane_width_m, "must be finite and >= 0");
+  Require(o.max_iterations >= 1, "max_iterations", o.max_iterations, "must be >= 1");
+  Require(o.ceres_iterations >= 1, "ceres_iterations", o.ceres_iterations, "must be >= 1");
+  positive("loss_scale_m", o.loss_scale_m);
+  positive("point_sigma_m", o.point_sigma_m);
+  positive("convergence_m", o.convergence_m);
+  positive("convergence_rad", o.convergence_rad);
+  Require(o.min_correspondences >= 6, "min_correspondences", o.min_correspondences, "must be >= 6");
+  ValidateImuNoise(o.imu_noise);
+  positive("gravity_mps2", o.gravity_mps2);
+  positive("init_static_s", o.init_static_s);
+  positive("prior_velocity_sigma_mps", o.prior_velocity_sigma_mps);
+  positive("prior_gyro_bias_sigma", o.prior_gyro_bias_sigma);
+  positive("prior_accel_bias_sigma", o.prior_accel_bias_sigma);
+  positive("cv_prior_translation_sigma_m", o.cv_prior_translation_sigma_m);
+  positive("cv_prior_rotation_sigma_rad", o.cv_prior_rotation_sigma_rad);
+}
+
+namespace {
+
+// The odometry's state between scans.
+class LioRunner {
+ public:
+  LioRunner(const LioSequence& seq, const LioOptions& o)
+      : seq_(seq), o_(o), local_(o.map_voxel_m), global_(o.map_voxel_m) {}
+
+  LioResult Run(const std::function<void(size_t, size_t)>& progress) {
+    if (seq_.scans.empty()) throw std::runtime_error("RunLio: the sequence has no scan");
+    if (!o_.lidar_only) Initialize();
+    LioResult result;
+    double corr_sum = 0.0, iter_sum = 0.0;
+    for (size_t k = 0; k < seq_.scans.size(); ++k) {
+      const LioScan& scan = seq_.scans[k];
+      double t_end = scan.t_s;
+      for (float dt : scan.time_s) t_end = std::max(t_end, scan.t_s + dt);
+      if (k > 0 && !(t_end > t_)) continue;  // out of order or empty: skipped
+      int corr = 0, iters = 0;
+      if (k == 0) {
+        FirstScan(scan, t_end);
+      } else {
+        Step(scan, t_end, &corr, &iters);
+        corr_sum += corr;
+        iter_sum += iters;
+        result.degenerate_scans += corr < o_.min_correspondences;
+      }
+      ++result.scans;
+      const SE3 T_w_base = state_.pose * seq_.T_base_imu.Inverse();
+      StampedPose p;
+      p.t_s = t_end;
+      p.position = T_w_base.translation();
+      p.orientation = T_w_base.rotation().quaternion();
+      result.trajectory.push_back(p);
+      if (progress) progress(k + 1, seq_.scans.size());
+    }
+    const int solved = std::max(1, result.scans - 1);
+    result.mean_correspondences = corr_sum / solved;
+    result.mean_iterations = iter_sum / solved;
+    result.duration_s = result.trajectory.back().t_s - seq_.scans.front().t_s;
+    result.map = global_.points();
+    result.final_bias = state_.bias;
+    result.gravity_w = o_.lidar_only ? Eigen::Vector3d::Zero() : g_;
+    return result;
+  }
+
+ private:
+  // Gravity, roll/pitch and the initial biases from the first static samples (lio.h).
+  void Initialize() {
+    if (seq_.imu.empty()) throw std::runtime_error("RunLio: no IMU sample (use lidar_only)");
+    const double t0 = seq_.imu.front().t_s;
+    Eigen::Vector3d fa = Eigen::Vector3d::Zero(), wg = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> acc;
+    for (const LioImuSample& s : seq_.imu) {
+      if (s.t_s > t0 + o_.init_static_s) break;
+      fa += s.accel_mps2;
+      wg += s.gyro_radps;
+      acc.push_back(s.accel_mps2);
+    }
+    if (acc.size() < 10) {
+      throw std::runtime_error("RunLio: fewer than 10 IMU samples in the first init_static_s = " +
+                               std::to_string(o_.init_static_s) + " s");
+    }
+    fa /= static_cast<double>(acc.size());
+    wg /= static_cast<double>(acc.size());
+    double spread = 0.0;
+    for (const Eigen::Vector3d& a : acc) spread = std::max(spread, (a - fa).norm());
+    if (spread > 0.5 || wg.norm() > 0.05) {
+      throw std::runtime_error(
+          "RunLio: the first " + std::to_string(o_.init_static_s) +
+          " s of IMU data are not static (specific force spread " + std::to_string(spread) +
+          " m/s^2, mean rate " + std::to_string(wg.norm()) +
+          " rad/s): the gravity initialisation needs the robot standing still");
+    }
+    // R_WB takes the measured up direction fa/|fa| onto +z (the smallest rotation: yaw 0).
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond::FromTwoVectors(fa.normalized(), Eigen::Vector3d::UnitZ());
+    state_.pose = SE3(q, Eigen::Vector3d::Zero());
+    g_ = Eigen::Vector3d(0, 0, -o_.gravity_mps2);
+    state_.bias.gyro = wg;
+    state_.bias.accel = fa - q.conjugate() * Eigen::Vector3d(0, 0, o_.gravity_mps2);
+  }
+
+  // Points of a scan in the body frame at t_end, deskewed with the body poses `poses`
+  // (W frame) and T_end, the pose at t_end.
+  std::vector<Eigen::Vector3d> Deskew(const LioScan& scan, const std::vector<TimedPose>& poses,
+                                      const SE3& T_end) const {
+    std::vector<Eigen::Vector3d> out;
+    out.reserve(scan.points.size());
+    const SE3 T_end_inv = T_end.Inverse();
+    const double r0 = o_.min_range_m * o_.min_range_m, r1 = o_.max_range_m * o_.max_range_m;
+    for (size_t i = 0; i < scan.points.size(); ++i) {
+      const Eigen::Vector3d p = scan.points[i].cast<double>();
+      const double n2 = p.squaredNorm();
+      if (!(n2 >= r0 && n2 <= r1)) continue;
+      const Eigen::Vector3d b = seq_.T_imu_lidar * p;
+      if (poses.empty()) {
+        out.push_back(b);
+      } else {
+        const double t = scan.t_s + (i < scan.time_s.size() ? scan.time_s[i] : 0.0f);
+        out.push_back(T_end_inv * (PoseAt(poses, t) * b));
+      }
+    }
+    return out;
+  }
+
+  void FirstScan(const LioScan& scan, double t_end) {
+    t_ = t_end;
+    prev_pose_ = state_.pose;
+    prev_t_ = t_end;
+    Insert(Deskew(scan, {}, state_.pose), true);
+  }
+
+  // The IMU between t_ and t_end, integrated from state_ at its bias; the poses at every
+  // sample into *poses.
+  ImuPreintegration Propagate(double t_end, std::vector<TimedPose>* poses) {
+    ImuPreintegration pre(state_.bias, o_.imu_noise);
+    const auto& imu = seq_.imu;
+    // The sample in force at t: the last one with t_s <= t (the first before it).
+    auto it = std::upper_bound(imu.begin(), imu.end(), t_,
+                               [](double v, const LioImuSample& s) { return v < s.t_s; });
+    if (it != imu.begin()) --it;
+    double t = t_;
+    poses->push_back({t, state_.pose});
+    while (t < t_end - 1e-9) {
+      const auto next = it + 1;
+      const double t_next = next == imu.end() ? t_end : std::min(t_end, next->t_s);
+      if (t_next > t + 1e-9) {
+        pre.Integrate(it->gyro_radps, it->accel_mps2, t_next - t);
+        poses->push_back({t_next, pre.Predict(state_, g_).pose});
+      }
+      t = std::max(t, t_next);
+      if (next != imu.end() && next->t_s <= t + 1e-9) it = next;
+    }
+    return pre;
+  }
+
+  void Step(const LioScan& scan, double t_end, int* corr, int* iters) {
+    std::vector<TimedPose> poses;
+    NavState guess;
+    std::unique_ptr<ImuPreintegration> pre;
+    if (o_.lidar_only) {
+      // Constant velocity: the twist of the last two poses (lio.h).
+      const double dt_prev = std::max(t_ - prev_t_, 1e-6);
+      const SE3::Tangent xi = (prev_pose_.Inverse() * state_.pose).Log() / dt_prev;
+      const double span = t_end - t_;
+      const int n = 10;
+      for (int k = 0; k <= n; ++k) {
+        const double s = span * k / n;
+        poses.push_back({t_ + s, state_.pose * SE3::Exp(xi * s)});
+      }
+      guess = state_;
+      guess.pose = poses.back().pose;
+    } else {
+      pre = std::make_unique<ImuPreintegration>(Propagate(t_end, &poses));
+      guess = pre->Predict(state_, g_);
+    }
+    const std::vector<Eigen::Vector3d> deskewed = Deskew(scan, poses, guess.pose);
+    const std::vector<Eigen::Vector3d> source = VoxelDownsample(deskewed, o_.scan_voxel_m);
+
+    // Parameter blocks.
+    double pose_i[kPose], pose_j[kPose], v_i[3], v_j[3], b_i[6], b_j[6];
+    opt::SE3PoseToParameters(state_.pose, pose_i);
+    opt::SE3PoseToParameters(guess.pose, pose_j);
+    for (int k = 0; k < 3; ++k) {
+      v_i[k] = state_.velocity[k];
+      v_j[k] = guess.velocity[k];
+      b_i[k] = b_j[k] = state_.bias.gyro[k];
+      b_i[k + 3] = b_j[k + 3] = state_.bias.accel[k];
+    }
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    problem.AddParameterBlock(pose_j, kPose, new opt::SE3Manifold);
+    std::vector<PlaneMatch> matches(source.size());
+    for (size_t k = 0; k < source.size(); ++k) {
+      problem.AddResidualBlock(new PointToPlaneCost(source[k], &matches[k], 1.0 / o_.point_sigma_m),
+                               MakeLoss(o_.loss, o_.loss_scale_m / o_.point_sigma_m), pose_j);
+    }
+    if (o_.lidar_only) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PosePrior, 6, kPose>(new PosePrior(
+              guess.pose, o_.cv_prior_translation_sigma_m, o_.cv_prior_rotation_sigma_rad)),
+          nullptr, pose_j);
+    } else {
+      problem.AddParameterBlock(pose_i, kPose, new opt::SE3Manifold);
+      problem.SetParameterBlockConstant(pose_i);
+      problem.AddResidualBlock(MakeImuFactor(*pre, g_), nullptr, pose_i, v_i, b_i, pose_j, v_j,
+                               b_j);
+      problem.AddResidualBlock(MakeBiasRandomWalkFactor(o_.imu_noise, pre->dt()), nullptr, b_i,
+                               b_j);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(new VectorPrior<3>(
+              state_.velocity, Eigen::Vector3d::Constant(o_.prior_velocity_sigma_mps))),
+          nullptr, v_i);
+      Eigen::Matrix<double, 6, 1> b0, bs;
+      b0 << state_.bias.gyro, state_.bias.accel;
+      bs << Eigen::Vector3d::Constant(o_.prior_gyro_bias_sigma),
+          Eigen::Vector3d::Constant(o_.prior_accel_bias_sigma);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<VectorPrior<6>, 6, 6>(new VectorPrior<6>(b0, bs)),
+          nullptr, b_i);
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    so.max_num_iterations = o_.ceres_iterations;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+
+    std::vector<int> idx;
+    std::vector<double> d2;
+    int active = 0;
+    for (int it = 0; it < o_.max_iterations; ++it) {
+      const SE3 T = opt::SE3ParametersToPose(pose_j);
+      for (size_t k = 0; k < source.size(); ++k) {
+        matches[k].active = FitPlane(*tree_, T * source[k], o_, &idx, &d2, &matches[k]);
+      }
+      active = 0;
+      for (const PlaneMatch& m : matches) active += m.active;
+      *iters = it + 1;
+      if (active < o_.min_correspondences) break;
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      const SE3 d = T.Inverse() * opt::SE3ParametersToPose(pose_j);
+      if (d.translation().norm() < o_.convergence_m && d.rotation().angle() < o_.convergence_rad) {
+        break;
+      }
+    }
+    *corr = active;
+
+    NavState next = guess;
+    if (active >= o_.min_correspondences) {
+      next.pose = opt::SE3ParametersToPose(pose_j);
+      if (!o_.lidar_only) {
+        next.velocity = Eigen::Vector3d(v_j[0], v_j[1], v_j[2]);
+        next.bias.gyro = Eigen::Vector3d(b_j[0], b_j[1], b_j[2]);
+        next.bias.accel = Eigen::Vector3d(b_j[3], b_j[4], b_j[5]);
+      }
+    }
+    prev_pose_ = state_.pose;
+    prev_t_ = t_;
+    state_ = next;
+    t_ = t_end;
+    // The deskewed points moved from the guess to the solution keep their relative motion.
+    Insert(deskewed, false);
+  }
+
+  void Insert(const std::vector<Eigen::Vector3d>& deskewed, bool force_rebuild) {
+    // Downsampled first (the body frame's voxels are not the map's, so this only thins
+    // the points that would fall into one map voxel anyway, at half the cost).
+    for (const Eigen::Vector3d& p : VoxelDownsample(deskewed, 0.5 * o_.map_voxel_m)) {
+      const Eigen::Vector3d w = state_.pose * p;
+      local_.Insert(w);
+      global_.Insert(w);
+    }
+    if (force_rebuild || ++since_rebuild_ >= o_.map_rebuild_every) {
+      local_.Crop(state_.pose.translation(), o_.map_radius_m);
+      tree_ = std::make_unique<KdTree3>(local_.points());
+      since_rebuild_ = 0;
+    }
+  }
+
+  const LioSequence& seq_;
+  const LioOptions& o_;
+  NavState state_;
+  double t_ = 0.0;
+  SE3 prev_pose_;
+  double prev_t_ = 0.0;
+  Eigen::Vector3d g_ = Eigen::Vector3d::Zero();
+  VoxelSet local_, global_;
+  std::unique_ptr<KdTree3> tree_;
+  int since_rebuild_ = 0;
+};
+
+}  // namespace
+
+LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
+                 const std::function<void(size_t, size_t)>& progress) {
+  ValidateLioOptions(options);
+  LioRunner runner(sequence, options);
+  return runner.Run(progress);
+}
+
+LioMetrics EvaluateLio(const std::vector<StampedPose>& estimate,
+                       const std::vector<StampedPose>& reference) {
+  const auto pairs = AssociateByTime(reference, estimate, 0.02);
+  if (pairs.size() < 3) {
+    throw std::invalid_argument("EvaluateLio: only " + std::to_string(pairs.size()) +
+                                " estimated poses associate with the reference (need 3)");
+  }
+  std::vector<Eigen::Isometry3d> ref, est;
+  for (const auto& [i, j] : pairs) {
+    ref.push_back(ToIsometry(reference[static_cast<size_t>(i)]));
+    est.push_back(ToIsometry(estimate[static_cast<size_t>(j)]));
+  }
+  LioMetrics m;
+  m.associated = static_cast<int>(pairs.size());
+  for (size_t k = 1; k < ref.size(); ++k) {
+    m.distance_m += (ref[k].translation() - ref[k - 1].translation()).norm();
+  }
+  if (m.distance_m < 1.0) {
+    throw std::invalid_argument("EvaluateLio: the reference path is " +
+                                std::to_string(m.distance_m) + " m long (need >= 1 m)");
+  }
+  m.ate_rmse_m = ComputeAte(ref, est, Alignment::kSE3).translation_m.rmse;
+  const Eigen::Isometry3d anchor = ref.front() * est.front().inverse();
+  m.drift_percent = 100.0 *
+                    ((anchor * est.back()).translation() - ref.back().translation()).norm() /
+                    m.distance_m;
+  return m;
+}
+
+}  // namespace strnav::estimation

@@ -1,0 +1,189 @@
+// LoadLioOptions (YAML) and ReadLioBag (ROS1 bags through bag_reader.h): see lio.h.
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "strnav/estimation/bag_reader.h"
+#include "strnav/estimation/lio.h"
+#include "yaml_file.h"
+
+namespace strnav::estimation {
+namespace {
+
+[[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& what) {
+  throw std::runtime_error(path + ": key '" + key + "': " + what);
+}
+
+template <typename T>
+T Scalar(const std::string& path, const YAML::Node& n, const std::string& key) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    Fail(path, key,
+         "bad value '" + (n.IsScalar() ? n.Scalar() : std::string("(not a scalar)")) + "'");
+  }
+}
+
+opt::SE3 ToSE3(const Eigen::Isometry3d& T) {
+  return opt::SE3(Eigen::Quaterniond(T.linear()), T.translation());
+}
+
+}  // namespace
+
+LioOptions LoadLioOptions(const std::string& path) {
+  const YAML::Node root = LoadYamlFile(path);
+  LioOptions o;
+  if (root.IsNull()) return o;
+  if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of LIO options");
+  std::map<std::string, double*> numbers = {
+      {"min_range_m", &o.min_range_m},
+      {"max_range_m", &o.max_range_m},
+      {"scan_voxel_m", &o.scan_voxel_m},
+      {"map_voxel_m", &o.map_voxel_m},
+      {"map_radius_m", &o.map_radius_m},
+      {"max_plane_distance_m", &o.max_plane_distance_m},
+      {"max_plane_thickness_m", &o.max_plane_thickness_m},
+      {"min_plane_width_m", &o.min_plane_width_m},
+      {"loss_scale_m", &o.loss_scale_m},
+      {"point_sigma_m", &o.point_sigma_m},
+      {"convergence_m", &o.convergence_m},
+      {"convergence_rad", &o.convergence_rad},
+      {"gravity_mps2", &o.gravity_mps2},
+      {"init_static_s", &o.init_static_s},
+      {"prior_velocity_sigma_mps", &o.prior_velocity_sigma_mps},
+      {"prior_gyro_bias_sigma", &o.prior_gyro_bias_sigma},
+      {"prior_accel_bias_sigma", &o.prior_accel_bias_sigma},
+      {"cv_prior_translation_sigma_m", &o.cv_prior_translation_sigma_m},
+      {"cv_prior_rotation_sigma_rad", &o.cv_prior_rotation_sigma_rad}};
+  std::map<std::string, int*> integers = {{"map_rebuild_every", &o.map_rebuild_every},
+                                          {"plane_neighbors", &o.plane_neighbors},
+                                          {"max_iterations", &o.max_iterations},
+                                          {"ceres_iterations", &o.ceres_iterations},
+                                          {"min_correspondences", &o.min_correspondences}};
+  std::map<std::string, double*> noise = {{"gyro_noise_density", &o.imu_noise.gyro_noise_density},
+                                          {"accel_noise_density", &o.imu_noise.accel_noise_density},
+                                          {"gyro_random_walk", &o.imu_noise.gyro_random_walk},
+                                          {"accel_random_walk", &o.imu_noise.accel_random_walk}};
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (numbers.count(key)) {
+      *numbers[key] = Scalar<double>(path, v, key);
+      if (!std::isfinite(*numbers[key])) Fail(path, key, "must be finite");
+    } else if (integers.count(key)) {
+      *integers[key] = Scalar<int>(path, v, key);
+    } else if (key == "lidar_only") {
+      o.lidar_only = Scalar<bool>(path, v, key);
+    } else if (key == "loss") {
+      const std::string s = Scalar<std::string>(path, v, key);
+      if (s == "cauchy") {
+        o.loss = RobustLoss::kCauchy;
+      } else if (s == "huber") {
+        o.loss = RobustLoss::kHuber;
+      } else if (s == "none") {
+        o.loss = RobustLoss::kNone;
+      } else {
+        Fail(path, key, "'" + s + "' is not one of cauchy, huber, none");
+      }
+    } else if (key == "imu_noise") {
+      if (!v.IsMap()) Fail(path, key, "expected a map");
+      for (const auto& nv : v) {
+        const std::string k = nv.first.as<std::string>();
+        if (!noise.count(k)) Fail(path, key + "." + k, "unknown parameter");
+        *noise[k] = Scalar<double>(path, nv.second, key + "." + k);
+      }
+    } else {
+      Fail(path, key, "unknown parameter");
+    }
+  }
+  try {
+    ValidateLioOptions(o);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  return o;
+}
+
+LioSequence ReadLioBag(const std::string& path, bool require_imu, const std::string& imu_topic,
+                       const std::string& cloud_topic) {
+  const BagReader bag(path);
+  LioSequence seq;
+  const bool has_imu = bag.HasTopic(imu_topic);
+  if (require_imu && !has_imu) {
+    // The reader's message names the topics present.
+    (void)bag.ReadImu(imu_topic);
+  }
+  std::string imu_frame;
+  if (has_imu) {
+    for (const ImuMessage& m : bag.ReadImu(imu_topic)) {
+      if (!m.angular_velocity_radps.allFinite() || !m.linear_acceleration_mps2.allFinite()) {
+        throw std::runtime_error(path + ": " + imu_topic + ": a non-finite sample at " +
+                                 std::to_string(m.header.stamp_s) + " s");
+      }
+      if (!seq.imu.empty() && m.header.stamp_s < seq.imu.back().t_s) {
+        throw std::runtime_error(path + ": " + imu_topic + ": time goes backwards at " +
+                                 std::to_string(m.header.stamp_s) + " s");
+      }
+      seq.imu.push_back({m.header.stamp_s, m.angular_velocity_radps, m.linear_acceleration_mps2});
+      imu_frame = m.header.frame_id;
+    }
+  }
+  std::string lidar_frame;
+  for (const PointCloudMessage& m : bag.ReadPointClouds(cloud_topic)) {
+    if (!m.has_time) {
+      throw std::runtime_error(path + ": " + cloud_topic +
+                               ": the clouds have no per-point 'time' field (needed to deskew)");
+    }
+    LioScan s;
+    s.t_s = m.header.stamp_s;
+    s.points.reserve(m.points.size());
+    s.time_s.reserve(m.points.size());
+    for (const CloudPoint& p : m.points) {
+      const Eigen::Vector3f v(p.x_m, p.y_m, p.z_m);
+      if (!v.allFinite() || !std::isfinite(p.time_s)) continue;  // no return
+      s.points.push_back(v);
+      s.time_s.push_back(p.time_s);
+    }
+    lidar_frame = m.header.frame_id;
+    seq.scans.push_back(std::move(s));
+  }
+  if (seq.scans.empty()) throw std::runtime_error(path + ": " + cloud_topic + ": no cloud");
+
+  // Mounts: base -> sensor frames from /tf_static (and /tf, when static has none).
+  std::map<std::string, Eigen::Isometry3d> mount;
+  for (const char* topic : {"/tf_static", "/tf"}) {
+    if (!bag.HasTopic(topic)) continue;
+    for (const TransformMessage& t : bag.ReadTransforms(topic)) {
+      if (t.child_frame_id == lidar_frame || t.child_frame_id == imu_frame) {
+        if (!mount.count(t.child_frame_id)) mount[t.child_frame_id] = t.T_parent_child;
+      }
+    }
+  }
+  const auto mount_of = [&](const std::string& frame) {
+    if (mount.count(frame)) return ToSE3(mount[frame]);
+    throw std::runtime_error(path + ": no transform to the sensor frame '" + frame +
+                             "' in /tf_static or /tf");
+  };
+  const opt::SE3 T_base_lidar = mount_of(lidar_frame);
+  if (has_imu) {
+    seq.T_base_imu = mount_of(imu_frame);
+    seq.T_imu_lidar = seq.T_base_imu.Inverse() * T_base_lidar;
+  } else {
+    seq.T_base_imu = T_base_lidar;  // the body is the LiDAR
+  }
+  if (bag.HasTopic("/ground_truth")) {
+    for (const OdometryMessage& m : bag.ReadOdometry("/ground_truth")) {
+      StampedPose p;
+      p.t_s = m.header.stamp_s;
+      p.position = m.T_frame_child.translation();
+      p.orientation = Eigen::Quaterniond(m.T_frame_child.linear()).normalized();
+      seq.ground_truth.push_back(p);
+    }
+  }
+  return seq;
+}
+
+}  // namespace strnav::estimation

@@ -1,0 +1,181 @@
+// The LIO on short simulated sequences recorded into bags (the scenarios of
+// data/scenarios/lio_*.yaml, shortened), its inputs and its errors.
+#include "strnav/estimation/lio.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "strnav/vehicle/bag_recorder.h"
+#include "strnav/vehicle/scenario.h"
+#include "test_files.h"
+
+namespace strnav::estimation {
+namespace {
+
+using strnav::testing::ErrorOf;
+using strnav::testing::ScratchPath;
+using strnav::testing::WriteBytes;
+
+std::string Scenario(const std::string& name) {
+  return std::string(STRNAV_SOURCE_DIR) + "/data/scenarios/" + name + ".yaml";
+}
+
+// The scenario shortened to duration_s, recorded once per test binary run.
+const LioSequence& Recorded(const std::string& name, double duration_s) {
+  static std::map<std::string, LioSequence> cache;
+  const std::string key = name + std::to_string(duration_s);
+  if (!cache.count(key)) {
+    vehicle::Scenario sc = vehicle::LoadScenario(Scenario(name));
+    sc.duration_s = duration_s;
+    const std::string bag = ScratchPath(key + ".bag");
+    vehicle::RecordScenarioBag(sc, bag);
+    cache[key] = ReadLioBag(bag);
+  }
+  return cache.at(key);
+}
+
+TEST(Lio, ReadsTheSimulatorsBag) {
+  const LioSequence& s = Recorded("lio_outdoor", 3.0);
+  // 200 Hz IMU, 10 Hz sweeps, 100 Hz ground truth over 3 s.
+  EXPECT_NEAR(static_cast<double>(s.imu.size()), 600.0, 2.0);
+  EXPECT_NEAR(static_cast<double>(s.scans.size()), 30.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(s.ground_truth.size()), 300.0, 2.0);
+  ASSERT_FALSE(s.scans.empty());
+  EXPECT_GT(s.scans.front().points.size(), 3000u);
+  EXPECT_EQ(s.scans.front().points.size(), s.scans.front().time_s.size());
+  // The mounts of the scenario: IMU at (0.2, 0, 0.3), LiDAR at (0.3, 0, 0.8) in base_link.
+  EXPECT_LT((s.T_base_imu.translation() - Eigen::Vector3d(0.2, 0, 0.3)).norm(), 1e-6);
+  EXPECT_LT((s.T_imu_lidar.translation() - Eigen::Vector3d(0.1, 0, 0.5)).norm(), 1e-6);
+  // At rest the accelerometer reads +g on z.
+  EXPECT_NEAR(s.imu.front().accel_mps2.z(), 9.80665, 0.1);
+}
+
+TEST(Lio, TracksTheOutdoorDriveAndBeatsLidarOnly) {
+  // 1 s still, then 11 s east: 20.9 m (the speed lag of the scenario's profile).
+  const LioSequence& s = Recorded("lio_outdoor", 12.0);
+  LioOptions o;
+  const LioResult r = RunLio(s, o);
+  ASSERT_EQ(r.scans, static_cast<int>(s.scans.size()));
+  ASSERT_EQ(r.trajectory.size(), s.scans.size());
+  EXPECT_EQ(r.degenerate_scans, 0);
+  EXPECT_GT(r.mean_correspondences, 200.0);
+  const LioMetrics m = EvaluateLio(r.trajectory, s.ground_truth);
+  EXPECT_NEAR(m.distance_m, 20.9, 0.2);
+  EXPECT_LT(m.ate_rmse_m, 0.05);
+  EXPECT_LT(m.drift_percent, 0.5);
+  // Gravity along -z of the world, the base level (the plant never rolls or pitches).
+  EXPECT_NEAR(r.gravity_w.z(), -o.gravity_mps2, 1e-9);
+  const Eigen::Vector3d up = r.trajectory.back().orientation * Eigen::Vector3d::UnitZ();
+  EXPECT_GT(up.z(), std::cos(0.5 * M_PI / 180.0));
+  EXPECT_GT(r.map.size(), 5000u);
+
+  o.lidar_only = true;
+  const LioResult lo = RunLio(s, o);
+  const LioMetrics ml = EvaluateLio(lo.trajectory, s.ground_truth);
+  EXPECT_LT(ml.ate_rmse_m, 0.5);  // it tracks, less well
+  EXPECT_EQ(lo.gravity_w, Eigen::Vector3d::Zero());
+}
+
+TEST(Lio, IsDeterministic) {
+  const LioSequence& s = Recorded("lio_outdoor", 3.0);
+  const LioResult a = RunLio(s, LioOptions{}), b = RunLio(s, LioOptions{});
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t k = 0; k < a.trajectory.size(); ++k) {
+    EXPECT_EQ(a.trajectory[k].position, b.trajectory[k].position);
+  }
+}
+
+TEST(Lio, ImuHoldsTheDegenerateCorridor) {
+  // 15 s into the corridor (the first 5 s at 1 m/s, then 2.5 m/s): along x only the far
+  // ends constrain the LiDAR.
+  const LioSequence& s = Recorded("lio_corridor", 15.0);
+  const LioMetrics m = EvaluateLio(RunLio(s, LioOptions{}).trajectory, s.ground_truth);
+  EXPECT_LT(m.ate_rmse_m, 0.1);
+}
+
+TEST(Lio, StartThatIsNotStaticIsRejected) {
+  LioSequence s = Recorded("lio_outdoor", 3.0);
+  for (LioImuSample& i : s.imu) i.accel_mps2.x() += 2.0 * std::sin(40.0 * i.t_s);
+  EXPECT_NE(ErrorOf([&] { RunLio(s, LioOptions{}); }).find("not static"), std::string::npos);
+  LioSequence none = s;
+  none.imu.clear();
+  EXPECT_NE(ErrorOf([&] { RunLio(none, LioOptions{}); }).find("no IMU sample"), std::string::npos);
+  LioOptions lo;
+  lo.lidar_only = true;
+  EXPECT_NO_THROW(RunLio(none, lo));  // lidar_only needs no IMU
+  LioSequence empty;
+  EXPECT_NE(ErrorOf([&] { RunLio(empty, lo); }).find("no scan"), std::string::npos);
+}
+
+TEST(Lio, BagsWithoutTheTopicsAreRejected) {
+  // box_room records a 3D LiDAR but no IMU and no ground truth topic with motion.
+  vehicle::Scenario sc = vehicle::LoadScenario(Scenario("box_room"));
+  sc.duration_s = 0.5;
+  const std::string bag = ScratchPath("box_room.bag");
+  vehicle::RecordScenarioBag(sc, bag);
+  EXPECT_NE(ErrorOf([&] { ReadLioBag(bag); }).find("/imu/data"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadLioBag(bag, false, "/imu/data", "/nope"); }).find("/nope"),
+            std::string::npos);
+  const LioSequence s = ReadLioBag(bag, false);
+  ASSERT_FALSE(s.scans.empty());
+  LioOptions o;
+  o.lidar_only = true;
+  const LioResult r = RunLio(s, o);
+  // Standing still in the room: the estimate does not move.
+  for (const StampedPose& p : r.trajectory) {
+    EXPECT_LT((p.position - r.trajectory.front().position).norm(), 0.01);
+  }
+  EXPECT_NE(ErrorOf([&] { ReadLioBag(WriteBytes("not_a.bag", "garbage")); }).find("not_a.bag"),
+            std::string::npos);
+}
+
+TEST(Lio, OptionsFileIsReadStrictly) {
+  const LioOptions o = LoadLioOptions(
+      WriteBytes("lio_ok.yaml",
+                 "scan_voxel_m: 0.4\nloss: huber\nimu_noise: {accel_random_walk: 1e-3}\n"
+                 "lidar_only: true\nmax_iterations: 7\n"));
+  EXPECT_EQ(o.scan_voxel_m, 0.4);
+  EXPECT_EQ(o.loss, RobustLoss::kHuber);
+  EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
+  EXPECT_TRUE(o.lidar_only);
+  EXPECT_EQ(o.max_iterations, 7);
+  const auto error = [](const std::string& text) {
+    return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
+  };
+  EXPECT_NE(error("scan_voxel: 0.4\n").find("key 'scan_voxel': unknown"), std::string::npos);
+  EXPECT_NE(error("loss: l2\n").find("'l2' is not one of"), std::string::npos);
+  EXPECT_NE(error("scan_voxel_m: -1\n").find("scan_voxel_m"), std::string::npos);
+  EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);
+  EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro"), std::string::npos);
+  EXPECT_NE(error("scan_voxel_m: [1\n").find("lio_bad.yaml:"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { LoadLioOptions("/nonexistent/lio.yaml"); }).find("cannot open"),
+            std::string::npos);
+}
+
+TEST(Lio, MetricsOfKnownTrajectories) {
+  // A straight 10 m reference; the estimate is shifted by 1 m (ATE 0 after alignment,
+  // no drift) or stretched by 2 % (drift 2 %).
+  std::vector<StampedPose> ref, shifted, stretched;
+  for (int k = 0; k <= 100; ++k) {
+    StampedPose p;
+    p.t_s = 0.1 * k;
+    p.position = Eigen::Vector3d(0.1 * k, 0, 0);
+    ref.push_back(p);
+    p.position.y() += 1.0;
+    shifted.push_back(p);
+    p.position = Eigen::Vector3d(0.102 * k, 0, 0);
+    stretched.push_back(p);
+  }
+  const LioMetrics a = EvaluateLio(shifted, ref);
+  EXPECT_NEAR(a.ate_rmse_m, 0.0, 1e-9);
+  EXPECT_NEAR(a.drift_percent, 0.0, 1e-9);
+  EXPECT_NEAR(a.distance_m, 10.0, 1e-9);
+  EXPECT_NEAR(EvaluateLio(stretched, ref).drift_percent, 2.0, 1e-9);
+  EXPECT_THROW(EvaluateLio({}, ref), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace strnav::estimation
