@@ -28,6 +28,7 @@ struct BenchEstimationArgs {
   std::vector<std::string> estimators;  ///< empty: all of Slam2dEstimators()
   bool skip_bag = false;
   bool skip_lio = false;
+  bool lio_only = false;
 };
 
 // The peer's reference final position of robot_localization's bag1 test
@@ -127,6 +128,14 @@ nlohmann::json BenchLio() {
 }
 
 int RunBenchEstimation(const BenchEstimationArgs& a) {
+  if (a.lio_only) {
+    const nlohmann::json j = {{"lio", BenchLio()}};
+    if (!a.json.empty()) {
+      WriteJsonAtomic(a.json, j);
+      fmt::print("wrote {}\n", a.json);
+    }
+    return 0;
+  }
   const fs::path data = SharedDataDir(a.data);
   std::vector<std::string> estimators = a.estimators;
   if (estimators.empty()) estimators = Slam2dEstimators();
@@ -162,6 +171,7 @@ void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
   b5->add_flag("--no-bag", a->skip_bag, "Leave out robot_localization_bag1");
   b5->add_flag("--no-lio", a->skip_lio,
                "Leave out lio (the LIO and LiDAR-only odometry on the simulated sequences)");
+  b5->add_flag("--lio-only", a->lio_only, "Only lio (needs no shared data)");
   b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
 }
 

@@ -35,6 +35,27 @@ run 2 "test1.bag: robot_localization bag not found" "$strnav" bench estimation -
 run 2 "intel.clf.bz2: CARMEN log not found" "$strnav" bench estimation --data "$tmp/empty" --no-bag \
     --json "$tmp/x.json"
 run 2 "'icp' is not available" "$strnav" bench estimation --data "$tmp/empty" --estimators icp
+# eval lio: bad bag, missing topics, bad config -> exit 2, nothing written; then a 3 s
+# recording of lio_outdoor (1 s still, 2 s driving) runs and writes its three outputs.
+src="$(cd "$(dirname "$0")/../.." && pwd)"
+run 2 "none.bag" "$strnav" eval lio --bag "$tmp/none.bag" --out "$tmp/xout"
+"$strnav" sim --scenario "$src/data/scenarios/box_room.yaml" --duration 0.5 --out "$tmp/room" \
+    --record "$tmp/room.bag" > /dev/null
+run 2 "/imu/data" "$strnav" eval lio --bag "$tmp/room.bag" --out "$tmp/xout"
+"$strnav" sim --scenario "$src/data/scenarios/lio_outdoor.yaml" --duration 3 --out "$tmp/lio_sim" \
+    --record "$tmp/lio.bag" > /dev/null
+printf 'scan_voxel_m: -1\n' > "$tmp/lio_bad.yaml"
+run 2 "scan_voxel_m" "$strnav" eval lio --bag "$tmp/lio.bag" --config "$tmp/lio_bad.yaml" --out "$tmp/xout"
+printf 'voxel: 1\n' > "$tmp/lio_bad.yaml"
+run 2 "key 'voxel': unknown" "$strnav" eval lio --bag "$tmp/lio.bag" --config "$tmp/lio_bad.yaml" \
+    --out "$tmp/xout"
+run 2 "none.tum" "$strnav" eval lio --bag "$tmp/lio.bag" --gt "$tmp/none.tum" --out "$tmp/xout"
+run 0 "ATE RMSE" "$strnav" eval lio --bag "$tmp/lio.bag" --out "$tmp/lio_out"
+for f in trajectory.tum summary.json map.pcd; do
+  [ -s "$tmp/lio_out/$f" ] || { echo "FAIL: eval lio did not write $f"; fail=1; }
+done
+grep -q '"drift_percent"' "$tmp/lio_out/summary.json" || { echo "FAIL: summary.json"; fail=1; }
+run 0 "lidar only" "$strnav" eval lio --bag "$tmp/lio.bag" --lidar-only --gt "$tmp/lio_sim/ground_truth.tum"
 [ -e "$tmp/x.json" ] && { echo "FAIL: output written on bad input"; fail=1; }
 [ -e "$tmp/xout" ] && { echo "FAIL: output folder written on bad input"; fail=1; }
 

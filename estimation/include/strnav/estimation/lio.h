@@ -162,7 +162,7 @@ struct LioResult {
 /// Runs the odometry over the sequence. `progress` (scans done, scans), when given, is
 /// called after every scan. Throws std::invalid_argument for invalid options,
 /// std::runtime_error for a sequence it cannot run on (no scan; IMU mode: no IMU sample,
-/// no IMU sample before the first scan ends, a start that is not static).
+/// fewer than 10 in the first init_static_s, a start that is not static).
 LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
                  const std::function<void(size_t, size_t)>& progress = {});
 
