@@ -5,6 +5,6 @@ find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
           src/demo_map.cc src/map_render.cc src/smoothing.cc src/queries.cc
-          src/avoidance.cc src/scene_from_grid.cc src/maneuver.cc
+          src/avoidance.cc src/scene_from_grid.cc src/maneuver.cc src/polyline.cc
   PUBLIC_DEPS strnav::vehicle Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "strnav/planning/polyline.h"
 #include "strnav/planning/smoothing.h"
 
 namespace strnav::planning {
@@ -14,9 +15,7 @@ struct ArcPath {
   std::vector<Eigen::Vector2d> p;
   std::vector<double> s;
 
-  explicit ArcPath(std::vector<Eigen::Vector2d> pts) : p(std::move(pts)), s(p.size(), 0.0) {
-    for (size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i] - p[i - 1]).norm();
-  }
+  explicit ArcPath(std::vector<Eigen::Vector2d> pts) : p(std::move(pts)), s(ArcLengths(p)) {}
   double length() const { return s.back(); }
   size_t Segment(double sq) const {
     const auto it = std::upper_bound(s.begin(), s.end(), sq);

@@ -11,13 +11,13 @@
 #include "strnav/optimization/atomic_file.h"
 #include "strnav/optimization/nlopt_backend.h"
 #include "strnav/planning/inflation.h"
+#include "strnav/planning/polyline.h"
 
 namespace strnav::planning {
 
 std::vector<Eigen::Vector2d> Resample(const std::vector<Eigen::Vector2d>& p, double spacing) {
   if (p.size() < 2) return p;
-  std::vector<double> s(p.size(), 0.0);
-  for (size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i] - p[i - 1]).norm();
+  const std::vector<double> s = ArcLengths(p);
   const double length = s.back();
   if (length <= 0.0) return {p.front(), p.back()};
   const int n = std::max(2, static_cast<int>(std::ceil(length / spacing)) + 1);
@@ -400,8 +400,7 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
   if (n < 2 || (p.back() - p.front()).norm() + (n > 2 ? 1.0 : 0.0) == 0.0) {
     throw std::invalid_argument("reference: the path needs at least 2 distinct points");
   }
-  double length = 0.0;
-  for (int i = 1; i < n; ++i) length += (p[i] - p[i - 1]).norm();
+  const double length = PolylineLength(p);
   if (length <= 0.0) throw std::invalid_argument("reference: the path has zero length");
   const double h = length / (n - 1);
   // Heading of each segment, unwrapped; curvature at each sample from the heading change.

@@ -1,0 +1,27 @@
+// Arc-length helpers on 2D polylines (paths as lists of points), shared by the
+// smoother, the local avoidance and the mission runner.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace strnav::planning {
+
+/// Cumulative arc length at each vertex (0 at the first); empty for an empty path.
+std::vector<double> ArcLengths(const std::vector<Eigen::Vector2d>& path_m);
+
+/// Total length (0 for fewer than two points).
+double PolylineLength(const std::vector<Eigen::Vector2d>& path_m);
+
+/// Arc length of the point of the polyline nearest to p (the first one on a tie; 0
+/// for fewer than two points).
+double ProjectArcLength(const std::vector<Eigen::Vector2d>& path_m, const Eigen::Vector2d& p);
+
+/// The part of the polyline from arc length s0 on (clamped to [0, length]), starting
+/// at the point at s0 itself. A result shorter than two distinct points (s0 at or
+/// beyond the end) is the last point preceded by a point 1 mm before it in -x, so
+/// that callers always get a direction.
+std::vector<Eigen::Vector2d> PolylineFrom(const std::vector<Eigen::Vector2d>& path_m, double s0_m);
+
+}  // namespace strnav::planning

@@ -1,0 +1,53 @@
+#include "strnav/planning/polyline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace strnav::planning {
+
+std::vector<double> ArcLengths(const std::vector<Eigen::Vector2d>& p) {
+  std::vector<double> s(p.size(), 0.0);
+  for (size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i] - p[i - 1]).norm();
+  return s;
+}
+
+double PolylineLength(const std::vector<Eigen::Vector2d>& p) {
+  return p.empty() ? 0.0 : ArcLengths(p).back();
+}
+
+double ProjectArcLength(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& p) {
+  double best = std::numeric_limits<double>::infinity(), s_best = 0.0, s = 0.0;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::Vector2d d = path[i + 1] - path[i];
+    const double len2 = d.squaredNorm();
+    const double w = len2 > 0 ? std::clamp((p - path[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+    const double dist = (path[i] + w * d - p).norm();
+    if (dist < best) {
+      best = dist;
+      s_best = s + w * std::sqrt(len2);
+    }
+    s += std::sqrt(len2);
+  }
+  return s_best;
+}
+
+std::vector<Eigen::Vector2d> PolylineFrom(const std::vector<Eigen::Vector2d>& path, double s0) {
+  std::vector<Eigen::Vector2d> out;
+  double s = 0.0;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    if (out.empty() && s + len >= s0) {
+      const double w = len > 0 ? std::clamp((s0 - s) / len, 0.0, 1.0) : 0.0;
+      out.push_back(path[i] + w * (path[i + 1] - path[i]));
+    }
+    if (!out.empty() && (path[i + 1] - out.back()).norm() > 1e-6) out.push_back(path[i + 1]);
+    s += len;
+  }
+  if (out.size() < 2 && !path.empty()) {
+    out = {path.back() - 1e-3 * Eigen::Vector2d::UnitX(), path.back()};
+  }
+  return out;
+}
+
+}  // namespace strnav::planning

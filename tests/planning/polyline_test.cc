@@ -1,0 +1,48 @@
+#include "strnav/planning/polyline.h"
+
+#include <gtest/gtest.h>
+
+namespace strnav::planning {
+namespace {
+
+using Eigen::Vector2d;
+
+// An L: 3 m along x, then 4 m along y.
+const std::vector<Vector2d> kL = {{0, 0}, {3, 0}, {3, 4}};
+
+TEST(Polyline, ArcLengthsAndLength) {
+  const std::vector<double> s = ArcLengths(kL);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_DOUBLE_EQ(s[0], 0.0);
+  EXPECT_DOUBLE_EQ(s[1], 3.0);
+  EXPECT_DOUBLE_EQ(s[2], 7.0);
+  EXPECT_DOUBLE_EQ(PolylineLength(kL), 7.0);
+  EXPECT_DOUBLE_EQ(PolylineLength({}), 0.0);
+  EXPECT_DOUBLE_EQ(PolylineLength({{1, 1}}), 0.0);
+}
+
+TEST(Polyline, ProjectionGivesTheFootPointsArcLength) {
+  EXPECT_NEAR(ProjectArcLength(kL, {1.5, -1.0}), 1.5, 1e-12);  // below the first leg
+  EXPECT_NEAR(ProjectArcLength(kL, {5.0, 2.0}), 5.0, 1e-12);   // right of the second
+  EXPECT_NEAR(ProjectArcLength(kL, {-2.0, 0.0}), 0.0, 1e-12);  // before the start
+  EXPECT_NEAR(ProjectArcLength(kL, {3.0, 9.0}), 7.0, 1e-12);   // past the end
+}
+
+TEST(Polyline, FromStartsAtThePointItself) {
+  const std::vector<Vector2d> rest = PolylineFrom(kL, 4.0);
+  ASSERT_EQ(rest.size(), 2u);
+  EXPECT_NEAR((rest[0] - Vector2d(3, 1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((rest[1] - Vector2d(3, 4)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(PolylineLength(rest), 3.0, 1e-12);
+  // From 0: the whole path; from a vertex: no repeated point.
+  EXPECT_EQ(PolylineFrom(kL, 0.0).size(), 3u);
+  EXPECT_EQ(PolylineFrom(kL, 3.0).size(), 2u);
+  // At or past the end: the last point with a direction.
+  const std::vector<Vector2d> end = PolylineFrom(kL, 9.0);
+  ASSERT_EQ(end.size(), 2u);
+  EXPECT_EQ(end[1], Vector2d(3, 4));
+  EXPECT_NEAR((end[1] - end[0]).norm(), 1e-3, 1e-12);
+}
+
+}  // namespace
+}  // namespace strnav::planning
