@@ -161,6 +161,8 @@ constexpr double kManeuverClearance_m = 0.1;
 // A leg whose reference ends short of the goal (a wait or a detour left the robot
 // off its route) is planned again from where the robot stands, up to kRetries times.
 constexpr int kRetries = 2;
+// The tracker takes over from a manoeuvre once the wheels are this straight (rad).
+constexpr double kHandoverSteer_rad = 0.05;
 // The plant steps this many times per control tick (600 Hz at 30 Hz).
 constexpr int kStepsPerTick = 20;
 
@@ -349,6 +351,7 @@ void MissionRunner::SetUpLocalization() {
   }
   estimation::LocalizerOptions lo;
   lo.lost_after_s = 1.0;  // five map periods without a usable match: stop
+  lo.scan_odometry_every = m_.scan_odometry_every;
   localizer_ = std::make_unique<estimation::DualLayerLocalizer>(
       opt::SE2(m_.start.x_m, m_.start.y_m, m_.start.yaw_rad), matcher, lo);
   tap_.loc = localizer_.get();
@@ -629,11 +632,23 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
     const vehicle::PathFollower::Command fc = maneuver_[stretch_].Compute(meas, s.steer_rad);
     cmd.v_mps = fc.v_mps;
     cmd.steer_rad = fc.steer_rad;
-    if (fc.done && std::abs(s.v_mps) < 0.05 && ++stretch_ == maneuver_.size()) {
-      tracking_ = true;  // on the route: the tracker takes over from here
-      controller_->Reset();
-      StartTracking();
-      hint_ = -1;
+    if (fc.done && std::abs(s.v_mps) < 0.05) {
+      if (stretch_ + 1 < maneuver_.size()) {
+        ++stretch_;
+      } else if (std::abs(s.steer_rad) > kHandoverSteer_rad) {
+        // The last stretch often ends at full lock: straighten the wheels at
+        // standstill first (the rate-limited steering would need most of a second
+        // to swing across, turning the robot the wrong way meanwhile).
+        cmd.v_mps = 0.0;
+        cmd.steer_rad = 0.0;
+      } else {
+        ++stretch_;
+        tracking_ = true;  // on the route: the tracker takes over from here
+        controller_->Reset();
+        controller_->SetCurrentCommand(s.v_mps, s.steer_rad);  // what the actuators do
+        StartTracking();
+        hint_ = -1;
+      }
     }
   }
   if (tracking_) {

@@ -51,6 +51,8 @@ struct MissionSpec {
   Localization localization = Localization::kEstimator;
   /// The map layer's field (scan-to-map against it); nullptr: odometry only.
   const estimation::DistanceGrid* field = nullptr;
+  /// Scan odometry on every k-th LiDAR scan (LocalizerOptions::scan_odometry_every).
+  int scan_odometry_every = 2;
   std::vector<Fault> faults;
   bool verbose = true;  ///< print events as they happen
   bool record = true;   ///< keep the CSV, the TUM poses and the drawing

@@ -40,6 +40,9 @@ void ValidateLocalizerOptions(const LocalizerOptions& o) {
   positive(o.max_range_m, "max_range_m");
   if (!(o.min_range_m >= 0.0) || !(o.min_range_m < o.max_range_m))
     throw std::invalid_argument("localizer option min_range_m must be in [0, max_range_m)");
+  if (o.scan_odometry_every < 1)
+    throw std::invalid_argument(fmt::format(
+        "localizer option scan_odometry_every must be >= 1 (got {})", o.scan_odometry_every));
   if (o.beam_stride < 1)
     throw std::invalid_argument(
         fmt::format("localizer option beam_stride must be >= 1 (got {})", o.beam_stride));
@@ -136,7 +139,8 @@ std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan
                                                     const opt::SE2& T_base_laser) {
   const double t_ref = ekf_.initialized() ? ekf_.time_s() : scan.t_s;
   const bool map_due = matcher_ && t_ref - last_attempt_s_ >= o_.map_period_s - 1e-9;
-  if (!std::isfinite(scan.t_s) || (!map_due && !o_.scan_odometry)) return std::nullopt;
+  const bool odometry_due = o_.scan_odometry && scans_++ % o_.scan_odometry_every == 0;
+  if (!std::isfinite(scan.t_s) || (!map_due && !odometry_due)) return std::nullopt;
   // Deskew (constant twist over the sweep): beam i, measured at t_i, is moved into the
   // base frame at t_ref, T_ref_i = Exp((t_i - t_ref) [v_x, v_y, w]).
   const EkfVector& x = ekf_.state();
@@ -153,7 +157,7 @@ std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan
     const opt::SE2 T_ref_i = opt::SE2::Exp((t_i - t_ref) * twist);
     points_.push_back(T_ref_i * (T_base_laser * Eigen::Vector2d(r * std::cos(a), r * std::sin(a))));
   }
-  if (o_.scan_odometry) ScanOdometry(t_ref);
+  if (odometry_due) ScanOdometry(t_ref);
   if (!map_due) return std::nullopt;
   last_attempt_s_ = t_ref;
   const opt::SE2 T_odom_base_ref = T_odom_base();

@@ -168,20 +168,43 @@ vehicle::ScanMsg RoomScan(double t, const opt::SE2& T_world_base) {
 
 // Scan odometry alone (no wheel odometry, no map layer): scans of a room every 0.1 s
 // while the robot speeds up along x at 0.5 m/s^2 for 3 s (2.25 m, 1.5 m/s), turning
-// slowly; the EKF follows from the scan-to-scan increments.
-TEST(Localizer, ScanOdometryTracksTheMotionWithoutWheels) {
-  DualLayerLocalizer loc(opt::SE2(-2.0, 0.5, 0.0), {});
+// slowly; the EKF follows from the scan-to-scan increments. Returns the true pose.
+opt::SE2 DriveThroughTheRoom(DualLayerLocalizer* loc) {
   opt::SE2 truth(-2.0, 0.5, 0.0);
   for (int k = 0; k <= 30; ++k) {
     const double t = 0.1 * k;
     truth = opt::SE2(-2.0 + 0.25 * t * t, 0.5, 0.05 * t);
-    loc.AddImu(t, 0.05);
-    loc.AddScan(RoomScan(t, truth), opt::SE2());
+    loc->AddImu(t, 0.05);
+    loc->AddScan(RoomScan(t, truth), opt::SE2());
   }
-  EXPECT_GE(loc.scan_odometry_updates(), 27);
-  EXPECT_NEAR(loc.T_map_base().x(), truth.x(), 0.15);
+  return truth;
+}
+
+void ExpectFollowed(const DualLayerLocalizer& loc, const opt::SE2& truth, double x_tolerance_m) {
+  EXPECT_NEAR(loc.T_map_base().x(), truth.x(), x_tolerance_m);
   EXPECT_NEAR(loc.T_map_base().y(), truth.y(), 0.1);
   EXPECT_NEAR(loc.ekf().state()(kVx), 1.5, 0.2);
+}
+
+TEST(Localizer, ScanOdometryTracksTheMotionWithoutWheels) {
+  DualLayerLocalizer loc(opt::SE2(-2.0, 0.5, 0.0), {});
+  const opt::SE2 truth = DriveThroughTheRoom(&loc);
+  EXPECT_GE(loc.scan_odometry_updates(), 27);
+  ExpectFollowed(loc, truth, 0.15);
+}
+
+// The same with every second scan matched (scan_odometry_every = 2): half the ICP
+// runs, each over 0.2 s. With no wheels, under this acceleration, the EKF falls
+// further behind between the updates: 0.19 m along x after 2.25 m (within 0.15 m with every
+// scan); in the missions the wheels and the map layer hold the pose (same ATE).
+TEST(Localizer, ScanOdometryOnEverySecondScanTracksTheMotion) {
+  LocalizerOptions o;
+  o.scan_odometry_every = 2;
+  DualLayerLocalizer loc(opt::SE2(-2.0, 0.5, 0.0), {}, o);
+  const opt::SE2 truth = DriveThroughTheRoom(&loc);
+  EXPECT_GE(loc.scan_odometry_updates(), 13);
+  EXPECT_LE(loc.scan_odometry_updates(), 15);  // scans 2, 4, ..., 30 against the one before
+  ExpectFollowed(loc, truth, 0.25);
 }
 
 TEST(Localizer, InvalidOptionsNameTheField) {
@@ -195,6 +218,9 @@ TEST(Localizer, InvalidOptionsNameTheField) {
   }
   o = {};
   o.beam_stride = 0;
+  EXPECT_THROW(ValidateLocalizerOptions(o), std::invalid_argument);
+  o = {};
+  o.scan_odometry_every = 0;
   EXPECT_THROW(ValidateLocalizerOptions(o), std::invalid_argument);
   o = {};
   o.min_range_m = 30.0;

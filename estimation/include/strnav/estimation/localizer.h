@@ -3,9 +3,9 @@
 //   local layer  the EKF (ekf.h, 2D mode) in the odom frame at the sensors' rates:
 //                wheel odometry (forward speed, yaw rate, and the non-holonomic
 //                constraint v_y = 0 as a pseudo-measurement), the IMU's yaw rate, and
-//                scan odometry (each scan matched to the previous one by the
-//                point-to-line ICP of scan_matching.h, its motion over the interval
-//                fused as the body twist); smooth and continuous, drifting;
+//                scan odometry (each scan, or every k-th, matched to the previous
+//                one used by the point-to-line ICP of scan_matching.h, its motion over
+//                the interval fused as the body twist); smooth and continuous, drifting;
 //   map layer    every map_period_s, a scan (deskewed with the EKF's twist) matched
 //                against the map by a MapMatcher (scan-to-map, e.g. Ceres on a distance
 //                field), from the prediction T_map_odom T_odom_base; an accepted match
@@ -53,6 +53,10 @@ struct LocalizerOptions {
   double imu_yaw_rate_sigma_radps = 0.01;
   /// Scan odometry (scan-to-scan ICP) fused into the local EKF as a twist.
   bool scan_odometry = true;
+  /// Match every k-th scan to the k-th before it (k = 1: every scan): the ICP is
+  /// about half of a simulated mission's cost, and the twist over 2 scan periods is
+  /// as good for the EKF (see `strnav bench navigation --scan-odometry-every`).
+  int scan_odometry_every = 1;
   double scan_odometry_sigma_mps = 0.05;
   double scan_odometry_sigma_radps = 0.05;
   /// Mahalanobis gate (sigmas) on odometry and IMU measurements: a spike or a frozen
@@ -117,6 +121,7 @@ class DualLayerLocalizer {
   std::unique_ptr<ScanReference> prev_scan_;
   opt::SE2 prev_scan_pose_;
   double prev_scan_t_ = 0.0;
+  long scans_ = 0;  ///< scans received (for scan_odometry_every)
   void ScanOdometry(double t_ref);
 };
 
