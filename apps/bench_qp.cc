@@ -145,12 +145,17 @@ nlohmann::json RunBenchQpRandom(const BenchQpOptions& o) {
   return nlohmann::json{{"random", j}};
 }
 
-nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
+namespace {
+
+// The QPs of consecutive A-GMPC control ticks on one reference (realistic profile),
+// solved by the warm and cold active set and by Ipopt; the record of one B4 set.
+nlohmann::json MeasureAgmpcQps(const BenchQpAgmpcOptions& o, const std::string& trajectory,
+                               double speed_mps, const std::string& label) {
   const vehicle::Profile profile = LoadProfileByName("realistic");
   vehicle::ControllerConfig c = MakeControllerConfig(o.vehicle, o.config, "agmpc", profile, false);
-  // Collect the QPs along the lemniscate (looping the reference until there are enough).
+  // Collect the QPs along the reference (looping it until there are enough).
   std::vector<opt::QpProblem> qps;
-  const vehicle::ReferenceTrajectory ref = vehicle::MakeLemniscate(1.1, 0.01);
+  const vehicle::ReferenceTrajectory ref = vehicle::MakeReference(trajectory, speed_mps, 0.01);
   auto ctrl = vehicle::CreateController(c);
   vehicle::ClosedLoopOptions lo;
   lo.seed = o.seed;
@@ -169,7 +174,7 @@ nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
   cold.warm_start = false;
   std::vector<double> t_warm, t_cold, t_ipopt;
   double max_diff = 0.0;
-  int mismatches = 0, active = 0;
+  int mismatches = 0, active = 0, active_total = 0, active_max = 0;
   double touch = 0.0;
   auto timed = [&touch](opt::QpSolver& s, const opt::QpProblem& q, const opt::QpOptions& op,
                         QpSolution* sol) {
@@ -195,6 +200,8 @@ nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
   for (size_t k = 0; k < qps.size(); ++k) {
     const QpSolution &a = as[k], &i = ip[k];
     active += a.summary.active_constraints > 0;
+    active_total += a.summary.active_constraints;
+    active_max = std::max(active_max, a.summary.active_constraints);
     if (a.summary.status != i.summary.status) {
       ++mismatches;
     } else if (a.summary.status == SolveStatus::kSolved) {
@@ -203,11 +210,15 @@ nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
   }
   if (!std::isfinite(touch)) throw std::runtime_error("bench qp: non-finite QP data");
   nlohmann::json j;
+  j["trajectory"] = trajectory;
+  j["speed_mps"] = speed_mps;
   j["problems"] = qps.size();
   j["horizon"] = c.horizon;
   j["variables"] = qps.front().num_variables();
   j["rows"] = qps.front().num_rows();
   j["with_active_constraints"] = active;
+  j["active_constraints_total"] = active_total;
+  j["active_constraints_max"] = active_max;
   j["active_set"] = {{"median_us", Percentile(t_warm, 0.5)},
                      {"p99_us", Percentile(t_warm, 0.99)},
                      {"cold_median_us", Percentile(t_cold, 0.5)},
@@ -217,16 +228,27 @@ nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
   j["status_mismatches"] = mismatches;
   j["ipopt_over_active_set"] = Percentile(t_ipopt, 0.5) / Percentile(t_warm, 0.5);
   fmt::print(
-      "B4 A-GMPC QPs: {} problems (horizon {}, {} variables, {} rows; {} with active "
-      "constraints)\n"
+      "B4 A-GMPC QPs{}: {} problems on the {} at {:.1f} m/s (horizon {}, {} variables, {} rows; "
+      "{} with active constraints, {} active in all, at most {} in one)\n"
       "  active_set warm  median {:.1f} us  p99 {:.1f} us\n"
       "  active_set cold  median {:.1f} us  p99 {:.1f} us\n"
       "  ipopt            median {:.1f} us  p99 {:.1f} us   ({:.0f}x the warm active set)\n"
       "  max |z_active_set - z_ipopt| {:.2e}, status mismatches {}\n",
-      qps.size(), c.horizon, j["variables"].get<int>(), j["rows"].get<int>(), active,
-      Percentile(t_warm, 0.5), Percentile(t_warm, 0.99), Percentile(t_cold, 0.5),
-      Percentile(t_cold, 0.99), Percentile(t_ipopt, 0.5), Percentile(t_ipopt, 0.99),
-      j["ipopt_over_active_set"].get<double>(), max_diff, mismatches);
+      label, qps.size(), trajectory, speed_mps, c.horizon, j["variables"].get<int>(),
+      j["rows"].get<int>(), active, active_total, active_max, Percentile(t_warm, 0.5),
+      Percentile(t_warm, 0.99), Percentile(t_cold, 0.5), Percentile(t_cold, 0.99),
+      Percentile(t_ipopt, 0.5), Percentile(t_ipopt, 0.99), j["ipopt_over_active_set"].get<double>(),
+      max_diff, mismatches);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& o) {
+  nlohmann::json j = MeasureAgmpcQps(o, "lemniscate", 1.1, "");
+  // The second set, where the bounds are active (the square's corners at 1.5 m/s:
+  // the turn-rate coupling and the steering-rate increments), under its own key.
+  if (o.constrained_set) j["constrained"] = MeasureAgmpcQps(o, "square", 1.5, " (constrained set)");
   return j;
 }
 

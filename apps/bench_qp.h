@@ -21,10 +21,11 @@ struct BenchQpOptions {
 nlohmann::json RunBenchQpRandom(const BenchQpOptions& options);
 
 struct BenchQpAgmpcOptions {
-  int problems = 1000;  ///< QPs taken from consecutive control ticks
-  uint64_t seed = 1;    ///< feedback noise of the closed loop
-  std::string config;   ///< controller YAML (the B3 realistic one by default)
-  std::string vehicle;  ///< vehicle YAML
+  int problems = 1000;          ///< QPs taken from consecutive control ticks
+  uint64_t seed = 1;            ///< feedback noise of the closed loop
+  std::string config;           ///< controller YAML (the B3 realistic one by default)
+  std::string vehicle;          ///< vehicle YAML
+  bool constrained_set = true;  ///< also the square at 1.5 m/s (key "constrained")
 };
 
 /// B4 on the A-GMPC condensed QP at horizon 20: the QPs of a closed-loop A-GMPC run
@@ -32,7 +33,10 @@ struct BenchQpAgmpcOptions {
 /// (warm-started in sequence, as in the loop, and cold) and by Ipopt; returns
 /// {"problems", "horizon", "active_set": {median_us, p99_us, cold_median_us,
 /// cold_p99_us}, "ipopt": {median_us, p99_us}, "max_solution_diff",
-/// "ipopt_over_active_set", "status_mismatches"}.
+/// "ipopt_over_active_set", "status_mismatches", "with_active_constraints",
+/// "active_constraints_total", "active_constraints_max", "trajectory", "speed_mps"}
+/// and, with constrained_set, the same record under "constrained" for the QPs of the
+/// square at 1.5 m/s, where the turn-rate and steering-rate bounds are active.
 nlohmann::json RunBenchQpAgmpc(const BenchQpAgmpcOptions& options);
 
 }  // namespace strnav::app

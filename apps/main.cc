@@ -46,7 +46,10 @@ int RunQpBench(bool random_only, bool agmpc_only, const strnav::app::BenchQpOpti
     fmt::print("wrote {}\n", json);
   }
   const bool ok_random = agmpc_only || j["random"]["status_errors"].get<int>() == 0;
-  const bool ok_agmpc = random_only || j["status_mismatches"].get<int>() == 0;
+  const bool ok_agmpc =
+      random_only ||
+      (j["status_mismatches"].get<int>() == 0 &&
+       (!j.contains("constrained") || j["constrained"]["status_mismatches"].get<int>() == 0));
   return ok_random && ok_agmpc ? 0 : 1;
 }
 
@@ -67,7 +70,9 @@ int main(int argc, char** argv) {
   auto qp_json = std::make_shared<std::string>();
   qp->add_flag("--random", *random,
                "Only the random convex QPs (feasible, infeasible, degenerate)");
-  qp->add_flag("--agmpc", *agmpc_only, "Only the A-GMPC QPs of a closed-loop lemniscate run");
+  qp->add_flag("--agmpc", *agmpc_only,
+               "Only the A-GMPC QPs of closed-loop runs (the lemniscate at 1.1 m/s, and the "
+               "square at 1.5 m/s under the key constrained)");
   qp->add_option("--problems", qp_options->problems, "Number of random QPs")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -549,10 +549,17 @@ void WritePlots(const Setup& s, const std::vector<tn::Evaluation>& evals, double
   std::string csv = "index,objective,best_so_far,failed";
   for (const auto& n : s.space.Names()) csv += "," + n;
   csv += "\n";
+  // best_so_far: the best value among the evaluations that did not fail (as
+  // BestEvaluation picks); failed: 1 for an evaluation with a failed run (its value
+  // includes the penalty).
   double best = std::numeric_limits<double>::infinity();
+  int failed = 0;
   for (const auto& e : evals) {
-    best = std::min(best, e.result.value);
-    csv += fmt::format("{},{:.9g},{:.9g},{}", e.index, e.result.value, best, e.result.failed);
+    if (!e.result.failed) best = std::min(best, e.result.value);
+    failed += e.result.failed;
+    csv += fmt::format("{},{:.9g},{},{}", e.index, e.result.value,
+                       std::isfinite(best) ? fmt::format("{:.9g}", best) : "nan",
+                       e.result.failed ? 1 : 0);
     for (double v : e.values) csv += fmt::format(",{:.9g}", v);
     csv += "\n";
   }
@@ -563,13 +570,19 @@ void WritePlots(const Setup& s, const std::vector<tn::Evaluation>& evals, double
                               "set datafile separator ','\nset logscale y\nset grid\n"
                               "set key top right\nset xlabel 'evaluation'\n"
                               "set ylabel 'objective (m)'\nset title {}\nplot {} skip 1 using "
-                              "1:2 with points pt 7 ps 0.6 lc rgb '#1f77b4' title 'evaluation', "
-                              "'' skip 1 using 1:3 with steps lw 2 lc rgb '#d62728' title 'best "
-                              "so far', {:.9g} with lines dt 2 lw 2 lc rgb '#555555' title "
+                              "1:($4 == 0 ? $2 : 1/0) with points pt 7 ps 0.6 lc rgb '#1f77b4' "
+                              "title 'evaluation', '' skip 1 using 1:($4 != 0 ? $2 : 1/0) with "
+                              "points pt 2 ps 1.2 lw 2 lc rgb '#ff7f0e' title {}, '' skip 1 "
+                              "using 1:3 with steps lw 2 lc rgb '#d62728' title 'best so far', "
+                              "{:.9g} with lines dt 2 lw 2 lc rgb '#555555' title "
                               "'default config'\n",
-                              GnuplotQuote(fmt::format("{} tuning of {} ({})", s.args.method,
-                                                       s.args.controller, s.profile.name)),
-                              GnuplotQuote(csv_path), default_objective),
+                              GnuplotQuote(fmt::format("{} tuning of {} ({}): {} evaluations, "
+                                                       "{} failed",
+                                                       s.args.method, s.args.controller,
+                                                       s.profile.name, evals.size(), failed)),
+                              GnuplotQuote(csv_path),
+                              GnuplotQuote(fmt::format("failed run(s), penalized ({})", failed)),
+                              default_objective),
                   (out / "objective.png").string(), &note)) {
     fmt::print("note: {}\n", note);
     return;

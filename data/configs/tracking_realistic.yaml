@@ -15,3 +15,7 @@ delay_s: 0.1
 # (vehicle::SteadyStateSlipCoefficient of the realistic profile): the same knowledge
 # for both MPCs. 0 gives the paper's slip-free models.
 slip_coefficient_s2pm: 0.03125
+# The cost's reference input bounded to the feasible turn rate (the sampled omega_r of
+# a square corner is ~8 rad/s), as the mpc baseline's reference steering is bounded by
+# the steering bound (ControllerConfig::reference_input).
+reference_input: feasible

@@ -234,10 +234,28 @@ Error IpoptNlpSolver::Solve(const NlpProblem& problem, const NlpOptions& options
   list.SetNumericValue("tol", options.tolerance);
   list.SetNumericValue("constr_viol_tol", options.constraint_tolerance);
   list.SetStringValue("hessian_approximation", problem.has_hessian() ? "exact" : "limited-memory");
-  const bool warm = options.warm_start && impl_->has_last &&
-                    impl_->last.x.size() == problem.num_variables() &&
-                    impl_->last.lambda.size() == problem.num_constraints();
-  if (warm) list.SetStringValue("warm_start_init_point", "yes");
+  const int n = problem.num_variables(), m = problem.num_constraints();
+  const bool given = problem.lambda0.size() == m && problem.bound_multipliers0.size() == n &&
+                     problem.lambda0.allFinite() && problem.bound_multipliers0.allFinite();
+  const bool warm =
+      options.warm_start &&
+      (given || (impl_->has_last && impl_->last.x.size() == n && impl_->last.lambda.size() == m));
+  NlpSolution duals;  // the warm start's multipliers
+  if (warm) {
+    if (given) {
+      duals.lambda = problem.lambda0;
+      duals.bound_multipliers = problem.bound_multipliers0;
+    } else {
+      duals = impl_->last;
+    }
+    list.SetStringValue("warm_start_init_point", "yes");
+    list.SetNumericValue("mu_init", 1e-6);
+    list.SetNumericValue("warm_start_bound_push", 1e-9);
+    list.SetNumericValue("warm_start_bound_frac", 1e-9);
+    list.SetNumericValue("warm_start_slack_bound_push", 1e-9);
+    list.SetNumericValue("warm_start_slack_bound_frac", 1e-9);
+    list.SetNumericValue("warm_start_mult_bound_push", 1e-9);
+  }
   for (const BackendOption& o : options.backend_options) {
     if (Error e = SetOption(list, o); !e.ok()) return e;
   }
@@ -245,8 +263,7 @@ Error IpoptNlpSolver::Solve(const NlpProblem& problem, const NlpOptions& options
     return {ErrorCode::kBackendFailure, "Ipopt failed to initialize"};
   }
 
-  Ipopt::SmartPtr<Adapter> adapter =
-      new Adapter(problem, options, warm ? &impl_->last : nullptr, t0);
+  Ipopt::SmartPtr<Adapter> adapter = new Adapter(problem, options, warm ? &duals : nullptr, t0);
   const auto t_setup = Clock::now();
   const Ipopt::ApplicationReturnStatus ret = impl_->app->OptimizeTNLP(adapter);
   const auto t_end = Clock::now();

@@ -117,6 +117,35 @@ TEST(IpoptNlp, WarmStartFromTheSolutionTakesFewIterations) {
   EXPECT_LT(warm.summary.iterations, cold.summary.iterations);
 }
 
+TEST(IpoptNlp, WarmStartFromGivenMultipliers) {
+  // Multipliers handed in with the problem (as a receding-horizon controller shifts
+  // them) are used on a fresh solver; without warm_start they are ignored.
+  IpoptNlpSolver first;
+  NlpSolution cold;
+  ASSERT_TRUE(first.Solve(Hs71(true), {}, &cold).ok());
+  ASSERT_EQ(cold.summary.status, SolveStatus::kSolved);
+  NlpProblem p = Hs71(true);
+  p.x0 = cold.x;
+  p.lambda0 = cold.lambda;
+  p.bound_multipliers0 = cold.bound_multipliers;
+  NlpOptions o;
+  o.warm_start = true;
+  IpoptNlpSolver fresh;
+  NlpSolution warm, plain;
+  ASSERT_TRUE(fresh.Solve(p, o, &warm).ok());
+  ASSERT_EQ(warm.summary.status, SolveStatus::kSolved) << warm.summary.BriefReport();
+  EXPECT_LT((warm.x - kHs71Optimum).norm(), 1e-6);
+  IpoptNlpSolver other;
+  ASSERT_TRUE(other.Solve(p, {}, &plain).ok());
+  EXPECT_LT(warm.summary.iterations, plain.summary.iterations);
+  // Wrong sizes: not a warm start from them (and no error).
+  p.lambda0.resize(1);
+  IpoptNlpSolver third;
+  NlpSolution s;
+  ASSERT_TRUE(third.Solve(p, o, &s).ok());
+  EXPECT_EQ(s.summary.status, SolveStatus::kSolved);
+}
+
 TEST(IpoptNlp, IterationLimitAndEvaluationFailure) {
   IpoptNlpSolver solver;
   NlpOptions o;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -355,6 +356,90 @@ TEST(Tracking, RunsAreDeterministicForASeed) {
   EXPECT_NE(a.metrics.rmse_crosstrack_m, c.metrics.rmse_crosstrack_m);
 }
 
+TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
+  // The plant's steering rate limit known to the controller: mpc bounds its steering
+  // increments by rate dt, agmpc and agmpc_nlp their turn-rate increments by
+  // rate dt v_ref / L; the commands of consecutive ticks obey the bound, and the
+  // square's corners (which need full lock) make it active.
+  const double rate = 1.0;
+  ControllerConfig c = Config(GetParam());
+  c.steer_rate_limit_radps = rate;
+  c.horizon = 12;  // shorter solves (the NLP's), the same bound
+  auto ctrl = CreateController(c);
+  const ReferenceTrajectory ref = MakeSquare(1.0, kDt, 4.0);
+  const LoopResult r = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{});
+  ASSERT_GT(r.samples.size(), 10u);
+  EXPECT_EQ(r.metrics.fallbacks, 0);
+  const double L = AckermannParams{}.wheelbase_m;
+  double largest = 0.0;  // the largest increment relative to its bound
+  for (size_t i = 1; i < r.samples.size(); ++i) {
+    const TrackingCommand &a = r.samples[i - 1].command, &b = r.samples[i].command;
+    if (GetParam() == "mpc") {
+      largest = std::max(largest, std::abs(b.steer_rad - a.steer_rad) / (rate * c.dt_s));
+    } else {
+      const double v = std::max({r.samples[i].reference.v_mps, a.v_mps, 0.1});
+      largest =
+          std::max(largest, std::abs(b.omega_radps - a.omega_radps) / (rate * c.dt_s * v / L));
+    }
+  }
+  EXPECT_LE(largest, 1.0 + 1e-6) << GetParam();
+  EXPECT_GT(largest, 0.9) << GetParam() << ": the bound is never approached";
+}
+
+TEST(Agmpc, FeasibleReferenceInputKeepsTheDynamics) {
+  // reference_input feasible clamps omega_r only in the R term; the error dynamics stay
+  // about the true reference (affine term B_k (u_ref,c - u_ref)). With R on omega
+  // negligible the two problems are the same: the same command at a square corner.
+  // With the usual R they differ there (the clamp matters) but agree on a gentle circle.
+  const ReferenceTrajectory square = MakeSquare(1.0, kDt, 4.0);
+  const ReferenceTrajectory circle = MakeCircle(1.0, kDt, 4.0);
+  const TrackingInput corner{3.2, {3.1, 0.05, 0.2}};  // 0.8 s before the first corner
+  auto first = [](const ReferenceTrajectory& ref, const TrackingInput& in, double r_omega,
+                  const std::string& mode) {
+    ControllerConfig c = Config("agmpc");
+    c.r[1] = r_omega;
+    c.reference_input = mode;
+    auto ctrl = CreateController(c);
+    ctrl->SetCurrentCommand(1.0, 0.1);
+    const TrackingCommand cmd = ctrl->Compute(ref, in);
+    EXPECT_EQ(cmd.source, CommandSource::kOptimal) << cmd.message;
+    return cmd;
+  };
+  const TrackingCommand a = first(square, corner, 1e-9, "raw");
+  const TrackingCommand b = first(square, corner, 1e-9, "feasible");
+  EXPECT_NEAR(a.omega_radps, b.omega_radps, 1e-6);
+  EXPECT_NEAR(a.v_mps, b.v_mps, 1e-6);
+  const TrackingCommand c = first(square, corner, 1.0, "raw");
+  const TrackingCommand d = first(square, corner, 1.0, "feasible");
+  EXPECT_GT(std::abs(c.omega_radps - d.omega_radps) + std::abs(c.v_mps - d.v_mps), 1e-3);
+  const TrackingInput gentle{0.0, {0.02, -0.03, 0.01}};
+  const TrackingCommand e = first(circle, gentle, 1.0, "raw");
+  const TrackingCommand f = first(circle, gentle, 1.0, "feasible");
+  EXPECT_NEAR(e.omega_radps, f.omega_radps, 1e-12);
+}
+
+TEST(AgmpcNlp, DualWarmStartGivesTheSameOptimaInFewerIterations) {
+  // The shifted multipliers (nlp_warm_start primal_dual) change how Ipopt starts, not
+  // where it ends: the same closed loop to solver tolerance, in fewer iterations.
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
+  LoopMetrics m[2];
+  int i = 0;
+  for (const char* mode : {"primal", "primal_dual"}) {
+    ControllerConfig c = Config("agmpc_nlp");
+    c.nlp_warm_start = mode;
+    c.horizon = 12;
+    auto ctrl = CreateController(c);
+    ClosedLoopOptions o;
+    o.start_offset = {0.0, 0.2, 0.05};
+    m[i++] = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{}, o).metrics;
+  }
+  ASSERT_TRUE(m[0].completed) << m[0].failure;
+  ASSERT_TRUE(m[1].completed) << m[1].failure;
+  EXPECT_NEAR(m[0].rmse_crosstrack_m, m[1].rmse_crosstrack_m, 1e-5);
+  EXPECT_GT(m[0].solve.mean_iterations, 1.0);
+  EXPECT_LT(m[1].solve.mean_iterations, m[0].solve.mean_iterations);
+}
+
 TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   ControllerConfig c;
   c.controller = "mpc";
@@ -364,6 +449,9 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.indexing = "spatial";
   c.delay_compensation = true;
   c.delay_s = 0.1;
+  c.steer_rate_limit_radps = 1.25;
+  c.reference_input = "feasible";
+  c.nlp_warm_start = "primal";
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -374,6 +462,9 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_EQ(d.indexing, "spatial");
   EXPECT_TRUE(d.delay_compensation);
   EXPECT_DOUBLE_EQ(d.dt_s, c.dt_s);
+  EXPECT_DOUBLE_EQ(d.steer_rate_limit_radps, 1.25);
+  EXPECT_EQ(d.reference_input, "feasible");
+  EXPECT_EQ(d.nlp_warm_start, "primal");
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
@@ -384,6 +475,10 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_NE(error("r: [0, 1]\n").find("'r' entries must be > 0"), std::string::npos);
   EXPECT_NE(error("controller: pid\n").find("not one of mpc|agmpc|agmpc_nlp"), std::string::npos);
   EXPECT_NE(error("dt_s: .nan\n").find("dt_s"), std::string::npos);
+  EXPECT_NE(error("reference_input: clamped\n").find("reference_input"), std::string::npos);
+  EXPECT_NE(error("nlp_warm_start: dual\n").find("nlp_warm_start"), std::string::npos);
+  EXPECT_NE(error("steer_rate_limit_radps: -1\n").find("steer_rate_limit_radps"),
+            std::string::npos);
   ControllerConfig bad;
   bad.solver = "no_such_solver";
   EXPECT_THROW(CreateController(bad), std::invalid_argument);

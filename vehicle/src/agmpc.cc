@@ -1,5 +1,6 @@
 // A-GMPC as a condensed QP (STR Robot paper, Sec. III-C, error on SE(2) and the
 // input-increment augmentation) and the linear MPC baseline on the same machinery.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -33,17 +34,23 @@ class QpTracker : public MpcTrackerBase {
     if (c.r_delta[0] > 0.0 || c.r_delta[1] > 0.0) {
       problem_.R_delta = Eigen::Vector2d(c.r_delta[0], c.r_delta[1]).asDiagonal();
     }
-    if (c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0) {
+    if (c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0 || c.steer_rate_limit_radps > 0.0) {
+      // The turn-rate (steering for mpc) entry is refined by the derived class.
       const double a = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
-      const double w = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
-      problem_.increment_lower = Eigen::Vector2d(-a, -w);
-      problem_.increment_upper = Eigen::Vector2d(a, w);
+      problem_.increment_lower = Eigen::Vector2d(-a, -TurnIncrementBound());
+      problem_.increment_upper = Eigen::Vector2d(a, TurnIncrementBound());
     }
     options_.warm_start = true;
     options_.time_limit_s = c.wall_clock_budget ? c.time_budget_s : kInf;
   }
 
   const opt::QpProblem* last_qp() const override { return &qp_; }
+
+  /// The bound of max_turn_rate_rate on the second input's increment per step.
+  double TurnIncrementBound() const {
+    const ControllerConfig& c = config();
+    return c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
+  }
 
  protected:
   virtual void Formulate(const std::vector<ReferenceState>& ref, const Pose2& start,
@@ -111,6 +118,7 @@ class Agmpc final : public QpTracker {
     const Eigen::Matrix3d Q = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
     for (int i = 0; i < c.horizon; ++i) problem_.Q[i] = Q;
     problem_.Q.back() = c.q_terminal_scale * Q;
+    if (c.reference_input == "feasible") problem_.c.assign(c.horizon, Eigen::VectorXd::Zero(3));
     for (auto& B : problem_.B) {  // B_d = B_c dt
       B.setZero();
       B(0, 0) = c.dt_s;
@@ -141,9 +149,24 @@ class Agmpc final : public QpTracker {
         A(1, 2) = ref[k].v_mps * dt;
         A(0, 2) = -ref[k].vy_mps * dt;  // -ad of the twist (v, v_y, omega)
       }
-      problem_.offset[k] << ref[k].v_mps, ref[k].omega_radps;
+      // The cost's reference input (see ControllerConfig::reference_input): omega_r
+      // clamped to the feasible turn rate, the dynamics kept about the true reference
+      // by c_k = B_k (u_ref,c - u_ref).
+      const double w_ref = ref[k].omega_radps;
+      double w_cost = w_ref;
+      if (!problem_.c.empty()) {
+        const double lim = std::min(MaxOmega(), MaxYawRate(config().vehicle, ref[k].v_mps));
+        w_cost = std::clamp(w_ref, -lim, lim);
+        problem_.c[k] = problem_.B[k].col(1) * (w_cost - w_ref);
+      }
+      problem_.offset[k] << ref[k].v_mps, w_cost;
     }
     problem_.previous_input = previous;
+    if (config().steer_rate_limit_radps > 0.0) {
+      const double w = std::min(TurnIncrementBound(), SteerRateTurnIncrement(ref, previous));
+      problem_.increment_lower[1] = -w;
+      problem_.increment_upper[1] = w;
+    }
   }
   std::vector<Pose2> Poses(const std::vector<ReferenceState>& ref,
                            const Eigen::VectorXd& x) const override {
@@ -165,6 +188,11 @@ class LinearMpc final : public QpTracker {
     problem_.input_lower = Eigen::Vector2d(0.0, -c.vehicle.max_steer_rad);
     problem_.input_upper = Eigen::Vector2d(c.vehicle.max_speed_mps, c.vehicle.max_steer_rad);
     problem_.c.assign(c.horizon, Eigen::VectorXd::Zero(3));
+    if (c.steer_rate_limit_radps > 0.0) {  // |delta_k - delta_{k-1}| <= rate dt
+      const double d = std::min(TurnIncrementBound(), c.steer_rate_limit_radps * c.dt_s);
+      problem_.increment_lower[1] = -d;
+      problem_.increment_upper[1] = d;
+    }
   }
   std::string Name() const override { return "mpc"; }
 

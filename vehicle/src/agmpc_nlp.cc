@@ -10,7 +10,9 @@
 // (and the optional increment bounds). Derivatives: right-perturbation sensitivities
 //   S_{k+1} = Ad(Exp(tau_k))^-1 S_k + Jr(tau_k) dtau_k/dz,   de_k/dz = Jr^-1(e_k) S_k,
 // giving the exact gradient and the Gauss-Newton Hessian (the constraints are linear,
-// so the Lagrangian's Hessian is that of f). Warm start: the shifted previous plan.
+// so the Lagrangian's Hessian is that of f). Warm start: the shifted previous plan,
+// and with nlp_warm_start primal_dual its multipliers, shifted alike.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -45,7 +47,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     }
     // Rows: per step  omega - k v <= 0,  -omega - k v <= 0  and optionally the
     // increments  v_k - v_{k-1},  omega_k - omega_{k-1}  (v_{-1} = previous: constant).
-    const bool inc = c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0;
+    const bool inc =
+        c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0 || c.steer_rate_limit_radps > 0.0;
     const int rows_per = inc ? 4 : 2;
     nlp_.c_lower.setConstant(N * rows_per, -kInf);
     nlp_.c_upper.setZero(N * rows_per);
@@ -195,7 +198,21 @@ class AgmpcNlp final : public MpcTrackerBase {
     ref_T_.resize(N + 1);
     uref_.resize(N);
     for (int k = 0; k <= N; ++k) ref_T_[k] = opt::SE2(ref[k].x_m, ref[k].y_m, ref[k].yaw_rad);
-    for (int k = 0; k < N; ++k) uref_[k] = {ref[k].v_mps, ref[k].omega_radps};
+    for (int k = 0; k < N; ++k) {
+      uref_[k] = {ref[k].v_mps, ref[k].omega_radps};
+      if (c.reference_input == "feasible") {  // see ControllerConfig::reference_input
+        const double lim = std::min(MaxOmega(), MaxYawRate(c.vehicle, ref[k].v_mps));
+        uref_[k][1] = std::clamp(uref_[k][1], -lim, lim);
+      }
+    }
+    if (c.steer_rate_limit_radps > 0.0) {  // the turn-rate increment rows
+      const double dw0 = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
+      const double dw = std::min(dw0, SteerRateTurnIncrement(ref, previous));
+      for (int k = 0; k < N; ++k) {
+        nlp_.c_lower[rows_per_ * k + 3] = -dw;
+        nlp_.c_upper[rows_per_ * k + 3] = dw;
+      }
+    }
     Qn_ = c.q_terminal_scale * Q_;
     previous_ = previous;
     // Start: the previous plan shifted by one step, else the reference inputs; projected
@@ -209,6 +226,24 @@ class AgmpcNlp final : public MpcTrackerBase {
                                  u[0] * std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m);
       u[1] = std::clamp(u[1], -wk, wk);
       nlp_.x0.segment<2>(2 * k) = u;
+    }
+    // Dual warm start (config nlp_warm_start "primal_dual"): the previous solution's
+    // multipliers shifted by one step like its inputs, Ipopt's warm_start_init_point.
+    const bool dual = c.nlp_warm_start == "primal_dual" && static_cast<int>(warm_.size()) == N &&
+                      warm_lambda_.size() == nlp_.c_lower.size() && warm_bounds_.size() == 2 * N;
+    options_.warm_start = dual;
+    if (dual) {
+      const int r = rows_per_;
+      nlp_.lambda0.resize(warm_lambda_.size());
+      nlp_.bound_multipliers0.resize(2 * N);
+      for (int k = 0; k < N; ++k) {
+        const int from = std::min(k + 1, N - 1);
+        nlp_.lambda0.segment(r * k, r) = warm_lambda_.segment(r * from, r);
+        nlp_.bound_multipliers0.segment<2>(2 * k) = warm_bounds_.segment<2>(2 * from);
+      }
+    } else {
+      nlp_.lambda0.resize(0);
+      nlp_.bound_multipliers0.resize(0);
     }
     Solution s;
     const opt::Error e = solver_->Solve(nlp_, options_, &sol_);
@@ -237,11 +272,15 @@ class AgmpcNlp final : public MpcTrackerBase {
       s.predicted.push_back({T.x(), T.y(), yaw});
     }
     warm_ = s.plan;
+    warm_lambda_ = sol_.lambda;
+    warm_bounds_ = sol_.bound_multipliers;
     return s;
   }
   void ResetSolver() override {
     solver_->Reset();
     warm_.clear();
+    warm_lambda_.resize(0);
+    warm_bounds_.resize(0);
   }
 
  private:
@@ -258,6 +297,7 @@ class AgmpcNlp final : public MpcTrackerBase {
   std::vector<opt::SE2> ref_T_;
   std::vector<Eigen::Vector2d> uref_;
   std::vector<Eigen::Vector2d> warm_;
+  Eigen::VectorXd warm_lambda_, warm_bounds_;  ///< the last solution's multipliers
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -57,7 +58,7 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   int hint = 0;
   double sum_ct = 0, sum_pos = 0, sum_head = 0, sum_steer_rate = 0;
   double prev_steer = plant.state().steer_rad;
-  std::vector<double> solve_us;
+  std::vector<double> solve_us, iterations;
   const auto wall0 = std::chrono::steady_clock::now();
   m.completed = true;
   // Commands waiting for their latency (charge_compute_latency): (step, v, delta).
@@ -95,7 +96,10 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
         std::abs(c.steer_rad) > vehicle.max_steer_rad + 1e-9 || !std::isfinite(c.steer_rad)) {
       ++m.bound_violations;
     }
-    if (c.source == CommandSource::kOptimal) solve_us.push_back(c.solve_time_s * 1e6);
+    if (c.source == CommandSource::kOptimal) {
+      solve_us.push_back(c.solve_time_s * 1e6);
+      iterations.push_back(c.iterations);
+    }
     {
       ++counted;
       sum_ct += smp.crosstrack_m * smp.crosstrack_m;
@@ -156,6 +160,11 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   m.solve.median_us = Quantile(solve_us, 0.5);
   m.solve.p99_us = Quantile(solve_us, 0.99);
   m.solve.max_us = solve_us.empty() ? 0.0 : *std::max_element(solve_us.begin(), solve_us.end());
+  m.solve.median_iterations = Quantile(iterations, 0.5);
+  m.solve.mean_iterations =
+      iterations.empty()
+          ? 0.0
+          : std::accumulate(iterations.begin(), iterations.end(), 0.0) / iterations.size();
   m.duration_s = result.samples.empty() ? 0.0 : result.samples.back().t_s;
   m.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;

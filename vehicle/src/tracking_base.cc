@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,8 +45,15 @@ void ValidateControllerConfig(const ControllerConfig& c) {
   if (!(c.q_terminal_scale >= 0.0) || !std::isfinite(c.q_terminal_scale)) {
     fail("q_terminal_scale must be >= 0");
   }
-  if (!(c.max_accel_mps2 >= 0.0) || !(c.max_turn_rate_rate >= 0.0)) {
-    fail("max_accel_mps2 and max_turn_rate_rate must be >= 0");
+  if (!(c.max_accel_mps2 >= 0.0) || !(c.max_turn_rate_rate >= 0.0) ||
+      !(c.steer_rate_limit_radps >= 0.0)) {
+    fail("max_accel_mps2, max_turn_rate_rate and steer_rate_limit_radps must be >= 0");
+  }
+  if (c.reference_input != "raw" && c.reference_input != "feasible") {
+    fail("reference_input must be raw|feasible");
+  }
+  if (c.nlp_warm_start != "primal" && c.nlp_warm_start != "primal_dual") {
+    fail("nlp_warm_start must be primal|primal_dual");
   }
   if (!(c.time_budget_s > 0.0)) fail("time_budget_s must be > 0");
   if (!(c.delay_s >= 0.0) || !std::isfinite(c.delay_s)) fail("delay_s must be >= 0");
@@ -86,6 +94,9 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.q_terminal_scale = r.Number("q_terminal_scale", c.q_terminal_scale, 0.0, 1e6);
   c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
   c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
+  c.steer_rate_limit_radps = r.Number("steer_rate_limit_radps", c.steer_rate_limit_radps, 0.0, 1e3);
+  c.reference_input = r.String("reference_input", c.reference_input, {"raw", "feasible"});
+  c.nlp_warm_start = r.String("nlp_warm_start", c.nlp_warm_start, {"primal", "primal_dual"});
   c.solver = r.String("solver", c.solver);
   c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
   c.wall_clock_budget = r.Bool("wall_clock_budget", c.wall_clock_budget);
@@ -109,6 +120,8 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "]\nq_terminal_scale: " << c.q_terminal_scale << "\nr: [" << c.r[0] << ", " << c.r[1]
     << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
     << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
+    << "\nsteer_rate_limit_radps: " << c.steer_rate_limit_radps
+    << "\nreference_input: " << c.reference_input << "\nnlp_warm_start: " << c.nlp_warm_start
     << "\nsolver: " << c.solver << "\ntime_budget_s: " << c.time_budget_s
     << "\nwall_clock_budget: " << (c.wall_clock_budget ? "true" : "false")
     << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
@@ -134,6 +147,13 @@ MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config) : c_(config) {
 double MpcTrackerBase::MaxOmega() const {
   return c_.max_omega_radps > 0.0 ? c_.max_omega_radps
                                   : MaxYawRate(c_.vehicle, c_.vehicle.max_speed_mps);
+}
+
+double MpcTrackerBase::SteerRateTurnIncrement(const std::vector<ReferenceState>& ref,
+                                              const Eigen::Vector2d& previous) const {
+  if (!(c_.steer_rate_limit_radps > 0.0)) return std::numeric_limits<double>::infinity();
+  const double v = std::max({ref.empty() ? 0.0 : ref[0].v_mps, previous[0], 0.1});
+  return c_.steer_rate_limit_radps * c_.dt_s * v / c_.vehicle.wheelbase_m;
 }
 
 void MpcTrackerBase::Reset() {

@@ -39,6 +39,13 @@ class MpcTrackerBase : public TrackingController {
   const ControllerConfig& config() const { return c_; }
   /// |omega| bound used by every formulation.
   double MaxOmega() const;
+  /// The turn-rate increment per prediction step that the steering rate limit
+  /// (config steer_rate_limit_radps) allows: rate dt v / L at the larger of the
+  /// reference's first speed and the previous command's (at least 0.1 m/s, so that
+  /// a vehicle coming to a stop is not frozen at its last turn rate); +inf without
+  /// a limit.
+  double SteerRateTurnIncrement(const std::vector<ReferenceState>& ref,
+                                const Eigen::Vector2d& previous) const;
 
  private:
   Pose2 PredictOverDelay(const Pose2& pose, double t_s) const;

@@ -32,6 +32,10 @@ struct NlpProblem {
   Eigen::VectorXd x_lower, x_upper;  ///< n, may be -+inf
   Eigen::VectorXd c_lower, c_upper;  ///< m, may be -+inf
   Eigen::VectorXd x0;                ///< n, starting point (finite)
+  /// Optional starting multipliers for a warm start (NlpOptions::warm_start), as
+  /// NlpSolution::lambda (m) and bound_multipliers (n), e.g. a previous solution's
+  /// shifted along a receding horizon. Empty: the backend's last solution's, if any.
+  Eigen::VectorXd lambda0, bound_multipliers0;
 
   /// f(x). Required.
   std::function<bool(const ConstVectorRef& x, double* f)> objective;
@@ -64,7 +68,10 @@ struct NlpOptions {
   std::string algorithm = "slsqp";
   /// Seed of the backend's random choices (NLopt's global algorithms).
   unsigned seed = 42;
-  /// Reuse the previous solve's multipliers (Ipopt warm start) when sizes match.
+  /// Ipopt warm start (warm_start_init_point): start from x0 and the multipliers of
+  /// the problem (lambda0, bound_multipliers0) or else of the previous solve, when
+  /// the sizes match; with a small initial barrier parameter (mu_init 1e-6) and
+  /// bound pushes (1e-9), so that a start near the optimum is not pushed away from it.
   bool warm_start = false;
   std::vector<BackendOption> backend_options;
 };

@@ -10,7 +10,8 @@
 //   rmse_position_m     distance to the time-indexed reference point;
 //   rmse_heading_rad    heading error to the path heading at the nearest point;
 //   max_crosstrack_m, steer_rate_rms_rad_s (of the commanded steering),
-//   solve_us            median / p99 / max of the solver time per tick;
+//   solve_us            median / p99 / max of the solver time per tick (and the
+//                       median and mean solver iterations);
 //   completed           the robot reached the end of the path (within
 //                       `finish_tolerance_m` of its arc length, by the reference's end
 //                       time plus `extra_time_s`) without diverging (cross-track
@@ -59,6 +60,7 @@ struct LoopSample {
 
 struct SolveTimeStats {
   double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
+  double median_iterations = 0.0, mean_iterations = 0.0;  ///< the solver's, per solve
 };
 
 struct LoopMetrics {

@@ -65,6 +65,25 @@ struct ControllerConfig {
   /// |domega/dt| (agmpc) or |ddelta/dt| (mpc) <= max_turn_rate_rate (0: none).
   double max_accel_mps2 = 0.0;
   double max_turn_rate_rate = 0.0;
+  /// Beyond the paper: the steering actuator's rate limit (rad/s) known to the
+  /// controller (0: none). mpc bounds its steering increments, |delta_k - delta_{k-1}|
+  /// <= rate dt; agmpc and agmpc_nlp the turn-rate increments it allows at the
+  /// reference speed, |omega_k - omega_{k-1}| <= rate dt v_ref / L (d omega / d delta =
+  /// v / (L cos^2 delta) >= v / L, so the bound is on the safe side). Combined with
+  /// max_turn_rate_rate (the tighter wins).
+  double steer_rate_limit_radps = 0.0;
+  /// Beyond the paper: "feasible" bounds the reference input of the cost (u_ref of
+  /// R ||u - u_ref||^2) to what the vehicle can do, as the mpc baseline's reference
+  /// steering atan(omega_r L / v_r) is bounded by the steering bound: agmpc and
+  /// agmpc_nlp then clamp omega_r to |omega| <= min(omega_max, v_r tan(delta_max) / L)
+  /// in the cost (agmpc keeps the error dynamics about the true reference through the
+  /// affine term B_k (u_ref,clamped - u_ref)). At a sharp corner the sampled omega_r
+  /// is many times what can be steered. "raw" (the paper): the reference's own input.
+  std::string reference_input = "raw";
+  /// agmpc_nlp's warm start: "primal" (the shifted previous plan as the starting
+  /// point) or "primal_dual" (also its constraint and bound multipliers, shifted
+  /// alike, with Ipopt's warm_start_init_point and a small initial barrier).
+  std::string nlp_warm_start = "primal_dual";
   /// QP backend (mpc, agmpc: active_set | ipopt | a registered one) or NLP backend
   /// (agmpc_nlp: ipopt | nlopt).
   std::string solver = "active_set";
@@ -100,6 +119,7 @@ struct ControllerConfig {
 
 /// Reads a controller YAML (keys as the fields above: controller, horizon, dt_s,
 /// q [3], q_terminal_scale, r [2], r_delta [2], max_accel_mps2, max_turn_rate_rate,
+/// steer_rate_limit_radps, reference_input, nlp_warm_start,
 /// solver, time_budget_s, delay_compensation, delay_s, indexing, stop_decel_mps2,
 /// max_omega_radps). Keys not given keep the values of `base`. Throws
 /// std::runtime_error naming file, line and key for unknown keys or bad values.
