@@ -108,6 +108,9 @@ Error Validate(const LtvMpcProblem& p, MpcVariables variables) {
       return e;
     }
   }
+  if (!(p.first_increment_scale >= 0.0) || !std::isfinite(p.first_increment_scale)) {
+    return Fail(ErrorCode::kNonFinite, "first_increment_scale must be finite and >= 0");
+  }
   if (p.increment_lower.size() > 0 || p.increment_upper.size() > 0) {
     if (Error e = CheckBounds(p.increment_lower, p.increment_upper, "increment_lower",
                               "increment_upper", nu);
@@ -218,8 +221,9 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
                                            : Eigen::VectorXd(OffsetAt(p, k) - OffsetAt(p, k - 1));
         qp->A.block(row + r, k * nu, nu, nu).setIdentity();
         if (k > 0) qp->A.block(row + r, (k - 1) * nu, nu, nu) = -Eigen::MatrixXd::Identity(nu, nu);
-        qp->lower_a.segment(row + r, nu) = p.increment_lower - e_k;
-        qp->upper_a.segment(row + r, nu) = p.increment_upper - e_k;
+        const double scale = k == 0 ? p.first_increment_scale : 1.0;
+        qp->lower_a.segment(row + r, nu) = scale * p.increment_lower - e_k;
+        qp->upper_a.segment(row + r, nu) = scale * p.increment_upper - e_k;
       }
     }
     return Error::Ok();
@@ -243,8 +247,9 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
     qp->lower_x.resize(n);
     qp->upper_x.resize(n);
     for (int k = 0; k < N; ++k) {
-      qp->lower_x.segment(k * nu, nu) = p.increment_lower;
-      qp->upper_x.segment(k * nu, nu) = p.increment_upper;
+      const double scale = k == 0 ? p.first_increment_scale : 1.0;
+      qp->lower_x.segment(k * nu, nu) = scale * p.increment_lower;
+      qp->upper_x.segment(k * nu, nu) = scale * p.increment_upper;
     }
   } else {
     qp->lower_x.resize(0);

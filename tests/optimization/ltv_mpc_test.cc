@@ -81,22 +81,29 @@ TEST(LtvMpc, CondensedObjectiveEqualsTheSimulatedCost) {
   }
 }
 
+// Solves p in both variable forms: the actual inputs into w[0] (kInputs) and w[1]
+// (kIncrements), the active constraints of each into active[].
+void SolveBothForms(const LtvMpcProblem& p, Eigen::VectorXd w[2], int active[2]) {
+  for (int i = 0; i < 2; ++i) {
+    const MpcVariables v = i == 0 ? MpcVariables::kInputs : MpcVariables::kIncrements;
+    QpProblem qp;
+    ASSERT_TRUE(Condense(p, v, &qp).ok());
+    ActiveSetQpSolver solver;
+    QpSolution sol;
+    ASSERT_TRUE(solver.Solve(qp, {}, &sol).ok());
+    ASSERT_EQ(sol.summary.status, SolveStatus::kSolved) << sol.summary.BriefReport();
+    w[i] = ActualInputs(p, v, sol.z);
+    active[i] = sol.summary.active_constraints;
+  }
+}
+
 TEST(LtvMpc, InputAndIncrementFormsHaveTheSameOptimum) {
   for (uint64_t seed = 11; seed <= 20; ++seed) {
     const LtvMpcProblem p = RandomProblem(seed, 12);
     Eigen::VectorXd w[2];
     int active[2] = {0, 0};
-    for (int i = 0; i < 2; ++i) {
-      const MpcVariables v = i == 0 ? MpcVariables::kInputs : MpcVariables::kIncrements;
-      QpProblem qp;
-      ASSERT_TRUE(Condense(p, v, &qp).ok());
-      ActiveSetQpSolver solver;
-      QpSolution sol;
-      ASSERT_TRUE(solver.Solve(qp, {}, &sol).ok());
-      ASSERT_EQ(sol.summary.status, SolveStatus::kSolved) << sol.summary.BriefReport();
-      w[i] = ActualInputs(p, v, sol.z);
-      active[i] = sol.summary.active_constraints;
-    }
+    SolveBothForms(p, w, active);
+    if (HasFatalFailure()) return;
     EXPECT_LT((w[0] - w[1]).lpNorm<Eigen::Infinity>(), 1e-7) << "seed " << seed;
     EXPECT_GT(active[0], 0) << "the bounds should bind on these problems";
     // The actual inputs respect the bounds and the coupling rows.
@@ -110,6 +117,30 @@ TEST(LtvMpc, InputAndIncrementFormsHaveTheSameOptimum) {
       EXPECT_LE((wk - prev).lpNorm<Eigen::Infinity>(), 0.15 + 1e-9);
     }
   }
+}
+
+TEST(LtvMpc, FirstIncrementScaleBoundsOnlyTheFirstStep) {
+  // first_increment_scale 0.25: |w_0 - w_{-1}| <= 0.25 * 0.15, the later increments
+  // keep 0.15; both forms agree, and the scaled bound is active on some problem.
+  bool binds = false;
+  for (uint64_t seed = 11; seed <= 20; ++seed) {
+    LtvMpcProblem p = RandomProblem(seed, 12);
+    p.first_increment_scale = 0.25;
+    Eigen::VectorXd w[2];
+    int active[2] = {0, 0};
+    SolveBothForms(p, w, active);
+    if (HasFatalFailure()) return;
+    EXPECT_LT((w[0] - w[1]).lpNorm<Eigen::Infinity>(), 1e-7) << "seed " << seed;
+    const double first = (w[0].head<2>() - p.previous_input).lpNorm<Eigen::Infinity>();
+    EXPECT_LE(first, 0.25 * 0.15 + 1e-9) << "seed " << seed;
+    binds = binds || first > 0.25 * 0.15 - 1e-9;
+  }
+  EXPECT_TRUE(binds);
+  LtvMpcProblem bad = RandomProblem(3);
+  bad.first_increment_scale = -1.0;
+  QpProblem qp;
+  EXPECT_NE(Condense(bad, MpcVariables::kInputs, &qp).message.find("first_increment_scale"),
+            std::string::npos);
 }
 
 TEST(LtvMpc, AnUnreachablePreviousInputIsInfeasible) {

@@ -359,27 +359,28 @@ TEST(Tracking, RunsAreDeterministicForASeed) {
 TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
   // The plant's steering rate limit known to the controller: mpc bounds its steering
   // increments by rate dt, agmpc and agmpc_nlp their turn-rate increments by
-  // rate dt v_ref / L; the commands of consecutive ticks obey the bound, and the
-  // square's corners (which need full lock) make it active.
+  // rate dt v_ref / L, the first one (from the last command) by rate T v_ref / L with
+  // T the control period: the commands of consecutive ticks obey the rate, and the
+  // square's corners (which need full lock) make the bound active.
   const double rate = 1.0;
   ControllerConfig c = Config(GetParam());
   c.steer_rate_limit_radps = rate;
   c.horizon = 12;  // shorter solves (the NLP's), the same bound
   auto ctrl = CreateController(c);
   const ReferenceTrajectory ref = MakeSquare(1.0, kDt, 4.0);
-  const LoopResult r = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{});
+  const ClosedLoopOptions o;
+  const LoopResult r = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{}, o);
   ASSERT_GT(r.samples.size(), 10u);
   EXPECT_EQ(r.metrics.fallbacks, 0);
-  const double L = AckermannParams{}.wheelbase_m;
+  const double L = AckermannParams{}.wheelbase_m, T = 1.0 / o.control_rate_hz;
   double largest = 0.0;  // the largest increment relative to its bound
   for (size_t i = 1; i < r.samples.size(); ++i) {
     const TrackingCommand &a = r.samples[i - 1].command, &b = r.samples[i].command;
     if (GetParam() == "mpc") {
-      largest = std::max(largest, std::abs(b.steer_rad - a.steer_rad) / (rate * c.dt_s));
+      largest = std::max(largest, std::abs(b.steer_rad - a.steer_rad) / (rate * T));
     } else {
       const double v = std::max({r.samples[i].reference.v_mps, a.v_mps, 0.1});
-      largest =
-          std::max(largest, std::abs(b.omega_radps - a.omega_radps) / (rate * c.dt_s * v / L));
+      largest = std::max(largest, std::abs(b.omega_radps - a.omega_radps) / (rate * T * v / L));
     }
   }
   EXPECT_LE(largest, 1.0 + 1e-6) << GetParam();

@@ -65,6 +65,7 @@ class QpTracker : public MpcTrackerBase {
                  const Eigen::Vector2d& previous, double previous_steer) override {
     Solution s;
     Formulate(ref, start, previous, previous_steer);
+    problem_.first_increment_scale = FirstStepFraction();
     const opt::Error e = opt::Condense(problem_, opt::MpcVariables::kInputs, &qp_);
     if (!e.ok()) {
       s.status = opt::SolveStatus::kEvaluationError;

@@ -205,12 +205,14 @@ class AgmpcNlp final : public MpcTrackerBase {
         uref_[k][1] = std::clamp(uref_[k][1], -lim, lim);
       }
     }
-    if (c.steer_rate_limit_radps > 0.0) {  // the turn-rate increment rows
+    if (rows_per_ == 4) {  // the increment rows; the first one from the previous command
+      const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
       const double dw0 = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
       const double dw = std::min(dw0, SteerRateTurnIncrement(ref, previous));
       for (int k = 0; k < N; ++k) {
-        nlp_.c_lower[rows_per_ * k + 3] = -dw;
-        nlp_.c_upper[rows_per_ * k + 3] = dw;
+        const double scale = k == 0 ? FirstStepFraction() : 1.0;
+        nlp_.c_lower.segment<2>(rows_per_ * k + 2) << -scale * da, -scale * dw;
+        nlp_.c_upper.segment<2>(rows_per_ * k + 2) << scale * da, scale * dw;
       }
     }
     Qn_ = c.q_terminal_scale * Q_;

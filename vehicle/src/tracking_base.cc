@@ -161,6 +161,7 @@ void MpcTrackerBase::Reset() {
   plan_time_s_ = 0.0;
   last_ = Eigen::Vector2d::Zero();
   last_steer_ = 0.0;
+  last_time_s_ = std::numeric_limits<double>::quiet_NaN();
   history_.clear();
   segment_ = -1;
   predicted_.clear();
@@ -238,6 +239,9 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
       }
       ref_[N].omega_radps = ref_[N - 1 < 0 ? 0 : N - 1].omega_radps;
     }
+    first_step_fraction_ = std::isfinite(last_time_s_) && in.t_s > last_time_s_
+                               ? std::min(1.0, (in.t_s - last_time_s_) / c_.dt_s)
+                               : 1.0;
     sol = Solve(ref_, start, last_, last_steer_);
     if (sol.status == opt::SolveStatus::kSolved) {
       bool ok = static_cast<int>(sol.plan.size()) == N;
@@ -286,6 +290,7 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   cmd.omega_radps = YawRateFromSteering(c_.vehicle, cmd.v_mps, cmd.steer_rad);
   last_ = {cmd.v_mps, cmd.omega_radps};
   last_steer_ = cmd.steer_rad;
+  if (finite) last_time_s_ = in.t_s;
   if (c_.delay_compensation && c_.delay_s > 0.0 && finite) {
     history_.push_back({in.t_s, cmd.v_mps, cmd.steer_rad});
     while (!history_.empty() && history_.front().t_s < in.t_s - c_.delay_s - 2.0 * c_.dt_s) {

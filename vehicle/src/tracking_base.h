@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ class MpcTrackerBase : public TrackingController {
   /// a limit.
   double SteerRateTurnIncrement(const std::vector<ReferenceState>& ref,
                                 const Eigen::Vector2d& previous) const;
+  /// The time since the previous command over dt, in (0, 1] (1 before the first):
+  /// the increment bounds, rates per prediction step, scale the first step's (from
+  /// the previous command) by it, so that a rate also holds between control ticks.
+  double FirstStepFraction() const { return first_step_fraction_; }
 
  private:
   Pose2 PredictOverDelay(const Pose2& pose, double t_s) const;
@@ -55,6 +60,8 @@ class MpcTrackerBase : public TrackingController {
   double plan_time_s_ = 0.0;        ///< when plan_ was solved (its step 0)
   Eigen::Vector2d last_{0.0, 0.0};  ///< last command (v, omega)
   double last_steer_ = 0.0;
+  double last_time_s_ = std::numeric_limits<double>::quiet_NaN();  ///< of the last command
+  double first_step_fraction_ = 1.0;
   struct Sent {
     double t_s, v_mps, steer_rad;
   };

@@ -10,7 +10,8 @@
 //     + sum_{k=0..N-1} (w_k - w_{k-1})' R_delta (w_k - w_{k-1}),   w_{-1} = previous input
 // subject to  input_lower <= w_k <= input_upper  and
 //             input_rows_lower <= G w_k <= input_rows_upper     (every k)
-//             increment_lower <= w_k - w_{k-1} <= increment_upper (every k; optional,
+//             increment_lower <= w_k - w_{k-1} <= increment_upper (every k, k = 0 scaled
+//             by first_increment_scale; optional,
 //             e.g. an acceleration limit: with w_{-1} outside what one step can
 //             leave, the problem is infeasible).
 // The R_delta term is the input-increment augmentation of the paper (its Eqs. for the
@@ -55,6 +56,10 @@ struct LtvMpcProblem {
   Eigen::VectorXd input_rows_upper;     ///< r
   Eigen::VectorXd increment_lower;      ///< nu, may be -inf; empty: none
   Eigen::VectorXd increment_upper;      ///< nu, may be +inf; empty: none
+  /// The first increment w_0 - w_{-1} is bounded by first_increment_scale times the
+  /// increment bounds: a receding-horizon controller called every T < dt scales a
+  /// rate bound given per step dt by T / dt (w_{-1} was sent T ago).
+  double first_increment_scale = 1.0;
 
   int horizon() const { return static_cast<int>(A.size()); }
   int num_states() const { return static_cast<int>(x0.size()); }

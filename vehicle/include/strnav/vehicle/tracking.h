@@ -62,7 +62,10 @@ struct ControllerConfig {
   /// Input-increment weights on (v, omega) for agmpc, (v, delta) for mpc.
   std::array<double, 2> r_delta = {0.5, 0.05};
   /// Optional increment bounds per step, as rates: |dv/dt| <= max_accel_mps2 and
-  /// |domega/dt| (agmpc) or |ddelta/dt| (mpc) <= max_turn_rate_rate (0: none).
+  /// |domega/dt| (agmpc) or |ddelta/dt| (mpc) <= max_turn_rate_rate (0: none). The
+  /// first step's increment, from the command of the previous control tick, is bounded
+  /// by the rate times the time since that tick (when shorter than dt_s), so the rates
+  /// hold between consecutive commands too.
   double max_accel_mps2 = 0.0;
   double max_turn_rate_rate = 0.0;
   /// Beyond the paper: the steering actuator's rate limit (rad/s) known to the
