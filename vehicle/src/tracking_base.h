@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,17 @@ class MpcTrackerBase : public TrackingController {
   const ControllerConfig& config() const { return c_; }
   /// |omega| bound used by every formulation.
   double MaxOmega() const;
+  /// The turn-rate increment per prediction step that the steering rate limit
+  /// (config steer_rate_limit_radps) allows: rate dt v / L at the larger of the
+  /// reference's first speed and the previous command's (at least 0.1 m/s, so that
+  /// a vehicle coming to a stop is not frozen at its last turn rate); +inf without
+  /// a limit.
+  double SteerRateTurnIncrement(const std::vector<ReferenceState>& ref,
+                                const Eigen::Vector2d& previous) const;
+  /// The time since the previous command over dt, in (0, 1] (1 before the first):
+  /// the increment bounds, rates per prediction step, scale the first step's (from
+  /// the previous command) by it, so that a rate also holds between control ticks.
+  double FirstStepFraction() const { return first_step_fraction_; }
 
  private:
   Pose2 PredictOverDelay(const Pose2& pose, double t_s) const;
@@ -48,6 +60,8 @@ class MpcTrackerBase : public TrackingController {
   double plan_time_s_ = 0.0;        ///< when plan_ was solved (its step 0)
   Eigen::Vector2d last_{0.0, 0.0};  ///< last command (v, omega)
   double last_steer_ = 0.0;
+  double last_time_s_ = std::numeric_limits<double>::quiet_NaN();  ///< of the last command
+  double first_step_fraction_ = 1.0;
   struct Sent {
     double t_s, v_mps, steer_rad;
   };
