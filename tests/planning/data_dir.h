@@ -12,10 +12,12 @@ inline std::filesystem::path DataDir() {
   return d ? std::filesystem::path(d) : std::filesystem::path("../shared/data");
 }
 
-// Path of a data file, or empty if it is missing (the caller skips, naming it).
+// Absolute path of a data file, or empty if it is missing (the caller skips, naming it).
+// Absolute, so that a test may write it into files elsewhere (e.g. a YAML in /tmp) even
+// when run by hand from the source folder with the relative default.
 inline std::string DataFile(const std::string& relative) {
   const auto p = DataDir() / relative;
-  return std::filesystem::exists(p) ? p.string() : std::string();
+  return std::filesystem::exists(p) ? std::filesystem::absolute(p).string() : std::string();
 }
 
 }  // namespace strnav::testing
