@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <set>
 #include <string>
+#include <utility>
 
+#include "strnav/estimation/cloud_to_grid.h"
 #include "strnav/vehicle/bag_recorder.h"
 #include "strnav/vehicle/scenario.h"
 #include "test_files.h"
@@ -77,6 +81,109 @@ TEST(Lio, TracksTheOutdoorDriveAndBeatsLidarOnly) {
   const LioMetrics ml = EvaluateLio(lo.trajectory, s.ground_truth);
   EXPECT_LT(ml.ate_rmse_m, 0.5);  // it tracks, less well
   EXPECT_EQ(lo.gravity_w, Eigen::Vector3d::Zero());
+}
+
+TEST(Lio, GridFromTheMapMatchesTheObservableFootprints) {
+  // The LIO map of 12 s of the outdoor drive (11 s east, 20.9 m) -> the Eq. 16 grid (the
+  // path of `strnav map from-cloud`), against the scene's true footprints where they are
+  // observable. The map holds only the faces of the solids the LiDAR saw, not their
+  // interiors, so the reference is: the cells holding a hit of a dense ray cast
+  // (Scene::Cast; the static solids, not the ground) from the true LiDAR poses (ground
+  // truth at 10 Hz), at the LiDAR's ring elevations, every 0.1 deg of azimuth (4x its
+  // columns), whose hit height is inside the Eq. 16 band. Both sides are restricted to
+  // within kNear of the true path: farther, the LiDAR's columns (0.4 deg: 0.21 m apart at
+  // 30 m, more on a face seen at a grazing angle) sample a face more sparsely than the
+  // cell, and the map leaves holes the dense cast does not. The cell is the map's voxel
+  // (map_voxel_m = 0.3 m: one map point per voxel; a finer grid has holes between the
+  // points of a face). z_min 0.3 m rather than the default 0.1 m: a 0.15 deg tilt of the
+  // map puts the ground 45 m away 0.12 m up.
+  constexpr double kNear = 30.0;
+  vehicle::Scenario sc = vehicle::LoadScenario(Scenario("lio_outdoor"));
+  const LioSequence& s = Recorded("lio_outdoor", 12.0);
+  LioOptions o;
+  const LioResult r = RunLio(s, o);
+  ASSERT_FALSE(r.trajectory.empty());
+  ASSERT_FALSE(s.ground_truth.empty());
+  const auto iso = [](const StampedPose& p) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = p.orientation.toRotationMatrix();
+    t.translation() = p.position;
+    return t;
+  };
+  std::vector<StampedPose> path;  // the ground truth at 10 Hz
+  for (size_t k = 0; k < s.ground_truth.size(); k += 10) path.push_back(s.ground_truth[k]);
+  const auto near_path = [&](const Eigen::Vector3d& q) {
+    for (const StampedPose& g : path) {
+      if ((q - g.position).head<2>().norm() < kNear) return true;
+    }
+    return false;
+  };
+
+  // The map is in W (the IMU frame at the start, z up): into the world through the first
+  // pose, T_world_W = T_world_base(t0) T_W_base(t0)^-1 (the true pose at the first scan).
+  const StampedPose& e0 = r.trajectory.front();
+  const StampedPose* g0 = &s.ground_truth.front();
+  for (const StampedPose& g : s.ground_truth) {
+    if (std::abs(g.t_s - e0.t_s) < std::abs(g0->t_s - e0.t_s)) g0 = &g;
+  }
+  ASSERT_LT(std::abs(g0->t_s - e0.t_s), 0.02);
+  const Eigen::Isometry3d T_world_W = iso(*g0) * iso(e0).inverse();
+  // W's origin is the IMU at the start: (0.2, 0, 0.3) in base_link, the base at the origin.
+  EXPECT_LT((T_world_W.translation() - Eigen::Vector3d(0.2, 0, 0.3)).norm(), 0.02);
+  std::vector<Eigen::Vector3d> map_world;
+  for (const Eigen::Vector3d& p : r.map) {
+    const Eigen::Vector3d q = T_world_W * p;
+    if (near_path(q)) map_world.push_back(q);
+  }
+  CloudToGridOptions go;
+  go.resolution_m = o.map_voxel_m;
+  go.z_min_m = 0.3;
+  const planning::OccupancyGrid grid = CloudToOccupancyGrid(map_world, go);
+
+  const vehicle::LidarParams& lidar = sc.sim.sensors.lidar_3d;
+  ASSERT_TRUE(lidar.enabled);
+  ASSERT_GT(lidar.rings, 1);
+  std::set<std::pair<int, int>> truth;     // (col, row) of the grid
+  std::set<std::pair<int, int>> off_grid;  // cells outside it (misses), by world index
+  constexpr int kAzimuths = 3600;
+  for (const StampedPose& g : path) {
+    const Eigen::Vector3d origin = (iso(g) * lidar.mount.T_base_sensor()).translation();
+    for (int ring = 0; ring < lidar.rings; ++ring) {
+      const double el =
+          lidar.min_elevation_rad +
+          (lidar.max_elevation_rad - lidar.min_elevation_rad) * ring / (lidar.rings - 1);
+      for (int a = 0; a < kAzimuths; ++a) {
+        const double az = 2.0 * M_PI * a / kAzimuths;
+        const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                std::sin(el));
+        const vehicle::RayHit h = sc.scene.Cast(origin, d, lidar.max_range_m, g.t_s);
+        if (h.kind != vehicle::HitKind::kObject || h.range_m < lidar.min_range_m) continue;
+        const Eigen::Vector3d p = origin + h.range_m * d;
+        if (p.z() < go.z_min_m || p.z() > go.z_max_m || !near_path(p)) continue;
+        if (const auto c = grid.WorldToCell(p.x(), p.y())) {
+          truth.insert({c->col, c->row});
+        } else {
+          off_grid.insert({static_cast<int>(std::floor(p.x() / go.resolution_m)),
+                           static_cast<int>(std::floor(p.y() / go.resolution_m))});
+        }
+      }
+    }
+  }
+  ASSERT_GT(truth.size(), 300u);
+
+  size_t occupied = 0, both = 0;
+  for (int row = 0; row < grid.height(); ++row) {
+    for (int col = 0; col < grid.width(); ++col) {
+      if (grid.at({col, row}) != planning::Cell::kOccupied) continue;
+      ++occupied;
+      both += truth.count({col, row});
+    }
+  }
+  const size_t observable = truth.size() + off_grid.size();
+  const double iou = static_cast<double>(both) / static_cast<double>(occupied + observable - both);
+  std::printf("grid from the LIO map: %zu occupied cells, %zu observable, %zu both: IoU %.3f\n",
+              occupied, observable, both, iou);
+  EXPECT_GE(iou, 0.9);
 }
 
 TEST(Lio, IsDeterministic) {
