@@ -230,6 +230,28 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
       }
     }
   }
+  if (b5.is_object() && b5.contains("lio") && b5["lio"].is_object()) {
+    // `bench estimation`'s lio key: LIO and LiDAR-only on the simulated sequences.
+    md << "\nLIO on the simulated sequences (goal: drift <= 0.5 % of distance, >= 5x realtime "
+          "on the wall clock; realtime excludes reading the bag):\n\n"
+          "| sequence | LIO ATE (m) | LIO drift (%) | LIO realtime wall / CPU | LiDAR-only ATE "
+          "(m) | drift (%) | realtime wall / CPU |\n|---|---|---|---|---|---|---|\n";
+    const auto cells = [&](const json& r) {
+      const auto x = [&](const char* key) {
+        const double v = Num(r, key);
+        return std::isfinite(v) ? F(v, 1) + "x" : "-";
+      };
+      md << " | " << F(Num(r, "/ate_rmse_m"), 4) << " | " << F(Num(r, "/drift_percent"), 3) << " | "
+         << x("/realtime_factor") << " / " << x("/cpu_realtime_factor");
+    };
+    for (const json& r : b5["lio"].value("sequences", json::array())) {
+      if (!r.is_object()) continue;
+      md << "| " << r.value("name", std::string("?"));
+      cells(r);
+      cells(r.value("lidar_only", json::object()));
+      md << " |\n";
+    }
+  }
   // B7
   const json b7 = Load(dir / "b7.json");
   md << "\n## B7 navigation (random missions; goal >= 98 % success, no collisions, >= 10x "
