@@ -16,6 +16,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "parallel_for.h"
 #include "strnav/optimization/lie_manifolds.h"
 #include "text_lines.h"
 
@@ -24,26 +25,6 @@ namespace {
 
 constexpr int kLeafSize = 8;
 constexpr double kPi = 3.14159265358979323846;
-
-// f(i) for i in [0, n) on `threads` threads, each on one contiguous range, so the
-// result does not depend on the thread count when f(i) writes only slot i.
-template <typename F>
-void ParallelFor(size_t n, int threads, F&& f) {
-  const size_t t = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(threads), n / 256));
-  if (t <= 1) {
-    for (size_t i = 0; i < n; ++i) f(i);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const size_t chunk = (n + t - 1) / t;
-  for (size_t k = 0; k < t; ++k) {
-    const size_t b = k * chunk, e = std::min(n, b + chunk);
-    pool.emplace_back([b, e, &f] {
-      for (size_t i = b; i < e; ++i) f(i);
-    });
-  }
-  for (auto& th : pool) th.join();
-}
 
 void CheckFinite(const std::vector<Eigen::Vector3d>& points, const char* what) {
   for (size_t i = 0; i < points.size(); ++i) {
@@ -296,7 +277,7 @@ RegistrationCloud::RegistrationCloud(std::vector<Eigen::Vector3d> points, int nu
   normals_.assign(n, Eigen::Vector3d::Zero());
   covariances_.assign(n, Eigen::Matrix3d::Identity());
   const std::vector<Eigen::Vector3d>& pts = tree_.points();
-  ParallelFor(n, num_threads, [&](size_t i) {
+  ParallelFor(n, num_threads, [&](size_t i, int) {
     thread_local std::vector<int> idx;
     thread_local std::vector<double> d2;
     tree_.KNearest(pts[i], num_neighbors, &idx, &d2);
@@ -377,7 +358,7 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   std::vector<double> match_d2(n, 0.0);
   // The gated nearest neighbours of the transformed source points (parallel, per slot).
   auto associate = [&](const opt::SE3& T, double gate) {
-    ParallelFor(n, o.num_threads, [&](size_t i) {
+    ParallelFor(n, o.num_threads, [&](size_t i, int) {
       double d2 = 0.0;
       const int j = target.tree().Nearest(T * src[i], gate, &d2, match[i]);
       match[i] = (j >= 0 && !target.normals()[j].isZero()) ? j : -1;

@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "parallel_for.h"
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
 #include "strnav/optimization/lie_manifolds.h"
@@ -253,6 +254,7 @@ void ValidateLioOptions(const LioOptions& o) {
           o.min_plane_width_m, "must be finite and >= 0");
   Require(o.max_iterations >= 1, "max_iterations", o.max_iterations, "must be >= 1");
   Require(o.ceres_iterations >= 1, "ceres_iterations", o.ceres_iterations, "must be >= 1");
+  Require(o.num_threads >= 1, "num_threads", o.num_threads, "must be >= 1");
   positive("loss_scale_m", o.loss_scale_m);
   positive("point_sigma_m", o.point_sigma_m);
   positive("convergence_m", o.convergence_m);
@@ -478,14 +480,15 @@ class LioRunner {
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
 
-    std::vector<int> idx;
-    std::vector<double> d2;
+    std::vector<std::vector<int>> idx(static_cast<size_t>(o_.num_threads));
+    std::vector<std::vector<double>> d2(idx.size());
     int active = 0;
     for (int it = 0; it < o_.max_iterations; ++it) {
       const SE3 T = opt::SE3ParametersToPose(pose_j);
-      for (size_t k = 0; k < source.size(); ++k) {
-        matches[k].active = FitPlane(*tree_, T * source[k], o_, &idx, &d2, &matches[k]);
-      }
+      ParallelFor(source.size(), o_.num_threads, [&](size_t k, int th) {
+        const auto t = static_cast<size_t>(th);
+        matches[k].active = FitPlane(*tree_, T * source[k], o_, &idx[t], &d2[t], &matches[k]);
+      });
       active = 0;
       for (const PlaneMatch& m : matches) active += m.active;
       *iters = it + 1;

@@ -187,8 +187,11 @@ TEST(Lio, GridFromTheMapMatchesTheObservableFootprints) {
 }
 
 TEST(Lio, IsDeterministic) {
+  // The same on one run and the next, on one thread and two.
   const LioSequence& s = Recorded("lio_outdoor", 3.0);
-  const LioResult a = RunLio(s, LioOptions{}), b = RunLio(s, LioOptions{});
+  LioOptions two;
+  two.num_threads = 2;
+  const LioResult a = RunLio(s, LioOptions{}), b = RunLio(s, two);
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
   for (size_t k = 0; k < a.trajectory.size(); ++k) {
     EXPECT_EQ(a.trajectory[k].position, b.trajectory[k].position);
@@ -243,18 +246,20 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   const LioOptions o = LoadLioOptions(
       WriteBytes("lio_ok.yaml",
                  "scan_voxel_m: 0.4\nloss: huber\nimu_noise: {accel_random_walk: 1e-3}\n"
-                 "lidar_only: true\nmax_iterations: 7\n"));
+                 "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"));
   EXPECT_EQ(o.scan_voxel_m, 0.4);
   EXPECT_EQ(o.loss, RobustLoss::kHuber);
   EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
   EXPECT_TRUE(o.lidar_only);
   EXPECT_EQ(o.max_iterations, 7);
+  EXPECT_EQ(o.num_threads, 2);
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };
   EXPECT_NE(error("scan_voxel: 0.4\n").find("key 'scan_voxel': unknown"), std::string::npos);
   EXPECT_NE(error("loss: l2\n").find("'l2' is not one of"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: -1\n").find("scan_voxel_m"), std::string::npos);
+  EXPECT_NE(error("num_threads: 0\n").find("num_threads"), std::string::npos);
   EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);
   EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: [1\n").find("lio_bad.yaml:"), std::string::npos);

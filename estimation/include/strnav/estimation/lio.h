@@ -95,6 +95,9 @@ struct LioOptions {
   double convergence_m = 1e-3;
   double convergence_rad = 1e-4;
   int min_correspondences = 30;  ///< fewer: the scan keeps its prediction
+  /// Threads of the plane fits (step 4) on fixed index ranges: the result does not depend
+  /// on it. 1 by default: 2 measured no faster on the shared 2-core machine (README).
+  int num_threads = 1;
   // IMU.
   ImuNoise imu_noise;
   double gravity_mps2 = 9.80665;
