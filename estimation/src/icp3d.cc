@@ -18,6 +18,7 @@
 #include "parallel_for.h"
 #include "strnav/optimization/lie_manifolds.h"
 #include "text_lines.h"
+#include "voxel_key.h"
 
 namespace strnav::estimation {
 namespace {
@@ -155,21 +156,13 @@ std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>&
                                 " must be finite and > 0");
   }
   CheckFinite(points, "VoxelDownsample");
-  // Voxel key: 21 bits per axis (+-1e6 voxels), packed into 64 bits.
-  auto key_of = [voxel_m](const Eigen::Vector3d& p) {
-    uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      const auto c = static_cast<int64_t>(std::floor(p[a] / voxel_m));
-      key = (key << 21) | (static_cast<uint64_t>(c + (int64_t{1} << 20)) & ((1u << 21) - 1));
-    }
-    return key;
-  };
+  const double inv_voxel_m = 1.0 / voxel_m;
   std::unordered_map<uint64_t, size_t> voxel_of;
   voxel_of.reserve(points.size());
   std::vector<Eigen::Vector3d> sum;
   std::vector<int> count;
   for (const Eigen::Vector3d& p : points) {
-    const auto [it, inserted] = voxel_of.emplace(key_of(p), sum.size());
+    const auto [it, inserted] = voxel_of.emplace(detail::VoxelKey(p, inv_voxel_m), sum.size());
     if (inserted) {
       sum.push_back(p);
       count.push_back(1);

@@ -17,6 +17,7 @@
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
 #include "strnav/optimization/lie_manifolds.h"
+#include "voxel_key.h"
 
 namespace strnav::estimation {
 namespace {
@@ -50,16 +51,7 @@ class VoxelSet {
   const std::vector<Eigen::Vector3d>& points() const { return points_; }
 
  private:
-  // 21 bits per axis (+-1e6 voxels), packed into 64 bits.
-  std::uint64_t Key(const Eigen::Vector3d& p) const {
-    std::uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      const auto c = static_cast<std::int64_t>(std::floor(p[a] * inv_));
-      key = (key << 21) |
-            (static_cast<std::uint64_t>(c + (std::int64_t{1} << 20)) & ((1u << 21) - 1));
-    }
-    return key;
-  }
+  std::uint64_t Key(const Eigen::Vector3d& p) const { return detail::VoxelKey(p, inv_); }
   double inv_;
   std::unordered_map<std::uint64_t, size_t> index_;
   std::vector<Eigen::Vector3d> points_;
