@@ -94,14 +94,14 @@ nlohmann::json BenchIcp3d(const fs::path& data) {
 }
 
 // B5's `lio` key: lio.sequences = [{name, ate_rmse_m, drift_percent, realtime_factor,
-// lidar_only: {the same three}}], on the bags of data/scenarios/lio_*.yaml recorded into
-// a temporary folder (deterministic: the scenarios are seeded).
+// cpu_realtime_factor, lidar_only: {the same four}}], on the bags of data/scenarios/lio_*.yaml
+// recorded into a temporary folder (deterministic: the scenarios are seeded).
 nlohmann::json BenchLio() {
   const fs::path dir = fs::temp_directory_path() / fmt::format("strnav_bench_lio_{}", ::getpid());
   fs::create_directories(dir);
   nlohmann::json sequences = nlohmann::json::array();
-  fmt::print("{:<14} {:>12} {:>10} {:>9} | lidar only {:>8} {:>10} {:>9}\n", "lio sequence",
-             "ATE RMSE m", "drift %", "realtime", "ATE m", "drift %", "realtime");
+  fmt::print("{:<14} {:>10} {:>8} {:>15} | lidar only {:>7} {:>8} {:>15}\n", "lio sequence",
+             "ATE RMSE m", "drift %", "realtime wall/CPU", "ATE m", "drift %", "realtime wall/CPU");
   try {
     for (const char* name : {"lio_outdoor", "lio_turns", "lio_corridor"}) {
       const vehicle::Scenario sc = AsInputError([&] {
@@ -115,9 +115,12 @@ nlohmann::json BenchLio() {
       rec["name"] = name;
       rec["lidar_only"] = LioRecord(lo);
       sequences.push_back(rec);
-      fmt::print("{:<14} {:>12.4f} {:>10.3f} {:>8.1f}x | {:>19.4f} {:>10.3f} {:>8.1f}x\n", name,
-                 lio.metrics->ate_rmse_m, lio.metrics->drift_percent, lio.realtime_factor,
-                 lo.metrics->ate_rmse_m, lo.metrics->drift_percent, lo.realtime_factor);
+      fmt::print(
+          "{:<14} {:>10.4f} {:>8.3f} {:>8.1f}x /{:>5.1f}x | {:>18.4f} {:>8.3f} {:>8.1f}x "
+          "/{:>5.1f}x\n",
+          name, lio.metrics->ate_rmse_m, lio.metrics->drift_percent, lio.realtime_factor,
+          lio.cpu_realtime_factor, lo.metrics->ate_rmse_m, lo.metrics->drift_percent,
+          lo.realtime_factor, lo.cpu_realtime_factor);
     }
   } catch (...) {
     fs::remove_all(dir);

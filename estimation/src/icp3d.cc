@@ -15,7 +15,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "k_nearest.h"
 #include "parallel_for.h"
+#include "point_residuals.h"
 #include "strnav/optimization/lie_manifolds.h"
 #include "text_lines.h"
 #include "voxel_key.h"
@@ -35,101 +37,6 @@ void CheckFinite(const std::vector<Eigen::Vector3d>& points, const char* what) {
     }
   }
 }
-
-// T p and its derivative with respect to the ambient parameters x = [t, qx, qy, qz, qw]
-// of SE3Manifold, for a unit quaternion q = (v, w): R p = p + 2 w (v x p) + 2 v x (v x p),
-// so d(Rp)/dw = 2 (v x p) and d(Rp)/dv = -2 w [p]x + 2 (v p^T + (v.p) I - 2 p v^T).
-// (Ceres multiplies by SE3Manifold::PlusJacobian, whose columns are tangent to the unit
-// sphere, so the radial part of this derivative plays no role.)
-void TransformWithJacobian(const double* x, const Eigen::Vector3d& p, Eigen::Vector3d* tp,
-                           Eigen::Matrix<double, 3, 7>* J) {
-  const Eigen::Vector3d v(x[3], x[4], x[5]);
-  const double w = x[6];
-  const Eigen::Vector3d vxp = v.cross(p);
-  *tp = p + 2.0 * w * vxp + 2.0 * v.cross(vxp) + Eigen::Vector3d(x[0], x[1], x[2]);
-  if (J == nullptr) return;
-  Eigen::Matrix3d px;
-  px << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
-  J->leftCols<3>().setIdentity();
-  J->block<3, 3>(0, 3) =
-      -2.0 * w * px +
-      2.0 * (v * p.transpose() + v.dot(p) * Eigen::Matrix3d::Identity() - 2.0 * p * v.transpose());
-  J->col(6) = 2.0 * vxp;
-}
-
-// The current correspondence of one source point, updated in place between Ceres solves
-// (the problem and its residual blocks are built once per registration).
-struct Match {
-  bool active = false;  ///< false: residual 0 (no correspondence within the gate)
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();
-  /// r = A (T p - q) uses the first K rows: the target normal n^T (point-to-plane, K = 1)
-  /// or W (GICP, K = 3), the square root of (C_q + R C_p R^T)^-1 (scaled, see the header).
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-};
-
-// The residuals of up to kChunk consecutive source points in one Ceres block: each
-// point's e = A (T p - q) (first K rows of A: K = 1 point-to-plane, K = 3 GICP) passed
-// through the robust loss rho exactly, as f = sqrt(rho(s) / s) e with s = |e|^2, so
-// that |f|^2 = rho(s) and Ceres (without a loss of its own on the block) minimizes
-// sum_i rho(|e_i|^2), the same objective as one robustified block per point. The
-// Jacobian is the exact one of f:
-//   df = g J_e + e g'(s) 2 e^T J_e,  g(s) = sqrt(rho(s) / s),
-//   g'(s) = (rho'(s) s - rho(s)) / (2 s^2 g(s)).
-// One block per point cost a virtual call, a loss call and a Jacobian block of
-// bookkeeping per point and per Levenberg-Marquardt iteration, plus Ceres's
-// per-solve preprocessing of every block; the chunks take that down by kChunk.
-constexpr int kChunk = 64;
-
-template <int K>
-class ChunkCost final : public ceres::CostFunction {
- public:
-  ChunkCost(const Eigen::Vector3d* points, const Match* matches, int count,
-            const ceres::LossFunction* loss)
-      : p_(points), m_(matches), count_(count), loss_(loss) {
-    set_num_residuals(K * count);
-    mutable_parameter_block_sizes()->push_back(7);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
-    Eigen::Vector3d tp;
-    Eigen::Matrix<double, 3, 7> J;
-    for (int i = 0; i < count_; ++i) {
-      Eigen::Map<Eigen::Matrix<double, K, 1>> res(residuals + K * i);
-      Eigen::Map<Eigen::Matrix<double, K, 7, Eigen::RowMajor>> jac(want_j ? jacobians[0] + 7 * K * i
-                                                                          : nullptr);
-      const Match& m = m_[i];
-      if (!m.active) {
-        res.setZero();
-        if (want_j) jac.setZero();
-        continue;
-      }
-      TransformWithJacobian(parameters[0], p_[i], &tp, want_j ? &J : nullptr);
-      const auto A = m.A.template topRows<K>();
-      const Eigen::Matrix<double, K, 1> e = A * (tp - m.q);
-      const double s = e.squaredNorm();
-      double g = 1.0, dg = 0.0;
-      if (loss_ != nullptr && s > 1e-300) {
-        double rho[3];
-        loss_->Evaluate(s, rho);
-        g = std::sqrt(rho[0] / s);
-        dg = (rho[1] * s - rho[0]) / (2.0 * s * s * g);
-      }
-      res = g * e;
-      if (want_j) {
-        const Eigen::Matrix<double, K, 7> Je = A * J;
-        jac = g * Je + (2.0 * dg) * e * (e.transpose() * Je);
-      }
-    }
-    return true;
-  }
-
- private:
-  const Eigen::Vector3d* p_;
-  const Match* m_;
-  int count_;
-  const ceres::LossFunction* loss_;
-};
 
 void Positive(double v, const char* name) {
   if (!(v > 0.0) || !std::isfinite(v)) {
@@ -262,18 +169,8 @@ void KdTree3::KNearest(const Eigen::Vector3d& q, int k, std::vector<int>* indice
   k = std::min<int>(k, static_cast<int>(points_.size()));
   if (k <= 0) return;
   double bound = std::numeric_limits<double>::infinity();
-  // Sorted insertion into (d2, index) of at most k entries.
   Search(0, q, &bound, [&](int i, double dist2) {
-    size_t pos = d2->size();
-    if (static_cast<int>(pos) == k) {
-      d2->pop_back();
-      indices->pop_back();
-      --pos;
-    }
-    while (pos > 0 && (*d2)[pos - 1] > dist2) --pos;
-    d2->insert(d2->begin() + static_cast<long>(pos), dist2);
-    indices->insert(indices->begin() + static_cast<long>(pos), i);
-    if (static_cast<int>(d2->size()) == k) bound = d2->back();
+    if (detail::InsertNearest(k, dist2, i, d2, indices)) bound = d2->back();
   });
   for (int& i : *indices) i = order_[i];
 }
@@ -305,19 +202,13 @@ RegistrationCloud::RegistrationCloud(std::vector<Eigen::Vector3d> points, int nu
   ParallelFor(n, num_threads, [&](size_t i, int) {
     thread_local std::vector<int> idx;
     thread_local std::vector<double> d2;
+    thread_local std::vector<Eigen::Vector3d> nbrs;
     tree_.KNearest(pts[i], num_neighbors, &idx, &d2);
-    if (idx.size() < 3) return;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (int j : idx) mean += pts[j];
-    mean /= static_cast<double>(idx.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (int j : idx) cov += (pts[j] - mean) * (pts[j] - mean).transpose();
-    cov /= static_cast<double>(idx.size());
-    if (!(cov.trace() > 1e-12)) return;  // coincident points: no surface
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(cov);
-    const Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
-    if (!normal.allFinite()) return;
+    nbrs.clear();
+    for (int j : idx) nbrs.push_back(pts[static_cast<size_t>(j)]);
+    detail::NeighbourPlane plane;
+    if (!detail::FitNeighbourPlane(nbrs, {}, &plane)) return;  // e.g. coincident points
+    const Eigen::Vector3d& normal = plane.normal;
     normals_[i] = normal;
     // Segal et al. 2009, Sec. III-B: eigenvalues (1, 1, eps), eps along the normal.
     covariances_[i] =
@@ -400,15 +291,13 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   solver_options.num_threads = o.num_threads;
-  std::unique_ptr<ceres::LossFunction> loss;
-  if (o.loss == RobustLoss::kHuber) loss = std::make_unique<ceres::HuberLoss>(o.loss_scale_m);
-  if (o.loss == RobustLoss::kCauchy) loss = std::make_unique<ceres::CauchyLoss>(o.loss_scale_m);
+  const std::unique_ptr<ceres::LossFunction> loss = detail::MakeRobustLoss(o.loss, o.loss_scale_m);
   // See the header: W scaled so that r is in metres along the normal.
   const double w_scale = std::sqrt(target.gicp_epsilon() + source.gicp_epsilon());
 
   // The residual blocks (kChunk source points each, see ChunkCost) are built once; the
   // correspondences change in place between the solves.
-  std::vector<Match> matches(n);
+  std::vector<detail::PointMatch> matches(n);
   std::vector<std::unique_ptr<ceres::CostFunction>> chunks;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -416,14 +305,10 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   problem_options.disable_all_safety_checks = true;
   ceres::Problem problem(problem_options);
   problem.AddParameterBlock(x, 7, new opt::SE3Manifold);
-  for (size_t b = 0; b < n; b += kChunk) {
-    const int count = static_cast<int>(std::min<size_t>(kChunk, n - b));
-    if (gicp) {
-      chunks.push_back(std::make_unique<ChunkCost<3>>(&src[b], &matches[b], count, loss.get()));
-    } else {
-      chunks.push_back(std::make_unique<ChunkCost<1>>(&src[b], &matches[b], count, loss.get()));
-    }
-    problem.AddResidualBlock(chunks.back().get(), nullptr, x);
+  if (gicp) {
+    detail::AddChunkedResiduals<3>(src, matches, loss.get(), x, &problem, &chunks);
+  } else {
+    detail::AddChunkedResiduals<1>(src, matches, loss.get(), x, &problem, &chunks);
   }
   double gate = o.initial_max_distance_m;
   bool converged = false;
@@ -442,7 +327,7 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
     double sum_d2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
       const int j = match[i];
-      Match& m = matches[i];
+      detail::PointMatch& m = matches[i];
       m.active = j >= 0;
       if (j < 0) continue;
       sum_d2 += match_d2[i];

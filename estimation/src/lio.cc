@@ -3,21 +3,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 
 #include <ceres/ceres.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "parallel_for.h"
+#include "point_residuals.h"
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
+#include "strnav/estimation/voxel_map.h"
 #include "strnav/optimization/lie_manifolds.h"
-#include "voxel_key.h"
 
 namespace strnav::estimation {
 namespace {
@@ -25,88 +24,7 @@ namespace {
 using opt::SE3;
 using opt::SO3;
 
-// ---- map ---------------------------------------------------------------------------
-
-// A voxel-deduplicated point set: one point (the first inserted) per voxel.
-class VoxelSet {
- public:
-  explicit VoxelSet(double voxel_m) : inv_(1.0 / voxel_m) {}
-  bool Insert(const Eigen::Vector3d& p) {
-    if (!index_.emplace(Key(p), points_.size()).second) return false;
-    points_.push_back(p);
-    return true;
-  }
-  /// Drops the points farther than radius from c (horizontally and vertically).
-  void Crop(const Eigen::Vector3d& c, double radius) {
-    std::vector<Eigen::Vector3d> kept;
-    kept.reserve(points_.size());
-    for (const Eigen::Vector3d& p : points_) {
-      if ((p - c).squaredNorm() <= radius * radius) kept.push_back(p);
-    }
-    if (kept.size() == points_.size()) return;
-    points_.clear();
-    index_.clear();
-    for (const Eigen::Vector3d& p : kept) Insert(p);
-  }
-  const std::vector<Eigen::Vector3d>& points() const { return points_; }
-
- private:
-  std::uint64_t Key(const Eigen::Vector3d& p) const { return detail::VoxelKey(p, inv_); }
-  double inv_;
-  std::unordered_map<std::uint64_t, size_t> index_;
-  std::vector<Eigen::Vector3d> points_;
-};
-
 // ---- Ceres costs -----------------------------------------------------------------
-
-// A plane correspondence of one scan point, updated in place between Ceres solves.
-struct PlaneMatch {
-  bool active = false;
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();  ///< unit normal
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();  ///< centroid of the neighbours
-};
-
-// r = w n^T (T p - c) on the SE3Manifold block [t, q] (w = 1 / point_sigma_m). The Jacobian is
-// derived in the tangent of the right perturbation T Exp(xi) (d/drho = n^T R, d/dphi = -n^T R [p]x)
-// and lifted to the ambient parameters by SE3Manifold's MinusJacobian M (6x7), since M *
-// PlusJacobian = I: Ceres' product with PlusJacobian then gives back the tangent one.
-class PointToPlaneCost final : public ceres::SizedCostFunction<1, 7> {
- public:
-  PointToPlaneCost(const Eigen::Vector3d& p, const PlaneMatch* m, double weight)
-      : p_(p), m_(m), w_(weight) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const bool want_j = jacobians != nullptr && jacobians[0] != nullptr;
-    if (!m_->active) {
-      residuals[0] = 0.0;
-      if (want_j) std::fill(jacobians[0], jacobians[0] + 7, 0.0);
-      return true;
-    }
-    const double* x = parameters[0];
-    const Eigen::Quaterniond q = Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized();
-    const Eigen::Matrix3d R = q.toRotationMatrix();
-    const Eigen::Vector3d t(x[0], x[1], x[2]);
-    residuals[0] = w_ * m_->n.dot(R * p_ + t - m_->c);
-    if (want_j) {
-      const Eigen::RowVector3d nR = w_ * m_->n.transpose() * R;
-      const Eigen::RowVector3d j_phi = -nR * SO3::Hat(p_);
-      // M = [R^T, 0, 0; 0, 2 (w I - [v]x), -2 v] (lie_manifolds.h).
-      const Eigen::Vector3d v = q.vec();
-      const double w = q.w();
-      const Eigen::Matrix3d Mq = 2.0 * (w * Eigen::Matrix3d::Identity() - SO3::Hat(v));
-      Eigen::Map<Eigen::Matrix<double, 1, 7>> J(jacobians[0]);
-      J.head<3>() = nR * R.transpose();  // = w n^T
-      J.segment<3>(3) = j_phi * Mq;
-      J(6) = -2.0 * j_phi.dot(v);
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d p_;
-  const PlaneMatch* m_;
-  double w_;
-};
 
 // (x - x0) / sigma on an N-vector block.
 template <int N>
@@ -151,18 +69,6 @@ class PosePrior {
   double it_, ir_;
 };
 
-ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
-  switch (loss) {
-    case RobustLoss::kHuber:
-      return new ceres::HuberLoss(scale);
-    case RobustLoss::kCauchy:
-      return new ceres::CauchyLoss(scale);
-    case RobustLoss::kNone:
-      break;
-  }
-  return nullptr;
-}
-
 // ---- helpers -----------------------------------------------------------------------
 
 // A pose at a time (for deskewing).
@@ -185,35 +91,18 @@ SE3 PoseAt(const std::vector<TimedPose>& poses, double t) {
   return SE3(q, (1.0 - s) * a.pose.translation() + s * b.pose.translation());
 }
 
-// Fits the plane of one point's neighbours (lio.h step 4); false when it is not one.
-bool FitPlane(const KdTree3& tree, const Eigen::Vector3d& w, const LioOptions& o,
-              std::vector<int>* idx, std::vector<double>* d2, PlaneMatch* m) {
-  tree.KNearest(w, o.plane_neighbors, idx, d2);
-  if (static_cast<int>(idx->size()) < o.plane_neighbors) return false;
-  if (d2->back() > o.max_plane_distance_m * o.max_plane_distance_m) return false;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (int i : *idx) c += tree.points()[static_cast<size_t>(i)];
-  c /= static_cast<double>(idx->size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (int i : *idx) {
-    const Eigen::Vector3d d = tree.points()[static_cast<size_t>(i)] - c;
-    C += d * d.transpose();
+// The plane of one point's neighbours (lio.h step 4) as its residual's correspondence
+// (A = n^T / point_sigma_m, q = the neighbours' mean); false when it is not one.
+bool FitPlane(const VoxelHashMap3& map, const Eigen::Vector3d& w, const LioOptions& o,
+              std::vector<Eigen::Vector3d>* nbrs, std::vector<double>* d2, detail::PointMatch* m) {
+  map.KNearest(w, o.plane_neighbors, o.max_plane_distance_m, nbrs, d2);
+  if (static_cast<int>(nbrs->size()) < o.plane_neighbors) return false;
+  detail::NeighbourPlane plane;
+  if (!detail::FitNeighbourPlane(*nbrs, {o.min_plane_width_m, o.max_plane_thickness_m}, &plane)) {
+    return false;
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(C);
-  // Points along one line (a ring's arc on the ground, the usual case for a sparse
-  // spinning LiDAR) fix no plane: their smallest eigenvector is noise, and matching to
-  // it would drag the scan towards the poses that drew the arc. Require a width.
-  const double k = static_cast<double>(idx->size());
-  if (es.eigenvalues()(1) / k < o.min_plane_width_m * o.min_plane_width_m) return false;
-  const Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
-  for (int i : *idx) {
-    if (std::abs(n.dot(tree.points()[static_cast<size_t>(i)] - c)) > o.max_plane_thickness_m) {
-      return false;
-    }
-  }
-  m->n = n;
-  m->c = c;
+  m->A.row(0) = plane.normal.transpose() / o.point_sigma_m;
+  m->q = plane.mean;
   return true;
 }
 
@@ -238,7 +127,7 @@ void ValidateLioOptions(const LioOptions& o) {
   positive("scan_voxel_m", o.scan_voxel_m);
   positive("map_voxel_m", o.map_voxel_m);
   positive("map_radius_m", o.map_radius_m);
-  Require(o.map_rebuild_every >= 1, "map_rebuild_every", o.map_rebuild_every, "must be >= 1");
+  Require(o.map_update_every >= 1, "map_update_every", o.map_update_every, "must be >= 1");
   Require(o.plane_neighbors >= 3, "plane_neighbors", o.plane_neighbors, "must be >= 3");
   positive("max_plane_distance_m", o.max_plane_distance_m);
   positive("max_plane_thickness_m", o.max_plane_thickness_m);
@@ -268,7 +157,10 @@ namespace {
 class LioRunner {
  public:
   LioRunner(const LioSequence& seq, const LioOptions& o)
-      : seq_(seq), o_(o), local_(o.map_voxel_m), global_(o.map_voxel_m) {}
+      : seq_(seq),
+        o_(o),
+        local_(o.map_voxel_m, std::max(o.map_voxel_m, o.max_plane_distance_m)),
+        global_(o.map_voxel_m, 8.0) {}
 
   LioResult Run(const std::function<void(size_t, size_t)>& progress) {
     if (seq_.scans.empty()) throw std::runtime_error("RunLio: the sequence has no scan");
@@ -302,7 +194,7 @@ class LioRunner {
     result.mean_correspondences = corr_sum / solved;
     result.mean_iterations = iter_sum / solved;
     result.duration_s = result.trajectory.back().t_s - seq_.scans.front().t_s;
-    result.map = global_.points();
+    result.map = global_.Points();
     result.final_bias = state_.bias;
     result.gravity_w = o_.lidar_only ? Eigen::Vector3d::Zero() : g_;
     return result;
@@ -432,15 +324,13 @@ class LioRunner {
       b_i[k] = b_j[k] = state_.bias.gyro[k];
       b_i[k + 3] = b_j[k + 3] = state_.bias.accel[k];
     }
-    ceres::Problem::Options po;
-    po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
+    // The robust loss acts on the whitened residual, so its scale is whitened too.
+    const std::unique_ptr<ceres::LossFunction> loss =
+        detail::MakeRobustLoss(o_.loss, o_.loss_scale_m / o_.point_sigma_m);
+    ceres::Problem problem;
     problem.AddParameterBlock(pose_j, kPose, new opt::SE3Manifold);
-    std::vector<PlaneMatch> matches(source.size());
-    for (size_t k = 0; k < source.size(); ++k) {
-      problem.AddResidualBlock(new PointToPlaneCost(source[k], &matches[k], 1.0 / o_.point_sigma_m),
-                               MakeLoss(o_.loss, o_.loss_scale_m / o_.point_sigma_m), pose_j);
-    }
+    std::vector<detail::PointMatch> matches(source.size());
+    detail::AddChunkedResiduals<1>(source, matches, loss.get(), pose_j, &problem);
     if (o_.lidar_only) {
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<PosePrior, 6, kPose>(new PosePrior(
@@ -472,17 +362,17 @@ class LioRunner {
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
 
-    std::vector<std::vector<int>> idx(static_cast<size_t>(o_.num_threads));
-    std::vector<std::vector<double>> d2(idx.size());
+    std::vector<std::vector<Eigen::Vector3d>> nbrs(static_cast<size_t>(o_.num_threads));
+    std::vector<std::vector<double>> d2(nbrs.size());
     int active = 0;
     for (int it = 0; it < o_.max_iterations; ++it) {
       const SE3 T = opt::SE3ParametersToPose(pose_j);
       ParallelFor(source.size(), o_.num_threads, [&](size_t k, int th) {
         const auto t = static_cast<size_t>(th);
-        matches[k].active = FitPlane(*tree_, T * source[k], o_, &idx[t], &d2[t], &matches[k]);
+        matches[k].active = FitPlane(local_, T * source[k], o_, &nbrs[t], &d2[t], &matches[k]);
       });
       active = 0;
-      for (const PlaneMatch& m : matches) active += m.active;
+      for (const detail::PointMatch& m : matches) active += m.active;
       *iters = it + 1;
       if (active < o_.min_correspondences) break;
       ceres::Solver::Summary summary;
@@ -511,18 +401,21 @@ class LioRunner {
     Insert(deskewed, false);
   }
 
-  void Insert(const std::vector<Eigen::Vector3d>& deskewed, bool force_rebuild) {
+  // The registered points go into the output map at once and into the searched local
+  // map every map_update_every scans (lio.h step 5: why the lag).
+  void Insert(const std::vector<Eigen::Vector3d>& deskewed, bool first) {
     // Downsampled first (the body frame's voxels are not the map's, so this only thins
     // the points that would fall into one map voxel anyway, at half the cost).
     for (const Eigen::Vector3d& p : VoxelDownsample(deskewed, 0.5 * o_.map_voxel_m)) {
       const Eigen::Vector3d w = state_.pose * p;
-      local_.Insert(w);
+      pending_.push_back(w);
       global_.Insert(w);
     }
-    if (force_rebuild || ++since_rebuild_ >= o_.map_rebuild_every) {
+    if (first || ++since_update_ >= o_.map_update_every) {
+      for (const Eigen::Vector3d& w : pending_) local_.Insert(w);
+      pending_.clear();
       local_.Crop(state_.pose.translation(), o_.map_radius_m);
-      tree_ = std::make_unique<KdTree3>(local_.points());
-      since_rebuild_ = 0;
+      since_update_ = 0;
     }
   }
 
@@ -533,9 +426,10 @@ class LioRunner {
   SE3 prev_pose_;
   double prev_t_ = 0.0;
   Eigen::Vector3d g_ = Eigen::Vector3d::Zero();
-  VoxelSet local_, global_;
-  std::unique_ptr<KdTree3> tree_;
-  int since_rebuild_ = 0;
+  VoxelHashMap3 local_;   ///< cropped, searched
+  VoxelHashMap3 global_;  ///< never cropped: the output map (its cells only group it)
+  std::vector<Eigen::Vector3d> pending_;  ///< registered, not yet in local_
+  int since_update_ = 0;
 };
 
 }  // namespace

@@ -59,7 +59,7 @@ LioOptions LoadLioOptions(const std::string& path) {
       {"cv_prior_translation_sigma_m", &o.cv_prior_translation_sigma_m},
       {"cv_prior_rotation_sigma_rad", &o.cv_prior_rotation_sigma_rad}};
   std::map<std::string, int*> integers = {
-      {"map_rebuild_every", &o.map_rebuild_every},     {"plane_neighbors", &o.plane_neighbors},
+      {"map_update_every", &o.map_update_every},       {"plane_neighbors", &o.plane_neighbors},
       {"max_iterations", &o.max_iterations},           {"ceres_iterations", &o.ceres_iterations},
       {"min_correspondences", &o.min_correspondences}, {"num_threads", &o.num_threads}};
   std::map<std::string, double*> noise = {{"gyro_noise_density", &o.imu_noise.gyro_noise_density},

@@ -5,5 +5,5 @@ strnav_add_test(estimation_test
   LIBS strnav::estimation strnav::vehicle)
 # IMU preintegration and the LIO (the LIO tests record short simulated bags).
 strnav_add_test(lio_test
-  SOURCES imu_preintegration_test.cc lio_test.cc
+  SOURCES imu_preintegration_test.cc lio_test.cc voxel_map_test.cc
   LIBS strnav::estimation strnav::vehicle Ceres::ceres)

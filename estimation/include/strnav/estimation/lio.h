@@ -22,20 +22,26 @@
 //     t_j with the propagated poses (interpolated): p_j = T_j^-1 T(t) T_imu_lidar p.
 //  3. Voxel downsampling (scan_voxel_m, icp3d.h's VoxelDownsample).
 //  4. Re-associations (max_iterations): for each point, its plane_neighbors nearest map
-//     points (icp3d.h's KdTree3); the plane through them (centroid, eigenvector of the
-//     smallest eigenvalue of their covariance) is used when the farthest neighbour is
-//     within max_plane_distance_m, every neighbour is within max_plane_thickness_m of
-//     the plane and they spread at least min_plane_width_m (RMS) along its second axis
-//     (not one line: a ring's arc on the ground fixes no plane); residual r = n^T (T_j p - c) /
-//     point_sigma_m through a robust loss (Cauchy or Huber, loss_scale_m in metres). Then
-//     ceres_iterations Levenberg-Marquardt iterations of the whole window. Stop when pose_j moved
-//     less than convergence_m and convergence_rad.
+//     points within max_plane_distance_m (the local map's voxel-hash search,
+//     voxel_map.h); the plane through them (centroid, eigenvector of the smallest
+//     eigenvalue of their covariance) is used when plane_neighbors are found, every
+//     neighbour is within max_plane_thickness_m of the plane and they spread at least
+//     min_plane_width_m (RMS) along its second axis (not one line: a ring's arc on the
+//     ground fixes no plane); residual r = n^T (T_j p - c) / point_sigma_m through a
+//     robust loss (Cauchy or Huber, loss_scale_m in metres; 64 points' residuals per
+//     Ceres block with the loss applied inside, icp3d's exact reformulation). Then
+//     ceres_iterations Levenberg-Marquardt iterations of the whole window. Stop when
+//     pose_j moved less than convergence_m and convergence_rad.
 //  5. Map maintenance: the deskewed points (voxel-downsampled at map_voxel_m / 2),
-//     registered with T_j, are inserted into the local map unless their voxel
-//     (map_voxel_m) already holds a point;
-//     every map_rebuild_every scans the points farther than map_radius_m from the robot
-//     are dropped and the KD-tree is rebuilt. A second voxel map (same voxel, never
-//     cropped) collects the whole registered map for output (map.pcd).
+//     registered with T_j, go into the local map (a VoxelHashMap3, voxel_map.h:
+//     incremental, nothing to rebuild) every map_update_every scans, unless their voxel
+//     (map_voxel_m) already holds a point; then the points farther than map_radius_m
+//     from the robot are dropped. The lag is deliberate: a scan is registered to the map
+//     of the scans at least map_update_every back, not to the previous one (where the
+//     map only just grows, at the range limit, matching to the last scan would add up
+//     its errors like scan-to-scan odometry; measured in the corridor, README). A second
+//     voxel map (same voxel, never cropped, updated at once) collects the whole
+//     registered map for output (map.pcd).
 //
 // lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
 // the initial guess come from a constant-velocity model (the twist of the last two
@@ -81,7 +87,7 @@ struct LioOptions {
   // Map.
   double map_voxel_m = 0.3;    ///< one point per voxel
   double map_radius_m = 60.0;  ///< crop radius around the robot
-  int map_rebuild_every = 4;   ///< scans between crops/KD-tree rebuilds
+  int map_update_every = 4;    ///< scans between local map updates (insert, crop)
   // Registration.
   int plane_neighbors = 5;
   double max_plane_distance_m = 1.0;   ///< farthest neighbour
