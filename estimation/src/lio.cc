@@ -156,10 +156,12 @@ namespace {
 // The odometry's state between scans.
 class LioRunner {
  public:
+  // The local map's cells are twice the plane radius: a search visits at most 2 x 2 x 2
+  // (measured the fastest on lio_turns against 1x and 3x-4x: fewer lookups, few more points).
   LioRunner(const LioSequence& seq, const LioOptions& o)
       : seq_(seq),
         o_(o),
-        local_(o.map_voxel_m, std::max(o.map_voxel_m, o.max_plane_distance_m)),
+        local_(o.map_voxel_m, std::max(o.map_voxel_m, 2.0 * o.max_plane_distance_m)),
         global_(o.map_voxel_m, 8.0) {}
 
   LioResult Run(const std::function<void(size_t, size_t)>& progress) {

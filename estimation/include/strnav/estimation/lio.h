@@ -36,10 +36,11 @@
 //     registered with T_j, go into the local map (a VoxelHashMap3, voxel_map.h:
 //     incremental, nothing to rebuild) every map_update_every scans, unless their voxel
 //     (map_voxel_m) already holds a point; then the points farther than map_radius_m
-//     from the robot are dropped. The lag is deliberate: a scan is registered to the map
-//     of the scans at least map_update_every back, not to the previous one (where the
-//     map only just grows, at the range limit, matching to the last scan would add up
-//     its errors like scan-to-scan odometry; measured in the corridor, README). A second
+//     from the robot are dropped. The lag (a scan registered to the map of the scans
+//     at least map_update_every back) is the behaviour of the former KD-tree, rebuilt
+//     every 4 scans, kept: it leaves the figures of the feature-rich sequences as they
+//     were, and updating every scan was no better in the corridor (drift over seeds
+//     13, 1, 2, 3: 9.8, 15.4, 15.2, 11.4 % against 0.4, 9.9, 24.5, 15.7 %). A second
 //     voxel map (same voxel, never cropped, updated at once) collects the whole
 //     registered map for output (map.pcd).
 //

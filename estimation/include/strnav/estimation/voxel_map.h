@@ -4,10 +4,10 @@
 //
 // One point is kept per point voxel (edge point_voxel_m; the first inserted). The points
 // are bucketed in cells (edge cell_m) of a hash map. KNearest(q, k, r) visits the cells
-// that the box [q - r, q + r] overlaps (2 per axis when cell_m >= r), nearest first, and
-// stops at the first cell farther than the current k-th distance: it returns exactly the
-// k nearest points within r, i.e. what KdTree3::KNearest (icp3d.h) returns on the same
-// points when its k-th is within r.
+// that the box [q - r, q + r] overlaps (at most 2 per axis when cell_m >= 2 r), nearest
+// first, and stops at the first cell farther than the current k-th distance: it returns
+// exactly the k nearest points within r, i.e. what KdTree3::KNearest (icp3d.h) returns
+// on the same points when its k-th is within r.
 #pragma once
 
 #include <cstddef>
