@@ -243,10 +243,11 @@ int RunEkf(const EkfArgs& a) {
 struct LioArgs {
   std::string bag, config, gt, out;
   bool lidar_only = false;
+  double wheel_sigma = 0.0;
 };
 
 int RunLioCommand(const LioArgs& a) {
-  const LioBagRun run = EvaluateLioBag(a.bag, a.config, a.gt, a.lidar_only);
+  const LioBagRun run = EvaluateLioBag(a.bag, a.config, a.gt, a.lidar_only, a.wheel_sigma);
   const est::LioResult& r = run.result;
   fmt::print(
       "lio{} on {}: {} scans ({} degenerate), {:.1f} s of data in {:.3f} s ({:.1f}x realtime; "
@@ -285,11 +286,13 @@ int RunLioCommand(const LioArgs& a) {
 }  // namespace
 
 LioBagRun EvaluateLioBag(const std::string& bag, const std::string& config_path,
-                         const std::string& gt_path, bool lidar_only) {
+                         const std::string& gt_path, bool lidar_only,
+                         double wheel_speed_sigma_mps) {
   est::LioOptions options;
   if (!config_path.empty())
     options = AsInputError([&] { return est::LoadLioOptions(config_path); });
   if (lidar_only) options.lidar_only = true;
+  if (wheel_speed_sigma_mps > 0.0) options.wheel_speed_sigma_mps = wheel_speed_sigma_mps;
   const est::LioSequence seq =
       AsInputError([&] { return est::ReadLioBag(bag, !options.lidar_only); });
   std::vector<est::StampedPose> reference = seq.ground_truth;
@@ -449,6 +452,10 @@ void AddEvalCommands(CLI::App& app, Action* action) {
                   "/ground_truth, if any");
   lio->add_flag("--lidar-only", l->lidar_only,
                 "No IMU: constant-velocity prediction, deskew and prior (same code otherwise)");
+  lio->add_option("--wheel-sigma", l->wheel_sigma,
+                  "Add the wheel-odometry factor (the bag's /odom speed and the non-holonomic "
+                  "constraint) with this speed sigma in m/s (wheel_speed_sigma_mps; IMU mode)")
+      ->check(CLI::PositiveNumber);
   lio->add_option("--out", l->out,
                   "Write DIR/trajectory.tum, DIR/summary.json (ate_rmse_m, drift_percent, "
                   "realtime_factor, scans) and DIR/map.pcd (the registered map)");

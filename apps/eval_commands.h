@@ -70,9 +70,11 @@ struct LioBagRun {
   double cpu_realtime_factor = 0.0;  ///< result.duration_s / cpu_s (less load-dependent)
 };
 /// config_path empty: the defaults; gt_path empty: the bag's /ground_truth, if any.
-/// lidar_only overrides the config's. Bad files, topics or config throw InputError.
+/// lidar_only, and wheel_speed_sigma_mps when > 0, override the config's. Bad files, topics
+/// or config throw InputError.
 LioBagRun EvaluateLioBag(const std::string& bag, const std::string& config_path,
-                         const std::string& gt_path, bool lidar_only);
+                         const std::string& gt_path, bool lidar_only,
+                         double wheel_speed_sigma_mps = 0.0);
 /// {ate_rmse_m, drift_percent, realtime_factor, cpu_realtime_factor} (ate and drift null
 /// without reference).
 nlohmann::json LioRecord(const LioBagRun& run);

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include <ceres/ceres.h>
 #include <Eigen/Eigenvalues>
@@ -69,6 +70,34 @@ class PosePrior {
   double it_, ir_;
 };
 
+// The wheel-odometry velocity factor on (pose_j, v_j) (lio.h).
+class WheelSpeedFactor {
+ public:
+  WheelSpeedFactor(double speed, const Eigen::Vector3d& omega_imu, const SE3& T_imu_base,
+                   double sigma_speed, double sigma_lateral)
+      : speed_(speed),
+        lever_(omega_imu.cross(T_imu_base.translation())),
+        R_base_imu_(T_imu_base.rotation().Matrix().transpose()),
+        inv_sigma_(1.0 / sigma_speed, 1.0 / sigma_lateral, 1.0 / sigma_lateral) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* v, T* r) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    Eigen::Quaternion<T> q(pose[6], pose[3], pose[4], pose[5]);
+    q.normalize();
+    const Vec3 v_imu = q.conjugate() * Eigen::Map<const Vec3>(v) + lever_.cast<T>();
+    Vec3 e = R_base_imu_.cast<T>() * v_imu;
+    e.x() -= T(speed_);
+    for (int k = 0; k < 3; ++k) r[k] = e[k] * T(inv_sigma_[k]);
+    return true;
+  }
+
+ private:
+  double speed_;
+  Eigen::Vector3d lever_;  ///< w_I x p_IB
+  Eigen::Matrix3d R_base_imu_;
+  Eigen::Vector3d inv_sigma_;
+};
+
 // ---- helpers -----------------------------------------------------------------------
 
 // A pose at a time (for deskewing).
@@ -77,15 +106,21 @@ struct TimedPose {
   SE3 pose;
 };
 
+// The samples a, b of a non-empty time-sorted series (member t_s) around t and the
+// fraction of t between them, for linear interpolation; beyond the ends a = b = the end.
+template <typename Sample>
+std::tuple<const Sample&, const Sample&, double> Bracket(const std::vector<Sample>& v, double t) {
+  if (t <= v.front().t_s) return {v.front(), v.front(), 0.0};
+  if (t >= v.back().t_s) return {v.back(), v.back(), 0.0};
+  const auto it =
+      std::upper_bound(v.begin(), v.end(), t, [](double x, const Sample& p) { return x < p.t_s; });
+  const Sample& a = *(it - 1);
+  return {a, *it, (t - a.t_s) / std::max(it->t_s - a.t_s, 1e-12)};
+}
+
 // The pose at t interpolated between the recorded ones (held beyond the ends).
 SE3 PoseAt(const std::vector<TimedPose>& poses, double t) {
-  if (t <= poses.front().t_s) return poses.front().pose;
-  if (t >= poses.back().t_s) return poses.back().pose;
-  const auto it = std::upper_bound(poses.begin(), poses.end(), t,
-                                   [](double v, const TimedPose& p) { return v < p.t_s; });
-  const TimedPose& b = *it;
-  const TimedPose& a = *(it - 1);
-  const double s = (t - a.t_s) / std::max(b.t_s - a.t_s, 1e-12);
+  const auto [a, b, s] = Bracket(poses, t);
   const Eigen::Quaterniond q =
       a.pose.rotation().quaternion().slerp(s, b.pose.rotation().quaternion());
   return SE3(q, (1.0 - s) * a.pose.translation() + s * b.pose.translation());
@@ -149,6 +184,9 @@ void ValidateLioOptions(const LioOptions& o) {
   positive("prior_accel_bias_sigma", o.prior_accel_bias_sigma);
   positive("cv_prior_translation_sigma_m", o.cv_prior_translation_sigma_m);
   positive("cv_prior_rotation_sigma_rad", o.cv_prior_rotation_sigma_rad);
+  Require(o.wheel_speed_sigma_mps >= 0.0 && std::isfinite(o.wheel_speed_sigma_mps),
+          "wheel_speed_sigma_mps", o.wheel_speed_sigma_mps, "must be finite and >= 0 (0: unused)");
+  positive("wheel_lateral_sigma_mps", o.wheel_lateral_sigma_mps);
 }
 
 namespace {
@@ -167,6 +205,10 @@ class LioRunner {
   LioResult Run(const std::function<void(size_t, size_t)>& progress) {
     if (seq_.scans.empty()) throw std::runtime_error("RunLio: the sequence has no scan");
     if (!o_.lidar_only) Initialize();
+    if (UseWheel() && seq_.wheel.empty()) {
+      throw std::runtime_error(
+          "RunLio: wheel_speed_sigma_mps > 0 but the sequence has no wheel odometry (/odom)");
+    }
     LioResult result;
     double corr_sum = 0.0, iter_sum = 0.0;
     for (size_t k = 0; k < seq_.scans.size(); ++k) {
@@ -203,6 +245,23 @@ class LioRunner {
   }
 
  private:
+  bool UseWheel() const { return !o_.lidar_only && o_.wheel_speed_sigma_mps > 0.0; }
+
+  // The wheel speed at t, linear between the samples (held beyond the ends).
+  double WheelSpeedAt(double t) const {
+    const auto [a, b, s] = Bracket(seq_.wheel, t);
+    return (1.0 - s) * a.speed_mps + s * b.speed_mps;
+  }
+
+  // The gyro rate of the sample in force at t.
+  Eigen::Vector3d GyroAt(double t) const {
+    const auto& imu = seq_.imu;
+    auto it = std::upper_bound(imu.begin(), imu.end(), t,
+                               [](double v, const LioImuSample& s) { return v < s.t_s; });
+    if (it != imu.begin()) --it;
+    return it->gyro_radps;
+  }
+
   // Gravity, roll/pitch and the initial biases from the first static samples (lio.h).
   void Initialize() {
     if (seq_.imu.empty()) throw std::runtime_error("RunLio: no IMU sample (use lidar_only)");
@@ -356,6 +415,13 @@ class LioRunner {
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<VectorPrior<6>, 6, 6>(new VectorPrior<6>(b0, bs)),
           nullptr, b_i);
+      if (UseWheel()) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<WheelSpeedFactor, 3, kPose, 3>(new WheelSpeedFactor(
+                WheelSpeedAt(t_end), GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
+                o_.wheel_speed_sigma_mps, o_.wheel_lateral_sigma_mps)),
+            nullptr, pose_j, v_j);
+      }
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;

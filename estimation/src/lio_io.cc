@@ -57,7 +57,9 @@ LioOptions LoadLioOptions(const std::string& path) {
       {"prior_gyro_bias_sigma", &o.prior_gyro_bias_sigma},
       {"prior_accel_bias_sigma", &o.prior_accel_bias_sigma},
       {"cv_prior_translation_sigma_m", &o.cv_prior_translation_sigma_m},
-      {"cv_prior_rotation_sigma_rad", &o.cv_prior_rotation_sigma_rad}};
+      {"cv_prior_rotation_sigma_rad", &o.cv_prior_rotation_sigma_rad},
+      {"wheel_speed_sigma_mps", &o.wheel_speed_sigma_mps},
+      {"wheel_lateral_sigma_mps", &o.wheel_lateral_sigma_mps}};
   std::map<std::string, int*> integers = {
       {"map_update_every", &o.map_update_every},       {"plane_neighbors", &o.plane_neighbors},
       {"max_iterations", &o.max_iterations},           {"ceres_iterations", &o.ceres_iterations},
@@ -180,6 +182,19 @@ LioSequence ReadLioBag(const std::string& path, bool require_imu, const std::str
       p.position = m.T_frame_child.translation();
       p.orientation = Eigen::Quaterniond(m.T_frame_child.linear()).normalized();
       seq.ground_truth.push_back(p);
+    }
+  }
+  if (bag.HasTopic("/odom")) {
+    for (const OdometryMessage& m : bag.ReadOdometry("/odom")) {
+      if (!std::isfinite(m.linear_velocity_mps.x())) {
+        throw std::runtime_error(path + ": /odom: a non-finite speed at " +
+                                 std::to_string(m.header.stamp_s) + " s");
+      }
+      if (!seq.wheel.empty() && m.header.stamp_s < seq.wheel.back().t_s) {
+        throw std::runtime_error(path + ": /odom: time goes backwards at " +
+                                 std::to_string(m.header.stamp_s) + " s");
+      }
+      seq.wheel.push_back({m.header.stamp_s, m.linear_velocity_mps.x()});
     }
   }
   return seq;

@@ -56,6 +56,9 @@ for f in trajectory.tum summary.json map.pcd; do
 done
 grep -q '"drift_percent"' "$tmp/lio_out/summary.json" || { echo "FAIL: summary.json"; fail=1; }
 run 0 "lidar only" "$strnav" eval lio --bag "$tmp/lio.bag" --lidar-only --gt "$tmp/lio_sim/ground_truth.tum"
+# The wheel factor (the scenario records /odom); a non-positive sigma is a usage error.
+run 0 "ATE RMSE" "$strnav" eval lio --bag "$tmp/lio.bag" --wheel-sigma 0.05
+run 2 "wheel-sigma" "$strnav" eval lio --bag "$tmp/lio.bag" --wheel-sigma -1
 [ -e "$tmp/x.json" ] && { echo "FAIL: output written on bad input"; fail=1; }
 [ -e "$tmp/xout" ] && { echo "FAIL: output folder written on bad input"; fail=1; }
 

@@ -206,6 +206,29 @@ TEST(Lio, ImuHoldsTheDegenerateCorridor) {
   EXPECT_LT(m.ate_rmse_m, 0.1);
 }
 
+TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
+  // 40 s into the corridor (the LiDAR sees no end of it from ~10 s on): the IMU alone
+  // dead-reckons along it; the wheel speed (the scenario's encoders, /odom) observes it.
+  const LioSequence& s = Recorded("lio_corridor", 40.0);
+  ASSERT_GT(s.wheel.size(), 1900u);  // 50 Hz
+  const LioMetrics pure = EvaluateLio(RunLio(s, LioOptions{}).trajectory, s.ground_truth);
+  LioOptions o;
+  o.wheel_speed_sigma_mps = 0.05;
+  const LioResult r = RunLio(s, o);
+  EXPECT_EQ(r.degenerate_scans, 0);
+  const LioMetrics wheel = EvaluateLio(r.trajectory, s.ground_truth);
+  EXPECT_LT(wheel.ate_rmse_m, 0.1);
+  EXPECT_LT(wheel.drift_percent, 0.5);
+  EXPECT_LT(wheel.ate_rmse_m, 0.5 * pure.ate_rmse_m);
+  // Without wheel samples the factor is refused; LiDAR-only ignores it (IMU mode only).
+  LioSequence none = s;
+  none.wheel.clear();
+  EXPECT_NE(ErrorOf([&] { RunLio(none, o); }).find("no wheel odometry"), std::string::npos);
+  o.wheel_speed_sigma_mps = -1.0;
+  EXPECT_NE(ErrorOf([&] { ValidateLioOptions(o); }).find("wheel_speed_sigma_mps"),
+            std::string::npos);
+}
+
 TEST(Lio, StartThatIsNotStaticIsRejected) {
   LioSequence s = Recorded("lio_outdoor", 3.0);
   for (LioImuSample& i : s.imu) i.accel_mps2.x() += 2.0 * std::sin(40.0 * i.t_s);
@@ -246,13 +269,16 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   const LioOptions o = LoadLioOptions(
       WriteBytes("lio_ok.yaml",
                  "scan_voxel_m: 0.4\nloss: huber\nimu_noise: {accel_random_walk: 1e-3}\n"
-                 "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"));
+                 "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"
+                 "wheel_speed_sigma_mps: 0.1\nmap_update_every: 2\n"));
   EXPECT_EQ(o.scan_voxel_m, 0.4);
   EXPECT_EQ(o.loss, RobustLoss::kHuber);
   EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
   EXPECT_TRUE(o.lidar_only);
   EXPECT_EQ(o.max_iterations, 7);
   EXPECT_EQ(o.num_threads, 2);
+  EXPECT_EQ(o.wheel_speed_sigma_mps, 0.1);
+  EXPECT_EQ(o.map_update_every, 2);
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };

@@ -44,6 +44,16 @@
 //     voxel map (same voxel, never cropped, updated at once) collects the whole
 //     registered map for output (map.pcd).
 //
+// Wheel odometry (optional, IMU mode only; off by default: wheel_speed_sigma_mps = 0, the
+// issue's LIO uses the LiDAR and the IMU alone): with wheel_speed_sigma_mps > 0 the
+// window also holds a velocity factor at t_j. The base's velocity in its own frame from
+// the IMU state, v_B = R_IB^T (R_WI^T v_W + w_I x p_IB) (p_IB the base origin in the IMU
+// frame, w_I the gyro rate at t_j less the bias), against the wheel speed s at t_j
+// (interpolated) and the non-holonomic constraint of a wheeled base (no lateral and no
+// vertical speed): r = [(v_B.x - s) / wheel_speed_sigma_mps, v_B.y / wheel_lateral_sigma_mps,
+// v_B.z / wheel_lateral_sigma_mps]. It observes the motion along a featureless corridor,
+// which neither the LiDAR nor (for long) the IMU does.
+//
 // lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
 // the initial guess come from a constant-velocity model (the twist of the last two
 // poses), and a weak constant-velocity prior on pose_j (cv_prior_*_sigma) keeps
@@ -112,6 +122,9 @@ struct LioOptions {
   double prior_velocity_sigma_mps = 0.05;
   double prior_gyro_bias_sigma = 1e-3;   ///< rad/s
   double prior_accel_bias_sigma = 1e-2;  ///< m/s^2
+  // Wheel odometry (see the header; IMU mode only).
+  double wheel_speed_sigma_mps = 0.0;     ///< 0: no wheel factor (the default)
+  double wheel_lateral_sigma_mps = 0.05;  ///< of the non-holonomic constraint
   // lidar_only.
   double cv_prior_translation_sigma_m = 0.1;
   double cv_prior_rotation_sigma_rad = 0.02;
@@ -132,6 +145,11 @@ struct LioImuSample {
   Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  ///< specific force
 };
 
+struct LioWheelSample {
+  double t_s = 0.0;
+  double speed_mps = 0.0;  ///< forward speed of the base (signed)
+};
+
 struct LioScan {
   double t_s = 0.0;                     ///< stamp (the sweep's first point)
   std::vector<Eigen::Vector3f> points;  ///< in the LiDAR frame at their own time
@@ -145,14 +163,16 @@ struct LioSequence {
   opt::SE3 T_imu_lidar;                   ///< extrinsics (body = IMU frame)
   opt::SE3 T_base_imu;                    ///< the trajectory is reported for the base frame
   std::vector<StampedPose> ground_truth;  ///< base in its world; may be empty
+  std::vector<LioWheelSample> wheel;      ///< time-sorted; may be empty (no wheel factor)
 };
 
 /// Reads /imu/data (sensor_msgs/Imu), /points (sensor_msgs/PointCloud2 with a per-point
 /// `time`), /tf_static (the base -> imu and base -> lidar mounts) and, when present,
-/// /ground_truth (nav_msgs/Odometry) from a ROS1 bag (the layout of
-/// strnav/vehicle/bag_layout.h). The IMU is optional when require_imu is false. Throws
-/// std::runtime_error naming the bag and what is wrong: a missing topic, a cloud without
-/// the time field, no scan, a non-finite sample, a missing mount of a sensor frame.
+/// /ground_truth (nav_msgs/Odometry) and /odom (nav_msgs/Odometry, the wheel odometry:
+/// its twist's forward speed, in the base frame, for the optional wheel factor) from a ROS1 bag
+/// (the layout of strnav/vehicle/bag_layout.h). The IMU is optional when require_imu is false.
+/// Throws std::runtime_error naming the bag and what is wrong: a missing topic, a cloud without the
+/// time field, no scan, a non-finite sample, a missing mount of a sensor frame.
 LioSequence ReadLioBag(const std::string& path, bool require_imu = true,
                        const std::string& imu_topic = "/imu/data",
                        const std::string& cloud_topic = "/points");
@@ -172,7 +192,8 @@ struct LioResult {
 /// Runs the odometry over the sequence. `progress` (scans done, scans), when given, is
 /// called after every scan. Throws std::invalid_argument for invalid options,
 /// std::runtime_error for a sequence it cannot run on (no scan; IMU mode: no IMU sample,
-/// fewer than 10 in the first init_static_s, a start that is not static).
+/// fewer than 10 in the first init_static_s, a start that is not static; a wheel factor
+/// without wheel samples).
 LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
                  const std::function<void(size_t, size_t)>& progress = {});
 
