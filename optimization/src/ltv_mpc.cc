@@ -325,4 +325,78 @@ double MpcCost(const LtvMpcProblem& p, const Eigen::VectorXd& u) {
   return j;
 }
 
+LagCoefficients InputLagCoefficients(double tau, double dt) {
+  if (!(tau > 0.0)) return {};
+  const double a = std::exp(-dt / tau);
+  return {a, tau * (1.0 - a) / dt};
+}
+
+Error AugmentWithInputLag(const LtvMpcProblem& p, const Eigen::VectorXd& tau, double dt,
+                          const Eigen::VectorXd& achieved0, LtvMpcProblem* out) {
+  if (Error e = Validate(p); !e.ok()) return e;
+  const int N = p.horizon(), nx = p.num_states(), nu = p.num_inputs(), na = nx + nu;
+  if (tau.size() != nu || achieved0.size() != nu) {
+    return Fail(ErrorCode::kDimensionMismatch,
+                "input lag: tau_s and achieved0 need " + std::to_string(nu) + " entries");
+  }
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    return Fail(ErrorCode::kInvalidOption, "input lag: dt_s must be > 0");
+  }
+  for (int i = 0; i < nu; ++i) {
+    if (!(tau[i] >= 0.0) || !std::isfinite(tau[i]) || !std::isfinite(achieved0[i])) {
+      return Fail(ErrorCode::kNonFinite,
+                  "input lag: tau_s[" + std::to_string(i) + "] must be finite and >= 0");
+    }
+  }
+  Eigen::VectorXd a(nu), b(nu);
+  for (int i = 0; i < nu; ++i) {
+    const LagCoefficients l = InputLagCoefficients(tau[i], dt);
+    a[i] = l.a;
+    b[i] = l.b;
+  }
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(nu);
+  // Bounds, R, R_delta, offsets and the previous input are unchanged; the matrices
+  // are written in place (no reallocation from one call to the next).
+  out->R = p.R;
+  out->R_delta = p.R_delta;
+  out->offset = p.offset;
+  out->previous_input = p.previous_input;
+  out->input_lower = p.input_lower;
+  out->input_upper = p.input_upper;
+  out->input_rows = p.input_rows;
+  out->input_rows_lower = p.input_rows_lower;
+  out->input_rows_upper = p.input_rows_upper;
+  out->increment_lower = p.increment_lower;
+  out->increment_upper = p.increment_upper;
+  out->first_increment_scale = p.first_increment_scale;
+  out->x0.resize(na);
+  out->x0 << p.x0, achieved0;
+  out->A.resize(N);
+  out->B.resize(N);
+  out->c.resize(N);
+  out->Q.resize(p.Q.size());
+  for (int k = 0; k < N; ++k) {
+    const Eigen::VectorXd o = OffsetAt(p, k);
+    Eigen::MatrixXd& A = out->A[k];
+    A.setZero(na, na);
+    A.topLeftCorner(nx, nx) = p.A[k];
+    A.topRightCorner(nx, nu) = p.B[k] * b.asDiagonal();
+    A.bottomRightCorner(nu, nu) = a.asDiagonal();
+    Eigen::MatrixXd& B = out->B[k];
+    B.resize(na, nu);
+    B.topRows(nx) = p.B[k] * (one - b).asDiagonal();
+    B.bottomRows(nu) = (one - a).asDiagonal();
+    Eigen::VectorXd& c = out->c[k];
+    c.resize(na);
+    c.head(nx) = -p.B[k] * b.cwiseProduct(o);
+    if (!p.c.empty()) c.head(nx) += p.c[k];
+    c.tail(nu) = (one - a).cwiseProduct(o);
+  }
+  for (size_t k = 0; k < p.Q.size(); ++k) {
+    out->Q[k].setZero(na, na);
+    out->Q[k].topLeftCorner(nx, nx) = p.Q[k];
+  }
+  return Error::Ok();
+}
+
 }  // namespace strnav::opt

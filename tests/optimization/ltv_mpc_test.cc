@@ -209,5 +209,115 @@ TEST(LtvMpc, ValidationNamesTheField) {
   EXPECT_NE(Validate(bad).message.find("offset"), std::string::npos);
 }
 
+TEST(LtvMpc, InputLagAugmentationMatchesTheLaggedSystem) {
+  // x' = A_c x + B_c (p - o), p' = (w - p) / tau per input (input 1 without lag),
+  // integrated finely with the commands w_k held over each step, against the
+  // augmented model's prediction.
+  const int N = 6, nx = 2, nu = 2;
+  const double dt = 0.2;
+  const Eigen::Vector2d tau(0.15, 0.0), p0(0.4, -0.2);
+  Eigen::Matrix2d Ac, Bc;
+  Ac << 0.0, 1.0, -0.5, 0.0;
+  Bc << 1.0, 0.3, 0.0, 1.0;
+  LtvMpcProblem p;
+  p.x0 = Eigen::Vector2d(0.1, -0.3);
+  p.R = Eigen::Matrix2d::Identity();
+  p.Q.push_back(Eigen::Matrix2d::Identity());
+  std::vector<Eigen::Vector2d> w(N);
+  for (int k = 0; k < N; ++k) {
+    // The exact discretization of the lag-free system for held inputs (the series
+    // of exp(A_c dt) and its integral), so that only the lag's treatment differs.
+    Eigen::Matrix2d Ad = Eigen::Matrix2d::Identity(), term = Eigen::Matrix2d::Identity();
+    Eigen::Matrix2d Bint = Eigen::Matrix2d::Identity() * dt, tb = Eigen::Matrix2d::Identity() * dt;
+    for (int i = 1; i < 20; ++i) {
+      term = term * Ac * dt / i;
+      Ad += term;
+      tb = tb * Ac * dt / (i + 1);
+      Bint += tb;
+    }
+    p.A.push_back(Ad);
+    p.B.push_back(Bint * Bc);
+    p.offset.push_back(Eigen::Vector2d(0.3 - 0.05 * k, 0.1 * k));
+    w[k] = Eigen::Vector2d(1.0 - 0.2 * k, 0.5 * std::sin(k));
+  }
+  LtvMpcProblem aug;
+  ASSERT_TRUE(AugmentWithInputLag(p, tau, dt, p0, &aug).ok());
+  EXPECT_EQ(aug.num_states(), nx + nu);
+  EXPECT_EQ(aug.num_inputs(), nu);
+  Eigen::VectorXd u(N * nu);
+  for (int k = 0; k < N; ++k) u.segment<2>(nu * k) = w[k] - p.offset[k];
+  const Eigen::VectorXd pred = PredictStates(aug, u);
+  // Fine RK4 of the continuous system.
+  Eigen::Vector4d s;
+  s << p.x0, p0;
+  const int sub = 2000;
+  const double h = dt / sub;
+  for (int k = 0; k < N; ++k) {
+    auto f = [&](const Eigen::Vector4d& y) {
+      Eigen::Vector4d d;
+      Eigen::Vector2d act = y.tail<2>();
+      act[1] = w[k][1];  // no lag on input 1: the command acts at once
+      d.head<2>() = Ac * y.head<2>() + Bc * (act - p.offset[k]);
+      d[2] = (w[k][0] - y[2]) / tau[0];
+      d[3] = 0.0;
+      return d;
+    };
+    for (int i = 0; i < sub; ++i) {
+      const Eigen::Vector4d k1 = f(s), k2 = f(s + 0.5 * h * k1), k3 = f(s + 0.5 * h * k2),
+                            k4 = f(s + h * k3);
+      s += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    s[3] = w[k][1];
+    const Eigen::VectorXd xk = pred.segment(k * (nx + nu), nx + nu);
+    EXPECT_NEAR(xk[2], s[2], 1e-9) << "lag state, step " << k;  // exact for held inputs
+    EXPECT_NEAR(xk[3], s[3], 1e-12) << "no lag: the command, step " << k;
+    // The state: the averaged input is exact for an integrator and second order in
+    // dt otherwise (A_c couples x to the lag's shape within the step).
+    EXPECT_NEAR(xk[0], s[0], 5e-3) << "step " << k;
+    EXPECT_NEAR(xk[1], s[1], 5e-3) << "step " << k;
+  }
+  // Without lags the augmented model predicts the original states.
+  ASSERT_TRUE(AugmentWithInputLag(p, Eigen::Vector2d::Zero(), dt, p0, &aug).ok());
+  const Eigen::VectorXd x0 = PredictStates(p, u), x1 = PredictStates(aug, u);
+  for (int k = 0; k < N; ++k) {
+    EXPECT_LT((x1.segment(k * (nx + nu), nx) - x0.segment(k * nx, nx)).norm(), 1e-12);
+  }
+  // Bad input names what is wrong.
+  EXPECT_NE(AugmentWithInputLag(p, Eigen::Vector3d::Zero(), dt, p0, &aug).message.find("tau_s"),
+            std::string::npos);
+  EXPECT_NE(
+      AugmentWithInputLag(p, Eigen::Vector2d(-1.0, 0.0), dt, p0, &aug).message.find("tau_s[0]"),
+      std::string::npos);
+  EXPECT_FALSE(AugmentWithInputLag(p, tau, 0.0, p0, &aug).ok());
+}
+
+TEST(LtvMpc, InputLagOfAnIntegratorIsExact) {
+  // x' = p - o with p lagging w: the averaged input b p_k + (1 - b) w_k is the exact
+  // mean of the lag's response over the step, so x is exact too.
+  const double tau = 0.4, dt = 0.2;
+  const LagCoefficients l = InputLagCoefficients(tau, dt);
+  EXPECT_NEAR(l.a, std::exp(-0.5), 1e-15);
+  EXPECT_NEAR(l.b, 2.0 * (1.0 - std::exp(-0.5)), 1e-15);
+  EXPECT_EQ(InputLagCoefficients(0.0, dt).a, 0.0);
+  LtvMpcProblem p;
+  p.x0 = Eigen::VectorXd::Zero(1);
+  p.R = Eigen::MatrixXd::Identity(1, 1);
+  p.Q.push_back(Eigen::MatrixXd::Identity(1, 1));
+  for (int k = 0; k < 3; ++k) {
+    p.A.push_back(Eigen::MatrixXd::Identity(1, 1));
+    p.B.push_back(Eigen::MatrixXd::Constant(1, 1, dt));
+  }
+  LtvMpcProblem aug;
+  ASSERT_TRUE(
+      AugmentWithInputLag(p, Eigen::VectorXd::Constant(1, tau), dt, Eigen::VectorXd::Zero(1), &aug)
+          .ok());
+  const Eigen::VectorXd x = PredictStates(aug, Eigen::VectorXd::Ones(3));  // a unit step
+  for (int k = 1; k <= 3; ++k) {
+    const double t = k * dt;  // x(t) = t - tau (1 - exp(-t / tau))
+    EXPECT_NEAR(x[2 * (k - 1)], t - tau * (1.0 - std::exp(-t / tau)), 1e-14);
+    EXPECT_NEAR(x[2 * (k - 1) + 1], 1.0 - std::exp(-t / tau), 1e-14);
+  }
+}
+
 }  // namespace
 }  // namespace strnav::opt

@@ -431,6 +431,85 @@ TEST(AgmpcNlp, DualWarmStartGivesTheSameOptimaInFewerIterations) {
   EXPECT_LT(m[1].solve.mean_iterations, m[0].solve.mean_iterations);
 }
 
+// Mean distance between the pose each tick predicts `steps` prediction steps ahead
+// and the true pose then (dt_s a whole number of control ticks).
+double MeanPredictionError(const ReferenceTrajectory& ref, const ControllerConfig& c,
+                           const Profile& profile, int steps, LoopMetrics* metrics) {
+  auto ctrl = CreateController(c);
+  std::vector<Pose2> predicted;
+  ClosedLoopOptions o;
+  o.after_compute = [&](const TrackingController& t) {
+    const auto p = t.PredictedPoses();
+    predicted.push_back(p.size() >= static_cast<size_t>(steps) ? p[steps - 1] : Pose2{});
+  };
+  const LoopResult r = RunClosedLoop(ref, *ctrl, profile, AckermannParams{}, o);
+  *metrics = r.metrics;
+  const int ahead = static_cast<int>(std::lround(steps * c.dt_s * o.control_rate_hz));
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i = 0; i + ahead < r.samples.size() && i < predicted.size(); ++i) {
+    const Pose2& truth = r.samples[i + ahead].truth;
+    sum += std::hypot(predicted[i].x_m - truth.x_m, predicted[i].y_m - truth.y_m);
+    ++n;
+  }
+  return n > 0 ? sum / n : 1e9;
+}
+
+TEST(Tracking, LagModelPredictsTheLaggedActuators) {
+  // A kinematic plant with the realistic profile's actuator lags (steering 0.15 s,
+  // speed 0.4 s) on a 3 m square at 1.1 m/s: told the lags, each QP controller
+  // predicts where the vehicle will be 0.4 s ahead far better, and tracks better.
+  // (agmpc_nlp integrates the same lag model; QpAndNlpAgreeWithTheLagModel checks it
+  // against agmpc's, as a closed loop of the NLP takes a minute on a busy machine.)
+  Profile lagged;
+  lagged.plant.actuators.steer_tau_s = 0.15;
+  lagged.plant.actuators.speed_tau_s = 0.4;
+  const ReferenceTrajectory ref = MakeSquare(1.1, kDt, 3.0);
+  for (const char* name : {"mpc", "agmpc"}) {
+    ControllerConfig c = Config(name);
+    c.dt_s = 0.1;  // 3 control ticks
+    LoopMetrics plain_m, aware_m;
+    const double plain = MeanPredictionError(ref, c, lagged, 4, &plain_m);
+    c.steer_tau_s = 0.15;
+    c.speed_tau_s = 0.4;
+    const double aware = MeanPredictionError(ref, c, lagged, 4, &aware_m);
+    ASSERT_TRUE(aware_m.completed) << aware_m.failure;
+    EXPECT_LT(aware, 0.5 * plain) << name << ": " << aware << " vs " << plain;
+    EXPECT_LT(aware_m.rmse_crosstrack_m, plain_m.rmse_crosstrack_m) << name;
+  }
+}
+
+TEST(Agmpc, QpAndNlpAgreeWithTheLagModel) {
+  // As QpAndNlpAgreeOnAGentleReference, with the steering and speed lags in both
+  // predictions and an actuator state away from the reference's.
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 4.0);
+  ControllerConfig c = Config("agmpc");
+  c.steer_tau_s = 0.15;
+  c.speed_tau_s = 0.4;
+  auto qp = CreateController(c);
+  c.controller = "agmpc_nlp";
+  auto nlp = CreateController(c);
+  for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(0.9, 0.05);
+  const TrackingInput in{0.0, {0.02, -0.03, 0.01}};
+  const TrackingCommand a = qp->Compute(ref, in);
+  const TrackingCommand b = nlp->Compute(ref, in);
+  ASSERT_EQ(a.source, CommandSource::kOptimal) << a.message;
+  ASSERT_EQ(b.source, CommandSource::kOptimal) << b.message;
+  EXPECT_NEAR(a.v_mps, b.v_mps, 5e-3);
+  EXPECT_NEAR(a.steer_rad, b.steer_rad, 5e-3);
+  const auto pa = qp->PredictedPoses(), pb = nlp->PredictedPoses();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t k = 0; k < pa.size(); ++k) {
+    EXPECT_LT(std::hypot(pa[k].x_m - pb[k].x_m, pa[k].y_m - pb[k].y_m), 0.02) << "step " << k;
+  }
+  // The lag shows: with the steering at 0.05 rad (the circle needs 0.16) the first
+  // predicted step turns less than the lag-free prediction's.
+  auto plain = CreateController(Config("agmpc"));
+  plain->SetCurrentCommand(0.9, 0.05);
+  ASSERT_EQ(plain->Compute(ref, in).source, CommandSource::kOptimal);
+  EXPECT_LT(pa[0].yaw_rad, plain->PredictedPoses()[0].yaw_rad);
+}
+
 TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   ControllerConfig c;
   c.controller = "mpc";
@@ -443,6 +522,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.steer_rate_limit_radps = 1.25;
   c.reference_input = "feasible";
   c.nlp_warm_start = "primal";
+  c.steer_tau_s = 0.15;
+  c.speed_tau_s = 0.4;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -456,6 +537,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_DOUBLE_EQ(d.steer_rate_limit_radps, 1.25);
   EXPECT_EQ(d.reference_input, "feasible");
   EXPECT_EQ(d.nlp_warm_start, "primal");
+  EXPECT_DOUBLE_EQ(d.steer_tau_s, 0.15);
+  EXPECT_DOUBLE_EQ(d.speed_tau_s, 0.4);
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
@@ -470,7 +553,11 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_NE(error("nlp_warm_start: dual\n").find("nlp_warm_start"), std::string::npos);
   EXPECT_NE(error("steer_rate_limit_radps: -1\n").find("steer_rate_limit_radps"),
             std::string::npos);
+  EXPECT_NE(error("speed_tau_s: -0.1\n").find("speed_tau_s"), std::string::npos);
   ControllerConfig bad;
+  bad.steer_tau_s = NAN;
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+  bad = ControllerConfig{};
   bad.solver = "no_such_solver";
   EXPECT_THROW(CreateController(bad), std::invalid_argument);
 }

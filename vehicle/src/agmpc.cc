@@ -60,13 +60,25 @@ class QpTracker : public MpcTrackerBase {
                                    const Eigen::VectorXd& x) const = 0;
   /// The actual input of step k as (v, omega).
   virtual Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const = 0;
+  /// The achieved (v, delta) of the actuators as the model's input (ModelsLag()).
+  virtual Eigen::Vector2d ToModelInput(const Eigen::Vector2d& v_delta) const = 0;
 
   Solution Solve(const std::vector<ReferenceState>& ref, const Pose2& start,
                  const Eigen::Vector2d& previous, double previous_steer) override {
     Solution s;
     Formulate(ref, start, previous, previous_steer);
     problem_.first_increment_scale = FirstStepFraction();
-    const opt::Error e = opt::Condense(problem_, opt::MpcVariables::kInputs, &qp_);
+    // With the actuator lags in the model (ControllerConfig::steer_tau_s), the state
+    // is augmented by the achieved inputs; the condensed QP is over the same inputs.
+    const opt::LtvMpcProblem* p = &problem_;
+    opt::Error e;
+    if (ModelsLag()) {
+      const Eigen::Vector2d tau(config().speed_tau_s, config().steer_tau_s);
+      e = opt::AugmentWithInputLag(problem_, tau, config().dt_s, ToModelInput(AchievedAtStart()),
+                                   &augmented_);
+      p = &augmented_;
+    }
+    if (e.ok()) e = opt::Condense(*p, opt::MpcVariables::kInputs, &qp_);
     if (!e.ok()) {
       s.status = opt::SolveStatus::kEvaluationError;
       s.message = "condensing: " + e.message;
@@ -85,17 +97,20 @@ class QpTracker : public MpcTrackerBase {
       s.message = std::string("QP status ") + opt::ToString(s.status);
       return s;
     }
-    const Eigen::VectorXd w = opt::ActualInputs(problem_, opt::MpcVariables::kInputs, solution_.z);
-    const int N = config().horizon;
+    const Eigen::VectorXd w = opt::ActualInputs(*p, opt::MpcVariables::kInputs, solution_.z);
+    const int N = config().horizon, nx = p->num_states();
     s.plan.resize(N);
     for (int k = 0; k < N; ++k) s.plan[k] = ToVOmega(w.segment<2>(2 * k));
-    Eigen::VectorXd u = solution_.z;
-    s.predicted = Poses(ref, opt::PredictStates(problem_, u));
+    const Eigen::VectorXd x = opt::PredictStates(*p, solution_.z);
+    Eigen::VectorXd pose_states(3 * N);  // the error states without the actuators'
+    for (int k = 0; k < N; ++k) pose_states.segment<3>(3 * k) = x.segment<3>(nx * k);
+    s.predicted = Poses(ref, pose_states);
     return s;
   }
   void ResetSolver() override { solver_->Reset(); }
 
   opt::LtvMpcProblem problem_;
+  opt::LtvMpcProblem augmented_;  ///< problem_ with the input lags (ModelsLag())
   opt::QpProblem qp_;
   opt::QpSolution solution_;
   opt::QpOptions options_;
@@ -179,6 +194,9 @@ class Agmpc final : public QpTracker {
     return out;
   }
   Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const override { return w; }
+  Eigen::Vector2d ToModelInput(const Eigen::Vector2d& a) const override {
+    return {a[0], YawRateFromSteering(config().vehicle, a[0], a[1])};
+  }
 };
 
 // ---- the linear MPC baseline -------------------------------------------------------
@@ -249,8 +267,9 @@ class LinearMpc final : public QpTracker {
     return out;
   }
   Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const override {
-    return {w[0], YawRateFromSteering(config().vehicle, w[0], w[1])};
+    return {w[0], YawRateFromSteering(config().vehicle, SteerSpeed(w[0]), w[1])};
   }
+  Eigen::Vector2d ToModelInput(const Eigen::Vector2d& a) const override { return a; }
 };
 
 }  // namespace

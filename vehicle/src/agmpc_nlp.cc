@@ -18,6 +18,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "strnav/optimization/ltv_mpc.h"
 #include "strnav/optimization/se2.h"
 #include "strnav/optimization/solver_registry.h"
 #include "tracking_base.h"
@@ -36,6 +37,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     if (!solver_) throw std::invalid_argument("controller config: solver: " + e.message);
     const int N = c.horizon, n = 2 * N;
     Q_ = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
+    lag_[0] = opt::InputLagCoefficients(c.speed_tau_s, c.dt_s);
+    lag_[1] = opt::InputLagCoefficients(c.steer_tau_s, c.dt_s);
     R_ = Eigen::Vector2d(c.r[0], c.r[1]);
     Rd_ = Eigen::Vector2d(c.r_delta[0], c.r_delta[1]);
     const double wmax = MaxOmega(), k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
@@ -147,16 +150,28 @@ class AgmpcNlp final : public MpcTrackerBase {
     if (hess) hess->setZero(n, n);
     Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3, n);  // d(right perturbation of T_k)/dz
     opt::SE2 T = start_;
+    const std::vector<Eigen::Vector2d>& ue = EffectiveInputs(z);
     for (int k = 0; k < N; ++k) {
-      // Twist (v, v_y, omega) with the slip model's v_y = -k v^2 omega (0 by default).
-      const double vk = z[2 * k], wk = z[2 * k + 1], ks = config().slip_coefficient_s2pm;
+      // Twist (v, v_y, omega) with the slip model's v_y = -k v^2 omega (0 by default),
+      // of the inputs acting over the step (the commands, or through the lags).
+      const double vk = ue[k][0], wk = ue[k][1], ks = config().slip_coefficient_s2pm;
       const Eigen::Vector3d tau(dt * vk, -dt * ks * vk * vk * wk, dt * wk);
       const opt::SE2 step = opt::SE2::Exp(tau);
       if (grad || hess) {
         const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
         S = step.Inverse().Adjoint() * S;
-        S.col(2 * k) += dt * (jr.col(0) - 2.0 * ks * vk * wk * jr.col(1));
-        S.col(2 * k + 1) += dt * (jr.col(2) - ks * vk * vk * jr.col(1));
+        const Eigen::Vector3d dv = dt * (jr.col(0) - 2.0 * ks * vk * wk * jr.col(1));
+        const Eigen::Vector3d dw = dt * (jr.col(2) - ks * vk * vk * jr.col(1));
+        // d ue_k / d z_i: 1 - b (i = k), b (1 - a) a^(k-1-i) (i < k); see
+        // opt::AugmentWithInputLag. Without a lag only z_k acts.
+        S.col(2 * k) += (1.0 - lag_[0].b) * dv;
+        S.col(2 * k + 1) += (1.0 - lag_[1].b) * dw;
+        for (int j = 0; j < 2; ++j) {
+          const opt::LagCoefficients& l = lag_[j];
+          if (l.b == 0.0) continue;
+          double f = l.b * (1.0 - l.a);
+          for (int i = k - 1; i >= 0; --i, f *= l.a) S.col(2 * i + j) += f * (j == 0 ? dv : dw);
+        }
       }
       T = T * step;
       const Eigen::Vector3d e = (ref_T_[k + 1].Inverse() * T).Log();
@@ -189,6 +204,22 @@ class AgmpcNlp final : public MpcTrackerBase {
     return std::isfinite(cost);
   }
 
+  /// The inputs acting over each step for the commands z: z itself, or through the
+  /// known actuator lags from achieved0_ (opt::AugmentWithInputLag's discretization).
+  const std::vector<Eigen::Vector2d>& EffectiveInputs(const opt::ConstVectorRef& z) const {
+    const int N = config().horizon;
+    effective_.resize(N);
+    Eigen::Vector2d p = achieved0_;
+    for (int k = 0; k < N; ++k) {
+      const Eigen::Vector2d w = z.segment<2>(2 * k);
+      for (int j = 0; j < 2; ++j) {
+        effective_[k][j] = lag_[j].b * p[j] + (1.0 - lag_[j].b) * w[j];
+        p[j] = lag_[j].a * p[j] + (1.0 - lag_[j].a) * w[j];
+      }
+    }
+    return effective_;
+  }
+
  protected:
   Solution Solve(const std::vector<ReferenceState>& ref, const Pose2& start,
                  const Eigen::Vector2d& previous, double) override {
@@ -217,6 +248,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     }
     Qn_ = c.q_terminal_scale * Q_;
     previous_ = previous;
+    const Eigen::Vector2d& a = AchievedAtStart();  // (v, delta) -> (v, omega)
+    achieved0_ = {a[0], YawRateFromSteering(c.vehicle, a[0], a[1])};
     // Start: the previous plan shifted by one step, else the reference inputs; projected
     // into the bounds and the coupling.
     nlp_.x0.resize(2 * N);
@@ -265,12 +298,12 @@ class AgmpcNlp final : public MpcTrackerBase {
     s.plan.resize(N);
     opt::SE2 T = start_;
     double yaw = start.yaw_rad;
+    const std::vector<Eigen::Vector2d>& ue = EffectiveInputs(sol_.x);
     for (int k = 0; k < N; ++k) {
       s.plan[k] = sol_.x.segment<2>(2 * k);
-      const double vy = -c.slip_coefficient_s2pm * s.plan[k][0] * s.plan[k][0] * s.plan[k][1];
-      T = T *
-          opt::SE2::Exp(Eigen::Vector3d(c.dt_s * s.plan[k][0], c.dt_s * vy, c.dt_s * s.plan[k][1]));
-      yaw += c.dt_s * s.plan[k][1];
+      const double vy = -c.slip_coefficient_s2pm * ue[k][0] * ue[k][0] * ue[k][1];
+      T = T * opt::SE2::Exp(Eigen::Vector3d(c.dt_s * ue[k][0], c.dt_s * vy, c.dt_s * ue[k][1]));
+      yaw += c.dt_s * ue[k][1];
       s.predicted.push_back({T.x(), T.y(), yaw});
     }
     warm_ = s.plan;
@@ -295,6 +328,11 @@ class AgmpcNlp final : public MpcTrackerBase {
   int rows_per_ = 2;
   Eigen::Matrix3d Q_, Qn_;
   Eigen::Vector2d R_, Rd_, previous_;
+  /// The known lags of (v, omega) (ControllerConfig::speed_tau_s, steer_tau_s) and the
+  /// achieved (v, omega) at the start.
+  opt::LagCoefficients lag_[2];
+  Eigen::Vector2d achieved0_{0.0, 0.0};
+  mutable std::vector<Eigen::Vector2d> effective_;
   opt::SE2 start_;
   std::vector<opt::SE2> ref_T_;
   std::vector<Eigen::Vector2d> uref_;

@@ -61,6 +61,10 @@ void ValidateControllerConfig(const ControllerConfig& c) {
   if (c.discretization != "euler" && c.discretization != "exact") {
     fail("discretization must be euler|exact");
   }
+  if (!(c.steer_tau_s >= 0.0) || !std::isfinite(c.steer_tau_s) || !(c.speed_tau_s >= 0.0) ||
+      !std::isfinite(c.speed_tau_s)) {
+    fail("steer_tau_s and speed_tau_s must be finite and >= 0");
+  }
   if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
   if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
   if (!(c.slip_coefficient_s2pm >= 0.0) || !std::isfinite(c.slip_coefficient_s2pm)) {
@@ -107,6 +111,8 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.stop_decel_mps2 = r.Positive("stop_decel_mps2", c.stop_decel_mps2, 100.0);
   c.max_omega_radps = r.Number("max_omega_radps", c.max_omega_radps, 0.0, 100.0);
   c.slip_coefficient_s2pm = r.Number("slip_coefficient_s2pm", c.slip_coefficient_s2pm, 0.0, 1.0);
+  c.steer_tau_s = r.Number("steer_tau_s", c.steer_tau_s, 0.0, 10.0);
+  c.speed_tau_s = r.Number("speed_tau_s", c.speed_tau_s, 0.0, 10.0);
   r.Finish();
   return c;
 }
@@ -128,7 +134,8 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
     << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
     << "\nmax_omega_radps: " << c.max_omega_radps
-    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\n";
+    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
+    << "\nspeed_tau_s: " << c.speed_tau_s << "\n";
   WriteFileAtomic(path, o.str());
 }
 
@@ -139,8 +146,23 @@ std::unique_ptr<TrackingController> CreateController(const ControllerConfig& con
   return CreateAgmpcNlp(config);
 }
 
-MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config) : c_(config) {
-  ValidateControllerConfig(c_);
+namespace {
+// The actuators as the controller knows them: its lags and steering rate limit, no
+// delay (the delay is applied by the choice of the acting command).
+ActuatorParams KnownActuators(const ControllerConfig& c) {
+  ValidateControllerConfig(c);
+  ActuatorParams a;
+  a.steer_tau_s = c.steer_tau_s;
+  a.speed_tau_s = c.speed_tau_s;
+  a.steer_rate_limit_radps = c.steer_rate_limit_radps;
+  a.max_steer_rad = c.vehicle.max_steer_rad;
+  a.max_speed_mps = c.vehicle.max_speed_mps;
+  return a;
+}
+}  // namespace
+
+MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config)
+    : c_(config), est_(KnownActuators(config)) {
   ref_.resize(static_cast<size_t>(c_.horizon) + 1);
 }
 
@@ -163,6 +185,10 @@ void MpcTrackerBase::Reset() {
   last_steer_ = 0.0;
   last_time_s_ = std::numeric_limits<double>::quiet_NaN();
   history_.clear();
+  initial_.setZero();
+  est_.Reset();
+  est_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  achieved_.setZero();
   segment_ = -1;
   predicted_.clear();
   ResetSolver();
@@ -171,24 +197,53 @@ void MpcTrackerBase::Reset() {
 void MpcTrackerBase::SetCurrentCommand(double v, double steer) {
   last_steer_ = std::isfinite(steer) ? steer : 0.0;
   last_ = {std::isfinite(v) ? v : 0.0, YawRateFromSteering(c_.vehicle, v, last_steer_)};
+  initial_ = {last_[0], last_steer_};
+  est_.Reset(initial_[0], initial_[1]);
+  achieved_ = initial_;
 }
 
-Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) const {
-  // The pose measured at t reflects the commands sent before t - d; those sent in
-  // [t - d, t) act during [t, t + d): replay them on the kinematic model.
-  const double d = c_.delay_s;
-  Pose2 q = pose;
-  const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
-  const double h = d / steps;
-  for (int i = 0; i < steps; ++i) {
-    const double tau = t + (i + 0.5) * h - d;  // sending time of the acting command
-    const Sent* acting = nullptr;
-    for (const Sent& s : history_) {
-      if (s.t_s <= tau + 1e-9) acting = &s;
-    }
-    if (acting == nullptr) continue;  // nothing sent yet: standing
-    q = KinematicStep(c_.vehicle, q, acting->v_mps, acting->steer_rad, h);
+const Eigen::Vector2d& MpcTrackerBase::ActingCommand(double s) const {
+  const Eigen::Vector2d* acting = &initial_;
+  for (const Sent& h : history_) {
+    if (h.t_s > s - CompensatedDelay() + 1e-9) break;
+    acting = &h.command;
   }
+  return *acting;
+}
+
+void MpcTrackerBase::AdvanceActuatorEstimate(double t) {
+  if (!std::isfinite(est_time_s_) || !(t > est_time_s_)) {
+    if (!std::isfinite(est_time_s_)) est_time_s_ = t;
+    return;
+  }
+  const double span = t - est_time_s_;
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.25 * c_.dt_s))));
+  const double h = span / steps;
+  for (int i = 0; i < steps; ++i) {
+    const Eigen::Vector2d& u = ActingCommand(est_time_s_ + (i + 0.5) * h);
+    est_.Step(u[0], u[1], h);
+  }
+  est_time_s_ = t;
+}
+
+Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) {
+  // The pose measured at t reflects the commands sent before t - d; those sent in
+  // [t - d, t) act during [t, t + d): replay them on the kinematic model, through the
+  // estimated actuators (at once without lags).
+  AdvanceActuatorEstimate(t);
+  const double d = CompensatedDelay();
+  Actuators act = est_;
+  Pose2 q = pose;
+  if (d > 0.0) {
+    const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
+    const double h = d / steps;
+    for (int i = 0; i < steps; ++i) {
+      const Eigen::Vector2d& u = ActingCommand(t + (i + 0.5) * h);
+      act.Step(u[0], u[1], h);
+      q = KinematicStep(c_.vehicle, q, act.speed_mps(), act.steer_rad(), h);
+    }
+  }
+  achieved_ = {act.speed_mps(), act.steer_rad()};
   return q;
 }
 
@@ -206,9 +261,9 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   } else {
     Pose2 start = in.pose;
     double t0 = in.t_s;
-    if (c_.delay_compensation && c_.delay_s > 0.0) {
+    if ((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) {
       start = PredictOverDelay(in.pose, in.t_s);
-      t0 += c_.delay_s;
+      t0 += CompensatedDelay();
     }
     if (c_.indexing == "spatial") {
       if (segment_ < 0) {  // first tick: start from the clock's segment
@@ -286,16 +341,17 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   }
   cmd.v_mps = std::clamp(u[0], 0.0, c_.vehicle.max_speed_mps);
   cmd.omega_radps = u[1];
-  cmd.steer_rad = SteeringFromYawRate(c_.vehicle, cmd.v_mps, cmd.omega_radps, last_steer_);
-  cmd.omega_radps = YawRateFromSteering(c_.vehicle, cmd.v_mps, cmd.steer_rad);
+  const double v_turn = SteerSpeed(cmd.v_mps);
+  cmd.steer_rad = SteeringFromYawRate(c_.vehicle, v_turn, cmd.omega_radps, last_steer_);
+  cmd.omega_radps = YawRateFromSteering(c_.vehicle, v_turn, cmd.steer_rad);
   last_ = {cmd.v_mps, cmd.omega_radps};
   last_steer_ = cmd.steer_rad;
   if (finite) last_time_s_ = in.t_s;
-  if (c_.delay_compensation && c_.delay_s > 0.0 && finite) {
-    history_.push_back({in.t_s, cmd.v_mps, cmd.steer_rad});
-    while (!history_.empty() && history_.front().t_s < in.t_s - c_.delay_s - 2.0 * c_.dt_s) {
-      history_.pop_front();
-    }
+  if (((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) && finite) {
+    history_.push_back({in.t_s, Eigen::Vector2d(cmd.v_mps, cmd.steer_rad)});
+    // Keep what acts from the estimate's time on (and the command acting then).
+    const double keep = in.t_s - CompensatedDelay() - 2.0 * c_.dt_s;
+    while (history_.size() > 1 && history_[1].t_s <= keep) history_.pop_front();
   }
   cmd.total_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();

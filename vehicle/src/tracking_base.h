@@ -51,9 +51,30 @@ class MpcTrackerBase : public TrackingController {
   /// the increment bounds, rates per prediction step, scale the first step's (from
   /// the previous command) by it, so that a rate also holds between control ticks.
   double FirstStepFraction() const { return first_step_fraction_; }
+  /// Whether the prediction models the actuators' lags (config steer_tau_s,
+  /// speed_tau_s).
+  bool ModelsLag() const { return c_.steer_tau_s > 0.0 || c_.speed_tau_s > 0.0; }
+  /// The estimated achieved (v, delta) of the actuators at the start of the
+  /// prediction (after the compensated delay): the config's lags run on the commands
+  /// sent. Without lags, the command acting then.
+  const Eigen::Vector2d& AchievedAtStart() const { return achieved_; }
+  /// The speed at which a turn rate and a steering angle are converted into each
+  /// other (omega = v tan(delta) / L): the commanded speed, or with a speed lag in the
+  /// model (speed_tau_s > 0) the estimated achieved speed, the one the vehicle turns at.
+  double SteerSpeed(double commanded_v_mps) const {
+    return c_.speed_tau_s > 0.0 ? achieved_[0] : commanded_v_mps;
+  }
 
  private:
-  Pose2 PredictOverDelay(const Pose2& pose, double t_s) const;
+  /// The command acting on the actuators at time s (sent at or before s - delay).
+  const Eigen::Vector2d& ActingCommand(double s) const;
+  /// Advances est_ to time t_s with the commands that act meanwhile.
+  void AdvanceActuatorEstimate(double t_s);
+  /// The pose at t_s + delay (the commands sent in [t_s - delay, t_s) replayed on the
+  /// kinematic model through the estimated actuators); sets achieved_.
+  Pose2 PredictOverDelay(const Pose2& pose, double t_s);
+  /// The delay the controller compensates (0 without delay compensation).
+  double CompensatedDelay() const { return c_.delay_compensation ? c_.delay_s : 0.0; }
   ControllerConfig c_;
   std::vector<ReferenceState> ref_;
   std::vector<Eigen::Vector2d> plan_;
@@ -63,9 +84,14 @@ class MpcTrackerBase : public TrackingController {
   double last_time_s_ = std::numeric_limits<double>::quiet_NaN();  ///< of the last command
   double first_step_fraction_ = 1.0;
   struct Sent {
-    double t_s, v_mps, steer_rad;
+    double t_s;
+    Eigen::Vector2d command;  ///< (v, delta)
   };
   std::deque<Sent> history_;
+  Eigen::Vector2d initial_{0.0, 0.0};  ///< (v, delta) executed at take-over
+  Actuators est_;                      ///< the actuators' estimated state at est_time_s_
+  double est_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Vector2d achieved_{0.0, 0.0};
   int segment_ = -1;  ///< spatial indexing: the last projection's segment
   std::vector<Pose2> predicted_;
 };

@@ -84,4 +84,29 @@ Eigen::VectorXd PredictStates(const LtvMpcProblem& problem, const Eigen::VectorX
 /// J of the header for model inputs u (stacked), by simulation (for tests and checks).
 double MpcCost(const LtvMpcProblem& problem, const Eigen::VectorXd& u);
 
+/// First-order input lag (beyond the paper): the actual inputs w reach the model
+/// through actuators p' = (w - p) / tau_i (tau_i = 0: no lag on input i). With w held
+/// over a step of dt, the lag integrates exactly to
+///   p_{k+1} = a p_k + (1 - a) w_k,            a = exp(-dt / tau),
+/// and the input acting on the model, averaged over the step, is
+///   p_bar_k = b p_k + (1 - b) w_k,            b = tau (1 - a) / dt
+/// (both diagonal over the inputs; a = b = 0 without lag). Substituting p_bar_k for
+/// w_k in x_{k+1} = A_k x_k + B_k (w_k - o_k) + c_k gives the augmented model on the
+/// state [x; p] (nx + nu) with the same decision variables u_k = w_k - o_k:
+///   x_{k+1} = A_k x_k + B_k b p_k + B_k (1 - b) u_k + c_k - B_k b o_k,
+///   p_{k+1} = a p_k + (1 - a) u_k + (1 - a) o_k.
+/// The cost does not weight p (Q padded with zeros); bounds, R and R_delta stay on
+/// the actual inputs w. `achieved0` is p_0 (the actuators' state at x_0). The
+/// coefficients of one input:
+struct LagCoefficients {
+  double a = 0.0, b = 0.0;
+};
+LagCoefficients InputLagCoefficients(double tau_s, double dt_s);
+
+/// Writes the augmented problem of `problem` (see above) into *out (reusing its
+/// storage). tau_s and achieved0 have num_inputs() entries, tau_s >= 0; the message
+/// names what is wrong.
+Error AugmentWithInputLag(const LtvMpcProblem& problem, const Eigen::VectorXd& tau_s, double dt_s,
+                          const Eigen::VectorXd& achieved0, LtvMpcProblem* out);
+
 }  // namespace strnav::opt

@@ -114,6 +114,16 @@ struct ControllerConfig {
   /// lateral velocity v_y = v tan(beta) (agmpc_nlp: v_y = -k v^2 omega of its own
   /// inputs). 0 (default): no slip, the paper's models.
   double slip_coefficient_s2pm = 0.0;
+  /// Beyond the paper: the actuators' first-order lags known to the controller (s; 0:
+  /// none, the paper's models, which take the command as executed at once). With a
+  /// lag, the prediction of every MPC carries the actuators' state (achieved speed, and
+  /// the achieved steering for mpc or turn rate for agmpc and agmpc_nlp) following the
+  /// commands through p' = (w - p) / tau (opt::AugmentWithInputLag; agmpc_nlp
+  /// integrates the same lag in its shooting), and the controller estimates that state
+  /// by running the lags (and steer_rate_limit_radps) on the commands it sent, over
+  /// the compensated delay too. The realistic profile's: steering 0.15 s, speed 0.4 s.
+  double steer_tau_s = 0.0;
+  double speed_tau_s = 0.0;
   double stop_decel_mps2 = 1.0;
   AckermannParams vehicle;  ///< the controller's model (wheelbase, bounds)
   /// |omega| bound; 0: v_max tan(delta_max) / L.
@@ -122,10 +132,11 @@ struct ControllerConfig {
 
 /// Reads a controller YAML (keys as the fields above: controller, horizon, dt_s,
 /// q [3], q_terminal_scale, r [2], r_delta [2], max_accel_mps2, max_turn_rate_rate,
-/// steer_rate_limit_radps, reference_input, nlp_warm_start,
-/// solver, time_budget_s, delay_compensation, delay_s, indexing, stop_decel_mps2,
-/// max_omega_radps). Keys not given keep the values of `base`. Throws
-/// std::runtime_error naming file, line and key for unknown keys or bad values.
+/// steer_rate_limit_radps, reference_input, nlp_warm_start, solver, time_budget_s,
+/// wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
+/// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, stop_decel_mps2, max_omega_radps). Keys not
+/// given keep the values of `base`. Throws std::runtime_error naming file, line and key for unknown
+/// keys or bad values.
 ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base = {});
 /// Writes the keys above (atomically); LoadControllerConfig reads it back.
 void SaveControllerConfig(const std::string& path, const ControllerConfig& config);
