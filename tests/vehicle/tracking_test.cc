@@ -386,7 +386,7 @@ TEST(Agmpc, FeasibleReferenceInputKeepsTheDynamics) {
   const ReferenceTrajectory circle = MakeCircle(1.0, kDt, 4.0);
   const TrackingInput corner{3.2, {3.1, 0.05, 0.2}};  // 0.8 s before the first corner
   auto first = [](const ReferenceTrajectory& ref, const TrackingInput& in, double r_omega,
-                  const std::string& mode) {
+                  ReferenceInput mode) {
     ControllerConfig c = Config("agmpc");
     c.r[1] = r_omega;
     c.reference_input = mode;
@@ -396,16 +396,16 @@ TEST(Agmpc, FeasibleReferenceInputKeepsTheDynamics) {
     EXPECT_EQ(cmd.source, CommandSource::kOptimal) << cmd.message;
     return cmd;
   };
-  const TrackingCommand a = first(square, corner, 1e-9, "raw");
-  const TrackingCommand b = first(square, corner, 1e-9, "feasible");
+  const TrackingCommand a = first(square, corner, 1e-9, ReferenceInput::kRaw);
+  const TrackingCommand b = first(square, corner, 1e-9, ReferenceInput::kFeasible);
   EXPECT_NEAR(a.omega_radps, b.omega_radps, 1e-6);
   EXPECT_NEAR(a.v_mps, b.v_mps, 1e-6);
-  const TrackingCommand c = first(square, corner, 1.0, "raw");
-  const TrackingCommand d = first(square, corner, 1.0, "feasible");
+  const TrackingCommand c = first(square, corner, 1.0, ReferenceInput::kRaw);
+  const TrackingCommand d = first(square, corner, 1.0, ReferenceInput::kFeasible);
   EXPECT_GT(std::abs(c.omega_radps - d.omega_radps) + std::abs(c.v_mps - d.v_mps), 1e-3);
   const TrackingInput gentle{0.0, {0.02, -0.03, 0.01}};
-  const TrackingCommand e = first(circle, gentle, 1.0, "raw");
-  const TrackingCommand f = first(circle, gentle, 1.0, "feasible");
+  const TrackingCommand e = first(circle, gentle, 1.0, ReferenceInput::kRaw);
+  const TrackingCommand f = first(circle, gentle, 1.0, ReferenceInput::kFeasible);
   EXPECT_NEAR(e.omega_radps, f.omega_radps, 1e-12);
 }
 
@@ -415,7 +415,7 @@ TEST(AgmpcNlp, DualWarmStartGivesTheSameOptimaInFewerIterations) {
   const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
   LoopMetrics m[2];
   int i = 0;
-  for (const char* mode : {"primal", "primal_dual"}) {
+  for (NlpWarmStart mode : {NlpWarmStart::kPrimal, NlpWarmStart::kPrimalDual}) {
     ControllerConfig c = Config("agmpc_nlp");
     c.nlp_warm_start = mode;
     c.horizon = 12;
@@ -520,8 +520,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.delay_compensation = true;
   c.delay_s = 0.1;
   c.steer_rate_limit_radps = 1.25;
-  c.reference_input = "feasible";
-  c.nlp_warm_start = "primal";
+  c.reference_input = ReferenceInput::kFeasible;
+  c.nlp_warm_start = NlpWarmStart::kPrimal;
   c.steer_tau_s = 0.15;
   c.speed_tau_s = 0.4;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
@@ -535,8 +535,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_TRUE(d.delay_compensation);
   EXPECT_DOUBLE_EQ(d.dt_s, c.dt_s);
   EXPECT_DOUBLE_EQ(d.steer_rate_limit_radps, 1.25);
-  EXPECT_EQ(d.reference_input, "feasible");
-  EXPECT_EQ(d.nlp_warm_start, "primal");
+  EXPECT_EQ(d.reference_input, ReferenceInput::kFeasible);
+  EXPECT_EQ(d.nlp_warm_start, NlpWarmStart::kPrimal);
   EXPECT_DOUBLE_EQ(d.steer_tau_s, 0.15);
   EXPECT_DOUBLE_EQ(d.speed_tau_s, 0.4);
   auto error = [](const std::string& text) {
@@ -550,7 +550,36 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_NE(error("controller: pid\n").find("not one of mpc|agmpc|agmpc_nlp"), std::string::npos);
   EXPECT_NE(error("dt_s: .nan\n").find("dt_s"), std::string::npos);
   EXPECT_NE(error("reference_input: clamped\n").find("reference_input"), std::string::npos);
+  EXPECT_NE(error("reference_input: clamped\n").find("raw"), std::string::npos);
   EXPECT_NE(error("nlp_warm_start: dual\n").find("nlp_warm_start"), std::string::npos);
+  EXPECT_NE(error("nlp_warm_start: dual\n").find("primal_dual"), std::string::npos);
+  // The writer and the reader share the names: every value round-trips.
+  for (ReferenceInput v : {ReferenceInput::kRaw, ReferenceInput::kFeasible}) {
+    ControllerConfig e;
+    e.reference_input = v;
+    SaveControllerConfig(p.string(), e);
+    EXPECT_EQ(LoadControllerConfig(p.string()).reference_input, v) << ToString(v);
+  }
+  for (NlpWarmStart v : {NlpWarmStart::kPrimal, NlpWarmStart::kPrimalDual}) {
+    ControllerConfig e;
+    e.nlp_warm_start = v;
+    SaveControllerConfig(p.string(), e);
+    EXPECT_EQ(LoadControllerConfig(p.string()).nlp_warm_start, v) << ToString(v);
+  }
+  EXPECT_STREQ(ToString(ReferenceInput::kFeasible), "feasible");
+  EXPECT_STREQ(ToString(NlpWarmStart::kPrimalDual), "primal_dual");
+  // A value outside the enum is rejected by the validation, naming the names.
+  ControllerConfig out_of_range;
+  out_of_range.reference_input = static_cast<ReferenceInput>(7);
+  EXPECT_EQ(ToString(out_of_range.reference_input), nullptr);
+  try {
+    ValidateControllerConfig(out_of_range);
+    ADD_FAILURE() << "an out-of-range reference_input was accepted";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("reference_input must be raw|feasible"),
+              std::string::npos)
+        << ex.what();
+  }
   EXPECT_NE(error("steer_rate_limit_radps: -1\n").find("steer_rate_limit_radps"),
             std::string::npos);
   EXPECT_NE(error("speed_tau_s: -0.1\n").find("speed_tau_s"), std::string::npos);

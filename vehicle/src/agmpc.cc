@@ -134,7 +134,8 @@ class Agmpc final : public QpTracker {
     const Eigen::Matrix3d Q = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
     for (int i = 0; i < c.horizon; ++i) problem_.Q[i] = Q;
     problem_.Q.back() = c.q_terminal_scale * Q;
-    if (c.reference_input == "feasible") problem_.c.assign(c.horizon, Eigen::VectorXd::Zero(3));
+    if (c.reference_input == ReferenceInput::kFeasible)
+      problem_.c.assign(c.horizon, Eigen::VectorXd::Zero(3));
     for (auto& B : problem_.B) {  // B_d = B_c dt
       B.setZero();
       B(0, 0) = c.dt_s;

@@ -231,7 +231,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     for (int k = 0; k <= N; ++k) ref_T_[k] = opt::SE2(ref[k].x_m, ref[k].y_m, ref[k].yaw_rad);
     for (int k = 0; k < N; ++k) {
       uref_[k] = {ref[k].v_mps, ref[k].omega_radps};
-      if (c.reference_input == "feasible") {  // see ControllerConfig::reference_input
+      if (c.reference_input ==
+          ReferenceInput::kFeasible) {  // see ControllerConfig::reference_input
         const double lim = std::min(MaxOmega(), MaxYawRate(c.vehicle, ref[k].v_mps));
         uref_[k][1] = std::clamp(uref_[k][1], -lim, lim);
       }
@@ -264,7 +265,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     }
     // Dual warm start (config nlp_warm_start "primal_dual"): the previous solution's
     // multipliers shifted by one step like its inputs, Ipopt's warm_start_init_point.
-    const bool dual = c.nlp_warm_start == "primal_dual" && static_cast<int>(warm_.size()) == N &&
+    const bool dual = c.nlp_warm_start == NlpWarmStart::kPrimalDual &&
+                      static_cast<int>(warm_.size()) == N &&
                       warm_lambda_.size() == nlp_.c_lower.size() && warm_bounds_.size() == 2 * N;
     options_.warm_start = dual;
     if (dual) {

@@ -24,6 +24,52 @@ const char* ToString(CommandSource s) {
   return "?";
 }
 
+namespace {
+// The YAML names of the enum options: the one table per enum that the reader, the
+// writer and the validation use.
+template <typename E>
+struct NamedValue {
+  E value;
+  const char* name;
+};
+constexpr NamedValue<ReferenceInput> kReferenceInputs[] = {{ReferenceInput::kRaw, "raw"},
+                                                           {ReferenceInput::kFeasible, "feasible"}};
+constexpr NamedValue<NlpWarmStart> kNlpWarmStarts[] = {{NlpWarmStart::kPrimal, "primal"},
+                                                       {NlpWarmStart::kPrimalDual, "primal_dual"}};
+
+template <typename E, size_t N>
+const char* NameOf(const NamedValue<E> (&table)[N], E value) {
+  for (const NamedValue<E>& t : table) {
+    if (t.value == value) return t.name;
+  }
+  return nullptr;
+}
+template <typename E, size_t N>
+std::vector<std::string> Names(const NamedValue<E> (&table)[N]) {
+  std::vector<std::string> out;
+  for (const NamedValue<E>& t : table) out.push_back(t.name);
+  return out;
+}
+template <typename E, size_t N>
+std::string Alternatives(const NamedValue<E> (&table)[N]) {
+  std::string out;
+  for (const NamedValue<E>& t : table) out += (out.empty() ? "" : "|") + std::string(t.name);
+  return out;
+}
+// Reads key as one of the table's names (the reader rejects any other).
+template <typename E, size_t N>
+E ReadEnum(yaml::MapReader& r, const char* key, const NamedValue<E> (&table)[N], E def) {
+  const std::string name = r.String(key, NameOf(table, def), Names(table));
+  for (const NamedValue<E>& t : table) {
+    if (name == t.name) return t.value;
+  }
+  return def;  // not reached: String() accepts only the table's names
+}
+}  // namespace
+
+const char* ToString(ReferenceInput v) { return NameOf(kReferenceInputs, v); }
+const char* ToString(NlpWarmStart v) { return NameOf(kNlpWarmStarts, v); }
+
 void ValidateControllerConfig(const ControllerConfig& c) {
   auto fail = [](const std::string& what) {
     throw std::invalid_argument("controller config: " + what);
@@ -49,11 +95,11 @@ void ValidateControllerConfig(const ControllerConfig& c) {
       !(c.steer_rate_limit_radps >= 0.0)) {
     fail("max_accel_mps2, max_turn_rate_rate and steer_rate_limit_radps must be >= 0");
   }
-  if (c.reference_input != "raw" && c.reference_input != "feasible") {
-    fail("reference_input must be raw|feasible");
+  if (ToString(c.reference_input) == nullptr) {
+    fail("reference_input must be " + Alternatives(kReferenceInputs));
   }
-  if (c.nlp_warm_start != "primal" && c.nlp_warm_start != "primal_dual") {
-    fail("nlp_warm_start must be primal|primal_dual");
+  if (ToString(c.nlp_warm_start) == nullptr) {
+    fail("nlp_warm_start must be " + Alternatives(kNlpWarmStarts));
   }
   if (!(c.time_budget_s > 0.0)) fail("time_budget_s must be > 0");
   if (!(c.delay_s >= 0.0) || !std::isfinite(c.delay_s)) fail("delay_s must be >= 0");
@@ -99,8 +145,8 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
   c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
   c.steer_rate_limit_radps = r.Number("steer_rate_limit_radps", c.steer_rate_limit_radps, 0.0, 1e3);
-  c.reference_input = r.String("reference_input", c.reference_input, {"raw", "feasible"});
-  c.nlp_warm_start = r.String("nlp_warm_start", c.nlp_warm_start, {"primal", "primal_dual"});
+  c.reference_input = ReadEnum(r, "reference_input", kReferenceInputs, c.reference_input);
+  c.nlp_warm_start = ReadEnum(r, "nlp_warm_start", kNlpWarmStarts, c.nlp_warm_start);
   c.solver = r.String("solver", c.solver);
   c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
   c.wall_clock_budget = r.Bool("wall_clock_budget", c.wall_clock_budget);
@@ -127,8 +173,9 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
     << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
     << "\nsteer_rate_limit_radps: " << c.steer_rate_limit_radps
-    << "\nreference_input: " << c.reference_input << "\nnlp_warm_start: " << c.nlp_warm_start
-    << "\nsolver: " << c.solver << "\ntime_budget_s: " << c.time_budget_s
+    << "\nreference_input: " << ToString(c.reference_input)
+    << "\nnlp_warm_start: " << ToString(c.nlp_warm_start) << "\nsolver: " << c.solver
+    << "\ntime_budget_s: " << c.time_budget_s
     << "\nwall_clock_budget: " << (c.wall_clock_budget ? "true" : "false")
     << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
     << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing

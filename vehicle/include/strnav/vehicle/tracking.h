@@ -45,6 +45,16 @@
 
 namespace strnav::vehicle {
 
+/// ControllerConfig::reference_input.
+enum class ReferenceInput { kRaw, kFeasible };
+/// ControllerConfig::nlp_warm_start.
+enum class NlpWarmStart { kPrimal, kPrimalDual };
+/// The names the YAML uses ("raw", "feasible"; "primal", "primal_dual"): one table per
+/// enum, shared by LoadControllerConfig, SaveControllerConfig and
+/// ValidateControllerConfig. nullptr for a value outside the enum.
+const char* ToString(ReferenceInput value);
+const char* ToString(NlpWarmStart value);
+
 /// Defaults: hand-tuned on the B3 ideal runs (lemniscate and square at 1.1 m/s) with
 /// the same grid for both MPCs (prediction step, Q, R, R_delta); the prediction step
 /// is longer than the 30 Hz control period so that the 20-step horizon (2.5 s) sees a
@@ -75,18 +85,20 @@ struct ControllerConfig {
   /// v / (L cos^2 delta) >= v / L, so the bound is on the safe side). Combined with
   /// max_turn_rate_rate (the tighter wins).
   double steer_rate_limit_radps = 0.0;
-  /// Beyond the paper: "feasible" bounds the reference input of the cost (u_ref of
+  /// Beyond the paper: kFeasible ("feasible") bounds the reference input of the cost (u_ref of
   /// R ||u - u_ref||^2) to what the vehicle can do, as the mpc baseline's reference
   /// steering atan(omega_r L / v_r) is bounded by the steering bound: agmpc and
   /// agmpc_nlp then clamp omega_r to |omega| <= min(omega_max, v_r tan(delta_max) / L)
   /// in the cost (agmpc keeps the error dynamics about the true reference through the
   /// affine term B_k (u_ref,clamped - u_ref)). At a sharp corner the sampled omega_r
-  /// is many times what can be steered. "raw" (the paper): the reference's own input.
-  std::string reference_input = "raw";
-  /// agmpc_nlp's warm start: "primal" (the shifted previous plan as the starting
-  /// point) or "primal_dual" (also its constraint and bound multipliers, shifted
-  /// alike, with Ipopt's warm_start_init_point and a small initial barrier).
-  std::string nlp_warm_start = "primal_dual";
+  /// is many times what can be steered. kRaw ("raw", the paper): the reference's own
+  /// input.
+  ReferenceInput reference_input = ReferenceInput::kRaw;
+  /// agmpc_nlp's warm start: kPrimal ("primal": the shifted previous plan as the
+  /// starting point) or kPrimalDual ("primal_dual": also its constraint and bound
+  /// multipliers, shifted alike, with Ipopt's warm_start_init_point and a small
+  /// initial barrier).
+  NlpWarmStart nlp_warm_start = NlpWarmStart::kPrimalDual;
   /// QP backend (mpc, agmpc: active_set | ipopt | a registered one) or NLP backend
   /// (agmpc_nlp: ipopt | nlopt).
   std::string solver = "active_set";
