@@ -133,7 +133,10 @@ struct ControllerConfig {
   /// commands through p' = (w - p) / tau (opt::AugmentWithInputLag; agmpc_nlp
   /// integrates the same lag in its shooting), and the controller estimates that state
   /// by running the lags (and steer_rate_limit_radps) on the commands it sent, over
-  /// the compensated delay too. The realistic profile's: steering 0.15 s, speed 0.4 s.
+  /// the compensated delay too; with a speed lag, omega and delta are converted into
+  /// each other at the estimated achieved speed (the one the vehicle turns at). The
+  /// realistic profile's lags: steering 0.15 s, speed 0.4 s (not shipped in
+  /// tracking_realistic.yaml: measured worse in closed loop, see README).
   double steer_tau_s = 0.0;
   double speed_tau_s = 0.0;
   double stop_decel_mps2 = 1.0;
