@@ -23,7 +23,7 @@ nlohmann::json RunBenchQpRandom(const BenchQpOptions& options);
 struct BenchQpAgmpcOptions {
   int problems = 1000;          ///< QPs taken from consecutive control ticks
   uint64_t seed = 1;            ///< feedback noise of the closed loop
-  std::string config;           ///< controller YAML (the B3 realistic one by default)
+  std::string config;           ///< controller YAML (the B3 realistic one by default; horizon 20)
   std::string vehicle;          ///< vehicle YAML
   bool constrained_set = true;  ///< also the square at 1.5 m/s (key "constrained")
 };
