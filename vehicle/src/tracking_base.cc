@@ -249,13 +249,13 @@ void MpcTrackerBase::SetCurrentCommand(double v, double steer) {
   achieved_ = initial_;
 }
 
-const Eigen::Vector2d& MpcTrackerBase::ActingCommand(double s) const {
-  const Eigen::Vector2d* acting = &initial_;
+const Eigen::Vector2d* MpcTrackerBase::SentCommandActing(double s) const {
+  const Eigen::Vector2d* acting = nullptr;
   for (const Sent& h : history_) {
     if (h.t_s > s - CompensatedDelay() + 1e-9) break;
     acting = &h.command;
   }
-  return *acting;
+  return acting;
 }
 
 void MpcTrackerBase::AdvanceActuatorEstimate(double t) {
@@ -285,7 +285,12 @@ Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) {
     const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
     const double h = d / steps;
     for (int i = 0; i < steps; ++i) {
-      const Eigen::Vector2d& u = ActingCommand(t + (i + 0.5) * h);
+      const double s = t + (i + 0.5) * h;
+      // Without the lag model, the replay of the paper-style delay compensation: no
+      // motion before the first command (as before the lag model; the take-over
+      // command is only modelled with the lags).
+      if (!ModelsLag() && SentCommandActing(s) == nullptr) continue;
+      const Eigen::Vector2d& u = ActingCommand(s);
       act.Step(u[0], u[1], h);
       q = KinematicStep(c_.vehicle, q, act.speed_mps(), act.steer_rad(), h);
     }

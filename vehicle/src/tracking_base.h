@@ -66,8 +66,13 @@ class MpcTrackerBase : public TrackingController {
   }
 
  private:
-  /// The command acting on the actuators at time s (sent at or before s - delay).
-  const Eigen::Vector2d& ActingCommand(double s) const;
+  /// The command acting on the actuators at time s (sent at or before s - delay);
+  /// nullptr when none was sent by then (the take-over command acts).
+  const Eigen::Vector2d* SentCommandActing(double s) const;
+  const Eigen::Vector2d& ActingCommand(double s) const {
+    const Eigen::Vector2d* u = SentCommandActing(s);
+    return u != nullptr ? *u : initial_;
+  }
   /// Advances est_ to time t_s with the commands that act meanwhile.
   void AdvanceActuatorEstimate(double t_s);
   /// The pose at t_s + delay (the commands sent in [t_s - delay, t_s) replayed on the
