@@ -386,7 +386,7 @@ TEST(Agmpc, FeasibleReferenceInputKeepsTheDynamics) {
   const ReferenceTrajectory circle = MakeCircle(1.0, kDt, 4.0);
   const TrackingInput corner{3.2, {3.1, 0.05, 0.2}};  // 0.8 s before the first corner
   auto first = [](const ReferenceTrajectory& ref, const TrackingInput& in, double r_omega,
-                  const std::string& mode) {
+                  ReferenceInput mode) {
     ControllerConfig c = Config("agmpc");
     c.r[1] = r_omega;
     c.reference_input = mode;
@@ -396,16 +396,16 @@ TEST(Agmpc, FeasibleReferenceInputKeepsTheDynamics) {
     EXPECT_EQ(cmd.source, CommandSource::kOptimal) << cmd.message;
     return cmd;
   };
-  const TrackingCommand a = first(square, corner, 1e-9, "raw");
-  const TrackingCommand b = first(square, corner, 1e-9, "feasible");
+  const TrackingCommand a = first(square, corner, 1e-9, ReferenceInput::kRaw);
+  const TrackingCommand b = first(square, corner, 1e-9, ReferenceInput::kFeasible);
   EXPECT_NEAR(a.omega_radps, b.omega_radps, 1e-6);
   EXPECT_NEAR(a.v_mps, b.v_mps, 1e-6);
-  const TrackingCommand c = first(square, corner, 1.0, "raw");
-  const TrackingCommand d = first(square, corner, 1.0, "feasible");
+  const TrackingCommand c = first(square, corner, 1.0, ReferenceInput::kRaw);
+  const TrackingCommand d = first(square, corner, 1.0, ReferenceInput::kFeasible);
   EXPECT_GT(std::abs(c.omega_radps - d.omega_radps) + std::abs(c.v_mps - d.v_mps), 1e-3);
   const TrackingInput gentle{0.0, {0.02, -0.03, 0.01}};
-  const TrackingCommand e = first(circle, gentle, 1.0, "raw");
-  const TrackingCommand f = first(circle, gentle, 1.0, "feasible");
+  const TrackingCommand e = first(circle, gentle, 1.0, ReferenceInput::kRaw);
+  const TrackingCommand f = first(circle, gentle, 1.0, ReferenceInput::kFeasible);
   EXPECT_NEAR(e.omega_radps, f.omega_radps, 1e-12);
 }
 
@@ -415,7 +415,7 @@ TEST(AgmpcNlp, DualWarmStartGivesTheSameOptimaInFewerIterations) {
   const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
   LoopMetrics m[2];
   int i = 0;
-  for (const char* mode : {"primal", "primal_dual"}) {
+  for (NlpWarmStart mode : {NlpWarmStart::kPrimal, NlpWarmStart::kPrimalDual}) {
     ControllerConfig c = Config("agmpc_nlp");
     c.nlp_warm_start = mode;
     c.horizon = 12;
@@ -431,6 +431,85 @@ TEST(AgmpcNlp, DualWarmStartGivesTheSameOptimaInFewerIterations) {
   EXPECT_LT(m[1].solve.mean_iterations, m[0].solve.mean_iterations);
 }
 
+// Mean distance between the pose each tick predicts `steps` prediction steps ahead
+// and the true pose then (dt_s a whole number of control ticks).
+double MeanPredictionError(const ReferenceTrajectory& ref, const ControllerConfig& c,
+                           const Profile& profile, int steps, LoopMetrics* metrics) {
+  auto ctrl = CreateController(c);
+  std::vector<Pose2> predicted;
+  ClosedLoopOptions o;
+  o.after_compute = [&](const TrackingController& t) {
+    const auto p = t.PredictedPoses();
+    predicted.push_back(p.size() >= static_cast<size_t>(steps) ? p[steps - 1] : Pose2{});
+  };
+  const LoopResult r = RunClosedLoop(ref, *ctrl, profile, AckermannParams{}, o);
+  *metrics = r.metrics;
+  const int ahead = static_cast<int>(std::lround(steps * c.dt_s * o.control_rate_hz));
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i = 0; i + ahead < r.samples.size() && i < predicted.size(); ++i) {
+    const Pose2& truth = r.samples[i + ahead].truth;
+    sum += std::hypot(predicted[i].x_m - truth.x_m, predicted[i].y_m - truth.y_m);
+    ++n;
+  }
+  return n > 0 ? sum / n : 1e9;
+}
+
+TEST(Tracking, LagModelPredictsTheLaggedActuators) {
+  // A kinematic plant with the realistic profile's actuator lags (steering 0.15 s,
+  // speed 0.4 s) on a 3 m square at 1.1 m/s: told the lags, each QP controller
+  // predicts where the vehicle will be 0.4 s ahead far better, and tracks better.
+  // (agmpc_nlp integrates the same lag model; QpAndNlpAgreeWithTheLagModel checks it
+  // against agmpc's, as a closed loop of the NLP takes a minute on a busy machine.)
+  Profile lagged;
+  lagged.plant.actuators.steer_tau_s = 0.15;
+  lagged.plant.actuators.speed_tau_s = 0.4;
+  const ReferenceTrajectory ref = MakeSquare(1.1, kDt, 3.0);
+  for (const char* name : {"mpc", "agmpc"}) {
+    ControllerConfig c = Config(name);
+    c.dt_s = 0.1;  // 3 control ticks
+    LoopMetrics plain_m, aware_m;
+    const double plain = MeanPredictionError(ref, c, lagged, 4, &plain_m);
+    c.steer_tau_s = 0.15;
+    c.speed_tau_s = 0.4;
+    const double aware = MeanPredictionError(ref, c, lagged, 4, &aware_m);
+    ASSERT_TRUE(aware_m.completed) << aware_m.failure;
+    EXPECT_LT(aware, 0.5 * plain) << name << ": " << aware << " vs " << plain;
+    EXPECT_LT(aware_m.rmse_crosstrack_m, plain_m.rmse_crosstrack_m) << name;
+  }
+}
+
+TEST(Agmpc, QpAndNlpAgreeWithTheLagModel) {
+  // As QpAndNlpAgreeOnAGentleReference, with the steering and speed lags in both
+  // predictions and an actuator state away from the reference's.
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 4.0);
+  ControllerConfig c = Config("agmpc");
+  c.steer_tau_s = 0.15;
+  c.speed_tau_s = 0.4;
+  auto qp = CreateController(c);
+  c.controller = "agmpc_nlp";
+  auto nlp = CreateController(c);
+  for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(0.9, 0.05);
+  const TrackingInput in{0.0, {0.02, -0.03, 0.01}};
+  const TrackingCommand a = qp->Compute(ref, in);
+  const TrackingCommand b = nlp->Compute(ref, in);
+  ASSERT_EQ(a.source, CommandSource::kOptimal) << a.message;
+  ASSERT_EQ(b.source, CommandSource::kOptimal) << b.message;
+  EXPECT_NEAR(a.v_mps, b.v_mps, 5e-3);
+  EXPECT_NEAR(a.steer_rad, b.steer_rad, 5e-3);
+  const auto pa = qp->PredictedPoses(), pb = nlp->PredictedPoses();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t k = 0; k < pa.size(); ++k) {
+    EXPECT_LT(std::hypot(pa[k].x_m - pb[k].x_m, pa[k].y_m - pb[k].y_m), 0.02) << "step " << k;
+  }
+  // The lag shows: with the steering at 0.05 rad (the circle needs 0.16) the first
+  // predicted step turns less than the lag-free prediction's.
+  auto plain = CreateController(Config("agmpc"));
+  plain->SetCurrentCommand(0.9, 0.05);
+  ASSERT_EQ(plain->Compute(ref, in).source, CommandSource::kOptimal);
+  EXPECT_LT(pa[0].yaw_rad, plain->PredictedPoses()[0].yaw_rad);
+}
+
 TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   ControllerConfig c;
   c.controller = "mpc";
@@ -441,8 +520,10 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.delay_compensation = true;
   c.delay_s = 0.1;
   c.steer_rate_limit_radps = 1.25;
-  c.reference_input = "feasible";
-  c.nlp_warm_start = "primal";
+  c.reference_input = ReferenceInput::kFeasible;
+  c.nlp_warm_start = NlpWarmStart::kPrimal;
+  c.steer_tau_s = 0.15;
+  c.speed_tau_s = 0.4;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -454,8 +535,10 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_TRUE(d.delay_compensation);
   EXPECT_DOUBLE_EQ(d.dt_s, c.dt_s);
   EXPECT_DOUBLE_EQ(d.steer_rate_limit_radps, 1.25);
-  EXPECT_EQ(d.reference_input, "feasible");
-  EXPECT_EQ(d.nlp_warm_start, "primal");
+  EXPECT_EQ(d.reference_input, ReferenceInput::kFeasible);
+  EXPECT_EQ(d.nlp_warm_start, NlpWarmStart::kPrimal);
+  EXPECT_DOUBLE_EQ(d.steer_tau_s, 0.15);
+  EXPECT_DOUBLE_EQ(d.speed_tau_s, 0.4);
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
@@ -467,10 +550,43 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_NE(error("controller: pid\n").find("not one of mpc|agmpc|agmpc_nlp"), std::string::npos);
   EXPECT_NE(error("dt_s: .nan\n").find("dt_s"), std::string::npos);
   EXPECT_NE(error("reference_input: clamped\n").find("reference_input"), std::string::npos);
+  EXPECT_NE(error("reference_input: clamped\n").find("raw"), std::string::npos);
   EXPECT_NE(error("nlp_warm_start: dual\n").find("nlp_warm_start"), std::string::npos);
+  EXPECT_NE(error("nlp_warm_start: dual\n").find("primal_dual"), std::string::npos);
+  // The writer and the reader share the names: every value round-trips.
+  for (ReferenceInput v : {ReferenceInput::kRaw, ReferenceInput::kFeasible}) {
+    ControllerConfig e;
+    e.reference_input = v;
+    SaveControllerConfig(p.string(), e);
+    EXPECT_EQ(LoadControllerConfig(p.string()).reference_input, v) << ToString(v);
+  }
+  for (NlpWarmStart v : {NlpWarmStart::kPrimal, NlpWarmStart::kPrimalDual}) {
+    ControllerConfig e;
+    e.nlp_warm_start = v;
+    SaveControllerConfig(p.string(), e);
+    EXPECT_EQ(LoadControllerConfig(p.string()).nlp_warm_start, v) << ToString(v);
+  }
+  EXPECT_STREQ(ToString(ReferenceInput::kFeasible), "feasible");
+  EXPECT_STREQ(ToString(NlpWarmStart::kPrimalDual), "primal_dual");
+  // A value outside the enum is rejected by the validation, naming the names.
+  ControllerConfig out_of_range;
+  out_of_range.reference_input = static_cast<ReferenceInput>(7);
+  EXPECT_EQ(ToString(out_of_range.reference_input), nullptr);
+  try {
+    ValidateControllerConfig(out_of_range);
+    ADD_FAILURE() << "an out-of-range reference_input was accepted";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("reference_input must be raw|feasible"),
+              std::string::npos)
+        << ex.what();
+  }
   EXPECT_NE(error("steer_rate_limit_radps: -1\n").find("steer_rate_limit_radps"),
             std::string::npos);
+  EXPECT_NE(error("speed_tau_s: -0.1\n").find("speed_tau_s"), std::string::npos);
   ControllerConfig bad;
+  bad.steer_tau_s = NAN;
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+  bad = ControllerConfig{};
   bad.solver = "no_such_solver";
   EXPECT_THROW(CreateController(bad), std::invalid_argument);
 }

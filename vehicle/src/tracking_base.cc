@@ -24,6 +24,52 @@ const char* ToString(CommandSource s) {
   return "?";
 }
 
+namespace {
+// The YAML names of the enum options: the one table per enum that the reader, the
+// writer and the validation use.
+template <typename E>
+struct NamedValue {
+  E value;
+  const char* name;
+};
+constexpr NamedValue<ReferenceInput> kReferenceInputs[] = {{ReferenceInput::kRaw, "raw"},
+                                                           {ReferenceInput::kFeasible, "feasible"}};
+constexpr NamedValue<NlpWarmStart> kNlpWarmStarts[] = {{NlpWarmStart::kPrimal, "primal"},
+                                                       {NlpWarmStart::kPrimalDual, "primal_dual"}};
+
+template <typename E, size_t N>
+const char* NameOf(const NamedValue<E> (&table)[N], E value) {
+  for (const NamedValue<E>& t : table) {
+    if (t.value == value) return t.name;
+  }
+  return nullptr;
+}
+template <typename E, size_t N>
+std::vector<std::string> Names(const NamedValue<E> (&table)[N]) {
+  std::vector<std::string> out;
+  for (const NamedValue<E>& t : table) out.push_back(t.name);
+  return out;
+}
+template <typename E, size_t N>
+std::string Alternatives(const NamedValue<E> (&table)[N]) {
+  std::string out;
+  for (const NamedValue<E>& t : table) out += (out.empty() ? "" : "|") + std::string(t.name);
+  return out;
+}
+// Reads key as one of the table's names (the reader rejects any other).
+template <typename E, size_t N>
+E ReadEnum(yaml::MapReader& r, const char* key, const NamedValue<E> (&table)[N], E def) {
+  const std::string name = r.String(key, NameOf(table, def), Names(table));
+  for (const NamedValue<E>& t : table) {
+    if (name == t.name) return t.value;
+  }
+  return def;  // not reached: String() accepts only the table's names
+}
+}  // namespace
+
+const char* ToString(ReferenceInput v) { return NameOf(kReferenceInputs, v); }
+const char* ToString(NlpWarmStart v) { return NameOf(kNlpWarmStarts, v); }
+
 void ValidateControllerConfig(const ControllerConfig& c) {
   auto fail = [](const std::string& what) {
     throw std::invalid_argument("controller config: " + what);
@@ -49,17 +95,21 @@ void ValidateControllerConfig(const ControllerConfig& c) {
       !(c.steer_rate_limit_radps >= 0.0)) {
     fail("max_accel_mps2, max_turn_rate_rate and steer_rate_limit_radps must be >= 0");
   }
-  if (c.reference_input != "raw" && c.reference_input != "feasible") {
-    fail("reference_input must be raw|feasible");
+  if (ToString(c.reference_input) == nullptr) {
+    fail("reference_input must be " + Alternatives(kReferenceInputs));
   }
-  if (c.nlp_warm_start != "primal" && c.nlp_warm_start != "primal_dual") {
-    fail("nlp_warm_start must be primal|primal_dual");
+  if (ToString(c.nlp_warm_start) == nullptr) {
+    fail("nlp_warm_start must be " + Alternatives(kNlpWarmStarts));
   }
   if (!(c.time_budget_s > 0.0)) fail("time_budget_s must be > 0");
   if (!(c.delay_s >= 0.0) || !std::isfinite(c.delay_s)) fail("delay_s must be >= 0");
   if (c.indexing != "time" && c.indexing != "spatial") fail("indexing must be time|spatial");
   if (c.discretization != "euler" && c.discretization != "exact") {
     fail("discretization must be euler|exact");
+  }
+  if (!(c.steer_tau_s >= 0.0) || !std::isfinite(c.steer_tau_s) || !(c.speed_tau_s >= 0.0) ||
+      !std::isfinite(c.speed_tau_s)) {
+    fail("steer_tau_s and speed_tau_s must be finite and >= 0");
   }
   if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
   if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
@@ -95,8 +145,8 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
   c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
   c.steer_rate_limit_radps = r.Number("steer_rate_limit_radps", c.steer_rate_limit_radps, 0.0, 1e3);
-  c.reference_input = r.String("reference_input", c.reference_input, {"raw", "feasible"});
-  c.nlp_warm_start = r.String("nlp_warm_start", c.nlp_warm_start, {"primal", "primal_dual"});
+  c.reference_input = ReadEnum(r, "reference_input", kReferenceInputs, c.reference_input);
+  c.nlp_warm_start = ReadEnum(r, "nlp_warm_start", kNlpWarmStarts, c.nlp_warm_start);
   c.solver = r.String("solver", c.solver);
   c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
   c.wall_clock_budget = r.Bool("wall_clock_budget", c.wall_clock_budget);
@@ -107,6 +157,8 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.stop_decel_mps2 = r.Positive("stop_decel_mps2", c.stop_decel_mps2, 100.0);
   c.max_omega_radps = r.Number("max_omega_radps", c.max_omega_radps, 0.0, 100.0);
   c.slip_coefficient_s2pm = r.Number("slip_coefficient_s2pm", c.slip_coefficient_s2pm, 0.0, 1.0);
+  c.steer_tau_s = r.Number("steer_tau_s", c.steer_tau_s, 0.0, 10.0);
+  c.speed_tau_s = r.Number("speed_tau_s", c.speed_tau_s, 0.0, 10.0);
   r.Finish();
   return c;
 }
@@ -121,14 +173,16 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
     << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
     << "\nsteer_rate_limit_radps: " << c.steer_rate_limit_radps
-    << "\nreference_input: " << c.reference_input << "\nnlp_warm_start: " << c.nlp_warm_start
-    << "\nsolver: " << c.solver << "\ntime_budget_s: " << c.time_budget_s
+    << "\nreference_input: " << ToString(c.reference_input)
+    << "\nnlp_warm_start: " << ToString(c.nlp_warm_start) << "\nsolver: " << c.solver
+    << "\ntime_budget_s: " << c.time_budget_s
     << "\nwall_clock_budget: " << (c.wall_clock_budget ? "true" : "false")
     << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
     << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
     << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
     << "\nmax_omega_radps: " << c.max_omega_radps
-    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\n";
+    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
+    << "\nspeed_tau_s: " << c.speed_tau_s << "\n";
   WriteFileAtomic(path, o.str());
 }
 
@@ -139,8 +193,23 @@ std::unique_ptr<TrackingController> CreateController(const ControllerConfig& con
   return CreateAgmpcNlp(config);
 }
 
-MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config) : c_(config) {
-  ValidateControllerConfig(c_);
+namespace {
+// The actuators as the controller knows them: its lags and steering rate limit, no
+// delay (the delay is applied by the choice of the acting command).
+ActuatorParams KnownActuators(const ControllerConfig& c) {
+  ValidateControllerConfig(c);
+  ActuatorParams a;
+  a.steer_tau_s = c.steer_tau_s;
+  a.speed_tau_s = c.speed_tau_s;
+  a.steer_rate_limit_radps = c.steer_rate_limit_radps;
+  a.max_steer_rad = c.vehicle.max_steer_rad;
+  a.max_speed_mps = c.vehicle.max_speed_mps;
+  return a;
+}
+}  // namespace
+
+MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config)
+    : c_(config), est_(KnownActuators(config)) {
   ref_.resize(static_cast<size_t>(c_.horizon) + 1);
 }
 
@@ -163,6 +232,10 @@ void MpcTrackerBase::Reset() {
   last_steer_ = 0.0;
   last_time_s_ = std::numeric_limits<double>::quiet_NaN();
   history_.clear();
+  initial_.setZero();
+  est_.Reset();
+  est_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  achieved_.setZero();
   segment_ = -1;
   predicted_.clear();
   ResetSolver();
@@ -171,24 +244,58 @@ void MpcTrackerBase::Reset() {
 void MpcTrackerBase::SetCurrentCommand(double v, double steer) {
   last_steer_ = std::isfinite(steer) ? steer : 0.0;
   last_ = {std::isfinite(v) ? v : 0.0, YawRateFromSteering(c_.vehicle, v, last_steer_)};
+  initial_ = {last_[0], last_steer_};
+  est_.Reset(initial_[0], initial_[1]);
+  achieved_ = initial_;
 }
 
-Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) const {
-  // The pose measured at t reflects the commands sent before t - d; those sent in
-  // [t - d, t) act during [t, t + d): replay them on the kinematic model.
-  const double d = c_.delay_s;
-  Pose2 q = pose;
-  const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
-  const double h = d / steps;
-  for (int i = 0; i < steps; ++i) {
-    const double tau = t + (i + 0.5) * h - d;  // sending time of the acting command
-    const Sent* acting = nullptr;
-    for (const Sent& s : history_) {
-      if (s.t_s <= tau + 1e-9) acting = &s;
-    }
-    if (acting == nullptr) continue;  // nothing sent yet: standing
-    q = KinematicStep(c_.vehicle, q, acting->v_mps, acting->steer_rad, h);
+const Eigen::Vector2d* MpcTrackerBase::SentCommandActing(double s) const {
+  const Eigen::Vector2d* acting = nullptr;
+  for (const Sent& h : history_) {
+    if (h.t_s > s - CompensatedDelay() + 1e-9) break;
+    acting = &h.command;
   }
+  return acting;
+}
+
+void MpcTrackerBase::AdvanceActuatorEstimate(double t) {
+  if (!std::isfinite(est_time_s_) || !(t > est_time_s_)) {
+    if (!std::isfinite(est_time_s_)) est_time_s_ = t;
+    return;
+  }
+  const double span = t - est_time_s_;
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.25 * c_.dt_s))));
+  const double h = span / steps;
+  for (int i = 0; i < steps; ++i) {
+    const Eigen::Vector2d& u = ActingCommand(est_time_s_ + (i + 0.5) * h);
+    est_.Step(u[0], u[1], h);
+  }
+  est_time_s_ = t;
+}
+
+Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) {
+  // The pose measured at t reflects the commands sent before t - d; those sent in
+  // [t - d, t) act during [t, t + d): replay them on the kinematic model, through the
+  // estimated actuators (at once without lags).
+  AdvanceActuatorEstimate(t);
+  const double d = CompensatedDelay();
+  Actuators act = est_;
+  Pose2 q = pose;
+  if (d > 0.0) {
+    const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
+    const double h = d / steps;
+    for (int i = 0; i < steps; ++i) {
+      const double s = t + (i + 0.5) * h;
+      // Without the lag model, the replay of the paper-style delay compensation: no
+      // motion before the first command (as before the lag model; the take-over
+      // command is only modelled with the lags).
+      if (!ModelsLag() && SentCommandActing(s) == nullptr) continue;
+      const Eigen::Vector2d& u = ActingCommand(s);
+      act.Step(u[0], u[1], h);
+      q = KinematicStep(c_.vehicle, q, act.speed_mps(), act.steer_rad(), h);
+    }
+  }
+  achieved_ = {act.speed_mps(), act.steer_rad()};
   return q;
 }
 
@@ -206,9 +313,9 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   } else {
     Pose2 start = in.pose;
     double t0 = in.t_s;
-    if (c_.delay_compensation && c_.delay_s > 0.0) {
+    if ((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) {
       start = PredictOverDelay(in.pose, in.t_s);
-      t0 += c_.delay_s;
+      t0 += CompensatedDelay();
     }
     if (c_.indexing == "spatial") {
       if (segment_ < 0) {  // first tick: start from the clock's segment
@@ -286,16 +393,17 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   }
   cmd.v_mps = std::clamp(u[0], 0.0, c_.vehicle.max_speed_mps);
   cmd.omega_radps = u[1];
-  cmd.steer_rad = SteeringFromYawRate(c_.vehicle, cmd.v_mps, cmd.omega_radps, last_steer_);
-  cmd.omega_radps = YawRateFromSteering(c_.vehicle, cmd.v_mps, cmd.steer_rad);
+  const double v_turn = SteerSpeed(cmd.v_mps);
+  cmd.steer_rad = SteeringFromYawRate(c_.vehicle, v_turn, cmd.omega_radps, last_steer_);
+  cmd.omega_radps = YawRateFromSteering(c_.vehicle, v_turn, cmd.steer_rad);
   last_ = {cmd.v_mps, cmd.omega_radps};
   last_steer_ = cmd.steer_rad;
   if (finite) last_time_s_ = in.t_s;
-  if (c_.delay_compensation && c_.delay_s > 0.0 && finite) {
-    history_.push_back({in.t_s, cmd.v_mps, cmd.steer_rad});
-    while (!history_.empty() && history_.front().t_s < in.t_s - c_.delay_s - 2.0 * c_.dt_s) {
-      history_.pop_front();
-    }
+  if (((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) && finite) {
+    history_.push_back({in.t_s, Eigen::Vector2d(cmd.v_mps, cmd.steer_rad)});
+    // Keep what acts from the estimate's time on (and the command acting then).
+    const double keep = in.t_s - CompensatedDelay() - 2.0 * c_.dt_s;
+    while (history_.size() > 1 && history_[1].t_s <= keep) history_.pop_front();
   }
   cmd.total_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
