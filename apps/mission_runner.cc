@@ -33,18 +33,31 @@ using Eigen::Vector2d;
 // constant velocity, and, like a person, waits while the robot is right in front of
 // it (it does not walk into a machine); when the robot stands still for a second it
 // walks round it. The robot must avoid it otherwise. `moving_mps` is its actual
-// velocity (zero while it waits): what the robot's tracker of obstacles sees.
+// velocity (zero while it waits): what the robot's tracker of obstacles sees. It
+// enters the scene (from a doorway, behind a rack) only where it is at least
+// kWalkerEntryGap_m from the robot's body: when the robot is there at its time, it
+// enters later, its crossing shifted by the delay (people do not appear out of thin
+// air next to a vehicle). It is a 1.7 m cylinder in the simulated world, so the LiDAR
+// scans (and the localization that matches them to the map) see it.
 constexpr double kWalkerLife_s = 8.0;
+constexpr double kWalkerEntryGap_m = 2.0;
+const Vector2d kNowhere(1e6, 1e6);  // where a pedestrian off the scene is
 struct Walker {
   Vector2d position_m, velocity_mps;
   double t_cross_s = 0.0, radius_m = 0.3;
   Vector2d first_m, last_m;  // for the drawing
   Vector2d moving_mps = Vector2d::Zero();
   double robot_still_s = 0.0;
-  bool Present(double t) const { return std::abs(t - t_cross_s) <= kWalkerLife_s; }
+  bool entered = false;
+  int agent = -1;  // its id in the simulator's scene
+  bool Present(double t) const { return entered && std::abs(t - t_cross_s) <= kWalkerLife_s; }
   void Step(double t, double dt, const Vector2d& robot_centre, double robot_radius,
             double robot_speed) {
     moving_mps.setZero();
+    if (!entered && t >= t_cross_s - kWalkerLife_s) {
+      entered = (position_m - robot_centre).norm() - radius_m - robot_radius >= kWalkerEntryGap_m;
+      if (entered) t_cross_s = std::max(t_cross_s, t + kWalkerLife_s);
+    }
     if (!Present(t)) return;
     const Vector2d d = robot_centre - position_m;
     const bool robot_ahead = d.norm() < radius_m + robot_radius + 0.6 && d.dot(velocity_mps) > 0.0;
@@ -163,6 +176,28 @@ constexpr double kManeuverClearance_m = 0.1;
 constexpr int kRetries = 2;
 // The tracker takes over from a manoeuvre once the wheels are this straight (rad).
 constexpr double kHandoverSteer_rad = 0.05;
+// A manoeuvre the robot has left by this much (its arcs keep only kManeuverClearance_m
+// off the map) is stopped and planned again from where the robot stands, up to
+// kManeuverReplans times a leg.
+constexpr double kManeuverOffTrack_m = 0.2;
+constexpr int kManeuverReplans = 3;
+// A route the smoother cannot get round a corner of is driven past that corner by a
+// manoeuvre, up to kCornerManeuvers times a leg.
+constexpr int kCornerManeuvers = 2;
+// The margin a smoothed route may come down to where the full one leaves no smooth
+// path (a lane along a wall one cell wide on the inflated grid).
+constexpr double kTightMargin_m = 0.15;
+// The tracker may drive at most this much faster than the reference's speed where the
+// robot is: after a stop it lags its time-indexed reference, and catching up by speed
+// in a tight turn (its turn rate is v kappa, so more speed turns faster) carries the
+// robot wide at full lock.
+constexpr double kCatchUp_mps = 0.15;
+// Below this commanded speed the tracker's steering, atan(omega L / v), is not
+// determined by its plan; the wheels are set to the route's curvature where the robot
+// is instead, so that it sets off along the route after a stop (with the wheels at
+// the wrong lock, the rate-limited steering swings across while it rolls, and it
+// leaves the turn).
+constexpr double kCrawl_mps = 0.1;
 // The plant steps this many times per control tick (600 Hz at 30 Hz).
 constexpr int kStepsPerTick = 20;
 
@@ -190,6 +225,10 @@ class MissionRunner {
   const planning::OccupancyGrid* inflated_ = nullptr;
   const planning::PathSmoother* smoother_ = nullptr;
   std::unique_ptr<planning::GridPlanner> planner_;
+  // The map inflated by D_s + kTightMargin_m only, and a smoother checking on it: for
+  // routes along a narrow lane, where no smooth path keeps the full margin.
+  std::unique_ptr<planning::OccupancyGrid> tight_;
+  std::unique_ptr<planning::PathSmoother> tight_smoother_;
   planning::PlannerOptions po_;
   std::unique_ptr<vehicle::TrackingController> controller_;
   vehicle::AckermannParams maneuver_vehicle_;
@@ -203,6 +242,7 @@ class MissionRunner {
   std::normal_distribution<double> gauss_{0.0, 1.0};
   std::uniform_real_distribution<double> uni_{0.0, 1.0};
   double last_meas_yaw_ = 0.0;
+  vehicle::Pose2 pose_;  // the pose the stack sees (Localize): what it plans from
   vehicle::CommandSource last_source_ = vehicle::CommandSource::kOptimal;
   estimation::LocalizationStatus last_status_ = estimation::LocalizationStatus::kTracking;
   // The record.
@@ -221,6 +261,9 @@ class MissionRunner {
   double s_entry_ = 0.0;
   size_t stretch_ = 0;
   bool tracking_ = false, waiting_ = false, guarding_ = false;
+  bool stopping_to_replan_ = false;  // off the manoeuvre: stopping to plan it again
+  int maneuver_replans_ = 0, corner_maneuvers_ = 0;
+  double maneuver_from_ = 0.0;  // the manoeuvre's target lies a few metres past this
   int hint_ = -1;
   planning::ReferenceOptions ro_;
   vehicle::ReferenceTrajectory ref_;
@@ -236,7 +279,9 @@ class MissionRunner {
   void SetUpLocalization();
   // The leg: plan, manoeuvre onto the plan, the tracked reference.
   bool PlanLeg();
-  void PlanManeuver();
+  // Onto the plan a few metres past arc length s_from.
+  void PlanManeuver(double s_from = 0.0);
+  void HandOverToTracker(const vehicle::PlantState& s);
   void StartTracking();
   void HoldHere();
   void RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p);
@@ -247,6 +292,7 @@ class MissionRunner {
   vehicle::TrackingCommand Command(const vehicle::PlantState& s, const vehicle::Pose2& meas,
                                    std::string* source);
   void Safety(const vehicle::PlantState& s, vehicle::TrackingCommand* cmd);
+  double RouteSteering(const vehicle::PathProjection& at) const;
   void Record(const vehicle::PlantState& s, const vehicle::Pose2& meas,
               const vehicle::TrackingCommand& cmd, const std::string& source);
   void InjectFaults();
@@ -271,6 +317,9 @@ MissionRunner::MissionRunner(const MissionSpec& m)
   }
   controller_ = vehicle::CreateController(controller_config);
   planner_ = std::make_unique<planning::GridPlanner>(*inflated_);
+  tight_ = std::make_unique<planning::OccupancyGrid>(
+      planning::Inflate(*raw_, vc_.half_width_m + std::min(kTightMargin_m, m_.margin_m)));
+  tight_smoother_ = std::make_unique<planning::PathSmoother>(*raw_, *tight_);
   po_.kind = planning::PlannerKind::kImproved;
   // Manoeuvres are planned at 85 % of full lock: the plant's wheelbase error and
   // steering offset leave the follower no authority on a full-lock arc.
@@ -293,6 +342,7 @@ MissionRunner::MissionRunner(const MissionSpec& m)
   controller_->Reset();
   noisy_ = m.profile.feedback.source == vehicle::FeedbackParams::Source::kNoisyTruth;
   last_meas_yaw_ = m.start.yaw_rad;
+  pose_ = m.start;
   csv_.precision(9);
   csv_ << "t,leg,x,y,yaw,x_meas,y_meas,yaw_meas,crosstrack,clearance,obstacle_distance,cmd_v,"
           "cmd_steer,source,solve_us\n";
@@ -409,8 +459,8 @@ MissionResult MissionRunner::Run() {
 // Plans the current leg from where the robot stands; false when the goal is
 // unreachable (the leg is skipped).
 bool MissionRunner::PlanLeg() {
-  const vehicle::PlantState& st = state();
-  const Vector2d pos(st.pose.x_m, st.pose.y_m);
+  const vehicle::Pose2& q = pose_;
+  const Vector2d pos(q.x_m, q.y_m);
   const Vector2d goal = m_.goals[leg_];
   // Where the route may start: the robot's position, or, when tracking error left it
   // in the inflated margin, the nearest free cell within 1.5 m.
@@ -422,8 +472,7 @@ bool MissionRunner::PlanLeg() {
   bool aligned = false;
   for (double ahead_m : {2.0, 1.0}) {
     if (Blocked(pos) || aligned) break;
-    const Vector2d ahead =
-        pos + ahead_m * Vector2d(std::cos(st.pose.yaw_rad), std::sin(st.pose.yaw_rad));
+    const Vector2d ahead = pos + ahead_m * Vector2d(std::cos(q.yaw_rad), std::sin(q.yaw_rad));
     bool free = true;
     for (double f = 0.0; f <= 1.0 && free; f += 0.05) free = !Blocked(pos + f * (ahead - pos));
     if (!free) continue;
@@ -431,8 +480,8 @@ bool MissionRunner::PlanLeg() {
     if (pr.status != planning::PlanStatus::kSolved) break;
     const Vector2d d0 =
         pr.points_m.size() >= 2 ? Vector2d(pr.points_m[1] - pr.points_m[0]) : Vector2d(ahead - pos);
-    aligned = std::abs(std::remainder(std::atan2(d0.y(), d0.x()) - st.pose.yaw_rad, 2 * M_PI)) <=
-              M_PI / 3;
+    aligned =
+        std::abs(std::remainder(std::atan2(d0.y(), d0.x()) - q.yaw_rad, 2 * M_PI)) <= M_PI / 3;
   }
   if (!aligned) pr = planner_->PlanWorld(free_from, goal, po_);
   if (pr.status != planning::PlanStatus::kSolved) {
@@ -454,23 +503,24 @@ bool MissionRunner::PlanLeg() {
   stretch_ = 0;
   tracking_ = maneuver_.empty();
   if (tracking_) StartTracking();
-  waiting_ = guarding_ = false;
+  waiting_ = guarding_ = stopping_to_replan_ = false;
+  maneuver_replans_ = corner_maneuvers_ = 0;
   hint_ = -1;
   return true;
 }
 
 // A manoeuvre first (forward and reverse arcs, planning/maneuver.h) onto the plan, a
 // few metres along it and along its direction there.
-void MissionRunner::PlanManeuver() {
+void MissionRunner::PlanManeuver(double s_from) {
+  maneuver_from_ = s_from;
   const double plan_length = planning::PolylineLength(plan_.points_m);
   for (double s_e : {2.5, 1.5, 4.0}) {
-    s_e = std::min(s_e, 0.8 * plan_length);
+    s_e = std::min(s_from + s_e, std::max(s_from + 0.5, 0.8 * plan_length));
     const std::vector<Vector2d> rest = planning::PolylineFrom(plan_.points_m, s_e);
     const Vector2d dir = rest[1] - rest[0];
     const vehicle::Pose2 entry{rest[0].x(), rest[0].y(), std::atan2(dir.y(), dir.x())};
-    const planning::ManeuverResult mr =
-        planning::PlanManeuver(state().pose, entry, maneuver_vehicle_,
-                               [this](const vehicle::Pose2& q) { return BodyHits(q); });
+    const planning::ManeuverResult mr = planning::PlanManeuver(
+        pose_, entry, maneuver_vehicle_, [this](const vehicle::Pose2& q) { return BodyHits(q); });
     if (!mr.found) continue;
     for (const auto& seg : mr.segments)
       maneuver_.emplace_back(vc_.ackermann, seg.poses, seg.reverse);
@@ -490,13 +540,38 @@ void MissionRunner::PlanManeuver() {
   Event("no manoeuvre onto the route found: the tracker drives from here");
 }
 
+// Arc length of the first vertex of a polyline where it turns by more than 30 degrees
+// (0 if none).
+double FirstCorner(const std::vector<Vector2d>& path) {
+  double s = 0.0;
+  for (size_t i = 1; i + 1 < path.size(); ++i) {
+    const Vector2d a = path[i] - path[i - 1], b = path[i + 1] - path[i];
+    s += a.norm();
+    if (a.norm() > 1e-6 && b.norm() > 1e-6 &&
+        std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) > M_PI / 6) {
+      return s;
+    }
+  }
+  return 0.0;
+}
+
 // The tracked leg from the robot's position: smoothed, timed, and with pedestrians
 // crossing it about when the robot gets there.
 void MissionRunner::StartTracking() {
-  const vehicle::PlantState& s0 = state();
-  const Vector2d p0(s0.pose.x_m, s0.pose.y_m);
-  std::vector<Vector2d> path = {p0};
-  if (maneuver_.empty()) {
+  const vehicle::PlantState& s0 = state();  // its speed: the wheel encoders'
+  const Vector2d p0(pose_.x_m, pose_.y_m);
+  // The smoother fixes a path's ends but not its directions there. A point kTail_m
+  // behind the robot, along its heading, as the fixed start makes the robot's
+  // position an interior vertex, so the route leaves along the robot's heading within
+  // the curvature limit (else it may leave at any angle, which the robot cannot turn
+  // on the spot); the tail is cut off again. Only where the tail is free.
+  constexpr double kTail_m = 0.4;
+  const Vector2d tail = p0 - kTail_m * Vector2d(std::cos(pose_.yaw_rad), std::sin(pose_.yaw_rad));
+  const bool with_tail = !Blocked(tail) && !Blocked(p0);
+  std::vector<Vector2d> path;
+  if (with_tail) path.push_back(tail);
+  path.push_back(p0);
+  if (s_entry_ <= 0.0) {  // no manoeuvre: the plan from its start
     path.insert(path.end(), plan_.points_m.begin(), plan_.points_m.end());
   } else {
     const std::vector<Vector2d> rest = planning::PolylineFrom(plan_.points_m, s_entry_);
@@ -506,16 +581,52 @@ void MissionRunner::StartTracking() {
   so.max_curvature_inv_m =
       kCurvatureShare * std::tan(vc_.ackermann.max_steer_rad) / vc_.ackermann.wheelbase_m;
   so.clearance_m = body_r_ + m_.margin_m + 0.1;
-  const planning::SmoothResult sr = smoother_->Smooth(path, so);
+  // Where the route cannot turn at that curvature without leaving the free space (a
+  // tight turn in a narrow aisle), the smoother keeps the pruned A* polyline, whose
+  // corners no car can follow: then a smaller clearance is tried (a tighter curvature
+  // would be beyond what the plant follows), and a manoeuvre past the corner below.
+  planning::SmoothResult sr = smoother_->Smooth(path, so);
+  if (!sr.smoothed) {
+    so.clearance_m = body_r_ + m_.margin_m;
+    sr = smoother_->Smooth(path, so);
+  }
+  if (!sr.smoothed) sr = tight_smoother_->Smooth(path, so);  // on the tight grid
   if (sr.smoothed) path = sr.points_m;
+  if (with_tail) {
+    const double s0_m = planning::ProjectArcLength(path, p0);
+    path = planning::PolylineFrom(path, s0_m);
+    path.front() = p0;  // the smoothed path passes within millimetres of it
+  }
+  if (!sr.smoothed && corner_maneuvers_ < kCornerManeuvers) {
+    // The pruned polyline has a corner no smooth path within the free space gets
+    // round (a turn into a narrow aisle): a manoeuvre, with reverse arcs, past it.
+    const double s_corner = FirstCorner(path);
+    if (s_corner > 0.0) {
+      ++corner_maneuvers_;
+      plan_.points_m = path;
+      maneuver_.clear();
+      stretch_ = 0;
+      PlanManeuver(s_corner);
+      if (!maneuver_.empty()) {
+        tracking_ = false;
+        Event(
+            fmt::format("the route cannot be smoothed round its corner {:.1f} m ahead ({}): "
+                        "manoeuvring past it",
+                        s_corner, sr.message));
+        return;
+      }
+      s_entry_ = 0.0;
+    }
+  }
   res_.lines.push_back({path, {30, 90, 220}, 2, leg_ == 0 ? "plan (improved A* + NLopt)" : ""});
   ro_.start_speed_mps = std::clamp(s0.v_mps, 0.0, m_.speed_mps);
   ref_ = ToTrajectory(planning::MakeReference(path, ro_), t_, fmt::format("leg{}", leg_ + 1));
   const double length = ref_.length_m();
   const Vector2d goal = m_.goals[leg_];
-  Event(fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s",
+  Event(fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s{}",
                     leg_ + 1, goal.x(), goal.y(), length, plan_.summary.total_time_s * 1e3,
-                    ref_.end_time_s() - t_));
+                    ref_.end_time_s() - t_,
+                    sr.smoothed ? "" : " (not smoothed: " + sr.message + ")"));
   for (int k = 0; k < m_.obstacles_per_leg; ++k) {
     const double frac = (k + 1.0) / (m_.obstacles_per_leg + 1.0) + 0.1 * (uni_(rng_) - 0.5);
     const double s_cross = frac * length;
@@ -534,15 +645,39 @@ void MissionRunner::StartTracking() {
     const Vector2d vel = -side * 0.6 * normal;
     const Vector2d w0 = p_cross - kWalkerLife_s * vel;
     walkers_.push_back({w0, vel, t_cross, 0.3, w0, w0});
+    vehicle::MovingObstacle body;
+    body.cylinder.radius_m = walkers_.back().radius_m;
+    body.cylinder.height_m = 1.7;
+    body.motion.start_m = kNowhere;  // until it enters
+    walkers_.back().agent = sim_->AddAgent(body);
   }
   current_path_ = path;
 }
 
-// Stop on the spot and wait: the reference holds the current pose.
+// Stop and wait. While tracking at speed, the reference brings the robot to a stop
+// along its path at the reference's deceleration (a hold at the pose where it is now
+// would lie behind it by the time it stops, and the tracker would swerve back to
+// it); otherwise the reference holds the current pose.
 void MissionRunner::HoldHere() {
-  const vehicle::Pose2& q = state().pose;
   waiting_ = true;
   ++res_.waits;
+  hint_ = -1;
+  const double v = state().v_mps;  // the wheel encoders'
+  const Vector2d p(pose_.x_m, pose_.y_m);
+  if (tracking_ && v > 0.1 && current_path_.size() >= 2) {
+    const double stop_m = v * v / (2.0 * ro_.max_accel_mps2);
+    const std::vector<Vector2d> ahead = planning::PolylineUpTo(
+        planning::PolylineFrom(current_path_, planning::ProjectArcLength(current_path_, p)),
+        stop_m);
+    if (planning::PolylineLength(ahead) > 0.5 * stop_m) {
+      planning::ReferenceOptions rr = ro_;
+      rr.start_speed_mps = std::min(v, m_.speed_mps);
+      rr.max_accel_mps2 = 1.2 * ro_.max_accel_mps2;  // room to stop within stop_m
+      ref_ = ToTrajectory(planning::MakeReference(ahead, rr), t_, ref_.name());
+      return;
+    }
+  }
+  const vehicle::Pose2& q = pose_;
   std::vector<vehicle::ReferenceState> hold(2);
   hold[0].t_s = t_;
   hold[1].t_s = t_ + 1e3;
@@ -552,7 +687,6 @@ void MissionRunner::HoldHere() {
     h.yaw_rad = q.yaw_rad;
   }
   ref_ = vehicle::ReferenceTrajectory(hold, ref_.name());
-  hint_ = -1;
 }
 
 // The reference along the rest of current_path_ from the robot's projection on it.
@@ -576,6 +710,9 @@ void MissionRunner::Avoid(const vehicle::PlantState& s, const Vector2d& p) {
   planning::AvoidanceOptions ao;
   ao.robot_radius_m = body_r_;
   ao.speed_mps = std::max(0.3, s.v_mps);
+  // No tighter than the smoothed route (a detour next to a corner could be).
+  ao.max_curvature_inv_m =
+      kCurvatureShare * std::tan(vc_.ackermann.max_steer_rad) / vc_.ackermann.wheelbase_m;
   const double s_robot = planning::ProjectArcLength(current_path_, p);
   const planning::AvoidanceResult av =
       planning::AvoidMovingObstacles(current_path_, s_robot, obs, inflated_, ao);
@@ -620,6 +757,7 @@ vehicle::Pose2 MissionRunner::Localize(const vehicle::PlantState& s) {
     meas.yaw_rad += m_.profile.feedback.yaw_sigma_rad * gauss_(rng_);
   }
   last_meas_yaw_ = meas.yaw_rad;
+  pose_ = meas;
   return meas;
 }
 
@@ -628,6 +766,24 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
                                                 const vehicle::Pose2& meas, std::string* source) {
   vehicle::TrackingCommand cmd;
   *source = "maneuver";
+  if (!tracking_ && !stopping_to_replan_ && maneuver_replans_ < kManeuverReplans) {
+    const double off = maneuver_[stretch_].CrossTrack(meas);
+    if (off > kManeuverOffTrack_m) {
+      stopping_to_replan_ = true;
+      Event(fmt::format("{:.2f} m off the manoeuvre: stopping to plan it again", off));
+    }
+  }
+  if (stopping_to_replan_) {
+    cmd.v_mps = 0.0;
+    cmd.steer_rad = s.steer_rad;
+    if (std::abs(s.v_mps) >= 0.05) return cmd;
+    stopping_to_replan_ = false;
+    ++maneuver_replans_;
+    maneuver_.clear();
+    stretch_ = 0;
+    PlanManeuver(maneuver_from_);
+    if (maneuver_.empty()) HandOverToTracker(s);
+  }
   if (!tracking_) {
     const vehicle::PathFollower::Command fc = maneuver_[stretch_].Compute(meas, s.steer_rad);
     cmd.v_mps = fc.v_mps;
@@ -642,18 +798,25 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
         cmd.v_mps = 0.0;
         cmd.steer_rad = 0.0;
       } else {
-        ++stretch_;
-        tracking_ = true;  // on the route: the tracker takes over from here
-        controller_->Reset();
-        controller_->SetCurrentCommand(s.v_mps, s.steer_rad);  // what the actuators do
-        StartTracking();
-        hint_ = -1;
+        HandOverToTracker(s);
       }
     }
   }
   if (tracking_) {
     cmd = controller_->Compute(ref_, {t_, meas});
     *source = vehicle::ToString(cmd.source);
+    const vehicle::PathProjection here = ref_.Project(meas.x_m, meas.y_m);
+    const double v_here = ref_.At(here.t_s).v_mps;
+    bool changed = false;
+    if (cmd.v_mps > v_here + kCatchUp_mps) {
+      cmd.v_mps = v_here + kCatchUp_mps;
+      changed = true;
+    }
+    if (cmd.v_mps < kCrawl_mps) {
+      cmd.steer_rad = RouteSteering(here);
+      changed = true;
+    }
+    if (changed) controller_->SetCurrentCommand(cmd.v_mps, cmd.steer_rad);  // the actuators'
     if (cmd.source == vehicle::CommandSource::kOptimal) {
       res_.solve_us.push_back(cmd.solve_time_s * 1e6);
     } else {
@@ -670,7 +833,33 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
   return cmd;
 }
 
+// The steering of the reference's curvature at a projection on it: its heading change
+// over +-0.3 m of path (0 on a hold, which does not move).
+double MissionRunner::RouteSteering(const vehicle::PathProjection& at) const {
+  const auto& q = ref_.samples();
+  const int n = static_cast<int>(q.size());
+  int a = std::clamp(at.segment, 0, n - 1), b = a;
+  while (a > 0 && at.s_m - q[a].s_m < 0.3) --a;
+  while (b + 1 < n && q[b].s_m - at.s_m < 0.3) ++b;
+  const double ds = q[b].s_m - q[a].s_m;
+  if (ds < 0.1) return 0.0;
+  const double kappa = (q[b].yaw_rad - q[a].yaw_rad) / ds;
+  return std::clamp(std::atan(kappa * vc_.ackermann.wheelbase_m), -vc_.ackermann.max_steer_rad,
+                    vc_.ackermann.max_steer_rad);
+}
+
+// On the route (or no manoeuvre gets there): the tracker takes over from here.
+void MissionRunner::HandOverToTracker(const vehicle::PlantState& s) {
+  stretch_ = maneuver_.size();
+  tracking_ = true;
+  controller_->Reset();
+  controller_->SetCurrentCommand(s.v_mps, s.steer_rad);  // what the actuators do
+  StartTracking();
+  hint_ = -1;
+}
+
 void MissionRunner::Safety(const vehicle::PlantState& s, vehicle::TrackingCommand* cmd) {
+  const double commanded_v = cmd->v_mps;
   // Lost localization: stop where it stands (and wait for the map layer to recover).
   if (estimated_ && localizer_->status() == estimation::LocalizationStatus::kLost) {
     cmd->v_mps = 0.0;
@@ -697,6 +886,13 @@ void MissionRunner::Safety(const vehicle::PlantState& s, vehicle::TrackingComman
     if (tracking_ && !waiting_) HoldHere();
   }
   guarding_ = guard;
+  // The controller is told what the actuators were told instead of its command (its
+  // increment cost and bounds start from the previous input: left at the speed it
+  // wanted, it would set off again at that speed, in a corner at full lock).
+  if (tracking_ && cmd->v_mps != commanded_v) {
+    controller_->Reset();
+    controller_->SetCurrentCommand(cmd->v_mps, cmd->steer_rad);
+  }
 }
 
 // The checks (the body disc against the map and the walkers, who step here), the
@@ -710,6 +906,12 @@ void MissionRunner::Record(const vehicle::PlantState& s, const vehicle::Pose2& m
   for (Walker& w : walkers_) {
     if (w.Present(t_)) obstacle = std::min(obstacle, (w.position_m - centre).norm() - w.radius_m);
     w.Step(t_, control_dt_, centre, body_r_, s.v_mps);
+    // In the scene over the coming step: through where it is then, at its velocity.
+    vehicle::AgentMotion motion;
+    const bool here = w.Present(t_ + control_dt_);
+    motion.velocity_mps = here ? w.moving_mps : Vector2d::Zero();
+    motion.start_m = here ? Vector2d(w.position_m - (t_ + control_dt_) * w.moving_mps) : kNowhere;
+    sim_->SetAgentMotion(w.agent, motion);
   }
   if (res_.map_contacts.Update(clearance < body_r_) && res_.map_contacts.episodes == 1)
     Event(fmt::format("COLLISION with the map (clearance {:.2f} m)", clearance));
@@ -793,9 +995,8 @@ void MissionRunner::InjectFaults() {
 
 LegState MissionRunner::Tick() {
   const vehicle::PlantState& s = state();
-  const Vector2d p(s.pose.x_m, s.pose.y_m);
-  if (tracking_ && tick_ % 15 == 0 && !walkers_.empty()) Avoid(s, p);
   const vehicle::Pose2 meas = Localize(s);
+  if (tracking_ && tick_ % 15 == 0 && !walkers_.empty()) Avoid(s, {meas.x_m, meas.y_m});
   std::string source;
   vehicle::TrackingCommand cmd = Command(s, meas, &source);
   Safety(s, &cmd);
@@ -809,12 +1010,19 @@ LegState MissionRunner::Tick() {
 
 // Whether the leg ends after this tick: the goal reached, planned again, or given up.
 LegState MissionRunner::LegEnd() {
-  const Vector2d q(state().pose.x_m, state().pose.y_m);
-  const double to_goal = (q - m_.goals[leg_]).norm();
+  // The robot decides on its estimate; the truth judges.
+  const double to_goal = (Vector2d(pose_.x_m, pose_.y_m) - m_.goals[leg_]).norm();
+  const double true_to_goal =
+      (Vector2d(state().pose.x_m, state().pose.y_m) - m_.goals[leg_]).norm();
   if (tracking_ && to_goal < 0.5 && t_ >= ref_.end_time_s() - 1.0) {
-    ++res_.reached;
-    res_.leg_times_s.push_back(t_ - leg_t_first_);
-    Event(fmt::format("goal {} reached ({:.2f} m from it)", leg_ + 1, to_goal));
+    if (true_to_goal < 0.5) {
+      ++res_.reached;
+      res_.leg_times_s.push_back(t_ - leg_t_first_);
+      Event(fmt::format("goal {} reached ({:.2f} m from it)", leg_ + 1, true_to_goal));
+    } else {
+      Event(fmt::format("goal {} NOT reached: the robot believes it is, but it is {:.2f} m from it",
+                        leg_ + 1, true_to_goal));
+    }
     return LegState::kReached;
   }
   if (tracking_ && !waiting_ && t_ > ref_.end_time_s() + 3.0 && std::abs(state().v_mps) < 0.05 &&

@@ -1,13 +1,17 @@
 // One simulated navigation mission (`strnav demo`, `strnav bench navigation`): a robot
 // drives a list of goals on a map. For each goal (a leg) the improved A* plans on the
 // inflated grid, a manoeuvre (forward and reverse arcs) brings the robot onto the plan
-// when it does not leave along the robot's heading, NLopt smooths the route, and the
+// when it does not leave along the robot's heading (stopped and planned again when the
+// robot leaves its arcs), NLopt smooths the route from the robot's heading on, and the
 // timed reference is tracked by a controller (A-GMPC by default) at 30 Hz on the plant
 // of a simulation profile. Pedestrians cross each leg; they are avoided by the Bezier
-// detour (Eq. 8) re-planned every 0.5 s, or waited for, and a protective stop keeps
-// the robot off them whatever the planner thinks. The pose the stack sees is the
-// dual-layer localizer's (EKF + scan-to-map) on the simulated sensors, or the
-// profile's noisy true pose. Faults (mission_faults.h) can be injected.
+// detour (Eq. 8, within the route's curvature limit) re-planned every 0.5 s, or waited
+// for (a stop along the route), and a protective stop keeps the robot off them
+// whatever the planner thinks. They are cylinders in the simulated world, so the LiDAR
+// sees them; the avoidance is told where they are (perception is not simulated). The
+// pose the stack plans and tracks from is the dual-layer localizer's (EKF +
+// scan-to-map) on the simulated sensors, or the profile's noisy true pose; the true
+// pose only judges (contacts, errors). Faults (mission_faults.h) can be injected.
 #pragma once
 
 #include <cstdint>

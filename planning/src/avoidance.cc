@@ -50,6 +50,16 @@ double Clearance(const Eigen::Vector2d& q, double t, const std::vector<MovingObs
   return best;
 }
 
+// The largest |curvature| of `path` over [s0, s1], measured over chords of +-h.
+double MaxChordCurvature(const ArcPath& path, double s0, double s1, double h, double step) {
+  double worst = 0.0;
+  for (double sq = std::max(s0, h); sq <= std::min(s1, path.length() - h); sq += step) {
+    worst =
+        std::max(worst, std::abs(DiscreteCurvature(path.At(sq - h), path.At(sq), path.At(sq + h))));
+  }
+  return worst;
+}
+
 bool FreeOnGrid(const OccupancyGrid* g, const Eigen::Vector2d& q) {
   if (!g) return true;
   const auto c = g->WorldToCell(q.x(), q.y());
@@ -90,9 +100,9 @@ AvoidanceResult AvoidMovingObstacles(const std::vector<Eigen::Vector2d>& input, 
   out.blocked = true;
 
   // 2. The stretch to replace, and the side away from the obstacle.
-  const double sa = std::max(robot_s, first - o.lead_m);
-  const double sb = std::min(path.length(), last + o.trail_m);
-  if (sb - sa < 1.0) {
+  const double sa0 = std::max(robot_s, first - o.lead_m);
+  const double sb0 = std::min(path.length(), last + o.trail_m);
+  if (sb0 - sa0 < 1.0) {
     out.message = "conflict too close to the end of the path to detour";
     return out;
   }
@@ -102,13 +112,15 @@ AvoidanceResult AvoidMovingObstacles(const std::vector<Eigen::Vector2d>& input, 
   const double t_mid = (s_mid - robot_s) / v;
   const double away = nm.dot(path.At(s_mid) - obstacles[culprit].At(t_mid)) >= 0.0 ? 1.0 : -1.0;
 
-  // 3. Control points: 3 on the path at each end, the middle ones offset.
-  const int inner = std::max(2, static_cast<int>(std::ceil((sb - sa) / 1.5)) - 5);
-  const int K = inner + 6;
-  std::vector<double> cs(K);
-  for (int i = 0; i < K; ++i) cs[i] = sa + (sb - sa) * i / (K - 1);
-
-  auto build = [&](double d, std::vector<Eigen::Vector2d>* curve) {
+  // 3. Control points on [sa, sb]: 3 on the path at each end, the middle ones offset
+  // by d. The spline starts at the second control point's arc length and ends at the
+  // second to last one's (the B-spline's ends).
+  std::vector<double> cs;
+  auto build = [&](double sa, double sb, double d, std::vector<Eigen::Vector2d>* curve) {
+    const int inner = std::max(2, static_cast<int>(std::ceil((sb - sa) / 1.5)) - 5);
+    const int K = inner + 6;
+    cs.resize(K);
+    for (int i = 0; i < K; ++i) cs[i] = sa + (sb - sa) * i / (K - 1);
     std::vector<Eigen::Vector2d> c(K);
     for (int i = 0; i < K; ++i) {
       const Eigen::Vector2d t = path.Tangent(cs[i]);
@@ -129,47 +141,78 @@ AvoidanceResult AvoidMovingObstacles(const std::vector<Eigen::Vector2d>& input, 
       }
     }
   };
-  // The spline starts at the second control point's arc length and ends at the
-  // second to last one's (the B-spline's ends).
-  const double join_a = cs[1], join_b = cs[K - 2];
+  // With a curvature limit, a detour too tight at the shortest stretch is tried over
+  // longer ones (it swerves more gently), as far as the robot and the path allow.
+  const double h = o.curvature_chord_m;
+  const bool limited = o.max_curvature_inv_m > 0.0;
+  const std::vector<double> extensions =
+      limited ? std::vector<double>{0.0, 1.5, 3.0, 4.5} : std::vector<double>{0.0};
+  bool too_tight = false;  // some offset cleared everything but was too tight
   std::vector<Eigen::Vector2d> curve;
   for (double mag = o.offset_step_m; mag <= o.max_offset_m + 1e-9; mag += o.offset_step_m) {
     for (double side : {away, -away}) {
       const double d = side * mag;
-      build(d, &curve);
-      // Arc length along the detour gives the arrival times.
-      double s_here = join_a, worst = std::numeric_limits<double>::infinity();
-      bool free = true;
-      for (size_t k = 0; k < curve.size() && free; ++k) {
-        if (k > 0) s_here += (curve[k] - curve[k - 1]).norm();
-        worst = std::min(worst, Clearance(curve[k], (s_here - robot_s) / v, obstacles, o));
-        free = FreeOnGrid(inflated, curve[k]);
+      for (size_t e = 0; e < extensions.size(); ++e) {
+        const double sa = std::max(robot_s, sa0 - extensions[e]);
+        const double sb = std::min(path.length(), sb0 + extensions[e]);
+        if (e > 0 && sa == std::max(robot_s, sa0 - extensions[e - 1]) &&
+            sb == std::min(path.length(), sb0 + extensions[e - 1])) {
+          break;  // neither end can move further
+        }
+        build(sa, sb, d, &curve);
+        const double join_a = cs[1], join_b = cs[cs.size() - 2];
+        // Arc length along the detour gives the arrival times.
+        double s_here = join_a, worst = std::numeric_limits<double>::infinity();
+        bool free = true;
+        for (size_t k = 0; k < curve.size() && free; ++k) {
+          if (k > 0) s_here += (curve[k] - curve[k - 1]).norm();
+          worst = std::min(worst, Clearance(curve[k], (s_here - robot_s) / v, obstacles, o));
+          free = FreeOnGrid(inflated, curve[k]);
+        }
+        if (!free || worst < o.margin_m) continue;
+        // Splice: path before join_a, the curve, path after join_b.
+        std::vector<Eigen::Vector2d> spliced;
+        for (size_t k = 0; k < path.p.size() && path.s[k] < join_a; ++k) {
+          spliced.push_back(path.p[k]);
+        }
+        const double s_curve = spliced.empty() ? 0.0 : PolylineLength(spliced);
+        spliced.insert(spliced.end(), curve.begin(), curve.end());
+        const double s_after = PolylineLength(spliced);
+        for (size_t k = 0; k < path.p.size(); ++k) {
+          if (path.s[k] > join_b) spliced.push_back(path.p[k]);
+        }
+        if (limited) {
+          // The limit, or the replaced stretch's own curvature if that is tighter (the
+          // joins are included: the spline leaves a bent path slightly off it).
+          const double kappa_limit =
+              std::max(o.max_curvature_inv_m,
+                       MaxChordCurvature(path, join_a - h, join_b + h, h, o.sample_spacing_m));
+          if (MaxChordCurvature(ArcPath(spliced), s_curve - h, s_after + h, h, o.sample_spacing_m) >
+              kappa_limit) {
+            too_tight = true;
+            continue;
+          }
+        }
+        out.path_m = std::move(spliced);
+        out.replaced = true;
+        out.offset_m = d;
+        out.detour_start_s_m = join_a;
+        out.detour_end_s_m = join_b;
+        // Clearance over the whole upcoming stretch of the new path.
+        const ArcPath np(out.path_m);
+        double mc = std::numeric_limits<double>::infinity();
+        for (double sq = robot_s; sq <= std::min(np.length(), robot_s + o.lookahead_m + 2.0);
+             sq += o.sample_spacing_m) {
+          mc = std::min(mc, Clearance(np.At(sq), (sq - robot_s) / v, obstacles, o));
+        }
+        out.min_clearance_m = mc;
+        return out;
       }
-      if (!free || worst < o.margin_m) continue;
-      // Splice: path before join_a, the curve, path after join_b.
-      std::vector<Eigen::Vector2d> spliced;
-      for (size_t k = 0; k < path.p.size() && path.s[k] < join_a; ++k) spliced.push_back(path.p[k]);
-      spliced.insert(spliced.end(), curve.begin(), curve.end());
-      for (size_t k = 0; k < path.p.size(); ++k) {
-        if (path.s[k] > join_b) spliced.push_back(path.p[k]);
-      }
-      out.path_m = std::move(spliced);
-      out.replaced = true;
-      out.offset_m = d;
-      out.detour_start_s_m = join_a;
-      out.detour_end_s_m = join_b;
-      // Clearance over the whole upcoming stretch of the new path.
-      const ArcPath np(out.path_m);
-      double mc = std::numeric_limits<double>::infinity();
-      for (double sq = robot_s; sq <= std::min(np.length(), robot_s + o.lookahead_m + 2.0);
-           sq += o.sample_spacing_m) {
-        mc = std::min(mc, Clearance(np.At(sq), (sq - robot_s) / v, obstacles, o));
-      }
-      out.min_clearance_m = mc;
-      return out;
     }
   }
-  out.message = "no detour within max_offset_m clears the obstacle; stop or replan";
+  out.message = too_tight ? "the detours that clear the obstacle turn tighter than "
+                            "max_curvature_inv_m; stop or replan"
+                          : "no detour within max_offset_m clears the obstacle; stop or replan";
   return out;
 }
 

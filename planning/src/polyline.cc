@@ -50,4 +50,23 @@ std::vector<Eigen::Vector2d> PolylineFrom(const std::vector<Eigen::Vector2d>& pa
   return out;
 }
 
+std::vector<Eigen::Vector2d> PolylineUpTo(const std::vector<Eigen::Vector2d>& path, double s1) {
+  std::vector<Eigen::Vector2d> out;
+  if (path.empty()) return out;
+  out.push_back(path.front());
+  double s = 0.0;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    if (s + len >= s1) {
+      const double w = len > 0 ? std::clamp((s1 - s) / len, 0.0, 1.0) : 0.0;
+      const Eigen::Vector2d end = path[i] + w * (path[i + 1] - path[i]);
+      if ((end - out.back()).norm() > 1e-9) out.push_back(end);
+      return out;
+    }
+    out.push_back(path[i + 1]);
+    s += len;
+  }
+  return out;
+}
+
 }  // namespace strnav::planning

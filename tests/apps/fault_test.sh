@@ -31,7 +31,7 @@ run odom 0 odometry_freeze@30:1 "FAULT odometry_freeze for 1.0 s" "goal 4 reache
 run imu 0 imu_spike@25 "FAULT imu_spike" "goal 4 reached"
 run kidnap 0 kidnap@40 "FAULT kidnap" "map layer: the pose corrected by 1.00 m" "goal 4 reached"
 run blocked 1 blocked_goal@2 "goal 2 (45.0, 28.0) unreachable" "goal 4 reached"
-run solver 0 solver_failure@50:6 "FAULT solver_failure" "fallback (shifted_plan)" "fallback (stop)" "controller solving again" "goal 4 reached"
+run solver 0 solver_failure@60:6 "FAULT solver_failure" "fallback (shifted_plan)" "fallback (stop)" "controller solving again" "goal 4 reached"
 expect2() {
   local out rc
   out=$("$strnav" demo --out "$tmp/bad" --fault "$1" 2>&1); rc=$?

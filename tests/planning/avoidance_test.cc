@@ -4,6 +4,7 @@
 
 #include "strnav/planning/avoidance.h"
 #include "strnav/planning/inflation.h"
+#include "strnav/planning/smoothing.h"
 
 namespace strnav::planning {
 namespace {
@@ -94,6 +95,64 @@ TEST(Avoidance, DetourStaysFreeOnTheMapOrReportsFailure) {
   EXPECT_FALSE(r.replaced);
   EXPECT_FALSE(r.message.empty());
   EXPECT_EQ(r.path_m, Straight(19));  // the global path is kept
+}
+
+// Along x to (10, 5), a left quarter turn of radius 1.5 m, then up along x = 11.5.
+std::vector<Eigen::Vector2d> Corner() {
+  std::vector<Eigen::Vector2d> p;
+  for (double x = 0.0; x < 10.0; x += 0.1) p.emplace_back(x, 5.0);
+  for (double a = 0.0; a < M_PI / 2; a += 0.05) {
+    p.emplace_back(10.0 + 1.5 * std::sin(a), 6.5 - 1.5 * std::cos(a));
+  }
+  for (double y = 6.5; y <= 15.0 + 1e-9; y += 0.1) p.emplace_back(11.5, y);
+  return p;
+}
+
+// The largest |curvature| over chords of +-0.4 m (the path resampled at 0.1 m).
+double MaxChordCurvature(const std::vector<Eigen::Vector2d>& path) {
+  const auto p = Resample(path, 0.1);
+  double worst = 0.0;
+  for (size_t i = 4; i + 4 < p.size(); ++i) {
+    worst = std::max(worst, std::abs(DiscreteCurvature(p[i - 4], p[i], p[i + 4])));
+  }
+  return worst;
+}
+
+TEST(Avoidance, DetourNextToACornerKeepsTheCurvatureLimit) {
+  // An obstacle on the path just before the bend: the detour spans the corner, and
+  // on its inside the offset control points bunch up into a turn tighter than the
+  // corner's own 1 / 1.5 m.
+  const auto path = Corner();
+  const MovingObstacle obstacle{{9.0, 5.0}, {0, 0}, 0.3};
+  const double corner = MaxChordCurvature(path);
+  EXPECT_NEAR(corner, 1.0 / 1.5, 0.05);
+  AvoidanceOptions o;
+  const AvoidanceResult free = AvoidMovingObstacles(path, 0.0, {obstacle}, nullptr, o);
+  ASSERT_TRUE(free.replaced) << free.message;
+  EXPECT_GT(MaxChordCurvature(free.path_m), 1.3 * corner);  // what the limit is for
+
+  o.max_curvature_inv_m = 0.75;
+  const AvoidanceResult limited = AvoidMovingObstacles(path, 0.0, {obstacle}, nullptr, o);
+  EXPECT_TRUE(limited.blocked);
+  ASSERT_TRUE(limited.replaced) << limited.message;  // the outside of the bend is wide enough
+  EXPECT_LE(MaxChordCurvature(limited.path_m), o.max_curvature_inv_m + 0.02);
+  EXPECT_GE(limited.min_clearance_m, o.margin_m - 1e-9);
+  EXPECT_NE(limited.offset_m, free.offset_m);
+
+  // Where the stretch cannot grow (the robot close behind, the path's end close
+  // ahead), the swerve of a 1.2 m offset stays tighter than 0.5 / m: reported, and
+  // the path kept, where without the limit the detour is taken.
+  const auto line = Straight(13);
+  AvoidanceOptions tight;
+  const AvoidanceResult swerve = AvoidMovingObstacles(line, 4.0, {obstacle}, nullptr, tight);
+  ASSERT_TRUE(swerve.replaced) << swerve.message;
+  EXPECT_GT(MaxChordCurvature(swerve.path_m), 0.5);
+  tight.max_curvature_inv_m = 0.5;
+  const AvoidanceResult none = AvoidMovingObstacles(line, 4.0, {obstacle}, nullptr, tight);
+  EXPECT_TRUE(none.blocked);
+  EXPECT_FALSE(none.replaced);
+  EXPECT_NE(none.message.find("tighter"), std::string::npos) << none.message;
+  EXPECT_EQ(none.path_m, line);
 }
 
 }  // namespace

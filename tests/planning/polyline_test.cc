@@ -44,5 +44,18 @@ TEST(Polyline, FromStartsAtThePointItself) {
   EXPECT_NEAR((end[1] - end[0]).norm(), 1e-3, 1e-12);
 }
 
+TEST(Polyline, UpToEndsAtThePointItself) {
+  const std::vector<Vector2d> head = PolylineUpTo(kL, 4.0);
+  ASSERT_EQ(head.size(), 3u);
+  EXPECT_NEAR((head[2] - Vector2d(3, 1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(PolylineLength(head), 4.0, 1e-12);
+  EXPECT_NEAR(PolylineLength(head) + PolylineLength(PolylineFrom(kL, 4.0)), PolylineLength(kL),
+              1e-12);
+  EXPECT_EQ(PolylineUpTo(kL, 3.0).size(), 2u);  // at a vertex: no repeated point
+  EXPECT_EQ(PolylineUpTo(kL, 9.0), kL);         // past the end: the whole path
+  EXPECT_EQ(PolylineUpTo(kL, 0.0).size(), 1u);
+  EXPECT_TRUE(PolylineUpTo({}, 1.0).empty());
+}
+
 }  // namespace
 }  // namespace strnav::planning

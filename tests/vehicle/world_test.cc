@@ -105,6 +105,43 @@ TEST(Scene, MovingObstaclePositions) {
                std::invalid_argument);
 }
 
+TEST(Scene, AgentMotionCanBeReplaced) {
+  Scene scene;
+  MovingObstacle a;
+  a.cylinder.radius_m = 0.3;
+  a.cylinder.height_m = 1.7;
+  a.motion.start_m = {1e6, 1e6};  // parked far away
+  const int id = scene.AddAgent(a);
+  EXPECT_NE(scene.Cast({0, 0, 0.5}, {1, 0, 0}, 20, 3.0).kind, HitKind::kAgent);
+  // Re-aimed: through (5, 0) at t = 3 s, walking +y at 0.5 m/s.
+  AgentMotion m;
+  m.velocity_mps = {0, 0.5};
+  m.start_m = Eigen::Vector2d(5, 0) - 3.0 * m.velocity_mps;
+  scene.SetAgentMotion(id, m);
+  EXPECT_TRUE(scene.AgentPosition(id, 3.0).isApprox(Eigen::Vector2d(5, 0)));
+  RayHit h = scene.Cast({0, 0, 0.5}, {1, 0, 0}, 20, 3.0);
+  EXPECT_EQ(h.kind, HitKind::kAgent);
+  EXPECT_NEAR(h.range_m, 4.7, 1e-9);
+  // One second later it has walked 0.5 m off the ray's line, past its radius.
+  EXPECT_NE(scene.Cast({0, 0, 0.5}, {1, 0, 0}, 20, 4.0).kind, HitKind::kAgent);
+  // Waypoints work too; bad motions and unknown ids are refused, the motion kept.
+  AgentMotion loop;
+  loop.kind = AgentMotion::Kind::kWaypoints;
+  loop.waypoints_m = {{0, 0}, {2, 0}};
+  loop.speed_mps = 1.0;
+  scene.SetAgentMotion(id, loop);
+  EXPECT_TRUE(scene.AgentPosition(id, 1.0).isApprox(Eigen::Vector2d(1, 0)));
+  AgentMotion bad = loop;
+  bad.waypoints_m = {{1, 1}};
+  EXPECT_THROW(scene.SetAgentMotion(id, bad), std::invalid_argument);
+  bad = m;
+  bad.velocity_mps.x() = std::nan("");
+  EXPECT_THROW(scene.SetAgentMotion(id, bad), std::invalid_argument);
+  EXPECT_TRUE(scene.AgentPosition(id, 1.0).isApprox(Eigen::Vector2d(1, 0)));
+  EXPECT_THROW(scene.SetAgentMotion(1, m), std::out_of_range);
+  EXPECT_THROW(scene.SetAgentMotion(-1, m), std::out_of_range);
+}
+
 // A seeded random scene with every kind of object, a turned raster and an agent.
 Scene RandomScene(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> ux(-5, 25), uy(-5, 15), uz(0, 3), u01(0, 1);

@@ -283,37 +283,53 @@ void Scene::SetRaster(const RasterColumns& r) {
   raster_distance_ = ChebyshevDistance(occupied, r.width, r.height);
 }
 
-int Scene::AddAgent(const MovingObstacle& a) {
-  AgentData data{a,
-                 {},
-                 std::cos(a.box.yaw_rad),
-                 std::sin(a.box.yaw_rad),
-                 a.shape == MovingObstacle::Shape::kCylinder
-                     ? a.cylinder.radius_m
-                     : 0.5 * std::hypot(a.box.size_m.x(), a.box.size_m.y())};
-  const AgentMotion& m = a.motion;
+namespace {
+
+// Validates a motion; the path length at each waypoint (closed if it loops) for
+// kWaypoints, else empty.
+std::vector<double> MotionArcLengths(const AgentMotion& m) {
   Require(m.start_m.allFinite() && m.velocity_mps.allFinite(), "agent motion must be finite");
+  std::vector<double> cumulative;
+  if (m.kind == AgentMotion::Kind::kWaypoints) {
+    Require(m.waypoints_m.size() >= 2, "agent waypoints need >= 2 points");
+    Require(m.speed_mps > 0 && Finite(m.speed_mps), "agent speed_mps must be > 0");
+    double s = 0.0;
+    cumulative.push_back(0.0);
+    const size_t n = m.waypoints_m.size();
+    for (size_t k = 1; k < n + (m.loop ? 1 : 0); ++k) {
+      Require(m.waypoints_m[k % n].allFinite(), "agent waypoints must be finite");
+      s += (m.waypoints_m[k % n] - m.waypoints_m[k - 1]).norm();
+      cumulative.push_back(s);
+    }
+    Require(s > 0.0, "agent waypoints must not all coincide");
+  }
+  return cumulative;
+}
+
+}  // namespace
+
+int Scene::AddAgent(const MovingObstacle& a) {
   if (a.shape == MovingObstacle::Shape::kCylinder) {
     Require(a.cylinder.radius_m > 0 && a.cylinder.height_m > 0,
             "agent radius_m and height_m must be > 0");
   } else {
     Require((a.box.size_m.array() > 0).all(), "agent size_m must be > 0");
   }
-  if (m.kind == AgentMotion::Kind::kWaypoints) {
-    Require(m.waypoints_m.size() >= 2, "agent waypoints need >= 2 points");
-    Require(m.speed_mps > 0 && Finite(m.speed_mps), "agent speed_mps must be > 0");
-    double s = 0.0;
-    data.cumulative_m.push_back(0.0);
-    const size_t n = m.waypoints_m.size();
-    for (size_t k = 1; k < n + (m.loop ? 1 : 0); ++k) {
-      Require(m.waypoints_m[k % n].allFinite(), "agent waypoints must be finite");
-      s += (m.waypoints_m[k % n] - m.waypoints_m[k - 1]).norm();
-      data.cumulative_m.push_back(s);
-    }
-    Require(s > 0.0, "agent waypoints must not all coincide");
-  }
+  AgentData data{a, MotionArcLengths(a.motion), std::cos(a.box.yaw_rad), std::sin(a.box.yaw_rad),
+                 a.shape == MovingObstacle::Shape::kCylinder
+                     ? a.cylinder.radius_m
+                     : 0.5 * std::hypot(a.box.size_m.x(), a.box.size_m.y())};
   agents_.push_back(std::move(data));
   return num_agents() - 1;
+}
+
+void Scene::SetAgentMotion(int id, const AgentMotion& motion) {
+  if (id < 0 || id >= num_agents()) {
+    throw std::out_of_range("Scene::SetAgentMotion: no agent " + std::to_string(id));
+  }
+  std::vector<double> cumulative = MotionArcLengths(motion);
+  agents_[id].agent.motion = motion;
+  agents_[id].cumulative_m = std::move(cumulative);
 }
 
 void Scene::FootprintBounds(int id, double* x0, double* y0, double* x1, double* y1) const {

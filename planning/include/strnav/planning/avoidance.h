@@ -17,7 +17,11 @@
 // re-entry. P0 of the first piece and P3 of the last lie on the original path. The
 // offset is the smallest multiple of `offset_step_m` (on the side away from the
 // obstacle first, then the other) that clears every obstacle by the margin and keeps
-// the detour free on the inflated grid. The rest of the global path is kept.
+// the detour free on the inflated grid and, with `max_curvature_inv_m`, within the
+// vehicle's curvature: where the path bends near the detour (a corner just before or
+// after the obstacle), offset control points bunch up on the inside of the bend and
+// the spline can turn tighter than the vehicle can, so such offsets are rejected like
+// blocked ones. The rest of the global path is kept.
 #pragma once
 
 #include <string>
@@ -47,6 +51,12 @@ struct AvoidanceOptions {
   double offset_step_m = 0.2;
   double max_offset_m = 4.0;
   double sample_spacing_m = 0.1;  ///< spacing of the detour's output samples
+  /// The detour (joins included) may not turn tighter than this, nor than the path
+  /// it replaces where that is tighter already (0: no limit). Curvature is measured
+  /// over chords of +-curvature_chord_m (DiscreteCurvature), which a path of any
+  /// vertex spacing finer than the chord measures alike.
+  double max_curvature_inv_m = 0.0;
+  double curvature_chord_m = 0.4;
 };
 
 struct AvoidanceResult {

@@ -24,4 +24,9 @@ double ProjectArcLength(const std::vector<Eigen::Vector2d>& path_m, const Eigen:
 /// that callers always get a direction.
 std::vector<Eigen::Vector2d> PolylineFrom(const std::vector<Eigen::Vector2d>& path_m, double s0_m);
 
+/// The part of the polyline up to arc length s1 (clamped to [0, length]), ending at
+/// the point at s1 itself; the whole path when s1 >= its length. At least the first
+/// point (empty for an empty path).
+std::vector<Eigen::Vector2d> PolylineUpTo(const std::vector<Eigen::Vector2d>& path_m, double s1_m);
+
 }  // namespace strnav::planning

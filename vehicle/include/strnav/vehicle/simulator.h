@@ -76,6 +76,11 @@ class Simulator {
   /// The true state at time_s().
   const PlantState& state() const { return state_; }
   const Scene& scene() const { return scene_; }
+  /// Moving obstacles added or re-aimed while the simulation runs (Scene::AddAgent,
+  /// Scene::SetAgentMotion; times are the simulator's clock): the sensors see them
+  /// from the next step on.
+  int AddAgent(const MovingObstacle& agent) { return scene_.AddAgent(agent); }
+  void SetAgentMotion(int id, const AgentMotion& motion) { scene_.SetAgentMotion(id, motion); }
   const SimulatorConfig& config() const { return config_; }
   /// The pose the profile lets a controller see (FeedbackParams): the truth, or the
   /// truth with Gaussian noise from its own seeded stream.

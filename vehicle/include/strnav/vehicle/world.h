@@ -129,6 +129,11 @@ class Scene {
   /// One raster per scene; a second call replaces the first.
   void SetRaster(const RasterColumns& raster);
   int AddAgent(const MovingObstacle& agent);
+  /// Replaces agent `id`'s motion (validated as in AddAgent): for obstacles moved by
+  /// someone else, such as reactive pedestrians re-aimed every control tick with a
+  /// constant-velocity motion through where they are now. Throws std::out_of_range
+  /// for an unknown id.
+  void SetAgentMotion(int id, const AgentMotion& motion);
 
   /// The first hit of the ray origin + s unit_dir, 0 <= s <= max_range_m, with the
   /// moving obstacles where they are at time t_s. `unit_dir` must have norm 1.
