@@ -280,6 +280,8 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     double sim = 0.0, wall = 0.0;
     int detours = 0;
     std::vector<std::string> failures;
+    double worst_xt = -1.0;
+    std::string worst_xt_mission;  // the mission with the largest cross-track RMSE
     for (int k = 0; k < a.missions; ++k) {
       MissionSpec m = base;
       m.raw = &raw;
@@ -320,6 +322,16 @@ int RunBenchNavigation(const BenchNavArgs& a) {
       sim += r.sim_time_s;
       wall += r.wall_s;
       detours += r.detours;
+      std::string goals_arg;
+      for (const Vector2d& g : m.goals) goals_arg += fmt::format(" {:.3f},{:.3f}", g.x(), g.y());
+      const std::string reproduce =
+          fmt::format("strnav demo --map {} --start {:.3f},{:.3f},{:.6f} --goals{} --seed {}",
+                      map_path, m.start.x_m, m.start.y_m, m.start.yaw_rad, goals_arg, m.seed);
+      if (std::isfinite(r.xt_rmse) && r.xt_rmse > worst_xt) {
+        worst_xt = r.xt_rmse;
+        worst_xt_mission =
+            fmt::format("mission {}: {:.3f} m (reproduce: {})", k, r.xt_rmse, reproduce);
+      }
       if (!r.success()) {
         std::string why;
         for (const auto& e : r.events) {
@@ -328,12 +340,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
             why += (why.empty() ? "" : "; ") + e;
           }
         }
-        std::string goals_arg;
-        for (const Vector2d& g : m.goals) goals_arg += fmt::format(" {:.3f},{:.3f}", g.x(), g.y());
-        failures.push_back(fmt::format(
-            "mission {}: {} (reproduce: strnav demo --map {} --start "
-            "{:.3f},{:.3f},{:.6f} --goals{} --seed {})",
-            k, why, map_path, m.start.x_m, m.start.y_m, m.start.yaw_rad, goals_arg, m.seed));
+        failures.push_back(fmt::format("mission {}: {} (reproduce: {})", k, why, reproduce));
       }
     }
     fmt::print(stderr, "\r{:40}\r", "");
@@ -346,12 +353,14 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     j["goals_reached"] = reached;
     j["detours"] = detours;
     j["failures"] = failures;
+    j["largest_crosstrack"] = worst_xt_mission;
     out["maps"][name] = j;
     fmt::print("{:<14} {:>8} {:>8.1f}% {:>10} {:>11.1f} {:>10.3f} {:>9.3f} {:>8} {:>8.0f}x\n", name,
                ran, 100.0 * j["success_rate"].get<double>(), collisions, Mean(leg_times),
                j["rmse_crosstrack_m"].get<double>(), j["localization_ate_m"].get<double>(), detours,
                sim / wall);
     for (const auto& f : failures) fmt::print("  {}\n", f);
+    if (!worst_xt_mission.empty()) fmt::print("  largest cross-track RMSE: {}\n", worst_xt_mission);
     all.missions += ran;
     all.successes += successes;
     all.collisions += collisions;

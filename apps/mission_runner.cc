@@ -193,11 +193,15 @@ constexpr double kTightMargin_m = 0.15;
 // robot wide at full lock.
 constexpr double kCatchUp_mps = 0.15;
 // Below this commanded speed the tracker's steering, atan(omega L / v), is not
-// determined by its plan; the wheels are set to the route's curvature where the robot
-// is instead, so that it sets off along the route after a stop (with the wheels at
-// the wrong lock, the rate-limited steering swings across while it rolls, and it
+// determined by its plan; the wheels are steered towards the route instead
+// (RouteSteering), so that the robot sets off along it after a stop (with the wheels
+// at the wrong lock, the rate-limited steering swings across while it rolls, and it
 // leaves the turn).
 constexpr double kCrawl_mps = 0.1;
+// A wait ends when this many avoidance checks in a row (0.5 s apart) find the way
+// clear: a crossing pedestrian's prediction flips between blocked and clear, and
+// setting off and stopping every half second swings the steering lock to lock.
+constexpr int kClearChecks = 2;
 // The plant steps this many times per control tick (600 Hz at 30 Hz).
 constexpr int kStepsPerTick = 20;
 
@@ -263,6 +267,7 @@ class MissionRunner {
   bool tracking_ = false, waiting_ = false, guarding_ = false;
   bool stopping_to_replan_ = false;  // off the manoeuvre: stopping to plan it again
   int maneuver_replans_ = 0, corner_maneuvers_ = 0;
+  int clear_checks_ = 0;        // avoidance checks in a row that found the way clear, waiting
   double maneuver_from_ = 0.0;  // the manoeuvre's target lies a few metres past this
   int hint_ = -1;
   planning::ReferenceOptions ro_;
@@ -292,7 +297,7 @@ class MissionRunner {
   vehicle::TrackingCommand Command(const vehicle::PlantState& s, const vehicle::Pose2& meas,
                                    std::string* source);
   void Safety(const vehicle::PlantState& s, vehicle::TrackingCommand* cmd);
-  double RouteSteering(const vehicle::PathProjection& at) const;
+  double RouteSteering(const vehicle::Pose2& q) const;
   void Record(const vehicle::PlantState& s, const vehicle::Pose2& meas,
               const vehicle::TrackingCommand& cmd, const std::string& source);
   void InjectFaults();
@@ -560,17 +565,7 @@ double FirstCorner(const std::vector<Vector2d>& path) {
 void MissionRunner::StartTracking() {
   const vehicle::PlantState& s0 = state();  // its speed: the wheel encoders'
   const Vector2d p0(pose_.x_m, pose_.y_m);
-  // The smoother fixes a path's ends but not its directions there. A point kTail_m
-  // behind the robot, along its heading, as the fixed start makes the robot's
-  // position an interior vertex, so the route leaves along the robot's heading within
-  // the curvature limit (else it may leave at any angle, which the robot cannot turn
-  // on the spot); the tail is cut off again. Only where the tail is free.
-  constexpr double kTail_m = 0.4;
-  const Vector2d tail = p0 - kTail_m * Vector2d(std::cos(pose_.yaw_rad), std::sin(pose_.yaw_rad));
-  const bool with_tail = !Blocked(tail) && !Blocked(p0);
-  std::vector<Vector2d> path;
-  if (with_tail) path.push_back(tail);
-  path.push_back(p0);
+  std::vector<Vector2d> path = {p0};
   if (s_entry_ <= 0.0) {  // no manoeuvre: the plan from its start
     path.insert(path.end(), plan_.points_m.begin(), plan_.points_m.end());
   } else {
@@ -592,11 +587,6 @@ void MissionRunner::StartTracking() {
   }
   if (!sr.smoothed) sr = tight_smoother_->Smooth(path, so);  // on the tight grid
   if (sr.smoothed) path = sr.points_m;
-  if (with_tail) {
-    const double s0_m = planning::ProjectArcLength(path, p0);
-    path = planning::PolylineFrom(path, s0_m);
-    path.front() = p0;  // the smoothed path passes within millimetres of it
-  }
   if (!sr.smoothed && corner_maneuvers_ < kCornerManeuvers) {
     // The pruned polyline has a corner no smooth path within the free space gets
     // round (a turn into a narrow aisle): a manoeuvre, with reverse arcs, past it.
@@ -716,6 +706,8 @@ void MissionRunner::Avoid(const vehicle::PlantState& s, const Vector2d& p) {
   const double s_robot = planning::ProjectArcLength(current_path_, p);
   const planning::AvoidanceResult av =
       planning::AvoidMovingObstacles(current_path_, s_robot, obs, inflated_, ao);
+  clear_checks_ = waiting_ && !av.blocked ? clear_checks_ + 1 : 0;
+  if (waiting_ && clear_checks_ < kClearChecks && !av.replaced) return;
   if (waiting_ && !av.blocked) {  // the way is clear again: go on along the path
     waiting_ = false;
     RetimeFromHere(s, p);
@@ -813,7 +805,7 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
       changed = true;
     }
     if (cmd.v_mps < kCrawl_mps) {
-      cmd.steer_rad = RouteSteering(here);
+      cmd.steer_rad = RouteSteering(meas);
       changed = true;
     }
     if (changed) controller_->SetCurrentCommand(cmd.v_mps, cmd.steer_rad);  // the actuators'
@@ -833,19 +825,23 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
   return cmd;
 }
 
-// The steering of the reference's curvature at a projection on it: its heading change
-// over +-0.3 m of path (0 on a hold, which does not move).
-double MissionRunner::RouteSteering(const vehicle::PathProjection& at) const {
-  const auto& q = ref_.samples();
-  const int n = static_cast<int>(q.size());
-  int a = std::clamp(at.segment, 0, n - 1), b = a;
-  while (a > 0 && at.s_m - q[a].s_m < 0.3) --a;
-  while (b + 1 < n && q[b].s_m - at.s_m < 0.3) ++b;
-  const double ds = q[b].s_m - q[a].s_m;
-  if (ds < 0.1) return 0.0;
-  const double kappa = (q[b].yaw_rad - q[a].yaw_rad) / ds;
-  return std::clamp(std::atan(kappa * vc_.ackermann.wheelbase_m), -vc_.ackermann.max_steer_rad,
-                    vc_.ackermann.max_steer_rad);
+// The steering towards the route at a crawl: pure pursuit (Coulter 1992) of the point
+// kCrawlLookahead_m ahead of the robot's projection on the route, kappa = 2 y / d^2
+// with (x, y) that point in the rear-axle frame and d its distance: the route's
+// curvature, and back towards it when the robot stands off it.
+double MissionRunner::RouteSteering(const vehicle::Pose2& q) const {
+  constexpr double kCrawlLookahead_m = 1.0;
+  if (current_path_.size() < 2) return 0.0;
+  const Vector2d p(q.x_m, q.y_m);
+  const double s = planning::ProjectArcLength(current_path_, p);
+  const Vector2d target = planning::PolylineFrom(current_path_, s + kCrawlLookahead_m).front();
+  const Vector2d d = target - p;
+  const double c = std::cos(q.yaw_rad), sn = std::sin(q.yaw_rad);
+  const double x = c * d.x() + sn * d.y(), y = -sn * d.x() + c * d.y();
+  const double d2 = x * x + y * y;
+  if (d2 < 0.01 || x <= 0.0) return 0.0;  // at the route's end, or the point behind
+  return std::clamp(std::atan(2.0 * y / d2 * vc_.ackermann.wheelbase_m),
+                    -vc_.ackermann.max_steer_rad, vc_.ackermann.max_steer_rad);
 }
 
 // On the route (or no manoeuvre gets there): the tracker takes over from here.
