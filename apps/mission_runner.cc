@@ -202,6 +202,11 @@ constexpr double kCrawl_mps = 0.1;
 // clear: a crossing pedestrian's prediction flips between blocked and clear, and
 // setting off and stopping every half second swings the steering lock to lock.
 constexpr int kClearChecks = 2;
+// A conflict with a pedestrian predicted farther ahead than this along the route, with
+// no detour, slows the robot to kSlowShare of the mission speed instead of stopping it
+// (stop-and-go for a crossing far ahead swings the steering and leaves the route).
+constexpr double kSlowDownAhead_m = 3.0;
+constexpr double kSlowShare = 0.5;
 // The plant steps this many times per control tick (600 Hz at 30 Hz).
 constexpr int kStepsPerTick = 20;
 
@@ -265,6 +270,7 @@ class MissionRunner {
   double s_entry_ = 0.0;
   size_t stretch_ = 0;
   bool tracking_ = false, waiting_ = false, guarding_ = false;
+  bool slowed_ = false;              // slowed down for a pedestrian's predicted crossing far ahead
   bool stopping_to_replan_ = false;  // off the manoeuvre: stopping to plan it again
   int maneuver_replans_ = 0, corner_maneuvers_ = 0;
   int clear_checks_ = 0;        // avoidance checks in a row that found the way clear, waiting
@@ -289,7 +295,8 @@ class MissionRunner {
   void HandOverToTracker(const vehicle::PlantState& s);
   void StartTracking();
   void HoldHere();
-  void RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p);
+  // max_speed_mps > 0: at most that speed (slowing down for a pedestrian ahead).
+  void RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p, double max_speed_mps = 0.0);
   // The tick: avoidance, localization, command, safety, checks, faults, the plant.
   LegState Tick();
   void Avoid(const vehicle::PlantState& s, const Vector2d& p);
@@ -680,8 +687,10 @@ void MissionRunner::HoldHere() {
 }
 
 // The reference along the rest of current_path_ from the robot's projection on it.
-void MissionRunner::RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p) {
+void MissionRunner::RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p,
+                                   double max_speed_mps) {
   planning::ReferenceOptions rr = ro_;
+  if (max_speed_mps > 0.0) rr.max_speed_mps = std::min(rr.max_speed_mps, max_speed_mps);
   rr.start_speed_mps = std::clamp(s.v_mps, 0.0, m_.speed_mps);
   ref_ = ToTrajectory(
       planning::MakeReference(
@@ -709,18 +718,31 @@ void MissionRunner::Avoid(const vehicle::PlantState& s, const Vector2d& p) {
   clear_checks_ = waiting_ && !av.blocked ? clear_checks_ + 1 : 0;
   if (waiting_ && clear_checks_ < kClearChecks && !av.replaced) return;
   if (waiting_ && !av.blocked) {  // the way is clear again: go on along the path
-    waiting_ = false;
+    waiting_ = slowed_ = false;
     RetimeFromHere(s, p);
     Event("the way is clear: going on");
+  } else if (slowed_ && !av.blocked) {
+    slowed_ = false;
+    RetimeFromHere(s, p);
+    Event("the way is clear: back to speed");
   } else if (av.replaced) {
-    waiting_ = false;
+    waiting_ = slowed_ = false;
     ++res_.detours;
     current_path_ = av.path_m;
     RetimeFromHere(s, p);
     res_.lines.push_back({av.path_m, {250, 150, 0}, 2, res_.detours == 1 ? "Bezier detour" : ""});
     Event(fmt::format("moving obstacle ahead: detour with offset {:+.1f} m", av.offset_m));
+  } else if (av.blocked && !waiting_ && av.conflict_s_m - s_robot > kSlowDownAhead_m) {
+    // No detour clears it, but the conflict is far ahead: slow down (the pedestrian
+    // may well cross first; the prediction at the lower speed says so next time).
+    if (!slowed_) {
+      slowed_ = true;
+      RetimeFromHere(s, p, kSlowShare * m_.speed_mps);
+      Event(fmt::format("moving obstacle ahead, no detour: slowing down ({:.1f} m to the conflict)",
+                        av.conflict_s_m - s_robot));
+    }
   } else if (av.blocked && !waiting_) {
-    // No detour clears it: stop on the spot and wait (re-checked every 0.5 s).
+    // No detour clears it: stop and wait (re-checked every 0.5 s).
     HoldHere();
     Event("moving obstacle ahead, no detour: stopping to wait (" + av.message + ")");
   }

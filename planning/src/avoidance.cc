@@ -98,6 +98,7 @@ AvoidanceResult AvoidMovingObstacles(const std::vector<Eigen::Vector2d>& input, 
   out.min_clearance_m = min_clear;
   if (first < 0) return out;
   out.blocked = true;
+  out.conflict_s_m = first;
 
   // 2. The stretch to replace, and the side away from the obstacle.
   const double sa0 = std::max(robot_s, first - o.lead_m);

@@ -37,6 +37,8 @@ TEST(Avoidance, StaticObstacleOnThePathIsPassedWithTheMargin) {
   const AvoidanceResult r = AvoidMovingObstacles(path, 0.0, {obstacle}, nullptr, o);
   ASSERT_TRUE(r.blocked);
   ASSERT_TRUE(r.replaced) << r.message;
+  // The first conflict: where the path comes within 0.3 + 0.45 + 0.3 m of (8, 5.1).
+  EXPECT_NEAR(r.conflict_s_m, 8.0 - std::sqrt(1.05 * 1.05 - 0.01), 0.1 + 1e-9);
   EXPECT_LT(r.offset_m, 0.0);  // away from the obstacle: to the right
   EXPECT_GE(r.min_clearance_m, o.margin_m - 1e-9);
   // Every sample of the new path keeps the margin from the (static) obstacle.

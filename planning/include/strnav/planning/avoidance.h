@@ -67,6 +67,8 @@ struct AvoidanceResult {
   double offset_m = 0.0;                                ///< signed: + is left of the path
   double min_clearance_m = 0.0;  ///< closest predicted approach on the returned path,
                                  ///< beyond the radii (>= margin when replaced)
+  /// Arc length on the input of the first predicted conflict (when blocked).
+  double conflict_s_m = 0.0;
   std::string message;
 };
 
