@@ -238,6 +238,19 @@ class MissionRunner {
   // routes along a narrow lane, where no smooth path keeps the full margin.
   std::unique_ptr<planning::OccupancyGrid> tight_;
   std::unique_ptr<planning::PathSmoother> tight_smoother_;
+  // Built on first use: most missions never need them.
+  const planning::PathSmoother& TightSmoother() {
+    if (!tight_smoother_) {
+      tight_ = std::make_unique<planning::OccupancyGrid>(
+          planning::Inflate(*raw_, vc_.half_width_m + std::min(kTightMargin_m, m_.margin_m)));
+      tight_smoother_ = std::make_unique<planning::PathSmoother>(*raw_, *tight_);
+    }
+    return *tight_smoother_;
+  }
+  // The curvature routes and detours are held to (kCurvatureShare of the vehicle's).
+  double RouteCurvature() const {
+    return kCurvatureShare * std::tan(vc_.ackermann.max_steer_rad) / vc_.ackermann.wheelbase_m;
+  }
   planning::PlannerOptions po_;
   std::unique_ptr<vehicle::TrackingController> controller_;
   vehicle::AckermannParams maneuver_vehicle_;
@@ -329,9 +342,6 @@ MissionRunner::MissionRunner(const MissionSpec& m)
   }
   controller_ = vehicle::CreateController(controller_config);
   planner_ = std::make_unique<planning::GridPlanner>(*inflated_);
-  tight_ = std::make_unique<planning::OccupancyGrid>(
-      planning::Inflate(*raw_, vc_.half_width_m + std::min(kTightMargin_m, m_.margin_m)));
-  tight_smoother_ = std::make_unique<planning::PathSmoother>(*raw_, *tight_);
   po_.kind = planning::PlannerKind::kImproved;
   // Manoeuvres are planned at 85 % of full lock: the plant's wheelbase error and
   // steering offset leave the follower no authority on a full-lock arc.
@@ -580,8 +590,7 @@ void MissionRunner::StartTracking() {
     path.insert(path.end(), rest.begin() + 1, rest.end());
   }
   planning::SmootherOptions so;
-  so.max_curvature_inv_m =
-      kCurvatureShare * std::tan(vc_.ackermann.max_steer_rad) / vc_.ackermann.wheelbase_m;
+  so.max_curvature_inv_m = RouteCurvature();
   so.clearance_m = body_r_ + m_.margin_m + 0.1;
   // Where the route cannot turn at that curvature without leaving the free space (a
   // tight turn in a narrow aisle), the smoother keeps the pruned A* polyline, whose
@@ -592,7 +601,7 @@ void MissionRunner::StartTracking() {
     so.clearance_m = body_r_ + m_.margin_m;
     sr = smoother_->Smooth(path, so);
   }
-  if (!sr.smoothed) sr = tight_smoother_->Smooth(path, so);  // on the tight grid
+  if (!sr.smoothed) sr = TightSmoother().Smooth(path, so);  // on the tight grid
   if (sr.smoothed) path = sr.points_m;
   if (!sr.smoothed && corner_maneuvers_ < kCornerManeuvers) {
     // The pruned polyline has a corner no smooth path within the free space gets
@@ -710,8 +719,7 @@ void MissionRunner::Avoid(const vehicle::PlantState& s, const Vector2d& p) {
   ao.robot_radius_m = body_r_;
   ao.speed_mps = std::max(0.3, s.v_mps);
   // No tighter than the smoothed route (a detour next to a corner could be).
-  ao.max_curvature_inv_m =
-      kCurvatureShare * std::tan(vc_.ackermann.max_steer_rad) / vc_.ackermann.wheelbase_m;
+  ao.max_curvature_inv_m = RouteCurvature();
   const double s_robot = planning::ProjectArcLength(current_path_, p);
   const planning::AvoidanceResult av =
       planning::AvoidMovingObstacles(current_path_, s_robot, obs, inflated_, ao);
