@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -238,12 +239,13 @@ class MissionRunner {
   // routes along a narrow lane, where no smooth path keeps the full margin.
   std::unique_ptr<planning::OccupancyGrid> tight_;
   std::unique_ptr<planning::PathSmoother> tight_smoother_;
-  // Built on first use: most missions never need them.
+  // Built on first use: most missions never need them. The raw map's distance field
+  // is the normal smoother's (shared, not computed again).
   const planning::PathSmoother& TightSmoother() {
     if (!tight_smoother_) {
       tight_ = std::make_unique<planning::OccupancyGrid>(
           planning::Inflate(*raw_, vc_.half_width_m + std::min(kTightMargin_m, m_.margin_m)));
-      tight_smoother_ = std::make_unique<planning::PathSmoother>(*raw_, *tight_);
+      tight_smoother_ = std::make_unique<planning::PathSmoother>(*smoother_, *tight_);
     }
     return *tight_smoother_;
   }
@@ -288,10 +290,15 @@ class MissionRunner {
   int maneuver_replans_ = 0, corner_maneuvers_ = 0;
   int clear_checks_ = 0;        // avoidance checks in a row that found the way clear, waiting
   double maneuver_from_ = 0.0;  // the manoeuvre's target lies a few metres past this
-  int hint_ = -1;
   planning::ReferenceOptions ro_;
   vehicle::ReferenceTrajectory ref_;
+  // Segment hints into ref_ for the projections of the true pose (Record) and of the
+  // estimate (the speed governor in Command): local searches, as the controllers'.
+  int hint_ = -1, governor_hint_ = -1;
   std::vector<Vector2d> current_path_;
+  // The estimate's arc length on current_path_, followed tick by tick by a windowed
+  // search (a route that passes near itself must not make it jump to another stretch).
+  double route_s_ = 0.0;
 
   void Event(const std::string& e);
   const vehicle::PlantState& state() const { return sim_->state(); }
@@ -309,7 +316,15 @@ class MissionRunner {
   void StartTracking();
   void HoldHere();
   // max_speed_mps > 0: at most that speed (slowing down for a pedestrian ahead).
-  void RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p, double max_speed_mps = 0.0);
+  void RetimeFromHere(double max_speed_mps = 0.0);
+  // ref_ := r, its hints reset.
+  void SetReference(vehicle::ReferenceTrajectory r);
+  // The rest of current_path_ from the robot's place on it (route_s_), at most
+  // length_m of it, and ref_ along such a path from the robot's speed.
+  std::vector<Vector2d> RouteAhead(double length_m = std::numeric_limits<double>::infinity()) const;
+  void TimeAlong(const std::vector<Vector2d>& path, planning::ReferenceOptions rr);
+  // route_s_ for the estimate p (a windowed search from the last one).
+  void FollowRoute(const Vector2d& p);
   // The tick: avoidance, localization, command, safety, checks, faults, the plant.
   LegState Tick();
   void Avoid(const vehicle::PlantState& s, const Vector2d& p);
@@ -520,14 +535,14 @@ bool MissionRunner::PlanLeg() {
   ro_.max_speed_mps = m_.speed_mps;
   ro_.max_lateral_accel_mps2 = kLateralAccel_mps2;
   ro_.dt_s = 0.01;
-  ref_ = {};
+  SetReference({});
   current_path_.clear();
+  route_s_ = 0.0;
   stretch_ = 0;
   tracking_ = maneuver_.empty();
   if (tracking_) StartTracking();
   waiting_ = guarding_ = stopping_to_replan_ = false;
   maneuver_replans_ = corner_maneuvers_ = 0;
-  hint_ = -1;
   return true;
 }
 
@@ -626,7 +641,8 @@ void MissionRunner::StartTracking() {
   }
   res_.lines.push_back({path, {30, 90, 220}, 2, leg_ == 0 ? "plan (improved A* + NLopt)" : ""});
   ro_.start_speed_mps = std::clamp(s0.v_mps, 0.0, m_.speed_mps);
-  ref_ = ToTrajectory(planning::MakeReference(path, ro_), t_, fmt::format("leg{}", leg_ + 1));
+  SetReference(
+      ToTrajectory(planning::MakeReference(path, ro_), t_, fmt::format("leg{}", leg_ + 1)));
   const double length = ref_.length_m();
   const Vector2d goal = m_.goals[leg_];
   Event(fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s{}",
@@ -658,6 +674,7 @@ void MissionRunner::StartTracking() {
     walkers_.back().agent = sim_->AddAgent(body);
   }
   current_path_ = path;
+  route_s_ = 0.0;  // it starts where the robot is
 }
 
 // Stop and wait. While tracking at speed, the reference brings the robot to a stop
@@ -667,19 +684,14 @@ void MissionRunner::StartTracking() {
 void MissionRunner::HoldHere() {
   waiting_ = true;
   ++res_.waits;
-  hint_ = -1;
   const double v = state().v_mps;  // the wheel encoders'
-  const Vector2d p(pose_.x_m, pose_.y_m);
   if (tracking_ && v > 0.1 && current_path_.size() >= 2) {
     const double stop_m = v * v / (2.0 * ro_.max_accel_mps2);
-    const std::vector<Vector2d> ahead = planning::PolylineUpTo(
-        planning::PolylineFrom(current_path_, planning::ProjectArcLength(current_path_, p)),
-        stop_m);
+    const std::vector<Vector2d> ahead = RouteAhead(stop_m);
     if (planning::PolylineLength(ahead) > 0.5 * stop_m) {
       planning::ReferenceOptions rr = ro_;
-      rr.start_speed_mps = std::min(v, m_.speed_mps);
       rr.max_accel_mps2 = 1.2 * ro_.max_accel_mps2;  // room to stop within stop_m
-      ref_ = ToTrajectory(planning::MakeReference(ahead, rr), t_, ref_.name());
+      TimeAlong(ahead, rr);
       return;
     }
   }
@@ -692,20 +704,37 @@ void MissionRunner::HoldHere() {
     h.y_m = q.y_m;
     h.yaw_rad = q.yaw_rad;
   }
-  ref_ = vehicle::ReferenceTrajectory(hold, ref_.name());
+  SetReference(vehicle::ReferenceTrajectory(hold, ref_.name()));
 }
 
 // The reference along the rest of current_path_ from the robot's projection on it.
-void MissionRunner::RetimeFromHere(const vehicle::PlantState& s, const Vector2d& p,
-                                   double max_speed_mps) {
+void MissionRunner::RetimeFromHere(double max_speed_mps) {
   planning::ReferenceOptions rr = ro_;
   if (max_speed_mps > 0.0) rr.max_speed_mps = std::min(rr.max_speed_mps, max_speed_mps);
-  rr.start_speed_mps = std::clamp(s.v_mps, 0.0, m_.speed_mps);
-  ref_ = ToTrajectory(
-      planning::MakeReference(
-          planning::PolylineFrom(current_path_, planning::ProjectArcLength(current_path_, p)), rr),
-      t_, ref_.name());
-  hint_ = -1;
+  TimeAlong(RouteAhead(), rr);
+}
+
+void MissionRunner::SetReference(vehicle::ReferenceTrajectory r) {
+  ref_ = std::move(r);
+  hint_ = governor_hint_ = -1;
+}
+
+std::vector<Vector2d> MissionRunner::RouteAhead(double length_m) const {
+  const std::vector<Vector2d> rest = planning::PolylineFrom(current_path_, route_s_);
+  return std::isfinite(length_m) ? planning::PolylineUpTo(rest, length_m) : rest;
+}
+
+void MissionRunner::TimeAlong(const std::vector<Vector2d>& path, planning::ReferenceOptions rr) {
+  rr.start_speed_mps = std::clamp(state().v_mps, 0.0, m_.speed_mps);  // the wheel encoders'
+  SetReference(ToTrajectory(planning::MakeReference(path, rr), t_, ref_.name()));
+}
+
+// The estimate moves at most a few centimetres along the route per tick; localization
+// corrections (kidnap, recovery) up to about 2 m.
+void MissionRunner::FollowRoute(const Vector2d& p) {
+  constexpr double kBack_m = 2.0, kAhead_m = 3.0;
+  if (current_path_.size() >= 2)
+    route_s_ = planning::ProjectArcLength(current_path_, p, route_s_, kBack_m, kAhead_m);
 }
 
 // Local avoidance every 0.5 s (Eq. 8 detour), on the predicted walkers.
@@ -720,24 +749,25 @@ void MissionRunner::Avoid(const vehicle::PlantState& s, const Vector2d& p) {
   ao.speed_mps = std::max(0.3, s.v_mps);
   // No tighter than the smoothed route (a detour next to a corner could be).
   ao.max_curvature_inv_m = RouteCurvature();
-  const double s_robot = planning::ProjectArcLength(current_path_, p);
+  const double s_robot = route_s_;
   const planning::AvoidanceResult av =
       planning::AvoidMovingObstacles(current_path_, s_robot, obs, inflated_, ao);
   clear_checks_ = waiting_ && !av.blocked ? clear_checks_ + 1 : 0;
   if (waiting_ && clear_checks_ < kClearChecks && !av.replaced) return;
   if (waiting_ && !av.blocked) {  // the way is clear again: go on along the path
     waiting_ = slowed_ = false;
-    RetimeFromHere(s, p);
+    RetimeFromHere();
     Event("the way is clear: going on");
   } else if (slowed_ && !av.blocked) {
     slowed_ = false;
-    RetimeFromHere(s, p);
+    RetimeFromHere();
     Event("the way is clear: back to speed");
   } else if (av.replaced) {
     waiting_ = slowed_ = false;
     ++res_.detours;
     current_path_ = av.path_m;
-    RetimeFromHere(s, p);
+    FollowRoute(p);  // the detour leaves the route ahead of the robot
+    RetimeFromHere();
     res_.lines.push_back({av.path_m, {250, 150, 0}, 2, res_.detours == 1 ? "Bezier detour" : ""});
     Event(fmt::format("moving obstacle ahead: detour with offset {:+.1f} m", av.offset_m));
   } else if (av.blocked && !waiting_ && av.conflict_s_m - s_robot > kSlowDownAhead_m) {
@@ -745,7 +775,7 @@ void MissionRunner::Avoid(const vehicle::PlantState& s, const Vector2d& p) {
     // may well cross first; the prediction at the lower speed says so next time).
     if (!slowed_) {
       slowed_ = true;
-      RetimeFromHere(s, p, kSlowShare * m_.speed_mps);
+      RetimeFromHere(kSlowShare * m_.speed_mps);
       Event(fmt::format("moving obstacle ahead, no detour: slowing down ({:.1f} m to the conflict)",
                         av.conflict_s_m - s_robot));
     }
@@ -827,7 +857,8 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
   if (tracking_) {
     cmd = controller_->Compute(ref_, {t_, meas});
     *source = vehicle::ToString(cmd.source);
-    const vehicle::PathProjection here = ref_.Project(meas.x_m, meas.y_m);
+    const vehicle::PathProjection here = ref_.Project(meas.x_m, meas.y_m, governor_hint_);
+    governor_hint_ = here.segment;
     const double v_here = ref_.At(here.t_s).v_mps;
     bool changed = false;
     if (cmd.v_mps > v_here + kCatchUp_mps) {
@@ -863,8 +894,8 @@ double MissionRunner::RouteSteering(const vehicle::Pose2& q) const {
   constexpr double kCrawlLookahead_m = 1.0;
   if (current_path_.size() < 2) return 0.0;
   const Vector2d p(q.x_m, q.y_m);
-  const double s = planning::ProjectArcLength(current_path_, p);
-  const Vector2d target = planning::PolylineFrom(current_path_, s + kCrawlLookahead_m).front();
+  const Vector2d target =
+      planning::PolylineFrom(current_path_, route_s_ + kCrawlLookahead_m).front();
   const Vector2d d = target - p;
   const double c = std::cos(q.yaw_rad), sn = std::sin(q.yaw_rad);
   const double x = c * d.x() + sn * d.y(), y = -sn * d.x() + c * d.y();
@@ -881,7 +912,6 @@ void MissionRunner::HandOverToTracker(const vehicle::PlantState& s) {
   controller_->Reset();
   controller_->SetCurrentCommand(s.v_mps, s.steer_rad);  // what the actuators do
   StartTracking();
-  hint_ = -1;
 }
 
 void MissionRunner::Safety(const vehicle::PlantState& s, vehicle::TrackingCommand* cmd) {
@@ -1022,6 +1052,7 @@ void MissionRunner::InjectFaults() {
 LegState MissionRunner::Tick() {
   const vehicle::PlantState& s = state();
   const vehicle::Pose2 meas = Localize(s);
+  if (tracking_) FollowRoute({meas.x_m, meas.y_m});
   if (tracking_ && tick_ % 15 == 0 && !walkers_.empty()) Avoid(s, {meas.x_m, meas.y_m});
   std::string source;
   vehicle::TrackingCommand cmd = Command(s, meas, &source);

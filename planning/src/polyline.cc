@@ -17,17 +17,27 @@ double PolylineLength(const std::vector<Eigen::Vector2d>& p) {
 }
 
 double ProjectArcLength(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& p) {
+  const double inf = std::numeric_limits<double>::infinity();
+  return ProjectArcLength(path, p, 0.0, inf, inf);
+}
+
+double ProjectArcLength(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& p,
+                        double s_hint, double back, double ahead) {
+  s_hint = std::clamp(s_hint, 0.0, PolylineLength(path));
+  const double lo = s_hint - back, hi = s_hint + ahead;
   double best = std::numeric_limits<double>::infinity(), s_best = 0.0, s = 0.0;
-  for (size_t i = 0; i + 1 < path.size(); ++i) {
+  for (size_t i = 0; i + 1 < path.size() && s <= hi; ++i) {
     const Eigen::Vector2d d = path[i + 1] - path[i];
-    const double len2 = d.squaredNorm();
-    const double w = len2 > 0 ? std::clamp((p - path[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const double dist = (path[i] + w * d - p).norm();
-    if (dist < best) {
-      best = dist;
-      s_best = s + w * std::sqrt(len2);
+    const double len2 = d.squaredNorm(), len = std::sqrt(len2);
+    if (s + len >= lo) {
+      const double w = len2 > 0 ? std::clamp((p - path[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+      const double dist = (path[i] + w * d - p).norm();
+      if (dist < best) {
+        best = dist;
+        s_best = s + w * len;
+      }
     }
-    s += std::sqrt(len2);
+    s += len;
   }
   return s_best;
 }

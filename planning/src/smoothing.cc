@@ -68,7 +68,20 @@ double MaxDiscreteCurvature(const std::vector<Eigen::Vector2d>& q) {
 }
 
 PathSmoother::PathSmoother(const OccupancyGrid& raw, const OccupancyGrid& inflated)
-    : raw_(raw), inflated_(inflated), field_(DistanceField(raw)) {}
+    : raw_(raw),
+      inflated_(inflated),
+      field_(std::make_shared<const std::vector<float>>(DistanceField(raw))) {}
+
+PathSmoother::PathSmoother(const PathSmoother& base, const OccupancyGrid& inflated)
+    : raw_(base.raw_), inflated_(inflated), field_(base.field_) {
+  if (inflated.width() != raw_.width() || inflated.height() != raw_.height() ||
+      inflated.resolution_m() != raw_.resolution_m() ||
+      inflated.origin_x_m() != raw_.origin_x_m() || inflated.origin_y_m() != raw_.origin_y_m() ||
+      inflated.origin_yaw_rad() != raw_.origin_yaw_rad()) {
+    throw std::invalid_argument(
+        "PathSmoother: the inflated grid's geometry differs from the raw map's");
+  }
+}
 
 double PathSmoother::Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) const {
   // Grid-frame coordinates in cells, then bilinear interpolation between centres.
@@ -81,7 +94,7 @@ double PathSmoother::Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradie
   const int c0 = static_cast<int>(u), r0 = static_cast<int>(v);
   const double fu = u - c0, fv = v - r0;
   const auto f = [&](int cc, int rr) {
-    return static_cast<double>(field_[static_cast<size_t>(rr) * raw_.width() + cc]);
+    return static_cast<double>((*field_)[static_cast<size_t>(rr) * raw_.width() + cc]);
   };
   const double f00 = f(c0, r0), f10 = f(c0 + 1, r0), f01 = f(c0, r0 + 1), f11 = f(c0 + 1, r0 + 1);
   const double value =

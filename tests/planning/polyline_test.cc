@@ -28,6 +28,23 @@ TEST(Polyline, ProjectionGivesTheFootPointsArcLength) {
   EXPECT_NEAR(ProjectArcLength(kL, {3.0, 9.0}), 7.0, 1e-12);   // past the end
 }
 
+// A hairpin: 10 m out along y = 0, 1 m across, 10 m back along y = 1. A point at
+// (2, 0.6) is nearer the way back (s = 19) than the way out (s = 2).
+TEST(Polyline, WindowedProjectionStaysOnItsStretch) {
+  const std::vector<Vector2d> hairpin = {{0, 0}, {10, 0}, {10, 1}, {0, 1}};
+  const Vector2d p(2.0, 0.6);
+  EXPECT_NEAR(ProjectArcLength(hairpin, p), 19.0, 1e-12);
+  EXPECT_NEAR(ProjectArcLength(hairpin, p, 1.8, 2.0, 3.0), 2.0, 1e-12);  // followed out
+  EXPECT_NEAR(ProjectArcLength(hairpin, p, 18.5, 2.0, 3.0), 19.0, 1e-12);
+  // The window is of segments: the whole first leg is searched from s_hint = 12.
+  EXPECT_NEAR(ProjectArcLength(hairpin, {4.0, -1.0}, 12.0, 2.5, 3.0), 4.0, 1e-12);
+  EXPECT_NEAR(ProjectArcLength(hairpin, {4.0, -1.0}, 12.0, 1.5, 3.0), 17.0, 1e-12);  // not it
+  // A hint past the end is clamped; a window over everything is the global search.
+  EXPECT_NEAR(ProjectArcLength(hairpin, {-1.0, 1.0}, 50.0, 1.0, 1.0), 21.0, 1e-12);
+  EXPECT_NEAR(ProjectArcLength(kL, {5.0, 2.0}, 0.0, 10.0, 10.0), 5.0, 1e-12);
+  EXPECT_DOUBLE_EQ(ProjectArcLength({{1, 1}}, p, 0.0, 1.0, 1.0), 0.0);
+}
+
 TEST(Polyline, FromStartsAtThePointItself) {
   const std::vector<Vector2d> rest = PolylineFrom(kL, 4.0);
   ASSERT_EQ(rest.size(), 2u);

@@ -159,6 +159,35 @@ TEST(Smoothing, RoundsACornerAwayFromObstacles) {
   EXPECT_GT(closest, 0.3);
 }
 
+// A smoother built on another's distance field (the missions' tight-grid smoother)
+// measures the same clearance as one that computes it, and checks on its own
+// inflated grid: a lane 0.85 m wide (between cell centres) is blocked at the 0.45 m
+// inflation, free at 0.2 m.
+TEST(Smoothing, SharedDistanceFieldWithAnotherInflatedGrid) {
+  OccupancyGrid raw(120, 80, 0.05, 0, 0);
+  for (int c = 0; c < raw.width(); ++c) {
+    for (int r : {30, 47}) raw.set({c, r}, Cell::kOccupied);  // walls at y = 1.525, 2.375 m
+  }
+  const OccupancyGrid wide = Inflate(raw, 0.45), tight = Inflate(raw, 0.2);
+  const PathSmoother base(raw, wide);
+  const PathSmoother shared(base, tight);
+  const PathSmoother fresh(raw, tight);
+  for (const Eigen::Vector2d& p :
+       {Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(3.3, 1.7), Eigen::Vector2d(3.0, 1.95),
+        Eigen::Vector2d(5.0, 0.5), Eigen::Vector2d(2.2, 3.6)}) {
+    Eigen::Vector2d g_shared, g_fresh;
+    EXPECT_EQ(shared.Clearance(p, &g_shared), fresh.Clearance(p, &g_fresh));
+    EXPECT_EQ(g_shared, g_fresh);
+    EXPECT_EQ(shared.Clearance(p), base.Clearance(p));
+  }
+  EXPECT_NEAR(shared.Clearance({3.0, 1.95}), 0.425, 0.03);  // mid-lane
+  const std::vector<Eigen::Vector2d> lane = {{0.5, 1.95}, {5.5, 1.95}};
+  EXPECT_FALSE(base.CollisionFree(lane));
+  EXPECT_TRUE(shared.CollisionFree(lane));
+  EXPECT_THROW(PathSmoother(base, OccupancyGrid(100, 80, 0.05, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(PathSmoother(base, OccupancyGrid(120, 80, 0.05, 0.1, 0)), std::invalid_argument);
+}
+
 TEST(Reference, StraightLineSpeedProfile) {
   ReferenceOptions o;
   o.max_speed_mps = 1.0;

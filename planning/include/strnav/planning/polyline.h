@@ -18,6 +18,12 @@ double PolylineLength(const std::vector<Eigen::Vector2d>& path_m);
 /// for fewer than two points).
 double ProjectArcLength(const std::vector<Eigen::Vector2d>& path_m, const Eigen::Vector2d& p);
 
+/// The same, searching only the segments that overlap [s_hint - back, s_hint + ahead]
+/// (s_hint clamped to [0, length]): a point followed along a path that passes near
+/// itself (a hairpin, a loop) stays on its stretch instead of jumping to another.
+double ProjectArcLength(const std::vector<Eigen::Vector2d>& path_m, const Eigen::Vector2d& p,
+                        double s_hint_m, double back_m, double ahead_m);
+
 /// The part of the polyline from arc length s0 on (clamped to [0, length]), starting
 /// at the point at s0 itself. A result shorter than two distinct points (s0 at or
 /// beyond the end) is the last point preceded by a point 1 mm before it in -x, so

@@ -23,6 +23,7 @@
 // collision-free.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,11 @@ class PathSmoother {
   /// `raw` gives the distance field, `inflated` the collision check. Both must outlive
   /// the smoother and have the same geometry.
   PathSmoother(const OccupancyGrid& raw, const OccupancyGrid& inflated);
+  /// The same raw map and its distance field as `base` (shared, not computed again),
+  /// checked on another inflated grid (e.g. the map inflated by a smaller margin).
+  /// `inflated` must outlive the smoother and have base's geometry; throws
+  /// std::invalid_argument otherwise.
+  PathSmoother(const PathSmoother& base, const OccupancyGrid& inflated);
 
   SmoothResult Smooth(const std::vector<Eigen::Vector2d>& path_m,
                       const SmootherOptions& options = {}) const;
@@ -86,7 +92,7 @@ class PathSmoother {
  private:
   const OccupancyGrid& raw_;
   const OccupancyGrid& inflated_;
-  std::vector<float> field_;
+  std::shared_ptr<const std::vector<float>> field_;  ///< of raw_, shared between smoothers
 };
 
 /// The discrete curvature at p1 of the polyline p0 p1 p2: the signed turn angle
