@@ -19,6 +19,7 @@
 #include "strnav/planning/maneuver.h"
 #include "strnav/planning/polyline.h"
 #include "strnav/planning/scene_from_grid.h"
+#include "strnav/vehicle/command_limits.h"
 #include "strnav/vehicle/path_follower.h"
 #include "strnav/vehicle/reference.h"
 #include "strnav/vehicle/simulator.h"
@@ -188,17 +189,6 @@ constexpr int kCornerManeuvers = 2;
 // The margin a smoothed route may come down to where the full one leaves no smooth
 // path (a lane along a wall one cell wide on the inflated grid).
 constexpr double kTightMargin_m = 0.15;
-// The tracker may drive at most this much faster than the reference's speed where the
-// robot is: after a stop it lags its time-indexed reference, and catching up by speed
-// in a tight turn (its turn rate is v kappa, so more speed turns faster) carries the
-// robot wide at full lock.
-constexpr double kCatchUp_mps = 0.15;
-// Below this commanded speed the tracker's steering, atan(omega L / v), is not
-// determined by its plan; the wheels are steered towards the route instead
-// (RouteSteering), so that the robot sets off along it after a stop (with the wheels
-// at the wrong lock, the rate-limited steering swings across while it rolls, and it
-// leaves the turn).
-constexpr double kCrawl_mps = 0.1;
 // A wait ends when this many avoidance checks in a row (0.5 s apart) find the way
 // clear: a crossing pedestrian's prediction flips between blocked and clear, and
 // setting off and stopping every half second swings the steering lock to lock.
@@ -292,9 +282,11 @@ class MissionRunner {
   double maneuver_from_ = 0.0;  // the manoeuvre's target lies a few metres past this
   planning::ReferenceOptions ro_;
   vehicle::ReferenceTrajectory ref_;
-  // Segment hints into ref_ for the projections of the true pose (Record) and of the
-  // estimate (the speed governor in Command): local searches, as the controllers'.
-  int hint_ = -1, governor_hint_ = -1;
+  // The segment hint into ref_ for the projection of the true pose (Record).
+  int hint_ = -1;
+  // The command layer's limits on the tracker's command (the catch-up cap and the
+  // crawl steering, vehicle/command_limits.h), with the missions' values.
+  vehicle::CommandLimiter limiter_;
   std::vector<Vector2d> current_path_;
   // The estimate's arc length on current_path_, followed tick by tick by a windowed
   // search (a route that passes near itself must not make it jump to another stretch).
@@ -332,7 +324,7 @@ class MissionRunner {
   vehicle::TrackingCommand Command(const vehicle::PlantState& s, const vehicle::Pose2& meas,
                                    std::string* source);
   void Safety(const vehicle::PlantState& s, vehicle::TrackingCommand* cmd);
-  double RouteSteering(const vehicle::Pose2& q) const;
+  Vector2d CrawlTarget() const;
   void Record(const vehicle::PlantState& s, const vehicle::Pose2& meas,
               const vehicle::TrackingCommand& cmd, const std::string& source);
   void InjectFaults();
@@ -344,7 +336,8 @@ MissionRunner::MissionRunner(const MissionSpec& m)
       vc_(m.vehicle),
       body_r_(m.vehicle.half_width_m),
       control_dt_(1.0 / m.vehicle.control_rate_hz),
-      rng_(m.seed) {
+      rng_(m.seed),
+      limiter_(m.vehicle.ackermann, vehicle::CommandLimitOptions::Missions()) {
   res_.goals = static_cast<int>(m.goals.size());
   SetUpMaps();
   vehicle::ControllerConfig controller_config = m.controller;
@@ -716,7 +709,8 @@ void MissionRunner::RetimeFromHere(double max_speed_mps) {
 
 void MissionRunner::SetReference(vehicle::ReferenceTrajectory r) {
   ref_ = std::move(r);
-  hint_ = governor_hint_ = -1;
+  hint_ = -1;
+  limiter_.Reset();
 }
 
 std::vector<Vector2d> MissionRunner::RouteAhead(double length_m) const {
@@ -857,19 +851,9 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
   if (tracking_) {
     cmd = controller_->Compute(ref_, {t_, meas});
     *source = vehicle::ToString(cmd.source);
-    const vehicle::PathProjection here = ref_.Project(meas.x_m, meas.y_m, governor_hint_);
-    governor_hint_ = here.segment;
-    const double v_here = ref_.At(here.t_s).v_mps;
-    bool changed = false;
-    if (cmd.v_mps > v_here + kCatchUp_mps) {
-      cmd.v_mps = v_here + kCatchUp_mps;
-      changed = true;
-    }
-    if (cmd.v_mps < kCrawl_mps) {
-      cmd.steer_rad = RouteSteering(meas);
-      changed = true;
-    }
-    if (changed) controller_->SetCurrentCommand(cmd.v_mps, cmd.steer_rad);  // the actuators'
+    // At a crawl the wheels are steered towards the route (the reference may be a
+    // hold while the robot waits).
+    limiter_.Apply(ref_, t_, meas, *controller_, &cmd, [this] { return CrawlTarget(); });
     if (cmd.source == vehicle::CommandSource::kOptimal) {
       res_.solve_us.push_back(cmd.solve_time_s * 1e6);
     } else {
@@ -886,23 +870,14 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
   return cmd;
 }
 
-// The steering towards the route at a crawl: pure pursuit (Coulter 1992) of the point
-// kCrawlLookahead_m ahead of the robot's projection on the route, kappa = 2 y / d^2
-// with (x, y) that point in the rear-axle frame and d its distance: the route's
-// curvature, and back towards it when the robot stands off it.
-double MissionRunner::RouteSteering(const vehicle::Pose2& q) const {
-  constexpr double kCrawlLookahead_m = 1.0;
-  if (current_path_.size() < 2) return 0.0;
-  const Vector2d p(q.x_m, q.y_m);
-  const Vector2d target =
-      planning::PolylineFrom(current_path_, route_s_ + kCrawlLookahead_m).front();
-  const Vector2d d = target - p;
-  const double c = std::cos(q.yaw_rad), sn = std::sin(q.yaw_rad);
-  const double x = c * d.x() + sn * d.y(), y = -sn * d.x() + c * d.y();
-  const double d2 = x * x + y * y;
-  if (d2 < 0.01 || x <= 0.0) return 0.0;  // at the route's end, or the point behind
-  return std::clamp(std::atan(2.0 * y / d2 * vc_.ackermann.wheelbase_m),
-                    -vc_.ackermann.max_steer_rad, vc_.ackermann.max_steer_rad);
+// The point the wheels are steered towards at a crawl (pure pursuit, see
+// command_limits.h): the crawl lookahead ahead of the robot's place on the route (the
+// route's curvature, and back towards it when the robot stands off it); without a
+// route the robot itself (straight wheels).
+Vector2d MissionRunner::CrawlTarget() const {
+  if (current_path_.size() < 2) return {pose_.x_m, pose_.y_m};
+  return planning::PolylineFrom(current_path_, route_s_ + limiter_.options().crawl_lookahead_m)
+      .front();
 }
 
 // On the route (or no manoeuvre gets there): the tracker takes over from here.

@@ -29,6 +29,8 @@ struct TrackArgs {
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   std::string indexing;
   bool delay_compensation = false;
+  double catch_up_mps = -1.0;  // < 0: off
+  double crawl_mps = 0.0;      // 0: off
   uint64_t seed = 1;
   std::string out = "out/track";
 };
@@ -74,8 +76,10 @@ int RunTrack(const TrackArgs& a) {
   const ReferenceTrajectory ref = AsInputError(
       [&] { return vehicle::MakeReference(a.trajectory, a.speed_mps, kReferenceStep); });
   auto controller = AsInputError([&] { return vehicle::CreateController(c); });
-  const LoopResult r =
-      vehicle::RunClosedLoop(ref, *controller, profile, c.vehicle, LoopOptions(a.vehicle, a.seed));
+  vehicle::ClosedLoopOptions lo = LoopOptions(a.vehicle, a.seed);
+  lo.limits.catch_up_mps = a.catch_up_mps;
+  lo.limits.crawl_mps = a.crawl_mps;
+  const LoopResult r = vehicle::RunClosedLoop(ref, *controller, profile, c.vehicle, lo);
   fs::create_directories(a.out);
   const std::string csv = (fs::path(a.out) / "track.csv").string();
   vehicle::WriteLoopCsv(csv, r);
@@ -87,6 +91,10 @@ int RunTrack(const TrackArgs& a) {
   j["seed"] = a.seed;
   j["delay_compensation"] = c.delay_compensation;
   j["indexing"] = c.indexing;
+  j["catch_up_mps"] = lo.limits.catch_up_mps >= 0.0 ? nlohmann::json(lo.limits.catch_up_mps)
+                                                    : nlohmann::json(nullptr);
+  j["crawl_mps"] =
+      lo.limits.crawl_mps > 0.0 ? nlohmann::json(lo.limits.crawl_mps) : nlohmann::json(nullptr);
   const std::string json = (fs::path(a.out) / "summary.json").string();
   WriteJsonAtomic(json, j);
   std::string note;
@@ -374,6 +382,14 @@ void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action) {
               "Predict over the profile's command delay before solving");
   t->add_option("--indexing", a->indexing, "time (the paper) | spatial")
       ->check(CLI::IsMember({"time", "spatial"}));
+  t->add_option("--catch-up", a->catch_up_mps,
+                "Command layer (off by default; the missions use 0.15): cap the commanded speed "
+                "at the reference's speed where the robot is plus this (m/s)")
+      ->check(CLI::NonNegativeNumber);
+  t->add_option("--crawl", a->crawl_mps,
+                "Command layer (off by default; the missions use 0.1): below this commanded "
+                "speed steer by pure pursuit 1 m ahead on the path (m/s)")
+      ->check(CLI::NonNegativeNumber);
   t->add_option("--seed", a->seed, "Seed of the feedback noise")->capture_default_str();
   t->add_option("--out", a->out, "Output folder (track.csv, summary.json, track.png)")
       ->capture_default_str();

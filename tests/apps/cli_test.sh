@@ -73,12 +73,18 @@ expect 2 "needs 3 numbers" -- "$strnav" track --config "$tmp/bad_ctrl.yaml" --ou
 printf 'solver: nope\n' > "$tmp/bad_solver.yaml"
 expect 2 "nope" -- "$strnav" track --config "$tmp/bad_solver.yaml" --out "$tmp/trk_bad"
 expect 2 "controller" -- "$strnav" track --controller pid
+expect 2 "catch-up" -- "$strnav" track --catch-up -0.1 --out "$tmp/trk_bad"
+expect 2 "crawl" -- "$strnav" track --crawl abc --out "$tmp/trk_bad"
 [ -e "$tmp/trk_bad" ] && { echo "FAIL: track wrote output on bad input"; fail=1; }
 expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --speed 1.0 --out "$tmp/trk"
 for f in track.csv summary.json; do
   [ -s "$tmp/trk/$f" ] || { echo "FAIL: track did not write $f"; fail=1; }
 done
 grep -q '"rmse_crosstrack_m"' "$tmp/trk/summary.json" || { echo "FAIL: summary lacks rmse"; fail=1; }
+grep -q '"catch_up_mps": null' "$tmp/trk/summary.json" || { echo "FAIL: limits not off by default"; fail=1; }
+# The missions' command layer in the closed loop.
+expect 0 "completed" -- "$strnav" track --trajectory circle --speed 1.0 --catch-up 0.15 --crawl 0.1 --out "$tmp/trk_lim"
+grep -q '"catch_up_mps": 0.15' "$tmp/trk_lim/summary.json" || { echo "FAIL: summary lacks catch_up_mps"; fail=1; }
 # Simulator: bad scenarios exit 2 naming the key and line, leaving no output; a short
 # run writes the TUM file, the CSV, the summary and the bag (no temporary left).
 room="$source_dir/data/scenarios/box_room.yaml"

@@ -46,6 +46,7 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   plant.Reset(start, v0, o.rolling_start ? SteeringFromYawRate(vehicle, v0, r0.omega_radps) : 0.0);
   controller.Reset();
   controller.SetCurrentCommand(v0, plant.state().steer_rad);
+  CommandLimiter limiter(vehicle, o.limits);
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const bool noisy = profile.feedback.source == FeedbackParams::Source::kNoisyTruth;
@@ -88,6 +89,7 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
     smp.heading_error_rad = std::remainder(s.pose.yaw_rad - local.yaw_rad, 2.0 * M_PI);
     smp.command = controller.Compute(ref, {ref.start_time_s() + t, smp.measured});
     if (o.after_compute) o.after_compute(controller);
+    limiter.Apply(ref, ref.start_time_s() + t, smp.measured, controller, &smp.command);
     smp.actual_speed_mps = s.v_mps;
     smp.actual_steer_rad = s.steer_rad;
     const TrackingCommand& c = smp.command;

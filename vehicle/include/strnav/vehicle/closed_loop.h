@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "strnav/vehicle/command_limits.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/reference.h"
 #include "strnav/vehicle/tracking.h"
@@ -43,6 +44,9 @@ struct ClosedLoopOptions {
   bool charge_compute_latency = false;
   double extra_time_s = 5.0;        ///< at most this long after the reference ends
   double finish_tolerance_m = 0.3;  ///< "reached the end": arc length >= length - this
+  /// The command layer's limits (command_limits.h: catch-up cap, crawl steering)
+  /// applied to each command on the measured pose; off by default.
+  CommandLimitOptions limits;
   /// Called after each controller call (e.g. to collect the controller's QPs).
   std::function<void(const TrackingController&)> after_compute;
 };
