@@ -1,4 +1,6 @@
-# strnav::optimization — Lie groups, the problem interface, solver backends.
+# strnav::optimization — Lie groups, the problem interface, solver backends, the
+# strict YAML reader the other modules share (yaml-cpp stays private to them).
+find_package(yaml-cpp REQUIRED)
 strnav_add_module(optimization
   SOURCES
     src/atomic_file.cc
@@ -13,5 +15,6 @@ strnav_add_module(optimization
     src/fault_injection_qp.cc
     src/random_qp.cc
     src/ltv_mpc.cc
+    src/yaml_reader.cc
   PUBLIC_DEPS Eigen3::Eigen Ceres::ceres
-  PRIVATE_DEPS PkgConfig::IPOPT NLopt::nlopt fmt::fmt)
+  PRIVATE_DEPS PkgConfig::IPOPT NLopt::nlopt fmt::fmt yaml-cpp)

@@ -1,6 +1,4 @@
 // LoadEkfConfig: robot_localization's parameter names in a YAML file.
-#include <yaml-cpp/yaml.h>
-
 #include <set>
 #include <stdexcept>
 
@@ -10,19 +8,7 @@
 namespace strnav::estimation {
 namespace {
 
-struct Reader {
-  const std::string& path;
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw std::runtime_error(path + ": key '" + key + "': " + what);
-  }
-  template <typename T>
-  T Scalar(const YAML::Node& n, const std::string& key) const {
-    try {
-      return n.as<T>();
-    } catch (const YAML::Exception&) {
-      Fail(key, "bad value '" + (n.IsScalar() ? n.Scalar() : std::string("(not a scalar)")) + "'");
-    }
-  }
+struct Reader : ParamReader {
   std::vector<double> Numbers(const YAML::Node& n, const std::string& key) const {
     if (!n.IsSequence()) Fail(key, "expected a list of numbers");
     std::vector<double> v;
@@ -120,10 +106,7 @@ EkfConfig LoadEkfConfig(const std::string& path) {
       c.sensors.push_back(s);
     }
   }
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (!used.count(key) && !kIgnored.count(key)) r.Fail(key, "unknown parameter");
-  }
+  r.RejectUnknown(root, [&](const std::string& k) { return used.count(k) || kIgnored.count(k); });
   if (c.sensors.empty()) throw std::runtime_error(path + ": no sensor (odom0, imu0, ...)");
   return c;
 }

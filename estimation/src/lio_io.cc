@@ -1,6 +1,4 @@
 // LoadLioOptions (YAML) and ReadLioBag (ROS1 bags through bag_reader.h): see lio.h.
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -12,20 +10,6 @@
 
 namespace strnav::estimation {
 namespace {
-
-[[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& what) {
-  throw std::runtime_error(path + ": key '" + key + "': " + what);
-}
-
-template <typename T>
-T Scalar(const std::string& path, const YAML::Node& n, const std::string& key) {
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    Fail(path, key,
-         "bad value '" + (n.IsScalar() ? n.Scalar() : std::string("(not a scalar)")) + "'");
-  }
-}
 
 opt::SE3 ToSE3(const Eigen::Isometry3d& T) {
   return opt::SE3(Eigen::Quaterniond(T.linear()), T.translation());
@@ -68,18 +52,23 @@ LioOptions LoadLioOptions(const std::string& path) {
                                           {"accel_noise_density", &o.imu_noise.accel_noise_density},
                                           {"gyro_random_walk", &o.imu_noise.gyro_random_walk},
                                           {"accel_random_walk", &o.imu_noise.accel_random_walk}};
+  const ParamReader r{path};
+  r.RejectUnknown(root, [&](const std::string& k) {
+    return numbers.count(k) || integers.count(k) || k == "lidar_only" || k == "loss" ||
+           k == "imu_noise";
+  });
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     if (numbers.count(key)) {
-      *numbers[key] = Scalar<double>(path, v, key);
-      if (!std::isfinite(*numbers[key])) Fail(path, key, "must be finite");
+      *numbers[key] = r.Scalar<double>(v, key);
+      if (!std::isfinite(*numbers[key])) r.Fail(key, "must be finite");
     } else if (integers.count(key)) {
-      *integers[key] = Scalar<int>(path, v, key);
+      *integers[key] = r.Scalar<int>(v, key);
     } else if (key == "lidar_only") {
-      o.lidar_only = Scalar<bool>(path, v, key);
+      o.lidar_only = r.Scalar<bool>(v, key);
     } else if (key == "loss") {
-      const std::string s = Scalar<std::string>(path, v, key);
+      const std::string s = r.Scalar<std::string>(v, key);
       if (s == "cauchy") {
         o.loss = RobustLoss::kCauchy;
       } else if (s == "huber") {
@@ -87,17 +76,16 @@ LioOptions LoadLioOptions(const std::string& path) {
       } else if (s == "none") {
         o.loss = RobustLoss::kNone;
       } else {
-        Fail(path, key, "'" + s + "' is not one of cauchy, huber, none");
+        r.Fail(key, "'" + s + "' is not one of cauchy, huber, none");
       }
-    } else if (key == "imu_noise") {
-      if (!v.IsMap()) Fail(path, key, "expected a map");
+    } else {  // imu_noise
+      if (!v.IsMap()) r.Fail(key, "expected a map");
+      r.RejectUnknown(
+          v, [&](const std::string& k) { return noise.count(k) > 0; }, key + ".");
       for (const auto& nv : v) {
         const std::string k = nv.first.as<std::string>();
-        if (!noise.count(k)) Fail(path, key + "." + k, "unknown parameter");
-        *noise[k] = Scalar<double>(path, nv.second, key + "." + k);
+        *noise[k] = r.Scalar<double>(nv.second, key + "." + k);
       }
-    } else {
-      Fail(path, key, "unknown parameter");
     }
   }
   try {

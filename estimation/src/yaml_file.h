@@ -1,22 +1,38 @@
-// Private helper of the estimation YAML loaders (ekf_config.cc, lio_io.cc).
+// Private helper of the estimation YAML loaders (ekf_config.cc, lio_io.cc): the shared
+// strict reader's pieces (strnav/optimization/yaml_reader.h) with the messages of ROS
+// parameter files, "FILE: key 'K': what".
 #pragma once
 
-#include <yaml-cpp/yaml.h>
-
+#include <functional>
 #include <stdexcept>
 #include <string>
+
+#include "strnav/optimization/yaml_reader.h"
 
 namespace strnav::estimation {
 
 /// The parsed file; std::runtime_error "path: cannot open" or "path:line: what".
-inline YAML::Node LoadYamlFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot open");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+inline YAML::Node LoadYamlFile(const std::string& path) { return opt::yaml::LoadFile(path); }
+
+struct ParamReader {
+  const std::string& path;
+  /// Throws std::runtime_error("PATH: key 'KEY': what").
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw std::runtime_error(path + ": key '" + key + "': " + what);
   }
-}
+  /// The node as a T, else "key 'KEY': bad value 'TEXT'".
+  template <typename T>
+  T Scalar(const YAML::Node& n, const std::string& key) const {
+    if (auto v = opt::yaml::Convert<T>(n)) return *v;
+    Fail(key, "bad value '" + opt::yaml::Shown(n) + "'");
+  }
+  /// "key 'PREFIX.K': unknown parameter" for the first key of `map` not `known`.
+  void RejectUnknown(const YAML::Node& map, const std::function<bool(const std::string&)>& known,
+                     const std::string& prefix = "") const {
+    if (const auto k = opt::yaml::UnknownKey(map, known)) {
+      Fail(prefix + k->Scalar(), "unknown parameter");
+    }
+  }
+};
 
 }  // namespace strnav::estimation

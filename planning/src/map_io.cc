@@ -4,13 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
-#include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "strnav/optimization/atomic_file.h"
+#include "strnav/optimization/yaml_reader.h"
 
 namespace strnav::planning {
 namespace {
@@ -25,39 +26,27 @@ template <typename T>
 T Get(const YAML::Node& root, const char* key, const std::string& file) {
   const YAML::Node n = root[key];
   if (!n) Fail(file, std::string("missing key '") + key + "'");
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception& e) {
-    Fail(file, "line " + std::to_string(n.Mark().line + 1) + ": key '" + key +
-                   "' has a bad value: " + e.msg);
-  }
+  std::string error;
+  if (auto v = opt::yaml::Convert<T>(n, &error)) return *v;
+  Fail(file, "line " + std::to_string(n.Mark().line + 1) + ": key '" + key +
+                 "' has a bad value: " + error);
 }
 
 void CheckKeys(const YAML::Node& root, const std::string& file) {
-  static const char* kKnown[] = {"image",           "resolution",  "origin", "negate",
-                                 "occupied_thresh", "free_thresh", "mode"};
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    bool known = false;
-    for (const char* k : kKnown) known = known || key == k;
-    if (!known) {
-      Fail(file,
-           "line " + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key + "'");
-    }
+  static const std::set<std::string> kKnown = {"image",           "resolution",  "origin", "negate",
+                                               "occupied_thresh", "free_thresh", "mode"};
+  const auto unknown =
+      opt::yaml::UnknownKey(root, [](const std::string& k) { return kKnown.count(k) > 0; });
+  if (unknown) {
+    Fail(file, "line " + std::to_string(unknown->Mark().line + 1) + ": unknown key '" +
+                   unknown->Scalar() + "'");
   }
 }
 
 }  // namespace
 
 OccupancyGrid LoadRosMap(const std::string& yaml_path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_path);
-  } catch (const YAML::BadFile&) {
-    Fail(yaml_path, "cannot open");
-  } catch (const YAML::Exception& e) {
-    Fail(yaml_path, "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = opt::yaml::LoadFile(yaml_path);
   if (!root.IsMap()) Fail(yaml_path, "not a YAML mapping of map_server keys");
   CheckKeys(root, yaml_path);
   const std::string image = Get<std::string>(root, "image", yaml_path);

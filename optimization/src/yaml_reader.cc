@@ -1,13 +1,29 @@
-#include "yaml_util.h"
+#include "strnav/optimization/yaml_reader.h"
 
 #include <stdexcept>
 #include <utility>
 
-namespace strnav::vehicle::yaml {
+namespace strnav::opt::yaml {
+
+std::string Where(const std::string& file, const YAML::Mark& mark) {
+  return mark.line >= 0 ? file + ":" + std::to_string(mark.line + 1) : file;
+}
 
 void Fail(const std::string& file, const YAML::Mark& mark, const std::string& what) {
-  const std::string line = mark.line >= 0 ? ":" + std::to_string(mark.line + 1) : "";
-  throw std::runtime_error(file + line + ": " + what);
+  throw std::runtime_error(Where(file, mark) + ": " + what);
+}
+
+std::string Shown(const YAML::Node& n) {
+  return n.IsScalar() ? n.Scalar() : std::string("(not a scalar)");
+}
+
+std::optional<YAML::Node> UnknownKey(const YAML::Node& map,
+                                     const std::function<bool(const std::string&)>& known) {
+  if (!map.IsMap()) return std::nullopt;
+  for (const auto& kv : map) {
+    if (!known(kv.first.as<std::string>())) return kv.first;
+  }
+  return std::nullopt;
 }
 
 YAML::Node LoadFile(const std::string& path) {
@@ -46,12 +62,9 @@ void MapReader::FailAt(const char* key, const std::string& what) const {
 double MapReader::Number(const char* key, double def, double lo, double hi) {
   const YAML::Node n = Get(key);
   if (!n.IsDefined() || n.IsNull()) return def;
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    FailAt(key, "needs a number, got '" + (n.IsScalar() ? n.Scalar() : std::string("?")) + "'");
-  }
+  const std::optional<double> parsed = Convert<double>(n);
+  if (!parsed) FailAt(key, "needs a number, got '" + (n.IsScalar() ? n.Scalar() : "?") + "'");
+  const double v = *parsed;
   if (!std::isfinite(v)) FailAt(key, "must be finite, got " + n.Scalar());
   if (v < lo || v > hi) {
     FailAt(key, "= " + n.Scalar() + " is out of range [" + std::to_string(lo) + ", " +
@@ -75,11 +88,9 @@ int MapReader::Integer(const char* key, int def, int lo, int hi) {
 bool MapReader::Bool(const char* key, bool def) {
   const YAML::Node n = Get(key);
   if (!n.IsDefined() || n.IsNull()) return def;
-  try {
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    FailAt(key, "needs true or false");
-  }
+  const std::optional<bool> b = Convert<bool>(n);
+  if (!b) FailAt(key, "needs true or false");
+  return *b;
 }
 
 std::string MapReader::String(const char* key, const std::string& def,
@@ -109,14 +120,10 @@ std::vector<double> MapReader::Numbers(const char* key, const std::vector<double
   }
   std::vector<double> out;
   for (const auto& e : n) {
-    double v = 0.0;
-    try {
-      v = e.as<double>();
-    } catch (const YAML::Exception&) {
-      FailAt(key, "needs numbers only");
-    }
-    if (!std::isfinite(v)) FailAt(key, "must be finite");
-    out.push_back(v);
+    const std::optional<double> v = Convert<double>(e);
+    if (!v) FailAt(key, "needs numbers only");
+    if (!std::isfinite(*v)) FailAt(key, "must be finite");
+    out.push_back(*v);
   }
   return out;
 }
@@ -124,11 +131,9 @@ std::vector<double> MapReader::Numbers(const char* key, const std::vector<double
 YAML::Node MapReader::Node(const char* key) { return Get(key); }
 
 void MapReader::Finish() const {
-  if (!node_.IsMap()) return;
-  for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
-    if (!used_.count(k)) Fail(file_, kv.first.Mark(), "unknown key '" + context_ + k + "'");
-  }
+  const auto unknown =
+      UnknownKey(node_, [this](const std::string& k) { return used_.count(k) > 0; });
+  if (unknown) Fail(file_, unknown->Mark(), "unknown key '" + context_ + unknown->Scalar() + "'");
 }
 
-}  // namespace strnav::vehicle::yaml
+}  // namespace strnav::opt::yaml
