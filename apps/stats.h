@@ -5,17 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "strnav/optimization/stats.h"
+
 namespace strnav::app {
 
 /// The q-quantile (0..1) with linear interpolation; NaN for no data. q = 0.5 is the median.
-inline double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
+using opt::Percentile;
 
 inline double Mean(const std::vector<double>& v) {
   if (v.empty()) return std::nan("");

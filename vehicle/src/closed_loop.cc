@@ -9,20 +9,9 @@
 #include <stdexcept>
 
 #include "strnav/optimization/atomic_file.h"
+#include "strnav/optimization/stats.h"
 
 namespace strnav::vehicle {
-namespace {
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  const double w = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - w) + v[i + 1] * w : v[i];
-}
-
-}  // namespace
 
 LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& controller,
                          const Profile& profile, const AckermannParams& vehicle,
@@ -159,10 +148,10 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   m.rmse_position_m = std::sqrt(sum_pos / n);
   m.rmse_heading_rad = std::sqrt(sum_head / n);
   m.steer_rate_rms_rad_s = n > 1 ? std::sqrt(sum_steer_rate / (n - 1)) : 0.0;
-  m.solve.median_us = Quantile(solve_us, 0.5);
-  m.solve.p99_us = Quantile(solve_us, 0.99);
+  m.solve.median_us = opt::Percentile(solve_us, 0.5, 0.0);  // 0 when nothing was solved
+  m.solve.p99_us = opt::Percentile(solve_us, 0.99, 0.0);
   m.solve.max_us = solve_us.empty() ? 0.0 : *std::max_element(solve_us.begin(), solve_us.end());
-  m.solve.median_iterations = Quantile(iterations, 0.5);
+  m.solve.median_iterations = opt::Percentile(iterations, 0.5, 0.0);
   m.solve.mean_iterations =
       iterations.empty()
           ? 0.0
