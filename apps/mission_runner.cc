@@ -144,7 +144,7 @@ struct SensorTap : vehicle::SimulatorListener {
   opt::SE2 T_base_laser;
   int scans = 0, usable = 0;
   bool drop_scans = false, freeze_odometry = false, imu_spike = false;  // faults
-  double max_jump_m = 0.0;  // the largest map-layer correction of one match
+  double max_jump_m = 0.0;  // the largest map-layer correction of one match (the localizer's)
   void OnEncoders(const vehicle::EncoderMsg&, const vehicle::OdometryMsg& o) override {
     loc->AddOdometry(o.t_s, freeze_odometry ? 0.0 : o.v_mps,
                      freeze_odometry ? 0.0 : o.yaw_rate_radps);
@@ -155,10 +155,8 @@ struct SensorTap : vehicle::SimulatorListener {
   }
   void OnScan(const vehicle::ScanMsg& scan) override {
     if (drop_scans) return;
-    const opt::SE2 before = loc->T_map_base();
     const auto r = loc->AddScan(scan, T_base_laser);
-    max_jump_m =
-        std::max(max_jump_m, (loc->T_map_base().translation() - before.translation()).norm());
+    if (r) max_jump_m = std::max(max_jump_m, r->correction_m());
     scans += r.has_value();
     usable += r && r->usable;
   }

@@ -161,8 +161,11 @@ std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan
   if (!map_due) return std::nullopt;
   last_attempt_s_ = t_ref;
   const opt::SE2 T_odom_base_ref = T_odom_base();
-  MapMatch match = matcher_(points_, T_map_odom_ * T_odom_base_ref);
+  const opt::SE2 prediction = T_map_odom_ * T_odom_base_ref;
+  MapMatch match = matcher_(points_, prediction);
+  match.correction = opt::SE2();
   if (match.usable) {
+    match.correction = prediction.Inverse() * match.T_map_scan;
     T_map_odom_ = match.T_map_scan * T_odom_base_ref.Inverse();
     last_match_s_ = t_ref;
     status_ = LocalizationStatus::kTracking;

@@ -1,6 +1,7 @@
 #include "strnav/estimation/localizer.h"
 
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -95,6 +96,46 @@ TEST(Localizer, ReportsLossAndRecovers) {
     }
   }
   EXPECT_GT(loc.rejected(), 10);
+}
+
+// The map layer reports its own correction: a matcher that puts the robot 0.3 m
+// ahead, 0.4 m left and 0.1 rad further round than predicted (from the second match
+// on) makes a jump of exactly that, 0.5 m, once; the next matches agree with the
+// corrected prediction (no jump); an unusable match corrects nothing.
+TEST(Localizer, ReportsItsMapLayerCorrection) {
+  const opt::SE2 offset(0.3, 0.4, 0.1);
+  int calls = 0;
+  bool usable = true;
+  MapMatcher matcher = [&](const std::vector<Eigen::Vector2d>&, const opt::SE2& prediction) {
+    MapMatch m;
+    m.usable = usable;
+    m.T_map_scan = ++calls == 2 ? prediction * offset : prediction;
+    return m;
+  };
+  DualLayerLocalizer loc(opt::SE2(1.0, 2.0, 0.5), matcher);
+  std::vector<MapMatch> results;
+  for (int k = 0; k <= 8; ++k) {  // 0.8 s at 10 Hz: matches at 0, 0.2, 0.4, 0.6, 0.8 s
+    const double t = k / 10.0;
+    usable = k != 8;
+    loc.AddOdometry(t, 0.5, 0.1);
+    const opt::SE2 before = loc.T_map_base();
+    if (auto r = loc.AddScan(EmptyScan(t), opt::SE2())) {
+      results.push_back(*r);
+      // The pose moved by the reported correction (and nothing else).
+      const opt::SE2 expected = before * r->correction;
+      EXPECT_NEAR((loc.T_map_base().translation() - expected.translation()).norm(), 0.0, 1e-9);
+    }
+  }
+  ASSERT_EQ(results.size(), 5u);
+  EXPECT_NEAR(results[0].correction_m(), 0.0, 1e-12);
+  EXPECT_NEAR(results[1].correction_m(), 0.5, 1e-12);
+  EXPECT_NEAR(results[1].correction_rad(), 0.1, 1e-12);
+  EXPECT_NEAR(results[1].correction.x(), 0.3, 1e-12);
+  EXPECT_NEAR(results[1].correction.y(), 0.4, 1e-12);
+  EXPECT_NEAR(results[2].correction_m(), 0.0, 1e-12);
+  EXPECT_NEAR(results[3].correction_m(), 0.0, 1e-12);
+  EXPECT_FALSE(results[4].usable);
+  EXPECT_EQ(results[4].correction_m(), 0.0);
 }
 
 TEST(Localizer, DeskewsTheScanWithTheTwist) {

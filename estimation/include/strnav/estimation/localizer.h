@@ -41,6 +41,13 @@ struct MapMatch {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   double inlier_fraction = 0.0;
   std::string status;  ///< the matcher's status name
+  /// Set by DualLayerLocalizer::AddScan, not by the matcher: the map layer's
+  /// correction of the robot's pose by this match (the map->odom jump),
+  /// prediction^-1 T_map_scan in the predicted base frame; identity when not usable.
+  opt::SE2 correction;
+  /// Its size: the jump of the position (m) and of the heading (rad, in (-pi, pi]).
+  double correction_m() const { return correction.translation().norm(); }
+  double correction_rad() const { return correction.angle(); }
 };
 /// points: the scan's returns in its own frame; prediction: that frame's pose in the map.
 using MapMatcher =
@@ -89,8 +96,8 @@ class DualLayerLocalizer {
   void AddImu(double t_s, double yaw_rate_radps);
   /// A planar scan (ScanMsg: beam i at angle_min + i increment, measured at t_s + i
   /// time_increment) from a laser at T_base_laser. Runs the map layer when its period
-  /// is due and returns its result; std::nullopt when it did not run. Non-finite or
-  /// out-of-range returns are dropped.
+  /// is due and returns its result (with the correction it made, MapMatch::correction);
+  /// std::nullopt when it did not run. Non-finite or out-of-range returns are dropped.
   std::optional<MapMatch> AddScan(const vehicle::ScanMsg& scan, const opt::SE2& T_base_laser);
   /// Declares the localizer lost when no usable match came for lost_after_s by t_s.
   void Update(double t_s);
