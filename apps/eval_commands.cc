@@ -250,10 +250,14 @@ int RunLioCommand(const LioArgs& a) {
   const LioBagRun run = EvaluateLioBag(a.bag, a.config, a.gt, a.lidar_only, a.wheel_sigma);
   const est::LioResult& r = run.result;
   fmt::print(
-      "lio{} on {}: {} scans ({} degenerate), {:.1f} s of data in {:.3f} s ({:.1f}x realtime; "
-      "CPU {:.3f} s, {:.1f}x)\n",
+      "lio{} on {}: {} scans ({} with too few planes), {:.1f} s of data in {:.3f} s "
+      "({:.1f}x realtime; CPU {:.3f} s, {:.1f}x)\n",
       a.lidar_only ? " (lidar only)" : "", a.bag, r.scans, r.degenerate_scans, r.duration_s,
       run.wall_s, run.realtime_factor, run.cpu_s, run.cpu_realtime_factor);
+  fmt::print(
+      "  {} scans with a pose direction the LiDAR does not observe (kept at the prediction; "
+      "{} directions in all)\n",
+      r.remapped_scans, r.remapped_directions);
   fmt::print("  {:.0f} plane correspondences and {:.2f} re-associations per scan, {} map points\n",
              r.mean_correspondences, r.mean_iterations, r.map.size());
   if (run.metrics) {
@@ -272,6 +276,7 @@ int RunLioCommand(const LioArgs& a) {
     nlohmann::json j = LioRecord(run);
     j["scans"] = r.scans;
     j["degenerate_scans"] = r.degenerate_scans;
+    j["remapped_directions"] = r.remapped_directions;
     j["duration_s"] = r.duration_s;
     j["wall_s"] = run.wall_s;
     j["lidar_only"] = a.lidar_only;
@@ -317,6 +322,7 @@ nlohmann::json LioRecord(const LioBagRun& run) {
   j["drift_percent"] = run.metrics ? nlohmann::json(run.metrics->drift_percent) : nlohmann::json();
   j["realtime_factor"] = run.realtime_factor;
   j["cpu_realtime_factor"] = run.cpu_realtime_factor;
+  j["remapped_scans"] = run.result.remapped_scans;
   return j;
 }
 
@@ -458,7 +464,8 @@ void AddEvalCommands(CLI::App& app, Action* action) {
       ->check(CLI::PositiveNumber);
   lio->add_option("--out", l->out,
                   "Write DIR/trajectory.tum, DIR/summary.json (ate_rmse_m, drift_percent, "
-                  "realtime_factor, scans) and DIR/map.pcd (the registered map)");
+                  "realtime_factor, scans, remapped_scans) and DIR/map.pcd (the registered "
+                  "map)");
   lio->callback([action, l] { *action = [l] { return RunLioCommand(*l); }; });
 }
 

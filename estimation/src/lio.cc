@@ -25,6 +25,11 @@ namespace {
 using opt::SE3;
 using opt::SO3;
 
+constexpr int kPose = 7;
+// The prior on the previous position when its attitude is free (prior_rotation_sigma_rad):
+// held to a tenth of a millimetre (the map was built with it).
+constexpr double kHeldPositionSigmaM = 1e-4;
+
 // ---- Ceres costs -----------------------------------------------------------------
 
 // (x - x0) / sigma on an N-vector block.
@@ -98,6 +103,50 @@ class WheelSpeedFactor {
   Eigen::Vector3d inv_sigma_;
 };
 
+// ---- degeneracy-aware update (Zhang, Kaess & Singh, ICRA 2016) ----------------------
+
+// The pose's update restricted to the span of the orthonormal columns of U (6 x r, in
+// SE3Manifold's tangent, body frame (rho; phi)): x [+] d = x * Exp(U d). With U the
+// eigenvectors of the LiDAR information whose eigenvalues pass the threshold, this is
+// Zhang et al.'s solution remapping done inside the solve (their Sec. IV: the update is
+// kept in the well-conditioned subspace and the prediction is kept in the degenerate
+// one; here the prediction is the IMU's, and since the other states are solved with the
+// pose so constrained, the velocity and the biases see no scan there either).
+class SubspaceSE3Manifold final : public ceres::Manifold {
+ public:
+  explicit SubspaceSE3Manifold(Eigen::Matrix<double, 6, Eigen::Dynamic> U) : U_(std::move(U)) {}
+  int AmbientSize() const override { return kPose; }
+  int TangentSize() const override { return static_cast<int>(U_.cols()); }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    const Eigen::Matrix<double, 6, 1> d = U_ * Eigen::Map<const Eigen::VectorXd>(delta, U_.cols());
+    return se3_.Plus(x, d.data(), x_plus_delta);
+  }
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    Eigen::Matrix<double, kPose, 6, Eigen::RowMajor> full;
+    if (!se3_.PlusJacobian(x, full.data())) return false;
+    Eigen::Map<Eigen::Matrix<double, kPose, Eigen::Dynamic, Eigen::RowMajor>>(
+        jacobian, kPose, U_.cols()) = full * U_;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Matrix<double, 6, 1> full;
+    if (!se3_.Minus(y, x, full.data())) return false;
+    Eigen::Map<Eigen::VectorXd>(y_minus_x, U_.cols()) = U_.transpose() * full;
+    return true;
+  }
+  bool MinusJacobian(const double* x, double* jacobian) const override {
+    Eigen::Matrix<double, 6, kPose, Eigen::RowMajor> full;
+    if (!se3_.MinusJacobian(x, full.data())) return false;
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kPose, Eigen::RowMajor>>(
+        jacobian, U_.cols(), kPose) = U_.transpose() * full;
+    return true;
+  }
+
+ private:
+  Eigen::Matrix<double, 6, Eigen::Dynamic> U_;
+  opt::SE3Manifold se3_;
+};
+
 // ---- helpers -----------------------------------------------------------------------
 
 // A pose at a time (for deskewing).
@@ -148,8 +197,6 @@ void Require(bool ok, const std::string& field, double value, const char* what) 
   }
 }
 
-constexpr int kPose = 7;
-
 }  // namespace
 
 void ValidateLioOptions(const LioOptions& o) {
@@ -175,11 +222,16 @@ void ValidateLioOptions(const LioOptions& o) {
   positive("point_sigma_m", o.point_sigma_m);
   positive("convergence_m", o.convergence_m);
   positive("convergence_rad", o.convergence_rad);
+  Require(o.degeneracy_threshold >= 0.0 && std::isfinite(o.degeneracy_threshold),
+          "degeneracy_threshold", o.degeneracy_threshold, "must be finite and >= 0 (0: off)");
   Require(o.min_correspondences >= 6, "min_correspondences", o.min_correspondences, "must be >= 6");
   ValidateImuNoise(o.imu_noise);
   positive("gravity_mps2", o.gravity_mps2);
   positive("init_static_s", o.init_static_s);
   positive("prior_velocity_sigma_mps", o.prior_velocity_sigma_mps);
+  Require(o.prior_rotation_sigma_rad >= 0.0 && std::isfinite(o.prior_rotation_sigma_rad),
+          "prior_rotation_sigma_rad", o.prior_rotation_sigma_rad,
+          "must be finite and >= 0 (0: the previous pose held)");
   positive("prior_gyro_bias_sigma", o.prior_gyro_bias_sigma);
   positive("prior_accel_bias_sigma", o.prior_accel_bias_sigma);
   positive("cv_prior_translation_sigma_m", o.cv_prior_translation_sigma_m);
@@ -187,9 +239,93 @@ void ValidateLioOptions(const LioOptions& o) {
   Require(o.wheel_speed_sigma_mps >= 0.0 && std::isfinite(o.wheel_speed_sigma_mps),
           "wheel_speed_sigma_mps", o.wheel_speed_sigma_mps, "must be finite and >= 0 (0: unused)");
   positive("wheel_lateral_sigma_mps", o.wheel_lateral_sigma_mps);
+  positive("wheel_prior_velocity_sigma_mps", o.wheel_prior_velocity_sigma_mps);
+}
+
+Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
+                                                    const std::vector<Eigen::Vector3d>& points,
+                                                    const std::vector<Eigen::Vector3d>& normals,
+                                                    double sigma_m,
+                                                    const std::vector<double>& weights) {
+  if (normals.size() != points.size() || (!weights.empty() && weights.size() != points.size())) {
+    throw std::invalid_argument("PointToPlaneInformation: " + std::to_string(points.size()) +
+                                " points, " + std::to_string(normals.size()) + " normals, " +
+                                std::to_string(weights.size()) + " weights");
+  }
+  Require(sigma_m > 0.0 && std::isfinite(sigma_m), "point_sigma_m", sigma_m,
+          "must be finite and > 0");
+  const Eigen::Matrix3d R = T.rotation().Matrix();
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  for (size_t k = 0; k < points.size(); ++k) {
+    // d r / d rho = n^T R / sigma; d r / d phi = -n^T R [p]x / sigma = (p x (R^T n))^T / sigma.
+    const Eigen::Vector3d a = R.transpose() * normals[k] / sigma_m;
+    Eigen::Matrix<double, 6, 1> J;
+    J << a, points[k].cross(a);
+    H.noalias() += (weights.empty() ? 1.0 : weights[k]) * J * J.transpose();
+  }
+  return H;
+}
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> PoseDegeneracy::Observed() const {
+  return eigenvectors.rightCols(6 - degenerate);
+}
+
+Eigen::Matrix<double, 6, 1> PoseDegeneracy::Remap(const Eigen::Matrix<double, 6, 1>& update) const {
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> U = Observed();
+  return U * (U.transpose() * update);
+}
+
+PoseDegeneracy AnalyzePoseDegeneracy(const Eigen::Matrix<double, 6, 6>& information,
+                                     double threshold) {
+  if (!information.allFinite() || (information - information.transpose()).cwiseAbs().maxCoeff() >
+                                      1e-9 * std::max(1.0, information.cwiseAbs().maxCoeff())) {
+    throw std::invalid_argument(
+        "AnalyzePoseDegeneracy: the information matrix is not finite and symmetric");
+  }
+  Require(threshold >= 0.0 && std::isfinite(threshold), "degeneracy_threshold", threshold,
+          "must be finite and >= 0 (0: off)");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(information);
+  PoseDegeneracy d;
+  d.eigenvalues = eig.eigenvalues();
+  d.eigenvectors = eig.eigenvectors();
+  while (threshold > 0.0 && d.degenerate < 6 && d.eigenvalues[d.degenerate] < threshold) {
+    ++d.degenerate;
+  }
+  return d;
+}
+
+ceres::Manifold* NewSubspaceSE3Manifold(const Eigen::Matrix<double, 6, Eigen::Dynamic>& observed) {
+  const Eigen::Index r = observed.cols();
+  if (r < 1 || !observed.allFinite() ||
+      !(observed.transpose() * observed).isApprox(Eigen::MatrixXd::Identity(r, r), 1e-9)) {
+    throw std::invalid_argument(
+        "NewSubspaceSE3Manifold: need 1 to 6 finite orthonormal columns, got " + std::to_string(r));
+  }
+  return new SubspaceSE3Manifold(observed);
 }
 
 namespace {
+
+// The information of the scan's active correspondences at T, each weighted by the
+// robust loss's rho' at its residual (the weight of iteratively reweighted least squares).
+Eigen::Matrix<double, 6, 6> ScanInformation(const std::vector<Eigen::Vector3d>& source,
+                                            const std::vector<detail::PointMatch>& matches,
+                                            const SE3& T, const ceres::LossFunction* loss,
+                                            double sigma_m) {
+  std::vector<Eigen::Vector3d> points, normals;
+  std::vector<double> weights;
+  for (size_t k = 0; k < source.size(); ++k) {
+    const detail::PointMatch& m = matches[k];
+    if (!m.active) continue;
+    const double e = m.A.row(0).dot(T * source[k] - m.q);
+    double rho[3] = {e * e, 1.0, 0.0};
+    if (loss != nullptr) loss->Evaluate(e * e, rho);
+    points.push_back(source[k]);
+    normals.push_back(m.A.row(0).transpose() * sigma_m);
+    weights.push_back(rho[1]);
+  }
+  return PointToPlaneInformation(T, points, normals, sigma_m, weights);
+}
 
 // The odometry's state between scans.
 class LioRunner {
@@ -220,7 +356,10 @@ class LioRunner {
       if (k == 0) {
         FirstScan(scan, t_end);
       } else {
-        Step(scan, t_end, &corr, &iters);
+        int remapped = 0;
+        Step(scan, t_end, &corr, &iters, &remapped);
+        result.remapped_scans += remapped > 0;
+        result.remapped_directions += remapped;
         corr_sum += corr;
         iter_sum += iters;
         result.degenerate_scans += corr < o_.min_correspondences;
@@ -352,7 +491,8 @@ class LioRunner {
     return pre;
   }
 
-  void Step(const LioScan& scan, double t_end, int* corr, int* iters) {
+  void Step(const LioScan& scan, double t_end, int* corr, int* iters, int* remapped) {
+    *remapped = 0;
     std::vector<TimedPose> poses;
     NavState guess;
     std::unique_ptr<ImuPreintegration> pre;
@@ -388,8 +528,13 @@ class LioRunner {
     // The robust loss acts on the whitened residual, so its scale is whitened too.
     const std::unique_ptr<ceres::LossFunction> loss =
         detail::MakeRobustLoss(o_.loss, o_.loss_scale_m / o_.point_sigma_m);
-    ceres::Problem problem;
-    problem.AddParameterBlock(pose_j, kPose, new opt::SE3Manifold);
+    // The manifolds are the runner's (pose_j's is swapped for the degeneracy-aware one).
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    const opt::SE3Manifold se3;
+    std::unique_ptr<ceres::Manifold> subspace;
+    problem.AddParameterBlock(pose_j, kPose, const_cast<opt::SE3Manifold*>(&se3));
     std::vector<detail::PointMatch> matches(source.size());
     detail::AddChunkedResiduals<1>(source, matches, loss.get(), pose_j, &problem);
     if (o_.lidar_only) {
@@ -398,15 +543,26 @@ class LioRunner {
               guess.pose, o_.cv_prior_translation_sigma_m, o_.cv_prior_rotation_sigma_rad)),
           nullptr, pose_j);
     } else {
-      problem.AddParameterBlock(pose_i, kPose, new opt::SE3Manifold);
-      problem.SetParameterBlockConstant(pose_i);
+      problem.AddParameterBlock(pose_i, kPose, const_cast<opt::SE3Manifold*>(&se3));
+      if (o_.prior_rotation_sigma_rad > 0.0) {
+        // The attitude of state i free about its estimate, its position held (lio.h: what
+        // lets the accelerometer's gravity correct roll and pitch).
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<PosePrior, 6, kPose>(
+                new PosePrior(state_.pose, kHeldPositionSigmaM, o_.prior_rotation_sigma_rad)),
+            nullptr, pose_i);
+      } else {
+        problem.SetParameterBlockConstant(pose_i);
+      }
       problem.AddResidualBlock(MakeImuFactor(*pre, g_), nullptr, pose_i, v_i, b_i, pose_j, v_j,
                                b_j);
       problem.AddResidualBlock(MakeBiasRandomWalkFactor(o_.imu_noise, pre->dt()), nullptr, b_i,
                                b_j);
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(new VectorPrior<3>(
-              state_.velocity, Eigen::Vector3d::Constant(o_.prior_velocity_sigma_mps))),
+              state_.velocity,
+              Eigen::Vector3d::Constant(UseWheel() ? o_.wheel_prior_velocity_sigma_mps
+                                                   : o_.prior_velocity_sigma_mps))),
           nullptr, v_i);
       Eigen::Matrix<double, 6, 1> b0, bs;
       b0 << state_.bias.gyro, state_.bias.accel;
@@ -443,6 +599,23 @@ class LioRunner {
       for (const detail::PointMatch& m : matches) active += m.active;
       *iters = it + 1;
       if (active < o_.min_correspondences) break;
+      if (o_.degeneracy_threshold > 0.0) {
+        // Zhang, Kaess & Singh (ICRA 2016): the directions the scan does not observe keep
+        // the prediction (lio.h). Re-analysed at every re-association.
+        const PoseDegeneracy dg =
+            AnalyzePoseDegeneracy(ScanInformation(source, matches, T, loss.get(), o_.point_sigma_m),
+                                  o_.degeneracy_threshold);
+        *remapped = dg.degenerate;
+        if (dg.degenerate == 6) {
+          problem.SetParameterBlockConstant(pose_j);
+        } else {
+          problem.SetParameterBlockVariable(pose_j);
+          std::unique_ptr<ceres::Manifold> next;
+          if (dg.degenerate > 0) next.reset(NewSubspaceSE3Manifold(dg.Observed()));
+          problem.SetManifold(pose_j, next ? next.get() : const_cast<opt::SE3Manifold*>(&se3));
+          subspace = std::move(next);
+        }
+      }
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
       const SE3 d = T.Inverse() * opt::SE3ParametersToPose(pose_j);

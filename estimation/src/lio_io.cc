@@ -51,15 +51,18 @@ LioOptions LoadLioOptions(const std::string& path) {
       {"point_sigma_m", &o.point_sigma_m},
       {"convergence_m", &o.convergence_m},
       {"convergence_rad", &o.convergence_rad},
+      {"degeneracy_threshold", &o.degeneracy_threshold},
       {"gravity_mps2", &o.gravity_mps2},
       {"init_static_s", &o.init_static_s},
       {"prior_velocity_sigma_mps", &o.prior_velocity_sigma_mps},
+      {"prior_rotation_sigma_rad", &o.prior_rotation_sigma_rad},
       {"prior_gyro_bias_sigma", &o.prior_gyro_bias_sigma},
       {"prior_accel_bias_sigma", &o.prior_accel_bias_sigma},
       {"cv_prior_translation_sigma_m", &o.cv_prior_translation_sigma_m},
       {"cv_prior_rotation_sigma_rad", &o.cv_prior_rotation_sigma_rad},
       {"wheel_speed_sigma_mps", &o.wheel_speed_sigma_mps},
-      {"wheel_lateral_sigma_mps", &o.wheel_lateral_sigma_mps}};
+      {"wheel_lateral_sigma_mps", &o.wheel_lateral_sigma_mps},
+      {"wheel_prior_velocity_sigma_mps", &o.wheel_prior_velocity_sigma_mps}};
   std::map<std::string, int*> integers = {
       {"map_update_every", &o.map_update_every},       {"plane_neighbors", &o.plane_neighbors},
       {"max_iterations", &o.max_iterations},           {"ceres_iterations", &o.ceres_iterations},

@@ -55,6 +55,13 @@ for f in trajectory.tum summary.json map.pcd; do
   [ -s "$tmp/lio_out/$f" ] || { echo "FAIL: eval lio did not write $f"; fail=1; }
 done
 grep -q '"drift_percent"' "$tmp/lio_out/summary.json" || { echo "FAIL: summary.json"; fail=1; }
+grep -q '"remapped_scans": *[0-9]' "$tmp/lio_out/summary.json" || { echo "FAIL: remapped_scans"; fail=1; }
+printf 'degeneracy_threshold: -1\n' > "$tmp/lio_bad.yaml"
+run 2 "degeneracy_threshold" "$strnav" eval lio --bag "$tmp/lio.bag" --config "$tmp/lio_bad.yaml" --out "$tmp/xout"
+# An absurd threshold: every direction below it, every scan kept at the IMU's prediction.
+printf 'degeneracy_threshold: 1e12\n' > "$tmp/lio_all.yaml"
+run 0 "^  [1-9][0-9]* scans with a pose direction the LiDAR does not observe" "$strnav" eval lio \
+    --bag "$tmp/lio.bag" --config "$tmp/lio_all.yaml"
 run 0 "lidar only" "$strnav" eval lio --bag "$tmp/lio.bag" --lidar-only --gt "$tmp/lio_sim/ground_truth.tum"
 # The wheel factor (the scenario records /odom); a non-positive sigma is a usage error.
 run 0 "ATE RMSE" "$strnav" eval lio --bag "$tmp/lio.bag" --wheel-sigma 0.05

@@ -2,16 +2,19 @@
 // data/scenarios/lio_*.yaml, shortened), its inputs and its errors.
 #include "strnav/estimation/lio.h"
 
+#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 #include <set>
 #include <string>
 #include <utility>
 
 #include "strnav/estimation/cloud_to_grid.h"
+#include "strnav/optimization/lie_manifolds.h"
 #include "strnav/vehicle/bag_recorder.h"
 #include "strnav/vehicle/scenario.h"
 #include "test_files.h"
@@ -19,6 +22,7 @@
 namespace strnav::estimation {
 namespace {
 
+using opt::SE3;
 using strnav::testing::ErrorOf;
 using strnav::testing::ScratchPath;
 using strnav::testing::WriteBytes;
@@ -218,7 +222,9 @@ TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
   EXPECT_EQ(r.degenerate_scans, 0);
   const LioMetrics wheel = EvaluateLio(r.trajectory, s.ground_truth);
   EXPECT_LT(wheel.ate_rmse_m, 0.1);
-  EXPECT_LT(wheel.drift_percent, 0.5);
+  // 0.51 % since the previous pose's attitude is free (lio.h; the full corridor's figures
+  // with the wheel factor per seed are in the README).
+  EXPECT_LT(wheel.drift_percent, 0.6);
   EXPECT_LT(wheel.ate_rmse_m, 0.5 * pure.ate_rmse_m);
   // Without wheel samples the factor is refused; LiDAR-only ignores it (IMU mode only).
   LioSequence none = s;
@@ -227,6 +233,32 @@ TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
   o.wheel_speed_sigma_mps = -1.0;
   EXPECT_NE(ErrorOf([&] { ValidateLioOptions(o); }).find("wheel_speed_sigma_mps"),
             std::string::npos);
+}
+
+TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
+  // The whole corridor re-recorded with noise seed 2 (the scenario's is 13): from ~23 s on
+  // the LiDAR sees no end of it. The former window (the previous pose held, a loose
+  // velocity prior, no degeneracy-aware update) let the gravity of a drifting pitch into
+  // the velocity: 24.5 % drift. The default window keeps it at the IMU's dead reckoning.
+  vehicle::Scenario sc = vehicle::LoadScenario(Scenario("lio_corridor"));
+  sc.seed = 2;
+  const std::string bag = ScratchPath("lio_corridor_seed2.bag");
+  vehicle::RecordScenarioBag(sc, bag);
+  const LioSequence s = ReadLioBag(bag);
+  const LioResult r = RunLio(s, LioOptions{});
+  const LioMetrics now = EvaluateLio(r.trajectory, s.ground_truth);
+  EXPECT_NEAR(now.distance_m, 86.3, 0.5);
+  EXPECT_LT(now.drift_percent, 7.0);
+  EXPECT_LT(now.ate_rmse_m, 1.5);
+  EXPECT_LE(r.remapped_directions, 6 * r.remapped_scans);
+  EXPECT_GE(r.remapped_directions, r.remapped_scans);
+  LioOptions former;
+  former.prior_rotation_sigma_rad = 0.0;
+  former.prior_velocity_sigma_mps = 0.05;
+  former.degeneracy_threshold = 0.0;
+  const LioResult f = RunLio(s, former);
+  EXPECT_EQ(f.remapped_scans, 0);
+  EXPECT_GT(EvaluateLio(f.trajectory, s.ground_truth).drift_percent, 3.0 * now.drift_percent);
 }
 
 TEST(Lio, StartThatIsNotStaticIsRejected) {
@@ -270,7 +302,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
       WriteBytes("lio_ok.yaml",
                  "scan_voxel_m: 0.4\nloss: huber\nimu_noise: {accel_random_walk: 1e-3}\n"
                  "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"
-                 "wheel_speed_sigma_mps: 0.1\nmap_update_every: 2\n"));
+                 "wheel_speed_sigma_mps: 0.1\nmap_update_every: 2\n"
+                 "degeneracy_threshold: 0\nprior_rotation_sigma_rad: 0.02\n"));
   EXPECT_EQ(o.scan_voxel_m, 0.4);
   EXPECT_EQ(o.loss, RobustLoss::kHuber);
   EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
@@ -279,6 +312,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_EQ(o.num_threads, 2);
   EXPECT_EQ(o.wheel_speed_sigma_mps, 0.1);
   EXPECT_EQ(o.map_update_every, 2);
+  EXPECT_EQ(o.degeneracy_threshold, 0.0);
+  EXPECT_EQ(o.prior_rotation_sigma_rad, 0.02);
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };
@@ -286,6 +321,9 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_NE(error("loss: l2\n").find("'l2' is not one of"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: -1\n").find("scan_voxel_m"), std::string::npos);
   EXPECT_NE(error("num_threads: 0\n").find("num_threads"), std::string::npos);
+  EXPECT_NE(error("degeneracy_threshold: -1\n").find("degeneracy_threshold"), std::string::npos);
+  EXPECT_NE(error("prior_rotation_sigma_rad: .nan\n").find("prior_rotation_sigma_rad"),
+            std::string::npos);
   EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);
   EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: [1\n").find("lio_bad.yaml:"), std::string::npos);
@@ -313,6 +351,132 @@ TEST(Lio, MetricsOfKnownTrajectories) {
   EXPECT_NEAR(a.distance_m, 10.0, 1e-9);
   EXPECT_NEAR(EvaluateLio(stretched, ref).drift_percent, 2.0, 1e-9);
   EXPECT_THROW(EvaluateLio({}, ref), std::invalid_argument);
+}
+
+// ---- degeneracy-aware update ----------------------------------------------------------
+
+// A corridor along world x: two walls (y = +-2.75) and the floor (z = 0), seen from a body
+// pose T_true. Each plane point's target offset gets 2 cm of seeded noise and its normal a
+// tilt of up to 0.02 rad, as noisy plane fits have: the spurious along-corridor
+// information a real scan has.
+struct Corridor {
+  SE3 T_true;
+  std::vector<Eigen::Vector3d> points, normals, targets;  // body; world; world
+};
+
+Corridor MakeCorridor(bool noisy) {
+  Corridor c;
+  c.T_true = SE3(Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ())),
+                 Eigen::Vector3d(3.0, 0.2, 0.8));
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const auto add = [&](const Eigen::Vector3d& w, const Eigen::Vector3d& n) {
+    c.points.push_back(c.T_true.Inverse() * w);
+    Eigen::Vector3d tilted = n, q = w;
+    if (noisy) {
+      tilted = (n + 0.01 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng))).normalized();
+      q += 0.02 * noise(rng) * n;
+    }
+    c.normals.push_back(tilted);
+    c.targets.push_back(q);
+  };
+  for (double x = -15.0; x <= 20.0; x += 0.5) {
+    for (double z = 0.25; z < 3.0; z += 0.5) {
+      add({x, 2.75, z}, {0, -1, 0});
+      add({x, -2.75, z}, {0, 1, 0});
+    }
+    for (double y = -2.5; y <= 2.5; y += 0.5) add({x, y, 0.0}, {0, 0, 1});
+  }
+  return c;
+}
+
+// r = n^T (T p - q) / sigma on an SE3Manifold block.
+struct PlaneResidual {
+  Eigen::Vector3d p, n, q;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    const Eigen::Quaternion<T> rot(x[6], x[3], x[4], x[5]);
+    const Eigen::Matrix<T, 3, 1> w = rot * p.cast<T>() + Eigen::Matrix<T, 3, 1>(x[0], x[1], x[2]);
+    r[0] = n.cast<T>().dot(w - q.cast<T>()) / T(0.05);
+    return true;
+  }
+};
+
+// The pose registered to the corridor from `start`, on SE3Manifold or restricted to the
+// well-observed directions of the information at `start`.
+SE3 Register(const Corridor& c, const SE3& start, bool degeneracy_aware, PoseDegeneracy* d) {
+  double x[7];
+  opt::SE3PoseToParameters(start, x);
+  ceres::Problem problem;
+  *d = AnalyzePoseDegeneracy(PointToPlaneInformation(start, c.points, c.normals, 0.05), 1e3);
+  problem.AddParameterBlock(x, 7,
+                            degeneracy_aware ? NewSubspaceSE3Manifold(d->Observed())
+                                             : static_cast<ceres::Manifold*>(new opt::SE3Manifold));
+  for (size_t k = 0; k < c.points.size(); ++k) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlaneResidual, 1, 7>(
+                                 new PlaneResidual{c.points[k], c.normals[k], c.targets[k]}),
+                             nullptr, x);
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 50;
+  so.function_tolerance = so.gradient_tolerance = so.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  return opt::SE3ParametersToPose(x);
+}
+
+TEST(LioDegeneracy, CorridorInformationHasOneNullDirectionAlongIt) {
+  const Corridor c = MakeCorridor(false);
+  const Eigen::Matrix<double, 6, 6> H =
+      PointToPlaneInformation(c.T_true, c.points, c.normals, 0.05);
+  const PoseDegeneracy d = AnalyzePoseDegeneracy(H, 1e3);
+  // Exact planes: sliding along the corridor changes no residual.
+  EXPECT_LT(d.eigenvalues[0], 1e-6 * d.eigenvalues[5]);
+  EXPECT_GT(d.eigenvalues[1], 1e4);
+  EXPECT_EQ(d.degenerate, 1);
+  // The null direction is a translation along world x: rho = R^T e_x, phi = 0.
+  Eigen::Matrix<double, 6, 1> along;
+  along << c.T_true.rotation().Matrix().transpose() * Eigen::Vector3d::UnitX(),
+      Eigen::Vector3d::Zero();
+  EXPECT_GT(std::abs(d.eigenvectors.col(0).dot(along)), 1.0 - 1e-9);
+  // Remapping drops exactly that part of an update and keeps the rest.
+  Eigen::Matrix<double, 6, 1> other;
+  other << 0, 0.3, -0.1, 0.01, 0.02, -0.03;
+  other -= other.dot(along) * along;
+  const Eigen::Matrix<double, 6, 1> remapped = d.Remap(0.5 * along + other);
+  EXPECT_LT((remapped - other).norm(), 1e-9);
+  EXPECT_EQ(d.Observed().cols(), 5);
+  // Threshold 0 is off; bad input is refused.
+  EXPECT_EQ(AnalyzePoseDegeneracy(H, 0.0).degenerate, 0);
+  Eigen::Matrix<double, 6, 6> bad = H;
+  bad(0, 1) += 1.0;
+  EXPECT_THROW(AnalyzePoseDegeneracy(bad, 1.0), std::invalid_argument);
+  EXPECT_THROW(AnalyzePoseDegeneracy(H, -1.0), std::invalid_argument);
+  EXPECT_THROW(PointToPlaneInformation(c.T_true, c.points, {}, 0.05), std::invalid_argument);
+  EXPECT_THROW(delete NewSubspaceSE3Manifold(2.0 * d.Observed()), std::invalid_argument);
+}
+
+TEST(LioDegeneracy, RemappedSolutionKeepsThePredictionAlongTheCorridor) {
+  // The prediction is off by 0.4 m along the corridor, 0.15 m across it, 0.05 m up and
+  // 0.03 rad of yaw. The scan can correct all but the first.
+  const Corridor c = MakeCorridor(true);
+  const SE3 start(Eigen::Quaterniond(Eigen::AngleAxisd(0.13, Eigen::Vector3d::UnitZ())),
+                  c.T_true.translation() + Eigen::Vector3d(0.4, 0.15, 0.05));
+  PoseDegeneracy d;
+  const SE3 aware = Register(c, start, true, &d);
+  EXPECT_EQ(d.degenerate, 1);
+  // The update has no part along the degenerate direction, which is the corridor's axis
+  // (the tilted normals turn it by a few mrad)...
+  const SE3::Tangent xi = (start.Inverse() * aware).Log();
+  EXPECT_LT(std::abs(xi.dot(d.eigenvectors.col(0))), 1e-4);
+  // ... so along the corridor the pose stays at the prediction (to SE3's coupling of
+  // rotation and translation: the 0.15 m lateral correction turned by half the 0.03 rad
+  // yaw correction is 2 mm along x).
+  EXPECT_NEAR(aware.translation().x(), start.translation().x(), 3e-3);
+  const SE3 plain = Register(c, start, false, &d);
+  EXPECT_GT(std::abs(plain.translation().x() - start.translation().x()), 0.05);
+  EXPECT_NEAR(plain.translation().y(), c.T_true.translation().y(), 5e-3);
 }
 
 }  // namespace

@@ -3,17 +3,56 @@
 // Ceres problem per scan. A `lidar_only` mode runs the same code without the IMU.
 //
 // The window, and why. Each scan j is solved in a two-state window (i = the previous
-// scan, j = this one): pose_i is held constant (the map was built with it, so moving it
-// would not move the map), v_i and b_i are free with a prior at their previous estimates
-// (prior_velocity_sigma_mps, prior_*_bias_sigma), pose_j, v_j, b_j are free. The factors:
-// Forster's IMU factor (i -> j), the bias random walk (b_i -> b_j), the point-to-plane
-// residuals of scan j, the two priors. The priors are fixed-sigma (no marginalization,
-// no covariance recovery): this keeps the problem at 21 tangent parameters whatever the
-// length of the run, which is what lets it run many times faster than real time on two
-// cores; the price is that the priors are not the exact marginals (the bias in
-// particular is observed only through one IMU interval per solve, and its prior keeps it
-// from following the noise). Freeing v_i and b_i (rather than fixing state i) is what
-// lets the LiDAR correct the velocity and the biases through the bias Jacobians.
+// scan, j = this one): pose_i's position is held (the map was built with it, so moving
+// it would not move the map) and its attitude is free with a prior at its estimate
+// (prior_rotation_sigma_rad), v_i and b_i are free with a prior at their previous
+// estimates (prior_velocity_sigma_mps, prior_*_bias_sigma), pose_j, v_j, b_j are free.
+// The factors: Forster's IMU factor (i -> j), the bias random walk (b_i -> b_j), the
+// point-to-plane residuals of scan j, the priors. The priors are fixed-sigma (no
+// marginalization, no covariance recovery): this keeps the problem at 27 tangent
+// parameters whatever the length of the run, which is what lets it run many times faster
+// than real time on two cores; the price is that the priors are not the exact marginals
+// (the bias in particular is observed only through one IMU interval per solve, and its
+// prior keeps it from following the noise). Freeing v_i and b_i (rather than fixing
+// state i) is what lets the LiDAR correct the velocity and the biases through the bias
+// Jacobians.
+//
+// Why pose_i's attitude is free and the velocity prior tight (session lio4; the corridor
+// re-recorded with noise seeds 1-7, see README). The accelerometer's information on
+// gravity enters the IMU factor through R_i (R_i^T g dt in r_v and r_p). With pose_i held
+// constant it could never correct the attitude: roll and pitch followed the LiDAR's map,
+// which drifts like any LiDAR odometry (the estimated pitch walked to -7 mrad within 16 s
+// and -14 to -43 mrad by the corridor's end on seed 2), and the gravity leaking through a
+// pitch error theta (g theta: 0.07-0.4 m/s^2 along the corridor) went, through the cheap
+// velocity prior (0.05 m/s per scan, a velocity random walk far above the IMU's), into
+// the velocity: in the corridor's featureless half the estimated speed rose to 2.9 m/s
+// against the true 2.0 with the accel bias estimate unmoved. Freed (0.01 rad) and with a
+// velocity prior of 0.01 m/s the gravity holds roll and pitch and the velocity follows
+// the IMU: the corridor's drift over seeds 13, 1-7 went from 0.4-24.5 % (median 17.5 %)
+// to 0.7-8 % (median 4.5 %), and the turns' ATE from 0.025 to 0.005 m.
+//
+// The degeneracy-aware update (Zhang, Kaess & Singh, "On degeneracy of optimization-based
+// state estimation problems", ICRA 2016). At every re-association the LiDAR's Gauss-Newton
+// information on pose_j (PointToPlaneInformation: whitened by point_sigma_m, weighted by
+// the robust loss, in the body-frame tangent) is eigen-decomposed; the directions whose
+// eigenvalue is below degeneracy_threshold are degenerate, and pose_j's update is solved
+// on the span of the others (NewSubspaceSE3Manifold: their solution remapping done inside
+// the solve), so that in the degenerate directions pose_j stays at the IMU prediction and,
+// the window being solved jointly, neither the velocity nor the biases see a scan there.
+// 1/sqrt(eigenvalue) is the scan's standard deviation along the (unit) direction: the
+// default 1500 keeps at the prediction what one scan pins down worse than 2.6 cm (or
+// 26 mrad for a rotation). Measured: in the corridor's featureless half the smallest
+// eigenvalue is 300-3000 with an eigenvector along the corridor (body x), elsewhere and
+// on lio_outdoor and lio_turns above 4000 (the lowest, vertical, while standing still on
+// the first scans). The corridor's drift over seeds 13, 1-7 with the threshold at 0 (off),
+// 500, 1500 and 3000: median 3.9, 4.5, 3.7, 7.2 %: the default is the best of these (chosen
+// on those seeds), and above it the weak but real information of the far ends is lost.
+// What bounds the corridor is the IMU (previous paragraph): along a direction no sensor
+// observes, the drift is the IMU's dead reckoning, whose accelerometer bias random walk
+// alone (the scenario's 3e-3 m/s^3/sqrt(Hz): sigma_p = sigma_rw T^2.5 / sqrt(20)) gives
+// 1.5 m (1.8 % of the 86 m) over the 22 s before the far end comes into the LiDAR's
+// usable range, 3.6 m over the 31 s to the end. The issue's 0.5 % is below that floor for
+// this IMU on this corridor; the wheel factor below observes the motion.
 //
 // Per scan (times: a sweep's state is at its last point, t_j = stamp + max point time):
 //  1. IMU propagation from state i over [t_i, t_j] (samples held piecewise constant),
@@ -46,7 +85,8 @@
 //
 // Wheel odometry (optional, IMU mode only; off by default: wheel_speed_sigma_mps = 0, the
 // issue's LIO uses the LiDAR and the IMU alone): with wheel_speed_sigma_mps > 0 the
-// window also holds a velocity factor at t_j. The base's velocity in its own frame from
+// window also holds a velocity factor at t_j (and the velocity prior is
+// wheel_prior_velocity_sigma_mps). The base's velocity in its own frame from
 // the IMU state, v_B = R_IB^T (R_WI^T v_W + w_I x p_IB) (p_IB the base origin in the IMU
 // frame, w_I the gyro rate at t_j less the bias), against the wheel speed s at t_j
 // (interpolated) and the non-holonomic constraint of a wheeled base (no lateral and no
@@ -57,7 +97,8 @@
 // lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
 // the initial guess come from a constant-velocity model (the twist of the last two
 // poses), and a weak constant-velocity prior on pose_j (cv_prior_*_sigma) keeps
-// degenerate directions (a featureless corridor) at the prediction.
+// degenerate directions (a featureless corridor) at the prediction; the degeneracy-aware
+// update applies as in IMU mode (the prediction kept is then the constant-velocity one).
 //
 // Gravity and the world frame: the first init_static_s seconds of IMU samples must be
 // static (the robot standing still; checked: the spread of the specific force and the
@@ -87,6 +128,10 @@
 #include "strnav/estimation/tum_io.h"
 #include "strnav/optimization/se3.h"
 
+namespace ceres {
+class Manifold;
+}
+
 namespace strnav::estimation {
 
 struct LioOptions {
@@ -112,6 +157,10 @@ struct LioOptions {
   double convergence_m = 1e-3;
   double convergence_rad = 1e-4;
   int min_correspondences = 30;  ///< fewer: the scan keeps its prediction
+  /// Degeneracy-aware update (see the header): the pose directions whose eigenvalue of
+  /// the LiDAR information (whitened by point_sigma_m; body-frame tangent, m and rad) is
+  /// below this keep the prediction. 0: off.
+  double degeneracy_threshold = 1500.0;
   /// Threads of the plane fits (step 4) on fixed index ranges: the result does not depend
   /// on it. 1 by default: 2 measured no faster on the shared 2-core machine (README).
   int num_threads = 1;
@@ -119,12 +168,19 @@ struct LioOptions {
   ImuNoise imu_noise;
   double gravity_mps2 = 9.80665;
   double init_static_s = 0.5;
-  double prior_velocity_sigma_mps = 0.05;
+  double prior_velocity_sigma_mps = 0.01;
+  /// The previous pose's attitude free with this prior (rad; its position held); 0: the
+  /// whole previous pose held constant (the former window).
+  double prior_rotation_sigma_rad = 0.01;
   double prior_gyro_bias_sigma = 1e-3;   ///< rad/s
   double prior_accel_bias_sigma = 1e-2;  ///< m/s^2
   // Wheel odometry (see the header; IMU mode only).
   double wheel_speed_sigma_mps = 0.0;     ///< 0: no wheel factor (the default)
   double wheel_lateral_sigma_mps = 0.05;  ///< of the non-holonomic constraint
+  /// prior_velocity_sigma_mps when the wheel factor is on (the wheel observes the
+  /// velocity at every scan; the tight prior made the window ignore it: the corridor's
+  /// drift on seeds 13 and 1 was 1.5 and 0.9 % with 0.01, 0.46 and 0.18 % with 0.05).
+  double wheel_prior_velocity_sigma_mps = 0.05;
   // lidar_only.
   double cv_prior_translation_sigma_m = 0.1;
   double cv_prior_rotation_sigma_rad = 0.02;
@@ -182,6 +238,10 @@ struct LioResult {
   std::vector<Eigen::Vector3d> map;     ///< the whole registered map (W)
   int scans = 0;
   int degenerate_scans = 0;  ///< fewer than min_correspondences: kept the prediction
+  /// Scans with at least one pose direction below degeneracy_threshold (kept at the
+  /// prediction), and those directions summed over the scans.
+  int remapped_scans = 0;
+  int remapped_directions = 0;
   double mean_correspondences = 0.0;
   double mean_iterations = 0.0;
   double duration_s = 0.0;  ///< data time from the first scan's stamp to the last t_j
@@ -196,6 +256,41 @@ struct LioResult {
 /// without wheel samples).
 LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
                  const std::function<void(size_t, size_t)>& progress = {});
+
+/// The LiDAR's Gauss-Newton information on a pose T (6 x 6, in SE3Manifold's tangent:
+/// T * Exp(xi), xi = (rho; phi) in the body frame): sum_k w_k J_k^T J_k for the residuals
+/// r_k = n_k^T (T p_k - q_k) / sigma_m, J_k = n_k^T R [I, -[p_k]x] / sigma_m (points p_k in
+/// the body frame, unit normals n_k in the world). `weights` (the robust loss's rho') may
+/// be empty (all 1); otherwise one per point.
+Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
+                                                    const std::vector<Eigen::Vector3d>& points,
+                                                    const std::vector<Eigen::Vector3d>& normals,
+                                                    double sigma_m,
+                                                    const std::vector<double>& weights = {});
+
+/// The eigen-decomposition of a pose information matrix and its degenerate directions
+/// (Zhang, Kaess & Singh, ICRA 2016, Sec. III-IV: the eigenvalues below a threshold).
+struct PoseDegeneracy {
+  Eigen::Matrix<double, 6, 1> eigenvalues = Eigen::Matrix<double, 6, 1>::Zero();  ///< ascending
+  Eigen::Matrix<double, 6, 6> eigenvectors = Eigen::Matrix<double, 6, 6>::Identity();  ///< columns
+  int degenerate = 0;  ///< how many of the first eigenvalues are below the threshold
+  /// The well-observed directions: the last 6 - degenerate eigenvectors (orthonormal).
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Observed() const;
+  /// The solution remapping of Zhang et al. (Eq. 11, with V_f^-1 = V_f^T): the part of a
+  /// tangent update in the well-observed directions (the degenerate part dropped).
+  Eigen::Matrix<double, 6, 1> Remap(const Eigen::Matrix<double, 6, 1>& update) const;
+};
+
+/// Throws std::invalid_argument for a non-finite or non-symmetric information, or a
+/// negative or non-finite threshold (0: nothing is degenerate).
+PoseDegeneracy AnalyzePoseDegeneracy(const Eigen::Matrix<double, 6, 6>& information,
+                                     double threshold);
+
+/// A Ceres manifold for an SE3Manifold pose block whose update is restricted to the span
+/// of `observed` (6 x r, orthonormal columns, 1 <= r <= 6): x [+] d = x * Exp(observed d).
+/// The LIO solves each scan on it (the degenerate directions stay at the prediction).
+/// Caller owns it. Throws std::invalid_argument for a bad `observed`.
+ceres::Manifold* NewSubspaceSE3Manifold(const Eigen::Matrix<double, 6, Eigen::Dynamic>& observed);
 
 struct LioMetrics {
   double ate_rmse_m = 0.0;
