@@ -18,41 +18,43 @@
 // Jacobians.
 //
 // Why pose_i's attitude is free and the velocity prior tight (session lio4; the corridor
-// re-recorded with noise seeds 1-7, see README). The accelerometer's information on
-// gravity enters the IMU factor through R_i (R_i^T g dt in r_v and r_p). With pose_i held
-// constant it could never correct the attitude: roll and pitch followed the LiDAR's map,
-// which drifts like any LiDAR odometry (the estimated pitch walked to -7 mrad within 16 s
-// and -14 to -43 mrad by the corridor's end on seed 2), and the gravity leaking through a
-// pitch error theta (g theta: 0.07-0.4 m/s^2 along the corridor) went, through the cheap
-// velocity prior (0.05 m/s per scan, a velocity random walk far above the IMU's), into
-// the velocity: in the corridor's featureless half the estimated speed rose to 2.9 m/s
-// against the true 2.0 with the accel bias estimate unmoved. Freed (0.01 rad) and with a
-// velocity prior of 0.01 m/s the gravity holds roll and pitch and the velocity follows
-// the IMU: the corridor's drift over seeds 13, 1-7 went from 0.4-24.5 % (median 17.5 %)
-// to 0.7-8 % (median 4.5 %), and the turns' ATE from 0.025 to 0.005 m.
+// re-recorded with noise seeds 1-7, see README). The accelerometer's information on gravity
+// enters the IMU factor through R_i (R_i^T g dt in r_v and r_p). With pose_i held constant
+// it could never correct the attitude: roll and pitch followed the LiDAR's map, which
+// drifts like any LiDAR odometry (logged on seed 2, with the degeneracy-aware update at
+// 3000: the estimated pitch walked to -7 mrad within 16 s and -14 to -43 mrad by the
+// corridor's end), and the gravity leaking through a pitch error theta (g theta: 0.07-0.4
+// m/s^2 along the corridor) went, through the cheap velocity prior (0.05 m/s per scan, a
+// velocity random walk far above the IMU's), into the velocity: in the corridor's
+// featureless half the estimated speed rose to 2.9 m/s against the true 2.0 with the accel
+// bias estimate unmoved. Freed (0.01 rad) and with a velocity prior of 0.01 m/s the gravity
+// holds roll and pitch and the velocity follows the IMU: the corridor's drift over seeds
+// 13, 1-7 went from 0.4-24.5 % (median 17.5 %) to 1.2-8.0 % (median 3.7 %), and the turns'
+// ATE from 0.025 to 0.005 m.
 //
 // The degeneracy-aware update (Zhang, Kaess & Singh, "On degeneracy of optimization-based
 // state estimation problems", ICRA 2016). At every re-association the LiDAR's Gauss-Newton
 // information on pose_j (PointToPlaneInformation: whitened by point_sigma_m, weighted by
 // the robust loss, in the body-frame tangent) is eigen-decomposed; the directions whose
-// eigenvalue is below degeneracy_threshold are degenerate, and pose_j's update is solved
-// on the span of the others (NewSubspaceSE3Manifold: their solution remapping done inside
-// the solve), so that in the degenerate directions pose_j stays at the IMU prediction and,
-// the window being solved jointly, neither the velocity nor the biases see a scan there.
+// eigenvalue is below degeneracy_threshold are degenerate, and pose_j's update is solved on
+// the span of the others (NewSubspaceSE3Manifold: their solution remapping done inside the
+// solve), so that in the degenerate directions pose_j stays at the IMU prediction and, the
+// window being solved jointly, neither the velocity nor the biases see a scan there.
 // 1/sqrt(eigenvalue) is the scan's standard deviation along the (unit) direction: the
-// default 1500 keeps at the prediction what one scan pins down worse than 2.6 cm (or
-// 26 mrad for a rotation). Measured: in the corridor's featureless half the smallest
-// eigenvalue is 300-3000 with an eigenvector along the corridor (body x), elsewhere and
-// on lio_outdoor and lio_turns above 4000 (the lowest, vertical, while standing still on
-// the first scans). The corridor's drift over seeds 13, 1-7 with the threshold at 0 (off),
-// 500, 1500 and 3000: median 3.9, 4.5, 3.7, 7.2 %: the default is the best of these (chosen
-// on those seeds), and above it the weak but real information of the far ends is lost.
-// What bounds the corridor is the IMU (previous paragraph): along a direction no sensor
-// observes, the drift is the IMU's dead reckoning, whose accelerometer bias random walk
-// alone (the scenario's 3e-3 m/s^3/sqrt(Hz): sigma_p = sigma_rw T^2.5 / sqrt(20)) gives
-// 1.5 m (1.8 % of the 86 m) over the 22 s before the far end comes into the LiDAR's
-// usable range, 3.6 m over the 31 s to the end. The issue's 0.5 % is below that floor for
-// this IMU on this corridor; the wheel factor below observes the motion.
+// default 1500 keeps at the prediction what one scan pins down worse than 2.6 cm (or 26
+// mrad for a rotation). Measured: in the corridor's featureless half the smallest
+// eigenvalue is 300-3000 with an eigenvector along the corridor (body x); on lio_outdoor
+// and lio_turns it is above 4000 (the lowest, vertical, while standing still on the first
+// scans), earlier in the corridor above 10^4 but for its first scans. The corridor's drift
+// over seeds 13, 1-7 with the threshold at 0 (off), 500, 1500 and 3000: median 3.9, 4.5,
+// 3.7, 7.2 %: the default is the best of these (chosen on those seeds), and above it the
+// weak but real information of the far ends is lost. What bounds the corridor is the IMU
+// (previous paragraph): along a direction no sensor observes, the drift is the IMU's dead
+// reckoning, whose accelerometer bias random walk alone (the scenario's 3e-3
+// m/s^3/sqrt(Hz): sigma_p = sigma_rw T^2.5 / sqrt(20)) gives 1.5 m (1.8 % of the 86 m) over
+// the 22 s before the far end comes into the LiDAR's usable range, 3.6 m over the 31 s to
+// the end. The issue's 0.5 % is below that floor for this IMU on this corridor; the wheel
+// factor below observes the motion (README: per seed).
 //
 // Per scan (times: a sweep's state is at its last point, t_j = stamp + max point time):
 //  1. IMU propagation from state i over [t_i, t_j] (samples held piecewise constant),
