@@ -174,6 +174,9 @@ done
 expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --profile realistic --config "$tmp/tune/best.yaml" --out "$tmp/tune_track"
 expect 2 "exists: pass --resume" -- "${tune[@]}" --params R --method random --budget 5 --out "$tmp/tune"
 expect 2 "settings.json: key 'seed' was 3, now 4" -- "${tune_base[@]}" --validate-speeds 1.4 --params R --seed 4 --method random --budget 5 --resume --out "$tmp/tune"
+# The paper's mpc baseline has no longitudinal weight: tuning it does not search q0.
+expect 0 "q0 is not searched" -- "$strnav" tune --controller mpc --profile realistic --train circle --speeds 1.0 --validate-speeds 1.4 --params Q --method random --budget 2 --threads 2 --out "$tmp/tune_mpc"
+grep -q '"q0"' "$tmp/tune_mpc/evaluations.jsonl" && { echo "FAIL: mpc tuning searched q0"; fail=1; }
 # Interrupted after two records and half of a third: --resume (on one thread) ends
 # with the same best config as the uninterrupted run on two.
 mkdir -p "$tmp/tune_cut"; cp "$tmp/tune/settings.json" "$tmp/tune_cut/"

@@ -147,6 +147,36 @@ TEST(Agmpc, MeetsTheIdealLemniscateGoalAndBeatsTheBaseline) {
   EXPECT_LT(a.metrics.rmse_crosstrack_m, m.metrics.rmse_crosstrack_m);
 }
 
+// The paper's baseline weighs the lateral and heading errors only (Sec. III-C): a
+// robot on the line but behind its time-indexed reference point has nothing to
+// correct, so it keeps the reference speed; weighing the longitudinal error too
+// (mpc_longitudinal_error) it speeds up to catch up.
+TEST(Mpc, PaperBaselineWeighsOnlyTheLateralAndHeadingErrors) {
+  const ReferenceTrajectory ref = Straight(1.0, 20.0);
+  auto first_command = [&](bool longitudinal, double q0, const Pose2& pose) {
+    ControllerConfig c = Config("mpc");
+    c.mpc_longitudinal_error = longitudinal;
+    c.q[0] = q0;
+    auto ctrl = CreateController(c);
+    ctrl->SetCurrentCommand(1.0, 0.0);
+    const TrackingCommand cmd = ctrl->Compute(ref, {2.0, pose});
+    EXPECT_EQ(cmd.status, opt::SolveStatus::kSolved);
+    return cmd;
+  };
+  const Pose2 behind{1.5, 0.0, 0.0};  // the reference is at x = 2 m at t = 2 s
+  const TrackingCommand paper = first_command(false, 2.0, behind);
+  EXPECT_NEAR(paper.v_mps, 1.0, 1e-9);
+  EXPECT_NEAR(paper.steer_rad, 0.0, 1e-9);
+  const TrackingCommand longitudinal = first_command(true, 2.0, behind);
+  EXPECT_GT(longitudinal.v_mps, 1.05);
+  // Without the longitudinal error q[0] has no effect, with it it does.
+  const Pose2 off{1.5, 0.2, 0.05};
+  EXPECT_DOUBLE_EQ(first_command(false, 0.1, off).steer_rad,
+                   first_command(false, 50.0, off).steer_rad);
+  EXPECT_DOUBLE_EQ(first_command(false, 0.1, off).v_mps, first_command(false, 50.0, off).v_mps);
+  EXPECT_NE(first_command(true, 0.1, off).v_mps, first_command(true, 50.0, off).v_mps);
+}
+
 TEST(Agmpc, QpAndNlpAgreeOnAGentleReference) {
   // A wide circle (curvature 1/4 m, well inside the steering limit) from a small
   // offset: the linearized QP and the exact NLP give nearly the same first input.
@@ -524,6 +554,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.nlp_warm_start = NlpWarmStart::kPrimal;
   c.steer_tau_s = 0.15;
   c.speed_tau_s = 0.4;
+  c.mpc_longitudinal_error = true;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -539,6 +570,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_EQ(d.nlp_warm_start, NlpWarmStart::kPrimal);
   EXPECT_DOUBLE_EQ(d.steer_tau_s, 0.15);
   EXPECT_DOUBLE_EQ(d.speed_tau_s, 0.4);
+  EXPECT_TRUE(d.mpc_longitudinal_error);
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });

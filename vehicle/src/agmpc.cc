@@ -224,6 +224,8 @@ class LinearMpc final : public QpTracker {
                  const Eigen::Vector2d& previous, double previous_steer) override {
     const ControllerConfig& c = config();
     const double dt = c.dt_s, L = c.vehicle.wheelbase_m;
+    // The paper's baseline weighs the lateral and heading errors only.
+    const double q_longitudinal = c.mpc_longitudinal_error ? c.q[0] : 0.0;
     problem_.x0 = Eigen::Vector3d(start.x_m - ref[0].x_m, start.y_m - ref[0].y_m,
                                   std::remainder(start.yaw_rad - ref[0].yaw_rad, 2.0 * M_PI));
     for (int k = 0; k < c.horizon; ++k) {
@@ -245,7 +247,7 @@ class LinearMpc final : public QpTracker {
           r.y_m + (r.v_mps * sn + r.vy_mps * cs) * dt - n.y_m,
           r.yaw_rad + r.v_mps * std::tan(dr) / L * dt - n.yaw_rad;
       problem_.offset[k] << r.v_mps, dr;
-      // Position error weighted in the reference frame of x_{k+1}: longitudinal, lateral.
+      // Position error weighted in the reference frame of x_{k+1}: (longitudinal), lateral.
       const double cn = std::cos(n.yaw_rad), snn = std::sin(n.yaw_rad);
       Eigen::Matrix2d rot;
       rot << cn, -snn, snn, cn;
@@ -253,7 +255,7 @@ class LinearMpc final : public QpTracker {
       Eigen::MatrixXd& Q = problem_.Q[k];
       Q.setZero();
       Q.topLeftCorner<2, 2>() =
-          scale * rot * Eigen::Vector2d(c.q[0], c.q[1]).asDiagonal() * rot.transpose();
+          scale * rot * Eigen::Vector2d(q_longitudinal, c.q[1]).asDiagonal() * rot.transpose();
       Q(2, 2) = scale * c.q[2];
     }
     problem_.previous_input = Eigen::Vector2d(previous[0], previous_steer);

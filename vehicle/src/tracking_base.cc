@@ -142,6 +142,7 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
     c.r_delta[i] = rd[i];
   }
   c.q_terminal_scale = r.Number("q_terminal_scale", c.q_terminal_scale, 0.0, 1e6);
+  c.mpc_longitudinal_error = r.Bool("mpc_longitudinal_error", c.mpc_longitudinal_error);
   c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
   c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
   c.steer_rate_limit_radps = r.Number("steer_rate_limit_radps", c.steer_rate_limit_radps, 0.0, 1e3);
@@ -169,8 +170,9 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
   o << "# strnav controller configuration (strnav track --config)\n"
     << "controller: " << c.controller << "\nhorizon: " << c.horizon << "\ndt_s: " << c.dt_s
     << "\nq: [" << c.q[0] << ", " << c.q[1] << ", " << c.q[2]
-    << "]\nq_terminal_scale: " << c.q_terminal_scale << "\nr: [" << c.r[0] << ", " << c.r[1]
-    << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
+    << "]\nq_terminal_scale: " << c.q_terminal_scale
+    << "\nmpc_longitudinal_error: " << (c.mpc_longitudinal_error ? "true" : "false") << "\nr: ["
+    << c.r[0] << ", " << c.r[1] << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
     << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
     << "\nsteer_rate_limit_radps: " << c.steer_rate_limit_radps
     << "\nreference_input: " << ToString(c.reference_input)

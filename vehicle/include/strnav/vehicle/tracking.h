@@ -64,8 +64,15 @@ struct ControllerConfig {
   int horizon = 20;                  ///< N
   double dt_s = 0.125;               ///< prediction step (the control period may be shorter)
   /// State weights: agmpc (e_x, e_y, e_psi) of xi; mpc (longitudinal, lateral,
-  /// heading) errors in the reference's frame.
+  /// heading) errors in the reference's frame, the longitudinal one only with
+  /// mpc_longitudinal_error.
   std::array<double, 3> q = {2.0, 40.0, 0.5};
+  /// The mpc baseline's cost. false (default, the paper's baseline, Le et al. 2024 as
+  /// the STR paper describes it, Sec. III-C: "minimize local lateral and heading
+  /// errors"): the position error is weighted across the reference's heading only, q[0]
+  /// is not used. true (beyond the paper): also along it with q[0], as A-GMPC weights
+  /// e_x; a time-indexed baseline that then also slows down before a sharp corner.
+  bool mpc_longitudinal_error = false;
   double q_terminal_scale = 1.0;  ///< Q_N = scale * Q
   /// Input-deviation weights: agmpc (v~, omega~); mpc (v~, delta~).
   std::array<double, 2> r = {0.2, 0.1};
@@ -146,9 +153,9 @@ struct ControllerConfig {
 };
 
 /// Reads a controller YAML (keys as the fields above: controller, horizon, dt_s,
-/// q [3], q_terminal_scale, r [2], r_delta [2], max_accel_mps2, max_turn_rate_rate,
-/// steer_rate_limit_radps, reference_input, nlp_warm_start, solver, time_budget_s,
-/// wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
+/// q [3], q_terminal_scale, mpc_longitudinal_error, r [2], r_delta [2], max_accel_mps2,
+/// max_turn_rate_rate, steer_rate_limit_radps, reference_input, nlp_warm_start, solver,
+/// time_budget_s, wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
 /// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, stop_decel_mps2, max_omega_radps). Keys not
 /// given keep the values of `base`. Throws std::runtime_error naming file, line and key for unknown
 /// keys or bad values.
