@@ -644,6 +644,13 @@ int Finish(const Setup& s, const std::vector<tn::Evaluation>& evals, const tn::S
   auto gain = [](double before, double after) { return 100.0 * (before - after) / before; };
   json tuned_params;
   for (int i = 0; i < s.space.size(); ++i) tuned_params[s.space.parameters[i].name] = b.values[i];
+  // An optimum on a bound of the search space may lie beyond it: say so.
+  json at_bounds = json::object();
+  const std::vector<double> unit = s.space.ToUnit(b.values);
+  for (int i = 0; i < s.space.size(); ++i) {
+    if (unit[i] <= 1e-3) at_bounds[s.space.parameters[i].name] = "lower";
+    if (unit[i] >= 1.0 - 1e-3) at_bounds[s.space.parameters[i].name] = "upper";
+  }
   json j = {{"default", ScoreJson(d_train, d_val)},
             {"tuned", ScoreJson(t_train, t_val)},
             {"evaluations", evals.size()},
@@ -659,6 +666,7 @@ int Finish(const Setup& s, const std::vector<tn::Evaluation>& evals, const tn::S
             {"best_index", b.index},
             {"best_objective", b.result.value},
             {"tuned_parameters", tuned_params},
+            {"at_bounds", at_bounds},
             {"parameters", {{"default", ParametersJson(s.base)}, {"tuned", ParametersJson(tuned)}}},
             {"train_gain_percent", gain(d_train.rmse_m, t_train.rmse_m)},
             {"validation_gain_percent", gain(d_val.rmse_m, t_val.rmse_m)},
@@ -684,6 +692,16 @@ int Finish(const Setup& s, const std::vector<tn::Evaluation>& evals, const tn::S
       "paths_*.png\n",
       -gain(d_val.rmse_m, t_val.rmse_m), -gain(d_train.rmse_m, t_train.rmse_m), evals.size(),
       failed_evals, Duration(wall_s), s.args.out);
+  if (!at_bounds.empty()) {
+    std::string list;
+    for (const auto& [name, side] : at_bounds.items()) {
+      list += (list.empty() ? "" : ", ") + name + " (" + side.get<std::string>() + ")";
+    }
+    fmt::print(
+        "note: the tuned point is on the bounds of the search space in {}: a wider --space "
+        "may do better\n",
+        list);
+  }
   return 0;
 }
 

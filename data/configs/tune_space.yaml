@@ -2,9 +2,11 @@
 # --params may name (Q -> q, R -> r, Rdelta -> r_delta, dt -> dt_s, horizon).
 # Weights are searched log-uniformly (scale: log, the default for q, r, r_delta),
 # dt_s and the integer horizon linearly. Both shipped controller configs (the
-# built-in defaults and tracking_realistic.yaml) lie inside these bounds.
-q:       {lower: [0.1, 2, 0.02], upper: [50, 1000, 50]}     # (longitudinal, lateral, heading)
+# built-in defaults and tracking_realistic.yaml) lie inside these bounds. Session 6
+# widened q, r_delta and horizon: global searches of both QP controllers ended on the
+# old upper bounds (q 50 heading, r_delta [50, 500], horizon 40).
+q:       {lower: [0.1, 2, 0.02], upper: [50, 3000, 500]}    # (longitudinal, lateral, heading)
 r:       {lower: [0.01, 0.01], upper: [10, 10]}             # (v, omega) / (v, delta)
-r_delta: {lower: [0.01, 0.005], upper: [50, 500]}           # increments of the inputs
+r_delta: {lower: [0.01, 0.005], upper: [500, 5000]}         # increments of the inputs
 dt_s:    {lower: 0.05, upper: 0.3}                          # prediction step (s)
-horizon: {lower: 8, upper: 40}                              # steps
+horizon: {lower: 8, upper: 60}                              # steps

@@ -177,6 +177,9 @@ expect 2 "settings.json: key 'seed' was 3, now 4" -- "${tune_base[@]}" --validat
 # The paper's mpc baseline has no longitudinal weight: tuning it does not search q0.
 expect 0 "q0 is not searched" -- "$strnav" tune --controller mpc --profile realistic --train circle --speeds 1.0 --validate-speeds 1.4 --params Q --method random --budget 2 --threads 2 --out "$tmp/tune_mpc"
 grep -q '"q0"' "$tmp/tune_mpc/evaluations.jsonl" && { echo "FAIL: mpc tuning searched q0"; fail=1; }
+# A 2 x 2 grid lies on the bounds: the report says where the optimum touches them.
+expect 0 "on the bounds of the search space in r0" -- "${tune[@]}" --params R --method grid --budget 4 --threads 2 --out "$tmp/tune_bounds"
+grep -q '"r0": "lower"' "$tmp/tune_bounds/report.json" || { echo "FAIL: report.json lacks at_bounds"; fail=1; }
 # Interrupted after two records and half of a third: --resume (on one thread) ends
 # with the same best config as the uninterrupted run on two.
 mkdir -p "$tmp/tune_cut"; cp "$tmp/tune/settings.json" "$tmp/tune_cut/"
