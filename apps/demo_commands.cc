@@ -94,7 +94,7 @@ MissionSpec BaseSpec(const MissionArgs& a) {
   m.profile = LoadProfileByName(a.profile);
   std::string config = a.config;
   if (config.empty() && m.profile.name == "realistic") {
-    config = SourceFile("data/configs/tracking_realistic.yaml");
+    config = SourceFile(kRealisticConfig);
   }
   m.controller = MakeControllerConfig(a.vehicle, config, a.controller, m.profile, false);
   AsInputError([&] {  // fail early on a bad controller config or solver name

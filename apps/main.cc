@@ -34,8 +34,7 @@ int RunQpBench(bool random_only, bool agmpc_only, const strnav::app::BenchQpOpti
   nlohmann::json j;
   if (!random_only) {
     strnav::app::BenchQpAgmpcOptions a;
-    a.config = (std::filesystem::path(STRNAV_SOURCE_DIR) / "data/configs/tracking_realistic.yaml")
-                   .string();
+    a.config = (std::filesystem::path(STRNAV_SOURCE_DIR) / strnav::app::kRealisticConfig).string();
     a.vehicle = (std::filesystem::path(STRNAV_SOURCE_DIR) / "data/configs/vehicle.yaml").string();
     const nlohmann::json g = strnav::app::RunBenchQpAgmpc(a);
     for (const auto& [k, v] : g.items()) j[k] = v;

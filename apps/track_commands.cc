@@ -66,8 +66,13 @@ namespace {
 
 int RunTrack(const TrackArgs& a) {
   const Profile profile = LoadProfileByName(a.profile);
+  // The realistic profile's controllers are tuned in their own file (as in tune and
+  // bench tracking); the built-in defaults are the ideal profile's.
+  const std::string config = !a.config.empty()          ? a.config
+                             : a.profile == "realistic" ? SourceFile(kRealisticConfig)
+                                                        : "";
   ControllerConfig c =
-      MakeControllerConfig(a.vehicle, a.config, a.controller, profile, a.delay_compensation);
+      MakeControllerConfig(a.vehicle, config, a.controller, profile, a.delay_compensation);
   if (!a.indexing.empty()) c.indexing = a.indexing;
   AsInputError([&] {
     vehicle::ValidateControllerConfig(c);
@@ -121,7 +126,7 @@ struct BenchTrackingArgs {
   std::vector<std::string> controllers = {"mpc", "agmpc", "agmpc_nlp"};
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   std::string ideal_config;  // empty: the built-in defaults
-  std::string realistic_config = SourceFile("data/configs/tracking_realistic.yaml");
+  std::string realistic_config = SourceFile(kRealisticConfig);
   bool ablation = true;
   uint64_t seed = 1;
   std::string json;
@@ -376,7 +381,10 @@ void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action) {
       ->check(CLI::PositiveNumber);
   t->add_option("--profile", a->profile, "ideal | realistic | a profile YAML")
       ->capture_default_str();
-  t->add_option("--config", a->config, "Controller YAML (weights, horizon, solver, ...)");
+  t->add_option("--config", a->config,
+                "Controller YAML (weights, horizon, solver, ...); default: "
+                "data/configs/tracking_realistic.yaml for --profile realistic, the built-in "
+                "defaults otherwise");
   t->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
   t->add_flag("--delay-compensation", a->delay_compensation,
               "Predict over the profile's command delay before solving");

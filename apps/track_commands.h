@@ -15,6 +15,10 @@
 
 namespace strnav::app {
 
+/// The realistic profile's controller config (relative to the source tree; SourceFile()),
+/// the default of track, tune, demo and bench for --profile realistic.
+inline constexpr const char* kRealisticConfig = "data/configs/tracking_realistic.yaml";
+
 void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action);
 
 /// The B3 metrics of one run as JSON (rmse_crosstrack_m, ..., solve_us, completed).

@@ -126,7 +126,7 @@ Setup MakeSetup(const TuneArgs& a) {
     throw InputError("tune: --train and --speeds need values");
   s.profile = LoadProfileByName(a.profile);
   s.base_file = !a.config.empty()          ? a.config
-                : a.profile == "realistic" ? SourceFile("data/configs/tracking_realistic.yaml")
+                : a.profile == "realistic" ? SourceFile(kRealisticConfig)
                                            : "";
   s.base = MakeControllerConfig(a.vehicle, s.base_file, a.controller, s.profile, false);
   s.space = AsInputError([&] { return tn::LoadSearchSpace(a.space, a.params); });

@@ -1,7 +1,8 @@
-# `strnav tune --controller agmpc --profile realistic --train lemniscate,square --speeds 0.6,1.1,1.5
-#   --params Q,R,Rdelta,dt,horizon --method nlopt:bobyqa --budget 200 --seed 1` (session 6): the
-# same tuning effort for both QP controllers, for `strnav bench tracking --tuned
-# data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
+# The best of session 6's seed-1 tunings of agmpc on the realistic profile (README, "Tuning a
+# controller"; on the search space before its session-6 widening, where CRS2 found no better
+# point): `strnav tune --controller agmpc --profile realistic --train lemniscate,square --speeds 0.6,1.1,1.5
+#   --params Q,R,Rdelta,dt,horizon --method nlopt:bobyqa --budget 200 --seed 1`. For `strnav
+# bench tracking --tuned data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
 # strnav controller configuration (strnav track --config)
 controller: agmpc
 horizon: 31

@@ -1,16 +1,17 @@
-# `strnav tune --controller mpc --profile realistic --train lemniscate,square --speeds 0.6,1.1,1.5
-#   --params Q,R,Rdelta,dt,horizon --method nlopt:bobyqa --budget 200 --seed 1` (session 6): the
-# same tuning effort for both QP controllers, for `strnav bench tracking --tuned
+# The best of session 6's seed-1 tunings of mpc on the realistic profile (README, "Tuning a
+# controller"): `strnav tune --controller mpc --profile realistic --train lemniscate,square
+#   --speeds 0.6,1.1,1.5 --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200 --seed 1`
+# on data/configs/tune_space.yaml. For `strnav bench tracking --tuned
 # data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
 # strnav controller configuration (strnav track --config)
 controller: mpc
-horizon: 20
-dt_s: 0.17844395036080041
-q: [2, 44.907618834358125, 0.94752012339759784]
+horizon: 60
+dt_s: 0.077401722444740195
+q: [2, 11.206482474853594, 1.807508524039295]
 q_terminal_scale: 1
 mpc_longitudinal_error: false
-r: [3.5314600266785057, 0.31262990035375182]
-r_delta: [4.3362724301707294, 24.613396936275091]
+r: [2.6044137332956261, 0.010000000000000004]
+r_delta: [500, 61.995966967228306]
 max_accel_mps2: 0
 max_turn_rate_rate: 0
 steer_rate_limit_radps: 0
