@@ -80,23 +80,15 @@ class QpTracker : public MpcTrackerBase {
     }
     if (e.ok()) e = opt::Condense(*p, opt::MpcVariables::kInputs, &qp_);
     if (!e.ok()) {
-      s.status = opt::SolveStatus::kEvaluationError;
-      s.message = "condensing: " + e.message;
+      s.Fail("condensing", e.message);
       return s;
     }
     const opt::Error se = solver_->Solve(qp_, options_, &solution_);
     if (!se.ok()) {
-      s.status = opt::SolveStatus::kEvaluationError;
-      s.message = "QP: " + se.message;
+      s.Fail("QP", se.message);
       return s;
     }
-    s.status = solution_.summary.status;
-    s.solve_time_s = solution_.summary.solve_time_s + solution_.summary.setup_time_s;
-    s.iterations = solution_.summary.iterations;
-    if (s.status != opt::SolveStatus::kSolved) {
-      s.message = std::string("QP status ") + opt::ToString(s.status);
-      return s;
-    }
+    if (!s.Take(solution_.summary, "QP")) return s;
     const Eigen::VectorXd w = opt::ActualInputs(*p, opt::MpcVariables::kInputs, solution_.z);
     const int N = config().horizon, nx = p->num_states();
     s.plan.resize(N);

@@ -285,18 +285,10 @@ class AgmpcNlp final : public MpcTrackerBase {
     Solution s;
     const opt::Error e = solver_->Solve(nlp_, options_, &sol_);
     if (!e.ok()) {
-      s.status = opt::SolveStatus::kEvaluationError;
-      s.message = "NLP: " + e.message;
+      s.Fail("NLP", e.message);
       return s;
     }
-    s.status = sol_.summary.status;
-    s.solve_time_s = sol_.summary.solve_time_s + sol_.summary.setup_time_s;
-    s.iterations = sol_.summary.iterations;
-    if (s.status != opt::SolveStatus::kSolved) {
-      s.message = std::string("NLP status ") + opt::ToString(s.status) + " (" +
-                  sol_.summary.backend_message + ")";
-      return s;
-    }
+    if (!s.Take(sol_.summary, "NLP", sol_.summary.backend_message)) return s;
     s.plan.resize(N);
     opt::SE2 T = start_;
     double yaw = start.yaw_rad;

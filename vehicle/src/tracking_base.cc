@@ -299,6 +299,23 @@ Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) {
   return q;
 }
 
+bool MpcTrackerBase::Solution::Take(opt::SolveStatus solver_status, double time_s,
+                                    int solver_iterations, const char* solver,
+                                    const std::string& detail) {
+  status = solver_status;
+  solve_time_s = time_s;
+  iterations = solver_iterations;
+  if (status == opt::SolveStatus::kSolved) return true;
+  message = std::string(solver) + " status " + opt::ToString(status);
+  if (!detail.empty()) message += " (" + detail + ")";
+  return false;
+}
+
+void MpcTrackerBase::Solution::Fail(const char* step, const std::string& error) {
+  status = opt::SolveStatus::kEvaluationError;
+  message = std::string(step) + ": " + error;
+}
+
 TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
                                         const TrackingInput& in) {
   const auto t_begin = std::chrono::steady_clock::now();

@@ -31,6 +31,21 @@ class MpcTrackerBase : public TrackingController {
     double solve_time_s = 0.0;
     int iterations = 0;
     std::string message;  ///< set when status != kSolved
+
+    /// Takes a solver's outcome (summary: an opt::QpSummary or opt::NlpSummary): its
+    /// status, setup + solve time and iterations; for a status other than kSolved the
+    /// message "<solver> status <status>", followed by " (<detail>)" when detail is
+    /// not empty. Returns whether the solver solved.
+    template <typename Summary>
+    bool Take(const Summary& summary, const char* solver, const std::string& detail = {}) {
+      return Take(summary.status, summary.solve_time_s + summary.setup_time_s, summary.iterations,
+                  solver, detail);
+    }
+    bool Take(opt::SolveStatus solver_status, double time_s, int solver_iterations,
+              const char* solver, const std::string& detail);
+    /// A step that returned an error instead of a solution: kEvaluationError with the
+    /// message "<step>: <error>".
+    void Fail(const char* step, const std::string& error);
   };
   /// Solves from `start` against ref[0..N] (N+1 samples, dt apart). `previous` is
   /// the last command (v, omega) and `previous_steer` its steering angle.
