@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/SVD>
 
 #include "strnav/estimation/kitti_io.h"
+#include "strnav/optimization/stats.h"
 
 namespace strnav::estimation {
 namespace {
@@ -65,10 +67,8 @@ ErrorStats ComputeErrorStats(std::vector<double> errors) {
   double var = 0.0;
   for (double e : errors) var += (e - s.mean) * (e - s.mean);
   s.std = std::sqrt(var / n);
-  std::sort(errors.begin(), errors.end());
-  const size_t m = errors.size() / 2;
-  s.median = errors.size() % 2 ? errors[m] : 0.5 * (errors[m - 1] + errors[m]);
-  s.max = errors.back();
+  s.max = *std::max_element(errors.begin(), errors.end());
+  s.median = opt::Percentile(std::move(errors), 0.5);  // even size: the middle two's mean
   return s;
 }
 

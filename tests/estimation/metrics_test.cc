@@ -197,6 +197,15 @@ TEST(Metrics, StatsAndErrors) {
   EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));
   EXPECT_DOUBLE_EQ(s.squared_mean, 7.5);
   EXPECT_DOUBLE_EQ(s.max, 4.0);
+  // Unsorted input; odd size: the middle one; even: the middle two's mean; none: 0.
+  const ErrorStats odd = ComputeErrorStats({5.0, 1.0, 2.0}),
+                   even = ComputeErrorStats({7.0, 1.0, 4.0, 2.0});
+  EXPECT_DOUBLE_EQ(odd.median, 2.0);
+  EXPECT_DOUBLE_EQ(odd.max, 5.0);
+  EXPECT_DOUBLE_EQ(even.median, 3.0);
+  EXPECT_DOUBLE_EQ(even.max, 7.0);
+  EXPECT_EQ(ComputeErrorStats({}).median, 0.0);
+  EXPECT_EQ(ComputeErrorStats({}).count, 0);
   EXPECT_NEAR(RotationAngle(Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX()).matrix()), 3.0, 1e-12);
   EXPECT_EQ(ParseAlignment("sim3"), Alignment::kSim3);
   EXPECT_NE(ErrorOf([] { ParseAlignment("affine"); }).find("'affine'"), std::string::npos);
