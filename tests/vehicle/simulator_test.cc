@@ -166,5 +166,49 @@ TEST(Simulator, RelocateMovesTheVehicleNotTheOdometry) {
   EXPECT_NEAR(rec.last.pose.y_m, 0.0, 1e-9);
 }
 
+// The ideal plant takes a commanded speed or steering angle within one step, and its
+// acceleration is the mean over the step (PlantState): a ramp reads its slope, a speed
+// step dv reads dv / dt in one sample (the 300 m/s^2 at the start of demo_drive, from
+// rest to 1.5 m/s at 200 Hz), a steering step the yaw-rate step's dr / dt times the
+// lever arm. No artefact: the true acceleration of a plant without actuator dynamics.
+TEST(Simulator, IdealImuReadsThePlantsStepMeanAccelerationSpeedStepsIncluded) {
+  SimulatorConfig cfg;  // ideal profile, 200 Hz
+  ImuParams& imu = cfg.sensors.imu;
+  imu.enabled = true;
+  imu.rate_hz = cfg.rate_hz;  // one sample per step, at its start
+  imu.mount.x_m = 0.2;
+  imu.gyro_noise_density = imu.gyro_random_walk = 0.0;
+  imu.accel_noise_density = imu.accel_random_walk = 0.0;
+  struct : SimulatorListener {
+    std::vector<ImuMsg> m;
+    void OnImu(const ImuMsg& x) override { m.push_back(x); }
+  } rec;
+  Simulator sim(cfg, Scene(), 1);
+  sim.set_listener(&rec);
+  sim.Reset({});
+  const double dt = sim.dt_s(), a = 0.8, g = imu.gravity_mps2;
+  for (int n = 0; n < 200; ++n) sim.Step(a * (n + 1) * dt, 0.0);  // 1 s ramp to 0.8 m/s
+  for (int n = 0; n < 10; ++n) sim.Step(0.8, 0.0);
+  sim.Step(1.3, 0.0);  // a 0.5 m/s step
+  sim.Step(1.3, 0.0);
+  const double delta = 0.2, r = 1.3 * std::tan(delta) / cfg.nominal.wheelbase_m;
+  sim.Step(1.3, delta);  // a steering step: yaw rate 0 -> r
+  ASSERT_EQ(rec.m.size(), 213u);
+  for (int k = 0; k < 213; ++k) {
+    const Eigen::Vector3d& f = rec.m[k].accel_mps2;
+    const double ax = k < 200 ? a : k == 210 ? 0.5 / dt : 0.0;
+    if (k < 212) {
+      EXPECT_NEAR(f.x(), ax, 1e-6) << "sample " << k;
+      EXPECT_NEAR(f.y(), 0.0, 1e-9) << "sample " << k;
+    }
+    EXPECT_NEAR(f.z(), g, 1e-9) << "sample " << k;
+  }
+  // The steering step's sample: v r (turning) + (r / dt) 0.2 m (the yaw-rate step).
+  const Eigen::Vector3d& f = rec.m[212].accel_mps2;
+  EXPECT_NEAR(f.y(), 1.3 * r + r / dt * 0.2, 1e-3 * r / dt);
+  EXPECT_NEAR(f.x(), 0.0, 1e-2);
+  EXPECT_GT(f.y(), 15.0);
+}
+
 }  // namespace
 }  // namespace strnav::vehicle

@@ -2,7 +2,10 @@
 //
 // A profile says how far the simulated robot departs from the controller's model:
 //   ideal      the exact kinematic bicycle, no actuator dynamics, no delay, the true
-//              pose fed back;
+//              pose fed back; speed and steering take a command within one step, so a
+//              speed step dv is an acceleration dv / dt over that step (PlantState,
+//              and the simulated IMU: 300 m/s^2 for 0 -> 1.5 m/s at 200 Hz), the
+//              true acceleration of this plant, not an artefact;
 //   realistic  ../shared/BENCHMARKS.md (B3), fixed there: steering lag 0.15 s and
 //              rate limit 1.0 rad/s, speed lag 0.4 s and acceleration limit
 //              1.5 m/s^2, command delay 0.1 s, plant wheelbase 5 % longer than the

@@ -206,7 +206,10 @@ class WheelOdometry {
 /// at the mount point p is f = a_base + alpha x p + omega x (omega x p) - g_world
 /// (rigid-body kinematics, the lever arm handled), with a_base = (accel_x, accel_y,
 /// 0) from PlantState, alpha = (0, 0, dr/dt), g_world = (0, 0, -g); both are rotated
-/// into the IMU frame, then bias and white noise are added (ImuParams).
+/// into the IMU frame, then bias and white noise are added (ImuParams). The simulator
+/// passes the step's mean acceleration and yaw acceleration: under the ideal profile
+/// (instant speed and steering changes) a speed step dv reads dv / dt for one sample
+/// and a steering step adds (dr / dt) x the lever arm; actuator lags smooth both.
 class ImuModel {
  public:
   ImuModel(const ImuParams& params, std::uint64_t seed);
