@@ -85,6 +85,9 @@ grep -q '"catch_up_mps": null' "$tmp/trk/summary.json" || { echo "FAIL: limits n
 # The missions' command layer in the closed loop.
 expect 0 "completed" -- "$strnav" track --trajectory circle --speed 1.0 --catch-up 0.15 --crawl 0.1 --out "$tmp/trk_lim"
 grep -q '"catch_up_mps": 0.15' "$tmp/trk_lim/summary.json" || { echo "FAIL: summary lacks catch_up_mps"; fail=1; }
+# The realistic profile takes its tuned controller file by default (the ideal
+# profile's built-in weights diverged on the realistic lemniscate).
+expect 0 "; completed" -- "$strnav" track --profile realistic --trajectory lemniscate --out "$tmp/trk_real"
 # Simulator: bad scenarios exit 2 naming the key and line, leaving no output; a short
 # run writes the TUM file, the CSV, the summary and the bag (no temporary left).
 room="$source_dir/data/scenarios/box_room.yaml"
