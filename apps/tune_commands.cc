@@ -130,18 +130,11 @@ Setup MakeSetup(const TuneArgs& a) {
                                            : "";
   s.base = MakeControllerConfig(a.vehicle, s.base_file, a.controller, s.profile, false);
   s.space = AsInputError([&] { return tn::LoadSearchSpace(a.space, a.params); });
-  if (s.base.controller == "mpc" && !s.base.mpc_longitudinal_error) {
-    // The paper's baseline does not weigh the longitudinal error: q0 would be inert.
-    auto& ps = s.space.parameters;
-    const auto inert =
-        std::remove_if(ps.begin(), ps.end(), [](const tn::Parameter& p) { return p.name == "q0"; });
-    if (inert != ps.end()) {
-      ps.erase(inert, ps.end());
-      fmt::print(
-          "note: q0 is not searched (mpc weighs the lateral and heading errors "
-          "only; mpc_longitudinal_error: true in --config adds it)\n");
-    }
-    if (ps.empty()) throw InputError("tune: no parameter left to search");
+  if (!tn::DropUnusedParameters(s.base, &s.space).empty()) {
+    fmt::print(
+        "note: q0 is not searched (mpc weighs the lateral and heading errors "
+        "only; mpc_longitudinal_error: true in --config adds it)\n");
+    if (s.space.parameters.empty()) throw InputError("tune: no parameter left to search");
   }
   s.search.method = a.method;
   s.search.budget = a.budget;

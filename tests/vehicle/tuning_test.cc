@@ -83,6 +83,26 @@ TEST(SearchSpace, RejectsBadSpecsNamingFileLineAndKey) {
   EXPECT_THROW(LoadSearchSpace("/nonexistent.yaml", {"Q", "q"}), std::invalid_argument);
 }
 
+// The paper's mpc baseline does not weigh the longitudinal error: q0 is not searched
+// for it (the agmpc e_x weight and the baseline with mpc_longitudinal_error keep it).
+TEST(SearchSpace, UnusedParametersAreDropped) {
+  const std::string path = std::string(STRNAV_SOURCE_DIR) + "/data/configs/tune_space.yaml";
+  ControllerConfig c;
+  for (const char* name : {"agmpc", "mpc"}) {
+    for (bool longitudinal : {false, true}) {
+      c.controller = name;
+      c.mpc_longitudinal_error = longitudinal;
+      SearchSpace s = LoadSearchSpace(path, {"Q", "R"});
+      const std::vector<std::string> dropped = DropUnusedParameters(c, &s);
+      const bool inert = c.controller == "mpc" && !longitudinal;
+      EXPECT_EQ(dropped, inert ? std::vector<std::string>{"q0"} : std::vector<std::string>{})
+          << name << " " << longitudinal;
+      EXPECT_EQ(s.Names(), inert ? std::vector<std::string>({"q1", "q2", "r0", "r1"})
+                                 : std::vector<std::string>({"q0", "q1", "q2", "r0", "r1"}));
+    }
+  }
+}
+
 TEST(SearchSpace, ShippedSpaceHoldsTheDefaultConfigs) {
   const std::string path = std::string(STRNAV_SOURCE_DIR) + "/data/configs/tune_space.yaml";
   const SearchSpace s = LoadSearchSpace(path, {"Q", "R", "Rdelta", "dt", "horizon"});

@@ -303,6 +303,23 @@ std::vector<double> ReadParameters(const SearchSpace& space, const ControllerCon
   return v;
 }
 
+std::vector<std::string> DropUnusedParameters(const ControllerConfig& config, SearchSpace* space) {
+  auto unused = [&](const Parameter& p) {
+    return config.controller == "mpc" && !config.mpc_longitudinal_error && p.name == "q0";
+  };
+  std::vector<std::string> dropped;
+  std::vector<Parameter> kept;
+  for (const Parameter& p : space->parameters) {
+    if (unused(p)) {
+      dropped.push_back(p.name);
+    } else {
+      kept.push_back(p);
+    }
+  }
+  space->parameters = std::move(kept);
+  return dropped;
+}
+
 void ValidateSearchOptions(const SearchSpace& space, const SearchOptions& o) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("tuning: " + what); };
   if (space.size() == 0) fail("the search space has no parameter");

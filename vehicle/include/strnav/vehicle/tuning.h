@@ -84,6 +84,9 @@ void ApplyParameters(const SearchSpace& space, const std::vector<double>& values
                      ControllerConfig* config);
 /// The config's current values of the space's parameters (e.g. the default point).
 std::vector<double> ReadParameters(const SearchSpace& space, const ControllerConfig& config);
+/// Removes from `space` the parameters `config`'s controller does not use (the mpc
+/// baseline without mpc_longitudinal_error ignores q0) and returns their names.
+std::vector<std::string> DropUnusedParameters(const ControllerConfig& config, SearchSpace* space);
 
 /// What one evaluation of the objective gives.
 struct ObjectiveValue {
