@@ -93,9 +93,11 @@ ReferenceTrajectory Straight(double speed, double length) {
   return ReferenceTrajectory(s, "straight");
 }
 
+// A controller by name; "agmpc_curvature" is agmpc with ControllerConfig::curvature_input.
 ControllerConfig Config(const std::string& name) {
   ControllerConfig c;
-  c.controller = name;
+  c.controller = name == "agmpc_curvature" ? "agmpc" : name;
+  c.curvature_input = name == "agmpc_curvature";
   c.wall_clock_budget = false;  // the same results however busy the test machine is
   return c;
 }
@@ -133,7 +135,8 @@ TEST_P(EveryController, BoundsHoldOnTheSquare) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Tracking, EveryController, ::testing::Values("mpc", "agmpc", "agmpc_nlp"));
+INSTANTIATE_TEST_SUITE_P(Tracking, EveryController,
+                         ::testing::Values("mpc", "agmpc", "agmpc_nlp", "agmpc_curvature"));
 
 TEST(Agmpc, MeetsTheIdealLemniscateGoalAndBeatsTheBaseline) {
   const ReferenceTrajectory ref = MakeLemniscate(1.1, kDt);
@@ -380,7 +383,8 @@ TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
   // The plant's steering rate limit known to the controller: mpc bounds its steering
   // increments by rate dt, agmpc and agmpc_nlp their turn-rate increments by
   // rate dt v_ref / L, the first one (from the last command) by rate T v_ref / L with
-  // T the control period: the commands of consecutive ticks obey the rate, and the
+  // T the control period (agmpc with curvature_input its curvature increments by
+  // rate dt / L, rate T / L): the commands of consecutive ticks obey the rate, and the
   // square's corners (which need full lock) make the bound active.
   const double rate = 1.0;
   ControllerConfig c = Config(GetParam());
@@ -398,6 +402,9 @@ TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
     const TrackingCommand &a = r.samples[i - 1].command, &b = r.samples[i].command;
     if (GetParam() == "mpc") {
       largest = std::max(largest, std::abs(b.steer_rad - a.steer_rad) / (rate * T));
+    } else if (GetParam() == "agmpc_curvature") {  // |d tan(delta)| <= rate T, so |d delta| too
+      largest =
+          std::max(largest, std::abs(std::tan(b.steer_rad) - std::tan(a.steer_rad)) / (rate * T));
     } else {
       const double v = std::max({r.samples[i].reference.v_mps, a.v_mps, 0.1});
       largest = std::max(largest, std::abs(b.omega_radps - a.omega_radps) / (rate * T * v / L));
@@ -555,6 +562,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.steer_tau_s = 0.15;
   c.speed_tau_s = 0.4;
   c.mpc_longitudinal_error = true;
+  c.curvature_input = true;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -571,6 +579,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_DOUBLE_EQ(d.steer_tau_s, 0.15);
   EXPECT_DOUBLE_EQ(d.speed_tau_s, 0.4);
   EXPECT_TRUE(d.mpc_longitudinal_error);
+  EXPECT_TRUE(d.curvature_input);
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
@@ -621,6 +630,43 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   bad = ControllerConfig{};
   bad.solver = "no_such_solver";
   EXPECT_THROW(CreateController(bad), std::invalid_argument);
+}
+
+// Beyond the paper (ControllerConfig::curvature_input): with a speed lag in the model,
+// the paper's (v, omega) input couples |omega| <= v tan(delta_max) / L to the commanded
+// speed, while the vehicle turns at its lagging speed, so the prediction may turn
+// tighter than the vehicle can. With the curvature input the predicted path keeps to
+// the minimum turning radius. The case: a 1.2 m circle (near the 1.14 m minimum) at
+// 1.8 m/s, the vehicle on it at 0.3 m/s (the speed lag 0.4 s) with straight wheels.
+double MaxPredictedCurvature(bool curvature_input, int solves) {
+  const ReferenceTrajectory ref = MakeCircle(1.8, kDt, 1.2);
+  ControllerConfig c = Config("agmpc");
+  c.steer_tau_s = 0.15;
+  c.speed_tau_s = 0.4;
+  c.curvature_input = curvature_input;
+  auto ctrl = CreateController(c);
+  ctrl->SetCurrentCommand(0.3, 0.0);
+  for (int i = 0; i < solves; ++i) {  // one real-time iteration per solve
+    EXPECT_EQ(ctrl->Compute(ref, TrackingInput{0.0, {0.0, 0.0, 0.0}}).source,
+              CommandSource::kOptimal);
+  }
+  Pose2 prev{0.0, 0.0, 0.0};
+  double max_kappa = 0.0;
+  for (const Pose2& p : ctrl->PredictedPoses()) {
+    const double ds = std::hypot(p.x_m - prev.x_m, p.y_m - prev.y_m);
+    if (ds > 1e-3) max_kappa = std::max(max_kappa, std::abs(p.yaw_rad - prev.yaw_rad) / ds);
+    prev = p;
+  }
+  return max_kappa;
+}
+
+TEST(Agmpc, CurvatureInputPredictsNoTighterTurnThanTheVehicleCan) {
+  const AckermannParams v;
+  const double kappa_max = std::tan(v.max_steer_rad) / v.wheelbase_m;
+  // After a few ticks (each solve linearizes omega = v kappa about the last plan) the
+  // curvature input's plan keeps to kappa_max; the paper's input plans 1.28 kappa_max.
+  EXPECT_LE(MaxPredictedCurvature(true, 3), 1.01 * kappa_max);
+  EXPECT_GT(MaxPredictedCurvature(false, 3), 1.2 * kappa_max);
 }
 
 }  // namespace

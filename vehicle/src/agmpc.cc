@@ -97,9 +97,17 @@ class QpTracker : public MpcTrackerBase {
     Eigen::VectorXd pose_states(3 * N);  // the error states without the actuators'
     for (int k = 0; k < N; ++k) pose_states.segment<3>(3 * k) = x.segment<3>(nx * k);
     s.predicted = Poses(ref, pose_states);
+    Solved(*p, w, x);
     return s;
   }
-  void ResetSolver() override { solver_->Reset(); }
+  /// Called with a solved problem's actual inputs and predicted states (stacked).
+  virtual void Solved(const opt::LtvMpcProblem&, const Eigen::VectorXd&, const Eigen::VectorXd&) {}
+  void ResetSolver() override {
+    solver_->Reset();
+    Forget();
+  }
+  /// Drops what Solved kept.
+  virtual void Forget() {}
 
   opt::LtvMpcProblem problem_;
   opt::LtvMpcProblem augmented_;  ///< problem_ with the input lags (ModelsLag())
@@ -119,39 +127,48 @@ class Agmpc final : public QpTracker {
     problem_.input_upper = Eigen::Vector2d(c.vehicle.max_speed_mps, wmax);
     // Ackermann coupling |omega| <= v tan(delta_max) / L: omega - k v <= 0, -omega - k v <= 0.
     const double k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
-    problem_.input_rows.resize(2, 2);
-    problem_.input_rows << -k, 1.0, -k, -1.0;
-    problem_.input_rows_lower = Eigen::Vector2d::Constant(-kInf);
-    problem_.input_rows_upper = Eigen::Vector2d::Zero();
+    if (c.curvature_input) {  // the curvature bound replaces the coupling (Formulate)
+      problem_.input_rows.resize(0, 2);
+      problem_.input_rows_lower.resize(0);
+      problem_.input_rows_upper.resize(0);
+    } else {
+      problem_.input_rows.resize(2, 2);
+      problem_.input_rows << -k, 1.0, -k, -1.0;
+      problem_.input_rows_lower = Eigen::Vector2d::Constant(-kInf);
+      problem_.input_rows_upper = Eigen::Vector2d::Zero();
+    }
     const Eigen::Matrix3d Q = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
     for (int i = 0; i < c.horizon; ++i) problem_.Q[i] = Q;
     problem_.Q.back() = c.q_terminal_scale * Q;
-    if (c.reference_input == ReferenceInput::kFeasible)
+    if (c.reference_input == ReferenceInput::kFeasible || c.curvature_input)
       problem_.c.assign(c.horizon, Eigen::VectorXd::Zero(3));
-    for (auto& B : problem_.B) {  // B_d = B_c dt
-      B.setZero();
-      B(0, 0) = c.dt_s;
-      B(2, 1) = c.dt_s;
-    }
   }
   std::string Name() const override { return "agmpc"; }
 
  protected:
   void Formulate(const std::vector<ReferenceState>& ref, const Pose2& start,
-                 const Eigen::Vector2d& previous, double) override {
+                 const Eigen::Vector2d& previous, double previous_steer) override {
     const double dt = config().dt_s;
     // Eq. (E = T_ref^-1 T, xi = Log E): Log reduces the heading error to (-pi, pi].
     problem_.x0 = (ToSE2(ref[0]).Inverse() * ToSE2(start)).Log();
     const bool exact = config().discretization == "exact";
+    const bool curvature = config().curvature_input;
+    const double L = config().vehicle.wheelbase_m;
+    const double kappa_max = std::tan(config().vehicle.max_steer_rad) / L;
+    scale_speed_ = curvature ? std::max(ref[0].v_mps, kMinLinearizationSpeed) : 1.0;
     for (int k = 0; k < config().horizon; ++k) {
       Eigen::MatrixXd& A = problem_.A[k];
+      Eigen::MatrixXd& B = problem_.B[k];  // of (v, omega)
       if (exact) {
         const Eigen::Vector3d tau(ref[k].v_mps * dt, ref[k].vy_mps * dt, ref[k].omega_radps * dt);
         A = opt::SE2::Exp(-tau).Adjoint();
         const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
-        problem_.B[k].col(0) = jr.col(0) * dt;
-        problem_.B[k].col(1) = jr.col(2) * dt;
-      } else {  // A_d = I + A_c dt
+        B.col(0) = jr.col(0) * dt;
+        B.col(1) = jr.col(2) * dt;
+      } else {  // A_d = I + A_c dt, B_d = B_c dt
+        B.setZero();
+        B(0, 0) = dt;
+        B(2, 1) = dt;
         A.setIdentity();
         A(0, 1) = ref[k].omega_radps * dt;
         A(1, 0) = -ref[k].omega_radps * dt;
@@ -161,14 +178,49 @@ class Agmpc final : public QpTracker {
       // The cost's reference input (see ControllerConfig::reference_input): omega_r
       // clamped to the feasible turn rate, the dynamics kept about the true reference
       // by c_k = B_k (u_ref,c - u_ref).
-      const double w_ref = ref[k].omega_radps;
+      const double w_ref = ref[k].omega_radps, v_ref = ref[k].v_mps;
       double w_cost = w_ref;
-      if (!problem_.c.empty()) {
-        const double lim = std::min(MaxOmega(), MaxYawRate(config().vehicle, ref[k].v_mps));
-        w_cost = std::clamp(w_ref, -lim, lim);
-        problem_.c[k] = problem_.B[k].col(1) * (w_cost - w_ref);
+      if (curvature) {
+        // omega = v kappa linearized about (v_lin, kappa_lin), v_lin = v_r (at least
+        // kMinLinearizationSpeed, so that the vehicle can turn when the reference
+        // stands): omega ~ kappa_lin v + v_lin (kappa - kappa_lin); in the inputs
+        // u~ = (v - v_r, s - s_r), s = V0 kappa, s_r = V0 kappa_lin:
+        //   omega - omega_r = kappa_lin dv + (v_lin / V0) ds + (kappa_lin v_r - omega_r).
+        const double kappa_ref =
+            std::clamp(w_ref / std::max(v_ref, kMinLinearizationSpeed), -kappa_max, kappa_max);
+        double v_lin = v_ref, kappa_lin = kappa_ref;
+        if (k < static_cast<int>(linearization_.size())) {
+          v_lin = linearization_[k][0];
+          kappa_lin = linearization_[k][1];
+        }
+        v_lin = std::max(v_lin, kMinLinearizationSpeed);
+        Eigen::Matrix2d M;
+        M << 1.0, 0.0, kappa_lin, v_lin / scale_speed_;
+        problem_.c[k] = B.col(1) * (kappa_lin * v_ref + v_lin * (kappa_ref - kappa_lin) - w_ref);
+        B = B * M;
+        problem_.offset[k] << v_ref, scale_speed_ * kappa_ref;
+        continue;
       }
-      problem_.offset[k] << ref[k].v_mps, w_cost;
+      if (!problem_.c.empty()) {
+        const double lim = std::min(MaxOmega(), MaxYawRate(config().vehicle, v_ref));
+        w_cost = std::clamp(w_ref, -lim, lim);
+        problem_.c[k] = B.col(1) * (w_cost - w_ref);
+      }
+      problem_.offset[k] << v_ref, w_cost;
+    }
+    if (curvature) {
+      const double s_max = scale_speed_ * kappa_max;  // |kappa| <= tan(delta_max) / L
+      problem_.input_lower[1] = -s_max;
+      problem_.input_upper[1] = s_max;
+      problem_.previous_input = Eigen::Vector2d(previous[0], ToTurnInput(previous_steer));
+      if (config().steer_rate_limit_radps > 0.0) {
+        // |dkappa| <= rate dt / L (d kappa / d delta = 1 / (L cos^2 delta) >= 1 / L).
+        const double ds =
+            std::min(TurnIncrementBound(), scale_speed_ * config().steer_rate_limit_radps * dt / L);
+        problem_.increment_lower[1] = -ds;
+        problem_.increment_upper[1] = ds;
+      }
+      return;
     }
     problem_.previous_input = previous;
     if (config().steer_rate_limit_radps > 0.0) {
@@ -186,10 +238,49 @@ class Agmpc final : public QpTracker {
     }
     return out;
   }
-  Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const override { return w; }
+  Eigen::Vector2d ToVOmega(const Eigen::Vector2d& w) const override {
+    if (!config().curvature_input) return w;
+    // The turn rate at the speed the steering is converted at gives back kappa.
+    return {w[0], SteerSpeed(w[0]) * w[1] / scale_speed_};
+  }
   Eigen::Vector2d ToModelInput(const Eigen::Vector2d& a) const override {
+    if (config().curvature_input) return {a[0], ToTurnInput(a[1])};
     return {a[0], YawRateFromSteering(config().vehicle, a[0], a[1])};
   }
+  // curvature_input: the next solve linearizes omega = v kappa about this solution's
+  // (v, kappa) as the model receives them (the lagged ones with a lag model), a
+  // real-time iteration (Diehl et al. 2005: one QP per tick about the previous plan).
+  void Solved(const opt::LtvMpcProblem& p, const Eigen::VectorXd& w,
+              const Eigen::VectorXd& x) override {
+    if (!config().curvature_input) return;
+    const int N = config().horizon, nx = p.num_states();
+    const opt::LagCoefficients lag[2] = {
+        opt::InputLagCoefficients(ModelsLag() ? config().speed_tau_s : 0.0, config().dt_s),
+        opt::InputLagCoefficients(ModelsLag() ? config().steer_tau_s : 0.0, config().dt_s)};
+    linearization_.resize(N);
+    for (int k = 0; k < N; ++k) {
+      Eigen::Vector2d acting = w.segment<2>(2 * k);
+      if (ModelsLag()) {  // the step's average b p_k + (1 - b) w_k
+        const Eigen::Vector2d pk =
+            k == 0 ? Eigen::Vector2d(p.x0.tail<2>()) : Eigen::Vector2d(x.segment<2>(nx * k - 2));
+        for (int i = 0; i < 2; ++i) acting[i] = lag[i].b * pk[i] + (1.0 - lag[i].b) * acting[i];
+      }
+      linearization_[k] = {acting[0], acting[1] / scale_speed_};
+    }
+  }
+  void Forget() override { linearization_.clear(); }
+
+ private:
+  /// curvature_input: the reference speed below which the turn rate is linearized at
+  /// this speed (and the input scaled by it).
+  static constexpr double kMinLinearizationSpeed = 0.1;
+  /// curvature_input: s = V0 tan(delta) / L of a steering angle.
+  double ToTurnInput(double steer_rad) const {
+    return scale_speed_ * std::tan(steer_rad) / config().vehicle.wheelbase_m;
+  }
+  double scale_speed_ = 1.0;  ///< V0 of curvature_input (the last Formulate's)
+  /// curvature_input: (v, kappa) of the last solution's steps, acting on the model.
+  std::vector<Eigen::Vector2d> linearization_;
 };
 
 // ---- the linear MPC baseline -------------------------------------------------------

@@ -160,6 +160,7 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.slip_coefficient_s2pm = r.Number("slip_coefficient_s2pm", c.slip_coefficient_s2pm, 0.0, 1.0);
   c.steer_tau_s = r.Number("steer_tau_s", c.steer_tau_s, 0.0, 10.0);
   c.speed_tau_s = r.Number("speed_tau_s", c.speed_tau_s, 0.0, 10.0);
+  c.curvature_input = r.Bool("curvature_input", c.curvature_input);
   r.Finish();
   return c;
 }
@@ -184,7 +185,8 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
     << "\nmax_omega_radps: " << c.max_omega_radps
     << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
-    << "\nspeed_tau_s: " << c.speed_tau_s << "\n";
+    << "\nspeed_tau_s: " << c.speed_tau_s
+    << "\ncurvature_input: " << (c.curvature_input ? "true" : "false") << "\n";
   WriteFileAtomic(path, o.str());
 }
 

@@ -136,7 +136,8 @@ struct ControllerConfig {
   /// Beyond the paper: the actuators' first-order lags known to the controller (s; 0:
   /// none, the paper's models, which take the command as executed at once). With a
   /// lag, the prediction of every MPC carries the actuators' state (achieved speed, and
-  /// the achieved steering for mpc or turn rate for agmpc and agmpc_nlp) following the
+  /// the achieved steering for mpc, turn rate for agmpc and agmpc_nlp, or curvature for
+  /// agmpc with curvature_input) following the
   /// commands through p' = (w - p) / tau (opt::AugmentWithInputLag; agmpc_nlp
   /// integrates the same lag in its shooting), and the controller estimates that state
   /// by running the lags (and steer_rate_limit_radps) on the commands it sent, over
@@ -146,6 +147,21 @@ struct ControllerConfig {
   /// tracking_realistic.yaml: measured worse in closed loop, see README).
   double steer_tau_s = 0.0;
   double speed_tau_s = 0.0;
+  /// Beyond the paper, agmpc only (mpc and agmpc_nlp ignore it, so that one config
+  /// file serves all three): the second input is the path curvature kappa the steering
+  /// sets (tan(delta) / L), scaled to a turn rate at the first reference speed V0
+  /// (s = V0 kappa, so that r, r_delta and the rate bounds keep their units), instead
+  /// of the turn rate omega. The error dynamics take omega = v kappa linearized about
+  /// the previous tick's plan (a real-time iteration; about the reference at the first
+  /// tick); the steering bound is |kappa| <= tan(delta_max) / L at any speed (no
+  /// Ackermann coupling rows; max_omega_radps is not imposed), the steering rate bound
+  /// |kappa_k - kappa_{k-1}| <= rate dt / L, the cost's reference curvature is always
+  /// bounded, and the lags (steer_tau_s, speed_tau_s) act on kappa and v as the
+  /// actuators do on the steering and the speed. With the paper's omega input and a
+  /// speed lag in the model, the coupling |omega| <= v tan(delta_max) / L binds the
+  /// commanded speed, not the lagging one the vehicle turns at, so the plan turns
+  /// tighter than the vehicle can (README, tracking). false: the paper's (v, omega).
+  bool curvature_input = false;
   double stop_decel_mps2 = 1.0;
   AckermannParams vehicle;  ///< the controller's model (wheelbase, bounds)
   /// |omega| bound; 0: v_max tan(delta_max) / L.
@@ -156,9 +172,9 @@ struct ControllerConfig {
 /// q [3], q_terminal_scale, mpc_longitudinal_error, r [2], r_delta [2], max_accel_mps2,
 /// max_turn_rate_rate, steer_rate_limit_radps, reference_input, nlp_warm_start, solver,
 /// time_budget_s, wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
-/// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, stop_decel_mps2, max_omega_radps). Keys not
-/// given keep the values of `base`. Throws std::runtime_error naming file, line and key for unknown
-/// keys or bad values.
+/// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, curvature_input, stop_decel_mps2,
+/// max_omega_radps). Keys not given keep the values of `base`. Throws std::runtime_error
+/// naming file, line and key for unknown keys or bad values.
 ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base = {});
 /// Writes the keys above (atomically); LoadControllerConfig reads it back.
 void SaveControllerConfig(const std::string& path, const ControllerConfig& config);
