@@ -874,8 +874,7 @@ vehicle::TrackingCommand MissionRunner::Command(const vehicle::PlantState& s,
 // route the robot itself (straight wheels).
 Vector2d MissionRunner::CrawlTarget() const {
   if (current_path_.size() < 2) return {pose_.x_m, pose_.y_m};
-  return planning::PolylineFrom(current_path_, route_s_ + limiter_.options().crawl_lookahead_m)
-      .front();
+  return planning::PointAtArcLength(current_path_, route_s_ + limiter_.options().crawl_lookahead_m);
 }
 
 // On the route (or no manoeuvre gets there): the tracker takes over from here.

@@ -42,6 +42,19 @@ double ProjectArcLength(const std::vector<Eigen::Vector2d>& path, const Eigen::V
   return s_best;
 }
 
+Eigen::Vector2d PointAtArcLength(const std::vector<Eigen::Vector2d>& path, double s_at) {
+  double s = 0.0;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    if (s + len >= s_at) {
+      const double w = len > 0 ? std::clamp((s_at - s) / len, 0.0, 1.0) : 0.0;
+      return path[i] + w * (path[i + 1] - path[i]);
+    }
+    s += len;
+  }
+  return path.back();
+}
+
 std::vector<Eigen::Vector2d> PolylineFrom(const std::vector<Eigen::Vector2d>& path, double s0) {
   std::vector<Eigen::Vector2d> out;
   double s = 0.0;

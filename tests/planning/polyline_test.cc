@@ -61,6 +61,17 @@ TEST(Polyline, FromStartsAtThePointItself) {
   EXPECT_NEAR((end[1] - end[0]).norm(), 1e-3, 1e-12);
 }
 
+TEST(Polyline, PointAtArcLengthInterpolatesAndClamps) {
+  EXPECT_NEAR((PointAtArcLength(kL, 4.0) - Vector2d(3, 1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((PointAtArcLength(kL, 5.5) - Vector2d(3, 2.5)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(PointAtArcLength(kL, -1.0), kL.front());
+  EXPECT_EQ(PointAtArcLength(kL, 9.0), kL.back());
+  for (double s : {0.0, 1.5, 3.0, 4.0, 6.5}) {  // the point PolylineFrom starts at
+    EXPECT_NEAR((PointAtArcLength(kL, s) - PolylineFrom(kL, s).front()).norm(), 0.0, 1e-12) << s;
+  }
+  EXPECT_EQ(PointAtArcLength({{2, 3}}, 1.0), Vector2d(2, 3));
+}
+
 TEST(Polyline, UpToEndsAtThePointItself) {
   const std::vector<Vector2d> head = PolylineUpTo(kL, 4.0);
   ASSERT_EQ(head.size(), 3u);

@@ -24,6 +24,10 @@ double ProjectArcLength(const std::vector<Eigen::Vector2d>& path_m, const Eigen:
 double ProjectArcLength(const std::vector<Eigen::Vector2d>& path_m, const Eigen::Vector2d& p,
                         double s_hint_m, double back_m, double ahead_m);
 
+/// The point at arc length s (clamped to [0, length]); path must not be empty. No
+/// copy of the path (the crawl's pure-pursuit target each tick).
+Eigen::Vector2d PointAtArcLength(const std::vector<Eigen::Vector2d>& path_m, double s_m);
+
 /// The part of the polyline from arc length s0 on (clamped to [0, length]), starting
 /// at the point at s0 itself. A result shorter than two distinct points (s0 at or
 /// beyond the end) is the last point preceded by a point 1 mm before it in -x, so
