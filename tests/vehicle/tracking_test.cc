@@ -516,6 +516,29 @@ TEST(Tracking, LagModelPredictsTheLaggedActuators) {
   }
 }
 
+// One tick of agmpc and of agmpc_nlp (config c, its controller field ignored) from the
+// same pose and actuators: the same commands and predicted poses. Returns agmpc's.
+std::vector<Pose2> ExpectQpAndNlpAgree(ControllerConfig c, const ReferenceTrajectory& ref,
+                                       double v0_mps, double steer0_rad, const TrackingInput& in) {
+  c.controller = "agmpc";
+  auto qp = CreateController(c);
+  c.controller = "agmpc_nlp";
+  auto nlp = CreateController(c);
+  for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(v0_mps, steer0_rad);
+  const TrackingCommand a = qp->Compute(ref, in);
+  const TrackingCommand b = nlp->Compute(ref, in);
+  EXPECT_EQ(a.source, CommandSource::kOptimal) << a.message;
+  EXPECT_EQ(b.source, CommandSource::kOptimal) << b.message;
+  EXPECT_NEAR(a.v_mps, b.v_mps, 5e-3);
+  EXPECT_NEAR(a.steer_rad, b.steer_rad, 5e-3);
+  const auto pa = qp->PredictedPoses(), pb = nlp->PredictedPoses();
+  EXPECT_EQ(pa.size(), pb.size());
+  for (size_t k = 0; k < std::min(pa.size(), pb.size()); ++k) {
+    EXPECT_LT(std::hypot(pa[k].x_m - pb[k].x_m, pa[k].y_m - pb[k].y_m), 0.02) << "step " << k;
+  }
+  return pa;
+}
+
 TEST(Agmpc, QpAndNlpAgreeWithTheLagModel) {
   // As QpAndNlpAgreeOnAGentleReference, with the steering and speed lags in both
   // predictions and an actuator state away from the reference's.
@@ -523,28 +546,27 @@ TEST(Agmpc, QpAndNlpAgreeWithTheLagModel) {
   ControllerConfig c = Config("agmpc");
   c.steer_tau_s = 0.15;
   c.speed_tau_s = 0.4;
-  auto qp = CreateController(c);
-  c.controller = "agmpc_nlp";
-  auto nlp = CreateController(c);
-  for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(0.9, 0.05);
   const TrackingInput in{0.0, {0.02, -0.03, 0.01}};
-  const TrackingCommand a = qp->Compute(ref, in);
-  const TrackingCommand b = nlp->Compute(ref, in);
-  ASSERT_EQ(a.source, CommandSource::kOptimal) << a.message;
-  ASSERT_EQ(b.source, CommandSource::kOptimal) << b.message;
-  EXPECT_NEAR(a.v_mps, b.v_mps, 5e-3);
-  EXPECT_NEAR(a.steer_rad, b.steer_rad, 5e-3);
-  const auto pa = qp->PredictedPoses(), pb = nlp->PredictedPoses();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (size_t k = 0; k < pa.size(); ++k) {
-    EXPECT_LT(std::hypot(pa[k].x_m - pb[k].x_m, pa[k].y_m - pb[k].y_m), 0.02) << "step " << k;
-  }
+  const std::vector<Pose2> pa = ExpectQpAndNlpAgree(c, ref, 0.9, 0.05, in);
+  ASSERT_FALSE(pa.empty());
   // The lag shows: with the steering at 0.05 rad (the circle needs 0.16) the first
   // predicted step turns less than the lag-free prediction's.
   auto plain = CreateController(Config("agmpc"));
   plain->SetCurrentCommand(0.9, 0.05);
   ASSERT_EQ(plain->Compute(ref, in).source, CommandSource::kOptimal);
   EXPECT_LT(pa[0].yaw_rad, plain->PredictedPoses()[0].yaw_rad);
+}
+
+TEST(Agmpc, QpAndNlpAgreeWithTheCurvatureInput) {
+  // As QpAndNlpAgreeWithTheLagModel with curvature_input in both: the QP's first solve
+  // linearizes omega = v kappa about the reference, the NLP takes it exactly; near the
+  // reference they agree.
+  ControllerConfig c = Config("agmpc");
+  c.steer_tau_s = 0.15;
+  c.speed_tau_s = 0.4;
+  c.curvature_input = true;
+  ExpectQpAndNlpAgree(c, MakeCircle(1.0, kDt, 4.0), 0.95, 0.15,
+                      TrackingInput{0.0, {0.02, -0.03, 0.01}});
 }
 
 TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {

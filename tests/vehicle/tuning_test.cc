@@ -103,13 +103,16 @@ TEST(SearchSpace, UnusedParametersAreDropped) {
   }
 }
 
-TEST(SearchSpace, ShippedSpaceHoldsTheDefaultConfigs) {
+TEST(SearchSpace, ShippedSpaceHoldsTheDefaultAndTunedConfigs) {
   const std::string path = std::string(STRNAV_SOURCE_DIR) + "/data/configs/tune_space.yaml";
   const SearchSpace s = LoadSearchSpace(path, {"Q", "R", "Rdelta", "dt", "horizon"});
   ASSERT_EQ(s.size(), 9);
-  ControllerConfig realistic = LoadControllerConfig(std::string(STRNAV_SOURCE_DIR) +
-                                                    "/data/configs/tracking_realistic.yaml");
-  for (const ControllerConfig& c : {ControllerConfig{}, realistic}) {
+  const std::string dir = std::string(STRNAV_SOURCE_DIR) + "/data/configs/";
+  // The shipped defaults, and the tuned configs (found in this space).
+  for (const ControllerConfig& c :
+       {ControllerConfig{}, LoadControllerConfig(dir + "tracking_realistic.yaml"),
+        LoadControllerConfig(dir + "tuned/mpc/best.yaml"),
+        LoadControllerConfig(dir + "tuned/agmpc/best.yaml")}) {
     const std::vector<double> v = ReadParameters(s, c);
     for (int i = 0; i < s.size(); ++i) {
       EXPECT_GE(v[i], s.parameters[i].lower) << s.parameters[i].name;

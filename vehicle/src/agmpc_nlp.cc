@@ -12,6 +12,9 @@
 // giving the exact gradient and the Gauss-Newton Hessian (the constraints are linear,
 // so the Lagrangian's Hessian is that of f). Warm start: the shifted previous plan,
 // and with nlp_warm_start primal_dual its multipliers, shifted alike.
+// With ControllerConfig::curvature_input the second input is s = V0 kappa (kappa =
+// tan(delta) / L) and omega = v s / V0 of the inputs acting (exact); |s| <= V0
+// tan(delta_max) / L is a variable bound and the coupling rows go.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -36,6 +39,7 @@ class AgmpcNlp final : public MpcTrackerBase {
     solver_ = opt::CreateNlpSolver(name, &e);
     if (!solver_) throw std::invalid_argument("controller config: solver: " + e.message);
     const int N = c.horizon, n = 2 * N;
+    curvature_ = c.curvature_input;
     Q_ = Eigen::Vector3d(c.q[0], c.q[1], c.q[2]).asDiagonal();
     lag_[0] = opt::InputLagCoefficients(c.speed_tau_s, c.dt_s);
     lag_[1] = opt::InputLagCoefficients(c.steer_tau_s, c.dt_s);
@@ -44,35 +48,37 @@ class AgmpcNlp final : public MpcTrackerBase {
     const double wmax = MaxOmega(), k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
     nlp_.x_lower.resize(n);
     nlp_.x_upper.resize(n);
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < N; ++i) {  // (curvature_input: the bound on s is set per solve)
       nlp_.x_lower.segment<2>(2 * i) << 0.0, -wmax;
       nlp_.x_upper.segment<2>(2 * i) << c.vehicle.max_speed_mps, wmax;
     }
-    // Rows: per step  omega - k v <= 0,  -omega - k v <= 0  and optionally the
-    // increments  v_k - v_{k-1},  omega_k - omega_{k-1}  (v_{-1} = previous: constant).
+    // Rows: per step  omega - k v <= 0,  -omega - k v <= 0  (not with curvature_input,
+    // whose bound on kappa is a variable bound) and optionally the increments
+    // v_k - v_{k-1},  omega_k - omega_{k-1}  (v_{-1} = previous: constant).
     const bool inc =
         c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0 || c.steer_rate_limit_radps > 0.0;
-    const int rows_per = inc ? 4 : 2;
+    coupling_rows_ = c.curvature_input ? 0 : 2;
+    const int rows_per = coupling_rows_ + (inc ? 2 : 0);
     nlp_.c_lower.setConstant(N * rows_per, -kInf);
     nlp_.c_upper.setZero(N * rows_per);
     const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
     const double dw = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
     for (int i = 0; i < N; ++i) {
-      const int r = rows_per * i;
-      for (int j : {0, 1}) {
+      const int r = rows_per * i, ri = r + coupling_rows_;
+      for (int j = 0; j < coupling_rows_; ++j) {
         jac_rows_.insert(jac_rows_.end(), {r + j, r + j});
         jac_cols_.insert(jac_cols_.end(), {2 * i, 2 * i + 1});
         jac_vals_.insert(jac_vals_.end(), {-k, j == 0 ? 1.0 : -1.0});
       }
       if (inc) {
         for (int j : {0, 1}) {
-          nlp_.c_lower[r + 2 + j] = -(j == 0 ? da : dw);
-          nlp_.c_upper[r + 2 + j] = j == 0 ? da : dw;
-          jac_rows_.push_back(r + 2 + j);
+          nlp_.c_lower[ri + j] = -(j == 0 ? da : dw);
+          nlp_.c_upper[ri + j] = j == 0 ? da : dw;
+          jac_rows_.push_back(ri + j);
           jac_cols_.push_back(2 * i + j);
           jac_vals_.push_back(1.0);
           if (i > 0) {
-            jac_rows_.push_back(r + 2 + j);
+            jac_rows_.push_back(ri + j);
             jac_cols_.push_back(2 * (i - 1) + j);
             jac_vals_.push_back(-1.0);
           }
@@ -103,13 +109,16 @@ class AgmpcNlp final : public MpcTrackerBase {
       const double kk = std::tan(config().vehicle.max_steer_rad) / config().vehicle.wheelbase_m;
       for (int i = 0; i < N; ++i) {
         const double v = z[2 * i], w = z[2 * i + 1];
-        cv[rows_per_ * i] = w - kk * v;
-        cv[rows_per_ * i + 1] = -w - kk * v;
-        if (rows_per_ == 4) {
+        const int r = rows_per_ * i, ri = r + coupling_rows_;
+        if (coupling_rows_ > 0) {
+          cv[r] = w - kk * v;
+          cv[r + 1] = -w - kk * v;
+        }
+        if (rows_per_ > coupling_rows_) {
           const double pv = i > 0 ? z[2 * i - 2] : previous_[0];
           const double pw = i > 0 ? z[2 * i - 1] : previous_[1];
-          cv[rows_per_ * i + 2] = v - pv;
-          cv[rows_per_ * i + 3] = w - pw;
+          cv[ri] = v - pv;
+          cv[ri + 1] = w - pw;
         }
       }
       return true;
@@ -154,14 +163,20 @@ class AgmpcNlp final : public MpcTrackerBase {
     for (int k = 0; k < N; ++k) {
       // Twist (v, v_y, omega) with the slip model's v_y = -k v^2 omega (0 by default),
       // of the inputs acting over the step (the commands, or through the lags).
-      const double vk = ue[k][0], wk = ue[k][1], ks = config().slip_coefficient_s2pm;
+      // curvature_input: ue = (v, s), omega = v s / V0 (exact, no linearization).
+      const double vk = ue[k][0], ks = config().slip_coefficient_s2pm;
+      const double wk = curvature_ ? vk * ue[k][1] / scale_speed_ : ue[k][1];
       const Eigen::Vector3d tau(dt * vk, -dt * ks * vk * vk * wk, dt * wk);
       const opt::SE2 step = opt::SE2::Exp(tau);
       if (grad || hess) {
         const Eigen::Matrix3d jr = opt::SE2::Jr(tau);
         S = step.Inverse().Adjoint() * S;
-        const Eigen::Vector3d dv = dt * (jr.col(0) - 2.0 * ks * vk * wk * jr.col(1));
-        const Eigen::Vector3d dw = dt * (jr.col(2) - ks * vk * vk * jr.col(1));
+        Eigen::Vector3d dv = dt * (jr.col(0) - 2.0 * ks * vk * wk * jr.col(1));
+        Eigen::Vector3d dw = dt * (jr.col(2) - ks * vk * vk * jr.col(1));
+        if (curvature_) {  // d omega / dv = s / V0, d omega / ds = v / V0
+          dv += (ue[k][1] / scale_speed_) * dw;
+          dw *= vk / scale_speed_;
+        }
         // d ue_k / d z_i: 1 - b (i = k), b (1 - a) a^(k-1-i) (i < k); see
         // opt::AugmentWithInputLag. Without a lag only z_k acts.
         S.col(2 * k) += (1.0 - lag_[0].b) * dv;
@@ -222,44 +237,65 @@ class AgmpcNlp final : public MpcTrackerBase {
 
  protected:
   Solution Solve(const std::vector<ReferenceState>& ref, const Pose2& start,
-                 const Eigen::Vector2d& previous, double) override {
+                 const Eigen::Vector2d& previous, double previous_steer) override {
     const ControllerConfig& c = config();
     const int N = c.horizon;
+    const double L = c.vehicle.wheelbase_m, kappa_max = std::tan(c.vehicle.max_steer_rad) / L;
+    // curvature_input (as agmpc's): s = V0 kappa, V0 the first reference speed.
+    const double previous_scale = scale_speed_;
+    scale_speed_ = curvature_ ? std::max(ref[0].v_mps, 0.1) : 1.0;
     start_ = opt::SE2(start.x_m, start.y_m, start.yaw_rad);
     ref_T_.resize(N + 1);
     uref_.resize(N);
     for (int k = 0; k <= N; ++k) ref_T_[k] = opt::SE2(ref[k].x_m, ref[k].y_m, ref[k].yaw_rad);
     for (int k = 0; k < N; ++k) {
       uref_[k] = {ref[k].v_mps, ref[k].omega_radps};
-      if (c.reference_input ==
-          ReferenceInput::kFeasible) {  // see ControllerConfig::reference_input
+      if (curvature_) {  // the reference curvature, bounded
+        uref_[k][1] = scale_speed_ * std::clamp(ref[k].omega_radps / std::max(ref[k].v_mps, 0.1),
+                                                -kappa_max, kappa_max);
+        nlp_.x_lower[2 * k + 1] = -scale_speed_ * kappa_max;
+        nlp_.x_upper[2 * k + 1] = scale_speed_ * kappa_max;
+      } else if (c.reference_input ==
+                 ReferenceInput::kFeasible) {  // see ControllerConfig::reference_input
         const double lim = std::min(MaxOmega(), MaxYawRate(c.vehicle, ref[k].v_mps));
         uref_[k][1] = std::clamp(uref_[k][1], -lim, lim);
       }
     }
-    if (rows_per_ == 4) {  // the increment rows; the first one from the previous command
+    if (rows_per_ > coupling_rows_) {  // the increment rows; the first from the previous command
       const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
       const double dw0 = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
-      const double dw = std::min(dw0, SteerRateTurnIncrement(ref, previous));
+      const double dw =
+          curvature_ ? std::min(dw0, c.steer_rate_limit_radps > 0.0
+                                         ? scale_speed_ * c.steer_rate_limit_radps * c.dt_s / L
+                                         : kInf)
+                     : std::min(dw0, SteerRateTurnIncrement(ref, previous));
       for (int k = 0; k < N; ++k) {
         const double scale = k == 0 ? FirstStepFraction() : 1.0;
-        nlp_.c_lower.segment<2>(rows_per_ * k + 2) << -scale * da, -scale * dw;
-        nlp_.c_upper.segment<2>(rows_per_ * k + 2) << scale * da, scale * dw;
+        const int ri = rows_per_ * k + coupling_rows_;
+        nlp_.c_lower.segment<2>(ri) << -scale * da, -scale * dw;
+        nlp_.c_upper.segment<2>(ri) << scale * da, scale * dw;
       }
     }
     Qn_ = c.q_terminal_scale * Q_;
-    previous_ = previous;
-    const Eigen::Vector2d& a = AchievedAtStart();  // (v, delta) -> (v, omega)
-    achieved0_ = {a[0], YawRateFromSteering(c.vehicle, a[0], a[1])};
+    const Eigen::Vector2d& a = AchievedAtStart();  // (v, delta) -> (v, omega) or (v, s)
+    if (curvature_) {
+      previous_ = {previous[0], scale_speed_ * std::tan(previous_steer) / L};
+      achieved0_ = {a[0], scale_speed_ * std::tan(a[1]) / L};
+    } else {
+      previous_ = previous;
+      achieved0_ = {a[0], YawRateFromSteering(c.vehicle, a[0], a[1])};
+    }
     // Start: the previous plan shifted by one step, else the reference inputs; projected
     // into the bounds and the coupling.
     nlp_.x0.resize(2 * N);
     for (int k = 0; k < N; ++k) {
       Eigen::Vector2d u = uref_[k];
-      if (static_cast<int>(warm_.size()) == N) u = warm_[std::min(k + 1, N - 1)];
+      if (static_cast<int>(warm_.size()) == N) {
+        u = warm_[std::min(k + 1, N - 1)];
+        if (curvature_) u[1] *= scale_speed_ / previous_scale;  // the same kappa
+      }
       u[0] = std::clamp(u[0], nlp_.x_lower[2 * k], nlp_.x_upper[2 * k]);
-      const double wk = std::min(nlp_.x_upper[2 * k + 1],
-                                 u[0] * std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m);
+      const double wk = std::min(nlp_.x_upper[2 * k + 1], curvature_ ? kInf : u[0] * kappa_max);
       u[1] = std::clamp(u[1], -wk, wk);
       nlp_.x0.segment<2>(2 * k) = u;
     }
@@ -293,14 +329,18 @@ class AgmpcNlp final : public MpcTrackerBase {
     opt::SE2 T = start_;
     double yaw = start.yaw_rad;
     const std::vector<Eigen::Vector2d>& ue = EffectiveInputs(sol_.x);
+    warm_.resize(N);
     for (int k = 0; k < N; ++k) {
-      s.plan[k] = sol_.x.segment<2>(2 * k);
-      const double vy = -c.slip_coefficient_s2pm * ue[k][0] * ue[k][0] * ue[k][1];
-      T = T * opt::SE2::Exp(Eigen::Vector3d(c.dt_s * ue[k][0], c.dt_s * vy, c.dt_s * ue[k][1]));
-      yaw += c.dt_s * ue[k][1];
+      warm_[k] = sol_.x.segment<2>(2 * k);
+      s.plan[k] = warm_[k];
+      // curvature_input: the turn rate at the speed the steering is converted at.
+      if (curvature_) s.plan[k][1] = SteerSpeed(warm_[k][0]) * warm_[k][1] / scale_speed_;
+      const double w = curvature_ ? ue[k][0] * ue[k][1] / scale_speed_ : ue[k][1];
+      const double vy = -c.slip_coefficient_s2pm * ue[k][0] * ue[k][0] * w;
+      T = T * opt::SE2::Exp(Eigen::Vector3d(c.dt_s * ue[k][0], c.dt_s * vy, c.dt_s * w));
+      yaw += c.dt_s * w;
       s.predicted.push_back({T.x(), T.y(), yaw});
     }
-    warm_ = s.plan;
     warm_lambda_ = sol_.lambda;
     warm_bounds_ = sol_.bound_multipliers;
     return s;
@@ -320,10 +360,14 @@ class AgmpcNlp final : public MpcTrackerBase {
   std::vector<int> jac_rows_, jac_cols_;
   std::vector<double> jac_vals_;
   int rows_per_ = 2;
+  int coupling_rows_ = 2;  ///< the Ackermann coupling rows per step (0 with curvature_input)
+  /// ControllerConfig::curvature_input: the second input is s = V0 kappa.
+  bool curvature_ = false;
+  double scale_speed_ = 1.0;  ///< V0 (1 without curvature_input)
   Eigen::Matrix3d Q_, Qn_;
   Eigen::Vector2d R_, Rd_, previous_;
-  /// The known lags of (v, omega) (ControllerConfig::speed_tau_s, steer_tau_s) and the
-  /// achieved (v, omega) at the start.
+  /// The known lags of (v, omega) or (v, s) (ControllerConfig::speed_tau_s, steer_tau_s)
+  /// and the achieved inputs at the start.
   opt::LagCoefficients lag_[2];
   Eigen::Vector2d achieved0_{0.0, 0.0};
   mutable std::vector<Eigen::Vector2d> effective_;

@@ -1,18 +1,21 @@
-# The best (by the tuning objective) of session 6's seed-1 tunings of agmpc on the realistic
-# profile (README, "Tuning a controller"): the steering lag and rate bound in the model
+# The best of the seed-1 tunings of agmpc on the realistic profile (README, "Tuning a
+# controller"), in two stages. Session 6: the steering lag and rate bound in the model
 # (`--config` = tracking_realistic.yaml + steer_tau_s: 0.15, steer_rate_limit_radps: 1.0),
 # `strnav tune --controller agmpc --profile realistic --train lemniscate,square --speeds 0.6,1.1,1.5
-#   --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200 --seed 1 --config F`. For
+#   --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200 --seed 1 --config F`.
+# Session 7: from that point with the baseline's tuned horizon and step (60 x 0.077 s) and
+# r[0] 10 (a hand step: its search had not reached them), the same command with
+# --method nlopt:bobyqa on data/configs/tune_space.yaml (widened in session 7). For
 # `strnav bench tracking --tuned data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
 # strnav controller configuration (strnav track --config)
 controller: agmpc
-horizon: 34
-dt_s: 0.12018635274657179
-q: [0.24550910276604454, 137.07008546853217, 11.779998224509001]
+horizon: 60
+dt_s: 0.1089531989519142
+q: [0.57945781176928834, 109.05163260896134, 10.206543152845525]
 q_terminal_scale: 1
 mpc_longitudinal_error: false
-r: [0.68357965628702611, 1.0794434274537197]
-r_delta: [500, 9.8030284255961213]
+r: [6.915939873341955, 0.94922904998578939]
+r_delta: [5.7022240729355911, 9.9751953459387011]
 max_accel_mps2: 0
 max_turn_rate_rate: 0
 steer_rate_limit_radps: 1
@@ -30,3 +33,4 @@ max_omega_radps: 0
 slip_coefficient_s2pm: 0.03125
 steer_tau_s: 0.14999999999999999
 speed_tau_s: 0
+curvature_input: false

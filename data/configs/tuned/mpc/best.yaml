@@ -1,17 +1,19 @@
-# The best of session 6's seed-1 tunings of mpc on the realistic profile (README, "Tuning a
-# controller"): `strnav tune --controller mpc --profile realistic --train lemniscate,square
-#   --speeds 0.6,1.1,1.5 --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200 --seed 1`
-# on data/configs/tune_space.yaml. For `strnav bench tracking --tuned
+# The best of the seed-1 tunings of mpc on the realistic profile (README, "Tuning a
+# controller"), in two stages: session 6 `strnav tune --controller mpc --profile realistic
+#   --train lemniscate,square --speeds 0.6,1.1,1.5 --params Q,R,Rdelta,dt,horizon
+#   --method nlopt:crs2 --budget 200 --seed 1`, session 7 from that point the same command
+# with --method nlopt:bobyqa and --config the CRS2 point, on data/configs/tune_space.yaml
+# (widened in session 7). For `strnav bench tracking --tuned
 # data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
 # strnav controller configuration (strnav track --config)
 controller: mpc
 horizon: 60
-dt_s: 0.077401722444740195
-q: [2, 11.206482474853594, 1.807508524039295]
+dt_s: 0.078822621534955187
+q: [2, 30.027039590235312, 4.9506776870037434]
 q_terminal_scale: 1
 mpc_longitudinal_error: false
-r: [2.6044137332956261, 0.010000000000000004]
-r_delta: [500, 61.995966967228306]
+r: [14.484152726760868, 0.010088724654821841]
+r_delta: [49.273407370953258, 93.141652362924432]
 max_accel_mps2: 0
 max_turn_rate_rate: 0
 steer_rate_limit_radps: 0
@@ -29,3 +31,4 @@ max_omega_radps: 0
 slip_coefficient_s2pm: 0.03125
 steer_tau_s: 0
 speed_tau_s: 0
+curvature_input: false

@@ -147,14 +147,14 @@ struct ControllerConfig {
   /// tracking_realistic.yaml: measured worse in closed loop, see README).
   double steer_tau_s = 0.0;
   double speed_tau_s = 0.0;
-  /// Beyond the paper, agmpc only (mpc and agmpc_nlp ignore it, so that one config
-  /// file serves all three): the second input is the path curvature kappa the steering
+  /// Beyond the paper, agmpc and agmpc_nlp (mpc ignores it, so that one config file
+  /// serves all three): the second input is the path curvature kappa the steering
   /// sets (tan(delta) / L), scaled to a turn rate at the first reference speed V0
   /// (s = V0 kappa, so that r, r_delta and the rate bounds keep their units), instead
-  /// of the turn rate omega. The error dynamics take omega = v kappa linearized about
-  /// the previous tick's plan (a real-time iteration; about the reference at the first
-  /// tick); the steering bound is |kappa| <= tan(delta_max) / L at any speed (no
-  /// Ackermann coupling rows; max_omega_radps is not imposed), the steering rate bound
+  /// of the turn rate omega. agmpc's error dynamics take omega = v kappa linearized
+  /// about the previous tick's plan (a real-time iteration; about the reference at the
+  /// first tick), agmpc_nlp's exactly; the steering bound is |kappa| <= tan(delta_max) / L at any
+  /// speed (no Ackermann coupling rows; max_omega_radps is not imposed), the steering rate bound
   /// |kappa_k - kappa_{k-1}| <= rate dt / L, the cost's reference curvature is always
   /// bounded, and the lags (steer_tau_s, speed_tau_s) act on kappa and v as the
   /// actuators do on the steering and the speed. With the paper's omega input and a
