@@ -181,11 +181,13 @@ class Agmpc final : public QpTracker {
       const double w_ref = ref[k].omega_radps, v_ref = ref[k].v_mps;
       double w_cost = w_ref;
       if (curvature) {
-        // omega = v kappa linearized about (v_lin, kappa_lin), v_lin = v_r (at least
-        // kMinLinearizationSpeed, so that the vehicle can turn when the reference
-        // stands): omega ~ kappa_lin v + v_lin (kappa - kappa_lin); in the inputs
-        // u~ = (v - v_r, s - s_r), s = V0 kappa, s_r = V0 kappa_lin:
-        //   omega - omega_r = kappa_lin dv + (v_lin / V0) ds + (kappa_lin v_r - omega_r).
+        // omega = v kappa linearized about (v_lin, kappa_lin): the previous tick's plan
+        // at step k (not shifted: a tick is shorter than a step), else the reference;
+        // v_lin at least kMinLinearizationSpeed, so that the vehicle can turn when the
+        // reference stands. omega ~ kappa_lin v + v_lin (kappa - kappa_lin); in the
+        // inputs u~ = (v - v_r, s - s_r), s = V0 kappa, s_r = V0 kappa_r (bounded):
+        //   omega - omega_r = kappa_lin dv + (v_lin / V0) ds
+        //                     + kappa_lin v_r + v_lin (kappa_r - kappa_lin) - omega_r.
         const double kappa_ref =
             std::clamp(w_ref / std::max(v_ref, kMinLinearizationSpeed), -kappa_max, kappa_max);
         double v_lin = v_ref, kappa_lin = kappa_ref;
