@@ -616,6 +616,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_NE(error("reference_input: clamped\n").find("raw"), std::string::npos);
   EXPECT_NE(error("nlp_warm_start: dual\n").find("nlp_warm_start"), std::string::npos);
   EXPECT_NE(error("nlp_warm_start: dual\n").find("primal_dual"), std::string::npos);
+  EXPECT_NE(error("curvature_input: maybe\n").find("curvature_input"), std::string::npos);
   // The writer and the reader share the names: every value round-trips.
   for (ReferenceInput v : {ReferenceInput::kRaw, ReferenceInput::kFeasible}) {
     ControllerConfig e;
