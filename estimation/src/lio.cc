@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include <ceres/ceres.h>
 #include <Eigen/Eigenvalues>
@@ -102,6 +104,174 @@ class WheelSpeedFactor {
   Eigen::Matrix3d R_base_imu_;
   Eigen::Vector3d inv_sigma_;
 };
+
+// The marginal prior on a state (pose, v, b) (lio.h): r = S dx with S^T S the carried
+// information and dx = (R0^T (t - t0), 2 vec(q0^-1 q), v - v0, b - b0), SE3Manifold's
+// tangent (rho; phi) and the vectors' to first order at the prior's state.
+class MarginalPrior {
+ public:
+  MarginalPrior(const NavState& x0, const Eigen::Matrix<double, 15, 15>& sqrt_information)
+      : t0_(x0.pose.translation()),
+        q0_inv_(x0.pose.rotation().quaternion().conjugate()),
+        v0_(x0.velocity),
+        S_(sqrt_information) {
+    b0_ << x0.bias.gyro, x0.bias.accel;
+  }
+  template <typename T>
+  bool operator()(const T* pose, const T* v, const T* b, T* r) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    Eigen::Matrix<T, 15, 1> dx;
+    const Vec3 dt = Eigen::Map<const Vec3>(pose) - t0_.cast<T>();
+    dx.template head<3>() = q0_inv_.cast<T>() * dt;
+    Eigen::Quaternion<T> q(pose[6], pose[3], pose[4], pose[5]);
+    q.normalize();
+    const Eigen::Quaternion<T> e = q0_inv_.cast<T>() * q;
+    const T sign = e.w() < T(0.0) ? T(-2.0) : T(2.0);
+    dx.template segment<3>(3) = sign * e.vec();
+    dx.template segment<3>(6) = Eigen::Map<const Vec3>(v) - v0_.cast<T>();
+    for (int k = 0; k < 6; ++k) dx[9 + k] = b[k] - T(b0_[k]);
+    Eigen::Map<Eigen::Matrix<T, 15, 1>> out(r);
+    out = S_.cast<T>() * dx;
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d t0_;
+  Eigen::Quaterniond q0_inv_;
+  Eigen::Vector3d v0_;
+  Eigen::Matrix<double, 6, 1> b0_;
+  Eigen::Matrix<double, 15, 15> S_;
+};
+
+// The LiDAR's copy of pose_j tied to it in the directions the scan observes (lio.h):
+// r = W dx, dx = (R_l^T (t_j - t_l), 2 vec(q_l^-1 q_j)) (SE3Manifold's tangent to first
+// order), W = U U^T / kTieSigma for the observed directions U (zero rows elsewhere: there
+// pose_j is the other factors'). W is the runner's, updated at every re-association.
+class PoseTie {
+ public:
+  explicit PoseTie(const Eigen::Matrix<double, 6, 6>* W) : W_(W) {}
+  template <typename T>
+  bool operator()(const T* pose_l, const T* pose_j, T* r) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    Eigen::Quaternion<T> ql(pose_l[6], pose_l[3], pose_l[4], pose_l[5]);
+    Eigen::Quaternion<T> qj(pose_j[6], pose_j[3], pose_j[4], pose_j[5]);
+    ql.normalize();
+    qj.normalize();
+    Eigen::Matrix<T, 6, 1> dx;
+    dx.template head<3>() =
+        ql.conjugate() * (Eigen::Map<const Vec3>(pose_j) - Eigen::Map<const Vec3>(pose_l));
+    const Eigen::Quaternion<T> e = ql.conjugate() * qj;
+    const T sign = e.w() < T(0.0) ? T(-2.0) : T(2.0);
+    dx.template tail<3>() = sign * e.vec();
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> out(r);
+    out = W_->cast<T>() * dx;
+    return true;
+  }
+
+ private:
+  const Eigen::Matrix<double, 6, 6>* W_;
+};
+constexpr double kTieSigma = 1e-5;
+
+// ---- the window's marginalization (lio.h) ------------------------------------------
+
+using Matrix15 = Eigen::Matrix<double, 15, 15>;
+using Matrix30 = Eigen::Matrix<double, 30, 30>;
+
+// The window's parameter blocks (poses as SE3Manifold blocks), set from states i and j.
+struct WindowBlocks {
+  double pose_i[kPose], pose_j[kPose], v_i[3], v_j[3], b_i[6], b_j[6];
+  void Set(const NavState& i, const NavState& j) {
+    opt::SE3PoseToParameters(i.pose, pose_i);
+    opt::SE3PoseToParameters(j.pose, pose_j);
+    for (int k = 0; k < 3; ++k) {
+      v_i[k] = i.velocity[k];
+      v_j[k] = j.velocity[k];
+      b_i[k] = i.bias.gyro[k];
+      b_i[k + 3] = i.bias.accel[k];
+      b_j[k] = j.bias.gyro[k];
+      b_j[k + 3] = j.bias.accel[k];
+    }
+  }
+};
+
+// One residual block of the window for its Gauss-Newton information: the cost, its
+// parameter blocks (their current values) and each block's offset in the window's
+// 30-vector tangent (pose_i 0, v_i 6, b_i 9, pose_j 15, v_j 21, b_j 24).
+struct WindowTerm {
+  const ceres::CostFunction* cost = nullptr;
+  std::vector<const double*> blocks;
+  std::vector<int> offsets;
+};
+
+// Adds J^T J of one term into H: the Jacobians in the tangent (a 7-parameter block is an
+// SE3Manifold pose: d/d xi = d/d x * PlusJacobian; the others are vectors).
+void AddTermInformation(const WindowTerm& term, Matrix30* H) {
+  const std::vector<int32_t>& sizes = term.cost->parameter_block_sizes();
+  const int m = term.cost->num_residuals();
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+      sizes.size());
+  std::vector<double*> jac(sizes.size());
+  for (size_t b = 0; b < sizes.size(); ++b) {
+    J[b].resize(m, sizes[b]);
+    jac[b] = J[b].data();
+  }
+  Eigen::VectorXd r(m);
+  if (!term.cost->Evaluate(term.blocks.data(), r.data(), jac.data())) {
+    throw std::runtime_error("RunLio: a window factor failed to evaluate at the solution");
+  }
+  const opt::SE3Manifold se3;
+  std::vector<Eigen::MatrixXd> Jt(sizes.size());
+  for (size_t b = 0; b < sizes.size(); ++b) {
+    if (sizes[b] == kPose) {
+      Eigen::Matrix<double, kPose, 6, Eigen::RowMajor> plus;
+      se3.PlusJacobian(term.blocks[b], plus.data());
+      Jt[b] = J[b] * plus;
+    } else {
+      Jt[b] = J[b];
+    }
+  }
+  for (size_t a = 0; a < sizes.size(); ++a) {
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      H->block(term.offsets[a], term.offsets[b], Jt[a].cols(), Jt[b].cols()) +=
+          Jt[a].transpose() * Jt[b];
+    }
+  }
+}
+
+// The information of state j with state i marginalized out (the Schur complement of
+// H_ii: Lambda_j = H_jj - H_ji H_ii^-1 H_ij), symmetrized.
+Matrix15 MarginalizeStateI(const Matrix30& H) {
+  const Eigen::LLT<Matrix15> A(H.topLeftCorner<15, 15>());
+  if (A.info() != Eigen::Success) {
+    throw std::runtime_error(
+        "RunLio: the window's information on the previous state is not positive definite");
+  }
+  const Matrix15 M = H.bottomRightCorner<15, 15>() -
+                     H.bottomLeftCorner<15, 15>() * A.solve(H.topRightCorner<15, 15>());
+  return 0.5 * (M + M.transpose());
+}
+
+// The window's terms for the information: the prior's (prior_information on state i),
+// the other factors', the LiDAR's on pose_j (6 x 6; the degenerate directions already
+// dropped by the caller); then state i marginalized.
+Matrix15 CarriedInformation(const Matrix15& prior_information, const std::vector<WindowTerm>& terms,
+                            const Eigen::Matrix<double, 6, 6>& lidar_information) {
+  Matrix30 H = Matrix30::Zero();
+  H.topLeftCorner<15, 15>() = prior_information;
+  for (const WindowTerm& t : terms) AddTermInformation(t, &H);
+  H.block<6, 6>(15, 15) += lidar_information;
+  return MarginalizeStateI(H);
+}
+
+// S with S^T S = information (the upper Cholesky factor), for MarginalPrior.
+Matrix15 SqrtInformation(const Matrix15& information) {
+  const Eigen::LLT<Matrix15> llt(information);
+  if (llt.info() != Eigen::Success) {
+    throw std::runtime_error("RunLio: the carried information is not positive definite");
+  }
+  return llt.matrixU();
+}
 
 // ---- degeneracy-aware update (Zhang, Kaess & Singh, ICRA 2016) ----------------------
 
@@ -229,6 +399,8 @@ void ValidateLioOptions(const LioOptions& o) {
   positive("gravity_mps2", o.gravity_mps2);
   positive("init_static_s", o.init_static_s);
   positive("prior_velocity_sigma_mps", o.prior_velocity_sigma_mps);
+  Require(o.map_drift_rotation_sigma >= 0.0 && std::isfinite(o.map_drift_rotation_sigma),
+          "map_drift_rotation_sigma", o.map_drift_rotation_sigma, "must be finite and >= 0");
   Require(o.prior_rotation_sigma_rad >= 0.0 && std::isfinite(o.prior_rotation_sigma_rad),
           "prior_rotation_sigma_rad", o.prior_rotation_sigma_rad,
           "must be finite and >= 0 (0: the previous pose held)");
@@ -365,6 +537,9 @@ class LioRunner {
         result.degenerate_scans += corr < o_.min_correspondences;
       }
       ++result.scans;
+      if (!o_.lidar_only && o_.marginal_prior) {
+        result.state_sigma.push_back(information_.inverse().diagonal().cwiseSqrt());
+      }
       const SE3 T_w_base = state_.pose * seq_.T_base_imu.Inverse();
       StampedPose p;
       p.t_s = t_end;
@@ -435,6 +610,23 @@ class LioRunner {
     g_ = Eigen::Vector3d(0, 0, -o_.gravity_mps2);
     state_.bias.gyro = wg;
     state_.bias.accel = fa - q.conjugate() * Eigen::Vector3d(0, 0, o_.gravity_mps2);
+    // The first state's information (marginal_prior): the position and the yaw fix the
+    // world frame (held as kHeldPositionSigmaM, in m and rad); roll and pitch, the
+    // velocity (standing still) and the biases at the prior_* sigmas. The rotation's
+    // tangent is the body frame's: the yaw axis is the world's z seen from the body.
+    const Eigen::Vector3d z_b = q.conjugate() * Eigen::Vector3d::UnitZ();
+    const double tilt = o_.prior_rotation_sigma_rad > 0.0 ? o_.prior_rotation_sigma_rad : 0.01;
+    Matrix15 cov = Matrix15::Zero();
+    cov.block<3, 3>(0, 0).setIdentity();
+    cov.block<3, 3>(0, 0) *= kHeldPositionSigmaM * kHeldPositionSigmaM;
+    cov.block<3, 3>(3, 3) = tilt * tilt * (Eigen::Matrix3d::Identity() - z_b * z_b.transpose()) +
+                            kHeldPositionSigmaM * kHeldPositionSigmaM * z_b * z_b.transpose();
+    const double sv = o_.prior_velocity_sigma_mps, sg = o_.prior_gyro_bias_sigma,
+                 sa = o_.prior_accel_bias_sigma;
+    cov.block<3, 3>(6, 6) = sv * sv * Eigen::Matrix3d::Identity();
+    cov.block<3, 3>(9, 9) = sg * sg * Eigen::Matrix3d::Identity();
+    cov.block<3, 3>(12, 12) = sa * sa * Eigen::Matrix3d::Identity();
+    information_ = cov.inverse();
   }
 
   // Points of a scan in the body frame at t_end, deskewed with the body poses `poses`
@@ -516,15 +708,10 @@ class LioRunner {
     const std::vector<Eigen::Vector3d> source = VoxelDownsample(deskewed, o_.scan_voxel_m);
 
     // Parameter blocks.
-    double pose_i[kPose], pose_j[kPose], v_i[3], v_j[3], b_i[6], b_j[6];
-    opt::SE3PoseToParameters(state_.pose, pose_i);
-    opt::SE3PoseToParameters(guess.pose, pose_j);
-    for (int k = 0; k < 3; ++k) {
-      v_i[k] = state_.velocity[k];
-      v_j[k] = guess.velocity[k];
-      b_i[k] = b_j[k] = state_.bias.gyro[k];
-      b_i[k + 3] = b_j[k + 3] = state_.bias.accel[k];
-    }
+    WindowBlocks w;
+    w.Set(state_, guess);  // guess carries state_'s bias
+    double *pose_i = w.pose_i, *pose_j = w.pose_j, *v_i = w.v_i, *v_j = w.v_j, *b_i = w.b_i,
+           *b_j = w.b_j;
     // The robust loss acts on the whitened residual, so its scale is whitened too.
     const std::unique_ptr<ceres::LossFunction> loss =
         detail::MakeRobustLoss(o_.loss, o_.loss_scale_m / o_.point_sigma_m);
@@ -534,9 +721,24 @@ class LioRunner {
     ceres::Problem problem(po);
     const opt::SE3Manifold se3;
     std::unique_ptr<ceres::Manifold> subspace;
+    std::vector<WindowTerm> terms;
     problem.AddParameterBlock(pose_j, kPose, const_cast<opt::SE3Manifold*>(&se3));
     std::vector<detail::PointMatch> matches(source.size());
-    detail::AddChunkedResiduals<1>(source, matches, loss.get(), pose_j, &problem);
+    // The LiDAR residuals act on pose_l, a copy of pose_j restricted to the directions the
+    // scan observes and tied to pose_j in them (lio.h); with the degeneracy-aware update
+    // off, on pose_j.
+    const bool split = o_.degeneracy_threshold > 0.0;
+    double pose_l[kPose];
+    std::copy(pose_j, pose_j + kPose, pose_l);
+    double* lidar_pose = split ? pose_l : pose_j;
+    Eigen::Matrix<double, 6, 6> tie_w = Eigen::Matrix<double, 6, 6>::Identity() / kTieSigma;
+    if (split) {
+      problem.AddParameterBlock(pose_l, kPose, const_cast<opt::SE3Manifold*>(&se3));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PoseTie, 6, kPose, kPose>(new PoseTie(&tie_w)), nullptr,
+          pose_l, pose_j);
+    }
+    detail::AddChunkedResiduals<1>(source, matches, loss.get(), lidar_pose, &problem);
     if (o_.lidar_only) {
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<PosePrior, 6, kPose>(new PosePrior(
@@ -544,7 +746,12 @@ class LioRunner {
           nullptr, pose_j);
     } else {
       problem.AddParameterBlock(pose_i, kPose, const_cast<opt::SE3Manifold*>(&se3));
-      if (o_.prior_rotation_sigma_rad > 0.0) {
+      if (o_.marginal_prior) {
+        // The last solve's marginal on state i (lio.h).
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MarginalPrior, 15, kPose, 3, 6>(
+                                     new MarginalPrior(state_, SqrtInformation(information_))),
+                                 nullptr, pose_i, v_i, b_i);
+      } else if (o_.prior_rotation_sigma_rad > 0.0) {
         // The attitude of state i free about its estimate, its position held (lio.h: what
         // lets the accelerometer's gravity correct roll and pitch).
         problem.AddResidualBlock(
@@ -554,29 +761,34 @@ class LioRunner {
       } else {
         problem.SetParameterBlockConstant(pose_i);
       }
-      problem.AddResidualBlock(MakeImuFactor(*pre, g_), nullptr, pose_i, v_i, b_i, pose_j, v_j,
-                               b_j);
-      problem.AddResidualBlock(MakeBiasRandomWalkFactor(o_.imu_noise, pre->dt()), nullptr, b_i,
-                               b_j);
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(new VectorPrior<3>(
-              state_.velocity,
-              Eigen::Vector3d::Constant(UseWheel() ? o_.wheel_prior_velocity_sigma_mps
-                                                   : o_.prior_velocity_sigma_mps))),
-          nullptr, v_i);
-      Eigen::Matrix<double, 6, 1> b0, bs;
-      b0 << state_.bias.gyro, state_.bias.accel;
-      bs << Eigen::Vector3d::Constant(o_.prior_gyro_bias_sigma),
-          Eigen::Vector3d::Constant(o_.prior_accel_bias_sigma);
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<VectorPrior<6>, 6, 6>(new VectorPrior<6>(b0, bs)),
-          nullptr, b_i);
-      if (UseWheel()) {
+      // The factors the carried information is made of (their blocks' window offsets).
+      const auto add = [&](ceres::CostFunction* cost, std::vector<double*> blocks,
+                           std::vector<int> offsets) {
+        problem.AddResidualBlock(cost, nullptr, blocks);
+        terms.push_back({cost, {blocks.begin(), blocks.end()}, std::move(offsets)});
+      };
+      add(MakeImuFactor(*pre, g_), {pose_i, v_i, b_i, pose_j, v_j, b_j}, {0, 6, 9, 15, 21, 24});
+      add(MakeBiasRandomWalkFactor(o_.imu_noise, pre->dt()), {b_i, b_j}, {9, 24});
+      if (!o_.marginal_prior) {
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<WheelSpeedFactor, 3, kPose, 3>(new WheelSpeedFactor(
+            new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(new VectorPrior<3>(
+                state_.velocity,
+                Eigen::Vector3d::Constant(UseWheel() ? o_.wheel_prior_velocity_sigma_mps
+                                                     : o_.prior_velocity_sigma_mps))),
+            nullptr, v_i);
+        Eigen::Matrix<double, 6, 1> b0, bs;
+        b0 << state_.bias.gyro, state_.bias.accel;
+        bs << Eigen::Vector3d::Constant(o_.prior_gyro_bias_sigma),
+            Eigen::Vector3d::Constant(o_.prior_accel_bias_sigma);
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<VectorPrior<6>, 6, 6>(new VectorPrior<6>(b0, bs)),
+            nullptr, b_i);
+      }
+      if (UseWheel()) {
+        add(new ceres::AutoDiffCostFunction<WheelSpeedFactor, 3, kPose, 3>(new WheelSpeedFactor(
                 WheelSpeedAt(t_end), GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
                 o_.wheel_speed_sigma_mps, o_.wheel_lateral_sigma_mps)),
-            nullptr, pose_j, v_j);
+            {pose_j, v_j}, {15, 21});
       }
     }
     ceres::Solver::Options so;
@@ -589,8 +801,11 @@ class LioRunner {
     std::vector<std::vector<Eigen::Vector3d>> nbrs(static_cast<size_t>(o_.num_threads));
     std::vector<std::vector<double>> d2(nbrs.size());
     int active = 0;
+    // The observed pose directions of the last degeneracy analysis (all when it is off).
+    Eigen::Matrix<double, 6, Eigen::Dynamic> observed = Eigen::Matrix<double, 6, 6>::Identity();
     for (int it = 0; it < o_.max_iterations; ++it) {
-      const SE3 T = opt::SE3ParametersToPose(pose_j);
+      const SE3 T = opt::SE3ParametersToPose(lidar_pose);
+      const SE3 T_j = opt::SE3ParametersToPose(pose_j);
       ParallelFor(source.size(), o_.num_threads, [&](size_t k, int th) {
         const auto t = static_cast<size_t>(th);
         matches[k].active = FitPlane(local_, T * source[k], o_, &nbrs[t], &d2[t], &matches[k]);
@@ -606,19 +821,21 @@ class LioRunner {
             AnalyzePoseDegeneracy(ScanInformation(source, matches, T, loss.get(), o_.point_sigma_m),
                                   o_.degeneracy_threshold);
         *remapped = dg.degenerate;
+        observed = dg.Observed();
+        tie_w = observed * observed.transpose() / kTieSigma;
         if (dg.degenerate == 6) {
-          problem.SetParameterBlockConstant(pose_j);
+          problem.SetParameterBlockConstant(lidar_pose);
         } else {
-          problem.SetParameterBlockVariable(pose_j);
+          problem.SetParameterBlockVariable(lidar_pose);
           std::unique_ptr<ceres::Manifold> next;
           if (dg.degenerate > 0) next.reset(NewSubspaceSE3Manifold(dg.Observed()));
-          problem.SetManifold(pose_j, next ? next.get() : const_cast<opt::SE3Manifold*>(&se3));
+          problem.SetManifold(lidar_pose, next ? next.get() : const_cast<opt::SE3Manifold*>(&se3));
           subspace = std::move(next);
         }
       }
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
-      const SE3 d = T.Inverse() * opt::SE3ParametersToPose(pose_j);
+      const SE3 d = T_j.Inverse() * opt::SE3ParametersToPose(pose_j);
       if (d.translation().norm() < o_.convergence_m && d.rotation().angle() < o_.convergence_rad) {
         break;
       }
@@ -626,12 +843,38 @@ class LioRunner {
     *corr = active;
 
     NavState next = guess;
-    if (active >= o_.min_correspondences) {
+    const bool registered = active >= o_.min_correspondences;
+    if (registered) {
       next.pose = opt::SE3ParametersToPose(pose_j);
       if (!o_.lidar_only) {
         next.velocity = Eigen::Vector3d(v_j[0], v_j[1], v_j[2]);
         next.bias.gyro = Eigen::Vector3d(b_j[0], b_j[1], b_j[2]);
         next.bias.accel = Eigen::Vector3d(b_j[3], b_j[4], b_j[5]);
+      }
+    }
+    if (!o_.lidar_only && o_.marginal_prior) {
+      // The information carried into the next window (lio.h): the LiDAR's only in the
+      // directions the update used (none when the scan kept its prediction), so the
+      // covariance grows in the degenerate ones. Taken at the solution, or at the
+      // prediction when the scan was not registered (the window's blocks hold the
+      // solve's values then: they are reset to the prediction).
+      Eigen::Matrix<double, 6, 6> lidar = Eigen::Matrix<double, 6, 6>::Zero();
+      if (registered) {
+        const Eigen::Matrix<double, 6, 6> full =
+            ScanInformation(source, matches, next.pose, loss.get(), o_.point_sigma_m);
+        const Eigen::Matrix<double, 6, 6> P = observed * observed.transpose();
+        lidar = P * full * P;
+      } else {
+        w.Set(state_, guess);
+      }
+      information_ = CarriedInformation(information_, terms, 0.5 * (lidar + lidar.transpose()));
+      if (o_.map_drift_rotation_sigma > 0.0) {
+        // The map's attitude drift (lio.h): a random walk on the carried attitude.
+        Matrix15 cov = information_.inverse();
+        cov.block<3, 3>(3, 3).diagonal().array() +=
+            o_.map_drift_rotation_sigma * o_.map_drift_rotation_sigma * pre->dt();
+        information_ = cov.inverse();
+        information_ = 0.5 * (information_ + information_.transpose()).eval();
       }
     }
     prev_pose_ = state_.pose;
@@ -667,13 +910,33 @@ class LioRunner {
   SE3 prev_pose_;
   double prev_t_ = 0.0;
   Eigen::Vector3d g_ = Eigen::Vector3d::Zero();
-  VoxelHashMap3 local_;   ///< cropped, searched
+  Matrix15 information_ = Matrix15::Identity();  ///< of state_ (marginal_prior)
+  VoxelHashMap3 local_;                          ///< cropped, searched
   VoxelHashMap3 global_;  ///< never cropped: the output map (its cells only group it)
   std::vector<Eigen::Vector3d> pending_;  ///< registered, not yet in local_
   int since_update_ = 0;
 };
 
 }  // namespace
+
+Eigen::Matrix<double, 15, 15> MarginalizeImuWindow(const Eigen::Matrix<double, 15, 15>& prior_i,
+                                                   const NavState& i, const NavState& j,
+                                                   const ImuPreintegration& pre,
+                                                   const Eigen::Vector3d& gravity_w,
+                                                   const Eigen::Matrix<double, 6, 6>& lidar_j) {
+  if (!prior_i.allFinite() || !lidar_j.allFinite()) {
+    throw std::runtime_error(
+        "MarginalizeImuWindow: the prior or the LiDAR information is not finite");
+  }
+  WindowBlocks w;
+  w.Set(i, j);
+  const std::unique_ptr<ceres::CostFunction> imu(MakeImuFactor(pre, gravity_w));
+  const std::unique_ptr<ceres::CostFunction> walk(MakeBiasRandomWalkFactor(pre.noise(), pre.dt()));
+  const std::vector<WindowTerm> terms = {
+      {imu.get(), {w.pose_i, w.v_i, w.b_i, w.pose_j, w.v_j, w.b_j}, {0, 6, 9, 15, 21, 24}},
+      {walk.get(), {w.b_i, w.b_j}, {9, 24}}};
+  return CarriedInformation(prior_i, terms, lidar_j);
+}
 
 LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
                  const std::function<void(size_t, size_t)>& progress) {

@@ -39,6 +39,7 @@ LioOptions LoadLioOptions(const std::string& path) {
       {"gravity_mps2", &o.gravity_mps2},
       {"init_static_s", &o.init_static_s},
       {"prior_velocity_sigma_mps", &o.prior_velocity_sigma_mps},
+      {"map_drift_rotation_sigma", &o.map_drift_rotation_sigma},
       {"prior_rotation_sigma_rad", &o.prior_rotation_sigma_rad},
       {"prior_gyro_bias_sigma", &o.prior_gyro_bias_sigma},
       {"prior_accel_bias_sigma", &o.prior_accel_bias_sigma},
@@ -55,9 +56,11 @@ LioOptions LoadLioOptions(const std::string& path) {
                                           {"accel_noise_density", &o.imu_noise.accel_noise_density},
                                           {"gyro_random_walk", &o.imu_noise.gyro_random_walk},
                                           {"accel_random_walk", &o.imu_noise.accel_random_walk}};
+  std::map<std::string, bool*> booleans = {{"lidar_only", &o.lidar_only},
+                                           {"marginal_prior", &o.marginal_prior}};
   const ParamReader r{path};
   r.RejectUnknown(root, [&](const std::string& k) {
-    return numbers.count(k) || integers.count(k) || k == "lidar_only" || k == "loss" ||
+    return numbers.count(k) || integers.count(k) || booleans.count(k) || k == "loss" ||
            k == "imu_noise";
   });
   for (const auto& kv : root) {
@@ -68,8 +71,8 @@ LioOptions LoadLioOptions(const std::string& path) {
       if (!std::isfinite(*numbers[key])) r.Fail(key, "must be finite");
     } else if (integers.count(key)) {
       *integers[key] = r.Scalar<int>(v, key);
-    } else if (key == "lidar_only") {
-      o.lidar_only = r.Scalar<bool>(v, key);
+    } else if (booleans.count(key)) {
+      *booleans[key] = r.Scalar<bool>(v, key);
     } else if (key == "loss") {
       const std::string s = r.Scalar<std::string>(v, key);
       if (s == "cauchy") {

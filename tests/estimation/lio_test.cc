@@ -303,7 +303,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
                  "scan_voxel_m: 0.4\nloss: huber\nimu_noise: {accel_random_walk: 1e-3}\n"
                  "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"
                  "wheel_speed_sigma_mps: 0.1\nmap_update_every: 2\n"
-                 "degeneracy_threshold: 0\nprior_rotation_sigma_rad: 0.02\n"));
+                 "degeneracy_threshold: 0\nprior_rotation_sigma_rad: 0.02\n"
+                 "marginal_prior: true\nmap_drift_rotation_sigma: 0.002\n"));
   EXPECT_EQ(o.scan_voxel_m, 0.4);
   EXPECT_EQ(o.loss, RobustLoss::kHuber);
   EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
@@ -314,6 +315,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_EQ(o.map_update_every, 2);
   EXPECT_EQ(o.degeneracy_threshold, 0.0);
   EXPECT_EQ(o.prior_rotation_sigma_rad, 0.02);
+  EXPECT_TRUE(o.marginal_prior);
+  EXPECT_EQ(o.map_drift_rotation_sigma, 0.002);
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };
@@ -324,6 +327,9 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_NE(error("degeneracy_threshold: -1\n").find("degeneracy_threshold"), std::string::npos);
   EXPECT_NE(error("prior_rotation_sigma_rad: .nan\n").find("prior_rotation_sigma_rad"),
             std::string::npos);
+  EXPECT_NE(error("map_drift_rotation_sigma: -1\n").find("map_drift_rotation_sigma"),
+            std::string::npos);
+  EXPECT_NE(error("marginal_prior: maybe\n").find("marginal_prior"), std::string::npos);
   EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);
   EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: [1\n").find("lio_bad.yaml:"), std::string::npos);
@@ -479,5 +485,113 @@ TEST(LioDegeneracy, RemappedSolutionKeepsThePredictionAlongTheCorridor) {
   EXPECT_NEAR(plain.translation().y(), c.T_true.translation().y(), 5e-3);
 }
 
+// ---- the marginal prior (marginal_prior, lio.h) ------------------------------------------
+
+// 0.1 s of a 200 Hz IMU at rest, level (gyro 0, specific force +g on z), from state i at
+// the origin at rest with zero biases; state j its prediction.
+struct RestInterval {
+  ImuNoise noise;
+  ImuPreintegration pre{ImuBias{}, noise};
+  Eigen::Vector3d g{0.0, 0.0, -9.80665};
+  NavState i, j;
+  RestInterval() {
+    for (int k = 0; k < 20; ++k) pre.Integrate(Eigen::Vector3d::Zero(), -g, 0.005);
+    j = pre.Predict(i, g);
+  }
+};
+
+using Matrix15 = Eigen::Matrix<double, 15, 15>;
+
+Matrix15 DiagonalInformation(double sp, double sth, double sv, double sbg, double sba) {
+  Eigen::Matrix<double, 15, 1> sigma;
+  sigma << Eigen::Vector3d::Constant(sp), Eigen::Vector3d::Constant(sth),
+      Eigen::Vector3d::Constant(sv), Eigen::Vector3d::Constant(sbg), Eigen::Vector3d::Constant(sba);
+  return sigma.cwiseAbs2().cwiseInverse().asDiagonal();
+}
+
+TEST(LioMarginal, CarriedCovarianceOfOneImuIntervalIsTheAnalyticOne) {
+  // A prior on state i and one IMU factor (with the bias walk), no LiDAR: the marginal of
+  // state j is the EKF's propagation. Level and at rest (R = I, specific force (0, 0, g)):
+  // dp_j = dp_i + T dv_i + (g T^2 / 2) dtheta_y,i - (T^2 / 2) dba_x,i + noise, and so on.
+  const RestInterval r;
+  const double sp = 0.01, sth = 0.002, sv = 0.05, sbg = 1e-4, sba = 0.02;
+  const Matrix15 cov = MarginalizeImuWindow(DiagonalInformation(sp, sth, sv, sbg, sba), r.i, r.j,
+                                            r.pre, r.g, Eigen::Matrix<double, 6, 6>::Zero())
+                           .inverse();
+  const double T = r.pre.dt(), g = 9.80665;
+  ASSERT_NEAR(T, 0.1, 1e-12);
+  const auto& S = r.pre.covariance();  // (dphi, dv, dp)
+  const double gyro_p = (r.pre.dp_dbg().row(0) * sbg).squaredNorm();
+  const double gyro_v = (r.pre.dv_dbg().row(0) * sbg).squaredNorm();
+  const double var_px = sp * sp + T * T * sv * sv + std::pow(g * T * T / 2, 2) * sth * sth +
+                        std::pow(T * T / 2, 2) * sba * sba + gyro_p + S(6, 6);
+  const double var_vx =
+      sv * sv + std::pow(g * T, 2) * sth * sth + T * T * sba * sba + gyro_v + S(3, 3);
+  EXPECT_NEAR(cov(0, 0), var_px, 1e-6 * var_px);
+  EXPECT_NEAR(cov(6, 6), var_vx, 1e-6 * var_vx);
+  // The cross-covariance of p_x and v_x (the terms' products), the attitude (gyro bias
+  // over T: dR/dbg = -T I at rest) and the accelerometer bias (its random walk over T).
+  const double cov_pv = T * sv * sv + (g * T * T / 2) * (g * T) * sth * sth +
+                        (T * T / 2) * T * sba * sba + S(6, 3) +
+                        (r.pre.dp_dbg().row(0) * sbg).dot(r.pre.dv_dbg().row(0) * sbg);
+  EXPECT_NEAR(cov(0, 6), cov_pv, 1e-6 * cov_pv);
+  EXPECT_NEAR(cov(3, 3), sth * sth + T * T * sbg * sbg + S(0, 0), 1e-6 * sth * sth);
+  const double sa_rw = r.noise.accel_random_walk;
+  EXPECT_NEAR(cov(12, 12), sba * sba + sa_rw * sa_rw * T, 1e-6 * sba * sba);
+  // A prior that is not finite, or not positive definite with the factors, is refused.
+  Matrix15 bad = DiagonalInformation(sp, sth, sv, sbg, sba);
+  bad(0, 0) = NAN;
+  const Eigen::Matrix<double, 6, 6> none = Eigen::Matrix<double, 6, 6>::Zero();
+  EXPECT_NE(
+      ErrorOf([&] { MarginalizeImuWindow(bad, r.i, r.j, r.pre, r.g, none); }).find("not finite"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              MarginalizeImuWindow(-1e12 * Matrix15::Identity(), r.i, r.j, r.pre, r.g, none);
+            }).find("not positive definite"),
+            std::string::npos);
+}
+
+TEST(LioMarginal, DegenerateDirectionsVarianceGrowsScanOverScan) {
+  // Windows chained at rest, the LiDAR observing the pose in every direction but body x
+  // (a corridor along x, its degenerate direction dropped as RunLio does): the variance
+  // along x grows at every scan, the others stay at the LiDAR's level.
+  const RestInterval r;
+  Eigen::Matrix<double, 6, 1> lidar;
+  lidar << 0.0, 1e4, 1e4, 1e6, 1e6, 1e6;
+  Matrix15 info = DiagonalInformation(1e-3, 1e-3, 0.01, 1e-4, 0.01);
+  double previous = info.inverse()(0, 0);
+  for (int scan = 0; scan < 30; ++scan) {
+    info = MarginalizeImuWindow(info, r.j, r.j, r.pre, r.g, lidar.asDiagonal());
+    const Matrix15 cov = info.inverse();
+    EXPECT_GT(cov(0, 0), previous) << "scan " << scan;
+    previous = cov(0, 0);
+    EXPECT_LT(cov(1, 1), 1.0 / 1e4) << "scan " << scan;
+  }
+  EXPECT_GT(previous, 10.0 / 1e4);  // sigma_x > 3 cm, sigma_y < 1 cm
+  // Observed along x too, it stays bounded.
+  lidar[0] = 1e4;
+  info = DiagonalInformation(1e-3, 1e-3, 0.01, 1e-4, 0.01);
+  for (int scan = 0; scan < 30; ++scan) {
+    info = MarginalizeImuWindow(info, r.j, r.j, r.pre, r.g, lidar.asDiagonal());
+  }
+  EXPECT_LT(info.inverse()(0, 0), 1.0 / 1e4);
+}
+
+TEST(LioMarginal, RunCarriesAGrowingCovarianceAlongTheCorridor) {
+  // 40 s into the corridor with the marginal prior: in its featureless part (from ~25 s)
+  // the carried covariance is far larger along the corridor (body x) than across it.
+  const LioSequence& s = Recorded("lio_corridor", 40.0);
+  LioOptions o;
+  o.marginal_prior = true;
+  const LioResult r = RunLio(s, o);
+  ASSERT_EQ(r.state_sigma.size(), static_cast<size_t>(r.scans));
+  const auto& last = r.state_sigma.back();
+  EXPECT_GT(last[0], 5.0 * last[1]);
+  EXPECT_LT(last[1], 0.01);
+  EXPECT_GT(r.state_sigma[300][0], 3.0 * r.state_sigma[150][0]);  // 30 s against 15 s
+  EXPECT_LT(EvaluateLio(r.trajectory, s.ground_truth).ate_rmse_m, 2.0);
+  // Off (the default), nothing is carried.
+  EXPECT_TRUE(RunLio(Recorded("lio_outdoor", 3.0), LioOptions{}).state_sigma.empty());
+}
 }  // namespace
 }  // namespace strnav::estimation

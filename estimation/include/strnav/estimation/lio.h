@@ -170,6 +170,14 @@ struct LioOptions {
   ImuNoise imu_noise;
   double gravity_mps2 = 9.80665;
   double init_static_s = 0.5;
+  /// The window's prior on the previous state (see the header): true, the marginal
+  /// information of the last solve (15 x 15, the Schur complement of its Hessian; the
+  /// prior_* sigmas below then only give the first state's); false (the default: better
+  /// in the corridor, README), the fixed sigmas below re-anchored at every scan.
+  bool marginal_prior = false;
+  /// marginal_prior only: a random walk added to the carried attitude (rad/sqrt(s)), the
+  /// drift of the map the LiDAR registers to (its information is relative to that map).
+  double map_drift_rotation_sigma = 1e-3;
   double prior_velocity_sigma_mps = 0.01;
   /// The previous pose's attitude free with this prior (rad; its position held); 0: the
   /// whole previous pose held constant (the former window).
@@ -248,6 +256,10 @@ struct LioResult {
   double mean_iterations = 0.0;
   double duration_s = 0.0;  ///< data time from the first scan's stamp to the last t_j
   ImuBias final_bias;
+  /// Per scan (IMU mode with marginal_prior; else empty): the marginal standard deviations
+  /// of the state carried into the next window, (rho, phi, v, b_g, b_a) in the tangent of
+  /// the window (rho, phi in the body frame at t_j; v, b as their vectors).
+  std::vector<Eigen::Matrix<double, 15, 1>> state_sigma;
   Eigen::Vector3d gravity_w = Eigen::Vector3d::Zero();  ///< zero for lidar_only
 };
 
@@ -293,6 +305,20 @@ PoseDegeneracy AnalyzePoseDegeneracy(const Eigen::Matrix<double, 6, 6>& informat
 /// The LIO solves each scan on it (the degenerate directions stay at the prediction).
 /// Caller owns it. Throws std::invalid_argument for a bad `observed`.
 ceres::Manifold* NewSubspaceSE3Manifold(const Eigen::Matrix<double, 6, Eigen::Dynamic>& observed);
+
+/// The window's marginalization (marginal_prior, see the header), on the IMU alone: the
+/// information (15 x 15, tangent (rho, phi, v, b_g, b_a): pose_j's SE3Manifold tangent, then
+/// the vectors) of state j after a window over states i and j with the prior information
+/// `prior_i` on state i (same tangent), the IMU factor of `pre`, the bias random walk over
+/// pre.dt() and the LiDAR information `lidar_j` (6 x 6) on pose_j, linearized at i and j;
+/// state i marginalized out (the Schur complement of its block of the Hessian). RunLio
+/// does the same with its window's factors. Throws std::runtime_error for a non-finite
+/// prior_i or lidar_j, or a window whose information on state i is not positive definite.
+Eigen::Matrix<double, 15, 15> MarginalizeImuWindow(const Eigen::Matrix<double, 15, 15>& prior_i,
+                                                   const NavState& i, const NavState& j,
+                                                   const ImuPreintegration& pre,
+                                                   const Eigen::Vector3d& gravity_w,
+                                                   const Eigen::Matrix<double, 6, 6>& lidar_j);
 
 struct LioMetrics {
   double ate_rmse_m = 0.0;
