@@ -221,10 +221,11 @@ TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
   const LioResult r = RunLio(s, o);
   EXPECT_EQ(r.degenerate_scans, 0);
   const LioMetrics wheel = EvaluateLio(r.trajectory, s.ground_truth);
-  EXPECT_LT(wheel.ate_rmse_m, 0.1);
-  // 0.51 % since the previous pose's attitude is free (lio.h; the full corridor's figures
-  // with the wheel factor per seed are in the README).
-  EXPECT_LT(wheel.drift_percent, 0.6);
+  // 0.018 m and 0.33 % (pure: 0.50 m, 2.5 %) since the LiDAR acts on a tied copy of the
+  // pose (lio.h: the wheel corrects the pose along the corridor at once); 0.51 % before.
+  // The full corridor's figures with the wheel factor per seed are in the README.
+  EXPECT_LT(wheel.ate_rmse_m, 0.05);
+  EXPECT_LT(wheel.drift_percent, 0.45);
   EXPECT_LT(wheel.ate_rmse_m, 0.5 * pure.ate_rmse_m);
   // Without wheel samples the factor is refused; LiDAR-only ignores it (IMU mode only).
   LioSequence none = s;

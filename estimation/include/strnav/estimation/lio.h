@@ -2,59 +2,66 @@
 // local voxel map, jointly with a preintegrated IMU factor (imu_preintegration.h), as one
 // Ceres problem per scan. A `lidar_only` mode runs the same code without the IMU.
 //
-// The window, and why. Each scan j is solved in a two-state window (i = the previous
-// scan, j = this one): pose_i's position is held (the map was built with it, so moving
-// it would not move the map) and its attitude is free with a prior at its estimate
-// (prior_rotation_sigma_rad), v_i and b_i are free with a prior at their previous
-// estimates (prior_velocity_sigma_mps, prior_*_bias_sigma), pose_j, v_j, b_j are free.
-// The factors: Forster's IMU factor (i -> j), the bias random walk (b_i -> b_j), the
-// point-to-plane residuals of scan j, the priors. The priors are fixed-sigma (no
-// marginalization, no covariance recovery): this keeps the problem at 27 tangent
-// parameters whatever the length of the run, which is what lets it run many times faster
-// than real time on two cores; the price is that the priors are not the exact marginals
-// (the bias in particular is observed only through one IMU interval per solve, and its
-// prior keeps it from following the noise). Freeing v_i and b_i (rather than fixing
-// state i) is what lets the LiDAR correct the velocity and the biases through the bias
-// Jacobians.
-//
-// Why pose_i's attitude is free and the velocity prior tight (session lio4; the corridor
-// re-recorded with noise seeds 1-7, see README). The accelerometer's information on gravity
-// enters the IMU factor through R_i (R_i^T g dt in r_v and r_p). With pose_i held constant
-// it could never correct the attitude: roll and pitch followed the LiDAR's map, which
-// drifts like any LiDAR odometry (logged on seed 2, with the degeneracy-aware update at
-// 3000: the estimated pitch walked to -7 mrad within 16 s and -14 to -43 mrad by the
-// corridor's end), and the gravity leaking through a pitch error theta (g theta: 0.07-0.4
-// m/s^2 along the corridor) went, through the cheap velocity prior (0.05 m/s per scan, a
-// velocity random walk far above the IMU's), into the velocity: in the corridor's
-// featureless half the estimated speed rose to 2.9 m/s against the true 2.0 with the accel
-// bias estimate unmoved. Freed (0.01 rad) and with a velocity prior of 0.01 m/s the gravity
-// holds roll and pitch and the velocity follows the IMU: the corridor's drift over seeds
-// 13, 1-7 went from 0.4-24.5 % (median 17.5 %) to 1.2-8.0 % (median 3.7 %), and the turns'
-// ATE from 0.025 to 0.005 m.
+// The window. Each scan j is solved in a two-state window (i = the previous scan, j = this
+// one) over pose_i, v_i, b_i, pose_j, v_j, b_j with Forster's IMU factor (i -> j), the bias
+// random walk (b_i -> b_j), the point-to-plane residuals of scan j and a prior on state i,
+// one of two (marginal_prior):
+//  - fixed sigmas (the default): pose_i's position held (to kHeldPositionSigmaM), its
+//    attitude at prior_rotation_sigma_rad, v_i and b_i at prior_velocity_sigma_mps and
+//    prior_*_bias_sigma, all about the previous estimates and re-anchored at every scan;
+//  - the marginal (marginal_prior: true): the information of the last solve's state j,
+//    carried as the prior on the next window's state i, i.e. an iterated EKF, or a
+//    fixed-lag smoother of length 1 (Xu et al., "FAST-LIO2", T-RO 2022, for the iterated EKF
+//    view; the marginalization as in sliding-window VIO, Leutenegger et al. 2015): the
+//    window's Gauss-Newton Hessian H over the 30 tangent parameters (pose_i, v_i, b_i,
+//    pose_j, v_j, b_j; poses in SE3Manifold's body tangent) from the prior's information,
+//    the Jacobians of the IMU, bias-walk and wheel factors at the solution, and the
+//    LiDAR's information on pose_j (J^T J with the robust loss's weights, only in the
+//    directions the degeneracy-aware update used, so that the covariance grows in the
+//    others), then state i marginalized out: Lambda_j = H_jj - H_ji H_ii^-1 H_ij (Schur
+//    complement). The carried attitude gets a random walk, map_drift_rotation_sigma (the
+//    LiDAR's information is relative to a map built from the estimates themselves; 0 made
+//    lio_turns' ATE 0.025 m against 0.0035 m). MarginalizeImuWindow is this on the IMU
+//    alone (tested against the EKF's propagation in closed form).
+// The marginal is the principled prior, and better on lio_outdoor and lio_turns, but not
+// in the corridor (README: median drift over the seeds 13, 1-7 5.3 % against 3.0 % pure,
+// 0.71 % against 0.41 % with the wheel factor), so it is not the default. Why (from the
+// per-scan errors against the truth, seed 13): in a straight corridor the pitch error
+// against gravity and the accelerometer's x bias are one unobservable combination (g theta
+// + b_ax) once the motion along the corridor is not observed; the LiDAR holds the attitude
+// to a map built from the estimates, whose tilt random-walks (2-14 mrad on seeds 13 and 7:
+// the estimate climbs 0.1-0.4 m); with the marginal the LiDAR's attitude information
+// accumulates and the bias estimate absorbs g times the map's tilt (b_ax reached 0.1
+// m/s^2, the true bias walks about 0.02 over the run), and g times each later change of the
+// tilt goes into the velocity. The fixed
+// sigmas re-anchor the attitude and the bias at every scan and hold the velocity (0.01 m/s
+// a scan), which keeps the velocity closer to the IMU's between the map's tilts. The
+// corridor re-recorded with the IMU's bias random walks set to 0 drifts as much (5.1-5.9 %
+// on seeds 13, 1, 2, with the window of session lio4): what bounds it is this tilt, not
+// the bias random walk.
 //
 // The degeneracy-aware update (Zhang, Kaess & Singh, "On degeneracy of optimization-based
 // state estimation problems", ICRA 2016). At every re-association the LiDAR's Gauss-Newton
-// information on pose_j (PointToPlaneInformation: whitened by point_sigma_m, weighted by
+// information on the pose (PointToPlaneInformation: whitened by point_sigma_m, weighted by
 // the robust loss, in the body-frame tangent) is eigen-decomposed; the directions whose
-// eigenvalue is below degeneracy_threshold are degenerate, and pose_j's update is solved on
-// the span of the others (NewSubspaceSE3Manifold: their solution remapping done inside the
-// solve), so that in the degenerate directions pose_j stays at the IMU prediction and, the
-// window being solved jointly, neither the velocity nor the biases see a scan there.
+// eigenvalue is below degeneracy_threshold are degenerate. The point-to-plane residuals act
+// on pose_l, the LiDAR's copy of pose_j, whose update is restricted to the span of the
+// observed directions (NewSubspaceSE3Manifold: Zhang et al.'s solution remapping done
+// inside the solve) and which is tied to pose_j in those directions only (a 6-residual tie
+// U U^T dx / kTieSigma, dx = the tangent of pose_l^-1 pose_j): the scan acts on pose_j where
+// it observes it, and in the degenerate directions pose_j is the other factors' (the IMU's
+// propagation of state i, the wheel speed). Before (session lio4) the restriction was on
+// pose_j itself, which held pose_j at the IMU's prediction there and kept the wheel factor
+// from correcting it but through the next scan's velocity: with the tie the wheel's drift
+// on the corridor's seeds 13, 1, 2, 3 went from 0.46, 0.18, 0.71, 1.05 % to 0.37, 0.32,
+// 0.45, 0.13 %. With degeneracy_threshold 0 (off) the residuals act on pose_j directly.
 // 1/sqrt(eigenvalue) is the scan's standard deviation along the (unit) direction: the
-// default 1500 keeps at the prediction what one scan pins down worse than 2.6 cm (or 26
-// mrad for a rotation). Measured: in the corridor's featureless half the smallest
-// eigenvalue is 300-3000 with an eigenvector along the corridor (body x); on lio_outdoor
-// and lio_turns it is above 4000 (the lowest, vertical, while standing still on the first
-// scans), earlier in the corridor above 10^4 but for its first scans. The corridor's drift
-// over seeds 13, 1-7 with the threshold at 0 (off), 500, 1500 and 3000: median 3.9, 4.5,
-// 3.7, 7.2 %: the default is the best of these (chosen on those seeds), and above it the
-// weak but real information of the far ends is lost. What bounds the corridor is the IMU
-// (previous paragraph): along a direction no sensor observes, the drift is the IMU's dead
-// reckoning, whose accelerometer bias random walk alone (the scenario's 3e-3
-// m/s^3/sqrt(Hz): sigma_p = sigma_rw T^2.5 / sqrt(20)) gives 1.5 m (1.8 % of the 86 m) over
-// the 22 s before the far end comes into the LiDAR's usable range, 3.6 m over the 31 s to
-// the end. The issue's 0.5 % is below that floor for this IMU on this corridor; the wheel
-// factor below observes the motion (README: per seed).
+// default 1500 keeps what one scan pins down worse than 2.6 cm (or 26 mrad) out of the
+// LiDAR's update. Measured: in the corridor's featureless half the smallest eigenvalue is
+// 300-3000 with an eigenvector along the corridor (body x); on lio_outdoor and lio_turns it
+// is above 4000, earlier in the corridor above 10^4 but for its first scans. The threshold
+// was chosen on the corridor's seeds (lio4: median drift 3.9, 4.5, 3.7, 7.2 % at 0, 500,
+// 1500, 3000).
 //
 // Per scan (times: a sweep's state is at its last point, t_j = stamp + max point time):
 //  1. IMU propagation from state i over [t_i, t_j] (samples held piecewise constant),
@@ -94,7 +101,10 @@
 // (interpolated) and the non-holonomic constraint of a wheeled base (no lateral and no
 // vertical speed): r = [(v_B.x - s) / wheel_speed_sigma_mps, v_B.y / wheel_lateral_sigma_mps,
 // v_B.z / wheel_lateral_sigma_mps]. It observes the motion along a featureless corridor,
-// which neither the LiDAR nor (for long) the IMU does.
+// which neither the LiDAR nor (for long) the IMU does: at 0.05 m/s the corridor's drift on
+// seeds 13, 1-7 is 0.06-0.56 % (median 0.41 %), the error along it a few cm; what remains
+// is mostly height, the map's tilt (above; a straight drive does not observe it, wheel or
+// not). Not <= 0.5 % on every seed, so it stays off by default (README).
 //
 // lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
 // the initial guess come from a constant-velocity model (the twist of the last two
@@ -189,7 +199,8 @@ struct LioOptions {
   double wheel_lateral_sigma_mps = 0.05;  ///< of the non-holonomic constraint
   /// prior_velocity_sigma_mps when the wheel factor is on (the wheel observes the
   /// velocity at every scan; the tight prior made the window ignore it: the corridor's
-  /// drift on seeds 13 and 1 was 1.5 and 0.9 % with 0.01, 0.46 and 0.18 % with 0.05).
+  /// median drift over seeds 13, 1-7 was 1.23 % with 0.01, 0.41 % with 0.05, 0.40 % with
+  /// 0.2; README).
   double wheel_prior_velocity_sigma_mps = 0.05;
   // lidar_only.
   double cv_prior_translation_sigma_m = 0.1;
