@@ -60,8 +60,8 @@
 // LiDAR's update. Measured: in the corridor's featureless half the smallest eigenvalue is
 // 300-3000 with an eigenvector along the corridor (body x); on lio_outdoor and lio_turns it
 // is above 4000, earlier in the corridor above 10^4 but for its first scans. The threshold
-// was chosen on the corridor's seeds (lio4: median drift 3.9, 4.5, 3.7, 7.2 % at 0, 500,
-// 1500, 3000).
+// was chosen on the corridor's seeds 13, 1-7 (lio4: median drift 3.9, 4.5, 3.7, 7.2 % at
+// 0, 500, 1500, 3000; with the tie 3.9, 3.0, 6.6, 5.6 % at 0, 1500, 3000, 6000).
 //
 // Per scan (times: a sweep's state is at its last point, t_j = stamp + max point time):
 //  1. IMU propagation from state i over [t_i, t_j] (samples held piecewise constant),
