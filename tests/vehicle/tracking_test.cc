@@ -3,7 +3,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -567,6 +569,78 @@ TEST(Agmpc, QpAndNlpAgreeWithTheCurvatureInput) {
   c.curvature_input = true;
   ExpectQpAndNlpAgree(c, MakeCircle(1.0, kDt, 4.0), 0.95, 0.15,
                       TrackingInput{0.0, {0.02, -0.03, 0.01}});
+}
+
+// An NLP backend (Ipopt) that fails on demand (registered for the test), as
+// FaultInjectionQpSolver does for the QP. Ipopt is created at the first solve (not
+// in the factory, which runs under the registry's lock).
+bool g_fail_nlp = false;
+class FlakyNlpSolver final : public opt::NlpSolver {
+ public:
+  std::string Name() const override { return "test_flaky_nlp"; }
+  opt::Error Solve(const opt::NlpProblem& p, const opt::NlpOptions& o,
+                   opt::NlpSolution* s) override {
+    if (!inner_) inner_ = opt::CreateNlpSolver("ipopt");
+    if (!g_fail_nlp) return inner_->Solve(p, o, s);
+    s->summary = {};
+    s->summary.status = opt::SolveStatus::kNumericalError;
+    return opt::Error::Ok();
+  }
+  void Reset() override {
+    if (inner_) inner_->Reset();
+  }
+
+ private:
+  std::unique_ptr<opt::NlpSolver> inner_;
+};
+
+TEST(AgmpcNlp, CurvatureWarmStartKeepsItsScaleOverAFailedSolve) {
+  // curvature_input: the warm start (the last plan, s = V0 kappa) is rescaled to the
+  // new V0 (the first reference speed). A failed solve in between keeps the plan, so
+  // the rescaling is from the V0 the plan was solved with: the solve after the failure
+  // starts where it starts without the failed tick, and gives the same result. On a
+  // 3 m circle at a speed rising 0.6 -> 1.2 m/s (V0 0.6, 0.9, 1.2 at t = 0, 1, 2);
+  // without R_delta and increment bounds the previous command does not enter.
+  ASSERT_TRUE(opt::RegisterNlpSolver(
+                  "test_flaky_nlp", [] { return std::make_unique<FlakyNlpSolver>(); },
+                  /*replace=*/true)
+                  .ok());
+  const double radius = 3.0;
+  std::vector<ReferenceState> samples;
+  for (double t = 0; t <= 8.0 + 1e-9; t += kDt) {
+    ReferenceState r;
+    r.t_s = t;
+    r.v_mps = 0.6 + 0.3 * t;
+    r.s_m = 0.6 * t + 0.15 * t * t;
+    r.yaw_rad = r.s_m / radius;
+    r.x_m = radius * std::sin(r.yaw_rad);
+    r.y_m = radius * (1.0 - std::cos(r.yaw_rad));
+    r.omega_radps = r.v_mps / radius;
+    samples.push_back(r);
+  }
+  const ReferenceTrajectory ref(samples, "accelerating circle");
+  ControllerConfig c = Config("agmpc_nlp");
+  c.solver = "test_flaky_nlp";
+  c.curvature_input = true;
+  c.r_delta = {0.0, 0.0};
+  auto with_failure = CreateController(c), without = CreateController(c);
+  const Pose2 at2{ref.At(2.0).x_m + 0.05, ref.At(2.0).y_m, ref.At(2.0).yaw_rad + 0.05};
+  g_fail_nlp = false;
+  for (auto* t : {with_failure.get(), without.get()}) {
+    t->SetCurrentCommand(0.6, std::atan(0.65 / radius));
+    ASSERT_EQ(t->Compute(ref, {0.0, {0.0, 0.0, 0.0}}).source, CommandSource::kOptimal);
+  }
+  g_fail_nlp = true;
+  const Pose2 at1{ref.At(1.0).x_m, ref.At(1.0).y_m, ref.At(1.0).yaw_rad};
+  EXPECT_NE(with_failure->Compute(ref, {1.0, at1}).source, CommandSource::kOptimal);
+  g_fail_nlp = false;
+  const TrackingCommand a = with_failure->Compute(ref, {2.0, at2});
+  const TrackingCommand b = without->Compute(ref, {2.0, at2});
+  ASSERT_EQ(a.source, CommandSource::kOptimal) << a.message;
+  ASSERT_EQ(b.source, CommandSource::kOptimal) << b.message;
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_DOUBLE_EQ(a.v_mps, b.v_mps);
+  EXPECT_DOUBLE_EQ(a.steer_rad, b.steer_rad);
 }
 
 TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {

@@ -242,7 +242,6 @@ class AgmpcNlp final : public MpcTrackerBase {
     const int N = c.horizon;
     const double L = c.vehicle.wheelbase_m, kappa_max = std::tan(c.vehicle.max_steer_rad) / L;
     // curvature_input (as agmpc's): s = V0 kappa, V0 the first reference speed.
-    const double previous_scale = scale_speed_;
     scale_speed_ = curvature_ ? std::max(ref[0].v_mps, 0.1) : 1.0;
     start_ = opt::SE2(start.x_m, start.y_m, start.yaw_rad);
     ref_T_.resize(N + 1);
@@ -292,7 +291,7 @@ class AgmpcNlp final : public MpcTrackerBase {
       Eigen::Vector2d u = uref_[k];
       if (static_cast<int>(warm_.size()) == N) {
         u = warm_[std::min(k + 1, N - 1)];
-        if (curvature_) u[1] *= scale_speed_ / previous_scale;  // the same kappa
+        if (curvature_) u[1] *= scale_speed_ / warm_scale_;  // the same kappa
       }
       u[0] = std::clamp(u[0], nlp_.x_lower[2 * k], nlp_.x_upper[2 * k]);
       const double wk = std::min(nlp_.x_upper[2 * k + 1], curvature_ ? kInf : u[0] * kappa_max);
@@ -330,6 +329,7 @@ class AgmpcNlp final : public MpcTrackerBase {
     double yaw = start.yaw_rad;
     const std::vector<Eigen::Vector2d>& ue = EffectiveInputs(sol_.x);
     warm_.resize(N);
+    warm_scale_ = scale_speed_;
     for (int k = 0; k < N; ++k) {
       warm_[k] = sol_.x.segment<2>(2 * k);
       s.plan[k] = warm_[k];
@@ -375,6 +375,9 @@ class AgmpcNlp final : public MpcTrackerBase {
   std::vector<opt::SE2> ref_T_;
   std::vector<Eigen::Vector2d> uref_;
   std::vector<Eigen::Vector2d> warm_;
+  /// The V0 warm_'s second inputs are scaled by (the last solved problem's, not the
+  /// last formulated one's: a failed solve keeps warm_).
+  double warm_scale_ = 1.0;
   Eigen::VectorXd warm_lambda_, warm_bounds_;  ///< the last solution's multipliers
 };
 
