@@ -95,11 +95,15 @@ ReferenceTrajectory Straight(double speed, double length) {
   return ReferenceTrajectory(s, "straight");
 }
 
-// A controller by name; "agmpc_curvature" is agmpc with ControllerConfig::curvature_input.
+// A controller by name; "agmpc_curvature" and "agmpc_nlp_curvature" are agmpc and
+// agmpc_nlp with ControllerConfig::curvature_input.
+bool CurvatureInput(const std::string& name) {
+  return name == "agmpc_curvature" || name == "agmpc_nlp_curvature";
+}
 ControllerConfig Config(const std::string& name) {
   ControllerConfig c;
-  c.controller = name == "agmpc_curvature" ? "agmpc" : name;
-  c.curvature_input = name == "agmpc_curvature";
+  c.curvature_input = CurvatureInput(name);
+  c.controller = c.curvature_input ? name.substr(0, name.size() - 10) : name;
   c.wall_clock_budget = false;  // the same results however busy the test machine is
   return c;
 }
@@ -138,7 +142,8 @@ TEST_P(EveryController, BoundsHoldOnTheSquare) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tracking, EveryController,
-                         ::testing::Values("mpc", "agmpc", "agmpc_nlp", "agmpc_curvature"));
+                         ::testing::Values("mpc", "agmpc", "agmpc_nlp", "agmpc_curvature",
+                                           "agmpc_nlp_curvature"));
 
 TEST(Agmpc, MeetsTheIdealLemniscateGoalAndBeatsTheBaseline) {
   const ReferenceTrajectory ref = MakeLemniscate(1.1, kDt);
@@ -385,7 +390,7 @@ TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
   // The plant's steering rate limit known to the controller: mpc bounds its steering
   // increments by rate dt, agmpc and agmpc_nlp their turn-rate increments by
   // rate dt v_ref / L, the first one (from the last command) by rate T v_ref / L with
-  // T the control period (agmpc with curvature_input its curvature increments by
+  // T the control period (with curvature_input their curvature increments by
   // rate dt / L, rate T / L): the commands of consecutive ticks obey the rate, and the
   // square's corners (which need full lock) make the bound active.
   const double rate = 1.0;
@@ -404,7 +409,7 @@ TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
     const TrackingCommand &a = r.samples[i - 1].command, &b = r.samples[i].command;
     if (GetParam() == "mpc") {
       largest = std::max(largest, std::abs(b.steer_rad - a.steer_rad) / (rate * T));
-    } else if (GetParam() == "agmpc_curvature") {  // |d tan(delta)| <= rate T, so |d delta| too
+    } else if (CurvatureInput(GetParam())) {  // |d tan(delta)| <= rate T, so |d delta| too
       largest =
           std::max(largest, std::abs(std::tan(b.steer_rad) - std::tan(a.steer_rad)) / (rate * T));
     } else {
