@@ -567,13 +567,17 @@ TEST(Agmpc, QpAndNlpAgreeWithTheLagModel) {
 TEST(Agmpc, QpAndNlpAgreeWithTheCurvatureInput) {
   // As QpAndNlpAgreeWithTheLagModel with curvature_input in both: the QP's first solve
   // linearizes omega = v kappa about the reference, the NLP takes it exactly; near the
-  // reference they agree.
+  // reference they agree. At 1.6 m/s too, where the inputs' scale V0 (the first
+  // reference speed) is not 1.
   ControllerConfig c = Config("agmpc");
   c.steer_tau_s = 0.15;
   c.speed_tau_s = 0.4;
   c.curvature_input = true;
-  ExpectQpAndNlpAgree(c, MakeCircle(1.0, kDt, 4.0), 0.95, 0.15,
-                      TrackingInput{0.0, {0.02, -0.03, 0.01}});
+  for (double speed : {1.0, 1.6}) {
+    SCOPED_TRACE(speed);
+    ExpectQpAndNlpAgree(c, MakeCircle(speed, kDt, 4.0), 0.95 * speed, 0.15,
+                        TrackingInput{0.0, {0.02, -0.03, 0.01}});
+  }
 }
 
 // An NLP backend (Ipopt) that fails on demand (registered for the test), as
