@@ -137,7 +137,7 @@ struct ControllerConfig {
   /// none, the paper's models, which take the command as executed at once). With a
   /// lag, the prediction of every MPC carries the actuators' state (achieved speed, and
   /// the achieved steering for mpc, turn rate for agmpc and agmpc_nlp, or curvature for
-  /// agmpc with curvature_input) following the
+  /// both with curvature_input) following the
   /// commands through p' = (w - p) / tau (opt::AugmentWithInputLag; agmpc_nlp
   /// integrates the same lag in its shooting), and the controller estimates that state
   /// by running the lags (and steer_rate_limit_radps) on the commands it sent, over
