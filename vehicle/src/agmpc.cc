@@ -155,7 +155,7 @@ class Agmpc final : public QpTracker {
     const bool curvature = config().curvature_input;
     const double L = config().vehicle.wheelbase_m;
     const double kappa_max = std::tan(config().vehicle.max_steer_rad) / L;
-    scale_speed_ = curvature ? std::max(ref[0].v_mps, kMinLinearizationSpeed) : 1.0;
+    scale_speed_ = curvature ? CurvatureScaleSpeed(ref) : 1.0;
     for (int k = 0; k < config().horizon; ++k) {
       Eigen::MatrixXd& A = problem_.A[k];
       Eigen::MatrixXd& B = problem_.B[k];  // of (v, omega)
@@ -183,19 +183,18 @@ class Agmpc final : public QpTracker {
       if (curvature) {
         // omega = v kappa linearized about (v_lin, kappa_lin): the previous tick's plan
         // at step k (not shifted: a tick is shorter than a step), else the reference;
-        // v_lin at least kMinLinearizationSpeed, so that the vehicle can turn when the
+        // v_lin at least kMinCurvatureSpeed, so that the vehicle can turn when the
         // reference stands. omega ~ kappa_lin v + v_lin (kappa - kappa_lin); in the
         // inputs u~ = (v - v_r, s - s_r), s = V0 kappa, s_r = V0 kappa_r (bounded):
         //   omega - omega_r = kappa_lin dv + (v_lin / V0) ds
         //                     + kappa_lin v_r + v_lin (kappa_r - kappa_lin) - omega_r.
-        const double kappa_ref =
-            std::clamp(w_ref / std::max(v_ref, kMinLinearizationSpeed), -kappa_max, kappa_max);
+        const double kappa_ref = ReferenceCurvature(ref[k]);
         double v_lin = v_ref, kappa_lin = kappa_ref;
         if (k < static_cast<int>(linearization_.size())) {
           v_lin = linearization_[k][0];
           kappa_lin = linearization_[k][1];
         }
-        v_lin = std::max(v_lin, kMinLinearizationSpeed);
+        v_lin = std::max(v_lin, kMinCurvatureSpeed);
         Eigen::Matrix2d M;
         M << 1.0, 0.0, kappa_lin, v_lin / scale_speed_;
         problem_.c[k] = B.col(1) * (kappa_lin * v_ref + v_lin * (kappa_ref - kappa_lin) - w_ref);
@@ -216,9 +215,7 @@ class Agmpc final : public QpTracker {
       problem_.input_upper[1] = s_max;
       problem_.previous_input = Eigen::Vector2d(previous[0], ToTurnInput(previous_steer));
       if (config().steer_rate_limit_radps > 0.0) {
-        // |dkappa| <= rate dt / L (d kappa / d delta = 1 / (L cos^2 delta) >= 1 / L).
-        const double ds =
-            std::min(TurnIncrementBound(), scale_speed_ * config().steer_rate_limit_radps * dt / L);
+        const double ds = std::min(TurnIncrementBound(), SteerRateCurvatureIncrement(scale_speed_));
         problem_.increment_lower[1] = -ds;
         problem_.increment_upper[1] = ds;
       }
@@ -273,9 +270,6 @@ class Agmpc final : public QpTracker {
   void Forget() override { linearization_.clear(); }
 
  private:
-  /// curvature_input: the reference speed below which the turn rate is linearized at
-  /// this speed (and the input scaled by it).
-  static constexpr double kMinLinearizationSpeed = 0.1;
   /// curvature_input: s = V0 tan(delta) / L of a steering angle.
   double ToTurnInput(double steer_rad) const {
     return scale_speed_ * std::tan(steer_rad) / config().vehicle.wheelbase_m;

@@ -242,7 +242,7 @@ class AgmpcNlp final : public MpcTrackerBase {
     const int N = c.horizon;
     const double L = c.vehicle.wheelbase_m, kappa_max = std::tan(c.vehicle.max_steer_rad) / L;
     // curvature_input (as agmpc's): s = V0 kappa, V0 the first reference speed.
-    scale_speed_ = curvature_ ? std::max(ref[0].v_mps, 0.1) : 1.0;
+    scale_speed_ = curvature_ ? CurvatureScaleSpeed(ref) : 1.0;
     start_ = opt::SE2(start.x_m, start.y_m, start.yaw_rad);
     ref_T_.resize(N + 1);
     uref_.resize(N);
@@ -250,8 +250,7 @@ class AgmpcNlp final : public MpcTrackerBase {
     for (int k = 0; k < N; ++k) {
       uref_[k] = {ref[k].v_mps, ref[k].omega_radps};
       if (curvature_) {  // the reference curvature, bounded
-        uref_[k][1] = scale_speed_ * std::clamp(ref[k].omega_radps / std::max(ref[k].v_mps, 0.1),
-                                                -kappa_max, kappa_max);
+        uref_[k][1] = scale_speed_ * ReferenceCurvature(ref[k]);
         nlp_.x_lower[2 * k + 1] = -scale_speed_ * kappa_max;
         nlp_.x_upper[2 * k + 1] = scale_speed_ * kappa_max;
       } else if (c.reference_input ==
@@ -263,11 +262,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     if (rows_per_ > coupling_rows_) {  // the increment rows; the first from the previous command
       const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
       const double dw0 = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
-      const double dw =
-          curvature_ ? std::min(dw0, c.steer_rate_limit_radps > 0.0
-                                         ? scale_speed_ * c.steer_rate_limit_radps * c.dt_s / L
-                                         : kInf)
-                     : std::min(dw0, SteerRateTurnIncrement(ref, previous));
+      const double dw = std::min(dw0, curvature_ ? SteerRateCurvatureIncrement(scale_speed_)
+                                                 : SteerRateTurnIncrement(ref, previous));
       for (int k = 0; k < N; ++k) {
         const double scale = k == 0 ? FirstStepFraction() : 1.0;
         const int ri = rows_per_ * k + coupling_rows_;

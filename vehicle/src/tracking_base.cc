@@ -229,6 +229,16 @@ double MpcTrackerBase::SteerRateTurnIncrement(const std::vector<ReferenceState>&
   return c_.steer_rate_limit_radps * c_.dt_s * v / c_.vehicle.wheelbase_m;
 }
 
+double MpcTrackerBase::ReferenceCurvature(const ReferenceState& r) const {
+  const double kappa_max = std::tan(c_.vehicle.max_steer_rad) / c_.vehicle.wheelbase_m;
+  return std::clamp(r.omega_radps / std::max(r.v_mps, kMinCurvatureSpeed), -kappa_max, kappa_max);
+}
+
+double MpcTrackerBase::SteerRateCurvatureIncrement(double v0) const {
+  if (!(c_.steer_rate_limit_radps > 0.0)) return std::numeric_limits<double>::infinity();
+  return v0 * c_.steer_rate_limit_radps * c_.dt_s / c_.vehicle.wheelbase_m;
+}
+
 void MpcTrackerBase::Reset() {
   plan_.clear();
   plan_time_s_ = 0.0;

@@ -3,6 +3,7 @@
 // (v, omega) -> delta conversion. A derived class formulates and solves one problem.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <limits>
@@ -62,6 +63,20 @@ class MpcTrackerBase : public TrackingController {
   /// a limit.
   double SteerRateTurnIncrement(const std::vector<ReferenceState>& ref,
                                 const Eigen::Vector2d& previous) const;
+  /// ControllerConfig::curvature_input (agmpc, agmpc_nlp): the slowest speed used as V0
+  /// and to linearize omega = v kappa.
+  static constexpr double kMinCurvatureSpeed = 0.1;
+  /// curvature_input: V0 of a solve (the first reference speed, at least kMinCurvatureSpeed).
+  static double CurvatureScaleSpeed(const std::vector<ReferenceState>& ref) {
+    return std::max(ref[0].v_mps, kMinCurvatureSpeed);
+  }
+  /// curvature_input: the reference curvature omega_r / v_r (v_r at least
+  /// kMinCurvatureSpeed), bounded by tan(delta_max) / L.
+  double ReferenceCurvature(const ReferenceState& r) const;
+  /// curvature_input: the steering rate limit as a bound on the increments of s = V0 kappa
+  /// per step, V0 rate dt / L (d kappa / d delta = 1 / (L cos^2 delta) >= 1 / L); +inf
+  /// without a limit.
+  double SteerRateCurvatureIncrement(double v0_mps) const;
   /// The time since the previous command over dt, in (0, 1] (1 before the first):
   /// the increment bounds, rates per prediction step, scale the first step's (from
   /// the previous command) by it, so that a rate also holds between control ticks.
