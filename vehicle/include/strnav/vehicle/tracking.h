@@ -150,7 +150,8 @@ struct ControllerConfig {
   /// Beyond the paper, agmpc and agmpc_nlp (mpc ignores it, so that one config file
   /// serves all three): the second input is the path curvature kappa the steering
   /// sets (tan(delta) / L), scaled to a turn rate at the first reference speed V0
-  /// (s = V0 kappa, so that r, r_delta and the rate bounds keep their units), instead
+  /// (s = V0 kappa, so that r, r_delta and the rate bounds keep their units while v is near
+  /// V0; V0 is at least 0.1 m/s, so from a standing reference they weigh 0.1 kappa), instead
   /// of the turn rate omega. agmpc's error dynamics take omega = v kappa linearized
   /// about the previous tick's plan (a real-time iteration; about the reference at the
   /// first tick), agmpc_nlp's exactly; the steering bound is |kappa| <= tan(delta_max) / L at any
