@@ -77,6 +77,18 @@ class PosePrior {
   double it_, ir_;
 };
 
+// The base's velocity in its own frame from the IMU state (lio.h): v_B = R_IB^T (R_WI^T v_W
+// + w_I x p_IB), with lever = w_I x p_IB and R_base_imu = R_IB^T.
+template <typename T>
+Eigen::Matrix<T, 3, 1> BaseVelocity(const T* pose, const T* v, const Eigen::Vector3d& lever,
+                                    const Eigen::Matrix3d& R_base_imu) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  Eigen::Quaternion<T> q(pose[6], pose[3], pose[4], pose[5]);
+  q.normalize();
+  const Vec3 v_imu = q.conjugate() * Eigen::Map<const Vec3>(v) + lever.cast<T>();
+  return R_base_imu.cast<T>() * v_imu;
+}
+
 // The wheel-odometry velocity factor on (pose_j, v_j) (lio.h).
 class WheelSpeedFactor {
  public:
@@ -88,11 +100,7 @@ class WheelSpeedFactor {
         inv_sigma_(1.0 / sigma_speed, 1.0 / sigma_lateral, 1.0 / sigma_lateral) {}
   template <typename T>
   bool operator()(const T* pose, const T* v, T* r) const {
-    using Vec3 = Eigen::Matrix<T, 3, 1>;
-    Eigen::Quaternion<T> q(pose[6], pose[3], pose[4], pose[5]);
-    q.normalize();
-    const Vec3 v_imu = q.conjugate() * Eigen::Map<const Vec3>(v) + lever_.cast<T>();
-    Vec3 e = R_base_imu_.cast<T>() * v_imu;
+    Eigen::Matrix<T, 3, 1> e = BaseVelocity(pose, v, lever_, R_base_imu_);
     e.x() -= T(speed_);
     for (int k = 0; k < 3; ++k) r[k] = e[k] * T(inv_sigma_[k]);
     return true;
@@ -103,6 +111,27 @@ class WheelSpeedFactor {
   Eigen::Vector3d lever_;  ///< w_I x p_IB
   Eigen::Matrix3d R_base_imu_;
   Eigen::Vector3d inv_sigma_;
+};
+
+// The vertical non-holonomic constraint on (pose_j, v_j) without the wheel speed (lio.h;
+// Dissanayake et al., IEEE T-RA 17(5), 2001: a land vehicle's velocity has no component
+// along its vertical axis).
+class VerticalVelocityFactor {
+ public:
+  VerticalVelocityFactor(const Eigen::Vector3d& omega_imu, const SE3& T_imu_base, double sigma)
+      : lever_(omega_imu.cross(T_imu_base.translation())),
+        R_base_imu_(T_imu_base.rotation().Matrix().transpose()),
+        inv_sigma_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* v, T* r) const {
+    r[0] = BaseVelocity(pose, v, lever_, R_base_imu_).z() * T(inv_sigma_);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d lever_;  ///< w_I x p_IB
+  Eigen::Matrix3d R_base_imu_;
+  double inv_sigma_;
 };
 
 // The marginal prior on a state (pose, v, b) (lio.h): r = S dx with S^T S the carried
@@ -412,6 +441,9 @@ void ValidateLioOptions(const LioOptions& o) {
           "wheel_speed_sigma_mps", o.wheel_speed_sigma_mps, "must be finite and >= 0 (0: unused)");
   positive("wheel_lateral_sigma_mps", o.wheel_lateral_sigma_mps);
   positive("wheel_prior_velocity_sigma_mps", o.wheel_prior_velocity_sigma_mps);
+  Require(o.nhc_vertical_sigma_mps >= 0.0 && std::isfinite(o.nhc_vertical_sigma_mps),
+          "nhc_vertical_sigma_mps", o.nhc_vertical_sigma_mps,
+          "must be finite and >= 0 (0: unused)");
 }
 
 Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
@@ -474,6 +506,20 @@ ceres::Manifold* NewSubspaceSE3Manifold(const Eigen::Matrix<double, 6, Eigen::Dy
         "NewSubspaceSE3Manifold: need 1 to 6 finite orthonormal columns, got " + std::to_string(r));
   }
   return new SubspaceSE3Manifold(observed);
+}
+
+ceres::CostFunction* MakeVerticalVelocityFactor(const Eigen::Vector3d& omega_imu,
+                                                const SE3& T_imu_base, double sigma_mps) {
+  if (!(sigma_mps > 0.0) || !std::isfinite(sigma_mps) || !omega_imu.allFinite() ||
+      !T_imu_base.translation().allFinite() ||
+      !T_imu_base.rotation().quaternion().coeffs().allFinite()) {
+    throw std::invalid_argument(
+        "MakeVerticalVelocityFactor: need a finite rate and mount and sigma_mps > 0, got "
+        "sigma_mps = " +
+        std::to_string(sigma_mps));
+  }
+  return new ceres::AutoDiffCostFunction<VerticalVelocityFactor, 1, kPose, 3>(
+      new VerticalVelocityFactor(omega_imu, T_imu_base, sigma_mps));
 }
 
 namespace {
@@ -788,6 +834,11 @@ class LioRunner {
         add(new ceres::AutoDiffCostFunction<WheelSpeedFactor, 3, kPose, 3>(new WheelSpeedFactor(
                 WheelSpeedAt(t_end), GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
                 o_.wheel_speed_sigma_mps, o_.wheel_lateral_sigma_mps)),
+            {pose_j, v_j}, {15, 21});
+      }
+      if (o_.nhc_vertical_sigma_mps > 0.0) {
+        add(MakeVerticalVelocityFactor(GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
+                                       o_.nhc_vertical_sigma_mps),
             {pose_j, v_j}, {15, 21});
       }
     }

@@ -47,7 +47,8 @@ LioOptions LoadLioOptions(const std::string& path) {
       {"cv_prior_rotation_sigma_rad", &o.cv_prior_rotation_sigma_rad},
       {"wheel_speed_sigma_mps", &o.wheel_speed_sigma_mps},
       {"wheel_lateral_sigma_mps", &o.wheel_lateral_sigma_mps},
-      {"wheel_prior_velocity_sigma_mps", &o.wheel_prior_velocity_sigma_mps}};
+      {"wheel_prior_velocity_sigma_mps", &o.wheel_prior_velocity_sigma_mps},
+      {"nhc_vertical_sigma_mps", &o.nhc_vertical_sigma_mps}};
   std::map<std::string, int*> integers = {
       {"map_update_every", &o.map_update_every},       {"plane_neighbors", &o.plane_neighbors},
       {"max_iterations", &o.max_iterations},           {"ceres_iterations", &o.ceres_iterations},

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <set>
 #include <string>
@@ -262,6 +263,71 @@ TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   EXPECT_GT(EvaluateLio(f.trajectory, s.ground_truth).drift_percent, 3.0 * now.drift_percent);
 }
 
+TEST(Lio, VerticalVelocityFactorSeesAPitchError) {
+  // The scenarios' mount: the IMU level, 0.2 m ahead of and 0.3 m above the base, so the
+  // base origin is at p_IB = (-0.2, 0, -0.3) in the IMU frame. Driving at 2 m/s along world
+  // x (level) with the attitude pitched by theta about y: the body-frame velocity
+  // R_y(theta)^T (2, 0, 0) has z = 2 sin(theta); a pitch rate w_y adds (w x p_IB)_z =
+  // -w_y p_IB.x = 0.2 w_y; a yaw rate adds nothing vertical.
+  const double theta = 0.005, sigma = 0.02, wy = 0.1;
+  const SE3 T_imu_base(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.2, 0.0, -0.3));
+  const Eigen::Vector3d omega(0.0, wy, 0.7);
+  std::unique_ptr<ceres::CostFunction> f(MakeVerticalVelocityFactor(omega, T_imu_base, sigma));
+  ASSERT_EQ(f->num_residuals(), 1);
+  const auto residual = [&](double pitch, double* jac_v) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()));
+    double pose[7] = {5.0, -1.0, 0.3, q.x(), q.y(), q.z(), q.w()};
+    double v[3] = {2.0, 0.0, 0.0};
+    const double* params[2] = {pose, v};
+    double r = 0.0;
+    double* jacobians[2] = {nullptr, jac_v};
+    EXPECT_TRUE(f->Evaluate(params, &r, jac_v ? jacobians : nullptr));
+    return r;
+  };
+  double jac_v[3];
+  EXPECT_NEAR(residual(theta, jac_v), (2.0 * std::sin(theta) + 0.2 * wy) / sigma, 1e-12);
+  // dr/dv_W = (R e_z)^T / sigma = (sin theta, 0, cos theta) / sigma.
+  EXPECT_NEAR(jac_v[0], std::sin(theta) / sigma, 1e-12);
+  EXPECT_NEAR(jac_v[1], 0.0, 1e-12);
+  EXPECT_NEAR(jac_v[2], std::cos(theta) / sigma, 1e-12);
+  // dr/dtheta = 2 cos(theta) / sigma: 1 mrad of pitch at 2 m/s is 0.1 sigma.
+  const double h = 1e-6;
+  EXPECT_NEAR((residual(theta + h, nullptr) - residual(theta - h, nullptr)) / (2.0 * h),
+              2.0 * std::cos(theta) / sigma, 1e-5);
+  // Level and without pitch rate: no residual.
+  std::unique_ptr<ceres::CostFunction> yaw_only(
+      MakeVerticalVelocityFactor(Eigen::Vector3d(0.0, 0.0, 0.7), T_imu_base, sigma));
+  {
+    double pose[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0};
+    double v[3] = {2.0, 0.3, 0.0};
+    const double* params[2] = {pose, v};
+    double r = 1.0;
+    EXPECT_TRUE(yaw_only->Evaluate(params, &r, nullptr));
+    EXPECT_NEAR(r, 0.0, 1e-12);
+  }
+  EXPECT_NE(
+      ErrorOf([&] { delete MakeVerticalVelocityFactor(omega, T_imu_base, 0.0); }).find("sigma_mps"),
+      std::string::npos);
+  LioOptions o;
+  o.nhc_vertical_sigma_mps = -1.0;
+  EXPECT_NE(ErrorOf([&] { ValidateLioOptions(o); }).find("nhc_vertical_sigma_mps"),
+            std::string::npos);
+  // In the window (IMU mode): it moves the estimate, within the drive's accuracy; the
+  // LiDAR-only mode has no velocity state and ignores it.
+  const LioSequence& s = Recorded("lio_outdoor", 12.0);
+  o.nhc_vertical_sigma_mps = 0.01;
+  const LioResult plain = RunLio(s, LioOptions{}), nhc = RunLio(s, o);
+  ASSERT_EQ(plain.trajectory.size(), nhc.trajectory.size());
+  EXPECT_GT((plain.trajectory.back().position - nhc.trajectory.back().position).norm(), 1e-7);
+  EXPECT_LT(EvaluateLio(nhc.trajectory, s.ground_truth).ate_rmse_m, 0.02);
+  LioOptions lo;
+  lo.lidar_only = true;
+  const LioSequence& short_drive = Recorded("lio_outdoor", 3.0);
+  const LioResult lidar = RunLio(short_drive, lo);
+  lo.nhc_vertical_sigma_mps = 0.01;
+  EXPECT_EQ(RunLio(short_drive, lo).trajectory.back().position, lidar.trajectory.back().position);
+}
+
 TEST(Lio, StartThatIsNotStaticIsRejected) {
   LioSequence s = Recorded("lio_outdoor", 3.0);
   for (LioImuSample& i : s.imu) i.accel_mps2.x() += 2.0 * std::sin(40.0 * i.t_s);
@@ -305,7 +371,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
                  "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"
                  "wheel_speed_sigma_mps: 0.1\nmap_update_every: 2\n"
                  "degeneracy_threshold: 0\nprior_rotation_sigma_rad: 0.02\n"
-                 "marginal_prior: true\nmap_drift_rotation_sigma: 0.002\n"));
+                 "marginal_prior: true\nmap_drift_rotation_sigma: 0.002\n"
+                 "nhc_vertical_sigma_mps: 0.02\n"));
   EXPECT_EQ(o.scan_voxel_m, 0.4);
   EXPECT_EQ(o.loss, RobustLoss::kHuber);
   EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
@@ -318,6 +385,7 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_EQ(o.prior_rotation_sigma_rad, 0.02);
   EXPECT_TRUE(o.marginal_prior);
   EXPECT_EQ(o.map_drift_rotation_sigma, 0.002);
+  EXPECT_EQ(o.nhc_vertical_sigma_mps, 0.02);
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };
@@ -329,6 +397,10 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_NE(error("prior_rotation_sigma_rad: .nan\n").find("prior_rotation_sigma_rad"),
             std::string::npos);
   EXPECT_NE(error("map_drift_rotation_sigma: -1\n").find("map_drift_rotation_sigma"),
+            std::string::npos);
+  EXPECT_NE(error("nhc_vertical_sigma_mps: -0.01\n").find("nhc_vertical_sigma_mps"),
+            std::string::npos);
+  EXPECT_NE(error("nhc_vertical_sigma_mps: .inf\n").find("nhc_vertical_sigma_mps"),
             std::string::npos);
   EXPECT_NE(error("marginal_prior: maybe\n").find("marginal_prior"), std::string::npos);
   EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);

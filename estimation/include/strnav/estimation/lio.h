@@ -106,6 +106,21 @@
 // is mostly height, the map's tilt (above; a straight drive does not observe it, wheel or
 // not). Not <= 0.5 % on every seed, so it stays off by default (README).
 //
+// The vertical non-holonomic constraint alone (nhc_vertical_sigma_mps, IMU mode; off by
+// default): a wheeled ground vehicle does not move along its own vertical axis
+// (Dissanayake, Sukkarieh, Nebot & Durrant-Whyte, IEEE T-RA 17(5), 2001), so the window
+// holds r = v_B.z / nhc_vertical_sigma_mps at t_j (v_B as above, no wheel speed needed;
+// MakeVerticalVelocityFactor). A pitch error theta with the velocity level gives v_B.z =
+// v sin(theta), so the constraint sees the attitude against the velocity's direction, not
+// against gravity: tilting the velocity with the attitude satisfies it, and in a straight
+// drive g theta + b_ax stays the one combination the IMU sees. Measured on the corridor
+// (README): no better (median drift over seeds 13, 1-7 2.8 / 3.2 / 4.8 % at 0.01 / 0.02 /
+// 0.05 m/s against 3.0 % without; 5.4 % at 0.003), and with the wheel factor 0.50 / 0.47 %
+// against 0.41 %; the per-scan pitch error against the truth stays at the map's tilt (the
+// LiDAR's attitude information is far larger than the constraint's, even with a level-
+// ground v_W.z = 0 pseudo-measurement added, tried and not kept); neutral on lio_outdoor
+// and lio_turns. So it is off.
+//
 // lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
 // the initial guess come from a constant-velocity model (the twist of the last two
 // poses), and a weak constant-velocity prior on pose_j (cv_prior_*_sigma) keeps
@@ -141,8 +156,9 @@
 #include "strnav/optimization/se3.h"
 
 namespace ceres {
+class CostFunction;
 class Manifold;
-}
+}  // namespace ceres
 
 namespace strnav::estimation {
 
@@ -202,6 +218,9 @@ struct LioOptions {
   /// median drift over seeds 13, 1-7 was 1.23 % with 0.01, 0.41 % with 0.05, 0.40 % with
   /// 0.2; README).
   double wheel_prior_velocity_sigma_mps = 0.05;
+  /// The vertical non-holonomic constraint without the wheels (IMU mode): a factor
+  /// v_B.z / nhc_vertical_sigma_mps on the current velocity (see the header); 0: off.
+  double nhc_vertical_sigma_mps = 0.0;
   // lidar_only.
   double cv_prior_translation_sigma_m = 0.1;
   double cv_prior_rotation_sigma_rad = 0.02;
@@ -316,6 +335,14 @@ PoseDegeneracy AnalyzePoseDegeneracy(const Eigen::Matrix<double, 6, 6>& informat
 /// The LIO solves each scan on it (the degenerate directions stay at the prediction).
 /// Caller owns it. Throws std::invalid_argument for a bad `observed`.
 ceres::Manifold* NewSubspaceSE3Manifold(const Eigen::Matrix<double, 6, Eigen::Dynamic>& observed);
+
+/// The vertical non-holonomic constraint (see the header) as a Ceres cost over (pose_j on
+/// SE3Manifold, v_j): r = e_z^T R_IB^T (R_WI^T v_W + w_I x p_IB) / sigma_mps, the base's
+/// vertical speed in its own frame (T_imu_base = (R_IB, p_IB), w_I the bias-corrected gyro
+/// rate). Caller owns it. Throws std::invalid_argument for sigma_mps <= 0 or non-finite
+/// inputs.
+ceres::CostFunction* MakeVerticalVelocityFactor(const Eigen::Vector3d& omega_imu,
+                                                const opt::SE3& T_imu_base, double sigma_mps);
 
 /// The window's marginalization (marginal_prior, see the header), on the IMU alone: the
 /// information (15 x 15, tangent (rho, phi, v, b_g, b_a): pose_j's SE3Manifold tangent, then
