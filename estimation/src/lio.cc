@@ -34,6 +34,19 @@ constexpr double kHeldPositionSigmaM = 1e-4;
 
 // ---- Ceres costs -----------------------------------------------------------------
 
+// The rotation of a pose parameter block (SE3Manifold's layout: t, then q as x y z w).
+template <typename T>
+Eigen::Quaternion<T> BlockRotation(const T* pose) {
+  return Eigen::Quaternion<T>(pose[6], pose[3], pose[4], pose[5]);
+}
+
+// 2 vec(e) with the sign that makes e's w positive: the rotation vector of e to first
+// order (the attitude error of the priors and the tie below).
+template <typename T>
+Eigen::Matrix<T, 3, 1> SmallRotation(const Eigen::Quaternion<T>& e) {
+  return (e.w() < T(0.0) ? T(-2.0) : T(2.0)) * e.vec();
+}
+
 // (x - x0) / sigma on an N-vector block.
 template <int N>
 class VectorPrior {
@@ -62,12 +75,9 @@ class PosePrior {
   template <typename T>
   bool operator()(const T* x, T* r) const {
     for (int k = 0; k < 3; ++k) r[k] = (x[k] - T(t0_[k])) * T(it_);
-    const Eigen::Quaternion<T> q(x[6], x[3], x[4], x[5]);
-    Eigen::Quaternion<T> e = q0_inv_.cast<T>() * q;
-    const T s = e.w() < T(0.0) ? T(-2.0) : T(2.0);
-    r[3] = s * e.x() * T(ir_);
-    r[4] = s * e.y() * T(ir_);
-    r[5] = s * e.z() * T(ir_);
+    const Eigen::Matrix<T, 3, 1> e =
+        SmallRotation(Eigen::Quaternion<T>(q0_inv_.cast<T>() * BlockRotation(x)));
+    for (int k = 0; k < 3; ++k) r[3 + k] = e[k] * T(ir_);
     return true;
   }
 
@@ -83,8 +93,7 @@ template <typename T>
 Eigen::Matrix<T, 3, 1> BaseVelocity(const T* pose, const T* v, const Eigen::Vector3d& lever,
                                     const Eigen::Matrix3d& R_base_imu) {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
-  Eigen::Quaternion<T> q(pose[6], pose[3], pose[4], pose[5]);
-  q.normalize();
+  const Eigen::Quaternion<T> q = BlockRotation(pose).normalized();
   const Vec3 v_imu = q.conjugate() * Eigen::Map<const Vec3>(v) + lever.cast<T>();
   return R_base_imu.cast<T>() * v_imu;
 }
@@ -152,11 +161,8 @@ class MarginalPrior {
     Eigen::Matrix<T, 15, 1> dx;
     const Vec3 dt = Eigen::Map<const Vec3>(pose) - t0_.cast<T>();
     dx.template head<3>() = q0_inv_.cast<T>() * dt;
-    Eigen::Quaternion<T> q(pose[6], pose[3], pose[4], pose[5]);
-    q.normalize();
-    const Eigen::Quaternion<T> e = q0_inv_.cast<T>() * q;
-    const T sign = e.w() < T(0.0) ? T(-2.0) : T(2.0);
-    dx.template segment<3>(3) = sign * e.vec();
+    dx.template segment<3>(3) =
+        SmallRotation(Eigen::Quaternion<T>(q0_inv_.cast<T>() * BlockRotation(pose).normalized()));
     dx.template segment<3>(6) = Eigen::Map<const Vec3>(v) - v0_.cast<T>();
     for (int k = 0; k < 6; ++k) dx[9 + k] = b[k] - T(b0_[k]);
     Eigen::Map<Eigen::Matrix<T, 15, 1>> out(r);
@@ -182,16 +188,12 @@ class PoseTie {
   template <typename T>
   bool operator()(const T* pose_l, const T* pose_j, T* r) const {
     using Vec3 = Eigen::Matrix<T, 3, 1>;
-    Eigen::Quaternion<T> ql(pose_l[6], pose_l[3], pose_l[4], pose_l[5]);
-    Eigen::Quaternion<T> qj(pose_j[6], pose_j[3], pose_j[4], pose_j[5]);
-    ql.normalize();
-    qj.normalize();
+    const Eigen::Quaternion<T> ql = BlockRotation(pose_l).normalized();
+    const Eigen::Quaternion<T> qj = BlockRotation(pose_j).normalized();
     Eigen::Matrix<T, 6, 1> dx;
     dx.template head<3>() =
         ql.conjugate() * (Eigen::Map<const Vec3>(pose_j) - Eigen::Map<const Vec3>(pose_l));
-    const Eigen::Quaternion<T> e = ql.conjugate() * qj;
-    const T sign = e.w() < T(0.0) ? T(-2.0) : T(2.0);
-    dx.template tail<3>() = sign * e.vec();
+    dx.template tail<3>() = SmallRotation(Eigen::Quaternion<T>(ql.conjugate() * qj));
     Eigen::Map<Eigen::Matrix<T, 6, 1>> out(r);
     out = W_->cast<T>() * dx;
     return true;

@@ -126,7 +126,7 @@ class Agmpc final : public QpTracker {
     problem_.input_lower = Eigen::Vector2d(0.0, -wmax);  // 0 <= v <= v_max, |omega| <= w_max
     problem_.input_upper = Eigen::Vector2d(c.vehicle.max_speed_mps, wmax);
     // Ackermann coupling |omega| <= v tan(delta_max) / L: omega - k v <= 0, -omega - k v <= 0.
-    const double k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
+    const double k = MaxCurvature();
     if (c.curvature_input) {  // the curvature bound replaces the coupling (Formulate)
       problem_.input_rows.resize(0, 2);
       problem_.input_rows_lower.resize(0);
@@ -153,8 +153,7 @@ class Agmpc final : public QpTracker {
     problem_.x0 = (ToSE2(ref[0]).Inverse() * ToSE2(start)).Log();
     const bool exact = config().discretization == "exact";
     const bool curvature = config().curvature_input;
-    const double L = config().vehicle.wheelbase_m;
-    const double kappa_max = std::tan(config().vehicle.max_steer_rad) / L;
+    const double kappa_max = MaxCurvature();
     scale_speed_ = curvature ? CurvatureScaleSpeed(ref) : 1.0;
     for (int k = 0; k < config().horizon; ++k) {
       Eigen::MatrixXd& A = problem_.A[k];
@@ -213,7 +212,8 @@ class Agmpc final : public QpTracker {
       const double s_max = scale_speed_ * kappa_max;  // |kappa| <= tan(delta_max) / L
       problem_.input_lower[1] = -s_max;
       problem_.input_upper[1] = s_max;
-      problem_.previous_input = Eigen::Vector2d(previous[0], ToTurnInput(previous_steer));
+      problem_.previous_input =
+          Eigen::Vector2d(previous[0], TurnInputOfSteering(scale_speed_, previous_steer));
       if (config().steer_rate_limit_radps > 0.0) {
         const double ds = std::min(TurnIncrementBound(), SteerRateCurvatureIncrement(scale_speed_));
         problem_.increment_lower[1] = -ds;
@@ -243,7 +243,7 @@ class Agmpc final : public QpTracker {
     return {w[0], SteerSpeed(w[0]) * w[1] / scale_speed_};
   }
   Eigen::Vector2d ToModelInput(const Eigen::Vector2d& a) const override {
-    if (config().curvature_input) return {a[0], ToTurnInput(a[1])};
+    if (config().curvature_input) return {a[0], TurnInputOfSteering(scale_speed_, a[1])};
     return {a[0], YawRateFromSteering(config().vehicle, a[0], a[1])};
   }
   // curvature_input: the next solve linearizes omega = v kappa about this solution's
@@ -270,10 +270,6 @@ class Agmpc final : public QpTracker {
   void Forget() override { linearization_.clear(); }
 
  private:
-  /// curvature_input: s = V0 tan(delta) / L of a steering angle.
-  double ToTurnInput(double steer_rad) const {
-    return scale_speed_ * std::tan(steer_rad) / config().vehicle.wheelbase_m;
-  }
   double scale_speed_ = 1.0;  ///< V0 of curvature_input (the last Formulate's)
   /// curvature_input: (v, kappa) of the last solution's steps, acting on the model.
   std::vector<Eigen::Vector2d> linearization_;

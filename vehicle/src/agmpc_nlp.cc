@@ -45,7 +45,7 @@ class AgmpcNlp final : public MpcTrackerBase {
     lag_[1] = opt::InputLagCoefficients(c.steer_tau_s, c.dt_s);
     R_ = Eigen::Vector2d(c.r[0], c.r[1]);
     Rd_ = Eigen::Vector2d(c.r_delta[0], c.r_delta[1]);
-    const double wmax = MaxOmega(), k = std::tan(c.vehicle.max_steer_rad) / c.vehicle.wheelbase_m;
+    const double wmax = MaxOmega(), k = MaxCurvature();
     nlp_.x_lower.resize(n);
     nlp_.x_upper.resize(n);
     for (int i = 0; i < N; ++i) {  // (curvature_input: the bound on s is set per solve)
@@ -106,7 +106,7 @@ class AgmpcNlp final : public MpcTrackerBase {
     };
     nlp_.constraints = [this](const opt::ConstVectorRef& z, opt::VectorRef cv) {
       const int N = config().horizon;
-      const double kk = std::tan(config().vehicle.max_steer_rad) / config().vehicle.wheelbase_m;
+      const double kk = MaxCurvature();
       for (int i = 0; i < N; ++i) {
         const double v = z[2 * i], w = z[2 * i + 1];
         const int r = rows_per_ * i, ri = r + coupling_rows_;
@@ -240,7 +240,7 @@ class AgmpcNlp final : public MpcTrackerBase {
                  const Eigen::Vector2d& previous, double previous_steer) override {
     const ControllerConfig& c = config();
     const int N = c.horizon;
-    const double L = c.vehicle.wheelbase_m, kappa_max = std::tan(c.vehicle.max_steer_rad) / L;
+    const double kappa_max = MaxCurvature();
     // curvature_input (as agmpc's): s = V0 kappa, V0 the first reference speed.
     scale_speed_ = curvature_ ? CurvatureScaleSpeed(ref) : 1.0;
     start_ = opt::SE2(start.x_m, start.y_m, start.yaw_rad);
@@ -274,8 +274,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     Qn_ = c.q_terminal_scale * Q_;
     const Eigen::Vector2d& a = AchievedAtStart();  // (v, delta) -> (v, omega) or (v, s)
     if (curvature_) {
-      previous_ = {previous[0], scale_speed_ * std::tan(previous_steer) / L};
-      achieved0_ = {a[0], scale_speed_ * std::tan(a[1]) / L};
+      previous_ = {previous[0], TurnInputOfSteering(scale_speed_, previous_steer)};
+      achieved0_ = {a[0], TurnInputOfSteering(scale_speed_, a[1])};
     } else {
       previous_ = previous;
       achieved0_ = {a[0], YawRateFromSteering(c.vehicle, a[0], a[1])};

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <limits>
 #include <string>
@@ -69,6 +70,13 @@ class MpcTrackerBase : public TrackingController {
   /// curvature_input: V0 of a solve (the first reference speed, at least kMinCurvatureSpeed).
   static double CurvatureScaleSpeed(const std::vector<ReferenceState>& ref) {
     return std::max(ref[0].v_mps, kMinCurvatureSpeed);
+  }
+  /// |kappa| bound of the steering, tan(delta_max) / L (the Ackermann coupling |omega| <=
+  /// v kappa_max).
+  double MaxCurvature() const;
+  /// curvature_input: s = V0 tan(delta) / L, the turn input of a steering angle.
+  double TurnInputOfSteering(double v0_mps, double steer_rad) const {
+    return v0_mps * std::tan(steer_rad) / c_.vehicle.wheelbase_m;
   }
   /// curvature_input: the reference curvature omega_r / v_r (v_r at least
   /// kMinCurvatureSpeed), bounded by tan(delta_max) / L.
