@@ -95,9 +95,8 @@ nlohmann::json BenchIcp3d(const fs::path& data) {
 
 // B5's `lio` key: lio.sequences = [{name, ate_rmse_m, drift_percent, realtime_factor,
 // cpu_realtime_factor, lidar_only: {the same four}, wheel: {the same four, with the
-// wheel-odometry factor at kBenchWheelSigma}}], on the bags of data/scenarios/lio_*.yaml
+// wheel odometry: data/configs/lio_wheel.yaml}}], on the bags of data/scenarios/lio_*.yaml
 // recorded into a temporary folder (deterministic: the scenarios are seeded).
-constexpr double kBenchWheelSigma = 0.05;  // m/s, the LIO's wheel_speed_sigma_mps
 
 nlohmann::json BenchLio() {
   const fs::path dir = fs::temp_directory_path() / fmt::format("strnav_bench_lio_{}", ::getpid());
@@ -117,7 +116,8 @@ nlohmann::json BenchLio() {
       nlohmann::json rec = LioRecord(lio);
       rec["name"] = name;
       rec["lidar_only"] = LioRecord(lo);
-      const LioBagRun wh = EvaluateLioBag(bag, "", "", false, kBenchWheelSigma);
+      const LioBagRun wh =
+          EvaluateLioBag(bag, SourceFile("data/configs/lio_wheel.yaml"), "", false);
       rec["wheel"] = LioRecord(wh);
       sequences.push_back(rec);
       fmt::print(
@@ -126,9 +126,11 @@ nlohmann::json BenchLio() {
           name, lio.metrics->ate_rmse_m, lio.metrics->drift_percent, lio.realtime_factor,
           lio.cpu_realtime_factor, lo.metrics->ate_rmse_m, lo.metrics->drift_percent,
           lo.realtime_factor, lo.cpu_realtime_factor);
-      fmt::print("{:<14} {:>10.4f} {:>8.3f} {:>8.1f}x /{:>5.1f}x   (with the wheel factor)\n", "",
-                 wh.metrics->ate_rmse_m, wh.metrics->drift_percent, wh.realtime_factor,
-                 wh.cpu_realtime_factor);
+      fmt::print(
+          "{:<14} {:>10.4f} {:>8.3f} {:>8.1f}x /{:>5.1f}x   (with the wheel odometry, "
+          "lio_wheel.yaml)\n",
+          "", wh.metrics->ate_rmse_m, wh.metrics->drift_percent, wh.realtime_factor,
+          wh.cpu_realtime_factor);
     }
   } catch (...) {
     fs::remove_all(dir);

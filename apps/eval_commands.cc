@@ -452,15 +452,19 @@ void AddEvalCommands(CLI::App& app, Action* action) {
       "LiDAR-inertial odometry (IMU preintegration + point-to-plane to a local map, Ceres) over "
       "a ROS1 bag with /imu/data and /points (per-point time), e.g. from `strnav sim --record`");
   lio->add_option("--bag", l->bag, "ROS1 bag")->required();
-  lio->add_option("--config", l->config, "LIO YAML (the LioOptions keys of estimation/lio.h)");
+  lio->add_option("--config", l->config,
+                  "LIO YAML (the LioOptions keys of estimation/lio.h); with wheel odometry in "
+                  "the bag (/odom) use data/configs/lio_wheel.yaml");
   lio->add_option("--gt", l->gt,
                   "Reference trajectory (TUM) of the base frame; default: the bag's "
                   "/ground_truth, if any");
   lio->add_flag("--lidar-only", l->lidar_only,
                 "No IMU: constant-velocity prediction, deskew and prior (same code otherwise)");
-  lio->add_option("--wheel-sigma", l->wheel_sigma,
-                  "Add the wheel-odometry factor (the bag's /odom speed and the non-holonomic "
-                  "constraint) with this speed sigma in m/s (wheel_speed_sigma_mps; IMU mode)")
+  lio->add_option(
+         "--wheel-sigma", l->wheel_sigma,
+         "Add the wheel-odometry factor (the bag's /odom speed and the non-holonomic "
+         "constraint) with this speed sigma in m/s (wheel_speed_sigma_mps; IMU mode), with the "
+         "config's (default) window")
       ->check(CLI::PositiveNumber);
   lio->add_option("--out", l->out,
                   "Write DIR/trajectory.tum, DIR/summary.json (ate_rmse_m, drift_percent, "

@@ -446,6 +446,18 @@ void ValidateLioOptions(const LioOptions& o) {
   Require(o.nhc_vertical_sigma_mps >= 0.0 && std::isfinite(o.nhc_vertical_sigma_mps),
           "nhc_vertical_sigma_mps", o.nhc_vertical_sigma_mps,
           "must be finite and >= 0 (0: unused)");
+  if (o.imu_tilt) {
+    // Without them nothing carries the tilt from scan to scan, or keeps the LiDAR off it.
+    const auto needs = [](bool ok, const char* what) {
+      if (!ok)
+        throw std::invalid_argument(std::string("LioOptions::imu_tilt = true needs ") + what);
+    };
+    needs(!o.lidar_only, "the IMU (lidar_only is set)");
+    needs(o.marginal_prior,
+          "marginal_prior: true (the fixed sigmas carry no attitude between scans)");
+    needs(o.degeneracy_threshold > 0.0,
+          "degeneracy_threshold > 0 (the LiDAR's tied copy of the pose)");
+  }
 }
 
 Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
@@ -870,10 +882,17 @@ class LioRunner {
       if (o_.degeneracy_threshold > 0.0) {
         // Zhang, Kaess & Singh (ICRA 2016): the directions the scan does not observe keep
         // the prediction (lio.h). Re-analysed at every re-association.
-        const PoseDegeneracy dg =
-            AnalyzePoseDegeneracy(ScanInformation(source, matches, T, loss.get(), o_.point_sigma_m),
-                                  o_.degeneracy_threshold);
-        *remapped = dg.degenerate;
+        Eigen::Matrix<double, 6, 6> info =
+            ScanInformation(source, matches, T, loss.get(), o_.point_sigma_m);
+        PoseDegeneracy dg = AnalyzePoseDegeneracy(info, o_.degeneracy_threshold);
+        *remapped = dg.degenerate;  // what the scan does not observe
+        if (o_.imu_tilt) {
+          // Roll and pitch (the body tangent's phi_x, phi_y: the tilt, near level) left to
+          // the IMU (lio.h): the LiDAR's information without them, i.e. given them.
+          info.block<2, 6>(3, 0).setZero();
+          info.block<6, 2>(0, 3).setZero();
+          dg = AnalyzePoseDegeneracy(info, o_.degeneracy_threshold);
+        }
         observed = dg.Observed();
         tie_w = observed * observed.transpose() / kTieSigma;
         if (dg.degenerate == 6) {

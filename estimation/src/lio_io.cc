@@ -58,7 +58,8 @@ LioOptions LoadLioOptions(const std::string& path) {
                                           {"gyro_random_walk", &o.imu_noise.gyro_random_walk},
                                           {"accel_random_walk", &o.imu_noise.accel_random_walk}};
   std::map<std::string, bool*> booleans = {{"lidar_only", &o.lidar_only},
-                                           {"marginal_prior", &o.marginal_prior}};
+                                           {"marginal_prior", &o.marginal_prior},
+                                           {"imu_tilt", &o.imu_tilt}};
   const ParamReader r{path};
   r.RejectUnknown(root, [&](const std::string& k) {
     return numbers.count(k) || integers.count(k) || booleans.count(k) || k == "loss" ||

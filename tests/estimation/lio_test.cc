@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -237,6 +238,42 @@ TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
             std::string::npos);
 }
 
+// The largest tilt (angle between the base's z axis and the world's, mrad) of a trajectory
+// in the LIO's gravity-aligned world: the corridor's ground is level, so it is the error.
+double MaxTiltMrad(const std::vector<StampedPose>& trajectory) {
+  double worst = 0.0;
+  for (const StampedPose& p : trajectory) {
+    const Eigen::Vector3d z = p.orientation.normalized() * Eigen::Vector3d::UnitZ();
+    worst = std::max(worst, 1e3 * std::acos(std::clamp(z.z(), -1.0, 1.0)));
+  }
+  return worst;
+}
+
+TEST(Lio, ImuTiltKeepsTheCorridorLevelWithTheWheel) {
+  // The shipped wheel configuration (marginal_prior + imu_tilt) on 40 s of the corridor:
+  // the LiDAR's roll and pitch follow a map whose ground bends; the IMU's, with the wheel
+  // giving the acceleration along the corridor, stay near gravity's.
+  const LioSequence& s = Recorded("lio_corridor", 40.0);
+  const LioOptions o =
+      LoadLioOptions(std::string(STRNAV_SOURCE_DIR) + "/data/configs/lio_wheel.yaml");
+  ASSERT_TRUE(o.imu_tilt && o.marginal_prior && o.wheel_speed_sigma_mps > 0.0);
+  const LioResult r = RunLio(s, o);
+  LioOptions lidar_tilt = o;
+  lidar_tilt.imu_tilt = false;
+  const LioResult l = RunLio(s, lidar_tilt);
+  const double tilt = MaxTiltMrad(r.trajectory), tilt_l = MaxTiltMrad(l.trajectory);
+  const LioMetrics m = EvaluateLio(r.trajectory, s.ground_truth);
+  const LioMetrics ml = EvaluateLio(l.trajectory, s.ground_truth);
+  RecordProperty("max_tilt_mrad", std::to_string(tilt));
+  RecordProperty("max_tilt_lidar_mrad", std::to_string(tilt_l));
+  EXPECT_LT(tilt, 5.0);
+  EXPECT_GT(tilt_l, 2.0 * tilt);
+  EXPECT_LT(m.drift_percent, 0.3);
+  EXPECT_LT(m.drift_percent, ml.drift_percent);
+  // The scans' own degeneracy is still counted (not the two tilt directions left out).
+  EXPECT_LT(r.remapped_scans, r.scans / 2);
+}
+
 TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   // The whole corridor re-recorded with noise seed 2 (the scenario's is 13): from ~23 s on
   // the LiDAR sees no end of it. The former window (the previous pose held, a loose
@@ -403,6 +440,17 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_NE(error("nhc_vertical_sigma_mps: .inf\n").find("nhc_vertical_sigma_mps"),
             std::string::npos);
   EXPECT_NE(error("marginal_prior: maybe\n").find("marginal_prior"), std::string::npos);
+  EXPECT_TRUE(LoadLioOptions(WriteBytes("lio_tilt.yaml", "marginal_prior: true\nimu_tilt: true\n"))
+                  .imu_tilt);
+  EXPECT_NE(error("imu_tilt: true\n").find("imu_tilt = true needs marginal_prior"),
+            std::string::npos);
+  EXPECT_NE(error("imu_tilt: true\nmarginal_prior: true\ndegeneracy_threshold: 0\n")
+                .find("imu_tilt = true needs degeneracy_threshold > 0"),
+            std::string::npos);
+  EXPECT_NE(error("imu_tilt: true\nmarginal_prior: true\nlidar_only: true\n")
+                .find("imu_tilt = true needs the IMU"),
+            std::string::npos);
+  EXPECT_NE(error("imu_tilt: 2\n").find("imu_tilt"), std::string::npos);
   EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);
   EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: [1\n").find("lio_bad.yaml:"), std::string::npos);

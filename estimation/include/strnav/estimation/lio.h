@@ -104,7 +104,32 @@
 // which neither the LiDAR nor (for long) the IMU does: at 0.05 m/s the corridor's drift on
 // seeds 13, 1-7 is 0.06-0.56 % (median 0.41 %), the error along it a few cm; what remains
 // is mostly height, the map's tilt (above; a straight drive does not observe it, wheel or
-// not). Not <= 0.5 % on every seed, so it stays off by default (README).
+// not). Not <= 0.5 % on every seed, so it stays off by default (README); with imu_tilt and
+// the marginal prior (below) it is: median 0.16 %, worst 0.26 %.
+//
+// Roll and pitch from the IMU (imu_tilt, with marginal_prior; off by default, on in the
+// shipped wheel configuration data/configs/lio_wheel.yaml). The LiDAR's roll and pitch are
+// relative to the local map, which the estimates themselves built: in the corridor its
+// ground bends (seed 13's map.pcd: level to 1 mm over the first 30 m, then sagging by 8-40
+// cm; a patch of ground goes in with the pitch error of the pose that first saw it, up to
+// 46 m away), so the attitude the LiDAR holds follows a tilt that wanders 5-15 mrad against
+// gravity (seeds 13, 1-7, with the wheel factor; the corridor's ground is level). Keeping
+// the points beyond 15 or 25 m out of the map did not help (median drift 4.0 / 9.4 %
+// without the wheel). With imu_tilt the LiDAR's information leaves out
+// the two tilt directions of the pose tangent (phi_x, phi_y in the body frame, the tilt
+// while near level: their rows and columns zeroed, the LiDAR's information given them), so
+// pose_l's tilt stays at the prediction and the tie and the carried information hold none:
+// roll and pitch are the iterated EKF's, from the gyro and the accelerometer's gravity.
+// That needs the marginal prior (the fixed sigmas carry no attitude from scan to scan:
+// 28 % drift in the corridor without it), checked. The accelerometer sees g theta + b_a;
+// with the wheel's speed the acceleration along the corridor is known, and the bias random
+// walk (0.003 m/s^2/sqrt(s)) is slower than the map's bends, so the EKF tells the tilt from
+// the bias: on the corridor's seeds 13, 1-7 the largest tilt against gravity is 2.8-8.0
+// mrad (6.2-14.5 without imu_tilt) and the drift 0.05-0.26 %, median 0.16 % (the wheel
+// factor with the default window: 0.06-0.56 %, median 0.41 %). Without the wheel the
+// motion along the corridor is unobserved, g theta and the acceleration cannot be told
+// apart either, and it is worse (median 5.6 % against 3.0 %), so it is not the default.
+// remapped_scans still counts what the scan does not observe, not the two tilt directions.
 //
 // The vertical non-holonomic constraint alone (nhc_vertical_sigma_mps, IMU mode; off by
 // default): a wheeled ground vehicle does not move along its own vertical axis
@@ -201,6 +226,12 @@ struct LioOptions {
   /// prior_* sigmas below then only give the first state's); false (the default: better
   /// in the corridor, README), the fixed sigmas below re-anchored at every scan.
   bool marginal_prior = false;
+  /// Roll and pitch from the IMU alone (see the header): the LiDAR's update leaves them out
+  /// (as if degenerate). Needs marginal_prior (the fixed sigmas carry no attitude between
+  /// scans) and degeneracy_threshold > 0 (the tied copy). false (the default) for the
+  /// LiDAR + IMU odometry; true is the wheel-aided configuration
+  /// (data/configs/lio_wheel.yaml).
+  bool imu_tilt = false;
   /// marginal_prior only: a random walk added to the carried attitude (rad/sqrt(s)), the
   /// drift of the map the LiDAR registers to (its information is relative to that map).
   double map_drift_rotation_sigma = 1e-3;
