@@ -226,9 +226,15 @@ struct WindowBlocks {
   }
 };
 
+// The blocks' offsets in the window's 30-vector tangent (poses 6, the others 3 or 6).
+constexpr int kAtPoseI = 0, kAtVI = 6, kAtBI = 9, kAtPoseJ = 15, kAtVJ = 21, kAtBJ = 24;
+const std::vector<int> kImuTermOffsets = {kAtPoseI, kAtVI, kAtBI, kAtPoseJ, kAtVJ, kAtBJ};
+const std::vector<int> kBiasWalkOffsets = {kAtBI, kAtBJ};
+const std::vector<int> kVelocityJOffsets = {kAtPoseJ, kAtVJ};
+
 // One residual block of the window for its Gauss-Newton information: the cost, its
 // parameter blocks (their current values) and each block's offset in the window's
-// 30-vector tangent (pose_i 0, v_i 6, b_i 9, pose_j 15, v_j 21, b_j 24).
+// 30-vector tangent (the kAt* above).
 struct WindowTerm {
   const ceres::CostFunction* cost = nullptr;
   std::vector<const double*> blocks;
@@ -291,7 +297,7 @@ Matrix15 CarriedInformation(const Matrix15& prior_information, const std::vector
   Matrix30 H = Matrix30::Zero();
   H.topLeftCorner<15, 15>() = prior_information;
   for (const WindowTerm& t : terms) AddTermInformation(t, &H);
-  H.block<6, 6>(15, 15) += lidar_information;
+  H.block<6, 6>(kAtPoseJ, kAtPoseJ) += lidar_information;
   return MarginalizeStateI(H);
 }
 
@@ -827,8 +833,8 @@ class LioRunner {
         problem.AddResidualBlock(cost, nullptr, blocks);
         terms.push_back({cost, {blocks.begin(), blocks.end()}, std::move(offsets)});
       };
-      add(MakeImuFactor(*pre, g_), {pose_i, v_i, b_i, pose_j, v_j, b_j}, {0, 6, 9, 15, 21, 24});
-      add(MakeBiasRandomWalkFactor(o_.imu_noise, pre->dt()), {b_i, b_j}, {9, 24});
+      add(MakeImuFactor(*pre, g_), {pose_i, v_i, b_i, pose_j, v_j, b_j}, kImuTermOffsets);
+      add(MakeBiasRandomWalkFactor(o_.imu_noise, pre->dt()), {b_i, b_j}, kBiasWalkOffsets);
       if (!o_.marginal_prior) {
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(new VectorPrior<3>(
@@ -848,12 +854,12 @@ class LioRunner {
         add(new ceres::AutoDiffCostFunction<WheelSpeedFactor, 3, kPose, 3>(new WheelSpeedFactor(
                 WheelSpeedAt(t_end), GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
                 o_.wheel_speed_sigma_mps, o_.wheel_lateral_sigma_mps)),
-            {pose_j, v_j}, {15, 21});
+            {pose_j, v_j}, kVelocityJOffsets);
       }
       if (o_.nhc_vertical_sigma_mps > 0.0) {
         add(MakeVerticalVelocityFactor(GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
                                        o_.nhc_vertical_sigma_mps),
-            {pose_j, v_j}, {15, 21});
+            {pose_j, v_j}, kVelocityJOffsets);
       }
     }
     ceres::Solver::Options so;
@@ -1005,8 +1011,8 @@ Eigen::Matrix<double, 15, 15> MarginalizeImuWindow(const Eigen::Matrix<double, 1
   const std::unique_ptr<ceres::CostFunction> imu(MakeImuFactor(pre, gravity_w));
   const std::unique_ptr<ceres::CostFunction> walk(MakeBiasRandomWalkFactor(pre.noise(), pre.dt()));
   const std::vector<WindowTerm> terms = {
-      {imu.get(), {w.pose_i, w.v_i, w.b_i, w.pose_j, w.v_j, w.b_j}, {0, 6, 9, 15, 21, 24}},
-      {walk.get(), {w.b_i, w.b_j}, {9, 24}}};
+      {imu.get(), {w.pose_i, w.v_i, w.b_i, w.pose_j, w.v_j, w.b_j}, kImuTermOffsets},
+      {walk.get(), {w.b_i, w.b_j}, kBiasWalkOffsets}};
   return CarriedInformation(prior_i, terms, lidar_j);
 }
 
