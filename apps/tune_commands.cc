@@ -544,7 +544,12 @@ json ScoreJson(const Score& train, const Score& validation) {
 }
 
 json ParametersJson(const ControllerConfig& c) {
-  return {{"q", c.q}, {"r", c.r}, {"r_delta", c.r_delta}, {"dt_s", c.dt_s}, {"horizon", c.horizon}};
+  return {{"q", c.q},
+          {"r", c.r},
+          {"r_delta", c.r_delta},
+          {"dt_s", c.dt_s},
+          {"horizon", c.horizon},
+          {"max_lateral_accel_mps2", c.max_lateral_accel_mps2}};
 }
 
 // Plots and CSVs: the objective over the evaluations, and default vs tuned paths.
@@ -788,7 +793,7 @@ void AddTuneCommand(CLI::App& app, Action* action) {
   t->add_option("--speeds", a->speeds, "Training speeds (m/s)")
       ->delimiter(',')
       ->capture_default_str();
-  t->add_option("--params", a->params, "Parameter groups: Q, R, Rdelta, dt, horizon")
+  t->add_option("--params", a->params, "Parameter groups: Q, R, Rdelta, dt, horizon, alat")
       ->delimiter(',')
       ->capture_default_str();
   t->add_option("--method", a->method,

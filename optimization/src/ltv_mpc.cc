@@ -57,6 +57,31 @@ Eigen::VectorXd OffsetAt(const LtvMpcProblem& p, int k) {
   return p.offset.empty() ? Eigen::VectorXd::Zero(p.num_inputs()) : p.offset[k];
 }
 
+// The rows of step k: input_rows stacked over step_rows[k], with their bounds.
+struct StepRows {
+  Eigen::MatrixXd G;
+  Eigen::VectorXd lower, upper;
+};
+int NumRows(const LtvMpcProblem& p) {
+  return static_cast<int>(p.input_rows.rows() + (p.step_rows.empty() ? 0 : p.step_rows[0].rows()));
+}
+void RowsAt(const LtvMpcProblem& p, int k, StepRows* out) {
+  const Eigen::Index r = p.input_rows.rows(), rs = NumRows(p) - r;
+  out->G.resize(r + rs, p.num_inputs());
+  out->lower.resize(r + rs);
+  out->upper.resize(r + rs);
+  if (r > 0) {
+    out->G.topRows(r) = p.input_rows;
+    out->lower.head(r) = p.input_rows_lower;
+    out->upper.head(r) = p.input_rows_upper;
+  }
+  if (rs > 0) {
+    out->G.bottomRows(rs) = p.step_rows[k];
+    out->lower.tail(rs) = p.step_rows_lower[k];
+    out->upper.tail(rs) = p.step_rows_upper[k];
+  }
+}
+
 }  // namespace
 
 Error Validate(const LtvMpcProblem& p, MpcVariables variables) {
@@ -128,6 +153,23 @@ Error Validate(const LtvMpcProblem& p, MpcVariables variables) {
       return e;
     }
   }
+  if (!p.step_rows.empty()) {
+    if (p.step_rows.size() != p.A.size() || p.step_rows_lower.size() != p.A.size() ||
+        p.step_rows_upper.size() != p.A.size()) {
+      return Fail(ErrorCode::kDimensionMismatch,
+                  "step_rows, step_rows_lower and step_rows_upper must be empty or have N entries");
+    }
+    const Eigen::Index rs = p.step_rows[0].rows();
+    for (int k = 0; k < n; ++k) {
+      const std::string ks = "[" + std::to_string(k) + "]";
+      if (Error e = CheckMatrix(p.step_rows[k], "step_rows" + ks, rs, nu); !e.ok()) return e;
+      if (Error e = CheckBounds(p.step_rows_lower[k], p.step_rows_upper[k], "step_rows_lower" + ks,
+                                "step_rows_upper" + ks, rs);
+          !e.ok()) {
+        return e;
+      }
+    }
+  }
   return Error::Ok();
 }
 
@@ -188,7 +230,8 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
 
   const bool has_bounds = p.input_lower.size() > 0;
   const bool has_increment_bounds = p.increment_lower.size() > 0;
-  const int r = static_cast<int>(p.input_rows.rows());
+  const int r = NumRows(p);
+  StepRows rows_k;
   if (variables == MpcVariables::kInputs) {
     qp->H = std::move(H);
     qp->g = std::move(g);
@@ -211,10 +254,11 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
     for (int k = 0; k < N; ++k) {
       const int row = k * rows;
       if (r > 0) {
-        const Eigen::VectorXd go = p.input_rows * OffsetAt(p, k);
-        qp->A.block(row, k * nu, r, nu) = p.input_rows;
-        qp->lower_a.segment(row, r) = p.input_rows_lower - go;
-        qp->upper_a.segment(row, r) = p.input_rows_upper - go;
+        RowsAt(p, k, &rows_k);
+        const Eigen::VectorXd go = rows_k.G * OffsetAt(p, k);
+        qp->A.block(row, k * nu, r, nu) = rows_k.G;
+        qp->lower_a.segment(row, r) = rows_k.lower - go;
+        qp->upper_a.segment(row, r) = rows_k.upper - go;
       }
       if (ni > 0) {  // w_k - w_{k-1} = u_k - u_{k-1} + e_k
         const Eigen::VectorXd e_k = k == 0 ? Eigen::VectorXd(OffsetAt(p, 0) - p.previous_input)
@@ -261,18 +305,19 @@ Error Condense(const LtvMpcProblem& p, MpcVariables variables, QpProblem* qp) {
   qp->upper_a.resize(N * rows_per_step);
   for (int k = 0; k < N; ++k) {
     const int row = k * rows_per_step;
+    if (r > 0) RowsAt(p, k, &rows_k);
     for (int j = 0; j <= k; ++j) {
       if (has_bounds) qp->A.block(row, j * nu, nu, nu).setIdentity();
-      if (r > 0) qp->A.block(row + (has_bounds ? nu : 0), j * nu, r, nu) = p.input_rows;
+      if (r > 0) qp->A.block(row + (has_bounds ? nu : 0), j * nu, r, nu) = rows_k.G;
     }
     if (has_bounds) {
       qp->lower_a.segment(row, nu) = p.input_lower - p.previous_input;
       qp->upper_a.segment(row, nu) = p.input_upper - p.previous_input;
     }
     if (r > 0) {
-      const Eigen::VectorXd gw = p.input_rows * p.previous_input;
-      qp->lower_a.segment(row + (has_bounds ? nu : 0), r) = p.input_rows_lower - gw;
-      qp->upper_a.segment(row + (has_bounds ? nu : 0), r) = p.input_rows_upper - gw;
+      const Eigen::VectorXd gw = rows_k.G * p.previous_input;
+      qp->lower_a.segment(row + (has_bounds ? nu : 0), r) = rows_k.lower - gw;
+      qp->upper_a.segment(row + (has_bounds ? nu : 0), r) = rows_k.upper - gw;
     }
   }
   return Error::Ok();
@@ -366,6 +411,9 @@ Error AugmentWithInputLag(const LtvMpcProblem& p, const Eigen::VectorXd& tau, do
   out->input_rows = p.input_rows;
   out->input_rows_lower = p.input_rows_lower;
   out->input_rows_upper = p.input_rows_upper;
+  out->step_rows = p.step_rows;
+  out->step_rows_lower = p.step_rows_lower;
+  out->step_rows_upper = p.step_rows_upper;
   out->increment_lower = p.increment_lower;
   out->increment_upper = p.increment_upper;
   out->first_increment_scale = p.first_increment_scale;

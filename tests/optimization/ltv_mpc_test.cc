@@ -143,6 +143,50 @@ TEST(LtvMpc, FirstIncrementScaleBoundsOnlyTheFirstStep) {
             std::string::npos);
 }
 
+TEST(LtvMpc, StepRowsHoldPerStepInBothForms) {
+  // Per-step rows G_k w_k <= h_k (here a bound on the first input that tightens along
+  // the horizon, w_k[0] + 0.5 w_k[1] <= 0.3 - 0.03 k, and a lower one): both forms
+  // agree, every step keeps its own row, and the rows bind.
+  bool binds = false;
+  for (uint64_t seed = 11; seed <= 20; ++seed) {
+    LtvMpcProblem p = RandomProblem(seed, 12);
+    for (int k = 0; k < p.horizon(); ++k) {
+      Eigen::MatrixXd g(2, 2);
+      g << 1.0, 0.5, 0.0, 1.0;
+      p.step_rows.push_back(g);
+      p.step_rows_lower.push_back(Eigen::Vector2d(-kInf, -0.2 - 0.01 * k));
+      p.step_rows_upper.push_back(Eigen::Vector2d(0.3 - 0.03 * k, kInf));
+    }
+    Eigen::VectorXd w[2];
+    int active[2] = {0, 0};
+    SolveBothForms(p, w, active);
+    if (HasFatalFailure()) return;
+    EXPECT_LT((w[0] - w[1]).lpNorm<Eigen::Infinity>(), 1e-7) << "seed " << seed;
+    for (int k = 0; k < p.horizon(); ++k) {
+      const Eigen::Vector2d gw = p.step_rows[k] * w[0].segment<2>(2 * k);
+      EXPECT_LE(gw[0], 0.3 - 0.03 * k + 1e-9) << "seed " << seed << " step " << k;
+      EXPECT_GE(gw[1], -0.2 - 0.01 * k - 1e-9) << "seed " << seed << " step " << k;
+      EXPECT_LE((p.input_rows * w[0].segment<2>(2 * k)).maxCoeff(), 0.1 + 1e-9);
+      binds = binds || gw[0] > 0.3 - 0.03 * k - 1e-9;
+    }
+  }
+  EXPECT_TRUE(binds);
+  // Sizes are checked, naming the field.
+  LtvMpcProblem bad = RandomProblem(3);
+  bad.step_rows.assign(bad.horizon(), Eigen::MatrixXd::Zero(1, 2));
+  bad.step_rows_lower.assign(bad.horizon(), Eigen::VectorXd::Zero(1));
+  bad.step_rows_upper.assign(bad.horizon(), Eigen::VectorXd::Zero(1));
+  EXPECT_TRUE(Validate(bad).ok());
+  bad.step_rows[4] = Eigen::MatrixXd::Zero(2, 2);
+  EXPECT_NE(Validate(bad).message.find("step_rows[4]"), std::string::npos);
+  bad.step_rows[4] = Eigen::MatrixXd::Zero(1, 2);
+  bad.step_rows_upper[2][0] = -1.0;
+  EXPECT_EQ(Validate(bad).code, ErrorCode::kInvalidBounds);
+  EXPECT_NE(Validate(bad).message.find("step_rows_lower[2]"), std::string::npos);
+  bad.step_rows_upper.pop_back();
+  EXPECT_NE(Validate(bad).message.find("N entries"), std::string::npos);
+}
+
 TEST(LtvMpc, AnUnreachablePreviousInputIsInfeasible) {
   LtvMpcProblem p = RandomProblem(5);
   p.previous_input << 1.0, 0.0;  // above input_upper = 0.5, one step moves at most 0.15

@@ -12,6 +12,7 @@
 #include "error_of.h"
 
 #include "strnav/optimization/fault_injection_qp.h"
+#include "strnav/optimization/se2.h"
 #include "strnav/optimization/solver_registry.h"
 #include "strnav/vehicle/closed_loop.h"
 #include "strnav/vehicle/reference.h"
@@ -668,6 +669,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.speed_tau_s = 0.4;
   c.mpc_longitudinal_error = true;
   c.curvature_input = true;
+  c.max_lateral_accel_mps2 = 2.25;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -685,6 +687,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_DOUBLE_EQ(d.speed_tau_s, 0.4);
   EXPECT_TRUE(d.mpc_longitudinal_error);
   EXPECT_TRUE(d.curvature_input);
+  EXPECT_DOUBLE_EQ(d.max_lateral_accel_mps2, 2.25);
+  EXPECT_DOUBLE_EQ(LoadControllerConfig(p.string()).max_lateral_accel_mps2, 2.25);
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
@@ -730,7 +734,17 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_NE(error("steer_rate_limit_radps: -1\n").find("steer_rate_limit_radps"),
             std::string::npos);
   EXPECT_NE(error("speed_tau_s: -0.1\n").find("speed_tau_s"), std::string::npos);
+  for (const char* text : {"max_lateral_accel_mps2: -1\n", "max_lateral_accel_mps2: fast\n",
+                           "max_lateral_accel_mps2: .nan\n", "max_lateral_accel_mps2: [2]\n"}) {
+    EXPECT_NE(error(text).find(":1:"), std::string::npos) << text;
+    EXPECT_NE(error(text).find("max_lateral_accel_mps2"), std::string::npos) << text;
+  }
   ControllerConfig bad;
+  bad.max_lateral_accel_mps2 = -0.5;
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+  bad.max_lateral_accel_mps2 = INFINITY;
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+  bad = ControllerConfig{};
   bad.steer_tau_s = NAN;
   EXPECT_THROW(CreateController(bad), std::invalid_argument);
   bad = ControllerConfig{};
@@ -773,6 +787,118 @@ TEST(Agmpc, CurvatureInputPredictsNoTighterTurnThanTheVehicleCan) {
   // curvature input's plan keeps to kappa_max; the paper's input plans 1.28 kappa_max.
   EXPECT_LE(MaxPredictedCurvature(true, 3), 1.01 * kappa_max);
   EXPECT_GT(MaxPredictedCurvature(false, 3), 1.2 * kappa_max);
+}
+
+// ---- ControllerConfig::max_lateral_accel_mps2 ------------------------------------------
+
+// The planned lateral accelerations |v_k omega_k| of the last solve.
+std::vector<double> PlannedLateralAccels(const TrackingController& ctrl) {
+  std::vector<double> out;
+  for (const auto& u : ctrl.PlannedInputs()) out.push_back(std::abs(u[0] * u[1]));
+  return out;
+}
+
+// A 1.5 m circle (the minimum radius is 1.14 m) at 1.9 m/s: the reference's lateral
+// acceleration is 2.41 m/s^2, the bound 1.5 m/s^2 (so v <= sqrt(1.5 * 1.5) = 1.5 m/s).
+constexpr double kTightRadius = 1.5, kTightSpeed = 1.9, kLateralBound = 1.5;
+
+TEST(Agmpc, LateralAccelBoundHoldsInThePlanAndQpAgreesWithNlp) {
+  const ReferenceTrajectory ref = MakeCircle(kTightSpeed, kDt, kTightRadius);
+  const TrackingInput in{0.0, {0.0, 0.0, 0.0}};
+  for (bool curvature : {false, true}) {
+    SCOPED_TRACE(curvature ? "curvature_input" : "omega input");
+    ControllerConfig c = Config("agmpc");
+    c.curvature_input = curvature;
+    c.r_delta = {0.0, 0.0};  // the previous command does not enter: ticks can repeat
+    // Without the bound the plan asks for the reference's lateral acceleration.
+    {
+      auto free = CreateController(c);
+      free->SetCurrentCommand(kTightSpeed, 0.4);
+      ASSERT_EQ(free->Compute(ref, in).source, CommandSource::kOptimal);
+      const std::vector<double> a = PlannedLateralAccels(*free);
+      ASSERT_EQ(a.size(), 20u);
+      EXPECT_GT(*std::max_element(a.begin(), a.end()), 1.5 * kLateralBound);
+    }
+    c.max_lateral_accel_mps2 = kLateralBound;
+    c.controller = "agmpc_nlp";
+    auto nlp = CreateController(c);
+    c.controller = "agmpc";
+    auto qp = CreateController(c);
+    for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(kTightSpeed, 0.4);
+    const TrackingCommand b = nlp->Compute(ref, in);
+    ASSERT_EQ(b.source, CommandSource::kOptimal) << b.message;
+    const std::vector<double> lat_nlp = PlannedLateralAccels(*nlp);
+    ASSERT_EQ(lat_nlp.size(), 20u);
+    for (double a : lat_nlp) EXPECT_LE(a, kLateralBound * (1.0 + 1e-6));  // exact
+    // The QP bounds each step by the tangent of |omega| <= a / v (|kappa| <= a / v^2) at
+    // the previous tick's planned speed (the reference's at the first tick): below the
+    // true bound at every tick, so no step exceeds it even at the first tick, when the
+    // reference's speed is far from the plan's. After a few ticks from the same state
+    // the tangents touch at the plan's speeds, so the plan sits on the bound and agrees
+    // with the NLP.
+    TrackingCommand a;
+    for (int i = 0; i < 5; ++i) {
+      a = qp->Compute(ref, in);
+      ASSERT_EQ(a.source, CommandSource::kOptimal) << a.message;
+      for (double l : PlannedLateralAccels(*qp)) EXPECT_LE(l, kLateralBound * (1.0 + 1e-9));
+    }
+    const std::vector<double> lat_qp = PlannedLateralAccels(*qp);
+    ASSERT_EQ(lat_qp.size(), 20u);
+    for (size_t k = 0; k < lat_qp.size(); ++k) {
+      EXPECT_NEAR(lat_qp[k], lat_nlp[k], 0.05) << "step " << k;
+    }
+    EXPECT_NEAR(lat_nlp.back(), kLateralBound, 1e-3);  // active to the horizon's end
+    EXPECT_NEAR(a.v_mps, b.v_mps, 0.02);
+    EXPECT_NEAR(a.steer_rad, b.steer_rad, 0.01);
+    // The predictions agree where the linearized error dynamics (about the reference,
+    // which runs away from a plan at 1.5 m/s) hold: the first half of the horizon.
+    const auto pa = qp->PredictedPoses(), pb = nlp->PredictedPoses();
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t k = 0; k < pa.size() / 2; ++k) {
+      EXPECT_LT(std::hypot(pa[k].x_m - pb[k].x_m, pa[k].y_m - pb[k].y_m), 0.08) << "step " << k;
+    }
+  }
+}
+
+TEST_P(EveryController, LateralAccelBoundHoldsInClosedLoop) {
+  // On the tight fast circle every command keeps |v omega| <= a, and A-GMPC (which
+  // weighs the along-track error) slows down to about sqrt(a R); without the bound
+  // every controller goes around at the reference's lateral acceleration. Known
+  // limitation: agmpc_nlp with curvature_input and the bound active often stops at
+  // Ipopt's iteration limit (its Gauss-Newton Hessian omits the curvature of omega =
+  // v s / V0, which matters with the large tracking errors of an infeasible reference);
+  // for it only the solved ticks are checked.
+  const ReferenceTrajectory ref = MakeCircle(kTightSpeed, kDt, kTightRadius);
+  const bool slow_nlp = GetParam() == "agmpc_nlp_curvature";
+  for (double bound : {0.0, kLateralBound}) {
+    SCOPED_TRACE(bound);
+    ControllerConfig c = Config(GetParam());
+    c.max_lateral_accel_mps2 = bound;
+    auto ctrl = CreateController(c);
+    const LoopResult r = RunClosedLoop(ref, *ctrl, IdealProfile(), AckermannParams{});
+    if (!slow_nlp || bound == 0.0) {
+      EXPECT_EQ(r.metrics.fallbacks, 0);
+    }
+    double max_lateral = 0.0, sum_speed = 0.0;
+    int n = 0;
+    for (const LoopSample& s : r.samples) {
+      if (s.command.source != CommandSource::kOptimal) continue;
+      max_lateral = std::max(max_lateral, std::abs(s.command.v_mps * s.command.omega_radps));
+      if (s.t_s < 2.0 || s.t_s > ref.end_time_s()) continue;  // on the circle
+      sum_speed += s.command.v_mps;
+      ++n;
+    }
+    ASSERT_GT(n, 0);
+    if (bound == 0.0) {
+      EXPECT_GT(max_lateral, 2.2);
+      EXPECT_GT(sum_speed / n, 1.8);
+    } else {
+      EXPECT_LE(max_lateral, bound * (1.0 + 1e-6));
+      if (GetParam() != "mpc") {  // the paper's baseline does not weigh the along-track error
+        EXPECT_NEAR(sum_speed / n, std::sqrt(bound * kTightRadius), 0.1);
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -107,6 +107,12 @@ TEST(SearchSpace, ShippedSpaceHoldsTheDefaultAndTunedConfigs) {
   const std::string path = std::string(STRNAV_SOURCE_DIR) + "/data/configs/tune_space.yaml";
   const SearchSpace s = LoadSearchSpace(path, {"Q", "R", "Rdelta", "dt", "horizon"});
   ASSERT_EQ(s.size(), 9);
+  // The lateral-acceleration bound (off, 0, by default) is searched linearly.
+  const SearchSpace a = LoadSearchSpace(path, {"alat"});
+  ASSERT_EQ(a.size(), 1);
+  EXPECT_EQ(a.parameters[0].name, "max_lateral_accel_mps2");
+  EXPECT_EQ(a.parameters[0].scale, Scale::kLinear);
+  EXPECT_GT(a.parameters[0].lower, 0.0);
   const std::string dir = std::string(STRNAV_SOURCE_DIR) + "/data/configs/";
   // The shipped defaults, and the tuned configs (found in this space).
   for (const ControllerConfig& c :
@@ -142,15 +148,17 @@ TEST(Parameter, ApplyAndReadRoundTrip) {
   s.parameters = {{"q1", 1, 100, Scale::kLog, false},
                   {"r_delta0", 0.1, 10, Scale::kLog, false},
                   {"dt_s", 0.1, 0.3, Scale::kLinear, false},
-                  {"horizon", 10, 40, Scale::kLinear, true}};
+                  {"horizon", 10, 40, Scale::kLinear, true},
+                  {"max_lateral_accel_mps2", 1, 4, Scale::kLinear, false}};
   ControllerConfig c;
-  ApplyParameters(s, {12.5, 0.7, 0.15, 31.0}, &c);
+  ApplyParameters(s, {12.5, 0.7, 0.15, 31.0, 2.25}, &c);
   EXPECT_DOUBLE_EQ(c.q[1], 12.5);
   EXPECT_DOUBLE_EQ(c.r_delta[0], 0.7);
   EXPECT_DOUBLE_EQ(c.dt_s, 0.15);
   EXPECT_EQ(c.horizon, 31);
+  EXPECT_DOUBLE_EQ(c.max_lateral_accel_mps2, 2.25);
   EXPECT_DOUBLE_EQ(c.q[0], ControllerConfig{}.q[0]);  // untouched
-  EXPECT_EQ(ReadParameters(s, c), (std::vector<double>{12.5, 0.7, 0.15, 31.0}));
+  EXPECT_EQ(ReadParameters(s, c), (std::vector<double>{12.5, 0.7, 0.15, 31.0, 2.25}));
   EXPECT_THROW(ApplyParameters(s, {1.0}, &c), std::invalid_argument);
 }
 

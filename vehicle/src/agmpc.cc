@@ -40,6 +40,11 @@ class QpTracker : public MpcTrackerBase {
       problem_.increment_lower = Eigen::Vector2d(-a, -TurnIncrementBound());
       problem_.increment_upper = Eigen::Vector2d(a, TurnIncrementBound());
     }
+    if (c.max_lateral_accel_mps2 > 0.0) {  // two rows per step, set by SetLateralAccelRows
+      problem_.step_rows.assign(N, Eigen::MatrixXd::Zero(2, 2));
+      problem_.step_rows_lower.assign(N, Eigen::Vector2d::Constant(-kInf));
+      problem_.step_rows_upper.assign(N, Eigen::VectorXd::Zero(2));
+    }
     options_.warm_start = true;
     options_.time_limit_s = c.wall_clock_budget ? c.time_budget_s : kInf;
   }
@@ -97,17 +102,50 @@ class QpTracker : public MpcTrackerBase {
     Eigen::VectorXd pose_states(3 * N);  // the error states without the actuators'
     for (int k = 0; k < N; ++k) pose_states.segment<3>(3 * k) = x.segment<3>(nx * k);
     s.predicted = Poses(ref, pose_states);
-    Solved(*p, w, x);
+    KeepPlan(*p, w, x);
     return s;
   }
-  /// Called with a solved problem's actual inputs and predicted states (stacked).
-  virtual void Solved(const opt::LtvMpcProblem&, const Eigen::VectorXd&, const Eigen::VectorXd&) {}
   void ResetSolver() override {
     solver_->Reset();
-    Forget();
+    plan_.clear();
   }
-  /// Drops what Solved kept.
-  virtual void Forget() {}
+
+  /// A step of the last solution as the controller's (v, turn input) in physical units
+  /// (agmpc (v, omega), with curvature_input (v, kappa); mpc (v, delta)): `commanded` as
+  /// sent, `acting` as the model receives it (through the known lags).
+  struct PlanStep {
+    Eigen::Vector2d commanded, acting;
+  };
+  /// Step k of the previous tick's plan (not shifted: a tick is shorter than a step),
+  /// about which curvature_input and max_lateral_accel_mps2 linearize (a real-time
+  /// iteration, Diehl et al. 2005: one QP per tick about the previous plan); nullptr
+  /// at the first tick and after Reset (the callers then take the reference).
+  const PlanStep* PreviousStep(int k) const {
+    return k < static_cast<int>(plan_.size()) ? &plan_[k] : nullptr;
+  }
+  /// The second input w[1] per physical turn unit of PlanStep (agmpc's curvature_input: V0).
+  virtual double TurnInputScale() const { return 1.0; }
+  /// max_lateral_accel_mps2 (a): |v omega| <= a is a bound |u| <= g(v) on the turn input
+  /// u of PlanStep (omega <= a / v; kappa <= a / v^2; mpc's delta <= atan(a L / v^2)),
+  /// g convex in v where it binds (v >= sqrt(a / kappa_max); for delta while delta_max <
+  /// 60 deg). Step k takes its tangent at v_lin, two rows
+  ///   +-w[1] / scale - g'(v_lin) v <= g(v_lin) - g'(v_lin) v_lin   (w[1] = scale u),
+  /// which lies below the convex g: every solution keeps |v omega| <= a exactly (no
+  /// linearization error), the bound being tighter than the true one where v moves
+  /// away from v_lin. (Linearizing v omega at the plan's own (v, omega) instead gives a
+  /// strip that a solution may leave: measured up to 2.3 a in a closed-loop transient.)
+  void SetLateralAccelRows(int k, double v_lin, double g, double dg, double scale) {
+    problem_.step_rows[k] << -scale * dg, 1.0, -scale * dg, -1.0;
+    problem_.step_rows_upper[k].setConstant(scale * (g - dg * v_lin));
+  }
+  /// The speed step k's lateral bound is linearized at: the previous tick's plan's
+  /// (PlanStep::commanded, else the reference's v_ref), at least sqrt(a / kappa_max),
+  /// below which the steering bound binds first (so the tangent is on the convex part).
+  double LateralLinearizationSpeed(int k, double v_ref) const {
+    const PlanStep* previous_step = PreviousStep(k);
+    const double v = previous_step ? previous_step->commanded[0] : v_ref;
+    return std::max(v, std::sqrt(config().max_lateral_accel_mps2 / MaxCurvature()));
+  }
 
   opt::LtvMpcProblem problem_;
   opt::LtvMpcProblem augmented_;  ///< problem_ with the input lags (ModelsLag())
@@ -115,6 +153,31 @@ class QpTracker : public MpcTrackerBase {
   opt::QpSolution solution_;
   opt::QpOptions options_;
   std::unique_ptr<opt::QpSolver> solver_;
+
+ private:
+  /// Keeps a solved problem's plan (actual inputs w and predicted states x, stacked)
+  /// for the next tick's linearization, when one is used.
+  void KeepPlan(const opt::LtvMpcProblem& p, const Eigen::VectorXd& w, const Eigen::VectorXd& x) {
+    const ControllerConfig& c = config();
+    if (!c.curvature_input && !(c.max_lateral_accel_mps2 > 0.0)) return;
+    const int N = c.horizon, nx = p.num_states();
+    const opt::LagCoefficients lag[2] = {
+        opt::InputLagCoefficients(ModelsLag() ? c.speed_tau_s : 0.0, c.dt_s),
+        opt::InputLagCoefficients(ModelsLag() ? c.steer_tau_s : 0.0, c.dt_s)};
+    const double scale = TurnInputScale();
+    plan_.resize(N);
+    for (int k = 0; k < N; ++k) {
+      const Eigen::Vector2d commanded = w.segment<2>(2 * k);
+      Eigen::Vector2d acting = commanded;
+      if (ModelsLag()) {  // the step's average b p_k + (1 - b) w_k
+        const Eigen::Vector2d pk =
+            k == 0 ? Eigen::Vector2d(p.x0.tail<2>()) : Eigen::Vector2d(x.segment<2>(nx * k - 2));
+        for (int i = 0; i < 2; ++i) acting[i] = lag[i].b * pk[i] + (1.0 - lag[i].b) * acting[i];
+      }
+      plan_[k] = {{commanded[0], commanded[1] / scale}, {acting[0], acting[1] / scale}};
+    }
+  }
+  std::vector<PlanStep> plan_;  ///< the last solution's steps (KeepPlan)
 };
 
 // ---- A-GMPC ------------------------------------------------------------------------
@@ -154,6 +217,7 @@ class Agmpc final : public QpTracker {
     const bool exact = config().discretization == "exact";
     const bool curvature = config().curvature_input;
     const double kappa_max = MaxCurvature();
+    const bool lateral = config().max_lateral_accel_mps2 > 0.0;
     scale_speed_ = curvature ? CurvatureScaleSpeed(ref) : 1.0;
     for (int k = 0; k < config().horizon; ++k) {
       Eigen::MatrixXd& A = problem_.A[k];
@@ -189,9 +253,9 @@ class Agmpc final : public QpTracker {
         //                     + kappa_lin v_r + v_lin (kappa_r - kappa_lin) - omega_r.
         const double kappa_ref = ReferenceCurvature(ref[k]);
         double v_lin = v_ref, kappa_lin = kappa_ref;
-        if (k < static_cast<int>(linearization_.size())) {
-          v_lin = linearization_[k][0];
-          kappa_lin = linearization_[k][1];
+        if (const PlanStep* previous_step = PreviousStep(k)) {
+          v_lin = previous_step->acting[0];
+          kappa_lin = previous_step->acting[1];
         }
         v_lin = std::max(v_lin, kMinCurvatureSpeed);
         Eigen::Matrix2d M;
@@ -199,6 +263,7 @@ class Agmpc final : public QpTracker {
         problem_.c[k] = B.col(1) * (kappa_lin * v_ref + v_lin * (kappa_ref - kappa_lin) - w_ref);
         B = B * M;
         problem_.offset[k] << v_ref, scale_speed_ * kappa_ref;
+        if (lateral) LateralAccelRows(k, v_ref);
         continue;
       }
       if (!problem_.c.empty()) {
@@ -207,6 +272,7 @@ class Agmpc final : public QpTracker {
         problem_.c[k] = B.col(1) * (w_cost - w_ref);
       }
       problem_.offset[k] << v_ref, w_cost;
+      if (lateral) LateralAccelRows(k, v_ref);
     }
     if (curvature) {
       const double s_max = scale_speed_ * kappa_max;  // |kappa| <= tan(delta_max) / L
@@ -247,32 +313,22 @@ class Agmpc final : public QpTracker {
     return {a[0], YawRateFromSteering(config().vehicle, a[0], a[1])};
   }
   // curvature_input: the next solve linearizes omega = v kappa about this solution's
-  // (v, kappa) as the model receives them (the lagged ones with a lag model), a
-  // real-time iteration (Diehl et al. 2005: one QP per tick about the previous plan).
-  void Solved(const opt::LtvMpcProblem& p, const Eigen::VectorXd& w,
-              const Eigen::VectorXd& x) override {
-    if (!config().curvature_input) return;
-    const int N = config().horizon, nx = p.num_states();
-    const opt::LagCoefficients lag[2] = {
-        opt::InputLagCoefficients(ModelsLag() ? config().speed_tau_s : 0.0, config().dt_s),
-        opt::InputLagCoefficients(ModelsLag() ? config().steer_tau_s : 0.0, config().dt_s)};
-    linearization_.resize(N);
-    for (int k = 0; k < N; ++k) {
-      Eigen::Vector2d acting = w.segment<2>(2 * k);
-      if (ModelsLag()) {  // the step's average b p_k + (1 - b) w_k
-        const Eigen::Vector2d pk =
-            k == 0 ? Eigen::Vector2d(p.x0.tail<2>()) : Eigen::Vector2d(x.segment<2>(nx * k - 2));
-        for (int i = 0; i < 2; ++i) acting[i] = lag[i].b * pk[i] + (1.0 - lag[i].b) * acting[i];
-      }
-      linearization_[k] = {acting[0], acting[1] / scale_speed_};
-    }
-  }
-  void Forget() override { linearization_.clear(); }
+  // (v, kappa) as the model receives them (PlanStep::acting, the lagged ones with a lag
+  // model).
+  double TurnInputScale() const override { return scale_speed_; }
 
  private:
+  /// max_lateral_accel_mps2 (a) of the commanded inputs: |omega| <= g(v) = a / v, g' =
+  /// -a / v^2; with curvature_input |kappa| <= a / v^2, g' = -2 a / v^3 (w[1] = V0 kappa).
+  void LateralAccelRows(int k, double v_ref) {
+    const double a = config().max_lateral_accel_mps2, v = LateralLinearizationSpeed(k, v_ref);
+    if (config().curvature_input) {
+      SetLateralAccelRows(k, v, a / (v * v), -2.0 * a / (v * v * v), scale_speed_);
+    } else {
+      SetLateralAccelRows(k, v, a / v, -a / (v * v), 1.0);
+    }
+  }
   double scale_speed_ = 1.0;  ///< V0 of curvature_input (the last Formulate's)
-  /// curvature_input: (v, kappa) of the last solution's steps, acting on the model.
-  std::vector<Eigen::Vector2d> linearization_;
 };
 
 // ---- the linear MPC baseline -------------------------------------------------------
@@ -332,6 +388,13 @@ class LinearMpc final : public QpTracker {
       Q.topLeftCorner<2, 2>() =
           scale * rot * Eigen::Vector2d(q_longitudinal, c.q[1]).asDiagonal() * rot.transpose();
       Q(2, 2) = scale * c.q[2];
+      if (c.max_lateral_accel_mps2 > 0.0) {
+        // |v omega| = v^2 |tan(delta)| / L <= a: |delta| <= g(v) = atan(b / v^2), b = a L,
+        // g' = -2 b v / (v^4 + b^2).
+        const double b = c.max_lateral_accel_mps2 * L, v = LateralLinearizationSpeed(k, r.v_mps);
+        SetLateralAccelRows(k, v, std::atan(b / (v * v)), -2.0 * b * v / (v * v * v * v + b * b),
+                            1.0);
+      }
     }
     problem_.previous_input = Eigen::Vector2d(previous[0], previous_steer);
   }

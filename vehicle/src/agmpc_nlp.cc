@@ -10,11 +10,14 @@
 // (and the optional increment bounds). Derivatives: right-perturbation sensitivities
 //   S_{k+1} = Ad(Exp(tau_k))^-1 S_k + Jr(tau_k) dtau_k/dz,   de_k/dz = Jr^-1(e_k) S_k,
 // giving the exact gradient and the Gauss-Newton Hessian (the constraints are linear,
-// so the Lagrangian's Hessian is that of f). Warm start: the shifted previous plan,
-// and with nlp_warm_start primal_dual its multipliers, shifted alike.
-// With ControllerConfig::curvature_input the second input is s = V0 kappa (kappa =
+// so the Lagrangian's Hessian is that of f, except for the optional lateral rows below). Warm
+// start: the shifted previous plan, and with nlp_warm_start primal_dual its multipliers, shifted
+// alike. With ControllerConfig::curvature_input the second input is s = V0 kappa (kappa =
 // tan(delta) / L) and omega = v s / V0 of the inputs acting (exact); |s| <= V0
 // tan(delta_max) / L is a variable bound and the coupling rows go.
+// ControllerConfig::max_lateral_accel_mps2 adds per step the row -a <= v_k omega_k <= a
+// (nonlinear: its Jacobian at z and its Hessian, times the multiplier, join the
+// Lagrangian's).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -58,17 +61,28 @@ class AgmpcNlp final : public MpcTrackerBase {
     const bool inc =
         c.max_accel_mps2 > 0.0 || c.max_turn_rate_rate > 0.0 || c.steer_rate_limit_radps > 0.0;
     coupling_rows_ = c.curvature_input ? 0 : 2;
-    const int rows_per = coupling_rows_ + (inc ? 2 : 0);
+    // ControllerConfig::max_lateral_accel_mps2: one row per step, -a <= v omega <= a
+    // (omega = v s / V0 with curvature_input), exact.
+    lateral_rows_ = c.max_lateral_accel_mps2 > 0.0 ? 1 : 0;
+    const int rows_per = coupling_rows_ + lateral_rows_ + (inc ? 2 : 0);
     nlp_.c_lower.setConstant(N * rows_per, -kInf);
     nlp_.c_upper.setZero(N * rows_per);
     const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
     const double dw = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
     for (int i = 0; i < N; ++i) {
-      const int r = rows_per * i, ri = r + coupling_rows_;
+      const int r = rows_per * i, rl = r + coupling_rows_, ri = rl + lateral_rows_;
       for (int j = 0; j < coupling_rows_; ++j) {
         jac_rows_.insert(jac_rows_.end(), {r + j, r + j});
         jac_cols_.insert(jac_cols_.end(), {2 * i, 2 * i + 1});
         jac_vals_.insert(jac_vals_.end(), {-k, j == 0 ? 1.0 : -1.0});
+      }
+      if (lateral_rows_ > 0) {  // its two entries are evaluated at z (the jacobian callback)
+        nlp_.c_lower[rl] = -c.max_lateral_accel_mps2;
+        nlp_.c_upper[rl] = c.max_lateral_accel_mps2;
+        lateral_jac_.push_back(static_cast<int>(jac_vals_.size()));
+        jac_rows_.insert(jac_rows_.end(), {rl, rl});
+        jac_cols_.insert(jac_cols_.end(), {2 * i, 2 * i + 1});
+        jac_vals_.insert(jac_vals_.end(), {0.0, 0.0});
       }
       if (inc) {
         for (int j : {0, 1}) {
@@ -109,12 +123,13 @@ class AgmpcNlp final : public MpcTrackerBase {
       const double kk = MaxCurvature();
       for (int i = 0; i < N; ++i) {
         const double v = z[2 * i], w = z[2 * i + 1];
-        const int r = rows_per_ * i, ri = r + coupling_rows_;
+        const int r = rows_per_ * i, ri = r + coupling_rows_ + lateral_rows_;
         if (coupling_rows_ > 0) {
           cv[r] = w - kk * v;
           cv[r + 1] = -w - kk * v;
         }
-        if (rows_per_ > coupling_rows_) {
+        if (lateral_rows_ > 0) cv[r + coupling_rows_] = LateralAccel(v, w);
+        if (rows_per_ > ri - r) {
           const double pv = i > 0 ? z[2 * i - 2] : previous_[0];
           const double pw = i > 0 ? z[2 * i - 1] : previous_[1];
           cv[ri] = v - pv;
@@ -123,18 +138,36 @@ class AgmpcNlp final : public MpcTrackerBase {
       }
       return true;
     };
-    nlp_.jacobian = [this](const opt::ConstVectorRef&, opt::VectorRef vals) {
+    nlp_.jacobian = [this](const opt::ConstVectorRef& z, opt::VectorRef vals) {
       for (size_t i = 0; i < jac_vals_.size(); ++i) vals[i] = jac_vals_[i];
+      for (size_t i = 0; i < lateral_jac_.size(); ++i) {  // d(v omega)/d(v, w)
+        const double v = z[2 * i], w = z[2 * i + 1];
+        vals[lateral_jac_[i]] = curvature_ ? 2.0 * v * w / scale_speed_ : w;
+        vals[lateral_jac_[i] + 1] = curvature_ ? v * v / scale_speed_ : v;
+      }
       return true;
     };
-    nlp_.hessian = [this](const opt::ConstVectorRef& z, double sigma, const opt::ConstVectorRef&,
-                          opt::VectorRef vals) {
+    nlp_.hessian = [this](const opt::ConstVectorRef& z, double sigma,
+                          const opt::ConstVectorRef& lambda, opt::VectorRef vals) {
       double f;
       Eigen::MatrixXd H(z.size(), z.size());
       if (!Evaluate(z, &f, nullptr, &H)) return false;
+      H *= sigma;
+      // + lambda_i Hess c_i of the lateral rows: d2(v omega) / dv domega = 1; with
+      // curvature_input d2(v^2 s / V0) / dv^2 = 2 s / V0, / dv ds = 2 v / V0.
+      for (int i = 0; lateral_rows_ > 0 && i < config().horizon; ++i) {
+        const double l = lambda[rows_per_ * i + coupling_rows_];
+        const double v = z[2 * i], w = z[2 * i + 1];
+        if (curvature_) {
+          H(2 * i, 2 * i) += l * 2.0 * w / scale_speed_;
+          H(2 * i + 1, 2 * i) += l * 2.0 * v / scale_speed_;
+        } else {
+          H(2 * i + 1, 2 * i) += l;
+        }
+      }
       int idx = 0;
       for (int i = 0; i < z.size(); ++i)
-        for (int j = 0; j <= i; ++j) vals[idx++] = sigma * H(i, j);
+        for (int j = 0; j <= i; ++j) vals[idx++] = H(i, j);
       return true;
     };
     options_.max_iterations = 200;
@@ -219,6 +252,11 @@ class AgmpcNlp final : public MpcTrackerBase {
     return std::isfinite(cost);
   }
 
+  /// max_lateral_accel_mps2: v omega of the commanded step (v, w) (w = s with curvature_input).
+  double LateralAccel(double v, double w) const {
+    return curvature_ ? v * v * w / scale_speed_ : v * w;
+  }
+
   /// The inputs acting over each step for the commands z: z itself, or through the
   /// known actuator lags from achieved0_ (opt::AugmentWithInputLag's discretization).
   const std::vector<Eigen::Vector2d>& EffectiveInputs(const opt::ConstVectorRef& z) const {
@@ -259,14 +297,15 @@ class AgmpcNlp final : public MpcTrackerBase {
         uref_[k][1] = std::clamp(uref_[k][1], -lim, lim);
       }
     }
-    if (rows_per_ > coupling_rows_) {  // the increment rows; the first from the previous command
+    if (rows_per_ > coupling_rows_ +
+                        lateral_rows_) {  // the increment rows; the first from the previous command
       const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
       const double dw0 = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
       const double dw = std::min(dw0, curvature_ ? SteerRateCurvatureIncrement(scale_speed_)
                                                  : SteerRateTurnIncrement(ref, previous));
       for (int k = 0; k < N; ++k) {
         const double scale = k == 0 ? FirstStepFraction() : 1.0;
-        const int ri = rows_per_ * k + coupling_rows_;
+        const int ri = rows_per_ * k + coupling_rows_ + lateral_rows_;
         nlp_.c_lower.segment<2>(ri) << -scale * da, -scale * dw;
         nlp_.c_upper.segment<2>(ri) << scale * da, scale * dw;
       }
@@ -290,7 +329,10 @@ class AgmpcNlp final : public MpcTrackerBase {
         if (curvature_) u[1] *= scale_speed_ / warm_scale_;  // the same kappa
       }
       u[0] = std::clamp(u[0], nlp_.x_lower[2 * k], nlp_.x_upper[2 * k]);
-      const double wk = std::min(nlp_.x_upper[2 * k + 1], curvature_ ? kInf : u[0] * kappa_max);
+      double wk = std::min(nlp_.x_upper[2 * k + 1], curvature_ ? kInf : u[0] * kappa_max);
+      if (lateral_rows_ > 0 && u[0] > 0.0) {  // |LateralAccel| <= a
+        wk = std::min(wk, c.max_lateral_accel_mps2 / LateralAccel(u[0], 1.0));
+      }
       u[1] = std::clamp(u[1], -wk, wk);
       nlp_.x0.segment<2>(2 * k) = u;
     }
@@ -357,6 +399,8 @@ class AgmpcNlp final : public MpcTrackerBase {
   std::vector<double> jac_vals_;
   int rows_per_ = 2;
   int coupling_rows_ = 2;  ///< the Ackermann coupling rows per step (0 with curvature_input)
+  int lateral_rows_ = 0;   ///< the lateral-acceleration row per step (max_lateral_accel_mps2)
+  std::vector<int> lateral_jac_;  ///< per step: where its two Jacobian entries are
   /// ControllerConfig::curvature_input: the second input is s = V0 kappa.
   bool curvature_ = false;
   double scale_speed_ = 1.0;  ///< V0 (1 without curvature_input)

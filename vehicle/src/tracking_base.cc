@@ -111,6 +111,9 @@ void ValidateControllerConfig(const ControllerConfig& c) {
       !std::isfinite(c.speed_tau_s)) {
     fail("steer_tau_s and speed_tau_s must be finite and >= 0");
   }
+  if (!(c.max_lateral_accel_mps2 >= 0.0) || !std::isfinite(c.max_lateral_accel_mps2)) {
+    fail("max_lateral_accel_mps2 must be finite and >= 0");
+  }
   if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
   if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
   if (!(c.slip_coefficient_s2pm >= 0.0) || !std::isfinite(c.slip_coefficient_s2pm)) {
@@ -161,6 +164,8 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.steer_tau_s = r.Number("steer_tau_s", c.steer_tau_s, 0.0, 10.0);
   c.speed_tau_s = r.Number("speed_tau_s", c.speed_tau_s, 0.0, 10.0);
   c.curvature_input = r.Bool("curvature_input", c.curvature_input);
+  c.max_lateral_accel_mps2 =
+      r.Number("max_lateral_accel_mps2", c.max_lateral_accel_mps2, 0.0, 100.0);
   r.Finish();
   return c;
 }
@@ -186,7 +191,8 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "\nmax_omega_radps: " << c.max_omega_radps
     << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
     << "\nspeed_tau_s: " << c.speed_tau_s
-    << "\ncurvature_input: " << (c.curvature_input ? "true" : "false") << "\n";
+    << "\ncurvature_input: " << (c.curvature_input ? "true" : "false")
+    << "\nmax_lateral_accel_mps2: " << c.max_lateral_accel_mps2 << "\n";
   WriteFileAtomic(path, o.str());
 }
 
@@ -241,6 +247,12 @@ double MpcTrackerBase::ReferenceCurvature(const ReferenceState& r) const {
 double MpcTrackerBase::SteerRateCurvatureIncrement(double v0) const {
   if (!(c_.steer_rate_limit_radps > 0.0)) return std::numeric_limits<double>::infinity();
   return v0 * c_.steer_rate_limit_radps * c_.dt_s / c_.vehicle.wheelbase_m;
+}
+
+std::vector<std::array<double, 2>> MpcTrackerBase::PlannedInputs() const {
+  std::vector<std::array<double, 2>> out;
+  for (const Eigen::Vector2d& u : plan_) out.push_back({u[0], u[1]});
+  return out;
 }
 
 void MpcTrackerBase::Reset() {

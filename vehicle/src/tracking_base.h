@@ -24,6 +24,7 @@ class MpcTrackerBase : public TrackingController {
   void SetCurrentCommand(double v_mps, double steer_rad) override;
   TrackingCommand Compute(const ReferenceTrajectory& reference, const TrackingInput& input) final;
   std::vector<Pose2> PredictedPoses() const override { return predicted_; }
+  std::vector<std::array<double, 2>> PlannedInputs() const override;
 
  protected:
   struct Solution {

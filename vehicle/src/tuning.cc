@@ -38,6 +38,7 @@ const std::vector<Group>& Groups() {
       {"Rdelta", "r_delta", 2, true, false},
       {"dt", "dt_s", 1, false, false},
       {"horizon", "horizon", 1, false, true},
+      {"alat", "max_lateral_accel_mps2", 1, false, false},
   };
   return groups;
 }
@@ -106,6 +107,7 @@ double* Field(const std::string& name, ControllerConfig* c, int* horizon_slot) {
     if (name == "r_delta" + std::to_string(i)) return &c->r_delta[i];
   }
   if (name == "dt_s") return &c->dt_s;
+  if (name == "max_lateral_accel_mps2") return &c->max_lateral_accel_mps2;
   if (name == "horizon") {
     *horizon_slot = 1;
     return nullptr;

@@ -10,6 +10,8 @@
 //     + sum_{k=0..N-1} (w_k - w_{k-1})' R_delta (w_k - w_{k-1}),   w_{-1} = previous input
 // subject to  input_lower <= w_k <= input_upper  and
 //             input_rows_lower <= G w_k <= input_rows_upper     (every k)
+//             step_rows_lower[k] <= G_k w_k <= step_rows_upper[k] (optional, per step,
+//             e.g. a nonlinear bound linearized about a previous plan)
 //             increment_lower <= w_k - w_{k-1} <= increment_upper (every k, k = 0 scaled
 //             by first_increment_scale; optional,
 //             e.g. an acceleration limit: with w_{-1} outside what one step can
@@ -54,8 +56,13 @@ struct LtvMpcProblem {
   Eigen::MatrixXd input_rows;           ///< G, r x nu (r may be 0)
   Eigen::VectorXd input_rows_lower;     ///< r
   Eigen::VectorXd input_rows_upper;     ///< r
-  Eigen::VectorXd increment_lower;      ///< nu, may be -inf; empty: none
-  Eigen::VectorXd increment_upper;      ///< nu, may be +inf; empty: none
+  /// Per-step rows G_k (N matrices r_s x nu, the same r_s at every step), or empty (none);
+  /// each step's QP rows are G's then G_k's.
+  std::vector<Eigen::MatrixXd> step_rows;
+  std::vector<Eigen::VectorXd> step_rows_lower;  ///< N vectors r_s (with step_rows)
+  std::vector<Eigen::VectorXd> step_rows_upper;  ///< N vectors r_s
+  Eigen::VectorXd increment_lower;               ///< nu, may be -inf; empty: none
+  Eigen::VectorXd increment_upper;               ///< nu, may be +inf; empty: none
   /// The first increment w_0 - w_{-1} is bounded by first_increment_scale times the
   /// increment bounds: a receding-horizon controller called every T < dt scales a
   /// rate bound given per step dt by T / dt (w_{-1} was sent T ago).

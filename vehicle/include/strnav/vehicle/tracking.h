@@ -163,6 +163,27 @@ struct ControllerConfig {
   /// commanded speed, not the lagging one the vehicle turns at, so the plan turns
   /// tighter than the vehicle can (README, tracking). false: the paper's (v, omega).
   bool curvature_input = false;
+  /// Beyond the paper: a friction-circle bound on the lateral acceleration of the plan,
+  /// |v omega| <= max_lateral_accel_mps2 = a at every step (m/s^2; 0: none, the default),
+  /// on the commanded inputs (omega = v kappa with curvature_input, v tan(delta) / L for
+  /// mpc). Without it the input (v, omega) with the Ackermann coupling |omega| <= v
+  /// tan(delta_max) / L lets speed buy turn rate at full lock (a sharp corner taken
+  /// faster than the reference), which real tyres pay for in slip. mpc and agmpc write it
+  /// as a bound on the turn input, |omega| <= a / v (|kappa| <= a / v^2, mpc |delta| <=
+  /// atan(a L / v^2)), convex in v where it binds, and take per step its tangent at the
+  /// previous tick's planned speed (the reference's at the first tick; at least
+  /// sqrt(a / kappa_max), below which the steering bound binds first): two linear rows per
+  /// step, +-turn input + slope v <= intercept, the same real-time iteration about the
+  /// previous plan as curvature_input's omega = v kappa. The tangent lies below the convex
+  /// bound, so every command keeps |v omega| <= a exactly; it is tighter than the true
+  /// bound where the speed moves away from the previous plan's, and its zero caps each
+  /// step's speed at 2x (1.5x for kappa, about 1.6x for mpc's delta) the speed it is taken
+  /// at: the plan's speed grows at most that much from one tick to the next. agmpc_nlp imposes
+  /// it exactly (a nonlinear row per step; with curvature_input and the bound active it
+  /// may stop at Ipopt's iteration limit, see README). With the linear tyres of the dynamic
+  /// plant the rear axle's slip angle is k v omega (k of slip_coefficient_s2pm), so the
+  /// bound also caps the slip.
+  double max_lateral_accel_mps2 = 0.0;
   double stop_decel_mps2 = 1.0;
   AckermannParams vehicle;  ///< the controller's model (wheelbase, bounds)
   /// |omega| bound; 0: v_max tan(delta_max) / L.
@@ -173,9 +194,9 @@ struct ControllerConfig {
 /// q [3], q_terminal_scale, mpc_longitudinal_error, r [2], r_delta [2], max_accel_mps2,
 /// max_turn_rate_rate, steer_rate_limit_radps, reference_input, nlp_warm_start, solver,
 /// time_budget_s, wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
-/// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, curvature_input, stop_decel_mps2,
-/// max_omega_radps). Keys not given keep the values of `base`. Throws std::runtime_error
-/// naming file, line and key for unknown keys or bad values.
+/// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, curvature_input, max_lateral_accel_mps2,
+/// stop_decel_mps2, max_omega_radps). Keys not given keep the values of `base`. Throws
+/// std::runtime_error naming file, line and key for unknown keys or bad values.
 ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base = {});
 /// Writes the keys above (atomically); LoadControllerConfig reads it back.
 void SaveControllerConfig(const std::string& path, const ControllerConfig& config);
@@ -222,6 +243,9 @@ class TrackingController {
                                   const TrackingInput& input) = 0;
   /// The predicted poses of the last optimal solve (for plots), may be empty.
   virtual std::vector<Pose2> PredictedPoses() const { return {}; }
+  /// The commanded (v, omega) of the last optimal solve's steps 0..N-1 (for checks and
+  /// plots), may be empty.
+  virtual std::vector<std::array<double, 2>> PlannedInputs() const { return {}; }
   /// The condensed QP of the last tick for QP-based controllers (mpc, agmpc), else
   /// nullptr (benchmarks solve the same problems on other backends).
   virtual const opt::QpProblem* last_qp() const { return nullptr; }

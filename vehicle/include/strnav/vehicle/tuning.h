@@ -59,8 +59,9 @@ struct SearchSpace {
 };
 
 /// The parameter groups `strnav tune --params` accepts and the config key each reads:
-/// Q -> q (3 entries), R -> r (2), Rdelta -> r_delta (2), dt -> dt_s, horizon -> horizon.
-/// The config key names themselves (q, r, r_delta, dt_s) are accepted too.
+/// Q -> q (3 entries), R -> r (2), Rdelta -> r_delta (2), dt -> dt_s, horizon -> horizon,
+/// alat -> max_lateral_accel_mps2. The config key names themselves (q, r, r_delta, dt_s,
+/// max_lateral_accel_mps2) are accepted too.
 std::vector<std::string> ParameterGroupNames();
 
 /// Reads the groups `groups` (in that order) of a search-space YAML:
@@ -70,12 +71,13 @@ std::vector<std::string> ParameterGroupNames();
 ///   r_delta: {lower: [0.2, 1], upper: [20, 300]}
 ///   dt_s:    {lower: 0.1, upper: 0.3}                       # scale: linear (default)
 ///   horizon: {lower: 10, upper: 40}                         # integer, linear
+///   max_lateral_accel_mps2: {lower: 1, upper: 4}            # linear (default)
 ///
-/// Weights default to log scale, dt_s and horizon to linear. Throws std::runtime_error
-/// "FILE:LINE: key 'q.lower' ..." for unknown keys, wrong sizes, non-finite numbers,
-/// lower >= upper, a log scale with lower <= 0, a weight < 0, a non-integer or < 1
-/// horizon bound, dt_s <= 0, or a requested group the file does not have; and
-/// std::invalid_argument for an unknown group name.
+/// Weights default to log scale, dt_s, horizon and max_lateral_accel_mps2 to linear. Throws
+/// std::runtime_error "FILE:LINE: key 'q.lower' ..." for unknown keys, wrong sizes, non-finite
+/// numbers, lower >= upper, a log scale with lower <= 0, a weight < 0, a non-integer or < 1 horizon
+/// bound, dt_s <= 0, or a requested group the file does not have; and std::invalid_argument for an
+/// unknown group name.
 SearchSpace LoadSearchSpace(const std::string& path, const std::vector<std::string>& groups);
 
 /// Writes the parameter values into the config (names as Parameter::name; horizon
