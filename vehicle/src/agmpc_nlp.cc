@@ -297,15 +297,15 @@ class AgmpcNlp final : public MpcTrackerBase {
         uref_[k][1] = std::clamp(uref_[k][1], -lim, lim);
       }
     }
-    if (rows_per_ > coupling_rows_ +
-                        lateral_rows_) {  // the increment rows; the first from the previous command
+    const int increment_row = coupling_rows_ + lateral_rows_;  // of each step's block
+    if (rows_per_ > increment_row) {  // the increment rows; the first from the previous command
       const double da = c.max_accel_mps2 > 0.0 ? c.max_accel_mps2 * c.dt_s : kInf;
       const double dw0 = c.max_turn_rate_rate > 0.0 ? c.max_turn_rate_rate * c.dt_s : kInf;
       const double dw = std::min(dw0, curvature_ ? SteerRateCurvatureIncrement(scale_speed_)
                                                  : SteerRateTurnIncrement(ref, previous));
       for (int k = 0; k < N; ++k) {
         const double scale = k == 0 ? FirstStepFraction() : 1.0;
-        const int ri = rows_per_ * k + coupling_rows_ + lateral_rows_;
+        const int ri = rows_per_ * k + increment_row;
         nlp_.c_lower.segment<2>(ri) << -scale * da, -scale * dw;
         nlp_.c_upper.segment<2>(ri) << scale * da, scale * dw;
       }
