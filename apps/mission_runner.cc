@@ -19,6 +19,7 @@
 #include "strnav/planning/maneuver.h"
 #include "strnav/planning/polyline.h"
 #include "strnav/planning/scene_from_grid.h"
+#include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/command_limits.h"
 #include "strnav/vehicle/path_follower.h"
 #include "strnav/vehicle/reference.h"
@@ -238,9 +239,7 @@ class MissionRunner {
     return *tight_smoother_;
   }
   // The curvature routes and detours are held to (kCurvatureShare of the vehicle's).
-  double RouteCurvature() const {
-    return kCurvatureShare * std::tan(vc_.ackermann.max_steer_rad) / vc_.ackermann.wheelbase_m;
-  }
+  double RouteCurvature() const { return kCurvatureShare * vehicle::MaxCurvature(vc_.ackermann); }
   planning::PlannerOptions po_;
   std::unique_ptr<vehicle::TrackingController> controller_;
   vehicle::AckermannParams maneuver_vehicle_;

@@ -19,6 +19,7 @@
 #include "strnav/planning/map_render.h"
 #include "strnav/planning/queries.h"
 #include "strnav/planning/smoothing.h"
+#include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/vehicle_config.h"
 
 namespace strnav::app {
@@ -105,7 +106,7 @@ int RunPlan(const PlanArgs& a) {
   if (a.smooth) {
     const planning::PathSmoother smoother(raw, grid);
     planning::SmootherOptions so;
-    so.max_curvature_inv_m = 0.9 * std::tan(vc.ackermann.max_steer_rad) / vc.ackermann.wheelbase_m;
+    so.max_curvature_inv_m = 0.9 * vehicle::MaxCurvature(vc.ackermann);
     so.clearance_m = radius + 0.15;
     const planning::SmoothResult sr = smoother.Smooth(path, so);
     fmt::print(

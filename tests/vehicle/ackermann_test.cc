@@ -29,6 +29,9 @@ TEST(Ackermann, KnownValue) {
   // A 1.3 m radius at 1 m/s: omega = 1/1.3, delta = atan(0.65 / 1.3) = atan(0.5).
   EXPECT_NEAR(SteeringFromYawRate(p, 1.0, 1.0 / 1.3), std::atan(0.5), 1e-12);
   EXPECT_NEAR(MaxYawRate(p, 1.0), std::tan(0.52) / 0.65, 1e-12);
+  // The minimum turning radius L / tan(delta_max) = 1.135 m; reversing turns as tightly.
+  EXPECT_NEAR(1.0 / MaxCurvature(p), 0.65 / std::tan(0.52), 1e-12);
+  EXPECT_NEAR(MaxYawRate(p, -2.0), 2.0 * MaxCurvature(p), 1e-12);
 }
 
 TEST(Ackermann, ClampsToTheSteeringBound) {

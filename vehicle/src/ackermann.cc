@@ -22,8 +22,8 @@ double YawRateFromSteering(const AckermannParams& p, double v, double delta) {
   return v * std::tan(ClampSteer(p, delta)) / p.wheelbase_m;
 }
 
-double MaxYawRate(const AckermannParams& p, double v) {
-  return std::abs(v) * std::tan(p.max_steer_rad) / p.wheelbase_m;
-}
+double MaxYawRate(const AckermannParams& p, double v) { return std::abs(v) * MaxCurvature(p); }
+
+double MaxCurvature(const AckermannParams& p) { return std::tan(p.max_steer_rad) / p.wheelbase_m; }
 
 }  // namespace strnav::vehicle

@@ -235,9 +235,7 @@ double MpcTrackerBase::SteerRateTurnIncrement(const std::vector<ReferenceState>&
   return c_.steer_rate_limit_radps * c_.dt_s * v / c_.vehicle.wheelbase_m;
 }
 
-double MpcTrackerBase::MaxCurvature() const {
-  return std::tan(c_.vehicle.max_steer_rad) / c_.vehicle.wheelbase_m;
-}
+double MpcTrackerBase::MaxCurvature() const { return vehicle::MaxCurvature(c_.vehicle); }
 
 double MpcTrackerBase::ReferenceCurvature(const ReferenceState& r) const {
   const double kappa_max = MaxCurvature();

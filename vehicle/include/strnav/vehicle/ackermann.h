@@ -28,4 +28,8 @@ double YawRateFromSteering(const AckermannParams& p, double v_mps, double delta_
 /// The largest |omega| reachable at speed v: |v| tan(max_steer_rad) / L.
 double MaxYawRate(const AckermannParams& p, double v_mps);
 
+/// The largest path curvature |kappa| = tan(max_steer_rad) / L (1/m): the inverse of the
+/// minimum turning radius.
+double MaxCurvature(const AckermannParams& p);
+
 }  // namespace strnav::vehicle
