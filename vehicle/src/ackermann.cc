@@ -22,7 +22,11 @@ double YawRateFromSteering(const AckermannParams& p, double v, double delta) {
   return v * std::tan(ClampSteer(p, delta)) / p.wheelbase_m;
 }
 
-double MaxYawRate(const AckermannParams& p, double v) { return std::abs(v) * MaxCurvature(p); }
+// |v| tan(delta_max) / L in this order (not |v| MaxCurvature(p)): the same bits as before,
+// which the closed loops' figures depend on.
+double MaxYawRate(const AckermannParams& p, double v) {
+  return std::abs(v) * std::tan(p.max_steer_rad) / p.wheelbase_m;
+}
 
 double MaxCurvature(const AckermannParams& p) { return std::tan(p.max_steer_rad) / p.wheelbase_m; }
 
