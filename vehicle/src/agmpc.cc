@@ -107,7 +107,7 @@ class QpTracker : public MpcTrackerBase {
   }
   void ResetSolver() override {
     solver_->Reset();
-    plan_.clear();
+    linearization_plan_.clear();
   }
 
   /// A step of the last solution as the controller's (v, turn input) in physical units
@@ -121,7 +121,7 @@ class QpTracker : public MpcTrackerBase {
   /// iteration, Diehl et al. 2005: one QP per tick about the previous plan); nullptr
   /// at the first tick and after Reset (the callers then take the reference).
   const PlanStep* PreviousStep(int k) const {
-    return k < static_cast<int>(plan_.size()) ? &plan_[k] : nullptr;
+    return k < static_cast<int>(linearization_plan_.size()) ? &linearization_plan_[k] : nullptr;
   }
   /// The second input w[1] per physical turn unit of PlanStep (agmpc's curvature_input: V0).
   virtual double TurnInputScale() const { return 1.0; }
@@ -165,7 +165,7 @@ class QpTracker : public MpcTrackerBase {
         opt::InputLagCoefficients(ModelsLag() ? c.speed_tau_s : 0.0, c.dt_s),
         opt::InputLagCoefficients(ModelsLag() ? c.steer_tau_s : 0.0, c.dt_s)};
     const double scale = TurnInputScale();
-    plan_.resize(N);
+    linearization_plan_.resize(N);
     for (int k = 0; k < N; ++k) {
       const Eigen::Vector2d commanded = w.segment<2>(2 * k);
       Eigen::Vector2d acting = commanded;
@@ -174,10 +174,13 @@ class QpTracker : public MpcTrackerBase {
             k == 0 ? Eigen::Vector2d(p.x0.tail<2>()) : Eigen::Vector2d(x.segment<2>(nx * k - 2));
         for (int i = 0; i < 2; ++i) acting[i] = lag[i].b * pk[i] + (1.0 - lag[i].b) * acting[i];
       }
-      plan_[k] = {{commanded[0], commanded[1] / scale}, {acting[0], acting[1] / scale}};
+      linearization_plan_[k] = {{commanded[0], commanded[1] / scale},
+                                {acting[0], acting[1] / scale}};
     }
   }
-  std::vector<PlanStep> plan_;  ///< the last solution's steps (KeepPlan)
+  /// The last solution's steps (KeepPlan); not MpcTrackerBase::plan_, the commands
+  /// (v, omega) it falls back on.
+  std::vector<PlanStep> linearization_plan_;
 };
 
 // ---- A-GMPC ------------------------------------------------------------------------

@@ -198,7 +198,7 @@ class AgmpcNlp final : public MpcTrackerBase {
       // of the inputs acting over the step (the commands, or through the lags).
       // curvature_input: ue = (v, s), omega = v s / V0 (exact, no linearization).
       const double vk = ue[k][0], ks = config().slip_coefficient_s2pm;
-      const double wk = curvature_ ? vk * ue[k][1] / scale_speed_ : ue[k][1];
+      const double wk = TurnRate(vk, ue[k][1]);
       const Eigen::Vector3d tau(dt * vk, -dt * ks * vk * vk * wk, dt * wk);
       const opt::SE2 step = opt::SE2::Exp(tau);
       if (grad || hess) {
@@ -252,6 +252,8 @@ class AgmpcNlp final : public MpcTrackerBase {
     return std::isfinite(cost);
   }
 
+  /// The turn rate of an input (v, w): omega = w, with curvature_input v s / V0 (w = s).
+  double TurnRate(double v, double w) const { return curvature_ ? v * w / scale_speed_ : w; }
   /// max_lateral_accel_mps2: v omega of the commanded step (v, w) (w = s with curvature_input).
   double LateralAccel(double v, double w) const {
     return curvature_ ? v * v * w / scale_speed_ : v * w;
@@ -372,8 +374,8 @@ class AgmpcNlp final : public MpcTrackerBase {
       warm_[k] = sol_.x.segment<2>(2 * k);
       s.plan[k] = warm_[k];
       // curvature_input: the turn rate at the speed the steering is converted at.
-      if (curvature_) s.plan[k][1] = SteerSpeed(warm_[k][0]) * warm_[k][1] / scale_speed_;
-      const double w = curvature_ ? ue[k][0] * ue[k][1] / scale_speed_ : ue[k][1];
+      s.plan[k][1] = TurnRate(SteerSpeed(warm_[k][0]), warm_[k][1]);
+      const double w = TurnRate(ue[k][0], ue[k][1]);
       const double vy = -c.slip_coefficient_s2pm * ue[k][0] * ue[k][0] * w;
       T = T * opt::SE2::Exp(Eigen::Vector3d(c.dt_s * ue[k][0], c.dt_s * vy, c.dt_s * w));
       yaw += c.dt_s * w;
