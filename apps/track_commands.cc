@@ -91,6 +91,11 @@ int RunTrack(const TrackArgs& a) {
   nlohmann::json j = LoopMetricsJson(r.metrics);
   j["controller"] = c.controller;
   j["trajectory"] = ref.name();
+  if (c.steer_calibration_s > 0.0) {
+    const vehicle::SteerCalibration k = controller->steer_calibration();
+    j["steer_calibration"] = {
+        {"gain", k.gain}, {"offset_rad", k.offset_rad}, {"windows", k.windows}};
+  }
   j["speed_mps"] = a.speed_mps;
   j["profile"] = profile.name;
   j["seed"] = a.seed;

@@ -369,6 +369,51 @@ TEST(Tracking, SlipModelRemovesTheSlipBias) {
   }
 }
 
+// Beyond the paper (ControllerConfig::steer_calibration_s): a kinematic plant whose
+// steering is off by 0.02 rad and whose wheelbase is 10 % longer than the model's turns
+// at omega = g v tan(delta + o) / L with g = 1 / 1.1, o = 0.02. The online calibration
+// learns g and o, and the loop then tracks as the same controller does on a plant that
+// matches its model. (agmpc_nlp shares the calibration, in MpcTrackerBase; it is left
+// out for time.)
+TEST(Tracking, SteerCalibrationLearnsTheOffsetAndTheWheelbase) {
+  Profile p;
+  p.plant.wheelbase_scale = 1.1;
+  p.plant.actuators.steer_offset_rad = 0.02;
+  const ReferenceTrajectory ref = MakeLemniscate(1.1, kDt);
+  for (const char* name : {"mpc", "agmpc", "agmpc_curvature"}) {
+    SCOPED_TRACE(name);
+    ControllerConfig c = Config(name);
+    auto plain = CreateController(c);
+    EXPECT_EQ(plain->steer_calibration().gain, 1.0);  // off: the identity
+    EXPECT_EQ(plain->steer_calibration().windows, 0);
+    c.steer_calibration_s = 10.0;
+    auto calibrated = CreateController(c);
+    const LoopResult matched = RunClosedLoop(ref, *plain, IdealProfile(), AckermannParams{});
+    const LoopResult a = RunClosedLoop(ref, *plain, p, AckermannParams{});
+    const LoopResult b = RunClosedLoop(ref, *calibrated, p, AckermannParams{});
+    ASSERT_TRUE(b.metrics.completed) << b.metrics.failure;
+    const SteerCalibration k = calibrated->steer_calibration();
+    EXPECT_GT(k.windows, 70);  // 44 s in windows of 0.5 s
+    EXPECT_NEAR(k.gain, 1.0 / 1.1, 0.01);
+    EXPECT_NEAR(k.offset_rad, 0.02, 0.002);
+    EXPECT_EQ(b.metrics.bound_violations, 0);
+    const double e0 = matched.metrics.rmse_crosstrack_m;
+    EXPECT_GT(std::abs(a.metrics.rmse_crosstrack_m - e0), 0.001);  // the bias shows
+    EXPECT_LT(std::abs(b.metrics.rmse_crosstrack_m - e0),
+              0.3 * std::abs(a.metrics.rmse_crosstrack_m - e0));
+    // With the realistic profile's pose noise (0.02 m, 0.5 deg at 30 Hz) the estimate is
+    // noisier but still near.
+    Profile noisy = p;
+    noisy.feedback.source = FeedbackParams::Source::kNoisyTruth;
+    noisy.feedback.position_sigma_m = 0.02;
+    noisy.feedback.yaw_sigma_rad = 0.5 * M_PI / 180.0;
+    const LoopResult n = RunClosedLoop(ref, *calibrated, noisy, AckermannParams{});
+    ASSERT_TRUE(n.metrics.completed) << n.metrics.failure;
+    EXPECT_NEAR(calibrated->steer_calibration().gain, 1.0 / 1.1, 0.04);
+    EXPECT_NEAR(calibrated->steer_calibration().offset_rad, 0.02, 0.006);
+  }
+}
+
 TEST(Tracking, RunsAreDeterministicForASeed) {
   const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
   auto ctrl = CreateController(Config("agmpc"));
@@ -670,6 +715,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   c.mpc_longitudinal_error = true;
   c.curvature_input = true;
   c.max_lateral_accel_mps2 = 2.25;
+  c.steer_calibration_s = 12.5;
+  c.steer_calibration_window_s = 0.75;
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
@@ -689,6 +736,8 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   EXPECT_TRUE(d.curvature_input);
   EXPECT_DOUBLE_EQ(d.max_lateral_accel_mps2, 2.25);
   EXPECT_DOUBLE_EQ(LoadControllerConfig(p.string()).max_lateral_accel_mps2, 2.25);
+  EXPECT_DOUBLE_EQ(d.steer_calibration_s, 12.5);
+  EXPECT_DOUBLE_EQ(d.steer_calibration_window_s, 0.75);
   auto error = [](const std::string& text) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
@@ -739,7 +788,18 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
     EXPECT_NE(error(text).find(":1:"), std::string::npos) << text;
     EXPECT_NE(error(text).find("max_lateral_accel_mps2"), std::string::npos) << text;
   }
+  for (const char* text : {"steer_calibration_s: -1\n", "steer_calibration_s: .inf\n",
+                           "steer_calibration_window_s: 0\n", "steer_calibration_window_s: x\n"}) {
+    EXPECT_NE(error(text).find(":1:"), std::string::npos) << text;
+    EXPECT_NE(error(text).find("steer_calibration"), std::string::npos) << text;
+  }
   ControllerConfig bad;
+  bad.steer_calibration_window_s = 0.0;
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+  bad = ControllerConfig{};
+  bad.steer_calibration_s = NAN;
+  EXPECT_THROW(CreateController(bad), std::invalid_argument);
+  bad = ControllerConfig{};
   bad.max_lateral_accel_mps2 = -0.5;
   EXPECT_THROW(CreateController(bad), std::invalid_argument);
   bad.max_lateral_accel_mps2 = INFINITY;

@@ -114,6 +114,12 @@ void ValidateControllerConfig(const ControllerConfig& c) {
   if (!(c.max_lateral_accel_mps2 >= 0.0) || !std::isfinite(c.max_lateral_accel_mps2)) {
     fail("max_lateral_accel_mps2 must be finite and >= 0");
   }
+  if (!(c.steer_calibration_s >= 0.0) || !std::isfinite(c.steer_calibration_s)) {
+    fail("steer_calibration_s must be finite and >= 0");
+  }
+  if (!(c.steer_calibration_window_s > 0.0) || !std::isfinite(c.steer_calibration_window_s)) {
+    fail("steer_calibration_window_s must be finite and > 0");
+  }
   if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
   if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
   if (!(c.slip_coefficient_s2pm >= 0.0) || !std::isfinite(c.slip_coefficient_s2pm)) {
@@ -166,6 +172,9 @@ ControllerConfig LoadControllerConfig(const std::string& path, const ControllerC
   c.curvature_input = r.Bool("curvature_input", c.curvature_input);
   c.max_lateral_accel_mps2 =
       r.Number("max_lateral_accel_mps2", c.max_lateral_accel_mps2, 0.0, 100.0);
+  c.steer_calibration_s = r.Number("steer_calibration_s", c.steer_calibration_s, 0.0, 1e4);
+  c.steer_calibration_window_s =
+      r.Positive("steer_calibration_window_s", c.steer_calibration_window_s, 100.0);
   r.Finish();
   return c;
 }
@@ -192,7 +201,9 @@ void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
     << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
     << "\nspeed_tau_s: " << c.speed_tau_s
     << "\ncurvature_input: " << (c.curvature_input ? "true" : "false")
-    << "\nmax_lateral_accel_mps2: " << c.max_lateral_accel_mps2 << "\n";
+    << "\nmax_lateral_accel_mps2: " << c.max_lateral_accel_mps2
+    << "\nsteer_calibration_s: " << c.steer_calibration_s
+    << "\nsteer_calibration_window_s: " << c.steer_calibration_window_s << "\n";
   WriteFileAtomic(path, o.str());
 }
 
@@ -219,7 +230,7 @@ ActuatorParams KnownActuators(const ControllerConfig& c) {
 }  // namespace
 
 MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config)
-    : c_(config), est_(KnownActuators(config)) {
+    : c_(config), est_(KnownActuators(config)), sent_est_(KnownActuators(config)) {
   ref_.resize(static_cast<size_t>(c_.horizon) + 1);
 }
 
@@ -264,6 +275,8 @@ void MpcTrackerBase::Reset() {
   est_.Reset();
   est_time_s_ = std::numeric_limits<double>::quiet_NaN();
   achieved_.setZero();
+  sent_est_.Reset();
+  cal_ = FreshCalibration();
   segment_ = -1;
   predicted_.clear();
   ResetSolver();
@@ -274,16 +287,97 @@ void MpcTrackerBase::SetCurrentCommand(double v, double steer) {
   last_ = {std::isfinite(v) ? v : 0.0, YawRateFromSteering(c_.vehicle, v, last_steer_)};
   initial_ = {last_[0], last_steer_};
   est_.Reset(initial_[0], initial_[1]);
+  sent_est_.Reset(initial_[0], initial_[1]);
   achieved_ = initial_;
 }
 
-const Eigen::Vector2d* MpcTrackerBase::SentCommandActing(double s) const {
-  const Eigen::Vector2d* acting = nullptr;
+const MpcTrackerBase::Sent* MpcTrackerBase::SentActing(double s) const {
+  const Sent* acting = nullptr;
   for (const Sent& h : history_) {
     if (h.t_s > s - CompensatedDelay() + 1e-9) break;
-    acting = &h.command;
+    acting = &h;
   }
   return acting;
+}
+
+const Eigen::Vector2d* MpcTrackerBase::SentCommandActing(double s) const {
+  const Sent* h = SentActing(s);
+  return h != nullptr ? &h->command : nullptr;
+}
+
+namespace {
+// steer_calibration_s (tracking.h): the prior sigmas of g and g o, and the nominal
+// noise of a window's measured heading change (rad; the realistic profile's 0.5 deg
+// per pose, differenced, is 0.012).
+constexpr double kCalibrationPrior[2] = {0.3, 0.05};
+constexpr double kCalibrationYawSigma = 0.01;
+constexpr double kCalibrationHuber = 2.0;  ///< Huber's k on the normalized innovation
+}  // namespace
+
+MpcTrackerBase::Calibration MpcTrackerBase::FreshCalibration() {
+  Calibration c;
+  c.P = Eigen::Vector2d(kCalibrationPrior[0] * kCalibrationPrior[0],
+                        kCalibrationPrior[1] * kCalibrationPrior[1])
+            .asDiagonal();
+  return c;
+}
+
+SteerCalibration MpcTrackerBase::steer_calibration() const {
+  if (!Calibrates()) return {};
+  return {cal_.theta[0], cal_.theta[1] / cal_.theta[0], cal_.windows};
+}
+
+double MpcTrackerBase::SentSteer(double delta) const {
+  if (!Calibrates()) return delta;
+  const SteerCalibration k = steer_calibration();
+  const double m = c_.vehicle.max_steer_rad;
+  return std::clamp(std::atan(std::tan(delta) / k.gain) - k.offset_rad, -m, m);
+}
+
+void MpcTrackerBase::UpdateCalibration(double t, double yaw) {
+  Calibration& c = cal_;
+  if (!c.started) {
+    c.started = true;
+    c.window_t_s = t;
+    c.yaw = c.window_yaw = c.last_yaw = yaw;
+    c.phi.setZero();
+    return;
+  }
+  c.yaw += std::atan2(std::sin(yaw - c.last_yaw), std::cos(yaw - c.last_yaw));
+  c.last_yaw = yaw;
+  const double span = t - c.window_t_s;
+  if (span < c_.steer_calibration_window_s) return;
+  // Recursive least squares with exponential forgetting (tracking.h): the window's
+  // heading change y = phi^T theta + noise of variance kCalibrationYawSigma^2.
+  c.P /= std::exp(-span / c_.steer_calibration_s);
+  const Eigen::Vector2d Pphi = c.P * c.phi;
+  const double innovation = (c.yaw - c.window_yaw) - c.phi.dot(c.theta);
+  double R = kCalibrationYawSigma * kCalibrationYawSigma;
+  // Huber's weight on the normalized innovation (one IRLS step): a window the model
+  // does not explain (a transient the controller's actuator model misses: a rate limit,
+  // the tyres at a sharp corner) counts less.
+  const double e = std::abs(innovation) / std::sqrt(c.phi.dot(Pphi) + R);
+  if (e > kCalibrationHuber) R *= e / kCalibrationHuber;
+  const Eigen::Vector2d K = Pphi / (c.phi.dot(Pphi) + R);
+  c.theta += K * innovation;
+  c.P -= K * Pphi.transpose();
+  c.P = 0.5 * (c.P + c.P.transpose()).eval();
+  // Without excitation the forgetting would grow P without bound (wind-up): each
+  // variance is held at most at the prior's.
+  for (int i = 0; i < 2; ++i) {
+    const double cap = kCalibrationPrior[i] * kCalibrationPrior[i];
+    if (c.P(i, i) > cap) {
+      const double f = std::sqrt(cap / c.P(i, i));
+      c.P.row(i) *= f;
+      c.P.col(i) *= f;
+    }
+  }
+  c.theta[0] = std::clamp(c.theta[0], 0.5, 2.0);
+  c.theta[1] = std::clamp(c.theta[1], -0.2 * c.theta[0], 0.2 * c.theta[0]);
+  ++c.windows;
+  c.window_t_s = t;
+  c.window_yaw = c.yaw;
+  c.phi.setZero();
 }
 
 void MpcTrackerBase::AdvanceActuatorEstimate(double t) {
@@ -294,9 +388,17 @@ void MpcTrackerBase::AdvanceActuatorEstimate(double t) {
   const double span = t - est_time_s_;
   const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.25 * c_.dt_s))));
   const double h = span / steps;
+  const double L = c_.vehicle.wheelbase_m;
   for (int i = 0; i < steps; ++i) {
-    const Eigen::Vector2d& u = ActingCommand(est_time_s_ + (i + 0.5) * h);
+    const Sent* acting = SentActing(est_time_s_ + (i + 0.5) * h);
+    const Eigen::Vector2d& u = acting != nullptr ? acting->command : initial_;
     est_.Step(u[0], u[1], h);
+    if (Calibrates()) {
+      sent_est_.Step(u[0], acting != nullptr ? acting->sent_steer_rad : initial_[1], h);
+      const double v = sent_est_.speed_mps(), d = sent_est_.steer_rad();
+      const double c = std::cos(d);
+      cal_.phi += h * Eigen::Vector2d(v * std::tan(d) / L, v / (L * c * c));
+    }
   }
   est_time_s_ = t;
 }
@@ -356,6 +458,10 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
     sol.status = opt::SolveStatus::kEvaluationError;
     sol.message = "non-finite pose or time";
   } else {
+    if (Calibrates()) {
+      AdvanceActuatorEstimate(in.t_s);
+      UpdateCalibration(in.t_s, in.pose.yaw_rad);
+    }
     Pose2 start = in.pose;
     double t0 = in.t_s;
     if ((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) {
@@ -443,9 +549,10 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
   cmd.omega_radps = YawRateFromSteering(c_.vehicle, v_turn, cmd.steer_rad);
   last_ = {cmd.v_mps, cmd.omega_radps};
   last_steer_ = cmd.steer_rad;
+  cmd.steer_rad = SentSteer(cmd.steer_rad);  // the calibrated steering's command
   if (finite) last_time_s_ = in.t_s;
-  if (((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) && finite) {
-    history_.push_back({in.t_s, Eigen::Vector2d(cmd.v_mps, cmd.steer_rad)});
+  if (KeepsHistory() && finite) {
+    history_.push_back({in.t_s, Eigen::Vector2d(cmd.v_mps, last_steer_), cmd.steer_rad});
     // Keep what acts from the estimate's time on (and the command acting then).
     const double keep = in.t_s - CompensatedDelay() - 2.0 * c_.dt_s;
     while (history_.size() > 1 && history_[1].t_s <= keep) history_.pop_front();

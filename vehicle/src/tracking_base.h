@@ -25,6 +25,7 @@ class MpcTrackerBase : public TrackingController {
   TrackingCommand Compute(const ReferenceTrajectory& reference, const TrackingInput& input) final;
   std::vector<Pose2> PredictedPoses() const override { return predicted_; }
   std::vector<std::array<double, 2>> PlannedInputs() const override;
+  SteerCalibration steer_calibration() const override;
 
  protected:
   struct Solution {
@@ -119,6 +120,17 @@ class MpcTrackerBase : public TrackingController {
   Pose2 PredictOverDelay(const Pose2& pose, double t_s);
   /// The delay the controller compensates (0 without delay compensation).
   double CompensatedDelay() const { return c_.delay_compensation ? c_.delay_s : 0.0; }
+  bool Calibrates() const { return c_.steer_calibration_s > 0.0; }
+  /// Whether the commands sent are kept (delay compensation, a lag model, calibration).
+  bool KeepsHistory() const {
+    return (c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag() || Calibrates();
+  }
+  /// steer_calibration_s: one regression step when a window has ended at t_s (the
+  /// measured heading yaw against the integrals AdvanceActuatorEstimate collected).
+  void UpdateCalibration(double t_s, double yaw_rad);
+  /// The command that makes the calibrated steering delta: atan(tan(delta) / g) - o
+  /// within the steering bound (delta itself when the calibration is off).
+  double SentSteer(double delta_rad) const;
   ControllerConfig c_;
   std::vector<ReferenceState> ref_;
   std::vector<Eigen::Vector2d> plan_;
@@ -129,14 +141,31 @@ class MpcTrackerBase : public TrackingController {
   double first_step_fraction_ = 1.0;
   struct Sent {
     double t_s;
-    Eigen::Vector2d command;  ///< (v, delta)
+    Eigen::Vector2d command;  ///< (v, delta), delta the calibrated steering
+    double sent_steer_rad;    ///< what was sent for delta (SentSteer)
   };
+  /// The record acting at time s (nullptr: the take-over command).
+  const Sent* SentActing(double s) const;
   std::deque<Sent> history_;
   Eigen::Vector2d initial_{0.0, 0.0};  ///< (v, delta) executed at take-over
   Actuators est_;                      ///< the actuators' estimated state at est_time_s_
   double est_time_s_ = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector2d achieved_{0.0, 0.0};
   int segment_ = -1;  ///< spatial indexing: the last projection's segment
+  /// steer_calibration_s: the actuators estimated on the steering sent (for the
+  /// regressors), theta = (g, g o) with its covariance, the current window's regressors
+  /// (integrals of v tan(delta) / L and v / (L cos^2 delta)) and headings.
+  struct Calibration {
+    Eigen::Vector2d theta{1.0, 0.0};
+    Eigen::Matrix2d P;
+    Eigen::Vector2d phi = Eigen::Vector2d::Zero();
+    bool started = false;
+    double window_t_s = 0.0, window_yaw = 0.0, yaw = 0.0, last_yaw = 0.0;
+    int windows = 0;
+  };
+  static Calibration FreshCalibration();
+  Actuators sent_est_;
+  Calibration cal_ = FreshCalibration();
   std::vector<Pose2> predicted_;
 };
 

@@ -184,6 +184,25 @@ struct ControllerConfig {
   /// plant the rear axle's slip angle is k v omega (k of slip_coefficient_s2pm), so the
   /// bound also caps the slip.
   double max_lateral_accel_mps2 = 0.0;
+  /// Beyond the paper, every controller: online calibration of the steering (s; 0: off,
+  /// the default). A real steering is rarely where its model says: an offset o (the
+  /// wheels' straight-ahead is not the servo's zero) and an effective wheelbase L / g that
+  /// is not the nominal L (tyres, linkage). With the plant's yaw rate
+  /// omega = g v tan(delta + o) / L, linear in theta = (g, g o) to first order in o
+  /// (tan(delta + o) = tan(delta) + o / cos^2(delta)), theta is estimated by recursive
+  /// least squares with exponential forgetting (Ljung & Soderstrom 1983; Astrom &
+  /// Wittenmark, Adaptive Control, ch. 2) from the measured heading's change over
+  /// non-overlapping windows of steer_calibration_window_s against the integrals of
+  /// v tan(delta) / L and v / (L cos^2 delta) of the achieved actuators (the commands sent,
+  /// through the delay and the lags the controller knows); this value is the forgetting's
+  /// time constant. The controllers plan in the calibrated steering (omega = v tan(delta) / L
+  /// exactly) and each command is sent as delta_sent = atan(tan(delta) / g) - o, within
+  /// the steering bound. The prior is g = 1, o = 0 (sigmas 0.3 and 0.05 rad), and the
+  /// estimate is held within g in [0.5, 2], |o| <= 0.2 rad. It removes the steady errors of
+  /// a steering offset and a wheelbase mismatch, which a controller without integral action
+  /// keeps (README, tracking).
+  double steer_calibration_s = 0.0;
+  double steer_calibration_window_s = 0.5;  ///< > 0, the regression's window
   double stop_decel_mps2 = 1.0;
   AckermannParams vehicle;  ///< the controller's model (wheelbase, bounds)
   /// |omega| bound; 0: v_max tan(delta_max) / L.
@@ -195,8 +214,9 @@ struct ControllerConfig {
 /// max_turn_rate_rate, steer_rate_limit_radps, reference_input, nlp_warm_start, solver,
 /// time_budget_s, wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
 /// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, curvature_input, max_lateral_accel_mps2,
-/// stop_decel_mps2, max_omega_radps). Keys not given keep the values of `base`. Throws
-/// std::runtime_error naming file, line and key for unknown keys or bad values.
+/// steer_calibration_s, steer_calibration_window_s, stop_decel_mps2, max_omega_radps). Keys not
+/// given keep the values of `base`. Throws std::runtime_error naming file, line and key for unknown
+/// keys or bad values.
 ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base = {});
 /// Writes the keys above (atomically); LoadControllerConfig reads it back.
 void SaveControllerConfig(const std::string& path, const ControllerConfig& config);
@@ -216,10 +236,20 @@ enum class CommandSource {
 };
 const char* ToString(CommandSource source);
 
+/// The online steering calibration's estimate (ControllerConfig::steer_calibration_s):
+/// the plant turns at omega = gain v tan(delta + offset_rad) / L.
+struct SteerCalibration {
+  double gain = 1.0;
+  double offset_rad = 0.0;
+  int windows = 0;  ///< regression windows used
+};
+
 struct TrackingCommand {
   double v_mps = 0.0;
   double omega_radps = 0.0;
-  double steer_rad = 0.0;  ///< delta = atan(omega L / v), held near standstill
+  /// delta = atan(omega L / v), held near standstill: the steering to send (with
+  /// steer_calibration_s, the calibrated steering's command, atan(tan(delta) / g) - o).
+  double steer_rad = 0.0;
   CommandSource source = CommandSource::kOptimal;
   opt::SolveStatus status = opt::SolveStatus::kNotSolved;
   double solve_time_s = 0.0;  ///< the solver's time (QP/NLP), not the set-up
@@ -249,6 +279,9 @@ class TrackingController {
   /// The condensed QP of the last tick for QP-based controllers (mpc, agmpc), else
   /// nullptr (benchmarks solve the same problems on other backends).
   virtual const opt::QpProblem* last_qp() const { return nullptr; }
+  /// ControllerConfig::steer_calibration_s: the current estimate (gain g, offset o in rad,
+  /// windows used); {1, 0, 0} when off.
+  virtual SteerCalibration steer_calibration() const { return {}; }
 };
 
 /// Creates the controller named in config.controller; throws std::invalid_argument
