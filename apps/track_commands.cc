@@ -129,6 +129,9 @@ struct BenchTrackingArgs {
   std::string realistic_config = SourceFile(kRealisticConfig);
   bool ablation = true;
   uint64_t seed = 1;
+  /// Noise seeds of each row with noisy feedback (seed, seed + 1, ...): the row's
+  /// metrics are the medians over them (vehicle::RunClosedLoopSeeds).
+  int seeds = 1;
   std::string json;
   std::string out = "out/bench_tracking";
   /// `strnav tune` output folders: DIR/best.yaml replaces realistic_config for the
@@ -153,10 +156,17 @@ std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& 
 struct Row {
   std::string profile, trajectory, controller, variant;
   double speed = 0.0;
-  vehicle::LoopMetrics metrics;
+  vehicle::LoopMetrics metrics;  ///< over the seeds (vehicle::SeedSweep::median)
+  std::vector<double> rmse_crosstrack_per_seed;
   std::string csv;
-  std::vector<double> solve_us;
+  std::vector<double> solve_us;  ///< the first seed's (the box plot)
 };
+
+// The seeds a row of `profile` runs: noise-free feedback gives the same run for every
+// seed, so it runs once.
+int SeedsFor(const BenchTrackingArgs& a, const Profile& profile) {
+  return profile.feedback.source == vehicle::FeedbackParams::Source::kNoisyTruth ? a.seeds : 1;
+}
 
 Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string& config_file,
            const std::string& trajectory, double speed, const std::string& controller,
@@ -186,9 +196,11 @@ Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string
   }
   const ReferenceTrajectory ref = vehicle::MakeReference(trajectory, speed, kReferenceStep);
   auto ctrl = vehicle::CreateController(c);
-  const LoopResult r =
-      vehicle::RunClosedLoop(ref, *ctrl, profile, c.vehicle, LoopOptions(a.vehicle, a.seed));
-  Row row{profile.name, trajectory, controller, variant, speed, r.metrics, "", {}};
+  const vehicle::SeedSweep sweep = vehicle::RunClosedLoopSeeds(
+      ref, *ctrl, profile, c.vehicle, LoopOptions(a.vehicle, a.seed), SeedsFor(a, profile));
+  const LoopResult& r = sweep.first;
+  Row row{profile.name, trajectory, controller, variant, speed, sweep.median, {}, "", {}};
+  for (const auto& m : sweep.per_seed) row.rmse_crosstrack_per_seed.push_back(m.rmse_crosstrack_m);
   row.csv =
       (fs::path(out_dir) / fmt::format("{}_{}_{:.1f}_{}{}.csv", profile.name, trajectory, speed,
                                        controller, variant.empty() ? "" : "_" + variant))
@@ -202,7 +214,67 @@ Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string
   return row;
 }
 
+nlohmann::json RowJson(const Row& r) {
+  nlohmann::json row = LoopMetricsJson(r.metrics);
+  row["profile"] = r.profile;
+  row["trajectory"] = r.trajectory;
+  row["speed_mps"] = r.speed;
+  row["controller"] = r.controller;
+  if (!r.variant.empty()) row["variant"] = r.variant;
+  row["seeds"] = r.rmse_crosstrack_per_seed.size();
+  row["rmse_crosstrack_m_per_seed"] = r.rmse_crosstrack_per_seed;
+  return row;
+}
+
+// The paired comparison of each controller with mpc on the rows run over several seeds
+// (the same seed is the same noise realisation): JSON entries, and a table printed.
+nlohmann::json PairedJson(const BenchTrackingArgs& a, const std::vector<Row>& rows) {
+  nlohmann::json paired = nlohmann::json::array();
+  bool header = false;
+  for (const Row& base : rows) {
+    if (base.controller != "mpc" || base.profile != "realistic") continue;
+    for (const Row& r : rows) {
+      if (r.controller == "mpc" || r.profile != base.profile || r.trajectory != base.trajectory ||
+          r.speed != base.speed) {
+        continue;
+      }
+      const vehicle::PairedRatios p =
+          vehicle::CompareSeedBySeed(base.rmse_crosstrack_per_seed, r.rmse_crosstrack_per_seed);
+      paired.push_back({{"profile", r.profile},
+                        {"trajectory", r.trajectory},
+                        {"speed_mps", r.speed},
+                        {"controller", r.controller},
+                        {"baseline", base.controller},
+                        {"seeds", p.ratio_per_seed.size()},
+                        {"first_seed", a.seed},
+                        {"ratio_per_seed", p.ratio_per_seed},
+                        {"ratio_median", p.median},
+                        {"ratio_min", p.min},
+                        {"ratio_max", p.max},
+                        {"wins", p.wins},
+                        {"completed", r.metrics.completed && base.metrics.completed}});
+      if (a.seeds == 1) continue;
+      if (!header) {
+        fmt::print("\npaired over seeds {}..{} (cross-track RMSE controller / mpc, same noise):\n",
+                   a.seed, a.seed + a.seeds - 1);
+        fmt::print("{:<11} {:>5} {:<10} {:>9} {:>9} {:>9} {:>9} {:>6}\n", "trajectory", "speed",
+                   "controller", "mpc_med", "ctrl_med", "ratio_med", "min", "max", "wins");
+        header = true;
+      }
+      fmt::print("{:<11} {:>5.1f} {:<10} {:>9.4f} {:>9.4f} {:>9.3f} {:>9.3f} {:>9.3f} {:>3}/{}\n",
+                 r.trajectory, r.speed, r.controller, base.metrics.rmse_crosstrack_m,
+                 r.metrics.rmse_crosstrack_m, p.median, p.min, p.max, p.wins,
+                 p.ratio_per_seed.size());
+    }
+  }
+  return paired;
+}
+
 int RunBenchTracking(const BenchTrackingArgs& a) {
+  if (a.seeds < 1 || a.seeds > vehicle::kMaxNoiseSeeds) {
+    throw InputError(fmt::format("bench tracking: --seeds must be in [1, {}], got {}",
+                                 vehicle::kMaxNoiseSeeds, a.seeds));
+  }
   for (const auto& c : a.controllers) {
     if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
       throw InputError("bench tracking: unknown controller '" + c + "'");
@@ -225,6 +297,12 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
     }
   }
   std::vector<Row> rows;
+  if (a.seeds > 1) {
+    fmt::print(
+        "realistic rows: medians over the noise seeds {}..{} (ideal rows: noise-free, run "
+        "once)\n",
+        a.seed, a.seed + a.seeds - 1);
+  }
   fmt::print("{:<10} {:<11} {:>5} {:<10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {}\n", "profile",
              "trajectory", "speed", "controller", "xtrack_m", "pos_m", "head_rad", "max_xt_m",
              "steer_rs", "med_us", "p99_us", "completed");
@@ -262,12 +340,7 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
   j["rows"] = nlohmann::json::array();
   std::string box_csv = "controller,solve_us\n";
   for (const Row& r : rows) {
-    nlohmann::json row = LoopMetricsJson(r.metrics);
-    row["profile"] = r.profile;
-    row["trajectory"] = r.trajectory;
-    row["speed_mps"] = r.speed;
-    row["controller"] = r.controller;
-    j["rows"].push_back(row);
+    j["rows"].push_back(RowJson(r));
     for (double us : r.solve_us) box_csv += fmt::format("{},{:.2f}\n", r.controller, us);
   }
   // Solve-time box plot over every row (the paper's runtime figure).
@@ -299,16 +372,12 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
     }
     for (const Row& r : ab) {
       print_row(r);
-      nlohmann::json row = LoopMetricsJson(r.metrics);
-      row["profile"] = r.profile;
-      row["trajectory"] = r.trajectory;
-      row["speed_mps"] = r.speed;
-      row["controller"] = r.controller;
-      row["variant"] = r.variant;
-      j["ablation"].push_back(row);
+      j["ablation"].push_back(RowJson(r));
     }
   }
+  j["paired"] = PairedJson(a, rows);
   j["seed"] = a.seed;
+  j["seeds"] = a.seeds;
   j["realistic_config"] = a.realistic_config;
   for (const auto& [c, file] : tuned) j["tuned"][c] = file;
   if (!a.json.empty()) {
@@ -421,7 +490,15 @@ void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action) {
                  "strnav tune output folders (DIR_mpc,DIR_agmpc): DIR/best.yaml for the "
                  "realistic rows of its controller")
       ->delimiter(',');
-  bt->add_option("--seed", b->seed, "Seed of the feedback noise")->capture_default_str();
+  bt->add_option("--seed", b->seed, "Seed of the feedback noise (the first one with --seeds)")
+      ->capture_default_str();
+  bt->add_option("--seeds", b->seeds,
+                 "Noise seeds per realistic row (seed, seed+1, ..., seed+N-1; 1..1000): the row's "
+                 "metrics are the medians over them, solve_us the statistics of all their solves "
+                 "pooled, completed only if every seed completed; the JSON's 'paired' block has "
+                 "each controller's per-seed cross-track ratio to mpc. The ideal rows are "
+                 "noise-free and run once; CSVs and plots are the first seed's")
+      ->capture_default_str();
   bt->add_option("--json", b->json, "Write the figures as JSON");
   bt->add_option("--out", b->out, "Folder for the runs (CSV) and plots (PNG)")
       ->capture_default_str();

@@ -76,6 +76,11 @@ expect 2 "controller" -- "$strnav" track --controller pid
 expect 2 "catch-up" -- "$strnav" track --catch-up -0.1 --out "$tmp/trk_bad"
 expect 2 "crawl" -- "$strnav" track --crawl abc --out "$tmp/trk_bad"
 [ -e "$tmp/trk_bad" ] && { echo "FAIL: track wrote output on bad input"; fail=1; }
+expect 0 "medians over them" -- "$strnav" bench tracking --help
+expect 2 "seeds must be in \[1, 1000\], got 0" -- "$strnav" bench tracking --seeds 0 --json "$tmp/b3.json" --out "$tmp/b3_bad"
+expect 2 "got 1001" -- "$strnav" bench tracking --seeds 1001 --json "$tmp/b3.json" --out "$tmp/b3_bad"
+expect 2 "seeds" -- "$strnav" bench tracking --seeds abc --out "$tmp/b3_bad"
+[ -e "$tmp/b3_bad" ] || [ -e "$tmp/b3.json" ] && { echo "FAIL: bench tracking wrote output on bad input"; fail=1; }
 expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --speed 1.0 --out "$tmp/trk"
 for f in track.csv summary.json; do
   [ -s "$tmp/trk/$f" ] || { echo "FAIL: track did not write $f"; fail=1; }

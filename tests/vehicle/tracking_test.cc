@@ -387,6 +387,155 @@ TEST(Tracking, RunsAreDeterministicForASeed) {
   EXPECT_NE(a.metrics.rmse_crosstrack_m, c.metrics.rmse_crosstrack_m);
 }
 
+// ---- B3 over noise seeds (strnav bench tracking --seeds) -------------------------------
+
+// The values' median by hand: the middle one, or the mean of the middle two.
+double MedianByHand(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The realistic rows' controller of strnav bench tracking (the shipped config), the
+// profile of the file it reads.
+ControllerConfig RealisticConfig(const std::string& controller) {
+  ControllerConfig c = LoadControllerConfig(
+      std::string(STRNAV_SOURCE_DIR) + "/data/configs/tracking_realistic.yaml", Config(controller));
+  c.controller = controller;
+  c.wall_clock_budget = false;
+  return c;
+}
+Profile RealisticProfileFile() {
+  return LoadProfile(std::string(STRNAV_SOURCE_DIR) + "/data/configs/profile_realistic.yaml");
+}
+
+TEST(ClosedLoop, SeedSweepIsTheMedianOfItsSingleSeedRuns) {
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
+  const Profile p = RealisticProfileFile();
+  ClosedLoopOptions o;
+  o.seed = 5;
+  const int n = 4;  // even: the median is the mean of the middle two
+  auto ctrl = CreateController(RealisticConfig("agmpc"));
+  const SeedSweep sweep = RunClosedLoopSeeds(ref, *ctrl, p, AckermannParams{}, o, n);
+  ASSERT_EQ(sweep.seeds, (std::vector<uint64_t>{5, 6, 7, 8}));
+  ASSERT_EQ(sweep.per_seed.size(), 4u);
+  // The single-seed runs, each with a fresh controller.
+  std::vector<LoopResult> single;
+  for (int i = 0; i < n; ++i) {
+    auto fresh = CreateController(RealisticConfig("agmpc"));
+    o.seed = 5 + i;
+    single.push_back(RunClosedLoop(ref, *fresh, p, AckermannParams{}, o));
+    ASSERT_TRUE(single.back().metrics.completed) << single.back().metrics.failure;
+  }
+  using Field = double LoopMetrics::*;
+  for (Field f : {&LoopMetrics::rmse_crosstrack_m, &LoopMetrics::rmse_position_m,
+                  &LoopMetrics::rmse_heading_rad, &LoopMetrics::max_crosstrack_m,
+                  &LoopMetrics::steer_rate_rms_rad_s, &LoopMetrics::duration_s}) {
+    std::vector<double> v;
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(sweep.per_seed[i].*f, single[i].metrics.*f) << "seed " << 5 + i;
+      v.push_back(single[i].metrics.*f);
+    }
+    EXPECT_DOUBLE_EQ(sweep.median.*f, MedianByHand(v));
+  }
+  // The seeds are different noise realisations (else the median would say nothing).
+  std::vector<double> xt;
+  for (const auto& r : single) xt.push_back(r.metrics.rmse_crosstrack_m);
+  EXPECT_GT(*std::max_element(xt.begin(), xt.end()), *std::min_element(xt.begin(), xt.end()));
+  // solve: every seed's solves pooled (the iterations are deterministic, the times not).
+  std::vector<double> iterations;
+  double max_us = 0.0;
+  int fallbacks = 0;
+  for (int i = 0; i < n; ++i) {
+    for (const LoopSample& s : single[i].samples) {
+      if (s.command.source == CommandSource::kOptimal) iterations.push_back(s.command.iterations);
+    }
+    max_us = std::max(max_us, sweep.per_seed[i].solve.max_us);
+    fallbacks += single[i].metrics.fallbacks;
+  }
+  ASSERT_FALSE(iterations.empty());
+  EXPECT_DOUBLE_EQ(sweep.median.solve.median_iterations, MedianByHand(iterations));
+  double sum = 0.0;
+  for (double it : iterations) sum += it;
+  EXPECT_NEAR(sweep.median.solve.mean_iterations, sum / iterations.size(), 1e-12);
+  EXPECT_EQ(sweep.median.solve.max_us, max_us);
+  EXPECT_TRUE(sweep.median.completed);
+  EXPECT_EQ(sweep.median.fallbacks, fallbacks);
+  // The record kept (CSV, plots) is the first seed's.
+  ASSERT_EQ(sweep.first.samples.size(), single[0].samples.size());
+  for (size_t i = 0; i < single[0].samples.size(); ++i) {
+    ASSERT_EQ(sweep.first.samples[i].truth.x_m, single[0].samples[i].truth.x_m);
+  }
+}
+
+TEST(ClosedLoop, OneSeedSweepIsTheSingleRun) {
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
+  const Profile p = RealisticProfileFile();
+  ClosedLoopOptions o;
+  o.seed = 3;
+  auto ctrl = CreateController(RealisticConfig("mpc"));
+  const SeedSweep sweep = RunClosedLoopSeeds(ref, *ctrl, p, AckermannParams{}, o, 1);
+  const LoopResult r = RunClosedLoop(ref, *ctrl, p, AckermannParams{}, o);
+  ASSERT_EQ(sweep.per_seed.size(), 1u);
+  const LoopMetrics& m = sweep.median;
+  EXPECT_EQ(m.rmse_crosstrack_m, r.metrics.rmse_crosstrack_m);
+  EXPECT_EQ(m.rmse_position_m, r.metrics.rmse_position_m);
+  EXPECT_EQ(m.rmse_heading_rad, r.metrics.rmse_heading_rad);
+  EXPECT_EQ(m.max_crosstrack_m, r.metrics.max_crosstrack_m);
+  EXPECT_EQ(m.steer_rate_rms_rad_s, r.metrics.steer_rate_rms_rad_s);
+  EXPECT_EQ(m.solve.median_iterations, r.metrics.solve.median_iterations);
+  EXPECT_EQ(m.solve.mean_iterations, r.metrics.solve.mean_iterations);
+  EXPECT_EQ(m.completed, r.metrics.completed);
+  EXPECT_EQ(m.fallbacks, r.metrics.fallbacks);
+  // The solve times (wall clock) are the run's own, not re-derived.
+  EXPECT_EQ(m.solve.median_us, sweep.per_seed[0].solve.median_us);
+  EXPECT_EQ(m.solve.p99_us, sweep.per_seed[0].solve.p99_us);
+  EXPECT_EQ(m.wall_s, sweep.per_seed[0].wall_s);
+}
+
+TEST(ClosedLoop, SeedSweepRefusesBadCounts) {
+  const ReferenceTrajectory ref = MakeCircle(1.0, kDt, 3.0);
+  auto ctrl = CreateController(RealisticConfig("mpc"));
+  for (int n : {0, -1, kMaxNoiseSeeds + 1}) {
+    EXPECT_THROW(RunClosedLoopSeeds(ref, *ctrl, RealisticProfile(), AckermannParams{}, {}, n),
+                 std::invalid_argument)
+        << n;
+  }
+}
+
+TEST(ClosedLoop, PairedComparisonCountsTheSeedsWon) {
+  // Constructed: ratios 0.5, 1.5, 1 (a tie is no win), 0.5.
+  const PairedRatios p = CompareSeedBySeed({1.0, 2.0, 4.0, 8.0}, {0.5, 3.0, 4.0, 4.0});
+  EXPECT_EQ(p.ratio_per_seed, (std::vector<double>{0.5, 1.5, 1.0, 0.5}));
+  EXPECT_EQ(p.wins, 2);
+  EXPECT_DOUBLE_EQ(p.median, 0.75);
+  EXPECT_EQ(p.min, 0.5);
+  EXPECT_EQ(p.max, 1.5);
+  EXPECT_THROW(CompareSeedBySeed({1.0}, {1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(CompareSeedBySeed({}, {}), std::invalid_argument);
+  // On closed loops: agmpc against mpc over the same three noise seeds.
+  const ReferenceTrajectory ref = MakeSquare(1.0, kDt, 4.0);
+  ClosedLoopOptions o;
+  o.seed = 11;
+  std::vector<double> xt[2];
+  for (int k = 0; k < 2; ++k) {
+    auto ctrl = CreateController(RealisticConfig(k == 0 ? "mpc" : "agmpc"));
+    const SeedSweep s =
+        RunClosedLoopSeeds(ref, *ctrl, RealisticProfileFile(), AckermannParams{}, o, 3);
+    for (const auto& m : s.per_seed) xt[k].push_back(m.rmse_crosstrack_m);
+  }
+  const PairedRatios q = CompareSeedBySeed(xt[0], xt[1]);
+  int wins = 0;
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(q.ratio_per_seed[i], xt[1][i] / xt[0][i]);
+    wins += q.ratio_per_seed[i] < 1.0;
+  }
+  EXPECT_EQ(q.wins, wins);
+  EXPECT_DOUBLE_EQ(q.median, MedianByHand(q.ratio_per_seed));
+  EXPECT_LE(q.min, q.median);
+  EXPECT_LE(q.median, q.max);
+}
+
 TEST_P(EveryController, SteerRateLimitBoundsEveryTick) {
   // The plant's steering rate limit known to the controller: mpc bounds its steering
   // increments by rate dt, agmpc and agmpc_nlp their turn-rate increments by

@@ -7,11 +7,41 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "strnav/optimization/atomic_file.h"
 #include "strnav/optimization/stats.h"
 
 namespace strnav::vehicle {
+namespace {
+
+// The solver times (us) and iterations of the ticks with an optimal command.
+void AppendSolves(const std::vector<LoopSample>& samples, std::vector<double>* solve_us,
+                  std::vector<double>* iterations) {
+  for (const LoopSample& smp : samples) {
+    if (smp.command.source == CommandSource::kOptimal) {
+      solve_us->push_back(smp.command.solve_time_s * 1e6);
+      iterations->push_back(smp.command.iterations);
+    }
+  }
+}
+
+SolveTimeStats SolveStats(const std::vector<double>& solve_us,
+                          const std::vector<double>& iterations) {
+  SolveTimeStats s;
+  s.median_us = opt::Percentile(solve_us, 0.5, 0.0);  // 0 when nothing was solved
+  s.p99_us = opt::Percentile(solve_us, 0.99, 0.0);
+  s.max_us = solve_us.empty() ? 0.0 : *std::max_element(solve_us.begin(), solve_us.end());
+  s.median_iterations = opt::Percentile(iterations, 0.5, 0.0);
+  s.mean_iterations =
+      iterations.empty()
+          ? 0.0
+          : std::accumulate(iterations.begin(), iterations.end(), 0.0) / iterations.size();
+  return s;
+}
+
+}  // namespace
 
 LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& controller,
                          const Profile& profile, const AckermannParams& vehicle,
@@ -48,7 +78,6 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   int hint = 0;
   double sum_ct = 0, sum_pos = 0, sum_head = 0, sum_steer_rate = 0;
   double prev_steer = plant.state().steer_rad;
-  std::vector<double> solve_us, iterations;
   const auto wall0 = std::chrono::steady_clock::now();
   m.completed = true;
   // Commands waiting for their latency (charge_compute_latency): (step, v, delta).
@@ -86,10 +115,6 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
     if (c.v_mps < -1e-9 || c.v_mps > vehicle.max_speed_mps + 1e-9 ||
         std::abs(c.steer_rad) > vehicle.max_steer_rad + 1e-9 || !std::isfinite(c.steer_rad)) {
       ++m.bound_violations;
-    }
-    if (c.source == CommandSource::kOptimal) {
-      solve_us.push_back(c.solve_time_s * 1e6);
-      iterations.push_back(c.iterations);
     }
     {
       ++counted;
@@ -148,17 +173,79 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   m.rmse_position_m = std::sqrt(sum_pos / n);
   m.rmse_heading_rad = std::sqrt(sum_head / n);
   m.steer_rate_rms_rad_s = n > 1 ? std::sqrt(sum_steer_rate / (n - 1)) : 0.0;
-  m.solve.median_us = opt::Percentile(solve_us, 0.5, 0.0);  // 0 when nothing was solved
-  m.solve.p99_us = opt::Percentile(solve_us, 0.99, 0.0);
-  m.solve.max_us = solve_us.empty() ? 0.0 : *std::max_element(solve_us.begin(), solve_us.end());
-  m.solve.median_iterations = opt::Percentile(iterations, 0.5, 0.0);
-  m.solve.mean_iterations =
-      iterations.empty()
-          ? 0.0
-          : std::accumulate(iterations.begin(), iterations.end(), 0.0) / iterations.size();
+  std::vector<double> solve_us, iterations;
+  AppendSolves(result.samples, &solve_us, &iterations);
+  m.solve = SolveStats(solve_us, iterations);
   m.duration_s = result.samples.empty() ? 0.0 : result.samples.back().t_s;
   m.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;
+}
+
+SeedSweep RunClosedLoopSeeds(const ReferenceTrajectory& ref, TrackingController& controller,
+                             const Profile& profile, const AckermannParams& vehicle,
+                             const ClosedLoopOptions& options, int seeds) {
+  if (seeds < 1 || seeds > kMaxNoiseSeeds) {
+    throw std::invalid_argument("closed loop: the number of noise seeds must be in [1, " +
+                                std::to_string(kMaxNoiseSeeds) + "], got " + std::to_string(seeds));
+  }
+  SeedSweep sweep;
+  std::vector<double> solve_us, iterations;
+  ClosedLoopOptions o = options;
+  for (int i = 0; i < seeds; ++i) {
+    o.seed = options.seed + static_cast<uint64_t>(i);
+    LoopResult r = RunClosedLoop(ref, controller, profile, vehicle, o);
+    sweep.seeds.push_back(o.seed);
+    sweep.per_seed.push_back(r.metrics);
+    AppendSolves(r.samples, &solve_us, &iterations);
+    if (i == 0) sweep.first = std::move(r);
+  }
+  if (seeds == 1) {
+    sweep.median = sweep.per_seed.front();
+    return sweep;
+  }
+  auto median = [&](double LoopMetrics::*field) {
+    std::vector<double> v;
+    for (const LoopMetrics& m : sweep.per_seed) v.push_back(m.*field);
+    return opt::Percentile(v, 0.5);
+  };
+  LoopMetrics& m = sweep.median;
+  m.rmse_crosstrack_m = median(&LoopMetrics::rmse_crosstrack_m);
+  m.rmse_position_m = median(&LoopMetrics::rmse_position_m);
+  m.rmse_heading_rad = median(&LoopMetrics::rmse_heading_rad);
+  m.max_crosstrack_m = median(&LoopMetrics::max_crosstrack_m);
+  m.steer_rate_rms_rad_s = median(&LoopMetrics::steer_rate_rms_rad_s);
+  m.duration_s = median(&LoopMetrics::duration_s);
+  m.solve = SolveStats(solve_us, iterations);
+  m.completed = true;
+  for (size_t i = 0; i < sweep.per_seed.size(); ++i) {
+    const LoopMetrics& s = sweep.per_seed[i];
+    m.fallbacks += s.fallbacks;
+    m.bound_violations += s.bound_violations;
+    m.wall_s += s.wall_s;
+    if (!s.completed && m.completed) {
+      m.completed = false;
+      m.failure = "seed " + std::to_string(sweep.seeds[i]) + ": " + s.failure;
+    }
+  }
+  return sweep;
+}
+
+PairedRatios CompareSeedBySeed(const std::vector<double>& baseline,
+                               const std::vector<double>& candidate) {
+  if (baseline.empty() || baseline.size() != candidate.size()) {
+    throw std::invalid_argument("paired comparison: " + std::to_string(baseline.size()) +
+                                " baseline and " + std::to_string(candidate.size()) +
+                                " candidate values (must be equal and not zero)");
+  }
+  PairedRatios p;
+  for (size_t i = 0; i < baseline.size(); ++i) {
+    p.ratio_per_seed.push_back(candidate[i] / baseline[i]);
+    if (candidate[i] < baseline[i]) ++p.wins;
+  }
+  p.median = opt::Percentile(p.ratio_per_seed, 0.5);
+  p.min = *std::min_element(p.ratio_per_seed.begin(), p.ratio_per_seed.end());
+  p.max = *std::max_element(p.ratio_per_seed.begin(), p.ratio_per_seed.end());
+  return p;
 }
 
 void WriteLoopCsv(const std::string& path, const LoopResult& r) {

@@ -93,6 +93,43 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& reference, TrackingControlle
                          const Profile& profile, const AckermannParams& vehicle,
                          const ClosedLoopOptions& options = {});
 
+/// The most noise seeds RunClosedLoopSeeds runs (`strnav bench tracking --seeds`).
+constexpr int kMaxNoiseSeeds = 1000;
+
+/// One B3 row over several noise realisations: the loop run with the feedback-noise
+/// seeds options.seed, options.seed + 1, ..., options.seed + N - 1 (the same
+/// controller, Reset() by each run).
+struct SeedSweep {
+  std::vector<uint64_t> seeds;
+  std::vector<LoopMetrics> per_seed;  ///< in the order of `seeds`
+  /// rmse_crosstrack_m, rmse_position_m, rmse_heading_rad, max_crosstrack_m,
+  /// steer_rate_rms_rad_s and duration_s: the median over the seeds (opt::Percentile,
+  /// the mean of the middle two for even N); solve: the statistics of every seed's
+  /// solves pooled (median, p99 and max of the solve times, median and mean
+  /// iterations); completed: every seed completed (failure: the first failed seed's,
+  /// "seed S: ..."); fallbacks, bound_violations and wall_s: summed over the seeds.
+  /// For N = 1 these are the run's own metrics, to the bit.
+  LoopMetrics median;
+  LoopResult first;  ///< the record of the first seed (CSV, plots)
+};
+
+/// Runs the loop for `seeds` noise seeds (see SeedSweep). Throws std::invalid_argument
+/// for seeds outside [1, kMaxNoiseSeeds] and as RunClosedLoop does.
+SeedSweep RunClosedLoopSeeds(const ReferenceTrajectory& reference, TrackingController& controller,
+                             const Profile& profile, const AckermannParams& vehicle,
+                             const ClosedLoopOptions& options, int seeds);
+
+/// A paired comparison over the same noise seeds: candidate[i] / baseline[i] for each
+/// seed i (e.g. the cross-track RMSE of agmpc over mpc's, the same noise realisation).
+struct PairedRatios {
+  std::vector<double> ratio_per_seed;
+  double median = 0.0, min = 0.0, max = 0.0;  ///< of ratio_per_seed
+  int wins = 0;                               ///< seeds where the candidate is lower (ratio < 1)
+};
+/// Throws std::invalid_argument for empty or unequal-length inputs.
+PairedRatios CompareSeedBySeed(const std::vector<double>& baseline,
+                               const std::vector<double>& candidate);
+
 /// Writes the record as CSV (t, true and measured pose, reference, errors, commands,
 /// solver status and time) atomically.
 void WriteLoopCsv(const std::string& path, const LoopResult& result);
