@@ -343,6 +343,7 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
     j["rows"].push_back(RowJson(r));
     for (double us : r.solve_us) box_csv += fmt::format("{},{:.2f}\n", r.controller, us);
   }
+  j["paired"] = PairedJson(a, rows);
   // Solve-time box plot over every row (the paper's runtime figure).
   const std::string box_data = (fs::path(a.out) / "solve_times.csv").string();
   WriteFileAtomic(box_data, box_csv);
@@ -375,7 +376,6 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
       j["ablation"].push_back(RowJson(r));
     }
   }
-  j["paired"] = PairedJson(a, rows);
   j["seed"] = a.seed;
   j["seeds"] = a.seeds;
   j["realistic_config"] = a.realistic_config;

@@ -81,6 +81,31 @@ expect 2 "seeds must be in \[1, 1000\], got 0" -- "$strnav" bench tracking --see
 expect 2 "got 1001" -- "$strnav" bench tracking --seeds 1001 --json "$tmp/b3.json" --out "$tmp/b3_bad"
 expect 2 "seeds" -- "$strnav" bench tracking --seeds abc --out "$tmp/b3_bad"
 [ -e "$tmp/b3_bad" ] || [ -e "$tmp/b3.json" ] && { echo "FAIL: bench tracking wrote output on bad input"; fail=1; }
+# Two noise seeds (a few seconds): the realistic rows are the medians of their seeds, the
+# ideal rows run once, and the paired block's wins agree with its ratios.
+expect 0 "paired over seeds 3..4" -- "$strnav" bench tracking --no-ablation --controllers mpc,agmpc --seeds 2 --seed 3 --json "$tmp/b3.json" --out "$tmp/b3"
+/usr/bin/python3 - "$tmp/b3.json" <<'PY' || { echo "FAIL: bench tracking --seeds JSON"; fail=1; }
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["seeds"] == 2 and j["seed"] == 3
+rows = {(r["profile"], r["trajectory"], r["speed_mps"], r["controller"]): r for r in j["rows"]}
+for k, r in rows.items():
+    ps = r["rmse_crosstrack_m_per_seed"]
+    if k[0] == "ideal":
+        assert r["seeds"] == 1 and ps == [r["rmse_crosstrack_m"]], k
+    else:
+        assert r["seeds"] == 2 and len(ps) == 2 and ps[0] != ps[1], k
+        assert abs(r["rmse_crosstrack_m"] - 0.5 * (ps[0] + ps[1])) < 1e-15, k
+assert len(j["paired"]) == 6
+for p in j["paired"]:
+    m = rows[(p["profile"], p["trajectory"], p["speed_mps"], "mpc")]["rmse_crosstrack_m_per_seed"]
+    a = rows[(p["profile"], p["trajectory"], p["speed_mps"], "agmpc")]["rmse_crosstrack_m_per_seed"]
+    rs = p["ratio_per_seed"]
+    assert rs == [a[i] / m[i] for i in range(2)], p
+    assert p["wins"] == sum(x < 1 for x in rs), p
+    assert p["ratio_min"] == min(rs) and p["ratio_max"] == max(rs), p
+    assert abs(p["ratio_median"] - 0.5 * (rs[0] + rs[1])) < 1e-15, p
+PY
 expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --speed 1.0 --out "$tmp/trk"
 for f in track.csv summary.json; do
   [ -s "$tmp/trk/$f" ] || { echo "FAIL: track did not write $f"; fail=1; }
