@@ -114,11 +114,17 @@ TEST(SearchSpace, ShippedSpaceHoldsTheDefaultAndTunedConfigs) {
   EXPECT_EQ(a.parameters[0].scale, Scale::kLinear);
   EXPECT_GT(a.parameters[0].lower, 0.0);
   const std::string dir = std::string(STRNAV_SOURCE_DIR) + "/data/configs/";
-  // The shipped defaults, and the tuned configs (found in this space).
+  // The shipped defaults, and the tuned configs (found in this space; the calibrated ones
+  // with the steering calibration on, session 9).
+  EXPECT_GT(LoadControllerConfig(dir + "tuned/agmpc_calibrated/best.yaml").steer_calibration_s,
+            0.0);
+  EXPECT_EQ(LoadControllerConfig(dir + "tuned/agmpc/best.yaml").steer_calibration_s, 0.0);
   for (const ControllerConfig& c :
        {ControllerConfig{}, LoadControllerConfig(dir + "tracking_realistic.yaml"),
         LoadControllerConfig(dir + "tuned/mpc/best.yaml"),
-        LoadControllerConfig(dir + "tuned/agmpc/best.yaml")}) {
+        LoadControllerConfig(dir + "tuned/agmpc/best.yaml"),
+        LoadControllerConfig(dir + "tuned/mpc_calibrated/best.yaml"),
+        LoadControllerConfig(dir + "tuned/agmpc_calibrated/best.yaml")}) {
     const std::vector<double> v = ReadParameters(s, c);
     for (int i = 0; i < s.size(); ++i) {
       EXPECT_GE(v[i], s.parameters[i].lower) << s.parameters[i].name;
