@@ -15,6 +15,7 @@
 #include "cloud_commands.h"
 #include "demo_commands.h"
 #include "eval_commands.h"
+#include "floor_commands.h"
 #include "output.h"
 #include "plan_commands.h"
 #include "sim_commands.h"
@@ -93,6 +94,7 @@ int main(int argc, char** argv) {
   strnav::app::AddMapFromCloudCommand(*app.get_subcommand("map"), &action);
   strnav::app::AddDemoCommand(app, *bench, &action);
   strnav::app::AddTrackCommands(app, *bench, &action);
+  strnav::app::AddFloorCommand(*bench, &action);
   strnav::app::AddSimCommands(app, &action);
   strnav::app::AddEvalCommands(app, &action);
   strnav::app::AddTuneCommand(app, &action);

@@ -144,7 +144,8 @@ struct BenchTrackingArgs {
   std::vector<std::string> tuned;
 };
 
-// controller -> DIR/best.yaml of the --tuned folders.
+}  // namespace
+
 std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& dirs) {
   std::map<std::string, std::string> tuned;
   for (const std::string& dir : dirs) {
@@ -152,11 +153,13 @@ std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& 
     const std::string c =
         AsInputError([&] { return vehicle::LoadControllerConfig(file); }).controller;
     if (!tuned.emplace(c, file).second) {
-      throw InputError("bench tracking: --tuned gives two configs for '" + c + "'");
+      throw InputError("--tuned gives two configs for '" + c + "'");
     }
   }
   return tuned;
 }
+
+namespace {
 
 struct Row {
   std::string profile, trajectory, controller, variant;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,5 +49,9 @@ std::string PathPlotScript(const std::vector<std::pair<std::string, std::string>
 
 /// "ideal" | "realistic" (the shipped files) or a profile YAML.
 vehicle::Profile LoadProfileByName(const std::string& name_or_file);
+
+/// controller -> DIR/best.yaml of `strnav tune` output folders (--tuned); InputError
+/// for an unreadable config or two folders tuned for the same controller.
+std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& dirs);
 
 }  // namespace strnav::app

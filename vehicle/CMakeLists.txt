@@ -5,6 +5,6 @@ strnav_add_module(vehicle
           src/world.cc src/sensors.cc src/simulator.cc src/scenario.cc
           src/bag_recorder.cc src/reference.cc src/tracking_base.cc src/agmpc.cc
           src/agmpc_nlp.cc src/closed_loop.cc src/command_limits.cc src/tuning.cc
-          src/path_follower.cc
+          src/path_follower.cc src/tracking_floor.cc
   PUBLIC_DEPS strnav::optimization
   PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:strnav_rosbag>)

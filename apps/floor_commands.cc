@@ -1,0 +1,170 @@
+#include "floor_commands.h"
+
+#include <chrono>
+#include <map>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "output.h"
+#include "strnav/vehicle/tracking_floor.h"
+#include "track_commands.h"
+
+namespace strnav::app {
+namespace {
+
+using vehicle::Profile;
+using vehicle::ReferenceTrajectory;
+
+struct FloorArgs {
+  std::string trajectory = "square";
+  std::vector<double> speeds = {1.1};
+  std::string profile = "realistic";
+  std::vector<std::string> controllers = {"mpc", "agmpc"};
+  std::vector<std::string> tuned;
+  std::string config;  // empty: tracking_realistic.yaml for realistic, built-ins otherwise
+  std::string vehicle = SourceFile("data/configs/vehicle.yaml");
+  int max_evaluations = 300;
+  uint64_t seed = 1;
+  std::string json;
+};
+
+int RunFloor(const FloorArgs& a) {
+  for (const auto& c : a.controllers) {
+    if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
+      throw InputError("bench floor: unknown controller '" + c + "'");
+    }
+  }
+  if (a.max_evaluations < 1) throw InputError("bench floor: --max-evaluations must be >= 1");
+  const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
+  const Profile profile = LoadProfileByName(a.profile);
+  Profile noise_free = profile;
+  noise_free.feedback = vehicle::FeedbackParams{};
+  const std::string default_config = !a.config.empty()          ? a.config
+                                     : a.profile == "realistic" ? SourceFile(kRealisticConfig)
+                                                                : "";
+  std::vector<ReferenceTrajectory> refs;  // all read before any work
+  for (double speed : a.speeds) {
+    refs.push_back(AsInputError(
+        [&] { return vehicle::MakeReference(a.trajectory, speed, kReferenceStep); }));
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  fmt::print("{:<11} {:>5} {:<10} {:>11} {:>11} {:>11} {:>9}\n", "trajectory", "speed",
+             "controller", "closed_loop", "noise_free", "replay", "floor/cl");
+  for (size_t si = 0; si < refs.size(); ++si) {
+    const double speed = a.speeds[si];
+    const ReferenceTrajectory& ref = refs[si];
+    const vehicle::ClosedLoopOptions lo = LoopOptions(a.vehicle, a.seed);
+    std::vector<vehicle::FloorStart> starts;
+    std::vector<std::pair<double, double>> loops;  // (noisy, noise-free) RMSE per controller
+    vehicle::AckermannParams nominal;
+    for (const std::string& c : a.controllers) {
+      const auto it = tuned.find(c);
+      const std::string file = it != tuned.end() ? it->second : default_config;
+      const vehicle::ControllerConfig cfg = AsInputError(
+          [&] { return MakeControllerConfig(a.vehicle, file, c, profile, false); });
+      nominal = cfg.vehicle;
+      auto ctrl = AsInputError([&] { return vehicle::CreateController(cfg); });
+      const double noisy =
+          vehicle::RunClosedLoop(ref, *ctrl, profile, cfg.vehicle, lo).metrics.rmse_crosstrack_m;
+      const vehicle::LoopResult clean = vehicle::RunClosedLoop(ref, *ctrl, noise_free, cfg.vehicle, lo);
+      vehicle::FloorStart st{c, {}, {}};
+      for (const auto& smp : clean.samples) {
+        st.steer_commands_rad.push_back(smp.command.steer_rad);
+        st.speed_commands_mps.push_back(smp.command.v_mps);
+      }
+      starts.push_back(std::move(st));
+      loops.emplace_back(noisy, clean.metrics.rmse_crosstrack_m);
+    }
+    if (a.controllers.empty()) {
+      nominal = AsInputError([&] {
+                  return MakeControllerConfig(a.vehicle, default_config, "agmpc", profile, false);
+                }).vehicle;
+    }
+    vehicle::FloorOptions fo;
+    fo.control_rate_hz = lo.control_rate_hz;
+    fo.sim_rate_hz = lo.sim_rate_hz;
+    fo.max_evaluations = a.max_evaluations;
+    const auto t0 = std::chrono::steady_clock::now();
+    const vehicle::FloorResult f =
+        vehicle::BestOpenLoopCrosstrack(ref, profile.plant, nominal, fo, starts);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json controllers = nlohmann::json::array();
+    for (size_t i = 0; i < starts.size(); ++i) {
+      fmt::print("{:<11} {:>5.1f} {:<10} {:>11.4f} {:>11.4f} {:>11.4f} {:>9.3f}\n", ref.name(),
+                 speed, starts[i].name, loops[i].first, loops[i].second,
+                 f.start_rmse_m[i].second, f.rmse_crosstrack_m / loops[i].first);
+      controllers.push_back({{"controller", starts[i].name},
+                             {"rmse_crosstrack_m", loops[i].first},
+                             {"noise_free_rmse_crosstrack_m", loops[i].second},
+                             {"replay_rmse_crosstrack_m", f.start_rmse_m[i].second}});
+    }
+    fmt::print("{:<11} {:>5.1f} {:<10} {:>11.4f}   (max {:.4f} m; windows {:.4f}; {:.0f} s)\n",
+               ref.name(), speed, "floor", f.rmse_crosstrack_m, f.max_crosstrack_m,
+               f.windows_rmse_crosstrack_m, wall);
+    nlohmann::json windows = nlohmann::json::array();
+    for (const auto& w : f.windows) {
+      windows.push_back({{"t0_s", w.t0_s},
+                         {"t1_s", w.t1_s},
+                         {"ticks", w.ticks},
+                         {"sum_sq_crosstrack_m2", w.sum_sq_crosstrack_m2},
+                         {"terminal_distance_m", w.terminal_distance_m},
+                         {"terminal_heading_rad", w.terminal_heading_rad},
+                         {"best_start", w.best_start},
+                         {"evaluations", w.evaluations}});
+    }
+    rows.push_back({{"trajectory", ref.name()},
+                    {"speed_mps", speed},
+                    {"profile", profile.name},
+                    {"seed", a.seed},
+                    {"floor_rmse_crosstrack_m", f.rmse_crosstrack_m},
+                    {"floor_max_crosstrack_m", f.max_crosstrack_m},
+                    {"floor_windows_rmse_crosstrack_m", f.windows_rmse_crosstrack_m},
+                    {"ticks", f.ticks},
+                    {"windows", windows},
+                    {"controllers", controllers},
+                    {"wall_s", wall}});
+  }
+  if (!a.json.empty()) WriteJsonAtomic(a.json, {{"rows", rows}});
+  return 0;
+}
+
+}  // namespace
+
+void AddFloorCommand(CLI::App& bench, Action* action) {
+  auto a = std::make_shared<FloorArgs>();
+  CLI::App* f = bench.add_subcommand(
+      "floor",
+      "The best open-loop steering found for the profile's plant (perfect model and state, the "
+      "reference known ahead) against the controllers' closed loops");
+  f->add_option("--trajectory", a->trajectory,
+                "lemniscate | square | circle | CSV (t,x,y,yaw,v,omega)")
+      ->capture_default_str();
+  f->add_option("--speeds", a->speeds, "Speeds of the generated references (m/s)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  f->add_option("--profile", a->profile, "ideal | realistic | a profile YAML")
+      ->capture_default_str();
+  f->add_option("--controllers", a->controllers,
+                "Controllers whose closed loops are compared; their noise-free commands (steering "
+                "and speed) start the optimization")
+      ->delimiter(',')
+      ->capture_default_str();
+  f->add_option("--config", a->config,
+                "Controller YAML; default: data/configs/tracking_realistic.yaml for --profile "
+                "realistic, the built-in defaults otherwise");
+  f->add_option("--tuned", a->tuned,
+                "strnav tune output folders (DIR/best.yaml replaces --config for its controller)")
+      ->delimiter(',');
+  f->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
+  f->add_option("--max-evaluations", a->max_evaluations,
+                "L-BFGS evaluations per window and start")
+      ->capture_default_str();
+  f->add_option("--seed", a->seed, "Seed of the controllers' noisy closed loops")
+      ->capture_default_str();
+  f->add_option("--json", a->json, "Write the figures as JSON");
+  f->callback([action, a] { *action = [a] { return RunFloor(*a); }; });
+}
+
+}  // namespace strnav::app

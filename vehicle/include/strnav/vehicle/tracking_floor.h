@@ -1,0 +1,95 @@
+// How low could any controller's cross-track error go? The best open-loop steering
+// for a plant on a reference, found by optimization with perfect knowledge: the
+// plant's exact model (lags, rate limit, delay, wheelbase mismatch, offset, tyres),
+// no feedback noise, and the whole reference known in advance.
+//
+// The decision variables are the steering commands at the control rate (the speed
+// commands are held: a start's own, e.g. a controller's, else the reference's v); the
+// objective is the sum of
+// the squared cross-track errors at the control ticks, the B3 headline metric
+// (closed_loop.h), so the result compares directly with a closed loop's
+// rmse_crosstrack_m. The reference is cut into windows at the middles of its straight
+// stretches (at least `min_straight_s` long) and, where a window is still longer than
+// `max_window_s`, evenly. The windows are optimized in sequence, each from the state
+// the previous one's best commands left (the first from the closed loop's rolling
+// start), each ending with a penalty on the state it hands on (distance, heading and
+// steering error to the reference, weighted as `terminal_s` seconds of error).
+// Each window is optimized by L-BFGS with bounds (NLopt) on a forward-difference
+// gradient (the prefix of the simulation is reused, so one gradient costs about half
+// the square of the window's ticks in plant steps) from each command sequence the
+// caller gives (e.g. controllers' noise-free closed loops), the window taking its
+// slice, or from the steady commands (the reference's curvature held) without any;
+// the window's speeds are the start's.
+// The best per window is kept, and the whole command sequence is then replayed as
+// one continuous open-loop run with the closed loop's metric (the projection onto
+// the whole path): its RMSE is the figure reported.
+//
+// This is a local optimization: the figure is the best trajectory found, an upper
+// bound on the true floor of the plant, not a proof of a lower bound. Starts from
+// the controllers' own commands make it at most their open-loop replays' error.
+// Cost: about (window ticks)^2 / 2 x (sim steps per tick) plant steps per gradient.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "strnav/vehicle/ackermann.h"
+#include "strnav/vehicle/plant.h"
+#include "strnav/vehicle/reference.h"
+
+namespace strnav::vehicle {
+
+struct FloorOptions {
+  double control_rate_hz = 30.0;  ///< the commands' rate (as the closed loop's)
+  double sim_rate_hz = 600.0;     ///< plant steps per second, a multiple of the above
+  double min_straight_s = 2.0;    ///< straight stretches this long hold a window boundary
+  double max_window_s = 15.0;     ///< longer windows are split evenly
+  /// The hand-on penalty: this many seconds' worth of the final error.
+  double terminal_s = 2.0;
+  int max_evaluations = 300;  ///< per window and start (objective + gradient each)
+  double tolerance = 1e-10;   ///< relative objective tolerance of L-BFGS
+};
+
+struct FloorWindow {
+  double t0_s = 0.0, t1_s = 0.0;  ///< from the reference's start
+  int ticks = 0;
+  double sum_sq_crosstrack_m2 = 0.0;  ///< of the best start, over the window's ticks
+  double terminal_distance_m = 0.0;   ///< hand-on errors of the best start
+  double terminal_heading_rad = 0.0;
+  std::string best_start;  ///< "steady" or the caller's start name
+  int evaluations = 0;     ///< all starts'
+};
+
+struct FloorResult {
+  /// RMSE of the cross-track error of the continuous open-loop replay of the best
+  /// commands, over the ticks of the reference's duration (as closed_loop.h counts them).
+  double rmse_crosstrack_m = 0.0;
+  double max_crosstrack_m = 0.0;
+  /// The same RMSE from the windows' sums (their hand-ons idealized), for comparison.
+  double windows_rmse_crosstrack_m = 0.0;
+  int ticks = 0;
+  std::vector<double> steer_commands_rad;  ///< one per tick
+  std::vector<double> speed_commands_mps;  ///< one per tick (the best start's per window)
+  std::vector<FloorWindow> windows;
+  /// Each start's own open-loop replay (before optimization): name, RMSE.
+  std::vector<std::pair<std::string, double>> start_rmse_m;
+};
+
+/// A named start: steering and speed commands per control tick from the reference's
+/// start (missing or non-finite ticks take the steady steering and the reference's
+/// speed). With a controller's noise-free closed-loop commands, the start replays that
+/// closed loop exactly (the plant is deterministic), so the floor is at most its error.
+struct FloorStart {
+  std::string name;
+  std::vector<double> steer_commands_rad;
+  std::vector<double> speed_commands_mps;
+};
+
+/// The best open-loop steering found for `plant` on `ref` (see above). `nominal` is
+/// the controller's vehicle (the command bound |delta| <= max_steer_rad). Throws
+/// std::invalid_argument for an empty reference or bad options.
+FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantParams& plant,
+                                   const AckermannParams& nominal, const FloorOptions& options,
+                                   const std::vector<FloorStart>& starts = {});
+
+}  // namespace strnav::vehicle

@@ -1,0 +1,344 @@
+#include "strnav/vehicle/tracking_floor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "strnav/optimization/nlopt_backend.h"
+
+namespace strnav::vehicle {
+namespace {
+
+using Eigen::VectorXd;
+
+// The hinted projection's search window (reference segments behind / ahead of the
+// previous tick's foot point): wide enough for a cut corner at any speed here.
+constexpr int kBack = 30, kAhead = 200;
+constexpr double kLocalProjection = 0.25;  // beyond this the projection searches all
+constexpr double kFdStep = 1e-6;           // forward-difference step of the gradient (rad)
+
+struct Setup {
+  const ReferenceTrajectory& ref;
+  const PlantParams& params;
+  const AckermannParams& nominal;
+  double dt_c = 0.0;
+  int steps_per_tick = 1;
+  double terminal_ticks = 0.0;  // the hand-on penalty, in ticks' worth of error
+
+  double Time(int tick) const { return ref.start_time_s() + tick * dt_c; }
+  ReferenceState At(int tick) const { return ref.At(Time(tick)); }
+};
+
+// The internal steering command (before offset and gain) that holds the reference's
+// curvature at `tick` on `plant`'s geometry.
+double SteadyCommand(const Setup& s, const Plant& plant, int tick) {
+  const ReferenceState r = s.At(tick);
+  const ActuatorParams& a = s.params.actuators;
+  const double gain = a.steer_gain != 0.0 ? a.steer_gain : 1.0;
+  const double cmd =
+      (SteeringFromYawRate(plant.geometry(), r.v_mps, r.omega_radps) - a.steer_offset_rad) / gain;
+  return std::clamp(cmd, -s.nominal.max_steer_rad, s.nominal.max_steer_rad);
+}
+
+// The plant at the reference's start as closed_loop.cc starts it (rolling, the
+// nominal steering for the curvature).
+Plant StartPlant(const Setup& s) {
+  Plant plant(s.params, s.nominal, s.dt_c / s.steps_per_tick);
+  const ReferenceState r = s.At(0);
+  plant.Reset({r.x_m, r.y_m, r.yaw_rad}, r.v_mps,
+              SteeringFromYawRate(s.nominal, r.v_mps, r.omega_radps));
+  return plant;
+}
+
+// The state of a window's simulation at the start of each tick (for the gradient).
+struct Trace {
+  std::vector<Plant> plants;
+  std::vector<int> hints;
+  std::vector<double> cost_before;  // sum of the squared errors of the earlier ticks
+};
+
+struct RunResult {
+  double cost = 0.0;    // squared errors + hand-on penalty
+  double sum_sq = 0.0;  // squared errors only
+  double terminal_distance = 0.0, terminal_heading = 0.0;
+};
+
+// Ticks [k0, k1) of the reference, the commands u[j] at tick k0 + j.
+class Window {
+ public:
+  // From `start`, the plant's state at tick k0 (and the projection's hint there),
+  // commanding the speeds `speed` (one per tick of the window).
+  Window(const Setup& s, int k0, int k1, bool terminal, const Plant& start, int hint,
+         VectorXd speed)
+      : s_(s), k0_(k0), k1_(k1), terminal_(terminal), start_(start), hint0_(hint),
+        speed_(std::move(speed)) {}
+  int size() const { return k1_ - k0_; }
+
+  // From the window's tick j on, from `plant` (its state at that tick) and `hint`.
+  RunResult Run(const VectorXd& u, int j, Plant plant, int hint, Trace* trace,
+                Plant* end = nullptr, int* end_hint = nullptr) const {
+    RunResult r;
+    for (int k = j; k < size(); ++k) {
+      if (trace) {
+        trace->plants[k] = plant;
+        trace->hints[k] = hint;
+        trace->cost_before[k] = r.sum_sq;
+      }
+      const Pose2& p = plant.state().pose;
+      const PathProjection pr = Project(p, hint);
+      hint = pr.segment;
+      r.sum_sq += pr.distance_m * pr.distance_m;
+      for (int i = 0; i < s_.steps_per_tick; ++i) plant.Step(speed_[k], u[k]);
+    }
+    r.cost = r.sum_sq;
+    if (end) *end = plant;
+    if (end_hint) *end_hint = hint;
+    if (terminal_) {
+      const Pose2& p = plant.state().pose;
+      const PathProjection pr = Project(p, hint);
+      const ReferenceState ref = s_.At(k1_);
+      const double heading = std::remainder(p.yaw_rad - pr.yaw_rad, 2.0 * M_PI);
+      const double steer = plant.state().steer_rad -
+                           SteeringFromYawRate(plant.geometry(), ref.v_mps, ref.omega_radps);
+      // Heading and steering errors as the lateral error they make over one second.
+      const double lever = std::max(ref.v_mps, 0.1) * 1.0;
+      r.terminal_distance = pr.distance_m;
+      r.terminal_heading = heading;
+      r.cost += s_.terminal_ticks * (pr.distance_m * pr.distance_m +
+                                     lever * lever * (heading * heading + steer * steer));
+    }
+    return r;
+  }
+  RunResult Run(const VectorXd& u, Trace* trace = nullptr, Plant* end = nullptr,
+                int* end_hint = nullptr) const {
+    if (trace) {
+      trace->plants.assign(size(), start_);
+      trace->hints.assign(size(), 0);
+      trace->cost_before.assign(size(), 0.0);
+    }
+    return Run(u, 0, start_, hint0_, trace, end, end_hint);
+  }
+  // Forward differences, each from its tick's recorded state.
+  double Gradient(const VectorXd& u, Eigen::Ref<VectorXd> g) const {
+    Trace trace;
+    const double f = Run(u, &trace).cost;
+    VectorXd up = u;
+    for (int j = 0; j < size(); ++j) {
+      const double h = u[j] + kFdStep <= s_.nominal.max_steer_rad ? kFdStep : -kFdStep;
+      up[j] = u[j] + h;
+      const double fj =
+          trace.cost_before[j] + Run(up, j, trace.plants[j], trace.hints[j], nullptr).cost;
+      g[j] = (fj - f) / h;
+      up[j] = u[j];
+    }
+    return f;
+  }
+
+ private:
+  // The hinted projection, or the whole path's where the foot point is far (where the
+  // hint may have lost it).
+  PathProjection Project(const Pose2& p, int hint) const {
+    const PathProjection local = s_.ref.Project(p.x_m, p.y_m, hint, kBack, kAhead);
+    return local.distance_m <= kLocalProjection ? local : s_.ref.Project(p.x_m, p.y_m);
+  }
+
+  const Setup& s_;
+  int k0_, k1_;
+  bool terminal_;
+  Plant start_;
+  int hint0_ = 0;
+  VectorXd speed_;
+};
+
+// Window boundaries (ticks): the middles of the straight stretches, then even splits.
+std::vector<int> Boundaries(const Setup& s, int n, const FloorOptions& o) {
+  std::vector<int> b{0};
+  const int min_run = std::max(2, static_cast<int>(std::lround(o.min_straight_s / s.dt_c)));
+  int run_start = -1;
+  for (int k = 0; k + 1 < n; ++k) {
+    const bool straight = std::abs(s.At(k + 1).yaw_rad - s.At(k).yaw_rad) < 1e-6;
+    if (straight && run_start < 0) run_start = k;
+    if ((!straight || k + 2 == n) && run_start >= 0) {
+      const int run_end = straight ? k + 1 : k;
+      if (run_end - run_start >= min_run) {
+        const int mid = (run_start + run_end) / 2;
+        if (mid > b.back() && mid < n) b.push_back(mid);
+      }
+      run_start = -1;
+    }
+  }
+  b.push_back(n);
+  const int max_len = std::max(2, static_cast<int>(std::lround(o.max_window_s / s.dt_c)));
+  std::vector<int> out{0};
+  for (size_t i = 1; i < b.size(); ++i) {
+    const int len = b[i] - b[i - 1];
+    const int pieces = (len + max_len - 1) / max_len;
+    for (int p = 1; p <= pieces; ++p) out.push_back(b[i - 1] + len * p / pieces);
+  }
+  return out;
+}
+
+// The continuous open-loop run of per-tick commands over the reference's ticks, with
+// the closed loop's metric (the projection onto the whole path).
+void Replay(const Setup& s, int n, const std::vector<double>& steer,
+            const std::vector<double>& speed, double* rmse, double* max_ct) {
+  Plant plant = StartPlant(s);
+  double sum = 0.0, mx = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const Pose2& p = plant.state().pose;
+    const double d = s.ref.Project(p.x_m, p.y_m).distance_m;
+    sum += d * d;
+    mx = std::max(mx, d);
+    for (int i = 0; i < s.steps_per_tick; ++i) plant.Step(speed[k], steer[k]);
+  }
+  *rmse = std::sqrt(sum / n);
+  if (max_ct) *max_ct = mx;
+}
+
+// A start's commands over all n ticks: its own where given and finite, else the
+// steady steering and the reference's speed; the steering within the bound.
+struct FullStart {
+  std::string name;
+  std::vector<double> steer, speed;
+};
+
+FullStart Complete(const Setup& s, int n, const FloorStart& st) {
+  FullStart f{st.name, std::vector<double>(n), std::vector<double>(n)};
+  const Plant probe = StartPlant(s);
+  const double bound = s.nominal.max_steer_rad;
+  for (int k = 0; k < n; ++k) {
+    const size_t i = static_cast<size_t>(k);
+    f.steer[k] = i < st.steer_commands_rad.size() && std::isfinite(st.steer_commands_rad[i])
+                     ? std::clamp(st.steer_commands_rad[i], -bound, bound)
+                     : SteadyCommand(s, probe, k);
+    f.speed[k] = i < st.speed_commands_mps.size() && std::isfinite(st.speed_commands_mps[i])
+                     ? st.speed_commands_mps[i]
+                     : s.At(k).v_mps;
+  }
+  return f;
+}
+
+}  // namespace
+
+FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantParams& params,
+                                   const AckermannParams& nominal, const FloorOptions& o,
+                                   const std::vector<FloorStart>& starts) {
+  if (ref.empty()) throw std::invalid_argument("tracking floor: the reference is empty");
+  const double ratio = o.sim_rate_hz / o.control_rate_hz;
+  const int steps = static_cast<int>(std::lround(ratio));
+  if (!(o.control_rate_hz > 0.0) || steps < 1 || std::abs(ratio - steps) > 1e-9) {
+    throw std::invalid_argument(
+        "tracking floor: sim_rate_hz must be a positive multiple of control_rate_hz");
+  }
+  if (!(o.min_straight_s > 0.0) || !(o.max_window_s > 0.0) || !(o.terminal_s >= 0.0) ||
+      o.max_evaluations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0)) {
+    throw std::invalid_argument(
+        "tracking floor: min_straight_s, max_window_s > 0, terminal_s >= 0, max_evaluations "
+        ">= 1 and tolerance in (0, 1) are required");
+  }
+  Setup s{ref, params, nominal};
+  s.dt_c = 1.0 / o.control_rate_hz;
+  s.steps_per_tick = steps;
+  s.terminal_ticks = o.terminal_s * o.control_rate_hz;
+  const double duration = ref.end_time_s() - ref.start_time_s();
+  const int n = static_cast<int>(std::floor(duration / s.dt_c + 1e-9)) + 1;
+
+  std::vector<FullStart> full;
+  for (const FloorStart& st : starts) full.push_back(Complete(s, n, st));
+  // The steady commands start the search only without the caller's starts (through a
+  // corner they are a poor start, and each start costs a whole optimization).
+  if (full.empty()) full.push_back(Complete(s, n, FloorStart{"steady", {}, {}}));
+
+  FloorResult result;
+  result.ticks = n;
+  result.steer_commands_rad.assign(n, 0.0);
+  result.speed_commands_mps.assign(n, 0.0);
+  const std::vector<int> b = Boundaries(s, n, o);
+  opt::NloptSolver solver;
+  opt::NlpOptions nlp;
+  nlp.algorithm = "lbfgs";
+  nlp.max_iterations = o.max_evaluations;
+  nlp.tolerance = o.tolerance;
+  nlp.backend_options.push_back({"vector_storage", 10.0});
+  double windows_sum = 0.0;
+  // The windows run in sequence, each from the state the previous one's best commands
+  // left (an open loop does not forgive a hand-on error: it persists).
+  Plant plant = StartPlant(s);
+  int hint = ref.Project(plant.state().pose.x_m, plant.state().pose.y_m).segment;
+  for (size_t w = 0; w + 1 < b.size(); ++w) {
+    const int k0 = b[w], k1 = b[w + 1], m = k1 - k0;
+    FloorWindow fw;
+    fw.t0_s = k0 * s.dt_c;
+    fw.t1_s = k1 * s.dt_c;
+    fw.ticks = m;
+    double best = std::numeric_limits<double>::infinity();
+    RunResult best_run;
+    Plant best_end = plant;
+    int best_hint = hint;
+    for (const FullStart& st : full) {
+      const VectorXd x0 = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
+      const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
+                       Eigen::Map<const VectorXd>(st.speed.data() + k0, m));
+      opt::NlpProblem p;
+      p.x0 = x0;
+      p.x_lower = VectorXd::Constant(m, -nominal.max_steer_rad);
+      p.x_upper = VectorXd::Constant(m, nominal.max_steer_rad);
+      p.c_lower.resize(0);
+      p.c_upper.resize(0);
+      p.objective = [&win](const opt::ConstVectorRef& x, double* f) {
+        *f = win.Run(VectorXd(x)).cost;
+        return std::isfinite(*f);
+      };
+      p.gradient = [&win](const opt::ConstVectorRef& x, opt::VectorRef g) {
+        return std::isfinite(win.Gradient(VectorXd(x), g));
+      };
+      opt::NlpSolution sol;
+      const opt::Error err = solver.Solve(p, nlp, &sol);
+      fw.evaluations += sol.summary.function_evaluations;
+      // Whatever NLopt stopped with, keep the better of its point and the start.
+      VectorXd u = x0;
+      if (err.ok() && sol.x.size() == m && sol.x.allFinite()) {
+        u = sol.x.cwiseMax(-nominal.max_steer_rad).cwiseMin(nominal.max_steer_rad);
+      }
+      Plant end = plant;
+      int end_hint = hint;
+      RunResult r = win.Run(u, nullptr, &end, &end_hint);
+      const RunResult r0 = win.Run(x0);
+      if (r0.cost < r.cost) {
+        u = x0;
+        r = win.Run(u, nullptr, &end, &end_hint);
+      }
+      if (r.cost < best) {
+        best = r.cost;
+        best_run = r;
+        best_end = end;
+        best_hint = end_hint;
+        fw.best_start = st.name;
+        for (int j = 0; j < m; ++j) {
+          result.steer_commands_rad[k0 + j] = u[j];
+          result.speed_commands_mps[k0 + j] = st.speed[k0 + j];
+        }
+      }
+    }
+    plant = best_end;
+    hint = best_hint;
+    fw.sum_sq_crosstrack_m2 = best_run.sum_sq;
+    fw.terminal_distance_m = best_run.terminal_distance;
+    fw.terminal_heading_rad = best_run.terminal_heading;
+    windows_sum += best_run.sum_sq;
+    result.windows.push_back(fw);
+  }
+  result.windows_rmse_crosstrack_m = std::sqrt(windows_sum / n);
+  Replay(s, n, result.steer_commands_rad, result.speed_commands_mps, &result.rmse_crosstrack_m,
+         &result.max_crosstrack_m);
+  for (const FloorStart& st : starts) {
+    const FullStart f = Complete(s, n, st);
+    double rmse = 0.0;
+    Replay(s, n, f.steer, f.speed, &rmse, nullptr);
+    result.start_rmse_m.emplace_back(st.name, rmse);
+  }
+  return result;
+}
+
+}  // namespace strnav::vehicle
