@@ -24,7 +24,7 @@ struct FloorArgs {
   std::vector<std::string> tuned;
   std::string config;  // empty: tracking_realistic.yaml for realistic, built-ins otherwise
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
-  int max_evaluations = 300;
+  int max_iterations = 60;
   uint64_t seed = 1;
   std::string json;
 };
@@ -35,7 +35,7 @@ int RunFloor(const FloorArgs& a) {
       throw InputError("bench floor: unknown controller '" + c + "'");
     }
   }
-  if (a.max_evaluations < 1) throw InputError("bench floor: --max-evaluations must be >= 1");
+  if (a.max_iterations < 1) throw InputError("bench floor: --max-iterations must be >= 1");
   const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
   const Profile profile = LoadProfileByName(a.profile);
   Profile noise_free = profile;
@@ -84,7 +84,7 @@ int RunFloor(const FloorArgs& a) {
     vehicle::FloorOptions fo;
     fo.control_rate_hz = lo.control_rate_hz;
     fo.sim_rate_hz = lo.sim_rate_hz;
-    fo.max_evaluations = a.max_evaluations;
+    fo.max_iterations = a.max_iterations;
     const auto t0 = std::chrono::steady_clock::now();
     const vehicle::FloorResult f =
         vehicle::BestOpenLoopCrosstrack(ref, profile.plant, nominal, fo, starts);
@@ -111,7 +111,8 @@ int RunFloor(const FloorArgs& a) {
                          {"terminal_distance_m", w.terminal_distance_m},
                          {"terminal_heading_rad", w.terminal_heading_rad},
                          {"best_start", w.best_start},
-                         {"evaluations", w.evaluations}});
+                         {"iterations", w.iterations},
+                         {"sum_sq_by_start", w.sum_sq_by_start}});
     }
     rows.push_back({{"trajectory", ref.name()},
                     {"speed_mps", speed},
@@ -158,8 +159,8 @@ void AddFloorCommand(CLI::App& bench, Action* action) {
                 "strnav tune output folders (DIR/best.yaml replaces --config for its controller)")
       ->delimiter(',');
   f->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
-  f->add_option("--max-evaluations", a->max_evaluations,
-                "L-BFGS evaluations per window and start")
+  f->add_option("--max-iterations", a->max_iterations,
+                "Levenberg-Marquardt iterations per window and start")
       ->capture_default_str();
   f->add_option("--seed", a->seed, "Seed of the controllers' noisy closed loops")
       ->capture_default_str();

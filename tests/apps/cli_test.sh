@@ -106,14 +106,14 @@ for p in j["paired"]:
     assert p["ratio_min"] == min(rs) and p["ratio_max"] == max(rs), p
     assert abs(p["ratio_median"] - 0.5 * (rs[0] + rs[1])) < 1e-15, p
 PY
-# bench floor: bad input leaves no JSON; a small run (a circle, 3 evaluations) writes
+# bench floor: bad input leaves no JSON; a small run (a circle, 3 iterations) writes
 # its keys, the floor at most the replay of the controller it started from.
 expect 0 "best open-loop steering" -- "$strnav" bench floor --help
 expect 2 "unknown controller 'foo'" -- "$strnav" bench floor --controllers foo --json "$tmp/floor.json"
-expect 2 "max-evaluations must be >= 1" -- "$strnav" bench floor --max-evaluations 0 --json "$tmp/floor.json"
+expect 2 "max-iterations must be >= 1" -- "$strnav" bench floor --max-iterations 0 --json "$tmp/floor.json"
 expect 2 "unknown trajectory\|cannot\|trajectory" -- "$strnav" bench floor --trajectory /no/such.csv --json "$tmp/floor.json"
 [ -e "$tmp/floor.json" ] && { echo "FAIL: bench floor wrote output on bad input"; fail=1; }
-expect 0 "floor" -- "$strnav" bench floor --trajectory circle --profile ideal --speeds 1.5 --controllers agmpc --max-evaluations 3 --json "$tmp/floor.json"
+expect 0 "floor" -- "$strnav" bench floor --trajectory circle --profile ideal --speeds 1.5 --controllers agmpc --max-iterations 3 --json "$tmp/floor.json"
 /usr/bin/python3 - "$tmp/floor.json" <<'PY' || { echo "FAIL: bench floor JSON"; fail=1; }
 import json, sys
 r = json.load(open(sys.argv[1]))["rows"][0]

@@ -20,7 +20,7 @@ AckermannParams Nominal() { return AckermannParams{}; }
 TEST(TrackingFloor, CircleOnTheIdealPlantIsFollowedExactly) {
   const ReferenceTrajectory ref = MakeCircle(1.1, 0.01, 3.0);
   FloorOptions o;
-  o.max_evaluations = 20;
+  o.max_iterations = 10;
   o.max_window_s = 4.0;
   const FloorResult f = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o);
   EXPECT_LT(f.rmse_crosstrack_m, 1e-3);
@@ -46,7 +46,7 @@ TEST(TrackingFloor, StraightLineOnTheRealisticPlantCancelsTheOffset) {
   }
   const ReferenceTrajectory ref(samples, "line");
   FloorOptions o;
-  o.max_evaluations = 25;
+  o.max_iterations = 10;
   const FloorResult f = BestOpenLoopCrosstrack(ref, RealisticProfile().plant, Nominal(), o);
   // Holding a zero command lets the offset curve the path away.
   std::vector<double> zero(f.ticks, 0.0);
@@ -77,7 +77,7 @@ TEST(TrackingFloor, SquareOnTheIdealPlantBeatsTheController) {
     start.speed_commands_mps.push_back(s.command.v_mps);
   }
   FloorOptions o;
-  o.max_evaluations = 80;
+  o.max_iterations = 20;
   const FloorResult f = BestOpenLoopCrosstrack(ref, IdealProfile().plant, c.vehicle, o, {start});
   ASSERT_EQ(f.windows.size(), 5u);
   EXPECT_NEAR(f.windows[1].t0_s, 0.5 * side / 1.1, 0.1);
@@ -108,7 +108,7 @@ TEST(TrackingFloor, BadInputThrows) {
   EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
                std::invalid_argument);
   o = FloorOptions{};
-  o.max_evaluations = 0;
+  o.max_iterations = 0;
   EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
                std::invalid_argument);
   EXPECT_THROW(BestOpenLoopCrosstrack(ReferenceTrajectory(), IdealProfile().plant, Nominal(),

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "strnav/optimization/nlopt_backend.h"
+#include <Eigen/Dense>
 
 namespace strnav::vehicle {
 namespace {
@@ -51,20 +51,16 @@ Plant StartPlant(const Setup& s) {
   return plant;
 }
 
-// The state of a window's simulation at the start of each tick (for the gradient).
+// The state of a window's simulation at the start of each tick (for the Jacobian).
 struct Trace {
   std::vector<Plant> plants;
   std::vector<int> hints;
-  std::vector<double> cost_before;  // sum of the squared errors of the earlier ticks
 };
 
-struct RunResult {
-  double cost = 0.0;    // squared errors + hand-on penalty
-  double sum_sq = 0.0;  // squared errors only
-  double terminal_distance = 0.0, terminal_heading = 0.0;
-};
-
-// Ticks [k0, k1) of the reference, the commands u[j] at tick k0 + j.
+// Ticks [k0, k1) of the reference, the commands u[j] at tick k0 + j. The residuals are
+// the signed cross-track errors of the ticks (left of the path positive), then, when the
+// window hands on, sqrt(terminal_ticks) x (signed distance, lever x heading error, lever x
+// steering error) at tick k1, the lever being one second of travel.
 class Window {
  public:
   // From `start`, the plant's state at tick k0 (and the projection's hint there),
@@ -74,24 +70,22 @@ class Window {
       : s_(s), k0_(k0), k1_(k1), terminal_(terminal), start_(start), hint0_(hint),
         speed_(std::move(speed)) {}
   int size() const { return k1_ - k0_; }
+  int residuals() const { return size() + (terminal_ ? 3 : 0); }
 
-  // From the window's tick j on, from `plant` (its state at that tick) and `hint`.
-  RunResult Run(const VectorXd& u, int j, Plant plant, int hint, Trace* trace,
-                Plant* end = nullptr, int* end_hint = nullptr) const {
-    RunResult r;
+  // Rows j.. of the residuals, from the window's tick j on, from `plant` (its state at
+  // that tick) and `hint`.
+  void Run(const VectorXd& u, int j, Plant plant, int hint, Trace* trace, VectorXd* res,
+           Plant* end = nullptr, int* end_hint = nullptr) const {
     for (int k = j; k < size(); ++k) {
       if (trace) {
         trace->plants[k] = plant;
         trace->hints[k] = hint;
-        trace->cost_before[k] = r.sum_sq;
       }
-      const Pose2& p = plant.state().pose;
-      const PathProjection pr = Project(p, hint);
+      const PathProjection pr = Project(plant.state().pose, hint);
       hint = pr.segment;
-      r.sum_sq += pr.distance_m * pr.distance_m;
+      (*res)[k] = Signed(plant.state().pose, pr);
       for (int i = 0; i < s_.steps_per_tick; ++i) plant.Step(speed_[k], u[k]);
     }
-    r.cost = r.sum_sq;
     if (end) *end = plant;
     if (end_hint) *end_hint = hint;
     if (terminal_) {
@@ -101,38 +95,46 @@ class Window {
       const double heading = std::remainder(p.yaw_rad - pr.yaw_rad, 2.0 * M_PI);
       const double steer = plant.state().steer_rad -
                            SteeringFromYawRate(plant.geometry(), ref.v_mps, ref.omega_radps);
-      // Heading and steering errors as the lateral error they make over one second.
-      const double lever = std::max(ref.v_mps, 0.1) * 1.0;
-      r.terminal_distance = pr.distance_m;
-      r.terminal_heading = heading;
-      r.cost += s_.terminal_ticks * (pr.distance_m * pr.distance_m +
-                                     lever * lever * (heading * heading + steer * steer));
+      const double w = std::sqrt(s_.terminal_ticks), lever = std::max(ref.v_mps, 0.1) * 1.0;
+      (*res)[size()] = w * Signed(p, pr);
+      (*res)[size() + 1] = w * lever * heading;
+      (*res)[size() + 2] = w * lever * steer;
     }
-    return r;
   }
-  RunResult Run(const VectorXd& u, Trace* trace = nullptr, Plant* end = nullptr,
-                int* end_hint = nullptr) const {
+  VectorXd Residuals(const VectorXd& u, Trace* trace = nullptr, Plant* end = nullptr,
+                     int* end_hint = nullptr) const {
     if (trace) {
       trace->plants.assign(size(), start_);
       trace->hints.assign(size(), 0);
-      trace->cost_before.assign(size(), 0.0);
     }
-    return Run(u, 0, start_, hint0_, trace, end, end_hint);
+    VectorXd res(residuals());
+    Run(u, 0, start_, hint0_, trace, &res, end, end_hint);
+    return res;
   }
-  // Forward differences, each from its tick's recorded state.
-  double Gradient(const VectorXd& u, Eigen::Ref<VectorXd> g) const {
+  // Forward differences, each column from its tick's recorded state (the rows before
+  // it do not change; the tick's own error is measured before its command acts).
+  Eigen::MatrixXd Jacobian(const VectorXd& u, VectorXd* res) const {
     Trace trace;
-    const double f = Run(u, &trace).cost;
-    VectorXd up = u;
+    *res = Residuals(u, &trace);
+    Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(residuals(), size());
+    VectorXd up = u, rp = *res;
     for (int j = 0; j < size(); ++j) {
       const double h = u[j] + kFdStep <= s_.nominal.max_steer_rad ? kFdStep : -kFdStep;
       up[j] = u[j] + h;
-      const double fj =
-          trace.cost_before[j] + Run(up, j, trace.plants[j], trace.hints[j], nullptr).cost;
-      g[j] = (fj - f) / h;
+      Run(up, j, trace.plants[j], trace.hints[j], nullptr, &rp);
+      jac.col(j).tail(residuals() - j) = (rp - *res).tail(residuals() - j) / h;
       up[j] = u[j];
     }
-    return f;
+    return jac;
+  }
+  double SumSquares(const VectorXd& res) const { return res.head(size()).squaredNorm(); }
+  double TerminalDistance(const VectorXd& res) const {
+    return terminal_ ? std::abs(res[size()]) / std::sqrt(s_.terminal_ticks) : 0.0;
+  }
+  double TerminalHeading(const VectorXd& res) const {
+    return terminal_ ? res[size() + 1] / std::sqrt(s_.terminal_ticks) /
+                           std::max(s_.At(k1_).v_mps, 0.1)
+                     : 0.0;
   }
 
  private:
@@ -142,6 +144,14 @@ class Window {
     const PathProjection local = s_.ref.Project(p.x_m, p.y_m, hint, kBack, kAhead);
     return local.distance_m <= kLocalProjection ? local : s_.ref.Project(p.x_m, p.y_m);
   }
+  // The distance with the side of the path (left positive): the side of the foot
+  // point's segment, which is also right where the foot point is a corner's vertex.
+  double Signed(const Pose2& p, const PathProjection& pr) const {
+    const ReferenceState& a = s_.ref.samples()[pr.segment];
+    const double cross = std::cos(pr.yaw_rad) * (p.y_m - a.y_m) -
+                         std::sin(pr.yaw_rad) * (p.x_m - a.x_m);
+    return cross < 0.0 ? -pr.distance_m : pr.distance_m;
+  }
 
   const Setup& s_;
   int k0_, k1_;
@@ -150,6 +160,68 @@ class Window {
   int hint0_ = 0;
   VectorXd speed_;
 };
+
+// Levenberg-Marquardt on the window's residuals within the command bounds (by hand:
+// Ceres would need the plant as a cost function with its own differentiation, and this
+// problem is one dense Jacobian per iteration). Variables at a bound that the gradient
+// pushes outwards are held for the step; the step is clipped to the box and accepted
+// only if it lowers the cost. Returns the iterations run.
+int LevenbergMarquardt(const Window& win, double bound, int max_iterations, double tolerance,
+                       VectorXd* u) {
+  VectorXd res;
+  double lambda = 1e-3;
+  int it = 0;
+  Eigen::MatrixXd jac = win.Jacobian(*u, &res);
+  double f = res.squaredNorm();
+  for (; it < max_iterations; ++it) {
+    const VectorXd g = jac.transpose() * res;
+    const Eigen::MatrixXd h = jac.transpose() * jac;
+    std::vector<int> free;
+    for (int j = 0; j < u->size(); ++j) {
+      const bool at_low = (*u)[j] <= -bound + 1e-12 && g[j] > 0.0;
+      const bool at_high = (*u)[j] >= bound - 1e-12 && g[j] < 0.0;
+      if (!at_low && !at_high) free.push_back(j);
+    }
+    if (free.empty()) break;
+    const int nf = static_cast<int>(free.size());
+    Eigen::MatrixXd a(nf, nf);
+    VectorXd b(nf);
+    for (int p = 0; p < nf; ++p) {
+      b[p] = -g[free[p]];
+      for (int q = 0; q < nf; ++q) a(p, q) = h(free[p], free[q]);
+    }
+    bool accepted = false;
+    double f_new = f;
+    VectorXd u_new;
+    for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+      Eigen::MatrixXd damped = a;
+      for (int p = 0; p < nf; ++p) damped(p, p) += lambda * (a(p, p) + 1e-9);
+      const VectorXd step = damped.ldlt().solve(b);
+      u_new = *u;
+      for (int p = 0; p < nf; ++p) {
+        u_new[free[p]] = std::clamp((*u)[free[p]] + step[p], -bound, bound);
+      }
+      f_new = win.Residuals(u_new).squaredNorm();
+      if (std::isfinite(f_new) && f_new < f) {
+        accepted = true;
+        lambda = std::max(lambda / 3.0, 1e-9);
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    if (!accepted) break;
+    const double decrease = f - f_new;
+    *u = u_new;
+    if (decrease <= tolerance * f) {
+      f = f_new;
+      ++it;
+      break;
+    }
+    jac = win.Jacobian(*u, &res);
+    f = res.squaredNorm();
+  }
+  return it;
+}
 
 // Window boundaries (ticks): the middles of the straight stretches, then even splits.
 std::vector<int> Boundaries(const Setup& s, int n, const FloorOptions& o) {
@@ -232,9 +304,9 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
         "tracking floor: sim_rate_hz must be a positive multiple of control_rate_hz");
   }
   if (!(o.min_straight_s > 0.0) || !(o.max_window_s > 0.0) || !(o.terminal_s >= 0.0) ||
-      o.max_evaluations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0)) {
+      o.max_iterations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0)) {
     throw std::invalid_argument(
-        "tracking floor: min_straight_s, max_window_s > 0, terminal_s >= 0, max_evaluations "
+        "tracking floor: min_straight_s, max_window_s > 0, terminal_s >= 0, max_iterations "
         ">= 1 and tolerance in (0, 1) are required");
   }
   Setup s{ref, params, nominal};
@@ -255,12 +327,6 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
   result.steer_commands_rad.assign(n, 0.0);
   result.speed_commands_mps.assign(n, 0.0);
   const std::vector<int> b = Boundaries(s, n, o);
-  opt::NloptSolver solver;
-  opt::NlpOptions nlp;
-  nlp.algorithm = "lbfgs";
-  nlp.max_iterations = o.max_evaluations;
-  nlp.tolerance = o.tolerance;
-  nlp.backend_options.push_back({"vector_storage", 10.0});
   double windows_sum = 0.0;
   // The windows run in sequence, each from the state the previous one's best commands
   // left (an open loop does not forgive a hand-on error: it persists).
@@ -273,48 +339,29 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
     fw.t1_s = k1 * s.dt_c;
     fw.ticks = m;
     double best = std::numeric_limits<double>::infinity();
-    RunResult best_run;
+    VectorXd best_res;
     Plant best_end = plant;
     int best_hint = hint;
     for (const FullStart& st : full) {
-      const VectorXd x0 = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
+      VectorXd u = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
       const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
                        Eigen::Map<const VectorXd>(st.speed.data() + k0, m));
-      opt::NlpProblem p;
-      p.x0 = x0;
-      p.x_lower = VectorXd::Constant(m, -nominal.max_steer_rad);
-      p.x_upper = VectorXd::Constant(m, nominal.max_steer_rad);
-      p.c_lower.resize(0);
-      p.c_upper.resize(0);
-      p.objective = [&win](const opt::ConstVectorRef& x, double* f) {
-        *f = win.Run(VectorXd(x)).cost;
-        return std::isfinite(*f);
-      };
-      p.gradient = [&win](const opt::ConstVectorRef& x, opt::VectorRef g) {
-        return std::isfinite(win.Gradient(VectorXd(x), g));
-      };
-      opt::NlpSolution sol;
-      const opt::Error err = solver.Solve(p, nlp, &sol);
-      fw.evaluations += sol.summary.function_evaluations;
-      // Whatever NLopt stopped with, keep the better of its point and the start.
-      VectorXd u = x0;
-      if (err.ok() && sol.x.size() == m && sol.x.allFinite()) {
-        u = sol.x.cwiseMax(-nominal.max_steer_rad).cwiseMin(nominal.max_steer_rad);
-      }
+      fw.iterations += LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations,
+                                          o.tolerance, &u);
       Plant end = plant;
       int end_hint = hint;
-      RunResult r = win.Run(u, nullptr, &end, &end_hint);
-      const RunResult r0 = win.Run(x0);
-      if (r0.cost < r.cost) {
-        u = x0;
-        r = win.Run(u, nullptr, &end, &end_hint);
-      }
-      if (r.cost < best) {
-        best = r.cost;
-        best_run = r;
+      const VectorXd res = win.Residuals(u, nullptr, &end, &end_hint);
+      const double f = res.squaredNorm();
+      fw.sum_sq_by_start.emplace_back(st.name, win.SumSquares(res));
+      if (f < best) {
+        best = f;
+        best_res = res;
         best_end = end;
         best_hint = end_hint;
         fw.best_start = st.name;
+        fw.sum_sq_crosstrack_m2 = win.SumSquares(res);
+        fw.terminal_distance_m = win.TerminalDistance(res);
+        fw.terminal_heading_rad = win.TerminalHeading(res);
         for (int j = 0; j < m; ++j) {
           result.steer_commands_rad[k0 + j] = u[j];
           result.speed_commands_mps[k0 + j] = st.speed[k0 + j];
@@ -323,10 +370,7 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
     }
     plant = best_end;
     hint = best_hint;
-    fw.sum_sq_crosstrack_m2 = best_run.sum_sq;
-    fw.terminal_distance_m = best_run.terminal_distance;
-    fw.terminal_heading_rad = best_run.terminal_heading;
-    windows_sum += best_run.sum_sq;
+    windows_sum += fw.sum_sq_crosstrack_m2;
     result.windows.push_back(fw);
   }
   result.windows_rmse_crosstrack_m = std::sqrt(windows_sum / n);

@@ -14,9 +14,11 @@
 // the previous one's best commands left (the first from the closed loop's rolling
 // start), each ending with a penalty on the state it hands on (distance, heading and
 // steering error to the reference, weighted as `terminal_s` seconds of error).
-// Each window is optimized by L-BFGS with bounds (NLopt) on a forward-difference
-// gradient (the prefix of the simulation is reused, so one gradient costs about half
-// the square of the window's ticks in plant steps) from each command sequence the
+// The objective is a sum of squares, so each window is solved by Levenberg-Marquardt
+// within the command bounds on the signed errors (left of the path positive) and a
+// forward-difference Jacobian (the prefix of the simulation is reused, so one
+// Jacobian costs about half the square of the window's ticks in plant steps), from
+// each command sequence the
 // caller gives (e.g. controllers' noise-free closed loops), the window taking its
 // slice, or from the steady commands (the reference's curvature held) without any;
 // the window's speeds are the start's.
@@ -27,7 +29,7 @@
 // This is a local optimization: the figure is the best trajectory found, an upper
 // bound on the true floor of the plant, not a proof of a lower bound. Starts from
 // the controllers' own commands make it at most their open-loop replays' error.
-// Cost: about (window ticks)^2 / 2 x (sim steps per tick) plant steps per gradient.
+// Cost: about (window ticks)^2 / 2 x (sim steps per tick) plant steps per iteration.
 #pragma once
 
 #include <string>
@@ -46,8 +48,9 @@ struct FloorOptions {
   double max_window_s = 15.0;     ///< longer windows are split evenly
   /// The hand-on penalty: this many seconds' worth of the final error.
   double terminal_s = 2.0;
-  int max_evaluations = 300;  ///< per window and start (objective + gradient each)
-  double tolerance = 1e-10;   ///< relative objective tolerance of L-BFGS
+  int max_iterations = 60;  ///< Levenberg-Marquardt iterations per window and start
+  /// Stop when an iteration lowers the window's cost by less than this fraction.
+  double tolerance = 1e-7;
 };
 
 struct FloorWindow {
@@ -57,7 +60,10 @@ struct FloorWindow {
   double terminal_distance_m = 0.0;   ///< hand-on errors of the best start
   double terminal_heading_rad = 0.0;
   std::string best_start;  ///< "steady" or the caller's start name
-  int evaluations = 0;     ///< all starts'
+  /// Each start's optimized sum of squared errors over the window's ticks (start name,
+  /// value), in the order of the starts: where they agree, the optimum is not the start's.
+  std::vector<std::pair<std::string, double>> sum_sq_by_start;
+  int iterations = 0;      ///< all starts'
 };
 
 struct FloorResult {
