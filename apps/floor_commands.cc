@@ -121,6 +121,8 @@ int RunFloor(const FloorArgs& a) {
                     {"floor_rmse_crosstrack_m", f.rmse_crosstrack_m},
                     {"floor_max_crosstrack_m", f.max_crosstrack_m},
                     {"floor_windows_rmse_crosstrack_m", f.windows_rmse_crosstrack_m},
+                    {"kept_start", f.kept_start.empty() ? nlohmann::json(nullptr)
+                                                        : nlohmann::json(f.kept_start)},
                     {"ticks", f.ticks},
                     {"windows", windows},
                     {"controllers", controllers},

@@ -93,6 +93,7 @@ TEST(TrackingFloor, SquareOnTheIdealPlantBeatsTheController) {
   EXPECT_NEAR(f.start_rmse_m[0].second, loop.metrics.rmse_crosstrack_m,
               1e-2 * loop.metrics.rmse_crosstrack_m);
   EXPECT_LT(f.rmse_crosstrack_m, 0.97 * f.start_rmse_m[0].second);
+  EXPECT_TRUE(f.kept_start.empty()) << f.kept_start;
   EXPECT_LT(f.rmse_crosstrack_m, loop.metrics.rmse_crosstrack_m);
   // The windows ran in sequence: the continuous replay is their sum (up to the
   // windows' hinted projection).

@@ -173,7 +173,8 @@ int LevenbergMarquardt(const Window& win, double bound, int max_iterations, doub
   int it = 0;
   Eigen::MatrixXd jac = win.Jacobian(*u, &res);
   double f = res.squaredNorm();
-  for (; it < max_iterations; ++it) {
+  constexpr double kNegligible = 1e-12;  // m^2: a window already this good is done
+  for (; it < max_iterations && f > kNegligible; ++it) {
     const VectorXd g = jac.transpose() * res;
     const Eigen::MatrixXd h = jac.transpose() * jac;
     std::vector<int> free;
@@ -212,7 +213,7 @@ int LevenbergMarquardt(const Window& win, double bound, int max_iterations, doub
     if (!accepted) break;
     const double decrease = f - f_new;
     *u = u_new;
-    if (decrease <= tolerance * f) {
+    if (decrease <= tolerance * f || f_new <= kNegligible) {
       f = f_new;
       ++it;
       break;
@@ -378,9 +379,18 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
          &result.max_crosstrack_m);
   for (const FloorStart& st : starts) {
     const FullStart f = Complete(s, n, st);
-    double rmse = 0.0;
-    Replay(s, n, f.steer, f.speed, &rmse, nullptr);
+    double rmse = 0.0, mx = 0.0;
+    Replay(s, n, f.steer, f.speed, &rmse, &mx);
     result.start_rmse_m.emplace_back(st.name, rmse);
+    // The windows' sequence may hand on badly (each window is optimized alone): the
+    // result is never worse than a start's own replay.
+    if (rmse < result.rmse_crosstrack_m) {
+      result.rmse_crosstrack_m = rmse;
+      result.max_crosstrack_m = mx;
+      result.steer_commands_rad = f.steer;
+      result.speed_commands_mps = f.speed;
+      result.kept_start = st.name;
+    }
   }
   return result;
 }

@@ -45,7 +45,10 @@ struct FloorOptions {
   double control_rate_hz = 30.0;  ///< the commands' rate (as the closed loop's)
   double sim_rate_hz = 600.0;     ///< plant steps per second, a multiple of the above
   double min_straight_s = 2.0;    ///< straight stretches this long hold a window boundary
-  double max_window_s = 15.0;     ///< longer windows are split evenly
+  /// Longer windows are split evenly (the split may land in a curve, where the
+  /// hand-on penalty is a poor stand-in for what follows: keep it above the stretches
+  /// between straights).
+  double max_window_s = 30.0;
   /// The hand-on penalty: this many seconds' worth of the final error.
   double terminal_s = 2.0;
   int max_iterations = 60;  ///< Levenberg-Marquardt iterations per window and start
@@ -71,8 +74,11 @@ struct FloorResult {
   /// commands, over the ticks of the reference's duration (as closed_loop.h counts them).
   double rmse_crosstrack_m = 0.0;
   double max_crosstrack_m = 0.0;
-  /// The same RMSE from the windows' sums (their hand-ons idealized), for comparison.
+  /// The same RMSE from the windows' sums (equal to it unless kept_start is set).
   double windows_rmse_crosstrack_m = 0.0;
+  /// Empty, or the start whose own replay beat the optimized sequence and was kept
+  /// instead (the windows, optimized one at a time, handed on badly).
+  std::string kept_start;
   int ticks = 0;
   std::vector<double> steer_commands_rad;  ///< one per tick
   std::vector<double> speed_commands_mps;  ///< one per tick (the best start's per window)
