@@ -191,12 +191,16 @@ int LevenbergMarquardt(const Window& win, double bound, int max_iterations, doub
       b[p] = -g[free[p]];
       for (int q = 0; q < nf; ++q) a(p, q) = h(free[p], free[q]);
     }
+    // Levenberg's damping, lambda x the mean curvature times the identity: a long
+    // open loop has directions of almost no curvature (commands whose effects cancel),
+    // and Marquardt's diagonal scaling would let the step run off along them.
+    const double scale = std::max(a.diagonal().mean(), 1e-12);
     bool accepted = false;
     double f_new = f;
     VectorXd u_new;
     for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
       Eigen::MatrixXd damped = a;
-      for (int p = 0; p < nf; ++p) damped(p, p) += lambda * (a(p, p) + 1e-9);
+      for (int p = 0; p < nf; ++p) damped(p, p) += lambda * scale;
       const VectorXd step = damped.ldlt().solve(b);
       u_new = *u;
       for (int p = 0; p < nf; ++p) {
