@@ -45,8 +45,8 @@ int RunFloor(const FloorArgs& a) {
                                                                 : "";
   std::vector<ReferenceTrajectory> refs;  // all read before any work
   for (double speed : a.speeds) {
-    refs.push_back(AsInputError(
-        [&] { return vehicle::MakeReference(a.trajectory, speed, kReferenceStep); }));
+    refs.push_back(
+        AsInputError([&] { return vehicle::MakeReference(a.trajectory, speed, kReferenceStep); }));
   }
   nlohmann::json rows = nlohmann::json::array();
   fmt::print("{:<11} {:>5} {:<10} {:>11} {:>11} {:>11} {:>9}\n", "trajectory", "speed",
@@ -61,13 +61,14 @@ int RunFloor(const FloorArgs& a) {
     for (const std::string& c : a.controllers) {
       const auto it = tuned.find(c);
       const std::string file = it != tuned.end() ? it->second : default_config;
-      const vehicle::ControllerConfig cfg = AsInputError(
-          [&] { return MakeControllerConfig(a.vehicle, file, c, profile, false); });
+      const vehicle::ControllerConfig cfg =
+          AsInputError([&] { return MakeControllerConfig(a.vehicle, file, c, profile, false); });
       nominal = cfg.vehicle;
       auto ctrl = AsInputError([&] { return vehicle::CreateController(cfg); });
       const double noisy =
           vehicle::RunClosedLoop(ref, *ctrl, profile, cfg.vehicle, lo).metrics.rmse_crosstrack_m;
-      const vehicle::LoopResult clean = vehicle::RunClosedLoop(ref, *ctrl, noise_free, cfg.vehicle, lo);
+      const vehicle::LoopResult clean =
+          vehicle::RunClosedLoop(ref, *ctrl, noise_free, cfg.vehicle, lo);
       vehicle::FloorStart st{c, {}, {}};
       for (const auto& smp : clean.samples) {
         st.steer_commands_rad.push_back(smp.command.steer_rad);
@@ -88,12 +89,13 @@ int RunFloor(const FloorArgs& a) {
     const auto t0 = std::chrono::steady_clock::now();
     const vehicle::FloorResult f =
         vehicle::BestOpenLoopCrosstrack(ref, profile.plant, nominal, fo, starts);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json controllers = nlohmann::json::array();
     for (size_t i = 0; i < starts.size(); ++i) {
       fmt::print("{:<11} {:>5.1f} {:<10} {:>11.4f} {:>11.4f} {:>11.4f} {:>9.3f}\n", ref.name(),
-                 speed, starts[i].name, loops[i].first, loops[i].second,
-                 f.start_rmse_m[i].second, f.rmse_crosstrack_m / loops[i].first);
+                 speed, starts[i].name, loops[i].first, loops[i].second, f.start_rmse_m[i].second,
+                 f.rmse_crosstrack_m / loops[i].first);
       controllers.push_back({{"controller", starts[i].name},
                              {"rmse_crosstrack_m", loops[i].first},
                              {"noise_free_rmse_crosstrack_m", loops[i].second},
@@ -121,8 +123,8 @@ int RunFloor(const FloorArgs& a) {
                     {"floor_rmse_crosstrack_m", f.rmse_crosstrack_m},
                     {"floor_max_crosstrack_m", f.max_crosstrack_m},
                     {"floor_windows_rmse_crosstrack_m", f.windows_rmse_crosstrack_m},
-                    {"kept_start", f.kept_start.empty() ? nlohmann::json(nullptr)
-                                                        : nlohmann::json(f.kept_start)},
+                    {"kept_start",
+                     f.kept_start.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.kept_start)},
                     {"ticks", f.ticks},
                     {"windows", windows},
                     {"controllers", controllers},

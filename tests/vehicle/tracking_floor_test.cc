@@ -24,9 +24,9 @@ TEST(TrackingFloor, CircleOnTheIdealPlantIsFollowedExactly) {
   o.max_window_s = 4.0;
   const FloorResult f = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o);
   EXPECT_LT(f.rmse_crosstrack_m, 1e-3);
-  EXPECT_EQ(f.ticks, static_cast<int>(std::floor((ref.end_time_s() - ref.start_time_s()) * 30.0 +
-                                                 1e-9)) +
-                         1);
+  EXPECT_EQ(
+      f.ticks,
+      static_cast<int>(std::floor((ref.end_time_s() - ref.start_time_s()) * 30.0 + 1e-9)) + 1);
   // No straight stretch: windows of at most max_window_s.
   ASSERT_GE(f.windows.size(), 2u);
   for (const FloorWindow& w : f.windows) EXPECT_LE(w.t1_s - w.t0_s, o.max_window_s + 1e-9);
@@ -50,8 +50,8 @@ TEST(TrackingFloor, StraightLineOnTheRealisticPlantCancelsTheOffset) {
   const FloorResult f = BestOpenLoopCrosstrack(ref, RealisticProfile().plant, Nominal(), o);
   // Holding a zero command lets the offset curve the path away.
   std::vector<double> zero(f.ticks, 0.0);
-  const FloorResult z = BestOpenLoopCrosstrack(ref, RealisticProfile().plant, Nominal(), o,
-                                               {{"zero", zero, {}}});
+  const FloorResult z =
+      BestOpenLoopCrosstrack(ref, RealisticProfile().plant, Nominal(), o, {{"zero", zero, {}}});
   ASSERT_EQ(z.start_rmse_m.size(), 1u);
   EXPECT_GT(z.start_rmse_m[0].second, 0.02);
   EXPECT_LT(f.rmse_crosstrack_m, 2e-3);

@@ -67,7 +67,12 @@ class Window {
   // commanding the speeds `speed` (one per tick of the window).
   Window(const Setup& s, int k0, int k1, bool terminal, const Plant& start, int hint,
          VectorXd speed)
-      : s_(s), k0_(k0), k1_(k1), terminal_(terminal), start_(start), hint0_(hint),
+      : s_(s),
+        k0_(k0),
+        k1_(k1),
+        terminal_(terminal),
+        start_(start),
+        hint0_(hint),
         speed_(std::move(speed)) {}
   int size() const { return k1_ - k0_; }
   int residuals() const { return size() + (terminal_ ? 3 : 0); }
@@ -132,9 +137,9 @@ class Window {
     return terminal_ ? std::abs(res[size()]) / std::sqrt(s_.terminal_ticks) : 0.0;
   }
   double TerminalHeading(const VectorXd& res) const {
-    return terminal_ ? res[size() + 1] / std::sqrt(s_.terminal_ticks) /
-                           std::max(s_.At(k1_).v_mps, 0.1)
-                     : 0.0;
+    return terminal_
+               ? res[size() + 1] / std::sqrt(s_.terminal_ticks) / std::max(s_.At(k1_).v_mps, 0.1)
+               : 0.0;
   }
 
  private:
@@ -148,8 +153,8 @@ class Window {
   // point's segment, which is also right where the foot point is a corner's vertex.
   double Signed(const Pose2& p, const PathProjection& pr) const {
     const ReferenceState& a = s_.ref.samples()[pr.segment];
-    const double cross = std::cos(pr.yaw_rad) * (p.y_m - a.y_m) -
-                         std::sin(pr.yaw_rad) * (p.x_m - a.x_m);
+    const double cross =
+        std::cos(pr.yaw_rad) * (p.y_m - a.y_m) - std::sin(pr.yaw_rad) * (p.x_m - a.x_m);
     return cross < 0.0 ? -pr.distance_m : pr.distance_m;
   }
 
@@ -351,8 +356,8 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
       VectorXd u = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
       const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
                        Eigen::Map<const VectorXd>(st.speed.data() + k0, m));
-      fw.iterations += LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations,
-                                          o.tolerance, &u);
+      fw.iterations +=
+          LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations, o.tolerance, &u);
       Plant end = plant;
       int end_hint = hint;
       const VectorXd res = win.Residuals(u, nullptr, &end, &end_hint);

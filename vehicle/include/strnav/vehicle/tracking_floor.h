@@ -66,7 +66,7 @@ struct FloorWindow {
   /// Each start's optimized sum of squared errors over the window's ticks (start name,
   /// value), in the order of the starts: where they agree, the optimum is not the start's.
   std::vector<std::pair<std::string, double>> sum_sq_by_start;
-  int iterations = 0;      ///< all starts'
+  int iterations = 0;  ///< all starts'
 };
 
 struct FloorResult {
