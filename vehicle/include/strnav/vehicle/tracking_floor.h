@@ -5,26 +5,27 @@
 //
 // The decision variables are the steering commands at the control rate (the speed
 // commands are held: a start's own, e.g. a controller's, else the reference's v); the
-// objective is the sum of
-// the squared cross-track errors at the control ticks, the B3 headline metric
-// (closed_loop.h), so the result compares directly with a closed loop's
-// rmse_crosstrack_m. The reference is cut into windows at the middles of its straight
-// stretches (at least `min_straight_s` long) and, where a window is still longer than
+// objective is the sum of the squared cross-track errors at the control ticks, the B3
+// headline metric (closed_loop.h), so the result compares directly with a closed
+// loop's rmse_crosstrack_m.
+//
+// The reference is cut into windows at the middles of its straight stretches (at
+// least `min_straight_s` long) and, where a window is still longer than
 // `max_window_s`, evenly. The windows are optimized in sequence, each from the state
 // the previous one's best commands left (the first from the closed loop's rolling
 // start), each ending with a penalty on the state it hands on (distance, heading and
-// steering error to the reference, weighted as `terminal_s` seconds of error).
-// The objective is a sum of squares, so each window is solved by Levenberg-Marquardt
-// within the command bounds on the signed errors (left of the path positive) and a
-// forward-difference Jacobian (the prefix of the simulation is reused, so one
-// Jacobian costs about half the square of the window's ticks in plant steps), from
-// each command sequence the
-// caller gives (e.g. controllers' noise-free closed loops), the window taking its
-// slice, or from the steady commands (the reference's curvature held) without any;
-// the window's speeds are the start's.
-// The best per window is kept, and the whole command sequence is then replayed as
-// one continuous open-loop run with the closed loop's metric (the projection onto
-// the whole path): its RMSE is the figure reported.
+// steering error to the reference, weighted as `terminal_s` seconds of error). The
+// objective is a sum of squares, so each window is solved by Levenberg-Marquardt
+// (written here, with Levenberg's damping) within the command bounds, on the signed
+// errors (left of the path positive) and a forward-difference Jacobian (the prefix
+// of the simulation is reused, so one Jacobian costs about half the square of the
+// window's ticks in plant steps). It starts from each command sequence the caller
+// gives (e.g. controllers' noise-free closed loops), the window taking its slice and
+// its speeds, or from the steady commands (the reference's curvature held) without
+// any. The best start per window is kept, and the whole command sequence is then
+// replayed as one continuous open-loop run with the closed loop's metric (the
+// projection onto the whole path): its RMSE is the figure reported, unless a start's
+// own replay is better (FloorResult::kept_start).
 //
 // This is a local optimization: the figure is the best trajectory found, an upper
 // bound on the true floor of the plant, not a proof of a lower bound. Starts from
