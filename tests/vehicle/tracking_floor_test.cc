@@ -102,6 +102,23 @@ TEST(TrackingFloor, SquareOnTheIdealPlantBeatsTheController) {
   for (double u : f.steer_commands_rad) EXPECT_LE(std::abs(u), c.vehicle.max_steer_rad + 1e-12);
 }
 
+// Without a hand-on penalty the windows report zero hand-on errors, not NaN.
+TEST(TrackingFloor, NoHandOnPenaltyReportsFiniteFigures) {
+  const ReferenceTrajectory ref = MakeCircle(1.1, 0.01, 3.0);
+  FloorOptions o;
+  o.max_iterations = 3;
+  o.max_window_s = 4.0;
+  o.terminal_s = 0.0;
+  const FloorResult f = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o);
+  ASSERT_GE(f.windows.size(), 2u);
+  for (const FloorWindow& w : f.windows) {
+    EXPECT_EQ(w.terminal_distance_m, 0.0);
+    EXPECT_EQ(w.terminal_heading_rad, 0.0);
+    EXPECT_TRUE(std::isfinite(w.sum_sq_crosstrack_m2));
+  }
+  EXPECT_LT(f.rmse_crosstrack_m, 1e-3);
+}
+
 TEST(TrackingFloor, BadInputThrows) {
   const ReferenceTrajectory ref = MakeCircle(1.1, 0.01, 3.0);
   FloorOptions o;

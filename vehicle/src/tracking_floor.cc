@@ -133,13 +133,15 @@ class Window {
     return jac;
   }
   double SumSquares(const VectorXd& res) const { return res.head(size()).squaredNorm(); }
+  // The hand-on errors, unweighted (0 without a hand-on, or with terminal_s = 0, when
+  // the residuals carry no weight to undo).
   double TerminalDistance(const VectorXd& res) const {
-    return terminal_ ? std::abs(res[size()]) / std::sqrt(s_.terminal_ticks) : 0.0;
+    if (!terminal_ || !(s_.terminal_ticks > 0.0)) return 0.0;
+    return std::abs(res[size()]) / std::sqrt(s_.terminal_ticks);
   }
   double TerminalHeading(const VectorXd& res) const {
-    return terminal_
-               ? res[size() + 1] / std::sqrt(s_.terminal_ticks) / std::max(s_.At(k1_).v_mps, 0.1)
-               : 0.0;
+    if (!terminal_ || !(s_.terminal_ticks > 0.0)) return 0.0;
+    return res[size() + 1] / std::sqrt(s_.terminal_ticks) / std::max(s_.At(k1_).v_mps, 0.1);
   }
 
  private:
@@ -150,11 +152,14 @@ class Window {
     return local.distance_m <= kLocalProjection ? local : s_.ref.Project(p.x_m, p.y_m);
   }
   // The distance with the side of the path (left positive): the side of the foot
-  // point's segment, which is also right where the foot point is a corner's vertex.
+  // point's segment (its chord, not the interpolated heading), which is also right
+  // where the foot point is a corner's vertex.
   double Signed(const Pose2& p, const PathProjection& pr) const {
-    const ReferenceState& a = s_.ref.samples()[pr.segment];
-    const double cross =
-        std::cos(pr.yaw_rad) * (p.y_m - a.y_m) - std::sin(pr.yaw_rad) * (p.x_m - a.x_m);
+    const auto& samples = s_.ref.samples();
+    if (samples.size() < 2) return pr.distance_m;
+    const size_t i = std::min(static_cast<size_t>(pr.segment), samples.size() - 2);
+    const ReferenceState &a = samples[i], &b = samples[i + 1];
+    const double cross = (b.x_m - a.x_m) * (p.y_m - a.y_m) - (b.y_m - a.y_m) * (p.x_m - a.x_m);
     return cross < 0.0 ? -pr.distance_m : pr.distance_m;
   }
 
@@ -363,7 +368,7 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
       const VectorXd res = win.Residuals(u, nullptr, &end, &end_hint);
       const double f = res.squaredNorm();
       fw.sum_sq_by_start.emplace_back(st.name, win.SumSquares(res));
-      if (f < best) {
+      if (f < best || fw.best_start.empty()) {  // the first start even if not finite
         best = f;
         best_res = res;
         best_end = end;

@@ -6,8 +6,9 @@
 // The decision variables are the steering commands at the control rate (the speed
 // commands are held: a start's own, e.g. a controller's, else the reference's v); the
 // objective is the sum of the squared cross-track errors at the control ticks, the B3
-// headline metric (closed_loop.h), so the result compares directly with a closed
-// loop's rmse_crosstrack_m.
+// headline metric (closed_loop.h), over the ticks of the reference's duration, so the
+// result compares with a closed loop's rmse_crosstrack_m (which counts the same ticks,
+// and more when the robot arrives late).
 //
 // The reference is cut into windows at the middles of its straight stretches (at
 // least `min_straight_s` long) and, where a window is still longer than
@@ -19,7 +20,7 @@
 // (written here, with Levenberg's damping) within the command bounds, on the signed
 // errors (left of the path positive) and a forward-difference Jacobian (the prefix
 // of the simulation is reused, so one Jacobian costs about half the square of the
-// window's ticks in plant steps). It starts from each command sequence the caller
+// window's ticks times the plant steps per tick). It starts from each command sequence the caller
 // gives (e.g. controllers' noise-free closed loops), the window taking its slice and
 // its speeds, or from the steady commands (the reference's curvature held) without
 // any. The best start per window is kept, and the whole command sequence is then
@@ -29,7 +30,8 @@
 //
 // This is a local optimization: the figure is the best trajectory found, an upper
 // bound on the true floor of the plant, not a proof of a lower bound. Starts from
-// the controllers' own commands make it at most their open-loop replays' error.
+// the controllers' own commands make it at most their open-loop replays' error (and
+// about their closed loops', up to the ticks a late arrival adds there).
 // Cost: about (window ticks)^2 / 2 x (sim steps per tick) plant steps per iteration.
 #pragma once
 
@@ -75,7 +77,9 @@ struct FloorResult {
   /// commands, over the ticks of the reference's duration (as closed_loop.h counts them).
   double rmse_crosstrack_m = 0.0;
   double max_crosstrack_m = 0.0;
-  /// The same RMSE from the windows' sums (equal to it unless kept_start is set).
+  /// The same RMSE from the windows' sums (their projection is hinted by the previous
+  /// tick's foot point: on a path that does not cross itself, equal to the replay's
+  /// unless kept_start is set).
   double windows_rmse_crosstrack_m = 0.0;
   /// Empty, or the start whose own replay beat the optimized sequence and was kept
   /// instead (the windows, optimized one at a time, handed on badly).
@@ -91,7 +95,8 @@ struct FloorResult {
 /// A named start: steering and speed commands per control tick from the reference's
 /// start (missing or non-finite ticks take the steady steering and the reference's
 /// speed). With a controller's noise-free closed-loop commands, the start replays that
-/// closed loop exactly (the plant is deterministic), so the floor is at most its error.
+/// closed loop exactly (the plant is deterministic), so the floor is at most its error
+/// over the same ticks.
 struct FloorStart {
   std::string name;
   std::vector<double> steer_commands_rad;
