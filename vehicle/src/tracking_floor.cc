@@ -25,19 +25,20 @@ struct Setup {
   double dt_c = 0.0;
   int steps_per_tick = 1;
   double terminal_ticks = 0.0;  // the hand-on penalty, in ticks' worth of error
+  AckermannParams geometry{};   // the plant's own (its wheelbase after the mismatch)
 
   double Time(int tick) const { return ref.start_time_s() + tick * dt_c; }
   ReferenceState At(int tick) const { return ref.At(Time(tick)); }
 };
 
 // The internal steering command (before offset and gain) that holds the reference's
-// curvature at `tick` on `plant`'s geometry.
-double SteadyCommand(const Setup& s, const Plant& plant, int tick) {
+// curvature at `tick` on the plant's geometry.
+double SteadyCommand(const Setup& s, int tick) {
   const ReferenceState r = s.At(tick);
   const ActuatorParams& a = s.params.actuators;
   const double gain = a.steer_gain != 0.0 ? a.steer_gain : 1.0;
   const double cmd =
-      (SteeringFromYawRate(plant.geometry(), r.v_mps, r.omega_radps) - a.steer_offset_rad) / gain;
+      (SteeringFromYawRate(s.geometry, r.v_mps, r.omega_radps) - a.steer_offset_rad) / gain;
   return std::clamp(cmd, -s.nominal.max_steer_rad, s.nominal.max_steer_rad);
 }
 
@@ -292,13 +293,12 @@ struct FullStart {
 
 FullStart Complete(const Setup& s, int n, const FloorStart& st) {
   FullStart f{st.name, std::vector<double>(n), std::vector<double>(n)};
-  const Plant probe = StartPlant(s);
   const double bound = s.nominal.max_steer_rad;
   for (int k = 0; k < n; ++k) {
     const size_t i = static_cast<size_t>(k);
     f.steer[k] = i < st.steer_commands_rad.size() && std::isfinite(st.steer_commands_rad[i])
                      ? std::clamp(st.steer_commands_rad[i], -bound, bound)
-                     : SteadyCommand(s, probe, k);
+                     : SteadyCommand(s, k);
     f.speed[k] = i < st.speed_commands_mps.size() && std::isfinite(st.speed_commands_mps[i])
                      ? st.speed_commands_mps[i]
                      : s.At(k).v_mps;
@@ -328,6 +328,7 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
   s.dt_c = 1.0 / o.control_rate_hz;
   s.steps_per_tick = steps;
   s.terminal_ticks = o.terminal_s * o.control_rate_hz;
+  s.geometry = Plant(params, nominal, s.dt_c / steps).geometry();
   const double duration = ref.end_time_s() - ref.start_time_s();
   const int n = static_cast<int>(std::floor(duration / s.dt_c + 1e-9)) + 1;
 
