@@ -22,6 +22,7 @@ struct FloorArgs {
   std::string profile = "realistic";
   std::vector<std::string> controllers = {"mpc", "agmpc"};
   std::vector<std::string> tuned;
+  std::vector<std::string> start_configs;
   std::string config;  // empty: tracking_realistic.yaml for realistic, built-ins otherwise
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   int max_iterations = 60;
@@ -29,12 +30,16 @@ struct FloorArgs {
   std::string json;
 };
 
+// One start of the floor's optimization: a controller configuration whose noise-free
+// closed loop gives the first guess.
+struct StartSpec {
+  std::string name;    ///< the controller, or controller@file for a --start-configs file
+  std::string config;  ///< the file read ("": the built-in defaults)
+  vehicle::ControllerConfig cfg;
+};
+
 int RunFloor(const FloorArgs& a) {
-  for (const auto& c : a.controllers) {
-    if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
-      throw InputError("bench floor: unknown controller '" + c + "'");
-    }
-  }
+  RequireControllerNames(a.controllers, "bench floor");
   if (a.max_iterations < 1) throw InputError("bench floor: --max-iterations must be >= 1");
   const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
   const Profile profile = LoadProfileByName(a.profile);
@@ -43,7 +48,35 @@ int RunFloor(const FloorArgs& a) {
   const std::string default_config = !a.config.empty()          ? a.config
                                      : a.profile == "realistic" ? SourceFile(kRealisticConfig)
                                                                 : "";
-  std::vector<ReferenceTrajectory> refs;  // all read before any work
+  // Everything is read before any work: the starts' configs (each controller's --tuned
+  // file, else --config; then every --start-configs file as its own controller says),
+  // the loop's rates and the references.
+  std::vector<StartSpec> specs;
+  for (const std::string& c : a.controllers) {
+    const auto it = tuned.find(c);
+    const std::string file = it != tuned.end() ? it->second : default_config;
+    specs.push_back({c, file, AsInputError([&] {
+                       return MakeControllerConfig(a.vehicle, file, c, profile, false);
+                     })});
+  }
+  for (const std::string& file : a.start_configs) {
+    StartSpec s{"", file, AsInputError([&] {
+                  return MakeControllerConfig(a.vehicle, file, "", profile, false);
+                })};
+    RequireControllerNames({s.cfg.controller}, "bench floor: " + file);
+    s.name = s.cfg.controller + "@" + file;
+    specs.push_back(std::move(s));
+  }
+  // The plant's nominal geometry for the steady steering (every config starts from the
+  // same vehicle file).
+  const vehicle::AckermannParams nominal =
+      !specs.empty()
+          ? specs.back().cfg.vehicle
+          : AsInputError([&] {
+              return MakeControllerConfig(a.vehicle, default_config, "agmpc", profile, false);
+            }).vehicle;
+  const vehicle::ClosedLoopOptions lo = LoopOptions(a.vehicle, a.seed);
+  std::vector<ReferenceTrajectory> refs;
   for (double speed : a.speeds) {
     refs.push_back(
         AsInputError([&] { return vehicle::MakeReference(a.trajectory, speed, kReferenceStep); }));
@@ -54,33 +87,21 @@ int RunFloor(const FloorArgs& a) {
   for (size_t si = 0; si < refs.size(); ++si) {
     const double speed = a.speeds[si];
     const ReferenceTrajectory& ref = refs[si];
-    const vehicle::ClosedLoopOptions lo = LoopOptions(a.vehicle, a.seed);
     std::vector<vehicle::FloorStart> starts;
-    std::vector<std::pair<double, double>> loops;  // (noisy, noise-free) RMSE per controller
-    vehicle::AckermannParams nominal;
-    for (const std::string& c : a.controllers) {
-      const auto it = tuned.find(c);
-      const std::string file = it != tuned.end() ? it->second : default_config;
-      const vehicle::ControllerConfig cfg =
-          AsInputError([&] { return MakeControllerConfig(a.vehicle, file, c, profile, false); });
-      nominal = cfg.vehicle;
-      auto ctrl = AsInputError([&] { return vehicle::CreateController(cfg); });
+    std::vector<std::pair<double, double>> loops;  // (noisy, noise-free) RMSE per start
+    for (const StartSpec& s : specs) {
+      auto ctrl = AsInputError([&] { return vehicle::CreateController(s.cfg); });
       const double noisy =
-          vehicle::RunClosedLoop(ref, *ctrl, profile, cfg.vehicle, lo).metrics.rmse_crosstrack_m;
+          vehicle::RunClosedLoop(ref, *ctrl, profile, s.cfg.vehicle, lo).metrics.rmse_crosstrack_m;
       const vehicle::LoopResult clean =
-          vehicle::RunClosedLoop(ref, *ctrl, noise_free, cfg.vehicle, lo);
-      vehicle::FloorStart st{c, {}, {}};
+          vehicle::RunClosedLoop(ref, *ctrl, noise_free, s.cfg.vehicle, lo);
+      vehicle::FloorStart st{s.name, {}, {}};
       for (const auto& smp : clean.samples) {
         st.steer_commands_rad.push_back(smp.command.steer_rad);
         st.speed_commands_mps.push_back(smp.command.v_mps);
       }
       starts.push_back(std::move(st));
       loops.emplace_back(noisy, clean.metrics.rmse_crosstrack_m);
-    }
-    if (a.controllers.empty()) {
-      nominal = AsInputError([&] {
-                  return MakeControllerConfig(a.vehicle, default_config, "agmpc", profile, false);
-                }).vehicle;
     }
     vehicle::FloorOptions fo;
     fo.control_rate_hz = lo.control_rate_hz;
@@ -96,7 +117,9 @@ int RunFloor(const FloorArgs& a) {
       fmt::print("{:<11} {:>5.1f} {:<10} {:>11.4f} {:>11.4f} {:>11.4f} {:>9.3f}\n", ref.name(),
                  speed, starts[i].name, loops[i].first, loops[i].second, f.start_rmse_m[i].second,
                  f.rmse_crosstrack_m / loops[i].first);
-      controllers.push_back({{"controller", starts[i].name},
+      controllers.push_back({{"controller", specs[i].cfg.controller},
+                             {"name", starts[i].name},
+                             {"config", specs[i].config},
                              {"rmse_crosstrack_m", loops[i].first},
                              {"noise_free_rmse_crosstrack_m", loops[i].second},
                              {"replay_rmse_crosstrack_m", f.start_rmse_m[i].second}});
@@ -161,6 +184,10 @@ void AddFloorCommand(CLI::App& bench, Action* action) {
                 "realistic, the built-in defaults otherwise");
   f->add_option("--tuned", a->tuned,
                 "strnav tune output folders (DIR/best.yaml replaces --config for its controller)")
+      ->delimiter(',');
+  f->add_option("--start-configs", a->start_configs,
+                "More starts: controller YAMLs (each under the controller its `controller:` key "
+                "names), compared and used like --controllers")
       ->delimiter(',');
   f->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
   f->add_option("--max-iterations", a->max_iterations,

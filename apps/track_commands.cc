@@ -159,6 +159,14 @@ std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& 
   return tuned;
 }
 
+void RequireControllerNames(const std::vector<std::string>& names, const std::string& command) {
+  for (const auto& c : names) {
+    if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
+      throw InputError(command + ": unknown controller '" + c + "'");
+    }
+  }
+}
+
 namespace {
 
 struct Row {
@@ -283,11 +291,7 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
     throw InputError(fmt::format("bench tracking: --seeds must be in [1, {}], got {}",
                                  vehicle::kMaxNoiseSeeds, a.seeds));
   }
-  for (const auto& c : a.controllers) {
-    if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
-      throw InputError("bench tracking: unknown controller '" + c + "'");
-    }
-  }
+  RequireControllerNames(a.controllers, "bench tracking");
   const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
   fs::create_directories(a.out);
   const Profile ideal = LoadProfileByName("ideal"), realistic = LoadProfileByName("realistic");

@@ -112,9 +112,13 @@ expect 0 "best open-loop steering" -- "$strnav" bench floor --help
 expect 2 "unknown controller 'foo'" -- "$strnav" bench floor --controllers foo --json "$tmp/floor.json"
 expect 2 "max-iterations must be >= 1" -- "$strnav" bench floor --max-iterations 0 --json "$tmp/floor.json"
 expect 2 "unknown trajectory\|cannot\|trajectory" -- "$strnav" bench floor --trajectory /no/such.csv --json "$tmp/floor.json"
+printf 'controller: foo\n' > "$tmp/start_bad.yaml"
+expect 2 "unknown controller\|controller" -- "$strnav" bench floor --start-configs "$tmp/start_bad.yaml" --json "$tmp/floor.json"
+expect 2 "no/such/start.yaml" -- "$strnav" bench floor --start-configs /no/such/start.yaml --json "$tmp/floor.json"
 [ -e "$tmp/floor.json" ] && { echo "FAIL: bench floor wrote output on bad input"; fail=1; }
-expect 0 "floor" -- "$strnav" bench floor --trajectory circle --profile ideal --speeds 1.5 --controllers agmpc --max-iterations 3 --json "$tmp/floor.json"
-/usr/bin/python3 - "$tmp/floor.json" <<'PY' || { echo "FAIL: bench floor JSON"; fail=1; }
+printf 'controller: mpc\nhorizon: 10\n' > "$tmp/start_mpc.yaml"
+expect 0 "floor" -- "$strnav" bench floor --trajectory circle --profile ideal --speeds 1.5 --controllers agmpc --start-configs "$tmp/start_mpc.yaml" --max-iterations 3 --json "$tmp/floor.json"
+/usr/bin/python3 - "$tmp/floor.json" "$tmp/start_mpc.yaml" <<'PY' || { echo "FAIL: bench floor JSON"; fail=1; }
 import json, sys
 r = json.load(open(sys.argv[1]))["rows"][0]
 c = r["controllers"][0]
@@ -123,6 +127,11 @@ assert r["floor_rmse_crosstrack_m"] <= c["replay_rmse_crosstrack_m"] + 1e-12, r
 assert abs(c["replay_rmse_crosstrack_m"] - c["noise_free_rmse_crosstrack_m"]) < 0.02 * c["noise_free_rmse_crosstrack_m"], c
 assert c["noise_free_rmse_crosstrack_m"] == c["rmse_crosstrack_m"], c  # the ideal profile has no noise
 assert r["windows"] and sum(w["ticks"] for w in r["windows"]) == r["ticks"], r
+s = r["controllers"][1]  # the --start-configs file: its own controller, named after the file
+assert s["controller"] == "mpc" and s["name"] == "mpc@" + sys.argv[2] and s["config"] == sys.argv[2], s
+assert c["name"] == "agmpc" and c["config"] == "", c
+assert r["floor_rmse_crosstrack_m"] <= s["replay_rmse_crosstrack_m"] + 1e-12, r
+assert [w["sum_sq_by_start"][i][0] for w in r["windows"] for i in (0, 1)] == ["agmpc", s["name"]] * len(r["windows"]), r
 PY
 expect 0 "cross-track RMSE" -- "$strnav" track --trajectory circle --speed 1.0 --out "$tmp/trk"
 for f in track.csv summary.json; do
