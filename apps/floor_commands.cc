@@ -1,8 +1,10 @@
 #include "floor_commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <memory>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -26,6 +28,7 @@ struct FloorArgs {
   std::string config;  // empty: tracking_realistic.yaml for realistic, built-ins otherwise
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   int max_iterations = 60;
+  int threads = 0;  // 0: the machine's cores
   uint64_t seed = 1;
   std::string json;
 };
@@ -41,6 +44,7 @@ struct StartSpec {
 int RunFloor(const FloorArgs& a) {
   RequireControllerNames(a.controllers, "bench floor");
   if (a.max_iterations < 1) throw InputError("bench floor: --max-iterations must be >= 1");
+  if (a.threads < 0) throw InputError("bench floor: --threads must be >= 0");
   const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
   const Profile profile = LoadProfileByName(a.profile);
   Profile noise_free = profile;
@@ -107,6 +111,9 @@ int RunFloor(const FloorArgs& a) {
     fo.control_rate_hz = lo.control_rate_hz;
     fo.sim_rate_hz = lo.sim_rate_hz;
     fo.max_iterations = a.max_iterations;
+    fo.threads = a.threads > 0
+                     ? a.threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const auto t0 = std::chrono::steady_clock::now();
     const vehicle::FloorResult f =
         vehicle::BestOpenLoopCrosstrack(ref, profile.plant, nominal, fo, starts);
@@ -192,6 +199,10 @@ void AddFloorCommand(CLI::App& bench, Action* action) {
   f->add_option("--vehicle", a->vehicle, "Vehicle YAML")->capture_default_str();
   f->add_option("--max-iterations", a->max_iterations,
                 "Levenberg-Marquardt iterations per window and start")
+      ->capture_default_str();
+  f->add_option("--threads", a->threads,
+                "Threads for a window's starts (0: the machine's cores); the figures do not "
+                "depend on it")
       ->capture_default_str();
   f->add_option("--seed", a->seed, "Seed of the controllers' noisy closed loops")
       ->capture_default_str();

@@ -119,6 +119,41 @@ TEST(TrackingFloor, NoHandOnPenaltyReportsFiniteFigures) {
   EXPECT_LT(f.rmse_crosstrack_m, 1e-3);
 }
 
+// The starts of a window run on several threads with the same result, to the bit, as on
+// one (each start's optimization is alone; the best is taken in the starts' order).
+TEST(TrackingFloor, ThreadsDoNotChangeTheResult) {
+  const ReferenceTrajectory ref = MakeSquare(1.1, 0.01, 4.0);
+  std::vector<FloorStart> starts;
+  for (const char* name : {"agmpc", "mpc"}) {
+    ControllerConfig c;
+    c.controller = name;
+    auto ctrl = CreateController(c);
+    const LoopResult loop = RunClosedLoop(ref, *ctrl, IdealProfile(), c.vehicle, {});
+    ASSERT_TRUE(loop.metrics.completed) << loop.metrics.failure;
+    FloorStart st{name, {}, {}};
+    for (const auto& s : loop.samples) {
+      st.steer_commands_rad.push_back(s.command.steer_rad);
+      st.speed_commands_mps.push_back(s.command.v_mps);
+    }
+    starts.push_back(std::move(st));
+  }
+  starts.push_back({"zero", std::vector<double>(10, 0.0), {}});  // the rest steady
+  FloorOptions o;
+  o.max_iterations = 5;
+  const FloorResult one = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o, starts);
+  o.threads = 3;
+  const FloorResult three = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o, starts);
+  EXPECT_EQ(one.rmse_crosstrack_m, three.rmse_crosstrack_m);
+  EXPECT_EQ(one.steer_commands_rad, three.steer_commands_rad);
+  ASSERT_EQ(one.windows.size(), three.windows.size());
+  for (size_t w = 0; w < one.windows.size(); ++w) {
+    EXPECT_EQ(one.windows[w].best_start, three.windows[w].best_start);
+    EXPECT_EQ(one.windows[w].iterations, three.windows[w].iterations);
+    EXPECT_EQ(one.windows[w].sum_sq_by_start, three.windows[w].sum_sq_by_start);
+    ASSERT_EQ(one.windows[w].sum_sq_by_start.size(), 3u);
+  }
+}
+
 TEST(TrackingFloor, BadInputThrows) {
   const ReferenceTrajectory ref = MakeCircle(1.1, 0.01, 3.0);
   FloorOptions o;
@@ -127,6 +162,10 @@ TEST(TrackingFloor, BadInputThrows) {
                std::invalid_argument);
   o = FloorOptions{};
   o.max_iterations = 0;
+  EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
+               std::invalid_argument);
+  o = FloorOptions{};
+  o.threads = 0;
   EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
                std::invalid_argument);
   EXPECT_THROW(BestOpenLoopCrosstrack(ReferenceTrajectory(), IdealProfile().plant, Nominal(),

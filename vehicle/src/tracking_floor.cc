@@ -1,9 +1,15 @@
 #include "strnav/vehicle/tracking_floor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -306,6 +312,34 @@ FullStart Complete(const Setup& s, int n, const FloorStart& st) {
   return f;
 }
 
+// f(0), ..., f(count - 1) on up to `threads` threads (each index once; the first
+// exception is rethrown here, after every thread has stopped).
+void ForEachIndex(size_t count, int threads, const std::function<void(size_t)>& f) {
+  const size_t t = std::min(count, static_cast<size_t>(std::max(threads, 1)));
+  if (t <= 1) {
+    for (size_t i = 0; i < count; ++i) f(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    for (size_t i = next++; i < count; i = next++) {
+      try {
+        f(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t k = 1; k < t; ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
 }  // namespace
 
 FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantParams& params,
@@ -319,10 +353,10 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
         "tracking floor: sim_rate_hz must be a positive multiple of control_rate_hz");
   }
   if (!(o.min_straight_s > 0.0) || !(o.max_window_s > 0.0) || !(o.terminal_s >= 0.0) ||
-      o.max_iterations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0)) {
+      o.max_iterations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0) || o.threads < 1) {
     throw std::invalid_argument(
         "tracking floor: min_straight_s, max_window_s > 0, terminal_s >= 0, max_iterations "
-        ">= 1 and tolerance in (0, 1) are required");
+        ">= 1, tolerance in (0, 1) and threads >= 1 are required");
   }
   Setup s{ref, params, nominal};
   s.dt_c = 1.0 / o.control_rate_hz;
@@ -354,32 +388,45 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
     fw.t0_s = k0 * s.dt_c;
     fw.t1_s = k1 * s.dt_c;
     fw.ticks = m;
-    double best = std::numeric_limits<double>::infinity();
-    VectorXd best_res;
-    Plant best_end = plant;
-    int best_hint = hint;
-    for (const FullStart& st : full) {
-      VectorXd u = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
+    // Each start's optimization alone (on o.threads threads), then the best in the
+    // starts' order.
+    struct Run {
+      VectorXd u, res;
+      Plant end;
+      int end_hint = 0, iterations = 0;
+    };
+    std::vector<Run> runs(full.size(), Run{VectorXd(), VectorXd(), plant, hint, 0});
+    ForEachIndex(full.size(), o.threads, [&](size_t i) {
+      const FullStart& st = full[i];
+      Run& r = runs[i];
+      r.u = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
       const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
                        Eigen::Map<const VectorXd>(st.speed.data() + k0, m));
-      fw.iterations +=
-          LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations, o.tolerance, &u);
-      Plant end = plant;
-      int end_hint = hint;
-      const VectorXd res = win.Residuals(u, nullptr, &end, &end_hint);
-      const double f = res.squaredNorm();
-      fw.sum_sq_by_start.emplace_back(st.name, win.SumSquares(res));
+      r.iterations =
+          LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations, o.tolerance, &r.u);
+      r.res = win.Residuals(r.u, nullptr, &r.end, &r.end_hint);
+    });
+    // The window's layout, for the sums of its residuals (the speeds do not enter them).
+    const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint, VectorXd::Zero(m));
+    double best = std::numeric_limits<double>::infinity();
+    Plant best_end = plant;
+    int best_hint = hint;
+    for (size_t i = 0; i < full.size(); ++i) {
+      const FullStart& st = full[i];
+      const Run& r = runs[i];
+      fw.iterations += r.iterations;
+      const double f = r.res.squaredNorm();
+      fw.sum_sq_by_start.emplace_back(st.name, win.SumSquares(r.res));
       if (f < best || fw.best_start.empty()) {  // the first start even if not finite
         best = f;
-        best_res = res;
-        best_end = end;
-        best_hint = end_hint;
+        best_end = r.end;
+        best_hint = r.end_hint;
         fw.best_start = st.name;
-        fw.sum_sq_crosstrack_m2 = win.SumSquares(res);
-        fw.terminal_distance_m = win.TerminalDistance(res);
-        fw.terminal_heading_rad = win.TerminalHeading(res);
+        fw.sum_sq_crosstrack_m2 = win.SumSquares(r.res);
+        fw.terminal_distance_m = win.TerminalDistance(r.res);
+        fw.terminal_heading_rad = win.TerminalHeading(r.res);
         for (int j = 0; j < m; ++j) {
-          result.steer_commands_rad[k0 + j] = u[j];
+          result.steer_commands_rad[k0 + j] = r.u[j];
           result.speed_commands_mps[k0 + j] = st.speed[k0 + j];
         }
       }

@@ -57,6 +57,9 @@ struct FloorOptions {
   int max_iterations = 60;  ///< Levenberg-Marquardt iterations per window and start
   /// Stop when an iteration lowers the window's cost by less than this fraction.
   double tolerance = 1e-7;
+  /// A window's starts are optimized on this many threads (each alone; the result does
+  /// not depend on it).
+  int threads = 1;
 };
 
 struct FloorWindow {
