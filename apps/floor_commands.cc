@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <thread>
@@ -29,6 +30,8 @@ struct FloorArgs {
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   int max_iterations = 60;
   int threads = 0;  // 0: the machine's cores
+  int restarts = 0;
+  double restart_sigma = 0.1;
   uint64_t seed = 1;
   std::string json;
 };
@@ -45,6 +48,10 @@ int RunFloor(const FloorArgs& a) {
   RequireControllerNames(a.controllers, "bench floor");
   if (a.max_iterations < 1) throw InputError("bench floor: --max-iterations must be >= 1");
   if (a.threads < 0) throw InputError("bench floor: --threads must be >= 0");
+  if (a.restarts < 0) throw InputError("bench floor: --restarts must be >= 0");
+  if (!(a.restart_sigma > 0.0) || !std::isfinite(a.restart_sigma)) {
+    throw InputError("bench floor: --restart-sigma must be finite and > 0");
+  }
   const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
   const Profile profile = LoadProfileByName(a.profile);
   Profile noise_free = profile;
@@ -111,6 +118,9 @@ int RunFloor(const FloorArgs& a) {
     fo.control_rate_hz = lo.control_rate_hz;
     fo.sim_rate_hz = lo.sim_rate_hz;
     fo.max_iterations = a.max_iterations;
+    fo.restarts = a.restarts;
+    fo.restart_sigma_rad = a.restart_sigma;
+    fo.seed = a.seed;
     fo.threads = a.threads > 0
                      ? a.threads
                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -144,12 +154,15 @@ int RunFloor(const FloorArgs& a) {
                          {"terminal_heading_rad", w.terminal_heading_rad},
                          {"best_start", w.best_start},
                          {"iterations", w.iterations},
+                         {"restarts_improved", w.restarts_improved},
                          {"sum_sq_by_start", w.sum_sq_by_start}});
     }
     rows.push_back({{"trajectory", ref.name()},
                     {"speed_mps", speed},
                     {"profile", profile.name},
                     {"seed", a.seed},
+                    {"restarts", a.restarts},
+                    {"restart_sigma_rad", a.restart_sigma},
                     {"floor_rmse_crosstrack_m", f.rmse_crosstrack_m},
                     {"floor_max_crosstrack_m", f.max_crosstrack_m},
                     {"floor_windows_rmse_crosstrack_m", f.windows_rmse_crosstrack_m},
@@ -204,7 +217,13 @@ void AddFloorCommand(CLI::App& bench, Action* action) {
                 "Threads for a window's starts (0: the machine's cores); the figures do not "
                 "depend on it")
       ->capture_default_str();
-  f->add_option("--seed", a->seed, "Seed of the controllers' noisy closed loops")
+  f->add_option("--restarts", a->restarts,
+                "Perturbed restarts per window from its best commands, against local optima")
+      ->capture_default_str();
+  f->add_option("--restart-sigma", a->restart_sigma,
+                "Steering perturbation of the restarts (rad, normal at knots every 0.5 s)")
+      ->capture_default_str();
+  f->add_option("--seed", a->seed, "Seed of the controllers' noisy closed loops and the restarts")
       ->capture_default_str();
   f->add_option("--json", a->json, "Write the figures as JSON");
   f->callback([action, a] { *action = [a] { return RunFloor(*a); }; });

@@ -119,8 +119,8 @@ TEST(TrackingFloor, NoHandOnPenaltyReportsFiniteFigures) {
   EXPECT_LT(f.rmse_crosstrack_m, 1e-3);
 }
 
-// The starts of a window run on several threads with the same result, to the bit, as on
-// one (each start's optimization is alone; the best is taken in the starts' order).
+// The starts and restarts of a window run on several threads with the same result, to
+// the bit, as on one (each optimization is alone; the best is taken in their order).
 TEST(TrackingFloor, ThreadsDoNotChangeTheResult) {
   const ReferenceTrajectory ref = MakeSquare(1.1, 0.01, 4.0);
   std::vector<FloorStart> starts;
@@ -140,7 +140,26 @@ TEST(TrackingFloor, ThreadsDoNotChangeTheResult) {
   starts.push_back({"zero", std::vector<double>(10, 0.0), {}});  // the rest steady
   FloorOptions o;
   o.max_iterations = 5;
+  const FloorResult plain = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o, starts);
+  o.restarts = 5;  // two rounds
   const FloorResult one = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o, starts);
+  // The restarts keep only what lowers a window's cost (its errors and hand-on penalty);
+  // the ones that won are counted and named.
+  ASSERT_EQ(plain.windows.size(), one.windows.size());
+  int improved = 0;
+  for (size_t w = 0; w < one.windows.size(); ++w) {
+    improved += one.windows[w].restarts_improved;
+    EXPECT_EQ(one.windows[w].best_start.rfind("restart ", 0) == 0,
+              one.windows[w].restarts_improved > 0);
+    // The first window's starts begin where they did (later ones where the restarts'
+    // hand-ons left them).
+    if (w == 0) {
+      EXPECT_EQ(one.windows[w].sum_sq_by_start, plain.windows[w].sum_sq_by_start);
+    }
+    EXPECT_GT(one.windows[w].iterations, plain.windows[w].iterations);
+  }
+  EXPECT_GT(improved, 0);  // 5 iterations per start leave room on the corners
+  EXPECT_LT(one.windows_rmse_crosstrack_m, plain.windows_rmse_crosstrack_m);
   o.threads = 3;
   const FloorResult three = BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o, starts);
   EXPECT_EQ(one.rmse_crosstrack_m, three.rmse_crosstrack_m);
@@ -166,6 +185,14 @@ TEST(TrackingFloor, BadInputThrows) {
                std::invalid_argument);
   o = FloorOptions{};
   o.threads = 0;
+  EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
+               std::invalid_argument);
+  o = FloorOptions{};
+  o.restarts = -1;
+  EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
+               std::invalid_argument);
+  o = FloorOptions{};
+  o.restart_sigma_rad = std::nan("");
   EXPECT_THROW(BestOpenLoopCrosstrack(ref, IdealProfile().plant, Nominal(), o),
                std::invalid_argument);
   EXPECT_THROW(BestOpenLoopCrosstrack(ReferenceTrajectory(), IdealProfile().plant, Nominal(),

@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <mutex>
+#include <random>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -353,10 +354,13 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
         "tracking floor: sim_rate_hz must be a positive multiple of control_rate_hz");
   }
   if (!(o.min_straight_s > 0.0) || !(o.max_window_s > 0.0) || !(o.terminal_s >= 0.0) ||
-      o.max_iterations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0) || o.threads < 1) {
+      o.max_iterations < 1 || !(o.tolerance > 0.0 && o.tolerance < 1.0) || o.threads < 1 ||
+      o.restarts < 0 || !(o.restart_sigma_rad > 0.0) || !std::isfinite(o.restart_sigma_rad) ||
+      !(o.restart_knot_s > 0.0) || !std::isfinite(o.restart_knot_s)) {
     throw std::invalid_argument(
         "tracking floor: min_straight_s, max_window_s > 0, terminal_s >= 0, max_iterations "
-        ">= 1, tolerance in (0, 1) and threads >= 1 are required");
+        ">= 1, tolerance in (0, 1), threads >= 1, restarts >= 0 and finite restart_sigma_rad, "
+        "restart_knot_s > 0 are required");
   }
   Setup s{ref, params, nominal};
   s.dt_c = 1.0 / o.control_rate_hz;
@@ -429,6 +433,52 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
           result.steer_commands_rad[k0 + j] = r.u[j];
           result.speed_commands_mps[k0 + j] = st.speed[k0 + j];
         }
+      }
+    }
+    // Perturbed restarts from the window's best (see the header), in rounds of
+    // kRestartRound from the best so far: the same result on any number of threads.
+    constexpr int kRestartRound = 4;
+    for (int r0 = 0; r0 < o.restarts; r0 += kRestartRound) {
+      const int count = std::min(kRestartRound, o.restarts - r0);
+      const VectorXd u_best = Eigen::Map<const VectorXd>(result.steer_commands_rad.data() + k0, m);
+      const Window rw(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
+                      Eigen::Map<const VectorXd>(result.speed_commands_mps.data() + k0, m));
+      std::vector<Run> rr(static_cast<size_t>(count), Run{VectorXd(), VectorXd(), plant, hint, 0});
+      ForEachIndex(rr.size(), o.threads, [&](size_t i) {
+        const int index = r0 + static_cast<int>(i);
+        std::seed_seq seq{o.seed, static_cast<std::uint64_t>(w), static_cast<std::uint64_t>(index)};
+        std::mt19937_64 rng(seq);
+        std::normal_distribution<double> normal(0.0, o.restart_sigma_rad);
+        const int every =
+            std::max(1, static_cast<int>(std::lround(o.restart_knot_s * o.control_rate_hz)));
+        std::vector<double> knot(static_cast<size_t>(m / every + 2));
+        for (double& v : knot) v = normal(rng);
+        Run& r = rr[i];
+        r.u = u_best;
+        for (int j = 0; j < m; ++j) {
+          const int a = j / every;
+          const double t = static_cast<double>(j % every) / every;
+          r.u[j] = std::clamp(r.u[j] + (1.0 - t) * knot[a] + t * knot[a + 1],
+                              -nominal.max_steer_rad, nominal.max_steer_rad);
+        }
+        r.iterations =
+            LevenbergMarquardt(rw, nominal.max_steer_rad, o.max_iterations, o.tolerance, &r.u);
+        r.res = rw.Residuals(r.u, nullptr, &r.end, &r.end_hint);
+      });
+      for (size_t i = 0; i < rr.size(); ++i) {
+        const Run& r = rr[i];
+        fw.iterations += r.iterations;
+        const double f = r.res.squaredNorm();
+        if (!(f < best)) continue;
+        best = f;
+        best_end = r.end;
+        best_hint = r.end_hint;
+        ++fw.restarts_improved;
+        fw.best_start = "restart " + std::to_string(r0 + static_cast<int>(i) + 1);
+        fw.sum_sq_crosstrack_m2 = rw.SumSquares(r.res);
+        fw.terminal_distance_m = rw.TerminalDistance(r.res);
+        fw.terminal_heading_rad = rw.TerminalHeading(r.res);
+        for (int j = 0; j < m; ++j) result.steer_commands_rad[k0 + j] = r.u[j];
       }
     }
     plant = best_end;

@@ -28,6 +28,12 @@
 // projection onto the whole path): its RMSE is the figure reported, unless a start's
 // own replay is better (FloorResult::kept_start).
 //
+// Optional restarts against the local optima (`restarts`): after the starts, each window
+// is optimized again from its best commands plus a smooth random perturbation (normal
+// at knots every `restart_knot_s`, linear between, `restart_sigma_rad` per knot,
+// clipped to the bound; seeded by `seed`, the window and the restart's index), and
+// whatever is better is kept (named "restart N"). A restart costs what a start costs.
+//
 // This is a local optimization: the figure is the best trajectory found, an upper
 // bound on the true floor of the plant, not a proof of a lower bound. Starts from
 // the controllers' own commands make it at most their open-loop replays' error (and
@@ -35,6 +41,7 @@
 // Cost: about (window ticks)^2 / 2 x (sim steps per tick) plant steps per iteration.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -60,6 +67,10 @@ struct FloorOptions {
   /// A window's starts are optimized on this many threads (each alone; the result does
   /// not depend on it).
   int threads = 1;
+  int restarts = 0;                ///< perturbed restarts per window (see above)
+  double restart_sigma_rad = 0.1;  ///< of the perturbation at each knot
+  double restart_knot_s = 0.5;     ///< between the perturbation's knots
+  std::uint64_t seed = 1;          ///< of the perturbations
 };
 
 struct FloorWindow {
@@ -68,11 +79,12 @@ struct FloorWindow {
   double sum_sq_crosstrack_m2 = 0.0;  ///< of the best start, over the window's ticks
   double terminal_distance_m = 0.0;   ///< hand-on errors of the best start
   double terminal_heading_rad = 0.0;
-  std::string best_start;  ///< "steady" or the caller's start name
+  std::string best_start;  ///< "steady", the caller's start name or "restart N"
   /// Each start's optimized sum of squared errors over the window's ticks (start name,
   /// value), in the order of the starts: where they agree, the optimum is not the start's.
   std::vector<std::pair<std::string, double>> sum_sq_by_start;
-  int iterations = 0;  ///< all starts'
+  int iterations = 0;         ///< all starts' and restarts'
+  int restarts_improved = 0;  ///< restarts that lowered the window's best
 };
 
 struct FloorResult {
