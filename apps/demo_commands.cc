@@ -44,7 +44,7 @@ struct MissionArgs {
 void AddMissionOptions(CLI::App* c, MissionArgs* a) {
   c->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
       ->capture_default_str()
-      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+      ->check(CLI::IsMember(kControllerNames));
   c->add_option("--profile", a->profile, "ideal | realistic | a profile YAML")
       ->capture_default_str();
   c->add_option("--config", a->config, "Controller YAML (default: the realistic-profile one)");

@@ -1,11 +1,9 @@
 #include "floor_commands.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -87,6 +85,14 @@ int RunFloor(const FloorArgs& a) {
               return MakeControllerConfig(a.vehicle, default_config, "agmpc", profile, false);
             }).vehicle;
   const vehicle::ClosedLoopOptions lo = LoopOptions(a.vehicle, a.seed);
+  vehicle::FloorOptions fo;
+  fo.control_rate_hz = lo.control_rate_hz;
+  fo.sim_rate_hz = lo.sim_rate_hz;
+  fo.max_iterations = a.max_iterations;
+  fo.restarts = a.restarts;
+  fo.restart_sigma_rad = a.restart_sigma;
+  fo.seed = a.seed;
+  fo.threads = ThreadsOrCores(a.threads);
   std::vector<ReferenceTrajectory> refs;
   for (double speed : a.speeds) {
     refs.push_back(
@@ -114,16 +120,6 @@ int RunFloor(const FloorArgs& a) {
       starts.push_back(std::move(st));
       loops.emplace_back(noisy, clean.metrics.rmse_crosstrack_m);
     }
-    vehicle::FloorOptions fo;
-    fo.control_rate_hz = lo.control_rate_hz;
-    fo.sim_rate_hz = lo.sim_rate_hz;
-    fo.max_iterations = a.max_iterations;
-    fo.restarts = a.restarts;
-    fo.restart_sigma_rad = a.restart_sigma;
-    fo.seed = a.seed;
-    fo.threads = a.threads > 0
-                     ? a.threads
-                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const auto t0 = std::chrono::steady_clock::now();
     const vehicle::FloorResult f =
         vehicle::BestOpenLoopCrosstrack(ref, profile.plant, nominal, fo, starts);

@@ -1,7 +1,9 @@
 #include "output.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 
 #include "strnav/optimization/atomic_file.h"
 
@@ -21,6 +23,11 @@ std::string SharedDataDir(const std::string& given, const std::string& option) {
     throw InputError(option + ": " + data + " is not a directory (the shared data folder)");
   }
   return data;
+}
+
+int ThreadsOrCores(int threads) {
+  return threads > 0 ? threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 }  // namespace strnav::app

@@ -42,4 +42,7 @@ inline std::string SourceFile(const std::string& relative) {
 using strnav::WriteFileAtomic;  // strnav/optimization/atomic_file.h
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 
+/// A --threads value: `threads` when > 0, else the machine's hardware threads (at least 1).
+int ThreadsOrCores(int threads);
+
 }  // namespace strnav::app

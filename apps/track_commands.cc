@@ -1,5 +1,6 @@
 #include "track_commands.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -128,7 +129,7 @@ int RunTrack(const TrackArgs& a) {
 }
 
 struct BenchTrackingArgs {
-  std::vector<std::string> controllers = {"mpc", "agmpc", "agmpc_nlp"};
+  std::vector<std::string> controllers = kControllerNames;
   std::string vehicle = SourceFile("data/configs/vehicle.yaml");
   std::string ideal_config;  // empty: the built-in defaults
   std::string realistic_config = SourceFile(kRealisticConfig);
@@ -161,7 +162,7 @@ std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& 
 
 void RequireControllerNames(const std::vector<std::string>& names, const std::string& command) {
   for (const auto& c : names) {
-    if (c != "mpc" && c != "agmpc" && c != "agmpc_nlp") {
+    if (std::find(kControllerNames.begin(), kControllerNames.end(), c) == kControllerNames.end()) {
       throw InputError(command + ": unknown controller '" + c + "'");
     }
   }
@@ -453,7 +454,7 @@ void AddTrackCommands(CLI::App& app, CLI::App& bench, Action* action) {
   CLI::App* t = app.add_subcommand("track", "Track a reference in the simulator (one closed loop)");
   t->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
       ->capture_default_str()
-      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+      ->check(CLI::IsMember(kControllerNames));
   t->add_option("--trajectory", a->trajectory,
                 "lemniscate | square | circle | CSV (t,x,y,yaw,v,omega)")
       ->capture_default_str();

@@ -54,7 +54,10 @@ vehicle::Profile LoadProfileByName(const std::string& name_or_file);
 /// for an unreadable config or two folders tuned for the same controller.
 std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& dirs);
 
-/// InputError naming `command` unless every name is mpc, agmpc or agmpc_nlp.
+/// The controllers' names, as the CLI takes them.
+inline const std::vector<std::string> kControllerNames = {"mpc", "agmpc", "agmpc_nlp"};
+
+/// InputError naming `command` unless every name is one of kControllerNames.
 void RequireControllerNames(const std::vector<std::string>& names, const std::string& command);
 
 }  // namespace strnav::app

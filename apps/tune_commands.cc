@@ -11,7 +11,6 @@
 #include <memory>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -140,8 +139,7 @@ Setup MakeSetup(const TuneArgs& a) {
   s.search.budget = a.budget;
   s.search.seed = a.seed;
   s.search.start_unit = s.space.ToUnit(tn::ReadParameters(s.space, s.base));
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  s.threads = a.threads > 0 ? a.threads : static_cast<int>(cores);
+  s.threads = ThreadsOrCores(a.threads);
   if (a.threads < 0) throw InputError("tune: --threads must be >= 0");
   if (a.controller == "agmpc_nlp" && s.threads > 1) {
     fmt::print(
@@ -784,7 +782,7 @@ void AddTuneCommand(CLI::App& app, Action* action) {
       "tune", "Tune a tracking controller in closed-loop simulation (B6; see README)");
   t->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
       ->capture_default_str()
-      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+      ->check(CLI::IsMember(kControllerNames));
   t->add_option("--train", a->train, "Training trajectories: lemniscate, square, circle, CSV")
       ->delimiter(',')
       ->capture_default_str();

@@ -1,18 +1,15 @@
 #include "strnav/vehicle/tracking_floor.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <limits>
-#include <mutex>
 #include <random>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include <Eigen/Dense>
+
+#include "strnav/vehicle/tuning.h"
 
 namespace strnav::vehicle {
 namespace {
@@ -313,34 +310,6 @@ FullStart Complete(const Setup& s, int n, const FloorStart& st) {
   return f;
 }
 
-// f(0), ..., f(count - 1) on up to `threads` threads (each index once; the first
-// exception is rethrown here, after every thread has stopped).
-void ForEachIndex(size_t count, int threads, const std::function<void(size_t)>& f) {
-  const size_t t = std::min(count, static_cast<size_t>(std::max(threads, 1)));
-  if (t <= 1) {
-    for (size_t i = 0; i < count; ++i) f(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const auto work = [&] {
-    for (size_t i = next++; i < count; i = next++) {
-      try {
-        f(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t k = 1; k < t; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
-
 }  // namespace
 
 FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantParams& params,
@@ -399,86 +368,81 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
       Plant end;
       int end_hint = 0, iterations = 0;
     };
-    std::vector<Run> runs(full.size(), Run{VectorXd(), VectorXd(), plant, hint, 0});
-    ForEachIndex(full.size(), o.threads, [&](size_t i) {
-      const FullStart& st = full[i];
-      Run& r = runs[i];
-      r.u = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
-      const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
-                       Eigen::Map<const VectorXd>(st.speed.data() + k0, m));
-      r.iterations =
-          LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations, o.tolerance, &r.u);
-      r.res = win.Residuals(r.u, nullptr, &r.end, &r.end_hint);
-    });
-    // The window's layout, for the sums of its residuals (the speeds do not enter them).
-    const Window win(s, k0, k1, /*terminal=*/k1 < n, plant, hint, VectorXd::Zero(m));
+    const auto optimize = [&](const Window& win, Run* r) {
+      r->iterations =
+          LevenbergMarquardt(win, nominal.max_steer_rad, o.max_iterations, o.tolerance, &r->u);
+      r->res = win.Residuals(r->u, nullptr, &r->end, &r->end_hint);
+    };
     double best = std::numeric_limits<double>::infinity();
     Plant best_end = plant;
     int best_hint = hint;
-    for (size_t i = 0; i < full.size(); ++i) {
-      const FullStart& st = full[i];
-      const Run& r = runs[i];
-      fw.iterations += r.iterations;
+    // Takes r (optimized on a window of this layout) as the window's best if it is better;
+    // `speed` (the run's speeds from the window's first tick), when given, replaces the
+    // window's speeds.
+    const auto take = [&](const Run& r, const Window& win, const std::string& name,
+                          const double* speed) {
       const double f = r.res.squaredNorm();
-      fw.sum_sq_by_start.emplace_back(st.name, win.SumSquares(r.res));
-      if (f < best || fw.best_start.empty()) {  // the first start even if not finite
-        best = f;
-        best_end = r.end;
-        best_hint = r.end_hint;
-        fw.best_start = st.name;
-        fw.sum_sq_crosstrack_m2 = win.SumSquares(r.res);
-        fw.terminal_distance_m = win.TerminalDistance(r.res);
-        fw.terminal_heading_rad = win.TerminalHeading(r.res);
-        for (int j = 0; j < m; ++j) {
-          result.steer_commands_rad[k0 + j] = r.u[j];
-          result.speed_commands_mps[k0 + j] = st.speed[k0 + j];
-        }
+      if (!(f < best) && !fw.best_start.empty()) return false;  // the first even if not finite
+      best = f;
+      best_end = r.end;
+      best_hint = r.end_hint;
+      fw.best_start = name;
+      fw.sum_sq_crosstrack_m2 = win.SumSquares(r.res);
+      fw.terminal_distance_m = win.TerminalDistance(r.res);
+      fw.terminal_heading_rad = win.TerminalHeading(r.res);
+      for (int j = 0; j < m; ++j) {
+        result.steer_commands_rad[k0 + j] = r.u[j];
+        if (speed) result.speed_commands_mps[k0 + j] = speed[j];
       }
+      return true;
+    };
+    std::vector<Run> runs(full.size(), Run{VectorXd(), VectorXd(), plant, hint, 0});
+    tuning::ParallelFor(static_cast<int>(full.size()), o.threads, [&](int i) {
+      const FullStart& st = full[i];
+      runs[i].u = Eigen::Map<const VectorXd>(st.steer.data() + k0, m);
+      optimize(Window(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
+                      Eigen::Map<const VectorXd>(st.speed.data() + k0, m)),
+               &runs[i]);
+    });
+    // The window's layout, for the sums of its residuals (the speeds do not enter them).
+    const Window layout(s, k0, k1, /*terminal=*/k1 < n, plant, hint, VectorXd::Zero(m));
+    for (size_t i = 0; i < full.size(); ++i) {
+      fw.iterations += runs[i].iterations;
+      fw.sum_sq_by_start.emplace_back(full[i].name, layout.SumSquares(runs[i].res));
+      take(runs[i], layout, full[i].name, full[i].speed.data() + k0);
     }
     // Perturbed restarts from the window's best (see the header), in rounds of
     // kRestartRound from the best so far: the same result on any number of threads.
     constexpr int kRestartRound = 4;
+    const int knot_every =
+        std::max(1, static_cast<int>(std::lround(o.restart_knot_s * o.control_rate_hz)));
     for (int r0 = 0; r0 < o.restarts; r0 += kRestartRound) {
       const int count = std::min(kRestartRound, o.restarts - r0);
       const VectorXd u_best = Eigen::Map<const VectorXd>(result.steer_commands_rad.data() + k0, m);
       const Window rw(s, k0, k1, /*terminal=*/k1 < n, plant, hint,
                       Eigen::Map<const VectorXd>(result.speed_commands_mps.data() + k0, m));
       std::vector<Run> rr(static_cast<size_t>(count), Run{VectorXd(), VectorXd(), plant, hint, 0});
-      ForEachIndex(rr.size(), o.threads, [&](size_t i) {
-        const int index = r0 + static_cast<int>(i);
-        std::seed_seq seq{o.seed, static_cast<std::uint64_t>(w), static_cast<std::uint64_t>(index)};
+      tuning::ParallelFor(count, o.threads, [&](int i) {
+        std::seed_seq seq{o.seed, static_cast<std::uint64_t>(w),
+                          static_cast<std::uint64_t>(r0 + i)};
         std::mt19937_64 rng(seq);
         std::normal_distribution<double> normal(0.0, o.restart_sigma_rad);
-        const int every =
-            std::max(1, static_cast<int>(std::lround(o.restart_knot_s * o.control_rate_hz)));
-        std::vector<double> knot(static_cast<size_t>(m / every + 2));
+        std::vector<double> knot(static_cast<size_t>(m / knot_every + 2));
         for (double& v : knot) v = normal(rng);
         Run& r = rr[i];
         r.u = u_best;
         for (int j = 0; j < m; ++j) {
-          const int a = j / every;
-          const double t = static_cast<double>(j % every) / every;
+          const int a = j / knot_every;
+          const double t = static_cast<double>(j % knot_every) / knot_every;
           r.u[j] = std::clamp(r.u[j] + (1.0 - t) * knot[a] + t * knot[a + 1],
                               -nominal.max_steer_rad, nominal.max_steer_rad);
         }
-        r.iterations =
-            LevenbergMarquardt(rw, nominal.max_steer_rad, o.max_iterations, o.tolerance, &r.u);
-        r.res = rw.Residuals(r.u, nullptr, &r.end, &r.end_hint);
+        optimize(rw, &r);
       });
       for (size_t i = 0; i < rr.size(); ++i) {
-        const Run& r = rr[i];
-        fw.iterations += r.iterations;
-        const double f = r.res.squaredNorm();
-        if (!(f < best)) continue;
-        best = f;
-        best_end = r.end;
-        best_hint = r.end_hint;
-        ++fw.restarts_improved;
-        fw.best_start = "restart " + std::to_string(r0 + static_cast<int>(i) + 1);
-        fw.sum_sq_crosstrack_m2 = rw.SumSquares(r.res);
-        fw.terminal_distance_m = rw.TerminalDistance(r.res);
-        fw.terminal_heading_rad = rw.TerminalHeading(r.res);
-        for (int j = 0; j < m; ++j) result.steer_commands_rad[k0 + j] = r.u[j];
+        fw.iterations += rr[i].iterations;
+        const std::string name = "restart " + std::to_string(r0 + static_cast<int>(i) + 1);
+        if (take(rr[i], rw, name, nullptr)) ++fw.restarts_improved;
       }
     }
     plant = best_end;
@@ -489,11 +453,13 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
   result.windows_rmse_crosstrack_m = std::sqrt(windows_sum / n);
   Replay(s, n, result.steer_commands_rad, result.speed_commands_mps, &result.rmse_crosstrack_m,
          &result.max_crosstrack_m);
-  for (const FloorStart& st : starts) {
-    const FullStart f = Complete(s, n, st);
+  // The caller's starts, completed above (`full` holds them in order, or only the
+  // steady commands when there are none).
+  for (size_t i = 0; i < starts.size(); ++i) {
+    const FullStart& f = full[i];
     double rmse = 0.0, mx = 0.0;
     Replay(s, n, f.steer, f.speed, &rmse, &mx);
-    result.start_rmse_m.emplace_back(st.name, rmse);
+    result.start_rmse_m.emplace_back(f.name, rmse);
     // The windows' sequence may hand on badly (each window is optimized alone): the
     // result is never worse than a start's own replay.
     if (rmse < result.rmse_crosstrack_m) {
@@ -501,7 +467,7 @@ FloorResult BestOpenLoopCrosstrack(const ReferenceTrajectory& ref, const PlantPa
       result.max_crosstrack_m = mx;
       result.steer_commands_rad = f.steer;
       result.speed_commands_mps = f.speed;
-      result.kept_start = st.name;
+      result.kept_start = f.name;
     }
   }
   return result;
