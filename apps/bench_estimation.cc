@@ -105,7 +105,7 @@ nlohmann::json BenchLio() {
   fmt::print("{:<14} {:>10} {:>8} {:>15} | lidar only {:>7} {:>8} {:>15}\n", "lio sequence",
              "ATE RMSE m", "drift %", "realtime wall/CPU", "ATE m", "drift %", "realtime wall/CPU");
   try {
-    for (const char* name : {"lio_outdoor", "lio_turns", "lio_corridor"}) {
+    for (const char* name : {"lio_outdoor", "lio_turns", "lio_corridor", "lio_open_field"}) {
       const vehicle::Scenario sc = AsInputError([&] {
         return vehicle::LoadScenario(SourceFile(std::string("data/scenarios/") + name + ".yaml"));
       });

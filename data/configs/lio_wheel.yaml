@@ -7,8 +7,9 @@
 #   an iterated EKF's. The LiDAR's tilt is relative to a map built from the estimates, whose
 #   ground bends (5-15 mrad in the corridor); with the along-track acceleration known from
 #   the wheel, the accelerometer sees the tilt against gravity (the bias random walk is
-#   slower than those bends). Corridor drift over the noise seeds 13, 1-7: median 0.16 %,
-#   worst 0.26 % (the wheel factor alone: 0.41 %, 0.56 %); README, LIO.
+#   slower than those bends). Drift over the noise seeds 13, 1-7 (session 12's defaults
+#   for the rest): corridor median 0.11 %, worst 0.25 % (the wheel factor alone, with the
+#   default window: 0.22 %, 0.39 %); open field 0.10 %, 0.25 %; README, LIO.
 wheel_speed_sigma_mps: 0.05
 marginal_prior: true
 imu_tilt: true

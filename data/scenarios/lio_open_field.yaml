@@ -1,12 +1,14 @@
-# LIO sequence (d): a degenerate stretch in the open. A flat field with a building, a
-# shed and trees behind the start (x <= -2 m) and a building ahead (its face at x = 112
-# m): from about x = 48 m to x = 62 m nothing but the ground is within the LiDAR's 50 m,
-# so the motion in the plane and the yaw are unobservable from the LiDAR for about 7 s
-# (three directions, against the corridor's one along it, over a shorter stretch). Speed
-# changes and gentle curves in the field (the drive's speeds are capped at the vehicle's
-# 2 m/s). After 1 s standing still at x = -5. Same sensors as lio_outdoor.yaml.
-# Session 11: the LIO does not yet cope with it (README, "Known problem: the open field");
-# it is not in the tests or `bench estimation` until it does.
+# LIO sequence (d): a degenerate stretch in the open. A flat field with a yard behind
+# the start (a building, a shed, trees, and two buildings turned 0.5 rad to face the
+# route on either side of it, x <= 5 m) and two such buildings ahead (x >= 106 m): from
+# base x ~ 50 m to x ~ 62 m nothing but the ground is within the LiDAR's 50 m, so the
+# motion in the plane and the yaw are unobservable from the LiDAR for about 6 s. The
+# turned faces observe x, y and yaw up to that stretch and after it (faces square to the
+# route would observe only x and yaw: the first version of this file had those, and its
+# lateral position went unobserved for the last ~20 s). Speed changes and gentle curves
+# in the field (the drive's speeds are capped at the vehicle's 2 m/s). After 1 s
+# standing still at x = -5. Same sensors as lio_outdoor.yaml. In the tests
+# (Lio.OpenFieldHoldsThroughItsFeaturelessStretch) and `bench estimation` (README, LIO).
 name: lio_open_field
 duration_s: 46
 seed: 13
@@ -25,13 +27,18 @@ world:
   grid_cell_m: 2.0
   boxes:
     - {center_m: [-22.0, 0.0, 5.0], size_m: [8.0, 30.0, 10.0]}     # behind the start
-    - {center_m: [116.0, 4.0, 5.0], size_m: [8.0, 30.0, 10.0]}     # ahead
-    - {center_m: [-8.0, 9.0, 1.5], size_m: [6.0, 3.0, 3.0], yaw_rad: 0.2}  # a shed
+    - {center_m: [-12.0, -2.0, 1.5], size_m: [6.0, 3.0, 3.0], yaw_rad: 0.2}  # a shed
+    # Turned to face the route (inner front corners at x = -5, y = +-6 and x = 116,
+    # y = 8 / -4).
+    - {center_m: [-3.72, 16.69, 5.0], size_m: [8.0, 20.0, 10.0], yaw_rad: -0.5}
+    - {center_m: [-3.72, -16.69, 5.0], size_m: [8.0, 20.0, 10.0], yaw_rad: 0.5}
+    - {center_m: [114.72, 18.69, 5.0], size_m: [8.0, 20.0, 10.0], yaw_rad: 0.5}
+    - {center_m: [114.72, -14.69, 5.0], size_m: [8.0, 20.0, 10.0], yaw_rad: -0.5}
   cylinders:                           # trees near the start
-    - {x_m: -2.0, y_m: 5.0, radius_m: 0.3, height_m: 5.0}
-    - {x_m: -4.0, y_m: -6.0, radius_m: 0.25, height_m: 4.0}
-    - {x_m: -6.0, y_m: 7.0, radius_m: 0.3, height_m: 5.0}
-    - {x_m: -12.0, y_m: -8.0, radius_m: 0.3, height_m: 5.0}
+    - {x_m: -2.0, y_m: 4.0, radius_m: 0.3, height_m: 5.0}
+    - {x_m: -4.0, y_m: -4.0, radius_m: 0.25, height_m: 4.0}
+    - {x_m: -7.0, y_m: 3.0, radius_m: 0.3, height_m: 5.0}
+    - {x_m: -10.0, y_m: -6.0, radius_m: 0.3, height_m: 5.0}
 drive:
   - {t_s: 0.0, v_mps: 0.0, steer_rad: 0.0}
   - {t_s: 1.0, v_mps: 1.0, steer_rad: 0.0}

@@ -383,16 +383,18 @@ SE3 PoseAt(const std::vector<TimedPose>& poses, double t) {
 }
 
 // The plane of one point's neighbours (lio.h step 4) as its residual's correspondence
-// (A = n^T / point_sigma_m, q = the neighbours' mean); false when it is not one.
-bool FitPlane(const VoxelHashMap3& map, const Eigen::Vector3d& w, const LioOptions& o,
-              std::vector<Eigen::Vector3d>* nbrs, std::vector<double>* d2, detail::PointMatch* m) {
+// (A = n^T / sigma, q = the neighbours' mean); false when it is not one. w is the point
+// and sensor the LiDAR's origin, both in the world frame.
+bool FitPlane(const VoxelHashMap3& map, const Eigen::Vector3d& w, const Eigen::Vector3d& sensor,
+              const LioOptions& o, std::vector<Eigen::Vector3d>* nbrs, std::vector<double>* d2,
+              detail::PointMatch* m) {
   map.KNearest(w, o.plane_neighbors, o.max_plane_distance_m, nbrs, d2);
   if (static_cast<int>(nbrs->size()) < o.plane_neighbors) return false;
   detail::NeighbourPlane plane;
   if (!detail::FitNeighbourPlane(*nbrs, {o.min_plane_width_m, o.max_plane_thickness_m}, &plane)) {
     return false;
   }
-  m->A.row(0) = plane.normal.transpose() / o.point_sigma_m;
+  m->A.row(0) = plane.normal.transpose() / PointPlaneSigma(w - sensor, plane.normal, o);
   m->q = plane.mean;
   return true;
 }
@@ -427,6 +429,8 @@ void ValidateLioOptions(const LioOptions& o) {
   Require(o.num_threads >= 1, "num_threads", o.num_threads, "must be >= 1");
   positive("loss_scale_m", o.loss_scale_m);
   positive("point_sigma_m", o.point_sigma_m);
+  Require(o.point_angular_sigma_rad >= 0.0 && std::isfinite(o.point_angular_sigma_rad),
+          "point_angular_sigma_rad", o.point_angular_sigma_rad, "must be finite and >= 0 (0: off)");
   positive("convergence_m", o.convergence_m);
   positive("convergence_rad", o.convergence_rad);
   Require(o.degeneracy_threshold >= 0.0 && std::isfinite(o.degeneracy_threshold),
@@ -464,6 +468,17 @@ void ValidateLioOptions(const LioOptions& o) {
     needs(o.degeneracy_threshold > 0.0,
           "degeneracy_threshold > 0 (the LiDAR's tied copy of the pose)");
   }
+}
+
+double PointPlaneSigma(const Eigen::Vector3d& ray, const Eigen::Vector3d& normal,
+                       const LioOptions& o) {
+  const double d2 = ray.squaredNorm();
+  const double c = d2 > 0.0 ? normal.dot(ray) : 0.0;
+  // |n x r|^2 = |r|^2 - (n . r)^2 for a unit normal: the ray's length times the sine of
+  // its angle to the normal, squared.
+  const double across2 = std::max(0.0, d2 - c * c);
+  const double a = o.point_angular_sigma_rad;
+  return std::sqrt(o.point_sigma_m * o.point_sigma_m + a * a * across2);
 }
 
 Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
@@ -877,9 +892,11 @@ class LioRunner {
     for (int it = 0; it < o_.max_iterations; ++it) {
       const SE3 T = opt::SE3ParametersToPose(lidar_pose);
       const SE3 T_j = opt::SE3ParametersToPose(pose_j);
+      const Eigen::Vector3d sensor = T * seq_.T_imu_lidar.translation();
       ParallelFor(source.size(), o_.num_threads, [&](size_t k, int th) {
         const auto t = static_cast<size_t>(th);
-        matches[k].active = FitPlane(local_, T * source[k], o_, &nbrs[t], &d2[t], &matches[k]);
+        matches[k].active =
+            FitPlane(local_, T * source[k], sensor, o_, &nbrs[t], &d2[t], &matches[k]);
       });
       active = 0;
       for (const detail::PointMatch& m : matches) active += m.active;

@@ -33,6 +33,7 @@ LioOptions LoadLioOptions(const std::string& path) {
       {"min_plane_width_m", &o.min_plane_width_m},
       {"loss_scale_m", &o.loss_scale_m},
       {"point_sigma_m", &o.point_sigma_m},
+      {"point_angular_sigma_rad", &o.point_angular_sigma_rad},
       {"convergence_m", &o.convergence_m},
       {"convergence_rad", &o.convergence_rad},
       {"degeneracy_threshold", &o.degeneracy_threshold},

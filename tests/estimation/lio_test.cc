@@ -223,10 +223,10 @@ TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
   const LioResult r = RunLio(s, o);
   EXPECT_EQ(r.degenerate_scans, 0);
   const LioMetrics wheel = EvaluateLio(r.trajectory, s.ground_truth);
-  // 0.018 m and 0.33 % (pure: 0.50 m, 2.5 %) since the LiDAR acts on a tied copy of the
-  // pose (lio.h: the wheel corrects the pose along the corridor at once); 0.51 % before.
-  // The full corridor's figures with the wheel factor per seed are in the README.
-  EXPECT_LT(wheel.ate_rmse_m, 0.05);
+  // 0.063 m and 0.070 % (pure: 0.42 m, 2.3 %) with the default window (the marginal prior,
+  // session 12); 0.018 m and 0.33 % with the fixed sigmas, 0.51 % before the LiDAR acted
+  // on a tied copy of the pose (lio.h). The full corridor's figures per seed: README.
+  EXPECT_LT(wheel.ate_rmse_m, 0.1);
   EXPECT_LT(wheel.drift_percent, 0.45);
   EXPECT_LT(wheel.ate_rmse_m, 0.5 * pure.ate_rmse_m);
   // Without wheel samples the factor is refused; LiDAR-only ignores it (IMU mode only).
@@ -252,22 +252,36 @@ double MaxTiltMrad(const std::vector<StampedPose>& trajectory) {
 TEST(Lio, ImuTiltKeepsTheCorridorLevelWithTheWheel) {
   // The shipped wheel configuration (marginal_prior + imu_tilt) on 40 s of the corridor:
   // the LiDAR's roll and pitch follow a map whose ground bends; the IMU's, with the wheel
-  // giving the acceleration along the corridor, stay near gravity's.
+  // giving the acceleration along the corridor, stay near gravity's. (With the angular
+  // term of step 4 the LiDAR's stay nearer too; imu_tilt still halves the full corridor's
+  // median drift with the wheel, README.)
   const LioSequence& s = Recorded("lio_corridor", 40.0);
   const LioOptions o =
       LoadLioOptions(std::string(STRNAV_SOURCE_DIR) + "/data/configs/lio_wheel.yaml");
   ASSERT_TRUE(o.imu_tilt && o.marginal_prior && o.wheel_speed_sigma_mps > 0.0);
   const LioResult r = RunLio(s, o);
+  // The LiDAR's tilt, with the planes of before session 12 (5 neighbours within 1 m, no
+  // angular term: the far ground, laid with the tilt of the pose that first saw it, holds
+  // the tilt to the map's).
   LioOptions lidar_tilt = o;
   lidar_tilt.imu_tilt = false;
+  lidar_tilt.plane_neighbors = 5;
+  lidar_tilt.max_plane_distance_m = 1.0;
+  lidar_tilt.point_angular_sigma_rad = 0.0;
   const LioResult l = RunLio(s, lidar_tilt);
+  // The LiDAR's tilt with today's planes: the angular term keeps it near gravity's too.
+  LioOptions today = o;
+  today.imu_tilt = false;
+  const double tilt_today = MaxTiltMrad(RunLio(s, today).trajectory);
+  RecordProperty("max_tilt_lidar_today_mrad", std::to_string(tilt_today));  // 5.0 (IMU's 4.7)
   const double tilt = MaxTiltMrad(r.trajectory), tilt_l = MaxTiltMrad(l.trajectory);
   const LioMetrics m = EvaluateLio(r.trajectory, s.ground_truth);
   const LioMetrics ml = EvaluateLio(l.trajectory, s.ground_truth);
   RecordProperty("max_tilt_mrad", std::to_string(tilt));
   RecordProperty("max_tilt_lidar_mrad", std::to_string(tilt_l));
   EXPECT_LT(tilt, 5.0);
-  EXPECT_GT(tilt_l, 2.0 * tilt);
+  EXPECT_GT(tilt_l, 2.0 * tilt);  // 11.1 against 4.7 mrad
+  EXPECT_LT(tilt_today, 0.7 * tilt_l);
   EXPECT_LT(m.drift_percent, 0.3);
   EXPECT_LT(m.drift_percent, ml.drift_percent);
   // The scans' own degeneracy is still counted (not the two tilt directions left out).
@@ -295,9 +309,61 @@ TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   former.prior_rotation_sigma_rad = 0.0;
   former.prior_velocity_sigma_mps = 0.05;
   former.degeneracy_threshold = 0.0;
+  former.marginal_prior = false;  // and the planes of before session 12
+  former.plane_neighbors = 5;
+  former.max_plane_distance_m = 1.0;
+  former.point_angular_sigma_rad = 0.0;
   const LioResult f = RunLio(s, former);
   EXPECT_EQ(f.remapped_scans, 0);
   EXPECT_GT(EvaluateLio(f.trajectory, s.ground_truth).drift_percent, 3.0 * now.drift_percent);
+}
+
+TEST(Lio, PointPlaneSigmaWeighsFarGrazingPlanesLess) {
+  LioOptions o;
+  o.point_sigma_m = 0.05;
+  o.point_angular_sigma_rad = 0.003;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // A wall 45 m ahead, facing the sensor: an angular error moves its points along it.
+  EXPECT_NEAR(PointPlaneSigma(Eigen::Vector3d(45, 0, 0), -Eigen::Vector3d::UnitX(), o), 0.05,
+              1e-12);
+  // The ground 45 m ahead (a ring 1 deg down): |ray x n| is the horizontal range.
+  const Eigen::Vector3d ground(45.0, 0.0, -45.0 * std::tan(M_PI / 180.0));
+  EXPECT_NEAR(PointPlaneSigma(ground, up, o), std::hypot(0.05, 0.003 * 45.0), 1e-12);
+  // 3 m away the same ground weighs nearly as the point noise alone; at 45 degrees, half.
+  EXPECT_NEAR(PointPlaneSigma(ground / 15.0, up, o), std::hypot(0.05, 0.009), 1e-12);
+  const Eigen::Vector3d n45 = Eigen::Vector3d(1, 0, 1).normalized();
+  EXPECT_NEAR(PointPlaneSigma(Eigen::Vector3d(-20, 0, 0), n45, o),
+              std::hypot(0.05, 0.003 * 20.0 * std::sqrt(0.5)), 1e-12);
+  // Off: the point noise alone, whatever the geometry.
+  o.point_angular_sigma_rad = 0.0;
+  EXPECT_EQ(PointPlaneSigma(ground, up, o), 0.05);
+  o.point_angular_sigma_rad = -1e-3;
+  EXPECT_NE(ErrorOf([&] { ValidateLioOptions(o); }).find("point_angular_sigma_rad"),
+            std::string::npos);
+}
+
+TEST(Lio, OpenFieldHoldsThroughItsFeaturelessStretch) {
+  // data/scenarios/lio_open_field.yaml whole (46 s, the shipped seed): about 6 s with only
+  // the ground within the LiDAR's range, and long stretches before and after it where the
+  // only walls are 30-50 m away. Session 11's settings (the fixed-sigma window, planes of
+  // 5 neighbours within 1 m, no angular term) drifted 3.3 % here; the defaults 0.27 %
+  // (README: 0.12-0.54 % over eight noise seeds).
+  const LioSequence& s = Recorded("lio_open_field", 46.0);
+  const LioResult r = RunLio(s, LioOptions{});
+  const LioMetrics m = EvaluateLio(r.trajectory, s.ground_truth);
+  RecordProperty("drift_percent", std::to_string(m.drift_percent));
+  EXPECT_NEAR(m.distance_m, 82.3, 0.5);
+  EXPECT_LT(m.drift_percent, 0.5);
+  EXPECT_LT(m.ate_rmse_m, 0.2);
+  EXPECT_GT(r.remapped_scans, 20);  // the stretch is seen as degenerate
+  LioOptions before;
+  before.marginal_prior = false;
+  before.plane_neighbors = 5;
+  before.max_plane_distance_m = 1.0;
+  before.point_angular_sigma_rad = 0.0;
+  const LioMetrics b = EvaluateLio(RunLio(s, before).trajectory, s.ground_truth);
+  RecordProperty("drift_percent_session11", std::to_string(b.drift_percent));
+  EXPECT_GT(b.drift_percent, 4.0 * m.drift_percent);
 }
 
 TEST(Lio, VerticalVelocityFactorSeesAPitchError) {
@@ -408,8 +474,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
                  "lidar_only: true\nmax_iterations: 7\nnum_threads: 2\n"
                  "wheel_speed_sigma_mps: 0.1\nmap_update_every: 2\n"
                  "degeneracy_threshold: 0\nprior_rotation_sigma_rad: 0.02\n"
-                 "marginal_prior: true\nmap_drift_rotation_sigma: 0.002\n"
-                 "nhc_vertical_sigma_mps: 0.02\n"));
+                 "marginal_prior: false\nmap_drift_rotation_sigma: 0.002\n"
+                 "nhc_vertical_sigma_mps: 0.02\npoint_angular_sigma_rad: 0.001\n"));
   EXPECT_EQ(o.scan_voxel_m, 0.4);
   EXPECT_EQ(o.loss, RobustLoss::kHuber);
   EXPECT_EQ(o.imu_noise.accel_random_walk, 1e-3);
@@ -420,9 +486,10 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_EQ(o.map_update_every, 2);
   EXPECT_EQ(o.degeneracy_threshold, 0.0);
   EXPECT_EQ(o.prior_rotation_sigma_rad, 0.02);
-  EXPECT_TRUE(o.marginal_prior);
+  EXPECT_FALSE(o.marginal_prior);  // true by default
   EXPECT_EQ(o.map_drift_rotation_sigma, 0.002);
   EXPECT_EQ(o.nhc_vertical_sigma_mps, 0.02);
+  EXPECT_EQ(o.point_angular_sigma_rad, 0.001);
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };
@@ -442,8 +509,11 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_NE(error("marginal_prior: maybe\n").find("marginal_prior"), std::string::npos);
   EXPECT_TRUE(LoadLioOptions(WriteBytes("lio_tilt.yaml", "marginal_prior: true\nimu_tilt: true\n"))
                   .imu_tilt);
-  EXPECT_NE(error("imu_tilt: true\n").find("imu_tilt = true needs marginal_prior"),
+  EXPECT_NE(error("point_angular_sigma_rad: -0.001\n").find("point_angular_sigma_rad"),
             std::string::npos);
+  EXPECT_NE(
+      error("imu_tilt: true\nmarginal_prior: false\n").find("imu_tilt = true needs marginal_prior"),
+      std::string::npos);
   EXPECT_NE(error("imu_tilt: true\nmarginal_prior: true\ndegeneracy_threshold: 0\n")
                 .find("imu_tilt = true needs degeneracy_threshold > 0"),
             std::string::npos);
@@ -712,7 +782,9 @@ TEST(LioMarginal, RunCarriesAGrowingCovarianceAlongTheCorridor) {
   EXPECT_GT(r.state_sigma[300][0], 3.0 * r.state_sigma[150][0]);  // 30 s against 15 s
   EXPECT_LT(EvaluateLio(r.trajectory, s.ground_truth).ate_rmse_m, 2.0);
   // Off (the default), nothing is carried.
-  EXPECT_TRUE(RunLio(Recorded("lio_outdoor", 3.0), LioOptions{}).state_sigma.empty());
+  LioOptions fixed;
+  fixed.marginal_prior = false;
+  EXPECT_TRUE(RunLio(Recorded("lio_outdoor", 3.0), fixed).state_sigma.empty());
 }
 }  // namespace
 }  // namespace strnav::estimation

@@ -6,10 +6,10 @@
 // one) over pose_i, v_i, b_i, pose_j, v_j, b_j with Forster's IMU factor (i -> j), the bias
 // random walk (b_i -> b_j), the point-to-plane residuals of scan j and a prior on state i,
 // one of two (marginal_prior):
-//  - fixed sigmas (the default): pose_i's position held (to kHeldPositionSigmaM), its
+//  - fixed sigmas (marginal_prior: false): pose_i's position held (to kHeldPositionSigmaM), its
 //    attitude at prior_rotation_sigma_rad, v_i and b_i at prior_velocity_sigma_mps and
 //    prior_*_bias_sigma, all about the previous estimates and re-anchored at every scan;
-//  - the marginal (marginal_prior: true): the information of the last solve's state j,
+//  - the marginal (marginal_prior: true, the default): the information of the last solve's state j,
 //    carried as the prior on the next window's state i, i.e. an iterated EKF, or a
 //    fixed-lag smoother of length 1 (Xu et al., "FAST-LIO2", T-RO 2022, for the iterated EKF
 //    view; the marginalization as in sliding-window VIO, Leutenegger et al. 2015): the
@@ -23,9 +23,13 @@
 //    LiDAR's information is relative to a map built from the estimates themselves; 0 made
 //    lio_turns' ATE 0.025 m against 0.0035 m). MarginalizeImuWindow is this on the IMU
 //    alone (tested against the EKF's propagation in closed form).
-// The marginal is the principled prior, and better on lio_outdoor and lio_turns, but not
-// in the corridor (README: median drift over the seeds 13, 1-7 5.3 % against 3.0 % pure,
-// 0.71 % against 0.41 % with the wheel factor), so it is not the default. Why (from the
+// The marginal is the principled prior, and the default since session 12. Before, with
+// planes of 5 neighbours within 1 m and no angular term (step 4), it was better on
+// lio_outdoor and lio_turns but not in the corridor (README: median drift over the seeds
+// 13, 1-7 5.3 % against 3.0 % for the fixed sigmas, 0.71 % against 0.41 % with the wheel
+// factor), and the fixed sigmas were the default. With both changes of step 4 it is better
+// everywhere (corridor 1.8 %, open field 0.29 %, against 7.5 % and 0.68 % for the fixed
+// sigmas with the same planes; README, session 12). Why the fixed sigmas won before (from the
 // per-scan errors against the truth, seed 13): in a straight corridor the pitch error
 // against gravity and the accelerometer's x bias are one unobservable combination (g theta
 // + b_ax) once the motion along the corridor is not observed; the LiDAR holds the attitude
@@ -75,9 +79,26 @@
 //     eigenvalue of their covariance) is used when plane_neighbors are found, every
 //     neighbour is within max_plane_thickness_m of the plane and they spread at least
 //     min_plane_width_m (RMS) along its second axis (not one line: a ring's arc on the
-//     ground fixes no plane); residual r = n^T (T_j p - c) / point_sigma_m through a
-//     robust loss (Cauchy or Huber, loss_scale_m in metres; 64 points' residuals per
-//     Ceres block with the loss applied inside, icp3d's exact reformulation). Then
+//     ground fixes no plane); residual r = n^T (T_j p - c) / sigma through a robust loss
+//     (Cauchy or Huber, loss_scale_m in metres; 64 points' residuals per Ceres block with
+//     the loss applied inside, icp3d's exact reformulation), with
+//     sigma^2 = point_sigma_m^2 + (point_angular_sigma_rad |ray x n|)^2 (PointPlaneSigma;
+//     ray = the point less the LiDAR's origin). The second term is the part along the
+//     normal of an angular error a at range |ray| (the scan's attitude error, the map's,
+//     which the estimates built, and the beam's width): a plane seen at grazing incidence
+//     far away (the ground ahead, 45 m away for the lowest ring but one) weighs less, a
+//     plane facing the sensor does not. Without it the far ground, laid into the map with
+//     the tilt of the pose that first saw it (first insertion wins) times 45 m and then
+//     matched by the next scans' same ring, held the tilt to the map's own: in the corridor
+//     the pitch ramped, in the open field (README) the roll. 16 neighbours within 2 m (5
+//     within 1 m before session 12): a surface first seen far away is in the map as one
+//     scan's rings, 2 deg apart (1.6 m at 45 m), and a plane needs points of two of them;
+//     with 5 within 1 m the buildings the open field's route comes back into view of were
+//     unused until 30 m away. Measured (session 12, drift medians over seeds 13, 1-7):
+//     the two together 1.8 % in the corridor and 0.29 % in the open field; the planes
+//     alone 57 % / 0.41 % (the far ground then pins the tilt), the angular term alone 2.8 %
+//     / 0.96 %; a = 0.001 / 0.003 / 0.006 / 0.012: 6.6 / 1.8 / 2.3 / 1.9 % and 0.33 / 0.29 /
+//     0.28 / 0.26 %. Then
 //     ceres_iterations Levenberg-Marquardt iterations of the whole window. Stop when
 //     pose_j moved less than convergence_m and convergence_rad.
 //  5. Map maintenance: the deskewed points (voxel-downsampled at map_voxel_m / 2),
@@ -198,8 +219,11 @@ struct LioOptions {
   double map_radius_m = 60.0;  ///< crop radius around the robot
   int map_update_every = 4;    ///< scans between local map updates (insert, crop)
   // Registration.
-  int plane_neighbors = 5;
-  double max_plane_distance_m = 1.0;   ///< farthest neighbour
+  /// 16 within 2 m (5 within 1 m until session 12): a plane from one scan's rings on a
+  /// surface first seen far away (2 deg apart: 1.6 m at 45 m) needs neighbours from two
+  /// of them (README, the open field).
+  int plane_neighbors = 16;
+  double max_plane_distance_m = 2.0;   ///< farthest neighbour
   double max_plane_thickness_m = 0.1;  ///< every neighbour this close to the plane
   double min_plane_width_m = 0.05;     ///< RMS spread along the plane's second axis
   int max_iterations = 4;              ///< re-associations per scan
@@ -207,6 +231,11 @@ struct LioOptions {
   RobustLoss loss = RobustLoss::kCauchy;
   double loss_scale_m = 0.1;    ///< of the robust loss, on r in metres
   double point_sigma_m = 0.05;  ///< r is whitened by it (weighs the LiDAR against the IMU)
+  /// The angular error of a point (rad; see the header, step 4: the scan's and the map's
+  /// attitude errors, the beam): r's sigma is sqrt(point_sigma_m^2 + (a |ray x n|)^2),
+  /// so a far plane seen at grazing incidence (the ground ahead) weighs less and one
+  /// facing the sensor does not. 0: off (the former weighting).
+  double point_angular_sigma_rad = 0.003;
   double convergence_m = 1e-3;
   double convergence_rad = 1e-4;
   int min_correspondences = 30;  ///< fewer: the scan keeps its prediction
@@ -221,11 +250,11 @@ struct LioOptions {
   ImuNoise imu_noise;
   double gravity_mps2 = 9.80665;
   double init_static_s = 0.5;
-  /// The window's prior on the previous state (see the header): true, the marginal
-  /// information of the last solve (15 x 15, the Schur complement of its Hessian; the
-  /// prior_* sigmas below then only give the first state's); false (the default: better
-  /// in the corridor, README), the fixed sigmas below re-anchored at every scan.
-  bool marginal_prior = false;
+  /// The window's prior on the previous state (see the header): true (the default since
+  /// session 12), the marginal information of the last solve (15 x 15, the Schur
+  /// complement of its Hessian; the prior_* sigmas below then only give the first
+  /// state's); false, the fixed sigmas below re-anchored at every scan.
+  bool marginal_prior = true;
   /// Roll and pitch from the IMU alone (see the header): the LiDAR's update leaves them out
   /// (as if degenerate). Needs marginal_prior (the fixed sigmas carry no attitude between
   /// scans) and degeneracy_threshold > 0 (the tied copy). false (the default) for the
@@ -342,6 +371,12 @@ Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
                                                     const std::vector<Eigen::Vector3d>& normals,
                                                     double sigma_m,
                                                     const std::vector<double>& weights = {});
+
+/// The standard deviation of a point-to-plane residual (lio.h step 4): ray is the point
+/// less the LiDAR's origin, normal the plane's unit normal (any frame, the same for
+/// both): sqrt(point_sigma_m^2 + (point_angular_sigma_rad |ray x normal|)^2).
+double PointPlaneSigma(const Eigen::Vector3d& ray, const Eigen::Vector3d& normal,
+                       const LioOptions& options);
 
 /// The eigen-decomposition of a pose information matrix and its degenerate directions
 /// (Zhang, Kaess & Singh, ICRA 2016, Sec. III-IV: the eigenvalues below a threshold).
