@@ -583,12 +583,14 @@ Eigen::Matrix<double, 6, 6> ScanInformation(const std::vector<Eigen::Vector3d>& 
 // The odometry's state between scans.
 class LioRunner {
  public:
-  // The local map's cells are twice the plane radius: a search visits at most 2 x 2 x 2
-  // (measured the fastest on lio_turns against 1x and 3x-4x: fewer lookups, few more points).
+  // The local map's cells are as large as the plane radius: a search visits at most
+  // 3 x 3 x 3. Measured on lio_turns with 16 neighbours within 2 m (session 12): 6.9x
+  // realtime, against 6.0x with cells of twice the radius, 6.5x / 5.5x with 0.75 / 0.5 times
+  // it (with 5 within 1 m twice the radius had been the fastest).
   LioRunner(const LioSequence& seq, const LioOptions& o)
       : seq_(seq),
         o_(o),
-        local_(o.map_voxel_m, std::max(o.map_voxel_m, 2.0 * o.max_plane_distance_m)),
+        local_(o.map_voxel_m, std::max(o.map_voxel_m, o.max_plane_distance_m)),
         global_(o.map_voxel_m, 8.0) {}
 
   LioResult Run(const std::function<void(size_t, size_t)>& progress) {
