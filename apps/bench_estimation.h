@@ -3,9 +3,10 @@
 //   slam2d.<intel|mit-csail>.<estimator> = {translation_m {mean, std},
 //       rotation_deg {mean, std}, relations, scans_per_s}
 //   icp3d (bench_icp3d.h)
-//   lio.sequences = [{name, ate_rmse_m, drift_percent, realtime_factor, lidar_only:
-//       {ate_rmse_m, drift_percent, realtime_factor}}] on lio_outdoor, lio_turns,
-//       lio_corridor (data/scenarios), recorded into a temporary folder first
+//   lio.sequences = [{name, ate_rmse_m, drift_percent, realtime_factor,
+//       cpu_realtime_factor, lidar_only: {the same}, wheel: {the same, lio_wheel.yaml}}] on
+//       lio_outdoor, lio_turns, lio_corridor, lio_open_field (data/scenarios), recorded
+//       into a temporary folder first
 // The runs are those of `strnav eval ekf`, `eval slam2d` and `eval lio` (eval_commands.h).
 #pragma once
 

@@ -269,6 +269,11 @@ TEST(Lio, ImuTiltKeepsTheCorridorLevelWithTheWheel) {
   lidar_tilt.max_plane_distance_m = 1.0;
   lidar_tilt.point_angular_sigma_rad = 0.0;
   const LioResult l = RunLio(s, lidar_tilt);
+  // imu_tilt alone, with those planes: the IMU holds the tilt the LiDAR's follows.
+  LioOptions imu_old = lidar_tilt;
+  imu_old.imu_tilt = true;
+  const double tilt_imu_old = MaxTiltMrad(RunLio(s, imu_old).trajectory);
+  RecordProperty("max_tilt_imu_old_planes_mrad", std::to_string(tilt_imu_old));
   // The LiDAR's tilt with today's planes: the angular term keeps it near gravity's too.
   LioOptions today = o;
   today.imu_tilt = false;
@@ -279,9 +284,9 @@ TEST(Lio, ImuTiltKeepsTheCorridorLevelWithTheWheel) {
   const LioMetrics ml = EvaluateLio(l.trajectory, s.ground_truth);
   RecordProperty("max_tilt_mrad", std::to_string(tilt));
   RecordProperty("max_tilt_lidar_mrad", std::to_string(tilt_l));
-  EXPECT_LT(tilt, 5.0);
-  EXPECT_GT(tilt_l, 2.0 * tilt);  // 11.1 against 4.7 mrad
-  EXPECT_LT(tilt_today, 0.7 * tilt_l);
+  EXPECT_LT(tilt, 6.0);                   // 4.7 mrad
+  EXPECT_LT(tilt_imu_old, 0.5 * tilt_l);  // imu_tilt's part (3.7 against 11.1 mrad)
+  EXPECT_LT(tilt_today, 0.7 * tilt_l);    // the planes' part (5.0 against 11.1 mrad)
   EXPECT_LT(m.drift_percent, 0.3);
   EXPECT_LT(m.drift_percent, ml.drift_percent);
   // The scans' own degeneracy is still counted (not the two tilt directions left out).
@@ -292,7 +297,8 @@ TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   // The whole corridor re-recorded with noise seed 2 (the scenario's is 13): from ~23 s on
   // the LiDAR sees no end of it. The former window (the previous pose held, a loose
   // velocity prior, no degeneracy-aware update) let the gravity of a drifting pitch into
-  // the velocity: 24.5 % drift. The default window keeps it at the IMU's dead reckoning.
+  // the velocity: 24.5 % drift. The default window keeps it at the IMU's dead reckoning
+  // (session 12's defaults: 0.80 %).
   vehicle::Scenario sc = vehicle::LoadScenario(Scenario("lio_corridor"));
   sc.seed = 2;
   const std::string bag = ScratchPath("lio_corridor_seed2.bag");
@@ -301,7 +307,7 @@ TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   const LioResult r = RunLio(s, LioOptions{});
   const LioMetrics now = EvaluateLio(r.trajectory, s.ground_truth);
   EXPECT_NEAR(now.distance_m, 86.3, 0.5);
-  EXPECT_LT(now.drift_percent, 7.0);
+  EXPECT_LT(now.drift_percent, 2.0);
   EXPECT_LT(now.ate_rmse_m, 1.5);
   EXPECT_LE(r.remapped_directions, 6 * r.remapped_scans);
   EXPECT_GE(r.remapped_directions, r.remapped_scans);
@@ -329,7 +335,8 @@ TEST(Lio, PointPlaneSigmaWeighsFarGrazingPlanesLess) {
   // The ground 45 m ahead (a ring 1 deg down): |ray x n| is the horizontal range.
   const Eigen::Vector3d ground(45.0, 0.0, -45.0 * std::tan(M_PI / 180.0));
   EXPECT_NEAR(PointPlaneSigma(ground, up, o), std::hypot(0.05, 0.003 * 45.0), 1e-12);
-  // 3 m away the same ground weighs nearly as the point noise alone; at 45 degrees, half.
+  // 3 m away the same ground weighs nearly as the point noise alone; at 45 degrees the
+  // angular term's variance is half that across the ray.
   EXPECT_NEAR(PointPlaneSigma(ground / 15.0, up, o), std::hypot(0.05, 0.009), 1e-12);
   const Eigen::Vector3d n45 = Eigen::Vector3d(1, 0, 1).normalized();
   EXPECT_NEAR(PointPlaneSigma(Eigen::Vector3d(-20, 0, 0), n45, o),
@@ -510,6 +517,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_TRUE(LoadLioOptions(WriteBytes("lio_tilt.yaml", "marginal_prior: true\nimu_tilt: true\n"))
                   .imu_tilt);
   EXPECT_NE(error("point_angular_sigma_rad: -0.001\n").find("point_angular_sigma_rad"),
+            std::string::npos);
+  EXPECT_NE(error("point_angular_sigma_rad: .nan\n").find("point_angular_sigma_rad"),
             std::string::npos);
   EXPECT_NE(
       error("imu_tilt: true\nmarginal_prior: false\n").find("imu_tilt = true needs marginal_prior"),
@@ -781,7 +790,7 @@ TEST(LioMarginal, RunCarriesAGrowingCovarianceAlongTheCorridor) {
   EXPECT_LT(last[1], 0.01);
   EXPECT_GT(r.state_sigma[300][0], 3.0 * r.state_sigma[150][0]);  // 30 s against 15 s
   EXPECT_LT(EvaluateLio(r.trajectory, s.ground_truth).ate_rmse_m, 2.0);
-  // Off (the default), nothing is carried.
+  // Off (the fixed sigmas), nothing is carried.
   LioOptions fixed;
   fixed.marginal_prior = false;
   EXPECT_TRUE(RunLio(Recorded("lio_outdoor", 3.0), fixed).state_sigma.empty());

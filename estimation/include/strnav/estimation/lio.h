@@ -46,22 +46,22 @@
 //
 // The degeneracy-aware update (Zhang, Kaess & Singh, "On degeneracy of optimization-based
 // state estimation problems", ICRA 2016). At every re-association the LiDAR's Gauss-Newton
-// information on the pose (PointToPlaneInformation: whitened by point_sigma_m, weighted by
-// the robust loss, in the body-frame tangent) is eigen-decomposed; the directions whose
-// eigenvalue is below degeneracy_threshold are degenerate. The point-to-plane residuals act
-// on pose_l, the LiDAR's copy of pose_j, whose update is restricted to the span of the
-// observed directions (NewSubspaceSE3Manifold: Zhang et al.'s solution remapping done
-// inside the solve) and which is tied to pose_j in those directions only (a 6-residual tie
-// U U^T dx / kTieSigma, dx = the tangent of pose_l^-1 pose_j): the scan acts on pose_j where
-// it observes it, and in the degenerate directions pose_j is the other factors' (the IMU's
-// propagation of state i, the wheel speed). Before (session lio4) the restriction was on
-// pose_j itself, which held pose_j at the IMU's prediction there and kept the wheel factor
-// from correcting it but through the next scan's velocity: with the tie the wheel's drift
-// on the corridor's seeds 13, 1, 2, 3 went from 0.46, 0.18, 0.71, 1.05 % to 0.37, 0.32,
-// 0.45, 0.13 %. With degeneracy_threshold 0 (off) the residuals act on pose_j directly.
-// 1/sqrt(eigenvalue) is the scan's standard deviation along the (unit) direction: the
-// default 1500 keeps what one scan pins down worse than 2.6 cm (or 26 mrad) out of the
-// LiDAR's update. Measured: in the corridor's featureless half the smallest eigenvalue is
+// information on the pose (PointToPlaneInformation: each residual whitened by its sigma,
+// PointPlaneSigma, weighted by the robust loss, in the body-frame tangent) is eigen-decomposed; the
+// directions whose eigenvalue is below degeneracy_threshold are degenerate. The point-to-plane
+// residuals act on pose_l, the LiDAR's copy of pose_j, whose update is restricted to the span of
+// the observed directions (NewSubspaceSE3Manifold: Zhang et al.'s solution remapping done inside
+// the solve) and which is tied to pose_j in those directions only (a 6-residual tie U U^T dx /
+// kTieSigma, dx = the tangent of pose_l^-1 pose_j): the scan acts on pose_j where it observes it,
+// and in the degenerate directions pose_j is the other factors' (the IMU's propagation of state i,
+// the wheel speed). Before (session lio4) the restriction was on pose_j itself, which held pose_j
+// at the IMU's prediction there and kept the wheel factor from correcting it but through the next
+// scan's velocity: with the tie the wheel's drift on the corridor's seeds 13, 1, 2, 3 went from
+// 0.46, 0.18, 0.71, 1.05 % to 0.37, 0.32, 0.45, 0.13 %. With degeneracy_threshold 0 (off) the
+// residuals act on pose_j directly. 1/sqrt(eigenvalue) is the scan's standard deviation along the
+// (unit) direction: the default 1500 keeps what one scan pins down worse than 2.6 cm (or 26 mrad)
+// out of the LiDAR's update. Measured (with session 8's planes: 5 neighbours within 1 m, each
+// residual at point_sigma_m): in the corridor's featureless half the smallest eigenvalue is
 // 300-3000 with an eigenvector along the corridor (body x); on lio_outdoor and lio_turns it
 // is above 4000, earlier in the corridor above 10^4 but for its first scans. The threshold
 // was chosen on the corridor's seeds 13, 1-7 (lio4: median drift 3.9, 4.5, 3.7, 7.2 % at
@@ -80,7 +80,9 @@
 //     neighbour is within max_plane_thickness_m of the plane and they spread at least
 //     min_plane_width_m (RMS) along its second axis (not one line: a ring's arc on the
 //     ground fixes no plane); residual r = n^T (T_j p - c) / sigma through a robust loss
-//     (Cauchy or Huber, loss_scale_m in metres; 64 points' residuals per Ceres block with
+//     (Cauchy or Huber on r, its scale loss_scale_m / point_sigma_m: the knee is at
+//     loss_scale_m for a residual at point_sigma_m and farther for one with a larger
+//     sigma; 64 points' residuals per Ceres block with
 //     the loss applied inside, icp3d's exact reformulation), with
 //     sigma^2 = point_sigma_m^2 + (point_angular_sigma_rad |ray x n|)^2 (PointPlaneSigma;
 //     ray = the point less the LiDAR's origin). The second term is the part along the
@@ -125,8 +127,10 @@
 // which neither the LiDAR nor (for long) the IMU does: at 0.05 m/s the corridor's drift on
 // seeds 13, 1-7 is 0.06-0.56 % (median 0.41 %), the error along it a few cm; what remains
 // is mostly height, the map's tilt (above; a straight drive does not observe it, wheel or
-// not). Not <= 0.5 % on every seed, so it stays off by default (README); with imu_tilt and
-// the marginal prior (below) it is: median 0.16 %, worst 0.26 %.
+// not). That was with the fixed sigmas and session 8's planes: not <= 0.5 % on every seed;
+// with session 12's defaults it is (0.08-0.39 %, median 0.22 %), and with imu_tilt
+// (data/configs/lio_wheel.yaml, below) median 0.11 %, worst 0.25 % (session 8: 0.16 %,
+// 0.26 %). It stays off by default: the issue's LIO is the LiDAR and the IMU (README).
 //
 // Roll and pitch from the IMU (imu_tilt, with marginal_prior; off by default, on in the
 // shipped wheel configuration data/configs/lio_wheel.yaml). The LiDAR's roll and pitch are
@@ -145,11 +149,13 @@
 // 28 % drift in the corridor without it), checked. The accelerometer sees g theta + b_a;
 // with the wheel's speed the acceleration along the corridor is known, and the bias random
 // walk (0.003 m/s^2/sqrt(s)) is slower than the map's bends, so the EKF tells the tilt from
-// the bias: on the corridor's seeds 13, 1-7 the largest tilt against gravity is 2.8-8.0
-// mrad (6.2-14.5 without imu_tilt) and the drift 0.05-0.26 %, median 0.16 % (the wheel
-// factor with the default window: 0.06-0.56 %, median 0.41 %). Without the wheel the
-// motion along the corridor is unobserved, g theta and the acceleration cannot be told
-// apart either, and it is worse (median 5.6 % against 3.0 %), so it is not the default.
+// the bias: on the corridor's seeds 13, 1-7 (session 8, its planes) the largest tilt
+// against gravity is 2.8-8.0 mrad (6.2-14.5 without imu_tilt) and the drift 0.05-0.26 %,
+// median 0.16 % (the wheel factor with the then default window: 0.06-0.56 %, median
+// 0.41 %); with session 12's planes 0.11 % (0.22 % without imu_tilt). Without the wheel
+// the motion along the corridor is unobserved, g theta and the acceleration cannot be told
+// apart either, and it was worse (session 8: median 5.6 % against 3.0 %), so it is not the
+// default.
 // remapped_scans still counts what the scan does not observe, not the two tilt directions.
 //
 // The vertical non-holonomic constraint alone (nhc_vertical_sigma_mps, IMU mode; off by
@@ -229,7 +235,7 @@ struct LioOptions {
   int max_iterations = 4;              ///< re-associations per scan
   int ceres_iterations = 3;            ///< LM iterations per re-association
   RobustLoss loss = RobustLoss::kCauchy;
-  double loss_scale_m = 0.1;    ///< of the robust loss, on r in metres
+  double loss_scale_m = 0.1;    ///< of the robust loss, in metres at point_sigma_m (step 4)
   double point_sigma_m = 0.05;  ///< r is whitened by it (weighs the LiDAR against the IMU)
   /// The angular error of a point (rad; see the header, step 4: the scan's and the map's
   /// attitude errors, the beam): r's sigma is sqrt(point_sigma_m^2 + (a |ray x n|)^2),
@@ -240,7 +246,8 @@ struct LioOptions {
   double convergence_rad = 1e-4;
   int min_correspondences = 30;  ///< fewer: the scan keeps its prediction
   /// Degeneracy-aware update (see the header): the pose directions whose eigenvalue of
-  /// the LiDAR information (whitened by point_sigma_m; body-frame tangent, m and rad) is
+  /// the LiDAR information (each residual whitened by its sigma, PointPlaneSigma;
+  /// body-frame tangent, m and rad) is
   /// below this keep the prediction. 0: off.
   double degeneracy_threshold = 1500.0;
   /// Threads of the plane fits (step 4) on fixed index ranges: the result does not depend
@@ -364,8 +371,9 @@ LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
 /// The LiDAR's Gauss-Newton information on a pose T (6 x 6, in SE3Manifold's tangent:
 /// T * Exp(xi), xi = (rho; phi) in the body frame): sum_k w_k J_k^T J_k for the residuals
 /// r_k = n_k^T (T p_k - q_k) / sigma_m, J_k = n_k^T R [I, -[p_k]x] / sigma_m (points p_k in
-/// the body frame, unit normals n_k in the world). `weights` (the robust loss's rho') may
-/// be empty (all 1); otherwise one per point.
+/// the body frame, normals n_k in the world: unit for residuals at sigma_m; the LIO passes
+/// n_k sigma_m / sigma_k, so that each residual has its own sigma_k, PointPlaneSigma). `weights`
+/// (the robust loss's rho') may be empty (all 1); otherwise one per point.
 Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
                                                     const std::vector<Eigen::Vector3d>& points,
                                                     const std::vector<Eigen::Vector3d>& normals,
