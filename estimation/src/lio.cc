@@ -473,7 +473,7 @@ void ValidateLioOptions(const LioOptions& o) {
 double PointPlaneSigma(const Eigen::Vector3d& ray, const Eigen::Vector3d& normal,
                        const LioOptions& o) {
   const double d2 = ray.squaredNorm();
-  const double c = d2 > 0.0 ? normal.dot(ray) : 0.0;
+  const double c = normal.dot(ray);
   // |n x r|^2 = |r|^2 - (n . r)^2 for a unit normal: the ray's length times the sine of
   // its angle to the normal, squared.
   const double across2 = std::max(0.0, d2 - c * c);
@@ -563,8 +563,7 @@ namespace {
 // robust loss's rho' at its residual (the weight of iteratively reweighted least squares).
 Eigen::Matrix<double, 6, 6> ScanInformation(const std::vector<Eigen::Vector3d>& source,
                                             const std::vector<detail::PointMatch>& matches,
-                                            const SE3& T, const ceres::LossFunction* loss,
-                                            double sigma_m) {
+                                            const SE3& T, const ceres::LossFunction* loss) {
   std::vector<Eigen::Vector3d> points, normals;
   std::vector<double> weights;
   for (size_t k = 0; k < source.size(); ++k) {
@@ -574,10 +573,10 @@ Eigen::Matrix<double, 6, 6> ScanInformation(const std::vector<Eigen::Vector3d>& 
     double rho[3] = {e * e, 1.0, 0.0};
     if (loss != nullptr) loss->Evaluate(e * e, rho);
     points.push_back(source[k]);
-    normals.push_back(m.A.row(0).transpose() * sigma_m);
+    normals.push_back(m.A.row(0).transpose());  // n / sigma_k: already whitened
     weights.push_back(rho[1]);
   }
-  return PointToPlaneInformation(T, points, normals, sigma_m, weights);
+  return PointToPlaneInformation(T, points, normals, 1.0, weights);
 }
 
 // The odometry's state between scans.
@@ -907,8 +906,7 @@ class LioRunner {
       if (o_.degeneracy_threshold > 0.0) {
         // Zhang, Kaess & Singh (ICRA 2016): the directions the scan does not observe keep
         // the prediction (lio.h). Re-analysed at every re-association.
-        Eigen::Matrix<double, 6, 6> info =
-            ScanInformation(source, matches, T, loss.get(), o_.point_sigma_m);
+        Eigen::Matrix<double, 6, 6> info = ScanInformation(source, matches, T, loss.get());
         PoseDegeneracy dg = AnalyzePoseDegeneracy(info, o_.degeneracy_threshold);
         *remapped = dg.degenerate;  // what the scan does not observe
         if (o_.imu_tilt) {
@@ -958,7 +956,7 @@ class LioRunner {
       Eigen::Matrix<double, 6, 6> lidar = Eigen::Matrix<double, 6, 6>::Zero();
       if (registered) {
         const Eigen::Matrix<double, 6, 6> full =
-            ScanInformation(source, matches, next.pose, loss.get(), o_.point_sigma_m);
+            ScanInformation(source, matches, next.pose, loss.get());
         const Eigen::Matrix<double, 6, 6> P = observed * observed.transpose();
         lidar = P * full * P;
       } else {

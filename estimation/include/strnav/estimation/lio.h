@@ -372,7 +372,8 @@ LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
 /// T * Exp(xi), xi = (rho; phi) in the body frame): sum_k w_k J_k^T J_k for the residuals
 /// r_k = n_k^T (T p_k - q_k) / sigma_m, J_k = n_k^T R [I, -[p_k]x] / sigma_m (points p_k in
 /// the body frame, normals n_k in the world: unit for residuals at sigma_m; the LIO passes
-/// n_k sigma_m / sigma_k, so that each residual has its own sigma_k, PointPlaneSigma). `weights`
+/// the whitened n_k / sigma_k with sigma_m = 1, each residual at its own sigma_k,
+/// PointPlaneSigma). `weights`
 /// (the robust loss's rho') may be empty (all 1); otherwise one per point.
 Eigen::Matrix<double, 6, 6> PointToPlaneInformation(const opt::SE3& T,
                                                     const std::vector<Eigen::Vector3d>& points,
