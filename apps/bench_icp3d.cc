@@ -45,13 +45,12 @@ double Ms(std::chrono::steady_clock::duration d) {
 }
 
 nlohmann::json Record(const opt::SE3& estimate, const opt::SE3& reference,
-                      const std::vector<double>& times, int iterations, bool converged) {
+                      const std::vector<double>& times, int iterations, int coarse_iterations,
+                      bool converged) {
   const auto err = est::PoseError(estimate, reference);
-  return {{"translation_error_m", err[0]},
-          {"rotation_error_deg", err[1]},
-          {"time_ms", Percentile(times, 0.5)},
-          {"iterations", iterations},
-          {"converged", converged}};
+  return {{"translation_error_m", err[0]},          {"rotation_error_deg", err[1]},
+          {"time_ms", Percentile(times, 0.5)},      {"iterations", iterations},
+          {"coarse_iterations", coarse_iterations}, {"converged", converged}};
 }
 
 nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
@@ -88,6 +87,7 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
         io.initial_max_distance_m = pair.max_distance_m;
         io.min_max_distance_m = pair.min_max_distance_m;
         io.num_threads = o.threads;
+        if (o.coarse_points >= 0) io.coarse_points = o.coarse_points;
         const auto t0 = std::chrono::steady_clock::now();
         const est::RegistrationCloud t(target, 20, 1e-3, o.threads);
         const est::RegistrationCloud s(source, gicp ? 20 : 0, 1e-3, o.threads);
@@ -104,11 +104,12 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
   }
   for (int k = 0; k < 2; ++k) {
     const est::Icp3dResult& r = strnav_result[k];
-    j[kNames[k]] = Record(r.T_target_source, reference, times[k], r.iterations,
+    j[kNames[k]] = Record(r.T_target_source, reference, times[k], r.iterations, r.coarse_iterations,
                           r.status == est::Icp3dStatus::kConverged);
     j[kNames[k + 2]] = Record(opt::SE3::FromMatrix(pcl_run[k].T_target_source), reference,
-                              times[k + 2], 0, pcl_run[k].converged);
-    j[kNames[k + 2]].erase("iterations");  // PCL does not report them
+                              times[k + 2], 0, 0, pcl_run[k].converged);
+    for (const char* key : {"iterations", "coarse_iterations"})
+      j[kNames[k + 2]].erase(key);  // PCL does not report them
   }
   return j;
 }
@@ -118,6 +119,15 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& o) {
   if (o.repetitions < 1) throw std::invalid_argument("bench icp3d: --repetitions must be >= 1");
   if (o.threads < 1) throw std::invalid_argument("bench icp3d: --threads must be >= 1");
+  if (o.coarse_points >= 0) {
+    est::Icp3dOptions io;
+    io.coarse_points = o.coarse_points;
+    try {
+      est::ValidateIcp3dOptions(io);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("bench icp3d: --coarse-points: ") + e.what());
+    }
+  }
   nlohmann::json j;
   for (const Pair& pair : kPairs) {
     j[pair.name] = RunPair(pair, o);
@@ -153,6 +163,9 @@ void AddBenchIcp3dCommand(CLI::App& bench, Action* action) {
   c->add_option("--threads", o->threads, "strnav's threads (neighbour search, Ceres)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  c->add_option("--coarse-points", o->coarse_points,
+                "Source points of strnav's coarse stage (0: none; default: the library's, 2000)")
+      ->check(CLI::NonNegativeNumber);
   c->callback([action, o, json] {
     *action = [o, json] {
       const nlohmann::json j = AsInputError([&] { return RunBenchIcp3d(*o); });

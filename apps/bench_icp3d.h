@@ -18,12 +18,15 @@ struct BenchIcp3dOptions {
   std::string data_dir;  ///< the folder holding fast_gicp/ and libpointmatcher/
   int repetitions = 5;   ///< runs per method; time_ms is their median
   int threads = 1;       ///< strnav's threads (PCL's registration is single-threaded)
-  bool quiet = false;    ///< no table on stdout
+  /// strnav's Icp3dOptions::coarse_points (0: no coarse stage); -1: its default.
+  int coarse_points = -1;
+  bool quiet = false;  ///< no table on stdout
 };
 
 /// Runs the benchmark; returns {"fast_gicp": {...}, "libpointmatcher": {...}}, each with
 /// `strnav`, `strnav_gicp`, `pcl_icp`, `pcl_gicp` = {translation_error_m,
-/// rotation_error_deg, time_ms (median), converged, and for strnav iterations} and
+/// rotation_error_deg, time_ms (median), converged, and for strnav iterations and
+/// coarse_iterations} and
 /// `inputs` = {source_points, target_points, voxel_m, repetitions}. Throws std::runtime_error
 /// naming a missing or bad data file.
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& options);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -245,12 +246,69 @@ void ValidateIcp3dOptions(const Icp3dOptions& o) {
   Positive(o.loss_scale_m, "loss_scale_m");
   Positive(o.convergence_m, "convergence_m");
   Positive(o.convergence_rad, "convergence_rad");
+  if (o.coarse_points != 0 && o.coarse_points < o.min_correspondences) {
+    throw std::invalid_argument("Icp3dOptions::coarse_points = " + std::to_string(o.coarse_points) +
+                                " must be 0 (no coarse stage) or >= min_correspondences = " +
+                                std::to_string(o.min_correspondences));
+  }
   if (o.min_max_distance_m > o.initial_max_distance_m) {
     throw std::invalid_argument(
         "Icp3dOptions::min_max_distance_m = " + std::to_string(o.min_max_distance_m) +
         " exceeds initial_max_distance_m = " + std::to_string(o.initial_max_distance_m));
   }
 }
+
+namespace {
+
+// One stage of RegisterIcp3d: a subset of the source points (a sample in the coarse
+// stage, all of them in the fine one) and its residual blocks (kChunk points each, see
+// ChunkCost), built once; the correspondences change in place between the Ceres solves.
+struct Stage {
+  std::vector<size_t> index;  ///< the source point of each residual
+  std::vector<Eigen::Vector3d> points;
+  std::vector<detail::PointMatch> matches;
+  std::vector<std::unique_ptr<ceres::CostFunction>> chunks;
+  std::unique_ptr<ceres::Problem> problem;
+};
+
+// m of the indices 0 .. n-1 drawn without replacement (a partial Fisher-Yates shuffle on
+// std::mt19937, whose output the standard fixes), ascending.
+std::vector<size_t> SampleIndices(size_t n, size_t m, uint32_t seed) {
+  std::vector<size_t> index(n);
+  std::iota(index.begin(), index.end(), size_t{0});
+  std::mt19937 rng(seed);
+  for (size_t k = 0; k < m; ++k) std::swap(index[k], index[k + rng() % (n - k)]);
+  index.resize(m);
+  std::sort(index.begin(), index.end());
+  return index;
+}
+
+Stage MakeStage(const std::vector<Eigen::Vector3d>& src, std::vector<size_t> index, bool gicp,
+                const ceres::LossFunction* loss, double* x) {
+  Stage st;
+  st.index = std::move(index);
+  for (size_t i : st.index) st.points.push_back(src[i]);
+  st.matches.resize(st.points.size());
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  problem_options.disable_all_safety_checks = true;
+  st.problem = std::make_unique<ceres::Problem>(problem_options);
+  st.problem->AddParameterBlock(x, 7, new opt::SE3Manifold);
+  if (gicp) {
+    detail::AddChunkedResiduals<3>(st.points, st.matches, loss, x, st.problem.get(), &st.chunks);
+  } else {
+    detail::AddChunkedResiduals<1>(st.points, st.matches, loss, x, st.problem.get(), &st.chunks);
+  }
+  return st;
+}
+
+// The coarse stage stops at this multiple of convergence_m / convergence_rad.
+constexpr double kCoarseConvergenceFactor = 10.0;
+
+enum class StageEnd { kConverged, kBudget, kTooFew };
+
+}  // namespace
 
 Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationCloud& source,
                           const opt::SE3& guess, const Icp3dOptions& o) {
@@ -270,18 +328,21 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   const std::vector<Eigen::Vector3d>& src = source.points();
   const std::vector<Eigen::Vector3d>& tgt = target.points();
   const size_t n = src.size();
+  // The current match of every source point (also the hint of its next search).
   std::vector<int> match(n, -1);
   std::vector<double> match_d2(n, 0.0);
-  // The gated nearest neighbours of the transformed source points (parallel, per slot).
-  auto associate = [&](const opt::SE3& T, double gate) {
-    ParallelFor(n, o.num_threads, [&](size_t i, int) {
+  // The gated nearest neighbours of the transformed source points of `index` (parallel,
+  // per slot); the count of matches.
+  auto associate = [&](const std::vector<size_t>& index, const opt::SE3& T, double gate) {
+    ParallelFor(index.size(), o.num_threads, [&](size_t k, int) {
+      const size_t i = index[k];
       double d2 = 0.0;
       const int j = target.tree().Nearest(T * src[i], gate, &d2, match[i]);
       match[i] = (j >= 0 && !target.normals()[j].isZero()) ? j : -1;
       match_d2[i] = d2;
     });
     int count = 0;
-    for (int j : match) count += j >= 0 ? 1 : 0;
+    for (size_t i : index) count += match[i] >= 0 ? 1 : 0;
     return count;
   };
 
@@ -295,71 +356,85 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   // See the header: W scaled so that r is in metres along the normal.
   const double w_scale = std::sqrt(target.gicp_epsilon() + source.gicp_epsilon());
 
-  // The residual blocks (kChunk source points each, see ChunkCost) are built once; the
-  // correspondences change in place between the solves.
-  std::vector<detail::PointMatch> matches(n);
-  std::vector<std::unique_ptr<ceres::CostFunction>> chunks;
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  problem_options.disable_all_safety_checks = true;
-  ceres::Problem problem(problem_options);
-  problem.AddParameterBlock(x, 7, new opt::SE3Manifold);
-  if (gicp) {
-    detail::AddChunkedResiduals<3>(src, matches, loss.get(), x, &problem, &chunks);
-  } else {
-    detail::AddChunkedResiduals<1>(src, matches, loss.get(), x, &problem, &chunks);
-  }
   double gate = o.initial_max_distance_m;
-  bool converged = false;
-  for (int iter = 0; iter < o.max_iterations && !converged; ++iter) {
-    result.iterations = iter + 1;
-    const opt::SE3 T = opt::SE3ParametersToPose(x);
-    const int count = associate(T, gate);
-    if (count < o.min_correspondences) {
-      result.status = Icp3dStatus::kTooFewCorrespondences;
-      result.correspondences = count;
-      result.T_target_source = guess;
-      result.final_max_distance_m = gate;
-      return result;
-    }
-    const Eigen::Matrix3d R = T.rotation().Matrix();
-    double sum_d2 = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      const int j = match[i];
-      detail::PointMatch& m = matches[i];
-      m.active = j >= 0;
-      if (j < 0) continue;
-      sum_d2 += match_d2[i];
-      m.q = tgt[j];
-      if (gicp) {
-        const Eigen::Matrix3d C =
-            target.covariances()[j] + R * source.covariances()[i] * R.transpose();
-        // W^T W = C^-1: W = L^-1 with C = L L^T.
-        const Eigen::Matrix3d L = C.llt().matrixL();
-        m.A = w_scale * L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
-      } else {
-        m.A.row(0) = target.normals()[j].transpose();
+  int last_count = 0;
+  // Re-associations and solves on one stage until the pose changes by less than
+  // factor * (convergence_m, convergence_rad) with the gate settled, or `budget`
+  // re-associations.
+  auto run = [&](Stage& st, double factor, int budget) {
+    for (int iter = 0; iter < budget; ++iter) {
+      ++result.iterations;
+      const opt::SE3 T = opt::SE3ParametersToPose(x);
+      const int count = associate(st.index, T, gate);
+      last_count = count;
+      if (count < o.min_correspondences) return StageEnd::kTooFew;
+      const Eigen::Matrix3d R = T.rotation().Matrix();
+      double sum_d2 = 0.0;
+      for (size_t k = 0; k < st.index.size(); ++k) {
+        const size_t i = st.index[k];
+        const int j = match[i];
+        detail::PointMatch& m = st.matches[k];
+        m.active = j >= 0;
+        if (j < 0) continue;
+        sum_d2 += match_d2[i];
+        m.q = tgt[j];
+        if (gicp) {
+          const Eigen::Matrix3d C =
+              target.covariances()[j] + R * source.covariances()[i] * R.transpose();
+          // W^T W = C^-1: W = L^-1 with C = L L^T.
+          const Eigen::Matrix3d L = C.llt().matrixL();
+          m.A = w_scale * L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
+        } else {
+          m.A.row(0) = target.normals()[j].transpose();
+        }
       }
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver_options, st.problem.get(), &summary);
+      result.ceres_iterations += static_cast<int>(summary.iterations.size());
+      const opt::SE3 step = T.Inverse() * opt::SE3ParametersToPose(x);
+      const double dt = step.translation().norm();
+      const double dr = step.rotation().Log().norm();
+      // Adaptive gate: a multiple of the RMS inlier distance, never growing.
+      const double rms = std::sqrt(sum_d2 / count);
+      const double next_gate = std::clamp(o.adaptive_factor * rms, o.min_max_distance_m, gate);
+      const bool settled = next_gate >= 0.99 * gate;
+      gate = next_gate;
+      if (dt < factor * o.convergence_m && dr < factor * o.convergence_rad && settled)
+        return StageEnd::kConverged;
     }
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    result.ceres_iterations += static_cast<int>(summary.iterations.size());
-    const opt::SE3 after = opt::SE3ParametersToPose(x);
-    const opt::SE3 step = T.Inverse() * after;
-    const double dt = step.translation().norm();
-    const double dr = step.rotation().Log().norm();
-    // Adaptive gate: a multiple of the RMS inlier distance, never growing.
-    const double rms = std::sqrt(sum_d2 / count);
-    const double next_gate = std::clamp(o.adaptive_factor * rms, o.min_max_distance_m, gate);
-    converged = dt < o.convergence_m && dr < o.convergence_rad && next_gate >= 0.99 * gate;
-    gate = next_gate;
+    return StageEnd::kBudget;
+  };
+
+  // The coarse stage (header: Icp3dOptions::coarse_points). Too few matches there: the
+  // fine stage starts over from the guess.
+  const size_t coarse_points = static_cast<size_t>(o.coarse_points);
+  const int coarse_budget = o.max_iterations / 2;
+  if (coarse_points > 0 && n >= 2 * coarse_points && coarse_budget > 0) {
+    Stage coarse =
+        MakeStage(src, SampleIndices(n, coarse_points, o.coarse_seed), gicp, loss.get(), x);
+    if (run(coarse, kCoarseConvergenceFactor, coarse_budget) == StageEnd::kTooFew) {
+      opt::SE3PoseToParameters(guess, x);
+      gate = o.initial_max_distance_m;
+    }
+    result.coarse_iterations = result.iterations;
   }
-  result.status = converged ? Icp3dStatus::kConverged : Icp3dStatus::kMaxIterations;
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), size_t{0});
+  Stage fine = MakeStage(src, std::move(all), gicp, loss.get(), x);
+  const StageEnd end = run(fine, 1.0, o.max_iterations - result.iterations);
+  if (end == StageEnd::kTooFew) {
+    result.status = Icp3dStatus::kTooFewCorrespondences;
+    result.correspondences = last_count;
+    result.T_target_source = guess;
+    result.final_max_distance_m = gate;
+    return result;
+  }
+  result.status =
+      end == StageEnd::kConverged ? Icp3dStatus::kConverged : Icp3dStatus::kMaxIterations;
   result.T_target_source = opt::SE3ParametersToPose(x);
   result.final_max_distance_m = gate;
   // Final association: correspondences, fitness, RMS residual along the target normal.
-  const int count = associate(result.T_target_source, gate);
+  const int count = associate(fine.index, result.T_target_source, gate);
   double sum_r2 = 0.0;
   for (size_t i = 0; i < n; ++i) {
     if (match[i] < 0) continue;

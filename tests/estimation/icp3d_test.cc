@@ -122,6 +122,72 @@ TEST(Icp3d, RecoversKnownTransformOnPlanes) {
   }
 }
 
+// The coarse stage (Icp3dOptions::coarse_points): it runs on a large enough source, the
+// fine stage then needs fewer re-associations, and the pose is the one without it.
+TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
+  const auto target = PlaneScene(1500, 1);
+  const SE3 T = KnownMotion();
+  std::vector<Eigen::Vector3d> source;
+  for (const auto& p : PlaneScene(1500, 2)) source.push_back(T.Inverse() * p);  // 10500
+  const RegistrationCloud t(target, 20);
+  const RegistrationCloud s(source, 20);
+  for (const auto method : {Icp3dMethod::kPointToPlane, Icp3dMethod::kGicp}) {
+    SCOPED_TRACE(Icp3dMethodName(method));
+    Icp3dOptions o;
+    o.method = method;
+    o.min_max_distance_m = 0.1;
+    o.coarse_points = 0;
+    const Icp3dResult fine_only = RegisterIcp3d(t, s, SE3(), o);
+    EXPECT_EQ(fine_only.coarse_iterations, 0);
+    o.coarse_points = 1000;  // every 10th point
+    const Icp3dResult staged = RegisterIcp3d(t, s, SE3(), o);
+    ASSERT_EQ(staged.status, Icp3dStatus::kConverged) << Icp3dStatusName(staged.status);
+    EXPECT_GT(staged.coarse_iterations, 1);
+    EXPECT_LT(staged.iterations - staged.coarse_iterations, fine_only.iterations);
+    const auto diff = PoseError(staged.T_target_source, fine_only.T_target_source);
+    EXPECT_LT(diff[0], 1e-4);
+    EXPECT_LT(diff[1], 1e-3);
+    const auto err = PoseError(staged.T_target_source, T);
+    EXPECT_LT(err[0], 2e-3);
+    EXPECT_LT(err[1], 0.02);
+    EXPECT_NEAR(staged.fitness, fine_only.fitness, 0.01);
+  }
+  // A source under 2 * coarse_points: no coarse stage.
+  Icp3dOptions o;
+  o.coarse_points = 6000;
+  EXPECT_EQ(RegisterIcp3d(t, s, SE3(), o).coarse_iterations, 0);
+  // Too few matches in the coarse stage: a source with 10 % of its points 50 m away, so
+  // that a sample of min_correspondences points cannot all match. The fine stage starts
+  // over from the guess, as without the stage.
+  std::vector<Eigen::Vector3d> with_outliers = source;
+  for (size_t i = 0; i < with_outliers.size(); i += 10) with_outliers[i].z() += 50.0;
+  const RegistrationCloud so(with_outliers, 0);
+  o.coarse_points = 1500;
+  o.min_correspondences = 1500;
+  const Icp3dResult fallback = RegisterIcp3d(t, so, SE3(), o);
+  o.coarse_points = 0;
+  const Icp3dResult plain = RegisterIcp3d(t, so, SE3(), o);
+  EXPECT_EQ(fallback.coarse_iterations, 1);
+  EXPECT_EQ(fallback.status, Icp3dStatus::kConverged);
+  EXPECT_EQ(fallback.iterations, plain.iterations + 1);
+  EXPECT_TRUE(fallback.T_target_source.IsApprox(plain.T_target_source, 1e-9));
+  EXPECT_LT(PoseError(fallback.T_target_source, T)[0], 2e-3);
+  // The sample follows the seed: another one gives another (equally good) pose.
+  o.coarse_points = 1000;
+  o.min_correspondences = 10;
+  const Icp3dResult seed1 = RegisterIcp3d(t, s, SE3(), o);
+  EXPECT_TRUE(seed1.T_target_source.IsApprox(RegisterIcp3d(t, s, SE3(), o).T_target_source, 0.0));
+  o.coarse_seed = 2;
+  const Icp3dResult seed2 = RegisterIcp3d(t, s, SE3(), o);
+  EXPECT_FALSE(seed2.T_target_source.IsApprox(seed1.T_target_source, 1e-12));
+  EXPECT_LT(PoseError(seed2.T_target_source, seed1.T_target_source)[0], 1e-4);
+  // Validation: between 0 and min_correspondences.
+  o = {};
+  o.coarse_points = 5;
+  const std::string e = ErrorOf([&] { ValidateIcp3dOptions(o); });
+  EXPECT_TRUE(Contains(e, "coarse_points = 5")) << e;
+}
+
 TEST(Icp3d, ThreadCountDoesNotChangeTheResult) {
   const auto target = PlaneScene(800, 3);
   std::vector<Eigen::Vector3d> source;
@@ -162,6 +228,7 @@ void ExpectPairWithinGoal(const RealPair& pair) {
     const Icp3dResult r = RegisterIcp3d(t, s, SE3(), o);
     const auto err = PoseError(r.T_target_source, ref);
     EXPECT_TRUE(r.ok());
+    EXPECT_GT(r.coarse_iterations, 0);  // the default coarse stage ran
     // The goal of issue 7: within 2 cm and 0.2 deg of the reference.
     EXPECT_LT(err[0], 0.02);
     EXPECT_LT(err[1], 0.2);

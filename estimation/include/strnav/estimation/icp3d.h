@@ -21,7 +21,18 @@
 // initial_max_distance_m and becomes max(min_max_distance_m, min(gate, adaptive_factor *
 // RMS of the point distances of the current inliers)), so it tightens as the clouds
 // meet and never grows. Convergence: the pose changed by less than convergence_m and
-// convergence_rad between two re-associations.
+// convergence_rad between two re-associations, with the gate settled.
+//
+// Coarse to fine: with coarse_points > 0 and a source of at least 2 * coarse_points
+// points, a coarse stage first registers coarse_points source points drawn at random
+// (seeded by coarse_seed; not every s-th point, which a scan's order can alias: every
+// 16th point of a 16-ring scan may be one ring) until its pose changes by less than 10x
+// the convergence thresholds (or after max_iterations / 2 re-associations). The fine
+// stage continues on all the points from its pose and its gate. The coarse
+// re-associations do the long approach at a fraction of the cost (the KD-tree queries and
+// Ceres's evaluations scale with the points), and the fine stage's own convergence sets
+// the result: on the real pairs of `strnav bench icp3d` the errors change by < 0.1 mm /
+// 0.001 deg and the time falls 1.5-2.8x (session 13).
 //
 // Neighbour search: a compact static KD-tree written here (KdTree3: median splits on
 // the widest axis, leaves of up to 8 points; nanoflann is not available); k-nearest and
@@ -31,6 +42,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -121,7 +133,11 @@ struct Icp3dOptions {
   double convergence_m = 1e-4;    ///< translation change below (and rotation) -> done
   double convergence_rad = 1e-5;  ///< rotation change below (and translation) -> done
   int min_correspondences = 10;   ///< fewer -> kTooFewCorrespondences
-  int num_threads = 1;            ///< association and Ceres evaluation threads
+  /// Source points of the coarse stage (see the top of this header); 0: none. Otherwise
+  /// at least min_correspondences.
+  int coarse_points = 2000;
+  uint32_t coarse_seed = 1;  ///< of the coarse stage's sample
+  int num_threads = 1;       ///< association and Ceres evaluation threads
 };
 
 /// Throws std::invalid_argument naming the field and the value for options out of range.
@@ -136,9 +152,10 @@ const char* Icp3dStatusName(Icp3dStatus s);
 
 struct Icp3dResult {
   Icp3dStatus status = Icp3dStatus::kTooFewCorrespondences;
-  opt::SE3 T_target_source;  ///< maps source points into the target frame
-  int iterations = 0;        ///< re-associations run
-  int correspondences = 0;   ///< at the final association
+  opt::SE3 T_target_source;   ///< maps source points into the target frame
+  int iterations = 0;         ///< re-associations run (both stages)
+  int coarse_iterations = 0;  ///< of these, the coarse stage's
+  int correspondences = 0;    ///< at the final association
   /// Fraction of source points with a correspondence at the final gate.
   double fitness = 0.0;
   double rmse_m = 0.0;                ///< RMS of |r| (m along the normal) at the final association
