@@ -119,15 +119,6 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& o) {
   if (o.repetitions < 1) throw std::invalid_argument("bench icp3d: --repetitions must be >= 1");
   if (o.threads < 1) throw std::invalid_argument("bench icp3d: --threads must be >= 1");
-  if (o.coarse_points >= 0) {
-    est::Icp3dOptions io;
-    io.coarse_points = o.coarse_points;
-    try {
-      est::ValidateIcp3dOptions(io);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("bench icp3d: --coarse-points: ") + e.what());
-    }
-  }
   nlohmann::json j;
   for (const Pair& pair : kPairs) {
     j[pair.name] = RunPair(pair, o);
@@ -164,7 +155,9 @@ void AddBenchIcp3dCommand(CLI::App& bench, Action* action) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   c->add_option("--coarse-points", o->coarse_points,
-                "Source points of strnav's coarse stage (0: none; default: the library's, 2000)")
+                fmt::format("Source points of strnav's coarse stage (0: none; default: the "
+                            "library's, {})",
+                            est::Icp3dOptions{}.coarse_points))
       ->check(CLI::NonNegativeNumber);
   c->callback([action, o, json] {
     *action = [o, json] {

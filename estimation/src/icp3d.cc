@@ -246,11 +246,7 @@ void ValidateIcp3dOptions(const Icp3dOptions& o) {
   Positive(o.loss_scale_m, "loss_scale_m");
   Positive(o.convergence_m, "convergence_m");
   Positive(o.convergence_rad, "convergence_rad");
-  if (o.coarse_points != 0 && o.coarse_points < o.min_correspondences) {
-    throw std::invalid_argument("Icp3dOptions::coarse_points = " + std::to_string(o.coarse_points) +
-                                " must be 0 (no coarse stage) or >= min_correspondences = " +
-                                std::to_string(o.min_correspondences));
-  }
+  AtLeast(o.coarse_points, 0, "coarse_points");
   if (o.min_max_distance_m > o.initial_max_distance_m) {
     throw std::invalid_argument(
         "Icp3dOptions::min_max_distance_m = " + std::to_string(o.min_max_distance_m) +
@@ -405,23 +401,56 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
     return StageEnd::kBudget;
   };
 
+  // The gate run to its fixed point on the points of `index` at the current pose, as
+  // the re-associations would without moving: from initial_max_distance_m, g <-
+  // clamp(adaptive_factor * RMS of the distances below g, min_max_distance_m, g) until it
+  // moves by less than 1 %.
+  auto settle_gate = [&](const std::vector<size_t>& index) {
+    associate(index, opt::SE3ParametersToPose(x), o.initial_max_distance_m);
+    std::vector<double> d2;
+    for (size_t i : index) {
+      if (match[i] >= 0) d2.push_back(match_d2[i]);
+    }
+    std::sort(d2.begin(), d2.end());
+    std::vector<double> prefix(d2.size() + 1, 0.0);
+    std::partial_sum(d2.begin(), d2.end(), prefix.begin() + 1);
+    double g = o.initial_max_distance_m;
+    for (;;) {
+      // The searches keep the distances strictly below the gate.
+      const auto k =
+          static_cast<size_t>(std::lower_bound(d2.begin(), d2.end(), g * g) - d2.begin());
+      if (k == 0) return g;
+      const double next =
+          std::clamp(o.adaptive_factor * std::sqrt(prefix[k] / static_cast<double>(k)),
+                     o.min_max_distance_m, g);
+      if (next >= 0.99 * g) return next;
+      g = next;
+    }
+  };
+
   // The coarse stage (header: Icp3dOptions::coarse_points). Too few matches there: the
-  // fine stage starts over from the guess.
+  // fine stage starts over from the guess, as without the stage (its matches, the hints
+  // of the next searches, cleared too). Otherwise the fine stage starts from its pose
+  // with the gate settled on all the points: the sample's own gate, which never grows,
+  // would set the final inliers and make the result depend on the sample.
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), size_t{0});
   const size_t coarse_points = static_cast<size_t>(o.coarse_points);
-  const int coarse_budget = o.max_iterations / 2;
-  if (coarse_points > 0 && n >= 2 * coarse_points && coarse_budget > 0) {
+  if (coarse_points > 0 && n >= 2 * coarse_points &&
+      coarse_points >= static_cast<size_t>(o.min_correspondences)) {
     Stage coarse =
         MakeStage(src, SampleIndices(n, coarse_points, o.coarse_seed), gicp, loss.get(), x);
-    if (run(coarse, kCoarseConvergenceFactor, coarse_budget) == StageEnd::kTooFew) {
+    if (run(coarse, kCoarseConvergenceFactor, o.max_iterations) == StageEnd::kTooFew) {
       opt::SE3PoseToParameters(guess, x);
       gate = o.initial_max_distance_m;
+      std::fill(match.begin(), match.end(), -1);
+    } else {
+      gate = settle_gate(all);
     }
     result.coarse_iterations = result.iterations;
   }
-  std::vector<size_t> all(n);
-  std::iota(all.begin(), all.end(), size_t{0});
   Stage fine = MakeStage(src, std::move(all), gicp, loss.get(), x);
-  const StageEnd end = run(fine, 1.0, o.max_iterations - result.iterations);
+  const StageEnd end = run(fine, 1.0, o.max_iterations);
   if (end == StageEnd::kTooFew) {
     result.status = Icp3dStatus::kTooFewCorrespondences;
     result.correspondences = last_count;

@@ -288,7 +288,6 @@ expect 2 "c.xyz" -- "$strnav" map from-cloud --cloud "$tmp/c.xyz" --out "$tmp/d.
 expect 2 "missing data file" -- "$strnav" bench icp3d --data "$tmp/none" --json "$tmp/i.json"
 [ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
 expect 0 "PCL's ICP and GICP" -- "$strnav" bench icp3d --help
-expect 2 "coarse_points = 5" -- "$strnav" bench icp3d --coarse-points 5 --json "$tmp/i.json"
 expect 2 "coarse-points" -- "$strnav" bench icp3d --coarse-points -1 --json "$tmp/i.json"
 [ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
 

@@ -138,8 +138,9 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
     o.min_max_distance_m = 0.1;
     o.coarse_points = 0;
     const Icp3dResult fine_only = RegisterIcp3d(t, s, SE3(), o);
+    ASSERT_EQ(fine_only.status, Icp3dStatus::kConverged) << Icp3dStatusName(fine_only.status);
     EXPECT_EQ(fine_only.coarse_iterations, 0);
-    o.coarse_points = 1000;  // every 10th point
+    o.coarse_points = 1000;  // a random tenth of the points
     const Icp3dResult staged = RegisterIcp3d(t, s, SE3(), o);
     ASSERT_EQ(staged.status, Icp3dStatus::kConverged) << Icp3dStatusName(staged.status);
     EXPECT_GT(staged.coarse_iterations, 1);
@@ -152,40 +153,60 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
     EXPECT_LT(err[1], 0.02);
     EXPECT_NEAR(staged.fitness, fine_only.fitness, 0.01);
   }
-  // A source under 2 * coarse_points: no coarse stage.
+  // The stage's conditions: a source of at least 2 * coarse_points (10500 points here),
+  // and coarse_points >= min_correspondences.
   Icp3dOptions o;
-  o.coarse_points = 6000;
+  o.coarse_points = 5250;
+  EXPECT_GT(RegisterIcp3d(t, s, SE3(), o).coarse_iterations, 0);
+  o.coarse_points = 5251;
   EXPECT_EQ(RegisterIcp3d(t, s, SE3(), o).coarse_iterations, 0);
-  // Too few matches in the coarse stage: a source with 10 % of its points 50 m away, so
-  // that a sample of min_correspondences points cannot all match. The fine stage starts
-  // over from the guess, as without the stage.
-  std::vector<Eigen::Vector3d> with_outliers = source;
-  for (size_t i = 0; i < with_outliers.size(); i += 10) with_outliers[i].z() += 50.0;
-  const RegistrationCloud so(with_outliers, 0);
-  o.coarse_points = 1500;
-  o.min_correspondences = 1500;
-  const Icp3dResult fallback = RegisterIcp3d(t, so, SE3(), o);
-  o.coarse_points = 0;
-  const Icp3dResult plain = RegisterIcp3d(t, so, SE3(), o);
-  EXPECT_EQ(fallback.coarse_iterations, 1);
-  EXPECT_EQ(fallback.status, Icp3dStatus::kConverged);
-  EXPECT_EQ(fallback.iterations, plain.iterations + 1);
-  EXPECT_TRUE(fallback.T_target_source.IsApprox(plain.T_target_source, 1e-9));
-  EXPECT_LT(PoseError(fallback.T_target_source, T)[0], 2e-3);
-  // The sample follows the seed: another one gives another (equally good) pose.
   o.coarse_points = 1000;
-  o.min_correspondences = 10;
+  o.min_correspondences = 1001;
+  EXPECT_EQ(RegisterIcp3d(t, s, SE3(), o).coarse_iterations, 0);
+  // The sample follows the seed: another one gives another (equally good) pose.
+  o = {};
+  o.coarse_points = 1000;
   const Icp3dResult seed1 = RegisterIcp3d(t, s, SE3(), o);
   EXPECT_TRUE(seed1.T_target_source.IsApprox(RegisterIcp3d(t, s, SE3(), o).T_target_source, 0.0));
   o.coarse_seed = 2;
   const Icp3dResult seed2 = RegisterIcp3d(t, s, SE3(), o);
   EXPECT_FALSE(seed2.T_target_source.IsApprox(seed1.T_target_source, 1e-12));
   EXPECT_LT(PoseError(seed2.T_target_source, seed1.T_target_source)[0], 1e-4);
-  // Validation: between 0 and min_correspondences.
+  // Validation.
   o = {};
-  o.coarse_points = 5;
+  o.coarse_points = -1;
   const std::string e = ErrorOf([&] { ValidateIcp3dOptions(o); });
-  EXPECT_TRUE(Contains(e, "coarse_points = 5")) << e;
+  EXPECT_TRUE(Contains(e, "coarse_points = -1")) << e;
+}
+
+// Too few matches in the coarse stage after it has moved: the fine stage starts over from
+// the guess, exactly as without the stage. 5 % of the source floats 0.7 m above the
+// floor: they match within the first 1 m gate and drop out once it tightens, so a sample
+// that needs 97.5 % of its points matched passes its first association and fails later.
+TEST(Icp3d, CoarseStageWithTooFewMatchesFallsBackToTheGuess) {
+  const auto target = PlaneScene(1500, 1);
+  const SE3 T = KnownMotion();
+  std::vector<Eigen::Vector3d> source;
+  for (const auto& p : PlaneScene(1500, 2)) source.push_back(T.Inverse() * p);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(1.0, 2.5);  // >= 0.7 m from walls and box
+  for (int i = 0; i < 550; ++i)
+    source.push_back(T.Inverse() * Eigen::Vector3d(u(rng), u(rng), 0.7));
+  const RegistrationCloud t(target, 20);
+  const RegistrationCloud s(source, 0);
+  Icp3dOptions o;
+  o.coarse_points = 2000;
+  o.min_correspondences = 1950;
+  const Icp3dResult fallback = RegisterIcp3d(t, s, SE3(), o);
+  o.coarse_points = 0;
+  const Icp3dResult plain = RegisterIcp3d(t, s, SE3(), o);
+  ASSERT_EQ(plain.status, Icp3dStatus::kConverged) << Icp3dStatusName(plain.status);
+  EXPECT_LT(PoseError(plain.T_target_source, T)[0], 2e-3);
+  EXPECT_GE(fallback.coarse_iterations, 2);  // it moved before it failed
+  EXPECT_EQ(fallback.status, Icp3dStatus::kConverged);
+  EXPECT_EQ(fallback.iterations, plain.iterations + fallback.coarse_iterations);
+  EXPECT_EQ(fallback.correspondences, plain.correspondences);
+  EXPECT_TRUE(fallback.T_target_source.IsApprox(plain.T_target_source, 1e-12));
 }
 
 TEST(Icp3d, ThreadCountDoesNotChangeTheResult) {
@@ -201,6 +222,8 @@ TEST(Icp3d, ThreadCountDoesNotChangeTheResult) {
     const RegistrationCloud s(source, 20, 1e-3, k + 1);
     r[k] = RegisterIcp3d(t, s, SE3(), o);
   }
+  EXPECT_GT(r[0].coarse_iterations, 0);  // 5600 points: the default coarse stage runs
+  EXPECT_EQ(r[0].coarse_iterations, r[1].coarse_iterations);
   EXPECT_EQ(r[0].iterations, r[1].iterations);
   EXPECT_EQ(r[0].correspondences, r[1].correspondences);
   EXPECT_TRUE(r[0].T_target_source.IsApprox(r[1].T_target_source, 1e-9));
@@ -211,12 +234,15 @@ struct RealPair {
   double voxel_m, gate_m, min_gate_m;
 };
 
+// A real cloud as the benchmark prepares it: its finite points, voxel-downsampled.
+std::vector<Eigen::Vector3d> Downsampled(const std::string& path, double voxel_m) {
+  return VoxelDownsample(RemoveNonFinitePoints(ReadPointCloud(path)).points, voxel_m);
+}
+
 void ExpectPairWithinGoal(const RealPair& pair) {
   const SE3 ref = ReadTransform4x4(pair.reference);
-  const auto target =
-      VoxelDownsample(RemoveNonFinitePoints(ReadPointCloud(pair.target)).points, pair.voxel_m);
-  const auto source =
-      VoxelDownsample(RemoveNonFinitePoints(ReadPointCloud(pair.source)).points, pair.voxel_m);
+  const auto target = Downsampled(pair.target, pair.voxel_m);
+  const auto source = Downsampled(pair.source, pair.voxel_m);
   for (const auto method : {Icp3dMethod::kPointToPlane, Icp3dMethod::kGicp}) {
     SCOPED_TRACE(Icp3dMethodName(method));
     Icp3dOptions o;
@@ -248,6 +274,33 @@ TEST(Icp3d, LibpointmatcherPairWithinGoal) {
   STRNAV_REQUIRE_DATA(reference,
                       "pointclouds/libpointmatcher/defaultIdentityDataPointsFilter.ref_trans");
   ExpectPairWithinGoal({target, source, reference, 0.1, 1.0, 0.1});
+}
+
+// The coarse stage's sample must not set the result: over four seeds the final gate
+// (which sets the inliers) and the pose stay those of the fine stage alone. Without the
+// gate settled on all the points after the coarse stage, seed 2 ended at a 0.412 m gate
+// instead of 0.462 m, 2.5 mm and 0.02 deg away.
+TEST(Icp3d, CoarseStageSeedsAgreeOnTheLibpointmatcherPair) {
+  STRNAV_REQUIRE_DATA(target, "pointclouds/libpointmatcher/cloud.00000.vtk");
+  STRNAV_REQUIRE_DATA(source, "pointclouds/libpointmatcher/cloud.00001.vtk");
+  const RegistrationCloud t(Downsampled(target, 0.1), 20);
+  const RegistrationCloud s(Downsampled(source, 0.1), 0);
+  Icp3dOptions o;
+  o.min_max_distance_m = 0.1;
+  o.coarse_points = 0;
+  const Icp3dResult fine_only = RegisterIcp3d(t, s, SE3(), o);
+  o.coarse_points = 2000;
+  for (uint32_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE(seed);
+    o.coarse_seed = seed;
+    const Icp3dResult r = RegisterIcp3d(t, s, SE3(), o);
+    EXPECT_GT(r.coarse_iterations, 0);
+    EXPECT_NEAR(r.final_max_distance_m, fine_only.final_max_distance_m,
+                0.01 * fine_only.final_max_distance_m);
+    const auto diff = PoseError(r.T_target_source, fine_only.T_target_source);
+    EXPECT_LT(diff[0], 1e-3);
+    EXPECT_LT(diff[1], 0.01);
+  }
 }
 
 TEST(Icp3d, BadInputsGiveClearErrors) {

@@ -23,16 +23,21 @@
 // meet and never grows. Convergence: the pose changed by less than convergence_m and
 // convergence_rad between two re-associations, with the gate settled.
 //
-// Coarse to fine: with coarse_points > 0 and a source of at least 2 * coarse_points
-// points, a coarse stage first registers coarse_points source points drawn at random
-// (seeded by coarse_seed; not every s-th point, which a scan's order can alias: every
-// 16th point of a 16-ring scan may be one ring) until its pose changes by less than 10x
-// the convergence thresholds (or after max_iterations / 2 re-associations). The fine
-// stage continues on all the points from its pose and its gate. The coarse
-// re-associations do the long approach at a fraction of the cost (the KD-tree queries and
-// Ceres's evaluations scale with the points), and the fine stage's own convergence sets
-// the result: on the real pairs of `strnav bench icp3d` the errors change by < 0.1 mm /
-// 0.001 deg and the time falls 1.5-2.8x (session 13).
+// Coarse to fine: with coarse_points > 0, a source of at least 2 * coarse_points points and
+// coarse_points >= min_correspondences, a coarse stage first registers coarse_points
+// source points drawn at random (seeded by coarse_seed; not every s-th point, which a
+// scan's order can alias: every 16th point of a 16-ring scan may be one ring) until its
+// pose changes by less than 10x the convergence thresholds. The fine stage continues on
+// all the points from its pose, with the gate settled again on all of them (from
+// initial_max_distance_m, the adaptive rule applied at that pose until it stops
+// shrinking): the sample's own gate, which never grows, would otherwise set the final
+// inliers. Each stage has max_iterations re-associations. When the coarse stage finds
+// fewer than min_correspondences matches, the fine stage starts over from the guess, as
+// without it. The coarse re-associations do the long approach at a fraction of the cost
+// (the KD-tree queries and Ceres's evaluations scale with the points). On the real pairs
+// of `strnav bench icp3d` (session 13) the time falls 1.7x (fast_gicp) and 2.3x
+// (libpointmatcher), and over seeds 1-10 the errors stay within 0.4 mm and 0.008 deg of
+// the fine stage alone.
 //
 // Neighbour search: a compact static KD-tree written here (KdTree3: median splits on
 // the widest axis, leaves of up to 8 points; nanoflann is not available); k-nearest and
@@ -123,7 +128,7 @@ enum class RobustLoss { kHuber, kCauchy, kNone };
 
 struct Icp3dOptions {
   Icp3dMethod method = Icp3dMethod::kPointToPlane;
-  int max_iterations = 30;              ///< re-associations (each one Ceres solve)
+  int max_iterations = 30;              ///< re-associations per stage (each one Ceres solve)
   int ceres_iterations = 4;             ///< Levenberg-Marquardt iterations per solve
   double initial_max_distance_m = 1.0;  ///< correspondence gate at the first association
   double min_max_distance_m = 0.2;      ///< the adaptive gate never goes below this
@@ -133,8 +138,7 @@ struct Icp3dOptions {
   double convergence_m = 1e-4;    ///< translation change below (and rotation) -> done
   double convergence_rad = 1e-5;  ///< rotation change below (and translation) -> done
   int min_correspondences = 10;   ///< fewer -> kTooFewCorrespondences
-  /// Source points of the coarse stage (see the top of this header); 0: none. Otherwise
-  /// at least min_correspondences.
+  /// Source points of the coarse stage (see the top of this header); 0: none.
   int coarse_points = 2000;
   uint32_t coarse_seed = 1;  ///< of the coarse stage's sample
   int num_threads = 1;       ///< association and Ceres evaluation threads
@@ -145,7 +149,7 @@ void ValidateIcp3dOptions(const Icp3dOptions& options);
 
 enum class Icp3dStatus {
   kConverged,              ///< the pose stopped changing
-  kMaxIterations,          ///< max_iterations re-associations without converging
+  kMaxIterations,          ///< the fine stage's max_iterations without converging
   kTooFewCorrespondences,  ///< the guess is returned
 };
 const char* Icp3dStatusName(Icp3dStatus s);
