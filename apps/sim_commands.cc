@@ -17,6 +17,7 @@
 #include "strnav/vehicle/bag_recorder.h"
 #include "strnav/vehicle/scenario.h"
 #include "strnav/vehicle/tracking.h"
+#include "track_commands.h"  // kControllerNames
 
 namespace strnav::app {
 namespace {
@@ -271,7 +272,7 @@ void AddSimCommands(CLI::App& app, Action* action) {
   sim->add_option("--controller", o->controller,
                   "Drive by tracking --trajectory with this controller (mpc | agmpc | agmpc_nlp) "
                   "instead of the scenario's scripted drive")
-      ->check(CLI::IsMember({"mpc", "agmpc", "agmpc_nlp"}));
+      ->check(CLI::IsMember(kControllerNames));
   sim->add_option("--trajectory", o->trajectory,
                   "lemniscate | square | circle (placed at the scenario's start pose) | CSV");
   sim->add_option("--speed", o->speed_mps, "Speed of a generated trajectory (m/s)")
