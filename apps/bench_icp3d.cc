@@ -1,9 +1,12 @@
 #include "bench_icp3d.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
+#include <random>
 #include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -53,6 +56,63 @@ nlohmann::json Record(const opt::SE3& estimate, const opt::SE3& reference,
           {"coarse_iterations", coarse_iterations}, {"converged", converged}};
 }
 
+// strnav's registration options for a pair (the bench's overrides applied).
+est::Icp3dOptions StrnavOptions(const Pair& pair, const BenchIcp3dOptions& o, bool gicp) {
+  est::Icp3dOptions io;
+  io.method = gicp ? est::Icp3dMethod::kGicp : est::Icp3dMethod::kPointToPlane;
+  io.initial_max_distance_m = pair.max_distance_m;
+  io.min_max_distance_m = pair.min_max_distance_m;
+  io.num_threads = o.threads;
+  if (o.coarse_points >= 0) io.coarse_points = o.coarse_points;
+  if (o.max_iterations > 0) io.max_iterations = o.max_iterations;
+  if (o.coarse_max_iterations > 0) io.coarse_max_iterations = o.coarse_max_iterations;
+  return io;
+}
+
+// strnav's point-to-plane ICP from basin_trials guesses around the reference.
+nlohmann::json RunBasin(const Pair& pair, const BenchIcp3dOptions& o,
+                        const std::vector<Eigen::Vector3d>& target,
+                        const std::vector<Eigen::Vector3d>& source, const opt::SE3& reference) {
+  const est::RegistrationCloud t(target, 20, 1e-3, o.threads);
+  const est::RegistrationCloud s(source, 0, 1e-3, o.threads);
+  const est::Icp3dOptions io = StrnavOptions(pair, o, false);
+  std::mt19937 rng(o.basin_seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  int within = 0, converged = 0;
+  std::vector<double> times;
+  nlohmann::json failures = nlohmann::json::array();
+  for (int k = 0; k < o.basin_trials; ++k) {
+    const double dx = o.basin_m * u(rng), dy = o.basin_m * u(rng);
+    const double yaw = o.basin_deg * kDeg * u(rng);
+    // The offset applied in the target frame: guess = offset * reference.
+    const opt::SE3 offset(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                          Eigen::Vector3d(dx, dy, 0.0));
+    const auto t0 = std::chrono::steady_clock::now();
+    const est::Icp3dResult r = est::RegisterIcp3d(t, s, offset * reference, io);
+    times.push_back(Ms(std::chrono::steady_clock::now() - t0));
+    const auto err = est::PoseError(r.T_target_source, reference);
+    converged += r.status == est::Icp3dStatus::kConverged ? 1 : 0;
+    if (err[0] < 0.02 && err[1] < 0.2) {
+      ++within;
+    } else {
+      failures.push_back({{"trial", k},
+                          {"translation_error_m", err[0]},
+                          {"rotation_error_deg", err[1]},
+                          {"status", est::Icp3dStatusName(r.status)},
+                          {"iterations", r.iterations}});
+    }
+  }
+  return {{"trials", o.basin_trials},
+          {"max_offset_m", o.basin_m},
+          {"max_yaw_deg", o.basin_deg},
+          {"seed", o.basin_seed},
+          {"within_goal", within},
+          {"converged", converged},
+          {"median_time_ms", Percentile(times, 0.5)},
+          {"failures", failures}};
+}
+
 nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
   const std::filesystem::path dir(o.data_dir);
   auto file = [&](const char* rel) {
@@ -82,12 +142,7 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
     for (int k = 0; k < 4; ++k) {
       const bool gicp = k % 2 == 1;
       if (k < 2) {
-        est::Icp3dOptions io;
-        io.method = gicp ? est::Icp3dMethod::kGicp : est::Icp3dMethod::kPointToPlane;
-        io.initial_max_distance_m = pair.max_distance_m;
-        io.min_max_distance_m = pair.min_max_distance_m;
-        io.num_threads = o.threads;
-        if (o.coarse_points >= 0) io.coarse_points = o.coarse_points;
+        const est::Icp3dOptions io = StrnavOptions(pair, o, gicp);
         const auto t0 = std::chrono::steady_clock::now();
         const est::RegistrationCloud t(target, 20, 1e-3, o.threads);
         const est::RegistrationCloud s(source, gicp ? 20 : 0, 1e-3, o.threads);
@@ -111,6 +166,7 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
     for (const char* key : {"iterations", "coarse_iterations"})
       j[kNames[k + 2]].erase(key);  // PCL does not report them
   }
+  if (o.basin_trials > 0) j["basin"] = RunBasin(pair, o, target, source, reference);
   return j;
 }
 
@@ -119,6 +175,12 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& o) {
   if (o.repetitions < 1) throw std::invalid_argument("bench icp3d: --repetitions must be >= 1");
   if (o.threads < 1) throw std::invalid_argument("bench icp3d: --threads must be >= 1");
+  if (o.basin_trials < 0) throw std::invalid_argument("bench icp3d: --basin must be >= 0");
+  if (!(o.basin_m >= 0.0) || !std::isfinite(o.basin_m) || !(o.basin_deg >= 0.0) ||
+      !(o.basin_deg <= 180.0)) {
+    throw std::invalid_argument(
+        "bench icp3d: --basin-m must be finite and >= 0, --basin-deg in [0, 180]");
+  }
   nlohmann::json j;
   for (const Pair& pair : kPairs) {
     j[pair.name] = RunPair(pair, o);
@@ -132,6 +194,15 @@ nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& o) {
       fmt::print("  {:<12} {:>10.4f} {:>10.4f} {:>10.1f}\n", m,
                  d[m]["translation_error_m"].get<double>(),
                  d[m]["rotation_error_deg"].get<double>(), d[m]["time_ms"].get<double>());
+    }
+    if (d.contains("basin")) {
+      const auto& b = d["basin"];
+      fmt::print(
+          "  basin: {} of {} guesses (+-{} m, +-{} deg) within 2 cm / 0.2 deg, {} converged, "
+          "median {:.1f} ms\n",
+          b["within_goal"].get<int>(), b["trials"].get<int>(), b["max_offset_m"].get<double>(),
+          b["max_yaw_deg"].get<double>(), b["converged"].get<int>(),
+          b["median_time_ms"].get<double>());
     }
   }
   return j;
@@ -159,6 +230,26 @@ void AddBenchIcp3dCommand(CLI::App& bench, Action* action) {
                             "library's, {})",
                             est::Icp3dOptions{}.coarse_points))
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--max-iterations", o->max_iterations,
+                fmt::format("strnav's re-associations per stage (default: the library's, {})",
+                            est::Icp3dOptions{}.max_iterations))
+      ->check(CLI::PositiveNumber);
+  c->add_option("--coarse-max-iterations", o->coarse_max_iterations,
+                fmt::format("strnav's re-associations of the coarse stage (default: the "
+                            "library's, {})",
+                            est::Icp3dOptions{}.coarse_max_iterations))
+      ->check(CLI::PositiveNumber);
+  c->add_option("--basin", o->basin_trials,
+                "Also register strnav's ICP from N guesses off the reference (the basin of "
+                "convergence; key basin)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--basin-m", o->basin_m, "Largest x and y offset of a basin guess (m)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--basin-deg", o->basin_deg, "Largest yaw offset of a basin guess (deg)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 180.0));
+  c->add_option("--basin-seed", o->basin_seed, "Seed of the basin guesses")->capture_default_str();
   c->callback([action, o, json] {
     *action = [o, json] {
       const nlohmann::json j = AsInputError([&] { return RunBenchIcp3d(*o); });

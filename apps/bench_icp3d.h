@@ -5,6 +5,7 @@
 // clouds from the identity; each is scored against the reference transform.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -20,6 +21,15 @@ struct BenchIcp3dOptions {
   int threads = 1;       ///< strnav's threads (PCL's registration is single-threaded)
   /// strnav's Icp3dOptions::coarse_points (0: no coarse stage); -1: its default.
   int coarse_points = -1;
+  int max_iterations = 0;         ///< strnav's Icp3dOptions::max_iterations; 0: its default
+  int coarse_max_iterations = 0;  ///< Icp3dOptions::coarse_max_iterations; 0: its default
+  /// The basin of convergence: strnav's point-to-plane ICP from this many initial guesses
+  /// off the reference (0: not run), each by a uniform x, y offset in +-basin_m and a
+  /// yaw in +-basin_deg (std::mt19937 seeded basin_seed).
+  int basin_trials = 0;
+  double basin_m = 1.5;
+  double basin_deg = 20.0;
+  uint32_t basin_seed = 42;
   bool quiet = false;  ///< no table on stdout
 };
 
@@ -27,12 +37,18 @@ struct BenchIcp3dOptions {
 /// `strnav`, `strnav_gicp`, `pcl_icp`, `pcl_gicp` = {translation_error_m,
 /// rotation_error_deg, time_ms (median), converged, and for strnav iterations and
 /// coarse_iterations} and
-/// `inputs` = {source_points, target_points, voxel_m, repetitions}. Throws std::runtime_error
-/// naming a missing or bad data file.
+/// `inputs` = {source_points, target_points, voxel_m, repetitions}; with basin_trials > 0
+/// also `basin` = {trials, max_offset_m, max_yaw_deg, seed, within_goal (2 cm and 0.2
+/// deg of the reference), converged, median_time_ms, failures: [{trial,
+/// translation_error_m, rotation_error_deg, status, iterations}]}. Throws
+/// std::runtime_error naming a missing or bad data file, std::invalid_argument for bad
+/// options.
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& options);
 
 /// Adds `icp3d` to `bench`: strnav bench icp3d [--data DIR] [--json F] [--repetitions N]
-/// [--threads N].
+/// [--threads N] [--coarse-points N] [--max-iterations N] [--coarse-max-iterations N]
+/// [--basin N [--basin-m M]
+/// [--basin-deg D] [--basin-seed S]].
 void AddBenchIcp3dCommand(CLI::App& bench, Action* action);
 
 }  // namespace strnav::app

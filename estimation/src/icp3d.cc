@@ -247,6 +247,7 @@ void ValidateIcp3dOptions(const Icp3dOptions& o) {
   Positive(o.convergence_m, "convergence_m");
   Positive(o.convergence_rad, "convergence_rad");
   AtLeast(o.coarse_points, 0, "coarse_points");
+  AtLeast(o.coarse_max_iterations, 1, "coarse_max_iterations");
   if (o.min_max_distance_m > o.initial_max_distance_m) {
     throw std::invalid_argument(
         "Icp3dOptions::min_max_distance_m = " + std::to_string(o.min_max_distance_m) +
@@ -440,7 +441,7 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
       coarse_points >= static_cast<size_t>(o.min_correspondences)) {
     Stage coarse =
         MakeStage(src, SampleIndices(n, coarse_points, o.coarse_seed), gicp, loss.get(), x);
-    if (run(coarse, kCoarseConvergenceFactor, o.max_iterations) == StageEnd::kTooFew) {
+    if (run(coarse, kCoarseConvergenceFactor, o.coarse_max_iterations) == StageEnd::kTooFew) {
       opt::SE3PoseToParameters(guess, x);
       gate = o.initial_max_distance_m;
       std::fill(match.begin(), match.end(), -1);

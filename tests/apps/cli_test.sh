@@ -289,6 +289,10 @@ expect 2 "missing data file" -- "$strnav" bench icp3d --data "$tmp/none" --json 
 [ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
 expect 0 "PCL's ICP and GICP" -- "$strnav" bench icp3d --help
 expect 2 "coarse-points" -- "$strnav" bench icp3d --coarse-points -1 --json "$tmp/i.json"
+expect 2 "basin-deg" -- "$strnav" bench icp3d --basin 3 --basin-deg 200 --json "$tmp/i.json"
+expect 2 "basin" -- "$strnav" bench icp3d --basin -2 --json "$tmp/i.json"
+expect 2 "max-iterations" -- "$strnav" bench icp3d --max-iterations 0 --json "$tmp/i.json"
+expect 2 "coarse-max-iterations" -- "$strnav" bench icp3d --coarse-max-iterations 0 --json "$tmp/i.json"
 [ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
 
 exit $fail

@@ -163,6 +163,15 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
   o.coarse_points = 1000;
   o.min_correspondences = 1001;
   EXPECT_EQ(RegisterIcp3d(t, s, SE3(), o).coarse_iterations, 0);
+  // The coarse stage's own budget; the fine stage still gets max_iterations.
+  o = {};
+  o.coarse_points = 1000;
+  o.coarse_max_iterations = 2;
+  o.max_iterations = 30;
+  const Icp3dResult short_coarse = RegisterIcp3d(t, s, SE3(), o);
+  EXPECT_EQ(short_coarse.coarse_iterations, 2);
+  EXPECT_EQ(short_coarse.status, Icp3dStatus::kConverged);
+  EXPECT_LT(PoseError(short_coarse.T_target_source, T)[0], 2e-3);
   // The sample follows the seed: another one gives another (equally good) pose.
   o = {};
   o.coarse_points = 1000;
@@ -175,8 +184,12 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
   // Validation.
   o = {};
   o.coarse_points = -1;
-  const std::string e = ErrorOf([&] { ValidateIcp3dOptions(o); });
+  std::string e = ErrorOf([&] { ValidateIcp3dOptions(o); });
   EXPECT_TRUE(Contains(e, "coarse_points = -1")) << e;
+  o = {};
+  o.coarse_max_iterations = 0;
+  e = ErrorOf([&] { ValidateIcp3dOptions(o); });
+  EXPECT_TRUE(Contains(e, "coarse_max_iterations = 0")) << e;
 }
 
 // Too few matches in the coarse stage after it has moved: the fine stage starts over from

@@ -31,13 +31,17 @@
 // all the points from its pose, with the gate settled again on all of them (from
 // initial_max_distance_m, the adaptive rule applied at that pose until it stops
 // shrinking): the sample's own gate, which never grows, would otherwise set the final
-// inliers. Each stage has max_iterations re-associations. When the coarse stage finds
-// fewer than min_correspondences matches, the fine stage starts over from the guess, as
-// without it. The coarse re-associations do the long approach at a fraction of the cost
-// (the KD-tree queries and Ceres's evaluations scale with the points). On the real pairs
-// of `strnav bench icp3d` (session 13) the time falls 1.7x (fast_gicp) and 2.3x
-// (libpointmatcher), and over seeds 1-10 the errors stay within 0.4 mm and 0.008 deg of
-// the fine stage alone.
+// inliers. The coarse stage has coarse_max_iterations re-associations (3x the fine
+// stage's by default: they cost about a tenth, and from a far guess the approach is
+// long), the fine stage max_iterations. When the coarse stage finds fewer than
+// min_correspondences matches, the fine stage starts over from the guess, as without it.
+// The coarse re-associations do the long approach at a fraction of the cost (the KD-tree
+// queries and Ceres's evaluations scale with the points). On the real pairs of `strnav
+// bench icp3d` (session 13) the time falls 1.7x (fast_gicp) and 2.3x (libpointmatcher),
+// over seeds 1-10 the errors stay within 0.4 mm and 0.008 deg of the fine stage alone,
+// and from 20 guesses up to 2 m and 30 deg off (`--basin 20 --basin-m 2 --basin-deg 30`)
+// 18 and 19 reach 2 cm / 0.2 deg: the fine stage alone reaches 12 and 10 with its 30
+// re-associations, 19 and 19 with 60 at 4-4.6x the median time.
 //
 // Neighbour search: a compact static KD-tree written here (KdTree3: median splits on
 // the widest axis, leaves of up to 8 points; nanoflann is not available); k-nearest and
@@ -128,7 +132,7 @@ enum class RobustLoss { kHuber, kCauchy, kNone };
 
 struct Icp3dOptions {
   Icp3dMethod method = Icp3dMethod::kPointToPlane;
-  int max_iterations = 30;              ///< re-associations per stage (each one Ceres solve)
+  int max_iterations = 30;              ///< the fine stage's re-associations (each one Ceres solve)
   int ceres_iterations = 4;             ///< Levenberg-Marquardt iterations per solve
   double initial_max_distance_m = 1.0;  ///< correspondence gate at the first association
   double min_max_distance_m = 0.2;      ///< the adaptive gate never goes below this
@@ -140,8 +144,9 @@ struct Icp3dOptions {
   int min_correspondences = 10;   ///< fewer -> kTooFewCorrespondences
   /// Source points of the coarse stage (see the top of this header); 0: none.
   int coarse_points = 2000;
-  uint32_t coarse_seed = 1;  ///< of the coarse stage's sample
-  int num_threads = 1;       ///< association and Ceres evaluation threads
+  uint32_t coarse_seed = 1;        ///< of the coarse stage's sample
+  int coarse_max_iterations = 90;  ///< the coarse stage's re-associations
+  int num_threads = 1;             ///< association and Ceres evaluation threads
 };
 
 /// Throws std::invalid_argument naming the field and the value for options out of range.
