@@ -77,19 +77,22 @@ nlohmann::json RunBasin(const Pair& pair, const BenchIcp3dOptions& o,
   const est::RegistrationCloud s(source, 0, 1e-3, o.threads);
   const est::Icp3dOptions io = StrnavOptions(pair, o, false);
   std::mt19937 rng(o.basin_seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Uniform in [-1, 1] from the raw output, which the standard fixes (the
+  // distributions are left to the library).
+  auto u = [&rng] { return 2.0 * static_cast<double>(rng()) / 4294967295.0 - 1.0; };
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   int within = 0, converged = 0;
   std::vector<double> times;
   nlohmann::json failures = nlohmann::json::array();
   for (int k = 0; k < o.basin_trials; ++k) {
-    const double dx = o.basin_m * u(rng), dy = o.basin_m * u(rng);
-    const double yaw = o.basin_deg * kDeg * u(rng);
-    // The offset applied in the target frame: guess = offset * reference.
+    const double dx = o.basin_m * u(), dy = o.basin_m * u();
+    const double yaw = o.basin_deg * kDeg * u();
+    // The offset applied in the source frame, guess = reference * offset, so that the
+    // guess is off the reference by exactly the offset (PoseError(guess, reference)).
     const opt::SE3 offset(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
                           Eigen::Vector3d(dx, dy, 0.0));
     const auto t0 = std::chrono::steady_clock::now();
-    const est::Icp3dResult r = est::RegisterIcp3d(t, s, offset * reference, io);
+    const est::Icp3dResult r = est::RegisterIcp3d(t, s, reference * offset, io);
     times.push_back(Ms(std::chrono::steady_clock::now() - t0));
     const auto err = est::PoseError(r.T_target_source, reference);
     converged += r.status == est::Icp3dStatus::kConverged ? 1 : 0;
@@ -176,6 +179,11 @@ nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& o) {
   if (o.repetitions < 1) throw std::invalid_argument("bench icp3d: --repetitions must be >= 1");
   if (o.threads < 1) throw std::invalid_argument("bench icp3d: --threads must be >= 1");
   if (o.basin_trials < 0) throw std::invalid_argument("bench icp3d: --basin must be >= 0");
+  if (o.coarse_points < -1 || o.max_iterations < 0 || o.coarse_max_iterations < 0) {
+    throw std::invalid_argument(
+        "bench icp3d: --coarse-points must be >= 0, --max-iterations and "
+        "--coarse-max-iterations >= 1");
+  }
   if (!(o.basin_m >= 0.0) || !std::isfinite(o.basin_m) || !(o.basin_deg >= 0.0) ||
       !(o.basin_deg <= 180.0)) {
     throw std::invalid_argument(
@@ -230,9 +238,10 @@ void AddBenchIcp3dCommand(CLI::App& bench, Action* action) {
                             "library's, {})",
                             est::Icp3dOptions{}.coarse_points))
       ->check(CLI::NonNegativeNumber);
-  c->add_option("--max-iterations", o->max_iterations,
-                fmt::format("strnav's re-associations per stage (default: the library's, {})",
-                            est::Icp3dOptions{}.max_iterations))
+  c->add_option(
+       "--max-iterations", o->max_iterations,
+       fmt::format("strnav's re-associations of the fine stage (default: the library's, {})",
+                   est::Icp3dOptions{}.max_iterations))
       ->check(CLI::PositiveNumber);
   c->add_option("--coarse-max-iterations", o->coarse_max_iterations,
                 fmt::format("strnav's re-associations of the coarse stage (default: the "

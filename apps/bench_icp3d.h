@@ -24,8 +24,10 @@ struct BenchIcp3dOptions {
   int max_iterations = 0;         ///< strnav's Icp3dOptions::max_iterations; 0: its default
   int coarse_max_iterations = 0;  ///< Icp3dOptions::coarse_max_iterations; 0: its default
   /// The basin of convergence: strnav's point-to-plane ICP from this many initial guesses
-  /// off the reference (0: not run), each by a uniform x, y offset in +-basin_m and a
-  /// yaw in +-basin_deg (std::mt19937 seeded basin_seed).
+  /// off the reference (0: not run), each reference * offset with a uniform x, y offset
+  /// in +-basin_m and a yaw in +-basin_deg (std::mt19937 seeded basin_seed), so that the
+  /// guess's error is the offset. Their times leave out the clouds' KD-tree and normals,
+  /// built once.
   int basin_trials = 0;
   double basin_m = 1.5;
   double basin_deg = 20.0;

@@ -293,6 +293,8 @@ expect 2 "basin-deg" -- "$strnav" bench icp3d --basin 3 --basin-deg 200 --json "
 expect 2 "basin" -- "$strnav" bench icp3d --basin -2 --json "$tmp/i.json"
 expect 2 "max-iterations" -- "$strnav" bench icp3d --max-iterations 0 --json "$tmp/i.json"
 expect 2 "coarse-max-iterations" -- "$strnav" bench icp3d --coarse-max-iterations 0 --json "$tmp/i.json"
+# Past the option parser: rejected inside the run, before any output.
+expect 2 "basin-m" -- "$strnav" bench icp3d --basin 2 --basin-m nan --data "$tmp" --json "$tmp/i.json"
 [ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
 
 exit $fail

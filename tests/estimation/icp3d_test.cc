@@ -163,15 +163,21 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
   o.coarse_points = 1000;
   o.min_correspondences = 1001;
   EXPECT_EQ(RegisterIcp3d(t, s, SE3(), o).coarse_iterations, 0);
-  // The coarse stage's own budget; the fine stage still gets max_iterations.
+  // The coarse stage's own budget; the fine stage still gets all of max_iterations: the
+  // fine re-associations it needed, m, converge with max_iterations = m (not m - 2).
   o = {};
   o.coarse_points = 1000;
   o.coarse_max_iterations = 2;
-  o.max_iterations = 30;
   const Icp3dResult short_coarse = RegisterIcp3d(t, s, SE3(), o);
   EXPECT_EQ(short_coarse.coarse_iterations, 2);
   EXPECT_EQ(short_coarse.status, Icp3dStatus::kConverged);
   EXPECT_LT(PoseError(short_coarse.T_target_source, T)[0], 2e-3);
+  o.max_iterations = short_coarse.iterations - 2;
+  const Icp3dResult exact_budget = RegisterIcp3d(t, s, SE3(), o);
+  EXPECT_EQ(exact_budget.status, Icp3dStatus::kConverged);
+  EXPECT_EQ(exact_budget.iterations, short_coarse.iterations);
+  o.max_iterations -= 1;
+  EXPECT_EQ(RegisterIcp3d(t, s, SE3(), o).status, Icp3dStatus::kMaxIterations);
   // The sample follows the seed: another one gives another (equally good) pose.
   o = {};
   o.coarse_points = 1000;
@@ -190,6 +196,46 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
   o.coarse_max_iterations = 0;
   e = ErrorOf([&] { ValidateIcp3dOptions(o); });
   EXPECT_TRUE(Contains(e, "coarse_max_iterations = 0")) << e;
+}
+
+// Over coarse seeds 1-4, the coarse stage (coarse_points) leaves the final gate (which
+// sets the inliers) within 1 % and the pose within 1 mm / 0.01 deg of the fine stage alone.
+void ExpectSeedsKeepTheFineStage(const RegistrationCloud& t, const RegistrationCloud& s,
+                                 Icp3dOptions o, int coarse_points) {
+  o.coarse_points = 0;
+  const Icp3dResult fine_only = RegisterIcp3d(t, s, SE3(), o);
+  ASSERT_EQ(fine_only.status, Icp3dStatus::kConverged);
+  o.coarse_points = coarse_points;
+  for (uint32_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE(seed);
+    o.coarse_seed = seed;
+    const Icp3dResult r = RegisterIcp3d(t, s, SE3(), o);
+    EXPECT_GT(r.coarse_iterations, 0);
+    EXPECT_NEAR(r.final_max_distance_m, fine_only.final_max_distance_m,
+                0.01 * fine_only.final_max_distance_m);
+    const auto diff = PoseError(r.T_target_source, fine_only.T_target_source);
+    EXPECT_LT(diff[0], 1e-3);
+    EXPECT_LT(diff[1], 0.01);
+  }
+}
+
+// The gate after the coarse stage is settled on all the points: on a noisy scene (2 cm)
+// with the gate free to shrink (floor 1 cm), the final gate and pose over four seeds
+// stay those of the fine stage alone.
+TEST(Icp3d, CoarseStageLeavesTheGateOfTheFineStage) {
+  const auto target = PlaneScene(1500, 1);
+  const SE3 T = KnownMotion();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::vector<Eigen::Vector3d> source;
+  for (const auto& p : PlaneScene(1500, 2)) {
+    source.push_back(T.Inverse() * (p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))));
+  }
+  const RegistrationCloud t(target, 20);
+  const RegistrationCloud s(source, 0);
+  Icp3dOptions o;
+  o.min_max_distance_m = 0.01;
+  ExpectSeedsKeepTheFineStage(t, s, o, 1000);
 }
 
 // Too few matches in the coarse stage after it has moved: the fine stage starts over from
@@ -300,20 +346,7 @@ TEST(Icp3d, CoarseStageSeedsAgreeOnTheLibpointmatcherPair) {
   const RegistrationCloud s(Downsampled(source, 0.1), 0);
   Icp3dOptions o;
   o.min_max_distance_m = 0.1;
-  o.coarse_points = 0;
-  const Icp3dResult fine_only = RegisterIcp3d(t, s, SE3(), o);
-  o.coarse_points = 2000;
-  for (uint32_t seed = 1; seed <= 4; ++seed) {
-    SCOPED_TRACE(seed);
-    o.coarse_seed = seed;
-    const Icp3dResult r = RegisterIcp3d(t, s, SE3(), o);
-    EXPECT_GT(r.coarse_iterations, 0);
-    EXPECT_NEAR(r.final_max_distance_m, fine_only.final_max_distance_m,
-                0.01 * fine_only.final_max_distance_m);
-    const auto diff = PoseError(r.T_target_source, fine_only.T_target_source);
-    EXPECT_LT(diff[0], 1e-3);
-    EXPECT_LT(diff[1], 0.01);
-  }
+  ExpectSeedsKeepTheFineStage(t, s, o, 2000);
 }
 
 TEST(Icp3d, BadInputsGiveClearErrors) {

@@ -27,21 +27,21 @@
 // coarse_points >= min_correspondences, a coarse stage first registers coarse_points
 // source points drawn at random (seeded by coarse_seed; not every s-th point, which a
 // scan's order can alias: every 16th point of a 16-ring scan may be one ring) until its
-// pose changes by less than 10x the convergence thresholds. The fine stage continues on
-// all the points from its pose, with the gate settled again on all of them (from
-// initial_max_distance_m, the adaptive rule applied at that pose until it stops
-// shrinking): the sample's own gate, which never grows, would otherwise set the final
-// inliers. The coarse stage has coarse_max_iterations re-associations (3x the fine
+// pose changes by less than 10x the convergence thresholds with its gate settled. The
+// fine stage continues on all the points from its pose, with the gate settled again on
+// all of them (from initial_max_distance_m, the adaptive rule applied at that pose until
+// it stops shrinking): the sample's own gate, which never grows, would otherwise set the
+// final inliers. The coarse stage has coarse_max_iterations re-associations (3x the fine
 // stage's by default: they cost about a tenth, and from a far guess the approach is
 // long), the fine stage max_iterations. When the coarse stage finds fewer than
 // min_correspondences matches, the fine stage starts over from the guess, as without it.
 // The coarse re-associations do the long approach at a fraction of the cost (the KD-tree
 // queries and Ceres's evaluations scale with the points). On the real pairs of `strnav
-// bench icp3d` (session 13) the time falls 1.7x (fast_gicp) and 2.3x (libpointmatcher),
-// over seeds 1-10 the errors stay within 0.4 mm and 0.008 deg of the fine stage alone,
-// and from 20 guesses up to 2 m and 30 deg off (`--basin 20 --basin-m 2 --basin-deg 30`)
-// 18 and 19 reach 2 cm / 0.2 deg: the fine stage alone reaches 12 and 10 with its 30
-// re-associations, 19 and 19 with 60 at 4-4.6x the median time.
+// bench icp3d` (session 13) the time falls 1.5-1.8x (fast_gicp) and 1.9-2.4x
+// (libpointmatcher), over seeds 1-10 the errors stay within 0.4 mm and 0.008 deg of the
+// fine stage alone, and from 20 guesses up to 2 m and 30 deg off (`--basin 20 --basin-m
+// 2 --basin-deg 30`) 16 and 19 reach 2 cm / 0.2 deg: the fine stage alone reaches 13
+// and 9 with its 30 re-associations, 17 and 19 with 60 at 4.4-4.7x the median time.
 //
 // Neighbour search: a compact static KD-tree written here (KdTree3: median splits on
 // the widest axis, leaves of up to 8 points; nanoflann is not available); k-nearest and
