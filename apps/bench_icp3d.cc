@@ -47,13 +47,16 @@ double Ms(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
+// The goal: within 2 cm and 0.2 deg of the reference.
+constexpr double kGoalM = 0.02, kGoalDeg = 0.2;
+
 nlohmann::json Record(const opt::SE3& estimate, const opt::SE3& reference,
-                      const std::vector<double>& times, int iterations, int coarse_iterations,
-                      bool converged) {
+                      const std::vector<double>& times, bool converged) {
   const auto err = est::PoseError(estimate, reference);
-  return {{"translation_error_m", err[0]},          {"rotation_error_deg", err[1]},
-          {"time_ms", Percentile(times, 0.5)},      {"iterations", iterations},
-          {"coarse_iterations", coarse_iterations}, {"converged", converged}};
+  return {{"translation_error_m", err[0]},
+          {"rotation_error_deg", err[1]},
+          {"time_ms", Percentile(times, 0.5)},
+          {"converged", converged}};
 }
 
 // strnav's registration options for a pair (the bench's overrides applied).
@@ -96,7 +99,7 @@ nlohmann::json RunBasin(const Pair& pair, const BenchIcp3dOptions& o,
     times.push_back(Ms(std::chrono::steady_clock::now() - t0));
     const auto err = est::PoseError(r.T_target_source, reference);
     converged += r.status == est::Icp3dStatus::kConverged ? 1 : 0;
-    if (err[0] < 0.02 && err[1] < 0.2) {
+    if (err[0] < kGoalM && err[1] < kGoalDeg) {
       ++within;
     } else {
       failures.push_back({{"trial", k},
@@ -162,12 +165,12 @@ nlohmann::json RunPair(const Pair& pair, const BenchIcp3dOptions& o) {
   }
   for (int k = 0; k < 2; ++k) {
     const est::Icp3dResult& r = strnav_result[k];
-    j[kNames[k]] = Record(r.T_target_source, reference, times[k], r.iterations, r.coarse_iterations,
-                          r.status == est::Icp3dStatus::kConverged);
+    j[kNames[k]] =
+        Record(r.T_target_source, reference, times[k], r.status == est::Icp3dStatus::kConverged);
+    j[kNames[k]]["iterations"] = r.iterations;  // PCL does not report them
+    j[kNames[k]]["coarse_iterations"] = r.coarse_iterations;
     j[kNames[k + 2]] = Record(opt::SE3::FromMatrix(pcl_run[k].T_target_source), reference,
-                              times[k + 2], 0, 0, pcl_run[k].converged);
-    for (const char* key : {"iterations", "coarse_iterations"})
-      j[kNames[k + 2]].erase(key);  // PCL does not report them
+                              times[k + 2], pcl_run[k].converged);
   }
   if (o.basin_trials > 0) j["basin"] = RunBasin(pair, o, target, source, reference);
   return j;
@@ -233,20 +236,22 @@ void AddBenchIcp3dCommand(CLI::App& bench, Action* action) {
   c->add_option("--threads", o->threads, "strnav's threads (neighbour search, Ceres)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  c->add_option("--coarse-points", o->coarse_points,
-                fmt::format("Source points of strnav's coarse stage (0: none; default: the "
-                            "library's, {})",
-                            est::Icp3dOptions{}.coarse_points))
+  // Overrides of strnav's Icp3dOptions; the help names the library's default.
+  const est::Icp3dOptions library;
+  auto library_default = [](const char* what, int value) {
+    return fmt::format("{} (default: the library's, {})", what, value);
+  };
+  c->add_option(
+       "--coarse-points", o->coarse_points,
+       library_default("Source points of strnav's coarse stage (0: none)", library.coarse_points))
       ->check(CLI::NonNegativeNumber);
   c->add_option(
        "--max-iterations", o->max_iterations,
-       fmt::format("strnav's re-associations of the fine stage (default: the library's, {})",
-                   est::Icp3dOptions{}.max_iterations))
+       library_default("strnav's re-associations of the fine stage", library.max_iterations))
       ->check(CLI::PositiveNumber);
   c->add_option("--coarse-max-iterations", o->coarse_max_iterations,
-                fmt::format("strnav's re-associations of the coarse stage (default: the "
-                            "library's, {})",
-                            est::Icp3dOptions{}.coarse_max_iterations))
+                library_default("strnav's re-associations of the coarse stage",
+                                library.coarse_max_iterations))
       ->check(CLI::PositiveNumber);
   c->add_option("--basin", o->basin_trials,
                 "Also register strnav's ICP from N guesses off the reference (the basin of "

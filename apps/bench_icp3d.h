@@ -38,19 +38,16 @@ struct BenchIcp3dOptions {
 /// Runs the benchmark; returns {"fast_gicp": {...}, "libpointmatcher": {...}}, each with
 /// `strnav`, `strnav_gicp`, `pcl_icp`, `pcl_gicp` = {translation_error_m,
 /// rotation_error_deg, time_ms (median), converged, and for strnav iterations and
-/// coarse_iterations} and
-/// `inputs` = {source_points, target_points, voxel_m, repetitions}; with basin_trials > 0
-/// also `basin` = {trials, max_offset_m, max_yaw_deg, seed, within_goal (2 cm and 0.2
-/// deg of the reference), converged, median_time_ms, failures: [{trial,
-/// translation_error_m, rotation_error_deg, status, iterations}]}. Throws
-/// std::runtime_error naming a missing or bad data file, std::invalid_argument for bad
-/// options.
+/// coarse_iterations} and `inputs` = {source_points, target_points, voxel_m, repetitions}; with
+/// basin_trials > 0 also `basin` = {trials, max_offset_m, max_yaw_deg, seed, within_goal (2 cm and
+/// 0.2 deg of the reference), converged, median_time_ms, failures: [{trial, translation_error_m,
+/// rotation_error_deg, status, iterations}]}. Throws std::runtime_error naming a missing or bad
+/// data file, std::invalid_argument for bad options.
 nlohmann::json RunBenchIcp3d(const BenchIcp3dOptions& options);
 
 /// Adds `icp3d` to `bench`: strnav bench icp3d [--data DIR] [--json F] [--repetitions N]
 /// [--threads N] [--coarse-points N] [--max-iterations N] [--coarse-max-iterations N]
-/// [--basin N [--basin-m M]
-/// [--basin-deg D] [--basin-seed S]].
+/// [--basin N [--basin-m M] [--basin-deg D] [--basin-seed S]].
 void AddBenchIcp3dCommand(CLI::App& bench, Action* action);
 
 }  // namespace strnav::app

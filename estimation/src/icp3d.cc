@@ -355,6 +355,13 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
 
   double gate = o.initial_max_distance_m;
   int last_count = 0;
+  // The adaptive gate after an association of RMS inlier distance `rms` within gate g: a
+  // multiple of it, never growing; *settled when it shrank by less than 1 %.
+  auto next_gate = [&](double rms, double g, bool* settled) {
+    const double next = std::clamp(o.adaptive_factor * rms, o.min_max_distance_m, g);
+    *settled = next >= 0.99 * g;
+    return next;
+  };
   // Re-associations and solves on one stage until the pose changes by less than
   // factor * (convergence_m, convergence_rad) with the gate settled, or `budget`
   // re-associations.
@@ -391,11 +398,8 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
       const opt::SE3 step = T.Inverse() * opt::SE3ParametersToPose(x);
       const double dt = step.translation().norm();
       const double dr = step.rotation().Log().norm();
-      // Adaptive gate: a multiple of the RMS inlier distance, never growing.
-      const double rms = std::sqrt(sum_d2 / count);
-      const double next_gate = std::clamp(o.adaptive_factor * rms, o.min_max_distance_m, gate);
-      const bool settled = next_gate >= 0.99 * gate;
-      gate = next_gate;
+      bool settled = false;
+      gate = next_gate(std::sqrt(sum_d2 / count), gate, &settled);
       if (dt < factor * o.convergence_m && dr < factor * o.convergence_rad && settled)
         return StageEnd::kConverged;
     }
@@ -403,9 +407,8 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   };
 
   // The gate run to its fixed point on the points of `index` at the current pose, as
-  // the re-associations would without moving: from initial_max_distance_m, g <-
-  // clamp(adaptive_factor * RMS of the distances below g, min_max_distance_m, g) until it
-  // moves by less than 1 %.
+  // the re-associations would without moving: from initial_max_distance_m, next_gate of
+  // the RMS of the distances below g until it settles.
   auto settle_gate = [&](const std::vector<size_t>& index) {
     associate(index, opt::SE3ParametersToPose(x), o.initial_max_distance_m);
     std::vector<double> d2;
@@ -421,11 +424,9 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
       const auto k =
           static_cast<size_t>(std::lower_bound(d2.begin(), d2.end(), g * g) - d2.begin());
       if (k == 0) return g;
-      const double next =
-          std::clamp(o.adaptive_factor * std::sqrt(prefix[k] / static_cast<double>(k)),
-                     o.min_max_distance_m, g);
-      if (next >= 0.99 * g) return next;
-      g = next;
+      bool settled = false;
+      g = next_gate(std::sqrt(prefix[k] / static_cast<double>(k)), g, &settled);
+      if (settled) return g;
     }
   };
 
