@@ -24,11 +24,13 @@ include(StrnavModule)
 
 set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 
+add_subdirectory(common)
 add_subdirectory(optimization)
 add_subdirectory(vehicle)
 add_subdirectory(planning)
 add_subdirectory(estimation)
 add_subdirectory(apps)
+strnav_write_link_interfaces()
 
 if(STRNAV_BUILD_TESTS)
   enable_testing()

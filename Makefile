@@ -28,7 +28,7 @@ bench: build
 	$(BUILD_DIR)/apps/strnav bench qp --random
 
 format:
-	find optimization vehicle planning estimation apps tests \( -name '*.h' -o -name '*.cc' \) -print0 | xargs -0 clang-format -i
+	find common optimization vehicle planning estimation apps tests \( -name '*.h' -o -name '*.cc' \) -print0 | xargs -0 clang-format -i
 
 clean:
 	rm -rf $(BUILD_DIR)

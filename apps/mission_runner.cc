@@ -18,11 +18,11 @@
 #include "strnav/planning/inflation.h"
 #include "strnav/planning/maneuver.h"
 #include "strnav/planning/polyline.h"
-#include "strnav/planning/scene_from_grid.h"
 #include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/command_limits.h"
 #include "strnav/vehicle/path_follower.h"
 #include "strnav/vehicle/reference.h"
+#include "strnav/vehicle/scene_from_grid.h"
 #include "strnav/vehicle/simulator.h"
 
 namespace strnav::app {
@@ -360,7 +360,7 @@ MissionRunner::MissionRunner(const MissionSpec& m)
   sc.nominal = m.controller.vehicle;
   sc.sensors = MissionSensors();
   vehicle::Scene scene;
-  planning::AddGridToScene(*raw_, 2.0, &scene);
+  vehicle::AddGridToScene(*raw_, 2.0, &scene);
   sim_ = std::make_unique<vehicle::Simulator>(sc, std::move(scene), m.seed);
   sim_->Reset(m.start);
   const vehicle::Mount& lidar_mount = sc.sensors.lidar_2d.mount;

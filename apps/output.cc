@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "strnav/optimization/atomic_file.h"
+#include "strnav/common/atomic_file.h"
 
 namespace strnav::app {
 

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "strnav/optimization/atomic_file.h"
+#include "strnav/common/atomic_file.h"
 
 namespace strnav::app {
 
@@ -39,7 +39,7 @@ inline std::string SourceFile(const std::string& relative) {
   return std::string(STRNAV_SOURCE_DIR) + "/" + relative;
 }
 
-using strnav::WriteFileAtomic;  // strnav/optimization/atomic_file.h
+using strnav::WriteFileAtomic;  // strnav/common/atomic_file.h
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 
 /// A --threads value: `threads` when > 0, else the machine's hardware threads (at least 1).

@@ -12,10 +12,10 @@
 #include "output.h"
 #include "strnav/estimation/tum_io.h"
 #include "strnav/planning/map_io.h"
-#include "strnav/planning/scene_from_grid.h"
 #include "strnav/vehicle/bag_layout.h"
 #include "strnav/vehicle/bag_recorder.h"
 #include "strnav/vehicle/scenario.h"
+#include "strnav/vehicle/scene_from_grid.h"
 #include "strnav/vehicle/tracking.h"
 #include "track_commands.h"  // kControllerNames
 
@@ -106,8 +106,8 @@ vehicle::Scenario LoadInput(const SimOptions& o) {
   try {
     vehicle::Scenario s = vehicle::LoadScenario(o.scenario);
     if (s.map) {
-      planning::AddGridToScene(planning::LoadRosMap(s.map->path), s.map->height_m, &s.scene,
-                               s.map->unknown_occupied);
+      vehicle::AddGridToScene(planning::LoadRosMap(s.map->path), s.map->height_m, &s.scene,
+                              s.map->unknown_occupied);
     }
     if (o.seed) s.seed = *o.seed;
     if (o.duration_s) s.duration_s = *o.duration_s;

@@ -5,12 +5,9 @@
 #include <cmath>
 #include <vector>
 
-#include "strnav/optimization/stats.h"
+#include "strnav/common/stats.h"
 
 namespace strnav::app {
-
-/// The q-quantile (0..1) with linear interpolation; NaN for no data. q = 0.5 is the median.
-using opt::Percentile;
 
 inline double Mean(const std::vector<double>& v) {
   if (v.empty()) return std::nan("");

@@ -17,6 +17,7 @@
 
 #include "output.h"
 #include "plot.h"
+#include "strnav/common/parallel_for.h"
 #include "strnav/vehicle/tuning.h"
 #include "track_commands.h"
 
@@ -244,8 +245,8 @@ Score ScoreRuns(const Setup& s, const ControllerConfig& c, const std::vector<Run
                 int threads, bool keep) {
   Score sc;
   sc.outcomes.resize(runs.size());
-  tn::ParallelFor(static_cast<int>(runs.size()), threads,
-                  [&](int i) { sc.outcomes[i] = RunOne(s, c, runs[i], keep); });
+  ParallelFor(static_cast<int>(runs.size()), threads,
+              [&](int i) { sc.outcomes[i] = RunOne(s, c, runs[i], keep); });
   double penalized = 0.0;
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunOutcome& o = sc.outcomes[i];

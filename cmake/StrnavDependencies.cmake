@@ -26,7 +26,7 @@ endif()
 # ROS1 bags: librosbag-dev's CMake config and pkg-config files are broken on Debian 12,
 # so strnav_rosbag is an INTERFACE target made from the libraries found by name and
 # the include folders the ROS headers expect. Modules link it PRIVATE (only
-# vehicle/src/bag_recorder.cc and estimation/src/bag_reader.cc include ROS headers).
+# vehicle/sim/src/bag_recorder.cc and estimation/datasets/src/bag_reader.cc include ROS headers).
 set(STRNAV_ROSBAG_LIBRARIES)
 foreach(lib rosbag rosbag_storage roscpp_serialization rostime cpp_common roslz4
             console_bridge boost_filesystem)

@@ -18,6 +18,19 @@ function(strnav_add_module name)
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set_property(GLOBAL APPEND PROPERTY STRNAV_MODULES ${name})
+endfunction()
+
+# Writes <build>/link_interfaces.txt, one line per module: `name: deps` (what it links,
+# public and private, generator expressions evaluated). tests/install checks it against
+# the layering rules, and docs/architecture.md's module graph is drawn from it.
+function(strnav_write_link_interfaces)
+  get_property(modules GLOBAL PROPERTY STRNAV_MODULES)
+  set(content "")
+  foreach(m ${modules})
+    string(APPEND content "${m}: $<JOIN:$<TARGET_PROPERTY:strnav_${m},LINK_LIBRARIES>, >\n")
+  endforeach()
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/link_interfaces.txt CONTENT "${content}")
 endfunction()
 
 function(strnav_warnings target)

@@ -1,11 +1,13 @@
 find_package(yaml-cpp REQUIRED)
-# strnav::estimation — EKF, scan matching, ICP, LIO, dataset readers, metrics.
+# strnav::estimation — the estimators: EKF, dual-layer localizer, 2D scan matching and
+# scan-to-map, 3D ICP, IMU preintegration and the LIO, grid mapping, metrics, and the
+# light trajectory and log formats (TUM, KITTI, CARMEN, MAT).
 strnav_add_module(estimation
-  SOURCES src/tum_io.cc src/text_lines.cc src/carmen.cc src/kitti_io.cc src/mat_v5.cc
-          src/metrics.cc src/bag_reader.cc src/ekf.cc src/ekf_config.cc src/scan_matching.cc
+  SOURCES src/tum_io.cc src/carmen.cc src/kitti_io.cc src/mat_v5.cc
+          src/metrics.cc src/ekf.cc src/ekf_config.cc src/scan_matching.cc
           src/scan_to_map.cc src/grid_mapping.cc src/scan_to_map_slam.cc src/localizer.cc
-          src/point_cloud_io.cc src/pcd_io.cc src/icp3d.cc src/cloud_to_grid.cc
-          src/imu_preintegration.cc src/lio.cc src/lio_io.cc src/voxel_map.cc
-  PUBLIC_DEPS strnav::planning Eigen3::Eigen
-  # Only src/bag_reader.cc includes ROS headers, only src/pcd_io.cc PCL's.
-  PRIVATE_DEPS $<BUILD_INTERFACE:strnav_rosbag> $<BUILD_INTERFACE:pcl_io> BZip2::BZip2 yaml-cpp)
+          src/icp3d.cc src/cloud_to_grid.cc src/imu_preintegration.cc src/lio.cc
+          src/lio_config.cc src/voxel_map.cc
+  PUBLIC_DEPS strnav::planning strnav::sim strnav::optimization Eigen3::Eigen
+  PRIVATE_DEPS strnav::common yaml-cpp)
+add_subdirectory(datasets)

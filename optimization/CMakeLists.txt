@@ -1,9 +1,8 @@
-# strnav::optimization — Lie groups, the problem interface, solver backends, the
-# strict YAML reader the other modules share (yaml-cpp stays private to them).
-find_package(yaml-cpp REQUIRED)
+# strnav::optimization — Lie groups and their Ceres manifolds, the problem interface
+# (QpProblem, NlpProblem), the solver backends (active set, Ipopt, NLopt) and their
+# registry, LTV-MPC condensing. Ipopt and NLopt stay private.
 strnav_add_module(optimization
   SOURCES
-    src/atomic_file.cc
     src/lie.cc
     src/lie_manifolds.cc
     src/qp_problem.cc
@@ -15,6 +14,5 @@ strnav_add_module(optimization
     src/fault_injection_qp.cc
     src/random_qp.cc
     src/ltv_mpc.cc
-    src/yaml_reader.cc
   PUBLIC_DEPS Eigen3::Eigen Ceres::ceres
-  PRIVATE_DEPS PkgConfig::IPOPT NLopt::nlopt fmt::fmt yaml-cpp)
+  PRIVATE_DEPS PkgConfig::IPOPT NLopt::nlopt fmt::fmt)

@@ -1,10 +1,11 @@
-# strnav::planning — occupancy grids and map IO, inflation, A*, smoothing, references.
-# OpenCV and yaml-cpp stay inside map_io.cc and inflation.cc.
+# strnav::planning — occupancy grids and map IO, inflation, A*, smoothing, references,
+# local avoidance, manoeuvres. OpenCV and yaml-cpp stay inside map_io.cc and
+# inflation.cc.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
           src/demo_map.cc src/map_render.cc src/smoothing.cc src/queries.cc
-          src/avoidance.cc src/scene_from_grid.cc src/maneuver.cc src/polyline.cc
-  PUBLIC_DEPS strnav::vehicle Eigen3::Eigen
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)
+          src/avoidance.cc src/maneuver.cc src/polyline.cc
+  PUBLIC_DEPS strnav::model strnav::optimization Eigen3::Eigen
+  PRIVATE_DEPS strnav::common opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

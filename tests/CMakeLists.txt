@@ -16,6 +16,7 @@ function(strnav_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(optimization)
 add_subdirectory(vehicle)
 add_subdirectory(planning)
@@ -30,6 +31,6 @@ endif()
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
   add_test(NAME clang_format_check
-           COMMAND bash -c "find optimization vehicle planning estimation apps tests \\( -name '*.h' -o -name '*.cc' \\) -print0 | xargs -0 ${CLANG_FORMAT} --dry-run --Werror"
+           COMMAND bash -c "find common optimization vehicle planning estimation apps tests \\( -name '*.h' -o -name '*.cc' \\) -print0 | xargs -0 ${CLANG_FORMAT} --dry-run --Werror"
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()

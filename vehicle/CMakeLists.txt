@@ -1,10 +1,10 @@
-# strnav::vehicle — vehicle models, simulator, tracking controllers.
+# vehicle/ holds four libraries, all in namespace strnav::vehicle with headers in
+# strnav/vehicle/: model (geometry, kinematic and dynamic models, the plant, profiles,
+# references), control (the tracking controllers, command limits, the path follower,
+# the closed loop), sim (world, sensors, scenarios, simulator, bag recording) and
+# tuning (the derivative-free search, the open-loop floor).
 find_package(yaml-cpp REQUIRED)
-strnav_add_module(vehicle
-  SOURCES src/ackermann.cc src/vehicle_config.cc src/models.cc src/plant.cc
-          src/world.cc src/sensors.cc src/simulator.cc src/scenario.cc
-          src/bag_recorder.cc src/reference.cc src/tracking_base.cc src/agmpc.cc
-          src/agmpc_nlp.cc src/closed_loop.cc src/command_limits.cc src/tuning.cc
-          src/path_follower.cc src/tracking_floor.cc
-  PUBLIC_DEPS strnav::optimization
-  PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:strnav_rosbag>)
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(sim)
+add_subdirectory(tuning)

@@ -3,12 +3,12 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "text_lines.h"
+#include "strnav/common/text_lines.h"
 
 namespace strnav::estimation {
 namespace {
 
-using detail::LineReader;
+using text::LineReader;
 
 // Fields after the ranges of a FLASER line, and of an ODOM line, after the type.
 constexpr size_t kFlaserTail = 9;
@@ -21,7 +21,7 @@ Pose2D PoseAt(const LineReader& r, size_t k, const char* x, const char* y, const
 }  // namespace
 
 CarmenLog ReadCarmenLog(const std::string& path) {
-  LineReader r(path, detail::ReadFileText(path));
+  LineReader r(path, text::ReadFileText(path));
   CarmenLog log;
   while (r.Next()) {
     const std::string type(r.tokens()[0]);
@@ -78,7 +78,7 @@ std::vector<StampedPose> ScanOdometryTrajectory(const CarmenLog& log) {
 }
 
 std::vector<Relation> ReadRelations(const std::string& path) {
-  LineReader r(path, detail::ReadFileText(path));
+  LineReader r(path, text::ReadFileText(path));
   std::vector<Relation> relations;
   while (r.Next()) {
     r.ExpectTokens(8, "t1 t2 x y z roll pitch yaw");

@@ -17,10 +17,10 @@
 #include <Eigen/Eigenvalues>
 
 #include "k_nearest.h"
-#include "parallel_for.h"
 #include "point_residuals.h"
+#include "strnav/common/parallel_for.h"
+#include "strnav/common/text_lines.h"
 #include "strnav/optimization/lie_manifolds.h"
-#include "text_lines.h"
 #include "voxel_key.h"
 
 namespace strnav::estimation {
@@ -200,21 +200,24 @@ RegistrationCloud::RegistrationCloud(std::vector<Eigen::Vector3d> points, int nu
   normals_.assign(n, Eigen::Vector3d::Zero());
   covariances_.assign(n, Eigen::Matrix3d::Identity());
   const std::vector<Eigen::Vector3d>& pts = tree_.points();
-  ParallelFor(n, num_threads, [&](size_t i, int) {
-    thread_local std::vector<int> idx;
-    thread_local std::vector<double> d2;
-    thread_local std::vector<Eigen::Vector3d> nbrs;
-    tree_.KNearest(pts[i], num_neighbors, &idx, &d2);
-    nbrs.clear();
-    for (int j : idx) nbrs.push_back(pts[static_cast<size_t>(j)]);
-    detail::NeighbourPlane plane;
-    if (!detail::FitNeighbourPlane(nbrs, {}, &plane)) return;  // e.g. coincident points
-    const Eigen::Vector3d& normal = plane.normal;
-    normals_[i] = normal;
-    // Segal et al. 2009, Sec. III-B: eigenvalues (1, 1, eps), eps along the normal.
-    covariances_[i] =
-        Eigen::Matrix3d::Identity() - (1.0 - gicp_epsilon) * normal * normal.transpose();
-  });
+  ParallelFor(
+      n, num_threads,
+      [&](size_t i, int) {
+        thread_local std::vector<int> idx;
+        thread_local std::vector<double> d2;
+        thread_local std::vector<Eigen::Vector3d> nbrs;
+        tree_.KNearest(pts[i], num_neighbors, &idx, &d2);
+        nbrs.clear();
+        for (int j : idx) nbrs.push_back(pts[static_cast<size_t>(j)]);
+        detail::NeighbourPlane plane;
+        if (!detail::FitNeighbourPlane(nbrs, {}, &plane)) return;  // e.g. coincident points
+        const Eigen::Vector3d& normal = plane.normal;
+        normals_[i] = normal;
+        // Segal et al. 2009, Sec. III-B: eigenvalues (1, 1, eps), eps along the normal.
+        covariances_[i] =
+            Eigen::Matrix3d::Identity() - (1.0 - gicp_epsilon) * normal * normal.transpose();
+      },
+      detail::kPointGrain);
 }
 
 // ---- registration -------------------------------------------------------------------
@@ -331,13 +334,16 @@ Icp3dResult RegisterIcp3d(const RegistrationCloud& target, const RegistrationClo
   // The gated nearest neighbours of the transformed source points of `index` (parallel,
   // per slot); the count of matches.
   auto associate = [&](const std::vector<size_t>& index, const opt::SE3& T, double gate) {
-    ParallelFor(index.size(), o.num_threads, [&](size_t k, int) {
-      const size_t i = index[k];
-      double d2 = 0.0;
-      const int j = target.tree().Nearest(T * src[i], gate, &d2, match[i]);
-      match[i] = (j >= 0 && !target.normals()[j].isZero()) ? j : -1;
-      match_d2[i] = d2;
-    });
+    ParallelFor(
+        index.size(), o.num_threads,
+        [&](size_t k, int) {
+          const size_t i = index[k];
+          double d2 = 0.0;
+          const int j = target.tree().Nearest(T * src[i], gate, &d2, match[i]);
+          match[i] = (j >= 0 && !target.normals()[j].isZero()) ? j : -1;
+          match_d2[i] = d2;
+        },
+        detail::kPointGrain);
     int count = 0;
     for (size_t i : index) count += match[i] >= 0 ? 1 : 0;
     return count;
@@ -489,7 +495,7 @@ std::array<double, 2> PoseError(const opt::SE3& estimate, const opt::SE3& refere
 }
 
 opt::SE3 ReadTransform4x4(const std::string& path) {
-  detail::LineReader r(path, detail::ReadFileText(path));
+  text::LineReader r(path, text::ReadFileText(path));
   Eigen::Matrix4d T;
   static const char* kNames[4] = {"m0", "m1", "m2", "m3"};
   for (int row = 0; row < 4; ++row) {

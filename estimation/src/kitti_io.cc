@@ -4,13 +4,13 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "strnav/optimization/atomic_file.h"
-#include "text_lines.h"
+#include "strnav/common/atomic_file.h"
+#include "strnav/common/text_lines.h"
 
 namespace strnav::estimation {
 
 std::vector<Eigen::Isometry3d> ReadKittiPoses(const std::string& path) {
-  detail::LineReader r(path, detail::ReadFileText(path));
+  text::LineReader r(path, text::ReadFileText(path));
   std::vector<Eigen::Isometry3d> poses;
   static const char* kNames[12] = {"r11", "r12", "r13", "tx",  "r21", "r22",
                                    "r23", "ty",  "r31", "r32", "r33", "tz"};
@@ -30,7 +30,7 @@ std::vector<Eigen::Isometry3d> ReadKittiPoses(const std::string& path) {
 }
 
 std::vector<double> ReadKittiTimes(const std::string& path) {
-  detail::LineReader r(path, detail::ReadFileText(path));
+  text::LineReader r(path, text::ReadFileText(path));
   std::vector<double> times;
   while (r.Next()) {
     r.ExpectTokens(1, "one time in seconds");

@@ -14,8 +14,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
-#include "parallel_for.h"
 #include "point_residuals.h"
+#include "strnav/common/parallel_for.h"
 #include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/metrics.h"
 #include "strnav/estimation/voxel_map.h"
@@ -894,11 +894,14 @@ class LioRunner {
       const SE3 T = opt::SE3ParametersToPose(lidar_pose);
       const SE3 T_j = opt::SE3ParametersToPose(pose_j);
       const Eigen::Vector3d sensor = T * seq_.T_imu_lidar.translation();
-      ParallelFor(source.size(), o_.num_threads, [&](size_t k, int th) {
-        const auto t = static_cast<size_t>(th);
-        matches[k].active =
-            FitPlane(local_, T * source[k], sensor, o_, &nbrs[t], &d2[t], &matches[k]);
-      });
+      ParallelFor(
+          source.size(), o_.num_threads,
+          [&](size_t k, int th) {
+            const auto t = static_cast<size_t>(th);
+            matches[k].active =
+                FitPlane(local_, T * source[k], sensor, o_, &nbrs[t], &d2[t], &matches[k]);
+          },
+          detail::kPointGrain);
       active = 0;
       for (const detail::PointMatch& m : matches) active += m.active;
       *iters = it + 1;

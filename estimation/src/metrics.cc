@@ -7,8 +7,8 @@
 
 #include <Eigen/SVD>
 
+#include "strnav/common/stats.h"
 #include "strnav/estimation/kitti_io.h"
-#include "strnav/optimization/stats.h"
 
 namespace strnav::estimation {
 namespace {
@@ -68,7 +68,7 @@ ErrorStats ComputeErrorStats(std::vector<double> errors) {
   for (double e : errors) var += (e - s.mean) * (e - s.mean);
   s.std = std::sqrt(var / n);
   s.max = *std::max_element(errors.begin(), errors.end());
-  s.median = opt::Percentile(std::move(errors), 0.5);  // even size: the middle two's mean
+  s.median = Percentile(std::move(errors), 0.5);  // even size: the middle two's mean
   return s;
 }
 

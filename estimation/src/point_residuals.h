@@ -21,6 +21,10 @@
 
 namespace strnav::estimation::detail {
 
+/// The per-point loops (normals, associations, plane fits) take this many points at a
+/// time: ParallelFor starts a second thread only from twice as many points.
+constexpr size_t kPointGrain = 256;
+
 /// nullptr for RobustLoss::kNone; scale is the loss's a (Ceres' HuberLoss / CauchyLoss).
 inline std::unique_ptr<ceres::LossFunction> MakeRobustLoss(RobustLoss loss, double scale) {
   switch (loss) {

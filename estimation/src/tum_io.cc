@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "strnav/optimization/atomic_file.h"
+#include "strnav/common/atomic_file.h"
 
 namespace strnav::estimation {
 

@@ -1,5 +1,5 @@
-// Private helper of the estimation YAML loaders (ekf_config.cc, lio_io.cc): the shared
-// strict reader's pieces (strnav/optimization/yaml_reader.h) with the messages of ROS
+// Private helper of the estimation YAML loaders (ekf_config.cc, lio_config.cc): the shared
+// strict reader's pieces (strnav/common/yaml_reader.h) with the messages of ROS
 // parameter files, "FILE: key 'K': what".
 #pragma once
 
@@ -7,12 +7,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "strnav/optimization/yaml_reader.h"
+#include "strnav/common/yaml_reader.h"
 
 namespace strnav::estimation {
 
 /// The parsed file; std::runtime_error "path: cannot open" or "path:line: what".
-inline YAML::Node LoadYamlFile(const std::string& path) { return opt::yaml::LoadFile(path); }
+inline YAML::Node LoadYamlFile(const std::string& path) { return yaml::LoadFile(path); }
 
 struct ParamReader {
   const std::string& path;
@@ -23,13 +23,13 @@ struct ParamReader {
   /// The node as a T, else "key 'KEY': bad value 'TEXT'".
   template <typename T>
   T Scalar(const YAML::Node& n, const std::string& key) const {
-    if (auto v = opt::yaml::Convert<T>(n)) return *v;
-    Fail(key, "bad value '" + opt::yaml::Shown(n) + "'");
+    if (auto v = yaml::Convert<T>(n)) return *v;
+    Fail(key, "bad value '" + yaml::Shown(n) + "'");
   }
   /// "key 'PREFIX.K': unknown parameter" for the first key of `map` not `known`.
   void RejectUnknown(const YAML::Node& map, const std::function<bool(const std::string&)>& known,
                      const std::string& prefix = "") const {
-    if (const auto k = opt::yaml::UnknownKey(map, known)) {
+    if (const auto k = yaml::UnknownKey(map, known)) {
       Fail(prefix + k->Scalar(), "unknown parameter");
     }
   }

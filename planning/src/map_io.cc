@@ -10,8 +10,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "strnav/optimization/atomic_file.h"
-#include "strnav/optimization/yaml_reader.h"
+#include "strnav/common/atomic_file.h"
+#include "strnav/common/yaml_reader.h"
 
 namespace strnav::planning {
 namespace {
@@ -27,7 +27,7 @@ T Get(const YAML::Node& root, const char* key, const std::string& file) {
   const YAML::Node n = root[key];
   if (!n) Fail(file, std::string("missing key '") + key + "'");
   std::string error;
-  if (auto v = opt::yaml::Convert<T>(n, &error)) return *v;
+  if (auto v = yaml::Convert<T>(n, &error)) return *v;
   Fail(file, "line " + std::to_string(n.Mark().line + 1) + ": key '" + key +
                  "' has a bad value: " + error);
 }
@@ -36,7 +36,7 @@ void CheckKeys(const YAML::Node& root, const std::string& file) {
   static const std::set<std::string> kKnown = {"image",           "resolution",  "origin", "negate",
                                                "occupied_thresh", "free_thresh", "mode"};
   const auto unknown =
-      opt::yaml::UnknownKey(root, [](const std::string& k) { return kKnown.count(k) > 0; });
+      yaml::UnknownKey(root, [](const std::string& k) { return kKnown.count(k) > 0; });
   if (unknown) {
     Fail(file, "line " + std::to_string(unknown->Mark().line + 1) + ": unknown key '" +
                    unknown->Scalar() + "'");
@@ -46,7 +46,7 @@ void CheckKeys(const YAML::Node& root, const std::string& file) {
 }  // namespace
 
 OccupancyGrid LoadRosMap(const std::string& yaml_path) {
-  const YAML::Node root = opt::yaml::LoadFile(yaml_path);
+  const YAML::Node root = yaml::LoadFile(yaml_path);
   if (!root.IsMap()) Fail(yaml_path, "not a YAML mapping of map_server keys");
   CheckKeys(root, yaml_path);
   const std::string image = Get<std::string>(root, "image", yaml_path);

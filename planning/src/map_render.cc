@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "strnav/optimization/atomic_file.h"
+#include "strnav/common/atomic_file.h"
 
 namespace strnav::planning {
 

@@ -8,7 +8,7 @@
 #include <functional>
 #include <stdexcept>
 
-#include "strnav/optimization/atomic_file.h"
+#include "strnav/common/atomic_file.h"
 #include "strnav/optimization/nlopt_backend.h"
 #include "strnav/planning/inflation.h"
 #include "strnav/planning/polyline.h"

@@ -7,8 +7,8 @@
 #include <benchmark/benchmark.h>
 
 #include "strnav/planning/map_io.h"
-#include "strnav/planning/scene_from_grid.h"
 #include "strnav/vehicle/scenario.h"
+#include "strnav/vehicle/scene_from_grid.h"
 
 namespace {
 
@@ -21,7 +21,7 @@ struct Setup {
   Setup() {
     vehicle::Scenario sc =
         vehicle::LoadScenario(std::string(STRNAV_SOURCE_DIR) + "/data/scenarios/demo_drive.yaml");
-    planning::AddGridToScene(planning::LoadRosMap(sc.map->path), sc.map->height_m, &sc.scene);
+    vehicle::AddGridToScene(planning::LoadRosMap(sc.map->path), sc.map->height_m, &sc.scene);
     scene = sc.scene;
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> ux(1, 59), uy(1, 39), ua(0, 2 * M_PI);

@@ -1,6 +1,7 @@
 // The EKF: its motion model in closed form, the config loader's errors, and the peer
 // test of robot_localization (test1.bag with test_ekf_localization_node_bag1.test).
 #include "strnav/estimation/ekf.h"
+#include "strnav/estimation/ekf_bag.h"
 
 #include <gtest/gtest.h>
 

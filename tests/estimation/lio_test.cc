@@ -1,6 +1,7 @@
 // The LIO on short simulated sequences recorded into bags (the scenarios of
 // data/scenarios/lio_*.yaml, shortened), its inputs and its errors.
 #include "strnav/estimation/lio.h"
+#include "strnav/estimation/lio_bag.h"
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>

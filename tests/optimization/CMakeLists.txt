@@ -7,8 +7,3 @@ strnav_add_test(optimization_qp_test
 strnav_add_test(optimization_nlp_test
   SOURCES nlp_test.cc registry_test.cc
   LIBS strnav::optimization)
-# The shared strict YAML reader (yaml-cpp is private to the modules; the test links it)
-# and statistics.
-strnav_add_test(optimization_util_test
-  SOURCES yaml_reader_test.cc stats_test.cc
-  LIBS strnav::optimization yaml-cpp)

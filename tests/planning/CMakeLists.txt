@@ -1,4 +1,4 @@
 strnav_add_test(planning_test
   SOURCES occupancy_grid_test.cc map_io_test.cc grid_planner_test.cc smoothing_test.cc
-          avoidance_test.cc scene_from_grid_test.cc maneuver_test.cc polyline_test.cc
-  LIBS strnav::planning)
+          avoidance_test.cc maneuver_test.cc polyline_test.cc
+  LIBS strnav::planning strnav::control)

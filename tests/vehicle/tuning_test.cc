@@ -362,16 +362,5 @@ TEST(Tuning, InvalidOptionsNameTheOption) {
   EXPECT_EQ(GridPointsPerAxis(8, 200), 1);
 }
 
-TEST(Tuning, ParallelForRunsEveryIndexOnceAndRethrows) {
-  std::vector<int> hits(100, 0);
-  ParallelFor(100, 3, [&](int i) { ++hits[i]; });
-  for (int h : hits) EXPECT_EQ(h, 1);
-  EXPECT_THROW(ParallelFor(10, 2,
-                           [](int i) {
-                             if (i == 4) throw std::runtime_error("x");
-                           }),
-               std::runtime_error);
-}
-
 }  // namespace
 }  // namespace strnav::vehicle::tuning

@@ -149,19 +149,10 @@ struct PoseModeState {
 void ApplyPoseModes(const EkfSensorConfig& sensor, const Eigen::Isometry3d& T, PoseModeState* state,
                     EkfMeasurement* m);
 
-/// The filter loop of RunEkfOnBag over measurements sorted by time: each processed
+/// The filter loop (RunEkfOnBag, ekf_bag.h) over measurements sorted by time: each processed
 /// in order; between them, at frequency_hz, a prediction alone wherever no measurement
 /// came for sensor_timeout_s (counted in timeout_predictions).
 EkfRunResult RunEkfOnMeasurements(const std::vector<EkfMeasurement>& sorted,
                                   const EkfConfig& config);
-
-/// Runs the filter over a bag: reads each sensor's topic (BagReader), turns the
-/// messages into measurements (odometry: pose in its frame, twist in its child frame;
-/// IMU: orientation, angular velocity and linear acceleration rotated from the
-/// sensor's mount into base_link, gravity removed with the IMU's own orientation),
-/// sorts them by header time and processes them in order; between measurements, at
-/// the filter frequency, predicts alone when no measurement came for sensor_timeout.
-/// Throws std::runtime_error naming the bag and topic (see BagReader).
-EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config);
 
 }  // namespace strnav::estimation

@@ -1,0 +1,47 @@
+// Internal helpers of the dataset readers: the text of a file (bzip2-compressed or
+// plain) and a line tokenizer whose errors name the file, the line and the field.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace strnav::text {
+
+/// The whole content of `path`. A file starting with the bzip2 magic "BZh" is
+/// decompressed through libbz2 (all concatenated streams). Throws
+/// std::runtime_error naming the path for a missing file, a corrupt or truncated
+/// bzip2 stream.
+std::string ReadFileText(const std::string& path);
+
+/// Splits a text into whitespace-separated tokens line by line. Blank lines and
+/// lines starting with '#' are skipped.
+class LineReader {
+ public:
+  LineReader(std::string path, std::string text);
+
+  /// Advances to the next non-blank, non-comment line; false at the end.
+  bool Next();
+  const std::vector<std::string_view>& tokens() const { return tokens_; }
+  int line_no() const { return line_no_; }
+  const std::string& path() const { return path_; }
+
+  /// Token k as a finite double; fails naming `field` when absent or not a number.
+  double Number(size_t k, const char* field) const;
+  /// Token k as a non-negative integer.
+  long Integer(size_t k, const char* field) const;
+  /// Fails unless the line has exactly `n` tokens (`what` describes the layout).
+  void ExpectTokens(size_t n, const char* what) const;
+
+  /// Throws std::runtime_error "path:line: what".
+  [[noreturn]] void Fail(const std::string& what) const;
+
+ private:
+  std::string path_;
+  std::string text_;
+  size_t pos_ = 0;
+  int line_no_ = 0;
+  std::vector<std::string_view> tokens_;
+};
+
+}  // namespace strnav::text

@@ -1,0 +1,8 @@
+# strnav::datasets — the dataset readers with heavy dependencies, kept out of the
+# estimators: ROS1 bags (src/bag_reader.cc is its only file that includes ROS headers),
+# point clouds (PCD through PCL's io in src/pcd_io.cc, VTK by hand), the LIO's inputs
+# and the EKF from a bag.
+strnav_add_module(datasets
+  SOURCES src/bag_reader.cc src/point_cloud_io.cc src/pcd_io.cc src/lio_bag.cc src/ekf_bag.cc
+  PUBLIC_DEPS strnav::estimation
+  PRIVATE_DEPS strnav::common $<BUILD_INTERFACE:strnav_rosbag> $<BUILD_INTERFACE:pcl_io>)

@@ -1,0 +1,56 @@
+// 3D point clouds as plain structs, and their readers: PCD (through PCL's io, every DATA
+// encoding: ascii, binary, binary_compressed) and ASCII VTK legacy polydata (written
+// here: the POINTS section). No PCL type appears in this header; only
+// estimation/datasets/src/pcd_io.cc includes PCL.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace strnav::estimation {
+
+/// A 3D point cloud: points (m, in the cloud's frame) and, when the file has one, an
+/// intensity per point (empty otherwise).
+struct PointCloud3 {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<float> intensity;  ///< empty, or one value per point
+  size_t size() const { return points.size(); }
+  bool empty() const { return points.empty(); }
+};
+
+/// Reads a PCD file (any version PCL reads; DATA ascii, binary or binary_compressed) with
+/// fields x, y, z (float or double) and optionally intensity. Points are kept as stored,
+/// NaN ones included (an organized cloud marks missing returns with NaN; see
+/// RemoveNonFinitePoints). Throws std::runtime_error naming the file and, for a bad
+/// header, the line and the keyword (unknown keyword, FIELDS without x/y/z, counts that
+/// disagree, POINTS != WIDTH * HEIGHT, unknown DATA encoding), or the data error PCL
+/// reports (truncated binary data, bad compressed block).
+PointCloud3 ReadPcd(const std::string& path);
+
+enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
+
+/// Writes x y z (float) and, when the cloud has intensity, intensity, with PCL's writer.
+/// Written atomically (temporary name, then rename). Throws std::runtime_error naming the
+/// file when it cannot be written, std::invalid_argument when intensity does not match.
+void WritePcd(const std::string& path, const PointCloud3& cloud,
+              PcdEncoding encoding = PcdEncoding::kBinary);
+
+/// Reads an ASCII VTK legacy file (`# vtk DataFile Version x.y`, title, ASCII, DATASET
+/// POLYDATA or UNSTRUCTURED_GRID, POINTS n float|double, then 3 n coordinates in free
+/// layout). Sections after the points (VERTICES, POINT_DATA, ...) are ignored. Throws
+/// std::runtime_error "path:line: what" for a missing or wrong header line, a BINARY
+/// file, a POINTS line without a count or type, a coordinate that is not a number, or
+/// fewer coordinates than announced.
+PointCloud3 ReadVtkPoints(const std::string& path);
+
+/// ReadPcd for ".pcd", ReadVtkPoints for ".vtk"; std::runtime_error naming the path for
+/// any other extension.
+PointCloud3 ReadPointCloud(const std::string& path);
+
+/// The cloud without its non-finite points (intensity kept in step); returns how many were
+/// removed through `removed` when not null.
+PointCloud3 RemoveNonFinitePoints(const PointCloud3& cloud, size_t* removed = nullptr);
+
+}  // namespace strnav::estimation

@@ -1,0 +1,74 @@
+// RunEkfOnBag: the EKF over a ROS1 bag's odometry and IMU topics (see ekf_bag.h).
+#include "strnav/estimation/ekf_bag.h"
+
+#include <algorithm>
+
+#include "strnav/estimation/bag_reader.h"
+
+namespace strnav::estimation {
+namespace {
+
+void SetBlock(EkfMeasurement* m, int at, const Eigen::Vector3d& v, const Eigen::Matrix3d& cov) {
+  m->z.segment<3>(at) = v;
+  m->R.block<3, 3>(at, at) = cov;
+}
+
+}  // namespace
+
+EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
+  const BagReader bag(bag_path);
+  std::vector<EkfMeasurement> all;
+  for (size_t k = 0; k < config.sensors.size(); ++k) {
+    const EkfSensorConfig& s = config.sensors[k];
+    const Eigen::Matrix3d Rm = s.T_base_sensor.linear();  // R_base_sensor
+    PoseModeState modes;
+    auto base = [&](double t) {
+      EkfMeasurement m;
+      m.t_s = t;
+      m.mask = s.mask;
+      m.sensor = static_cast<int>(k);
+      return m;
+    };
+    if (s.kind == EkfSensorConfig::Kind::kOdometry) {
+      for (const OdometryMessage& o : bag.ReadOdometry(s.topic)) {
+        EkfMeasurement m = base(o.header.stamp_s);
+        m.R.topLeftCorner<6, 6>() = o.pose_covariance;
+        m.R.block<6, 6>(kVx, kVx) = o.twist_covariance;
+        ApplyPoseModes(s, o.T_frame_child * s.T_base_sensor.inverse(), &modes, &m);
+        if (!s.differential) {
+          m.z.segment<3>(kVx) = Rm * o.linear_velocity_mps;
+          m.z.segment<3>(kVroll) = Rm * o.angular_velocity_radps;
+        }
+        m.mahalanobis_threshold = std::max(s.pose_rejection_threshold, s.twist_rejection_threshold);
+        all.push_back(m);
+      }
+    } else {
+      for (const ImuMessage& i : bag.ReadImu(s.topic)) {
+        EkfMeasurement m = base(i.header.stamp_s);
+        if (!i.has_orientation)
+          for (int a = kRoll; a <= kYaw; ++a) m.mask[a] = false;
+        // q_world_base = q_world_imu q_base_imu^-1 (the mount removed).
+        const Eigen::Matrix3d R_world_imu = i.orientation.toRotationMatrix();
+        m.R.block<3, 3>(kRoll, kRoll) = Rm * i.orientation_covariance * Rm.transpose();
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() = R_world_imu * Rm.transpose();
+        ApplyPoseModes(s, T, &modes, &m);
+        SetBlock(&m, kVroll, Rm * i.angular_velocity_radps,
+                 Rm * i.angular_velocity_covariance * Rm.transpose());
+        Eigen::Vector3d acc = i.linear_acceleration_mps2;
+        if (s.remove_gravitational_acceleration && i.has_orientation) {
+          acc -= R_world_imu.transpose() * Eigen::Vector3d(0.0, 0.0, config.gravity_mps2);
+        }
+        SetBlock(&m, kAx, Rm * acc, Rm * i.linear_acceleration_covariance * Rm.transpose());
+        m.mahalanobis_threshold = std::max({s.pose_rejection_threshold, s.twist_rejection_threshold,
+                                            s.linear_acceleration_rejection_threshold});
+        all.push_back(m);
+      }
+    }
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const EkfMeasurement& a, const EkfMeasurement& b) { return a.t_s < b.t_s; });
+  return RunEkfOnMeasurements(all, config);
+}
+
+}  // namespace strnav::estimation

@@ -1,0 +1,274 @@
+// PCD reading and writing through PCL's io on pcl::PCLPointCloud2 (no point-type
+// templates are instantiated here, which keeps this file's compile time down). The only
+// estimation file that includes PCL headers.
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "strnav/common/text_lines.h"
+#include "strnav/estimation/point_cloud_io.h"
+
+namespace strnav::estimation {
+namespace {
+
+// Checks the header line by line before PCL reads the file, so that an error names the
+// line and the keyword (PCL's reader only prints a console message and returns -1).
+void CheckPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  int line_no = 0;
+  std::vector<std::string> fields;
+  std::vector<long> sizes, counts;
+  long width = -1, height = -1, points = -1;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + what);
+  };
+  auto tokens_of = [](const std::string& l) {
+    std::istringstream ss(l);
+    std::vector<std::string> t;
+    for (std::string s; ss >> s;) t.push_back(s);
+    return t;
+  };
+  auto integer = [&](const std::vector<std::string>& t, const char* key) {
+    if (t.size() != 2) fail(std::string(key) + " expects one integer");
+    char* end = nullptr;
+    const long v = std::strtol(t[1].c_str(), &end, 10);
+    if (end == t[1].c_str() || *end != '\0' || v < 0)
+      fail(std::string(key) + " is not a non-negative integer: '" + t[1] + "'");
+    return v;
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::vector<std::string> t = tokens_of(line);
+    if (t.empty() || t[0][0] == '#') continue;
+    const std::string& key = t[0];
+    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "FIELDS") {
+      fields.assign(t.begin() + 1, t.end());
+    } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
+      if (fields.empty()) fail(key + " before FIELDS");
+      if (t.size() != fields.size() + 1) {
+        fail(key + " has " + std::to_string(t.size() - 1) + " entries for " +
+             std::to_string(fields.size()) + " FIELDS");
+      }
+      if (key != "TYPE") {
+        std::vector<long>& v = key == "SIZE" ? sizes : counts;
+        v.clear();
+        for (size_t k = 1; k < t.size(); ++k) {
+          const long x = std::strtol(t[k].c_str(), nullptr, 10);
+          if (x <= 0) fail(key + " entry '" + t[k] + "' is not a positive integer");
+          v.push_back(x);
+        }
+      }
+      if (key == "TYPE") {
+        for (size_t k = 0; k < fields.size(); ++k) {
+          const bool xyz = fields[k] == "x" || fields[k] == "y" || fields[k] == "z";
+          if (xyz && t[k + 1] != "F")
+            fail("field '" + fields[k] + "' has TYPE " + t[k + 1] +
+                 " (x, y, z must be floating point, F)");
+        }
+      }
+    } else if (key == "WIDTH") {
+      width = integer(t, "WIDTH");
+    } else if (key == "HEIGHT") {
+      height = integer(t, "HEIGHT");
+    } else if (key == "POINTS") {
+      points = integer(t, "POINTS");
+    } else if (key == "DATA") {
+      if (t.size() != 2 || (t[1] != "ascii" && t[1] != "binary" && t[1] != "binary_compressed"))
+        fail("DATA must be ascii, binary or binary_compressed");
+      for (const char* axis : {"x", "y", "z"}) {
+        if (std::find(fields.begin(), fields.end(), axis) == fields.end())
+          fail(std::string("FIELDS lacks '") + axis + "' (the header ends here)");
+      }
+      if (width < 0 || height < 0) fail("WIDTH or HEIGHT missing before DATA");
+      if (points >= 0 && points != width * height) {
+        fail("POINTS " + std::to_string(points) +
+             " != WIDTH * HEIGHT = " + std::to_string(width * height));
+      }
+      // Binary data must hold every point (PCL's reader does not always notice); a
+      // compressed block (two uint32: compressed and raw size, then the LZF data) must
+      // be complete and unpack to every point.
+      if (t[1] != "ascii" && sizes.size() == fields.size()) {
+        long point_bytes = 0;
+        for (size_t k = 0; k < sizes.size(); ++k)
+          point_bytes += sizes[k] * (counts.size() == sizes.size() ? counts[k] : 1);
+        const auto header_end = static_cast<long>(in.tellg());
+        uint32_t block[2] = {0, 0};
+        in.read(reinterpret_cast<char*>(block), sizeof block);
+        const bool got_block = static_cast<bool>(in);
+        in.clear();
+        in.seekg(0, std::ios::end);
+        const auto file_bytes = static_cast<long>(in.tellg());
+        const long need = point_bytes * width * height;
+        if (t[1] == "binary_compressed") {
+          if (!got_block || file_bytes - header_end - 8 < static_cast<long>(block[0])) {
+            throw std::runtime_error(path + ": compressed point data truncated (" +
+                                     std::to_string(file_bytes - header_end) +
+                                     " bytes after the header, block of " +
+                                     std::to_string(block[0]) + " + 8)");
+          }
+          if (static_cast<long>(block[1]) != need) {
+            throw std::runtime_error(path + ": compressed block unpacks to " +
+                                     std::to_string(block[1]) + " bytes, " + std::to_string(need) +
+                                     " expected");
+          }
+        } else if (header_end >= 0 && file_bytes - header_end < need) {
+          throw std::runtime_error(
+              path + ": binary point data truncated: " + std::to_string(file_bytes - header_end) +
+              " bytes for " + std::to_string(width * height) + " points of " +
+              std::to_string(point_bytes) + " bytes (" + std::to_string(need) + " needed)");
+        }
+      }
+      return;
+    } else {
+      fail("unknown header keyword '" + key + "'");
+    }
+  }
+  ++line_no;
+  fail("no DATA line (not a PCD file?)");
+}
+
+// The value of field `f` (FLOAT32 or FLOAT64) of point `i`.
+double FieldValue(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, size_t i) {
+  const uint8_t* p = c.data.data() + i * c.point_step + f.offset;
+  if (f.datatype == pcl::PCLPointField::FLOAT64) {
+    double v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  float v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& c, const std::string& name) {
+  for (const auto& f : c.fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+// Mutes PCL's console messages for the lifetime of the object (the errors are ours).
+class QuietPcl {
+ public:
+  QuietPcl() : level_(pcl::console::getVerbosityLevel()) {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  }
+  ~QuietPcl() { pcl::console::setVerbosityLevel(level_); }
+  QuietPcl(const QuietPcl&) = delete;
+  QuietPcl& operator=(const QuietPcl&) = delete;
+
+ private:
+  pcl::console::VERBOSITY_LEVEL level_;
+};
+
+}  // namespace
+
+PointCloud3 ReadPcd(const std::string& path) {
+  CheckPcdHeader(path);
+  pcl::PCLPointCloud2 cloud;
+  {
+    QuietPcl quiet;
+    pcl::PCDReader reader;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0;
+    if (reader.read(path, cloud, origin, orientation, version) < 0)
+      throw std::runtime_error(path + ": PCL could not read the point data (truncated or corrupt)");
+  }
+  const size_t n = static_cast<size_t>(cloud.width) * cloud.height;
+  if (cloud.data.size() < n * cloud.point_step)
+    throw std::runtime_error(path + ": point data shorter than WIDTH * HEIGHT points");
+  const pcl::PCLPointField* axes[3] = {FindField(cloud, "x"), FindField(cloud, "y"),
+                                       FindField(cloud, "z")};
+  const pcl::PCLPointField* intensity = FindField(cloud, "intensity");
+  for (const auto* f : {axes[0], axes[1], axes[2], intensity}) {
+    if (f != nullptr && f->datatype != pcl::PCLPointField::FLOAT32 &&
+        f->datatype != pcl::PCLPointField::FLOAT64) {
+      throw std::runtime_error(path + ": field '" + f->name + "' is not float or double");
+    }
+  }
+  PointCloud3 out;
+  out.points.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) out.points[i][a] = FieldValue(cloud, *axes[a], i);
+  }
+  if (intensity != nullptr) {
+    out.intensity.resize(n);
+    for (size_t i = 0; i < n; ++i)
+      out.intensity[i] = static_cast<float>(FieldValue(cloud, *intensity, i));
+  }
+  return out;
+}
+
+void WritePcd(const std::string& path, const PointCloud3& cloud, PcdEncoding encoding) {
+  if (!cloud.intensity.empty() && cloud.intensity.size() != cloud.points.size()) {
+    throw std::invalid_argument("WritePcd: " + std::to_string(cloud.intensity.size()) +
+                                " intensities for " + std::to_string(cloud.points.size()) +
+                                " points");
+  }
+  pcl::PCLPointCloud2 c;
+  const bool with_i = !cloud.intensity.empty();
+  const char* names[4] = {"x", "y", "z", "intensity"};
+  for (int k = 0; k < (with_i ? 4 : 3); ++k) {
+    pcl::PCLPointField f;
+    f.name = names[k];
+    f.offset = static_cast<uint32_t>(4 * k);
+    f.datatype = pcl::PCLPointField::FLOAT32;
+    f.count = 1;
+    c.fields.push_back(f);
+  }
+  c.point_step = with_i ? 16 : 12;
+  c.width = static_cast<uint32_t>(cloud.points.size());
+  c.height = 1;
+  c.row_step = c.point_step * c.width;
+  c.is_dense = true;
+  c.data.resize(static_cast<size_t>(c.row_step));
+  for (size_t i = 0; i < cloud.points.size(); ++i) {
+    float v[4];
+    for (int a = 0; a < 3; ++a) v[a] = static_cast<float>(cloud.points[i][a]);
+    v[3] = with_i ? cloud.intensity[i] : 0.0f;
+    std::memcpy(c.data.data() + i * c.point_step, v, c.point_step);
+  }
+  const std::filesystem::path target(path);
+  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
+  const std::string tmp = path + ".tmp";
+  pcl::PCDWriter writer;
+  int rc = 0;
+  {
+    QuietPcl quiet;
+    switch (encoding) {
+      case PcdEncoding::kAscii:
+        rc = writer.writeASCII(tmp, c, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 8);
+        break;
+      case PcdEncoding::kBinary:
+        rc = writer.writeBinary(tmp, c);
+        break;
+      case PcdEncoding::kBinaryCompressed:
+        rc = writer.writeBinaryCompressed(tmp, c);
+        break;
+    }
+  }
+  std::error_code ec;
+  if (rc != 0) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write the PCD file");
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write the PCD file (rename failed)");
+  }
+}
+
+}  // namespace strnav::estimation

@@ -1,0 +1,93 @@
+#include "strnav/common/yaml_reader.h"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace strnav::yaml {
+namespace {
+
+// The message of what `f` throws ("" when it does not).
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(YamlReader, MapReaderReadsAndRejectsUnknownKeysAndWrongTypes) {
+  const std::string f = Write("strnav_yaml_reader.yaml",
+                              "a: 1.5\nn: 3\nflag: true\nmode: fast\nv: [1, 2]\nsub: {x: 2}\n");
+  MapReader r(f, LoadFile(f));
+  EXPECT_EQ(r.Number("a", 0.0), 1.5);
+  EXPECT_EQ(r.Integer("n", 0, 0, 10), 3);
+  EXPECT_TRUE(r.Bool("flag", false));
+  EXPECT_EQ(r.String("mode", "", {"fast", "slow"}), "fast");
+  EXPECT_EQ(r.Numbers("v", {}, 2), (std::vector<double>{1, 2}));
+  EXPECT_EQ(r.Number("missing", 7.0), 7.0);
+  MapReader sub(f, r.Node("sub"), "sub.");
+  EXPECT_EQ(sub.Number("x", 0.0), 2.0);
+  sub.Finish();
+  r.Finish();
+  // An unknown key, with its line, and one nested (the context names it).
+  const std::string g = Write("strnav_yaml_reader_bad.yaml", "a: 1\nb: 2\nsub: {x: 1, y: 2}\n");
+  MapReader bad(g, LoadFile(g));
+  bad.Number("a", 0.0);
+  bad.Node("sub");
+  EXPECT_EQ(ErrorOf([&] { bad.Finish(); }), g + ":2: unknown key 'b'");
+  MapReader bad_sub(g, LoadFile(g)["sub"], "sub.");
+  bad_sub.Number("x", 0.0);
+  EXPECT_EQ(ErrorOf([&] { bad_sub.Finish(); }), g + ":3: unknown key 'sub.y'");
+  // Wrong types and values.
+  const std::string h = Write("strnav_yaml_reader_types.yaml",
+                              "a: abc\nflag: maybe\nv: [1, x]\nn: 2.5\nmode: odd\nk: .nan\n");
+  MapReader t(h, LoadFile(h));
+  EXPECT_EQ(ErrorOf([&] { t.Number("a", 0.0); }), h + ":1: key 'a' needs a number, got 'abc'");
+  EXPECT_EQ(ErrorOf([&] { t.Bool("flag", false); }), h + ":2: key 'flag' needs true or false");
+  EXPECT_EQ(ErrorOf([&] { t.Numbers("v", {}); }), h + ":3: key 'v' needs numbers only");
+  EXPECT_EQ(ErrorOf([&] { t.Integer("n", 0, 0, 5); }), h + ":4: key 'n' must be an integer");
+  EXPECT_EQ(ErrorOf([&] {
+              t.String("mode", "", {"fast", "slow"});
+            }),
+            h + ":5: key 'mode' = 'odd' is not one of fast|slow");
+  EXPECT_EQ(ErrorOf([&] { t.Number("k", 0.0); }), h + ":6: key 'k' must be finite, got .nan");
+}
+
+TEST(YamlReader, PiecesForReadersWithTheirOwnMessages) {
+  EXPECT_EQ(ErrorOf([] { LoadFile("/nonexistent/strnav.yaml"); }),
+            "/nonexistent/strnav.yaml: cannot open");
+  const std::string s = Write("strnav_yaml_reader_syntax.yaml", "a: 1\nb: [1\n");
+  EXPECT_EQ(ErrorOf([&] { LoadFile(s); }).rfind(s + ":", 0), 0u);  // "FILE:LINE: ..."
+  const YAML::Node n = YAML::Load("x: 2\ny: abc\nz: [1]\nw: 3\n");
+  EXPECT_EQ(Convert<double>(n["x"]), 2.0);
+  std::string why;
+  EXPECT_FALSE(Convert<double>(n["y"], &why));
+  EXPECT_EQ(why, "bad conversion");
+  EXPECT_FALSE(Convert<double>(n["z"]));
+  EXPECT_FALSE(Convert<double>(n["missing"]));
+  EXPECT_EQ(Shown(n["y"]), "abc");
+  EXPECT_EQ(Shown(n["z"]), "(not a scalar)");
+  const auto unknown = UnknownKey(n, [](const std::string& k) { return k != "z" && k != "w"; });
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->Scalar(), "z");  // the first in file order
+  EXPECT_EQ(unknown->Mark().line, 2);
+  EXPECT_FALSE(UnknownKey(n, [](const std::string&) { return true; }));
+  EXPECT_FALSE(UnknownKey(YAML::Load("[1, 2]"), [](const std::string&) { return false; }));
+  EXPECT_EQ(Where("f.yaml", n["w"].Mark()), "f.yaml:4");
+  EXPECT_EQ(Where("f.yaml", YAML::Mark::null_mark()), "f.yaml");
+}
+
+}  // namespace
+}  // namespace strnav::yaml

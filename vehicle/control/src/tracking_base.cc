@@ -1,0 +1,565 @@
+#include "tracking_base.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "strnav/common/atomic_file.h"
+#include "strnav/common/yaml_reader.h"
+
+namespace strnav::vehicle {
+
+const char* ToString(CommandSource s) {
+  switch (s) {
+    case CommandSource::kOptimal:
+      return "optimal";
+    case CommandSource::kShiftedPlan:
+      return "shifted_plan";
+    case CommandSource::kStop:
+      return "stop";
+  }
+  return "?";
+}
+
+namespace {
+// The YAML names of the enum options: the one table per enum that the reader, the
+// writer and the validation use.
+template <typename E>
+struct NamedValue {
+  E value;
+  const char* name;
+};
+constexpr NamedValue<ReferenceInput> kReferenceInputs[] = {{ReferenceInput::kRaw, "raw"},
+                                                           {ReferenceInput::kFeasible, "feasible"}};
+constexpr NamedValue<NlpWarmStart> kNlpWarmStarts[] = {{NlpWarmStart::kPrimal, "primal"},
+                                                       {NlpWarmStart::kPrimalDual, "primal_dual"}};
+
+template <typename E, size_t N>
+const char* NameOf(const NamedValue<E> (&table)[N], E value) {
+  for (const NamedValue<E>& t : table) {
+    if (t.value == value) return t.name;
+  }
+  return nullptr;
+}
+template <typename E, size_t N>
+std::vector<std::string> Names(const NamedValue<E> (&table)[N]) {
+  std::vector<std::string> out;
+  for (const NamedValue<E>& t : table) out.push_back(t.name);
+  return out;
+}
+template <typename E, size_t N>
+std::string Alternatives(const NamedValue<E> (&table)[N]) {
+  std::string out;
+  for (const NamedValue<E>& t : table) out += (out.empty() ? "" : "|") + std::string(t.name);
+  return out;
+}
+// Reads key as one of the table's names (the reader rejects any other).
+template <typename E, size_t N>
+E ReadEnum(yaml::MapReader& r, const char* key, const NamedValue<E> (&table)[N], E def) {
+  const std::string name = r.String(key, NameOf(table, def), Names(table));
+  for (const NamedValue<E>& t : table) {
+    if (name == t.name) return t.value;
+  }
+  return def;  // not reached: String() accepts only the table's names
+}
+}  // namespace
+
+const char* ToString(ReferenceInput v) { return NameOf(kReferenceInputs, v); }
+const char* ToString(NlpWarmStart v) { return NameOf(kNlpWarmStarts, v); }
+
+void ValidateControllerConfig(const ControllerConfig& c) {
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("controller config: " + what);
+  };
+  if (c.controller != "mpc" && c.controller != "agmpc" && c.controller != "agmpc_nlp") {
+    fail("controller '" + c.controller + "' is not one of mpc|agmpc|agmpc_nlp");
+  }
+  if (c.horizon < 1 || c.horizon > 500) fail("horizon must be in [1, 500]");
+  if (!(c.dt_s > 0.0) || !std::isfinite(c.dt_s)) fail("dt_s must be > 0");
+  for (double q : c.q) {
+    if (!(q >= 0.0) || !std::isfinite(q)) fail("q entries must be finite and >= 0");
+  }
+  for (double r : c.r) {
+    if (!(r > 0.0) || !std::isfinite(r)) fail("r entries must be finite and > 0");
+  }
+  for (double r : c.r_delta) {
+    if (!(r >= 0.0) || !std::isfinite(r)) fail("r_delta entries must be finite and >= 0");
+  }
+  if (!(c.q_terminal_scale >= 0.0) || !std::isfinite(c.q_terminal_scale)) {
+    fail("q_terminal_scale must be >= 0");
+  }
+  if (!(c.max_accel_mps2 >= 0.0) || !(c.max_turn_rate_rate >= 0.0) ||
+      !(c.steer_rate_limit_radps >= 0.0)) {
+    fail("max_accel_mps2, max_turn_rate_rate and steer_rate_limit_radps must be >= 0");
+  }
+  if (ToString(c.reference_input) == nullptr) {
+    fail("reference_input must be " + Alternatives(kReferenceInputs));
+  }
+  if (ToString(c.nlp_warm_start) == nullptr) {
+    fail("nlp_warm_start must be " + Alternatives(kNlpWarmStarts));
+  }
+  if (!(c.time_budget_s > 0.0)) fail("time_budget_s must be > 0");
+  if (!(c.delay_s >= 0.0) || !std::isfinite(c.delay_s)) fail("delay_s must be >= 0");
+  if (c.indexing != "time" && c.indexing != "spatial") fail("indexing must be time|spatial");
+  if (c.discretization != "euler" && c.discretization != "exact") {
+    fail("discretization must be euler|exact");
+  }
+  if (!(c.steer_tau_s >= 0.0) || !std::isfinite(c.steer_tau_s) || !(c.speed_tau_s >= 0.0) ||
+      !std::isfinite(c.speed_tau_s)) {
+    fail("steer_tau_s and speed_tau_s must be finite and >= 0");
+  }
+  if (!(c.max_lateral_accel_mps2 >= 0.0) || !std::isfinite(c.max_lateral_accel_mps2)) {
+    fail("max_lateral_accel_mps2 must be finite and >= 0");
+  }
+  if (!(c.steer_calibration_s >= 0.0) || !std::isfinite(c.steer_calibration_s)) {
+    fail("steer_calibration_s must be finite and >= 0");
+  }
+  if (!(c.steer_calibration_window_s > 0.0) || !std::isfinite(c.steer_calibration_window_s)) {
+    fail("steer_calibration_window_s must be finite and > 0");
+  }
+  if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
+  if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
+  if (!(c.slip_coefficient_s2pm >= 0.0) || !std::isfinite(c.slip_coefficient_s2pm)) {
+    fail("slip_coefficient_s2pm must be >= 0");
+  }
+  if (!(c.vehicle.wheelbase_m > 0.0) || !(c.vehicle.max_steer_rad > 0.0) ||
+      !(c.vehicle.max_speed_mps > 0.0)) {
+    fail("vehicle wheelbase, max steer and max speed must be > 0");
+  }
+}
+
+ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base) {
+  yaml::MapReader r(path, yaml::LoadFile(path));
+  ControllerConfig c = base;
+  c.controller = r.String("controller", c.controller, {"mpc", "agmpc", "agmpc_nlp"});
+  c.horizon = r.Integer("horizon", c.horizon, 1, 500);
+  c.dt_s = r.Positive("dt_s", c.dt_s, 10.0);
+  const auto q = r.Numbers("q", {c.q.begin(), c.q.end()}, 3);
+  const auto rr = r.Numbers("r", {c.r.begin(), c.r.end()}, 2);
+  const auto rd = r.Numbers("r_delta", {c.r_delta.begin(), c.r_delta.end()}, 2);
+  for (int i = 0; i < 3; ++i) {
+    if (q[i] < 0) r.FailAt("q", "entries must be >= 0");
+    c.q[i] = q[i];
+  }
+  for (int i = 0; i < 2; ++i) {
+    if (!(rr[i] > 0)) r.FailAt("r", "entries must be > 0");
+    if (rd[i] < 0) r.FailAt("r_delta", "entries must be >= 0");
+    c.r[i] = rr[i];
+    c.r_delta[i] = rd[i];
+  }
+  c.q_terminal_scale = r.Number("q_terminal_scale", c.q_terminal_scale, 0.0, 1e6);
+  c.mpc_longitudinal_error = r.Bool("mpc_longitudinal_error", c.mpc_longitudinal_error);
+  c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
+  c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
+  c.steer_rate_limit_radps = r.Number("steer_rate_limit_radps", c.steer_rate_limit_radps, 0.0, 1e3);
+  c.reference_input = ReadEnum(r, "reference_input", kReferenceInputs, c.reference_input);
+  c.nlp_warm_start = ReadEnum(r, "nlp_warm_start", kNlpWarmStarts, c.nlp_warm_start);
+  c.solver = r.String("solver", c.solver);
+  c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
+  c.wall_clock_budget = r.Bool("wall_clock_budget", c.wall_clock_budget);
+  c.delay_compensation = r.Bool("delay_compensation", c.delay_compensation);
+  c.delay_s = r.Number("delay_s", c.delay_s, 0.0, 5.0);
+  c.indexing = r.String("indexing", c.indexing, {"time", "spatial"});
+  c.discretization = r.String("discretization", c.discretization, {"euler", "exact"});
+  c.stop_decel_mps2 = r.Positive("stop_decel_mps2", c.stop_decel_mps2, 100.0);
+  c.max_omega_radps = r.Number("max_omega_radps", c.max_omega_radps, 0.0, 100.0);
+  c.slip_coefficient_s2pm = r.Number("slip_coefficient_s2pm", c.slip_coefficient_s2pm, 0.0, 1.0);
+  c.steer_tau_s = r.Number("steer_tau_s", c.steer_tau_s, 0.0, 10.0);
+  c.speed_tau_s = r.Number("speed_tau_s", c.speed_tau_s, 0.0, 10.0);
+  c.curvature_input = r.Bool("curvature_input", c.curvature_input);
+  c.max_lateral_accel_mps2 =
+      r.Number("max_lateral_accel_mps2", c.max_lateral_accel_mps2, 0.0, 100.0);
+  c.steer_calibration_s = r.Number("steer_calibration_s", c.steer_calibration_s, 0.0, 1e4);
+  c.steer_calibration_window_s =
+      r.Positive("steer_calibration_window_s", c.steer_calibration_window_s, 100.0);
+  r.Finish();
+  return c;
+}
+
+void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "# strnav controller configuration (strnav track --config)\n"
+    << "controller: " << c.controller << "\nhorizon: " << c.horizon << "\ndt_s: " << c.dt_s
+    << "\nq: [" << c.q[0] << ", " << c.q[1] << ", " << c.q[2]
+    << "]\nq_terminal_scale: " << c.q_terminal_scale
+    << "\nmpc_longitudinal_error: " << (c.mpc_longitudinal_error ? "true" : "false") << "\nr: ["
+    << c.r[0] << ", " << c.r[1] << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
+    << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
+    << "\nsteer_rate_limit_radps: " << c.steer_rate_limit_radps
+    << "\nreference_input: " << ToString(c.reference_input)
+    << "\nnlp_warm_start: " << ToString(c.nlp_warm_start) << "\nsolver: " << c.solver
+    << "\ntime_budget_s: " << c.time_budget_s
+    << "\nwall_clock_budget: " << (c.wall_clock_budget ? "true" : "false")
+    << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
+    << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
+    << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
+    << "\nmax_omega_radps: " << c.max_omega_radps
+    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
+    << "\nspeed_tau_s: " << c.speed_tau_s
+    << "\ncurvature_input: " << (c.curvature_input ? "true" : "false")
+    << "\nmax_lateral_accel_mps2: " << c.max_lateral_accel_mps2
+    << "\nsteer_calibration_s: " << c.steer_calibration_s
+    << "\nsteer_calibration_window_s: " << c.steer_calibration_window_s << "\n";
+  WriteFileAtomic(path, o.str());
+}
+
+std::unique_ptr<TrackingController> CreateController(const ControllerConfig& config) {
+  ValidateControllerConfig(config);
+  if (config.controller == "mpc") return CreateLinearMpc(config);
+  if (config.controller == "agmpc") return CreateAgmpc(config);
+  return CreateAgmpcNlp(config);
+}
+
+namespace {
+// The actuators as the controller knows them: its lags and steering rate limit, no
+// delay (the delay is applied by the choice of the acting command).
+ActuatorParams KnownActuators(const ControllerConfig& c) {
+  ValidateControllerConfig(c);
+  ActuatorParams a;
+  a.steer_tau_s = c.steer_tau_s;
+  a.speed_tau_s = c.speed_tau_s;
+  a.steer_rate_limit_radps = c.steer_rate_limit_radps;
+  a.max_steer_rad = c.vehicle.max_steer_rad;
+  a.max_speed_mps = c.vehicle.max_speed_mps;
+  return a;
+}
+}  // namespace
+
+MpcTrackerBase::MpcTrackerBase(const ControllerConfig& config)
+    : c_(config), est_(KnownActuators(config)), sent_est_(KnownActuators(config)) {
+  ref_.resize(static_cast<size_t>(c_.horizon) + 1);
+}
+
+double MpcTrackerBase::MaxOmega() const {
+  return c_.max_omega_radps > 0.0 ? c_.max_omega_radps
+                                  : MaxYawRate(c_.vehicle, c_.vehicle.max_speed_mps);
+}
+
+double MpcTrackerBase::SteerRateTurnIncrement(const std::vector<ReferenceState>& ref,
+                                              const Eigen::Vector2d& previous) const {
+  if (!(c_.steer_rate_limit_radps > 0.0)) return std::numeric_limits<double>::infinity();
+  const double v = std::max({ref.empty() ? 0.0 : ref[0].v_mps, previous[0], 0.1});
+  return c_.steer_rate_limit_radps * c_.dt_s * v / c_.vehicle.wheelbase_m;
+}
+
+double MpcTrackerBase::MaxCurvature() const { return vehicle::MaxCurvature(c_.vehicle); }
+
+double MpcTrackerBase::ReferenceCurvature(const ReferenceState& r) const {
+  const double kappa_max = MaxCurvature();
+  return std::clamp(r.omega_radps / std::max(r.v_mps, kMinCurvatureSpeed), -kappa_max, kappa_max);
+}
+
+double MpcTrackerBase::SteerRateCurvatureIncrement(double v0) const {
+  if (!(c_.steer_rate_limit_radps > 0.0)) return std::numeric_limits<double>::infinity();
+  return v0 * c_.steer_rate_limit_radps * c_.dt_s / c_.vehicle.wheelbase_m;
+}
+
+std::vector<std::array<double, 2>> MpcTrackerBase::PlannedInputs() const {
+  std::vector<std::array<double, 2>> out;
+  for (const Eigen::Vector2d& u : plan_) out.push_back({u[0], u[1]});
+  return out;
+}
+
+void MpcTrackerBase::Reset() {
+  plan_.clear();
+  plan_time_s_ = 0.0;
+  last_ = Eigen::Vector2d::Zero();
+  last_steer_ = 0.0;
+  last_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  history_.clear();
+  initial_.setZero();
+  est_.Reset();
+  est_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  achieved_.setZero();
+  sent_est_.Reset();
+  cal_ = FreshCalibration();
+  segment_ = -1;
+  predicted_.clear();
+  ResetSolver();
+}
+
+void MpcTrackerBase::SetCurrentCommand(double v, double steer) {
+  last_steer_ = std::isfinite(steer) ? steer : 0.0;
+  last_ = {std::isfinite(v) ? v : 0.0, YawRateFromSteering(c_.vehicle, v, last_steer_)};
+  initial_ = {last_[0], last_steer_};
+  est_.Reset(initial_[0], initial_[1]);
+  sent_est_.Reset(initial_[0], initial_[1]);
+  achieved_ = initial_;
+}
+
+const MpcTrackerBase::Sent* MpcTrackerBase::SentActing(double s) const {
+  const Sent* acting = nullptr;
+  for (const Sent& h : history_) {
+    if (h.t_s > s - CompensatedDelay() + 1e-9) break;
+    acting = &h;
+  }
+  return acting;
+}
+
+const Eigen::Vector2d* MpcTrackerBase::SentCommandActing(double s) const {
+  const Sent* h = SentActing(s);
+  return h != nullptr ? &h->command : nullptr;
+}
+
+namespace {
+// steer_calibration_s (tracking.h): the prior sigmas of g and g o, and the nominal
+// noise of a window's measured heading change (rad; the realistic profile's 0.5 deg
+// per pose, differenced, is 0.012).
+constexpr double kCalibrationPrior[2] = {0.3, 0.05};
+constexpr double kCalibrationYawSigma = 0.01;
+constexpr double kCalibrationHuber = 2.0;  ///< Huber's k on the normalized innovation
+}  // namespace
+
+MpcTrackerBase::Calibration MpcTrackerBase::FreshCalibration() {
+  Calibration c;
+  c.P = Eigen::Vector2d(kCalibrationPrior[0] * kCalibrationPrior[0],
+                        kCalibrationPrior[1] * kCalibrationPrior[1])
+            .asDiagonal();
+  return c;
+}
+
+SteerCalibration MpcTrackerBase::steer_calibration() const {
+  if (!Calibrates()) return {};
+  return {cal_.theta[0], cal_.theta[1] / cal_.theta[0], cal_.windows};
+}
+
+double MpcTrackerBase::SentSteer(double delta) const {
+  if (!Calibrates()) return delta;
+  const SteerCalibration k = steer_calibration();
+  const double m = c_.vehicle.max_steer_rad;
+  return std::clamp(std::atan(std::tan(delta) / k.gain) - k.offset_rad, -m, m);
+}
+
+void MpcTrackerBase::UpdateCalibration(double t, double yaw) {
+  Calibration& c = cal_;
+  if (!c.started) {
+    c.started = true;
+    c.window_t_s = t;
+    c.yaw = c.window_yaw = c.last_yaw = yaw;
+    c.phi.setZero();
+    return;
+  }
+  c.yaw += std::atan2(std::sin(yaw - c.last_yaw), std::cos(yaw - c.last_yaw));
+  c.last_yaw = yaw;
+  const double span = t - c.window_t_s;
+  if (span < c_.steer_calibration_window_s) return;
+  // Recursive least squares with exponential forgetting (tracking.h): the window's
+  // heading change y = phi^T theta + noise of variance kCalibrationYawSigma^2.
+  c.P /= std::exp(-span / c_.steer_calibration_s);
+  const Eigen::Vector2d Pphi = c.P * c.phi;
+  const double innovation = (c.yaw - c.window_yaw) - c.phi.dot(c.theta);
+  double R = kCalibrationYawSigma * kCalibrationYawSigma;
+  // Huber's weight on the normalized innovation (one IRLS step): a window the model
+  // does not explain (a transient the controller's actuator model misses: a rate limit,
+  // the tyres at a sharp corner) counts less.
+  const double e = std::abs(innovation) / std::sqrt(c.phi.dot(Pphi) + R);
+  if (e > kCalibrationHuber) R *= e / kCalibrationHuber;
+  const Eigen::Vector2d K = Pphi / (c.phi.dot(Pphi) + R);
+  c.theta += K * innovation;
+  c.P -= K * Pphi.transpose();
+  c.P = 0.5 * (c.P + c.P.transpose()).eval();
+  // Without excitation the forgetting would grow P without bound (wind-up): each
+  // variance is held at most at the prior's.
+  for (int i = 0; i < 2; ++i) {
+    const double cap = kCalibrationPrior[i] * kCalibrationPrior[i];
+    if (c.P(i, i) > cap) {
+      const double f = std::sqrt(cap / c.P(i, i));
+      c.P.row(i) *= f;
+      c.P.col(i) *= f;
+    }
+  }
+  c.theta[0] = std::clamp(c.theta[0], 0.5, 2.0);
+  c.theta[1] = std::clamp(c.theta[1], -0.2 * c.theta[0], 0.2 * c.theta[0]);
+  ++c.windows;
+  c.window_t_s = t;
+  c.window_yaw = c.yaw;
+  c.phi.setZero();
+}
+
+void MpcTrackerBase::AdvanceActuatorEstimate(double t) {
+  if (!std::isfinite(est_time_s_) || !(t > est_time_s_)) {
+    if (!std::isfinite(est_time_s_)) est_time_s_ = t;
+    return;
+  }
+  const double span = t - est_time_s_;
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.25 * c_.dt_s))));
+  const double h = span / steps;
+  const double L = c_.vehicle.wheelbase_m;
+  for (int i = 0; i < steps; ++i) {
+    const Sent* acting = SentActing(est_time_s_ + (i + 0.5) * h);
+    const Eigen::Vector2d& u = acting != nullptr ? acting->command : initial_;
+    est_.Step(u[0], u[1], h);
+    if (Calibrates()) {
+      sent_est_.Step(u[0], acting != nullptr ? acting->sent_steer_rad : initial_[1], h);
+      const double v = sent_est_.speed_mps(), d = sent_est_.steer_rad();
+      const double c = std::cos(d);
+      cal_.phi += h * Eigen::Vector2d(v * std::tan(d) / L, v / (L * c * c));
+    }
+  }
+  est_time_s_ = t;
+}
+
+Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) {
+  // The pose measured at t reflects the commands sent before t - d; those sent in
+  // [t - d, t) act during [t, t + d): replay them on the kinematic model, through the
+  // estimated actuators (at once without lags).
+  AdvanceActuatorEstimate(t);
+  const double d = CompensatedDelay();
+  Actuators act = est_;
+  Pose2 q = pose;
+  if (d > 0.0) {
+    const int steps = std::max(1, static_cast<int>(std::ceil(d / (0.25 * c_.dt_s))));
+    const double h = d / steps;
+    for (int i = 0; i < steps; ++i) {
+      const double s = t + (i + 0.5) * h;
+      // Without the lag model, the replay of the paper-style delay compensation: no
+      // motion before the first command (as before the lag model; the take-over
+      // command is only modelled with the lags).
+      if (!ModelsLag() && SentCommandActing(s) == nullptr) continue;
+      const Eigen::Vector2d& u = ActingCommand(s);
+      act.Step(u[0], u[1], h);
+      q = KinematicStep(c_.vehicle, q, act.speed_mps(), act.steer_rad(), h);
+    }
+  }
+  achieved_ = {act.speed_mps(), act.steer_rad()};
+  return q;
+}
+
+bool MpcTrackerBase::Solution::Take(opt::SolveStatus solver_status, double time_s,
+                                    int solver_iterations, const char* solver,
+                                    const std::string& detail) {
+  status = solver_status;
+  solve_time_s = time_s;
+  iterations = solver_iterations;
+  if (status == opt::SolveStatus::kSolved) return true;
+  message = std::string(solver) + " status " + opt::ToString(status);
+  if (!detail.empty()) message += " (" + detail + ")";
+  return false;
+}
+
+void MpcTrackerBase::Solution::Fail(const char* step, const std::string& error) {
+  status = opt::SolveStatus::kEvaluationError;
+  message = std::string(step) + ": " + error;
+}
+
+TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
+                                        const TrackingInput& in) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  TrackingCommand cmd;
+  const int N = c_.horizon;
+  bool finite = std::isfinite(in.t_s) && std::isfinite(in.pose.x_m) && std::isfinite(in.pose.y_m) &&
+                std::isfinite(in.pose.yaw_rad);
+  Solution sol;
+  if (!finite) {
+    sol.status = opt::SolveStatus::kEvaluationError;
+    sol.message = "non-finite pose or time";
+  } else {
+    if (Calibrates()) {
+      AdvanceActuatorEstimate(in.t_s);
+      UpdateCalibration(in.t_s, in.pose.yaw_rad);
+    }
+    Pose2 start = in.pose;
+    double t0 = in.t_s;
+    if ((c_.delay_compensation && c_.delay_s > 0.0) || ModelsLag()) {
+      start = PredictOverDelay(in.pose, in.t_s);
+      t0 += CompensatedDelay();
+    }
+    if (c_.indexing == "spatial") {
+      if (segment_ < 0) {  // first tick: start from the clock's segment
+        segment_ = reference.Project(reference.At(t0).x_m, reference.At(t0).y_m).segment;
+      }
+      const PathProjection p = reference.Project(start.x_m, start.y_m, segment_);
+      segment_ = p.segment;
+      t0 = p.t_s;
+    }
+    for (int k = 0; k <= N; ++k) ref_[k] = reference.At(t0 + k * c_.dt_s);
+    // The reference turn rate over each prediction step from the sampled headings, so
+    // that T_ref,k+1 = T_ref,k Exp(dt u_ref,k) holds whatever the reference's own
+    // sampling (a sharp corner between two samples is then seen, never skipped).
+    for (int k = 0; k < N; ++k) {
+      ref_[k].omega_radps = (ref_[k + 1].yaw_rad - ref_[k].yaw_rad) / c_.dt_s;
+    }
+    ref_[N].omega_radps = ref_[N - 1 < 0 ? 0 : N - 1].omega_radps;
+    if (c_.slip_coefficient_s2pm > 0.0) {
+      // Side-slip beta = -k v omega: the heading that makes the slipping vehicle
+      // travel along the path is the tangent minus beta.
+      for (int k = 0; k <= N; ++k) {
+        const double beta = -c_.slip_coefficient_s2pm * ref_[k].v_mps * ref_[k].omega_radps;
+        ref_[k].yaw_rad -= beta;
+        ref_[k].vy_mps = ref_[k].v_mps * std::tan(beta);
+      }
+      for (int k = 0; k < N; ++k) {
+        ref_[k].omega_radps = (ref_[k + 1].yaw_rad - ref_[k].yaw_rad) / c_.dt_s;
+      }
+      ref_[N].omega_radps = ref_[N - 1 < 0 ? 0 : N - 1].omega_radps;
+    }
+    first_step_fraction_ = std::isfinite(last_time_s_) && in.t_s > last_time_s_
+                               ? std::min(1.0, (in.t_s - last_time_s_) / c_.dt_s)
+                               : 1.0;
+    sol = Solve(ref_, start, last_, last_steer_);
+    if (sol.status == opt::SolveStatus::kSolved) {
+      bool ok = static_cast<int>(sol.plan.size()) == N;
+      for (const auto& u : sol.plan) ok = ok && u.allFinite();
+      if (!ok) {
+        sol.status = opt::SolveStatus::kNumericalError;
+        sol.message = "the solution is not finite";
+      } else if (sol.solve_time_s > c_.time_budget_s && c_.wall_clock_budget) {
+        sol.status = opt::SolveStatus::kTimeLimit;
+        sol.message = "solve took " + std::to_string(sol.solve_time_s * 1e3) + " ms > budget " +
+                      std::to_string(c_.time_budget_s * 1e3) + " ms";
+      }
+    }
+  }
+  cmd.status = sol.status;
+  cmd.solve_time_s = sol.solve_time_s;
+  cmd.over_budget = sol.solve_time_s > c_.time_budget_s;
+  cmd.iterations = sol.iterations;
+  Eigen::Vector2d u;
+  // The step of the previous plan that applies now (plans may be sampled more
+  // coarsely than the controller is called).
+  const int age = plan_.empty() || !finite
+                      ? -1
+                      : static_cast<int>(std::floor((in.t_s - plan_time_s_) / c_.dt_s + 0.5));
+  if (sol.status == opt::SolveStatus::kSolved) {
+    plan_ = std::move(sol.plan);
+    plan_time_s_ = in.t_s;
+    predicted_ = std::move(sol.predicted);
+    u = plan_[0];
+    cmd.source = CommandSource::kOptimal;
+  } else if (age >= 0 && age < static_cast<int>(plan_.size())) {
+    u = plan_[age];
+    cmd.source = CommandSource::kShiftedPlan;
+    cmd.message =
+        "fallback to the shifted previous plan (step " + std::to_string(age) + "): " + sol.message;
+  } else {
+    plan_.clear();
+    const double v = std::max(0.0, last_[0] - c_.stop_decel_mps2 * c_.dt_s);
+    u = {v, YawRateFromSteering(c_.vehicle, v, last_steer_)};
+    cmd.source = CommandSource::kStop;
+    cmd.message = "fallback to a controlled stop: " + sol.message;
+  }
+  cmd.v_mps = std::clamp(u[0], 0.0, c_.vehicle.max_speed_mps);
+  cmd.omega_radps = u[1];
+  const double v_turn = SteerSpeed(cmd.v_mps);
+  cmd.steer_rad = SteeringFromYawRate(c_.vehicle, v_turn, cmd.omega_radps, last_steer_);
+  cmd.omega_radps = YawRateFromSteering(c_.vehicle, v_turn, cmd.steer_rad);
+  last_ = {cmd.v_mps, cmd.omega_radps};
+  last_steer_ = cmd.steer_rad;
+  cmd.steer_rad = SentSteer(cmd.steer_rad);  // the calibrated steering's command
+  if (finite) last_time_s_ = in.t_s;
+  if (KeepsHistory() && finite) {
+    history_.push_back({in.t_s, Eigen::Vector2d(cmd.v_mps, last_steer_), cmd.steer_rad});
+    // Keep what acts from the estimate's time on (and the command acting then).
+    const double keep = in.t_s - CompensatedDelay() - 2.0 * c_.dt_s;
+    while (history_.size() > 1 && history_[1].t_s <= keep) history_.pop_front();
+  }
+  cmd.total_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return cmd;
+}
+
+}  // namespace strnav::vehicle
