@@ -146,15 +146,21 @@ struct SensorTap : vehicle::SimulatorListener {
   int scans = 0, usable = 0;
   bool drop_scans = false, freeze_odometry = false, imu_spike = false;  // faults
   double max_jump_m = 0.0;  // the largest map-layer correction of one match (the localizer's)
-  void OnEncoders(const vehicle::EncoderMsg&, const vehicle::OdometryMsg& o) override {
-    loc->AddOdometry(o.t_s, freeze_odometry ? 0.0 : o.v_mps,
-                     freeze_odometry ? 0.0 : o.yaw_rate_radps);
+  void OnEncoders(const vehicle::EncoderMsg&, const msg::Odometry& o) override {
+    if (!freeze_odometry) return loc->AddOdometry(o);
+    msg::Odometry frozen = o;
+    frozen.linear_velocity_mps.setZero();
+    frozen.angular_velocity_radps.setZero();
+    loc->AddOdometry(frozen);
   }
-  void OnImu(const vehicle::ImuMsg& imu) override {
-    loc->AddImu(imu.t_s, imu.gyro_radps.z() + (imu_spike ? 20.0 : 0.0));
+  void OnImu(const msg::Imu& imu) override {
+    if (!imu_spike) return loc->AddImu(imu);
+    msg::Imu spiked = imu;
+    spiked.angular_velocity_radps.z() += 20.0;
+    loc->AddImu(spiked);
     imu_spike = false;
   }
-  void OnScan(const vehicle::ScanMsg& scan) override {
+  void OnScan(const msg::LaserScan& scan) override {
     if (drop_scans) return;
     const auto r = loc->AddScan(scan, T_base_laser);
     if (r) max_jump_m = std::max(max_jump_m, r->correction_m());

@@ -70,32 +70,32 @@ class Collector : public vehicle::SimulatorListener {
     ++counts["ground_truth"];
     if (bag_) bag_->OnGroundTruth(m);
   }
-  void OnEncoders(const vehicle::EncoderMsg& m, const vehicle::OdometryMsg& o) override {
+  void OnEncoders(const vehicle::EncoderMsg& m, const msg::Odometry& o) override {
     ++counts["encoders"];
     last_odom = o;
     if (bag_) bag_->OnEncoders(m, o);
   }
-  void OnImu(const vehicle::ImuMsg& m) override {
+  void OnImu(const msg::Imu& m) override {
     ++counts["imu"];
     if (bag_) bag_->OnImu(m);
   }
-  void OnGps(const vehicle::GpsMsg& m) override {
+  void OnGps(const msg::GpsFix& m) override {
     ++counts["gps"];
     if (bag_) bag_->OnGps(m);
   }
-  void OnScan(const vehicle::ScanMsg& m) override {
+  void OnScan(const msg::LaserScan& m) override {
     ++counts["lidar_2d"];
     if (bag_) bag_->OnScan(m);
   }
-  void OnCloud(const vehicle::CloudMsg& m) override {
+  void OnCloud(const msg::PointCloud& m, double complete_s) override {
     ++counts["lidar_3d"];
     points += static_cast<long>(m.points.size());
-    if (bag_) bag_->OnCloud(m);
+    if (bag_) bag_->OnCloud(m, complete_s);
   }
   std::vector<estimation::StampedPose> truth;
   std::map<std::string, long> counts;
   long points = 0;
-  vehicle::OdometryMsg last_odom;
+  msg::Odometry last_odom;
 
  private:
   vehicle::BagRecorder* bag_;
@@ -222,8 +222,8 @@ int RunSim(const SimOptions& o) {
   j["realtime_factor"] = rtf;
   j["distance_m"] = distance_m;
   j["final_pose"] = {end.pose.x_m, end.pose.y_m, end.pose.yaw_rad};
-  j["odometry_final_pose"] = {collector.last_odom.pose.x_m, collector.last_odom.pose.y_m,
-                              collector.last_odom.pose.yaw_rad};
+  const Eigen::Isometry3d& T_odom = collector.last_odom.T_frame_child;
+  j["odometry_final_pose"] = {T_odom.translation().x(), T_odom.translation().y(), msg::Yaw(T_odom)};
   j["messages"] = collector.counts;
   j["lidar_3d_points"] = collector.points;
   if (controller) {

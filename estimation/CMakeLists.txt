@@ -8,6 +8,6 @@ strnav_add_module(estimation
           src/scan_to_map.cc src/grid_mapping.cc src/scan_to_map_slam.cc src/localizer.cc
           src/icp3d.cc src/cloud_to_grid.cc src/imu_preintegration.cc src/lio.cc
           src/lio_config.cc src/voxel_map.cc
-  PUBLIC_DEPS strnav::planning strnav::sim strnav::optimization Eigen3::Eigen
-  PRIVATE_DEPS strnav::common yaml-cpp)
+  PUBLIC_DEPS strnav::planning strnav::common strnav::optimization Eigen3::Eigen
+  PRIVATE_DEPS yaml-cpp)
 add_subdirectory(datasets)

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -364,8 +366,8 @@ struct TimedPose {
 
 // The samples a, b of a non-empty time-sorted series (member t_s) around t and the
 // fraction of t between them, for linear interpolation; beyond the ends a = b = the end.
-template <typename Sample>
-std::tuple<const Sample&, const Sample&, double> Bracket(const std::vector<Sample>& v, double t) {
+template <typename Series, typename Sample = typename Series::value_type>
+std::tuple<const Sample&, const Sample&, double> Bracket(const Series& v, double t) {
   if (t <= v.front().t_s) return {v.front(), v.front(), 0.0};
   if (t >= v.back().t_s) return {v.back(), v.back(), 0.0};
   const auto it =
@@ -579,100 +581,175 @@ Eigen::Matrix<double, 6, 6> ScanInformation(const std::vector<Eigen::Vector3d>& 
   return PointToPlaneInformation(T, points, normals, 1.0, weights);
 }
 
+// The inputs as the runner keeps them.
+struct ImuSample {
+  double t_s = 0.0;
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  // specific force
+};
+struct WheelSample {
+  double t_s = 0.0;
+  double speed_mps = 0.0;  // forward speed of the base (signed)
+};
+struct Sweep {
+  double t_s = 0.0;                     // stamp (the sweep's first point)
+  std::vector<Eigen::Vector3f> points;  // in the LiDAR frame at their own time
+  std::vector<float> time_s;            // per point, offset from t_s
+};
+
+// The finite points of a cloud.
+Sweep ToSweep(const msg::PointCloud& cloud) {
+  Sweep s;
+  s.t_s = cloud.header.stamp_s;
+  s.points.reserve(cloud.points.size());
+  s.time_s.reserve(cloud.points.size());
+  for (const msg::CloudPoint& p : cloud.points) {
+    const Eigen::Vector3f v(p.x_m, p.y_m, p.z_m);
+    if (!v.allFinite() || !std::isfinite(p.time_s)) continue;  // no return
+    s.points.push_back(v);
+    s.time_s.push_back(p.time_s);
+  }
+  return s;
+}
+
+// The time of a sweep's last point.
+double EndTime(const Sweep& scan) {
+  double t_end = scan.t_s;
+  for (float dt : scan.time_s) t_end = std::max(t_end, scan.t_s + dt);
+  return t_end;
+}
+
+// Samples older than `keep` (a sample in force after it) are dropped in batches, so that
+// a long run keeps a bounded buffer at amortized O(1) per sample.
+constexpr size_t kStaleBatch = 4096;
+template <typename Sample>
+void DropBefore(std::deque<Sample>* series, double keep_s) {
+  auto it = std::upper_bound(series->begin(), series->end(), keep_s,
+                             [](double v, const Sample& x) { return v < x.t_s; });
+  if (it != series->begin()) --it;  // the sample in force at keep_s stays
+  const auto stale = static_cast<size_t>(it - series->begin());
+  if (stale >= kStaleBatch) series->erase(series->begin(), it);
+}
+
+}  // namespace
+
 // The odometry's state between scans.
-class LioRunner {
+class LioOdometry::Impl {
  public:
   // The local map's cells are as large as the plane radius: a search visits at most
-  // 3 x 3 x 3. Measured on lio_turns with 16 neighbours within 2 m (session 12): 6.9x
-  // realtime, against 6.0x with cells of twice the radius, 6.5x / 5.5x with 0.75 / 0.5 times
-  // it (with 5 within 1 m twice the radius had been the fastest).
-  LioRunner(const LioSequence& seq, const LioOptions& o)
-      : seq_(seq),
+  // 3 x 3 x 3 (measured on lio_turns with 16 neighbours within 2 m: 6.9x realtime,
+  // against 6.0x with cells of twice the radius, 6.5x / 5.5x with 0.75 / 0.5 times it).
+  Impl(const LioOptions& o, const SE3& T_imu_lidar, const SE3& T_base_imu)
+      : T_imu_lidar_(T_imu_lidar),
+        T_base_imu_(T_base_imu),
         o_(o),
         local_(o.map_voxel_m, std::max(o.map_voxel_m, o.max_plane_distance_m)),
         global_(o.map_voxel_m, 8.0) {}
 
-  LioResult Run(const std::function<void(size_t, size_t)>& progress) {
-    if (seq_.scans.empty()) throw std::runtime_error("RunLio: the sequence has no scan");
-    if (!o_.lidar_only) Initialize();
-    if (UseWheel() && seq_.wheel.empty()) {
-      throw std::runtime_error(
-          "RunLio: wheel_speed_sigma_mps > 0 but the sequence has no wheel odometry (/odom)");
+  void AddImu(const msg::Imu& m) {
+    const double t = m.header.stamp_s;
+    if (!std::isfinite(t) || !m.angular_velocity_radps.allFinite() ||
+        !m.linear_acceleration_mps2.allFinite()) {
+      throw std::invalid_argument("LioOdometry::AddImu: a non-finite sample at " +
+                                  std::to_string(t) + " s");
     }
-    LioResult result;
-    double corr_sum = 0.0, iter_sum = 0.0;
-    for (size_t k = 0; k < seq_.scans.size(); ++k) {
-      const LioScan& scan = seq_.scans[k];
-      double t_end = scan.t_s;
-      for (float dt : scan.time_s) t_end = std::max(t_end, scan.t_s + dt);
-      if (k > 0 && !(t_end > t_)) continue;  // out of order or empty: skipped
-      int corr = 0, iters = 0;
-      if (k == 0) {
-        FirstScan(scan, t_end);
-      } else {
-        int remapped = 0;
-        Step(scan, t_end, &corr, &iters, &remapped);
-        result.remapped_scans += remapped > 0;
-        result.remapped_directions += remapped;
-        corr_sum += corr;
-        iter_sum += iters;
-        result.degenerate_scans += corr < o_.min_correspondences;
-      }
-      ++result.scans;
-      if (!o_.lidar_only && o_.marginal_prior) {
-        result.state_sigma.push_back(information_.inverse().diagonal().cwiseSqrt());
-      }
-      const SE3 T_w_base = state_.pose * seq_.T_base_imu.Inverse();
-      StampedPose p;
-      p.t_s = t_end;
-      p.position = T_w_base.translation();
-      p.orientation = T_w_base.rotation().quaternion();
-      result.trajectory.push_back(p);
-      if (progress) progress(k + 1, seq_.scans.size());
+    if (!imu_.empty() && t < imu_.back().t_s) {
+      throw std::invalid_argument("LioOdometry::AddImu: time goes backwards at " +
+                                  std::to_string(t) + " s (the last sample at " +
+                                  std::to_string(imu_.back().t_s) + " s)");
     }
-    const int solved = std::max(1, result.scans - 1);
-    result.mean_correspondences = corr_sum / solved;
-    result.mean_iterations = iter_sum / solved;
-    result.duration_s = result.trajectory.back().t_s - seq_.scans.front().t_s;
-    result.map = global_.Points();
-    result.final_bias = state_.bias;
-    result.gravity_w = o_.lidar_only ? Eigen::Vector3d::Zero() : g_;
-    return result;
+    imu_.push_back({t, m.angular_velocity_radps, m.linear_acceleration_mps2});
   }
+
+  void AddWheel(const msg::Odometry& m) {
+    const double t = m.header.stamp_s, v = m.linear_velocity_mps.x();
+    if (!std::isfinite(t) || !std::isfinite(v)) {
+      throw std::invalid_argument("LioOdometry::AddWheel: a non-finite speed at " +
+                                  std::to_string(t) + " s");
+    }
+    if (!wheel_.empty() && t < wheel_.back().t_s) {
+      throw std::invalid_argument("LioOdometry::AddWheel: time goes backwards at " +
+                                  std::to_string(t) + " s");
+    }
+    wheel_.push_back({t, v});
+  }
+
+  // The IMU covers the initialization window: a sample after it has come.
+  bool ImuCoversInit() const {
+    return !imu_.empty() && imu_.back().t_s > imu_.front().t_s + o_.init_static_s;
+  }
+
+  std::optional<LioEstimate> AddScan(const msg::PointCloud& cloud) {
+    if (!o_.lidar_only && !initialized_) {
+      if (!ImuCoversInit()) return std::nullopt;  // still standing for the initialization
+      Initialize();
+    }
+    if (UseWheel() && wheel_.empty()) {
+      throw std::runtime_error(
+          "LioOdometry: wheel_speed_sigma_mps > 0 but no wheel odometry has come (/odom)");
+    }
+    const Sweep scan = ToSweep(cloud);
+    const double t_end = EndTime(scan);
+    if (scans_ > 0 && !(t_end > t_)) return std::nullopt;  // out of order or empty: skipped
+    LioEstimate e;
+    e.first = scans_ == 0;
+    if (e.first) {
+      FirstScan(scan, t_end);
+    } else {
+      Step(scan, t_end, &e.correspondences, &e.iterations, &e.remapped_directions);
+    }
+    ++scans_;
+    if (!o_.lidar_only && o_.marginal_prior) {
+      e.state_sigma = information_.inverse().diagonal().cwiseSqrt();
+    }
+    const SE3 T_w_base = state_.pose * T_base_imu_.Inverse();
+    e.pose.t_s = t_end;
+    e.pose.position = T_w_base.translation();
+    e.pose.orientation = T_w_base.rotation().quaternion();
+    DropBefore(&imu_, t_);
+    DropBefore(&wheel_, t_);
+    return e;
+  }
+
+  bool initialized() const { return initialized_; }
+  const NavState& state() const { return state_; }
+  Eigen::Vector3d gravity_w() const { return o_.lidar_only ? Eigen::Vector3d::Zero() : g_; }
+  std::vector<Eigen::Vector3d> Map() const { return global_.Points(); }
 
  private:
   bool UseWheel() const { return !o_.lidar_only && o_.wheel_speed_sigma_mps > 0.0; }
 
   // The wheel speed at t, linear between the samples (held beyond the ends).
   double WheelSpeedAt(double t) const {
-    const auto [a, b, s] = Bracket(seq_.wheel, t);
+    const auto [a, b, s] = Bracket(wheel_, t);
     return (1.0 - s) * a.speed_mps + s * b.speed_mps;
   }
 
   // The gyro rate of the sample in force at t.
   Eigen::Vector3d GyroAt(double t) const {
-    const auto& imu = seq_.imu;
-    auto it = std::upper_bound(imu.begin(), imu.end(), t,
-                               [](double v, const LioImuSample& s) { return v < s.t_s; });
-    if (it != imu.begin()) --it;
+    auto it = std::upper_bound(imu_.begin(), imu_.end(), t,
+                               [](double v, const ImuSample& s) { return v < s.t_s; });
+    if (it != imu_.begin()) --it;
     return it->gyro_radps;
   }
 
+ public:
   // Gravity, roll/pitch and the initial biases from the first static samples (lio.h).
   void Initialize() {
-    if (seq_.imu.empty()) throw std::runtime_error("RunLio: no IMU sample (use lidar_only)");
-    const double t0 = seq_.imu.front().t_s;
+    if (imu_.empty()) throw std::runtime_error("LioOdometry: no IMU sample (use lidar_only)");
+    const double t0 = imu_.front().t_s;
     Eigen::Vector3d fa = Eigen::Vector3d::Zero(), wg = Eigen::Vector3d::Zero();
     std::vector<Eigen::Vector3d> acc;
-    for (const LioImuSample& s : seq_.imu) {
+    for (const ImuSample& s : imu_) {
       if (s.t_s > t0 + o_.init_static_s) break;
       fa += s.accel_mps2;
       wg += s.gyro_radps;
       acc.push_back(s.accel_mps2);
     }
     if (acc.size() < 10) {
-      throw std::runtime_error("RunLio: fewer than 10 IMU samples in the first init_static_s = " +
-                               std::to_string(o_.init_static_s) + " s");
+      throw std::runtime_error(
+          "LioOdometry: fewer than 10 IMU samples in the first init_static_s = " +
+          std::to_string(o_.init_static_s) + " s");
     }
     fa /= static_cast<double>(acc.size());
     wg /= static_cast<double>(acc.size());
@@ -680,7 +757,7 @@ class LioRunner {
     for (const Eigen::Vector3d& a : acc) spread = std::max(spread, (a - fa).norm());
     if (spread > 0.5 || wg.norm() > 0.05) {
       throw std::runtime_error(
-          "RunLio: the first " + std::to_string(o_.init_static_s) +
+          "LioOdometry: the first " + std::to_string(o_.init_static_s) +
           " s of IMU data are not static (specific force spread " + std::to_string(spread) +
           " m/s^2, mean rate " + std::to_string(wg.norm()) +
           " rad/s): the gravity initialisation needs the robot standing still");
@@ -709,11 +786,13 @@ class LioRunner {
     cov.block<3, 3>(9, 9) = sg * sg * Eigen::Matrix3d::Identity();
     cov.block<3, 3>(12, 12) = sa * sa * Eigen::Matrix3d::Identity();
     information_ = cov.inverse();
+    initialized_ = true;
   }
 
+ private:
   // Points of a scan in the body frame at t_end, deskewed with the body poses `poses`
   // (W frame) and T_end, the pose at t_end.
-  std::vector<Eigen::Vector3d> Deskew(const LioScan& scan, const std::vector<TimedPose>& poses,
+  std::vector<Eigen::Vector3d> Deskew(const Sweep& scan, const std::vector<TimedPose>& poses,
                                       const SE3& T_end) const {
     std::vector<Eigen::Vector3d> out;
     out.reserve(scan.points.size());
@@ -723,7 +802,7 @@ class LioRunner {
       const Eigen::Vector3d p = scan.points[i].cast<double>();
       const double n2 = p.squaredNorm();
       if (!(n2 >= r0 && n2 <= r1)) continue;
-      const Eigen::Vector3d b = seq_.T_imu_lidar * p;
+      const Eigen::Vector3d b = T_imu_lidar_ * p;
       if (poses.empty()) {
         out.push_back(b);
       } else {
@@ -734,7 +813,7 @@ class LioRunner {
     return out;
   }
 
-  void FirstScan(const LioScan& scan, double t_end) {
+  void FirstScan(const Sweep& scan, double t_end) {
     t_ = t_end;
     prev_pose_ = state_.pose;
     prev_t_ = t_end;
@@ -745,10 +824,10 @@ class LioRunner {
   // sample into *poses.
   ImuPreintegration Propagate(double t_end, std::vector<TimedPose>* poses) {
     ImuPreintegration pre(state_.bias, o_.imu_noise);
-    const auto& imu = seq_.imu;
+    const auto& imu = imu_;
     // The sample in force at t: the last one with t_s <= t (the first before it).
     auto it = std::upper_bound(imu.begin(), imu.end(), t_,
-                               [](double v, const LioImuSample& s) { return v < s.t_s; });
+                               [](double v, const ImuSample& s) { return v < s.t_s; });
     if (it != imu.begin()) --it;
     double t = t_;
     poses->push_back({t, state_.pose});
@@ -765,7 +844,7 @@ class LioRunner {
     return pre;
   }
 
-  void Step(const LioScan& scan, double t_end, int* corr, int* iters, int* remapped) {
+  void Step(const Sweep& scan, double t_end, int* corr, int* iters, int* remapped) {
     *remapped = 0;
     std::vector<TimedPose> poses;
     NavState guess;
@@ -868,12 +947,12 @@ class LioRunner {
       }
       if (UseWheel()) {
         add(new ceres::AutoDiffCostFunction<WheelSpeedFactor, 3, kPose, 3>(new WheelSpeedFactor(
-                WheelSpeedAt(t_end), GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
+                WheelSpeedAt(t_end), GyroAt(t_end) - state_.bias.gyro, T_base_imu_.Inverse(),
                 o_.wheel_speed_sigma_mps, o_.wheel_lateral_sigma_mps)),
             {pose_j, v_j}, kVelocityJOffsets);
       }
       if (o_.nhc_vertical_sigma_mps > 0.0) {
-        add(MakeVerticalVelocityFactor(GyroAt(t_end) - state_.bias.gyro, seq_.T_base_imu.Inverse(),
+        add(MakeVerticalVelocityFactor(GyroAt(t_end) - state_.bias.gyro, T_base_imu_.Inverse(),
                                        o_.nhc_vertical_sigma_mps),
             {pose_j, v_j}, kVelocityJOffsets);
       }
@@ -893,7 +972,7 @@ class LioRunner {
     for (int it = 0; it < o_.max_iterations; ++it) {
       const SE3 T = opt::SE3ParametersToPose(lidar_pose);
       const SE3 T_j = opt::SE3ParametersToPose(pose_j);
-      const Eigen::Vector3d sensor = T * seq_.T_imu_lidar.translation();
+      const Eigen::Vector3d sensor = T * T_imu_lidar_.translation();
       ParallelFor(
           source.size(), o_.num_threads,
           [&](size_t k, int th) {
@@ -1001,8 +1080,12 @@ class LioRunner {
     }
   }
 
-  const LioSequence& seq_;
-  const LioOptions& o_;
+  const SE3 T_imu_lidar_, T_base_imu_;
+  const LioOptions o_;
+  std::deque<ImuSample> imu_;
+  std::deque<WheelSample> wheel_;
+  bool initialized_ = false;
+  long scans_ = 0;  // registered
   NavState state_;
   double t_ = 0.0;
   SE3 prev_pose_;
@@ -1015,7 +1098,22 @@ class LioRunner {
   int since_update_ = 0;
 };
 
-}  // namespace
+LioOdometry::LioOdometry(const LioOptions& options, const opt::SE3& T_imu_lidar,
+                         const opt::SE3& T_base_imu) {
+  ValidateLioOptions(options);
+  impl_ = std::make_unique<Impl>(options, T_imu_lidar, T_base_imu);
+}
+LioOdometry::~LioOdometry() = default;
+void LioOdometry::AddImu(const msg::Imu& imu) { impl_->AddImu(imu); }
+void LioOdometry::AddWheel(const msg::Odometry& odometry) { impl_->AddWheel(odometry); }
+std::optional<LioEstimate> LioOdometry::AddScan(const msg::PointCloud& sweep) {
+  return impl_->AddScan(sweep);
+}
+void LioOdometry::Initialize() { impl_->Initialize(); }
+bool LioOdometry::initialized() const { return impl_->initialized(); }
+const NavState& LioOdometry::state() const { return impl_->state(); }
+Eigen::Vector3d LioOdometry::gravity_w() const { return impl_->gravity_w(); }
+std::vector<Eigen::Vector3d> LioOdometry::Map() const { return impl_->Map(); }
 
 Eigen::Matrix<double, 15, 15> MarginalizeImuWindow(const Eigen::Matrix<double, 15, 15>& prior_i,
                                                    const NavState& i, const NavState& j,
@@ -1036,11 +1134,64 @@ Eigen::Matrix<double, 15, 15> MarginalizeImuWindow(const Eigen::Matrix<double, 1
   return CarriedInformation(prior_i, terms, lidar_j);
 }
 
-LioResult RunLio(const LioSequence& sequence, const LioOptions& options,
+LioResult RunLio(const LioSequence& seq, const LioOptions& options,
                  const std::function<void(size_t, size_t)>& progress) {
-  ValidateLioOptions(options);
-  LioRunner runner(sequence, options);
-  return runner.Run(progress);
+  LioOdometry lio(options, seq.T_imu_lidar, seq.T_base_imu);
+  if (seq.scans.empty()) throw std::runtime_error("RunLio: the sequence has no scan");
+  const bool imu_mode = !options.lidar_only;
+  if (imu_mode && seq.imu.empty())
+    throw std::runtime_error("RunLio: no IMU sample (use lidar_only)");
+  if (imu_mode && options.wheel_speed_sigma_mps > 0.0 && seq.wheel.empty()) {
+    throw std::runtime_error(
+        "RunLio: wheel_speed_sigma_mps > 0 but the sequence has no wheel odometry (/odom)");
+  }
+  // Each series up to its first sample after `t` (the sweeps use the samples up to
+  // their last point; interpolation also the next).
+  size_t i = 0, w = 0;
+  const auto feed = [&](double t) {
+    for (; imu_mode && i < seq.imu.size() && (i == 0 || seq.imu[i - 1].header.stamp_s <= t); ++i)
+      lio.AddImu(seq.imu[i]);
+    for (; imu_mode && w < seq.wheel.size() && (w == 0 || seq.wheel[w - 1].header.stamp_s <= t);
+         ++w)
+      lio.AddWheel(seq.wheel[w]);
+  };
+  if (imu_mode) {  // the initialization window first
+    feed(seq.imu.front().header.stamp_s + options.init_static_s);
+    lio.Initialize();
+  }
+  LioResult result;
+  double corr_sum = 0.0, iter_sum = 0.0;
+  for (size_t k = 0; k < seq.scans.size(); ++k) {
+    const msg::PointCloud& scan = seq.scans[k];
+    double t_end = scan.header.stamp_s;
+    for (const msg::CloudPoint& p : scan.points) {
+      if (std::isfinite(p.time_s)) t_end = std::max(t_end, scan.header.stamp_s + p.time_s);
+    }
+    feed(t_end);
+    const std::optional<LioEstimate> e = lio.AddScan(scan);
+    if (e) {
+      if (!e->first) {
+        result.remapped_scans += e->remapped_directions > 0;
+        result.remapped_directions += e->remapped_directions;
+        corr_sum += e->correspondences;
+        iter_sum += e->iterations;
+        result.degenerate_scans += e->correspondences < options.min_correspondences;
+      }
+      ++result.scans;
+      if (imu_mode && options.marginal_prior) result.state_sigma.push_back(e->state_sigma);
+      result.trajectory.push_back(e->pose);
+    }
+    if (progress) progress(k + 1, seq.scans.size());
+  }
+  if (result.trajectory.empty()) throw std::runtime_error("RunLio: no scan could be registered");
+  const int solved = std::max(1, result.scans - 1);
+  result.mean_correspondences = corr_sum / solved;
+  result.mean_iterations = iter_sum / solved;
+  result.duration_s = result.trajectory.back().t_s - seq.scans.front().header.stamp_s;
+  result.map = lio.Map();
+  result.final_bias = lio.state().bias;
+  result.gravity_w = lio.gravity_w();
+  return result;
 }
 
 LioMetrics EvaluateLio(const std::vector<StampedPose>& estimate,

@@ -69,7 +69,10 @@ opt::SE2 DualLayerLocalizer::T_odom_base() const {
   return opt::SE2(x(kX), x(kY), x(kYaw));
 }
 
-void DualLayerLocalizer::AddOdometry(double t_s, double v_mps, double yaw_rate_radps) {
+void DualLayerLocalizer::AddOdometry(const msg::Odometry& odometry) {
+  const double t_s = odometry.header.stamp_s;
+  const double v_mps = odometry.linear_velocity_mps.x();
+  const double yaw_rate_radps = odometry.angular_velocity_radps.z();
   if (!std::isfinite(t_s) || !std::isfinite(v_mps) || !std::isfinite(yaw_rate_radps)) return;
   EkfMeasurement m;
   m.t_s = t_s;
@@ -84,7 +87,9 @@ void DualLayerLocalizer::AddOdometry(double t_s, double v_mps, double yaw_rate_r
   gated_ += !ekf_.Process(m);
 }
 
-void DualLayerLocalizer::AddImu(double t_s, double yaw_rate_radps) {
+void DualLayerLocalizer::AddImu(const msg::Imu& imu, const Eigen::Quaterniond& q_base_imu) {
+  const double t_s = imu.header.stamp_s;
+  const double yaw_rate_radps = (q_base_imu * imu.angular_velocity_radps).z();
   if (!std::isfinite(t_s) || !std::isfinite(yaw_rate_radps)) return;
   EkfMeasurement m;
   m.t_s = t_s;
@@ -135,12 +140,13 @@ void DualLayerLocalizer::ScanOdometry(double t_ref) {
   }
 }
 
-std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan,
+std::optional<MapMatch> DualLayerLocalizer::AddScan(const msg::LaserScan& scan,
                                                     const opt::SE2& T_base_laser) {
-  const double t_ref = ekf_.initialized() ? ekf_.time_s() : scan.t_s;
+  const double scan_t_s = scan.header.stamp_s;
+  const double t_ref = ekf_.initialized() ? ekf_.time_s() : scan_t_s;
   const bool map_due = matcher_ && t_ref - last_attempt_s_ >= o_.map_period_s - 1e-9;
   const bool odometry_due = o_.scan_odometry && scans_++ % o_.scan_odometry_every == 0;
-  if (!std::isfinite(scan.t_s) || (!map_due && !odometry_due)) return std::nullopt;
+  if (!std::isfinite(scan_t_s) || (!map_due && !odometry_due)) return std::nullopt;
   // Deskew (constant twist over the sweep): beam i, measured at t_i, is moved into the
   // base frame at t_ref, T_ref_i = Exp((t_i - t_ref) [v_x, v_y, w]).
   const EkfVector& x = ekf_.state();
@@ -153,7 +159,7 @@ std::optional<MapMatch> DualLayerLocalizer::AddScan(const vehicle::ScanMsg& scan
       continue;
     }
     const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
-    const double t_i = scan.t_s + static_cast<double>(i) * scan.time_increment_s;
+    const double t_i = scan_t_s + static_cast<double>(i) * scan.time_increment_s;
     const opt::SE2 T_ref_i = opt::SE2::Exp((t_i - t_ref) * twist);
     points_.push_back(T_ref_i * (T_base_laser * Eigen::Vector2d(r * std::cos(a), r * std::sin(a))));
   }

@@ -31,27 +31,29 @@ TEST(BagReader, RobotLocalizationBag1) {
   EXPECT_EQ(r.topics().at("/fix").messages, 989);
   EXPECT_NEAR(r.end_s() - r.begin_s(), 395.0, 1.0);
 
-  const std::vector<ImuMessage> imu = r.ReadImu("/imu/data");
+  const std::vector<msg::Imu> imu = r.ReadImu("/imu/data");
   ASSERT_EQ(imu.size(), 11865u);
   // At rest at the start: the specific force is gravity.
   EXPECT_NEAR(imu.front().linear_acceleration_mps2.norm(), 9.81, 0.3);
   EXPECT_TRUE(imu.front().has_orientation);
   EXPECT_NEAR(imu.front().orientation.norm(), 1.0, 1e-9);
   EXPECT_EQ(imu.front().header.frame_id, "imu_link");
-  for (size_t k = 1; k < imu.size(); ++k)
-    ASSERT_GE(imu[k].header.record_s, imu[k - 1].header.record_s) << k;
+  std::vector<double> recorded;
+  const size_t read = r.ReadImu("/imu/data", &recorded).size();
+  ASSERT_EQ(recorded.size(), read);
+  for (size_t k = 1; k < recorded.size(); ++k) ASSERT_GE(recorded[k], recorded[k - 1]) << k;
+  EXPECT_NEAR(recorded.front(), imu.front().header.stamp_s, 0.1);
 
-  const std::vector<OdometryMessage> odom = r.ReadOdometry(kOdom);
+  const std::vector<msg::Odometry> odom = r.ReadOdometry(kOdom);
   ASSERT_EQ(odom.size(), 3952u);
   EXPECT_EQ(odom.front().child_frame_id, "base_link");
   double max_speed = 0.0;
-  for (const OdometryMessage& o : odom)
-    max_speed = std::max(max_speed, o.linear_velocity_mps.norm());
+  for (const msg::Odometry& o : odom) max_speed = std::max(max_speed, o.linear_velocity_mps.norm());
   EXPECT_GT(max_speed, 0.5);  // a Husky driving around a parking lot
   EXPECT_LT(max_speed, 3.0);
   EXPECT_GT(odom.front().twist_covariance(0, 0), 0.0);
 
-  const std::vector<NavSatFixMessage> fix = r.ReadNavSatFix("/fix");
+  const std::vector<msg::GpsFix> fix = r.ReadNavSatFix("/fix");
   ASSERT_EQ(fix.size(), 989u);
   EXPECT_GT(std::abs(fix.back().latitude_deg), 1.0);
   EXPECT_LE(std::abs(fix.back().latitude_deg), 90.0);
@@ -97,34 +99,35 @@ TEST(BagReader, ReadsTheSimulatorLayout) {
     vehicle::BagRecorder rec(path, sensors);
     for (int k = 0; k < 5; ++k) {
       const double t = 0.1 * k;
-      vehicle::ImuMsg imu;
-      imu.t_s = t;
-      imu.gyro_radps = Eigen::Vector3d(0.0, 0.0, 0.1 * k);
-      imu.accel_mps2 = Eigen::Vector3d(0.5, 0.0, 9.81);
+      msg::Imu imu;
+      imu.header = {t, bag::kImuFrame};
+      imu.angular_velocity_radps = Eigen::Vector3d(0.0, 0.0, 0.1 * k);
+      imu.linear_acceleration_mps2 = Eigen::Vector3d(0.5, 0.0, 9.81);
       rec.OnImu(imu);
       vehicle::EncoderMsg enc;
       enc.t_s = t;
       enc.speed_mps = 1.0;
-      vehicle::OdometryMsg odom;
-      odom.t_s = t;
-      odom.pose = {0.1 * k, 0.0, 0.05 * k};
-      odom.v_mps = 1.0;
-      odom.yaw_rate_radps = 0.5;
+      msg::Odometry odom;
+      odom.header = {t, bag::kOdomFrame};
+      odom.child_frame_id = bag::kBaseFrame;
+      odom.T_frame_child = msg::PlanarPose(0.1 * k, 0.0, 0.05 * k);
+      odom.linear_velocity_mps.x() = 1.0;
+      odom.angular_velocity_radps.z() = 0.5;
       rec.OnEncoders(enc, odom);
     }
-    vehicle::ScanMsg scan;
-    scan.t_s = 0.2;
+    msg::LaserScan scan;
+    scan.header = {0.2, bag::kLaserFrame};
     scan.angle_min_rad = -1.0;
     scan.angle_increment_rad = 0.5;
+    scan.angle_max_rad = 1.0;
     scan.time_increment_s = 1e-3;
     scan.range_max_m = 30.0;
     scan.ranges_m = {1.0f, 2.0f, std::numeric_limits<float>::infinity(), 4.0f, 5.0f};
     rec.OnScan(scan);
-    vehicle::CloudMsg cloud;
-    cloud.t_s = 0.1;
-    cloud.end_t_s = 0.2;
+    msg::PointCloud cloud;
+    cloud.header = {0.1, bag::kLidarFrame};
     for (int k = 0; k < 100; ++k) {
-      vehicle::LidarPoint p;
+      msg::CloudPoint p;
       p.x_m = static_cast<float>(k);
       p.y_m = -1.0f;
       p.z_m = 0.5f;
@@ -133,37 +136,37 @@ TEST(BagReader, ReadsTheSimulatorLayout) {
       p.time_s = 0.001f * static_cast<float>(k);
       cloud.points.push_back(p);
     }
-    rec.OnCloud(cloud);
-    vehicle::GpsMsg gps;
-    gps.t_s = 0.3;
+    rec.OnCloud(cloud, 0.2);
+    msg::GpsFix gps;
+    gps.header = {0.3, bag::kGpsFrame};
     gps.latitude_deg = 49.0;
     gps.longitude_deg = 8.4;
-    gps.position_sigma_m = 2.0;
-    gps.altitude_sigma_m = 3.0;
+    gps.position_covariance_m2.diagonal() << 4.0, 4.0, 9.0;
+    gps.position_covariance_type = 2;
     rec.OnGps(gps);
     rec.Close();
   }
   const BagReader r(path);
-  const std::vector<ImuMessage> imu = r.ReadImu(bag::kImuTopic);
+  const std::vector<msg::Imu> imu = r.ReadImu(bag::kImuTopic);
   ASSERT_EQ(imu.size(), 5u);
   EXPECT_FALSE(imu[0].has_orientation);
   EXPECT_NEAR(imu[3].header.stamp_s, bag::kEpochS + 0.3, 1e-6);
   EXPECT_NEAR(imu[3].angular_velocity_radps.z(), 0.3, 1e-12);
   EXPECT_EQ(imu[3].header.frame_id, bag::kImuFrame);
 
-  const std::vector<OdometryMessage> odom = r.ReadOdometry(bag::kOdomTopic);
+  const std::vector<msg::Odometry> odom = r.ReadOdometry(bag::kOdomTopic);
   ASSERT_EQ(odom.size(), 5u);
   EXPECT_EQ(odom[4].header.frame_id, bag::kOdomFrame);
   EXPECT_NEAR(odom[4].T_frame_child.translation().x(), 0.4, 1e-12);
   EXPECT_NEAR(Eigen::AngleAxisd(odom[4].T_frame_child.linear()).angle(), 0.2, 1e-9);
 
-  const std::vector<TransformMessage> tf = r.ReadTransforms(bag::kTfTopic);
+  const std::vector<msg::Transform> tf = r.ReadTransforms(bag::kTfTopic);
   ASSERT_EQ(tf.size(), 5u);
   EXPECT_EQ(tf[2].child_frame_id, bag::kBaseFrame);
-  const std::vector<TransformMessage> tf_static = r.ReadTransforms(bag::kTfStaticTopic);
+  const std::vector<msg::Transform> tf_static = r.ReadTransforms(bag::kTfStaticTopic);
   ASSERT_EQ(tf_static.size(), 4u);  // imu, laser, lidar, gps
   bool lidar_seen = false;
-  for (const TransformMessage& t : tf_static) {
+  for (const msg::Transform& t : tf_static) {
     EXPECT_EQ(t.header.frame_id, bag::kBaseFrame);
     if (t.child_frame_id != bag::kLidarFrame) continue;
     lidar_seen = true;
@@ -172,19 +175,21 @@ TEST(BagReader, ReadsTheSimulatorLayout) {
   }
   EXPECT_TRUE(lidar_seen);
 
-  const std::vector<LaserScanMessage> scans = r.ReadLaserScans(bag::kScanTopic);
+  const std::vector<msg::LaserScan> scans = r.ReadLaserScans(bag::kScanTopic);
   ASSERT_EQ(scans.size(), 1u);
   ASSERT_EQ(scans[0].ranges_m.size(), 5u);
   EXPECT_TRUE(std::isinf(scans[0].ranges_m[2]));
   EXPECT_NEAR(scans[0].angle_max_rad, 1.0, 1e-6);
   EXPECT_NEAR(scans[0].time_increment_s, 1e-3, 1e-9);
 
-  const std::vector<PointCloudMessage> clouds = r.ReadPointClouds(bag::kCloudTopic);
+  std::vector<double> cloud_recorded;
+  const std::vector<msg::PointCloud> clouds = r.ReadPointClouds(bag::kCloudTopic, &cloud_recorded);
   ASSERT_EQ(clouds.size(), 1u);
-  const PointCloudMessage& c = clouds[0];
+  const msg::PointCloud& c = clouds[0];
   EXPECT_TRUE(c.has_time && c.has_ring && c.has_intensity);
-  EXPECT_NEAR(c.header.stamp_s, bag::kEpochS + 0.1, 1e-6);   // stamped at the start
-  EXPECT_NEAR(c.header.record_s, bag::kEpochS + 0.2, 1e-6);  // recorded at the end
+  EXPECT_NEAR(c.header.stamp_s, bag::kEpochS + 0.1, 1e-6);  // stamped at the start
+  ASSERT_EQ(cloud_recorded.size(), 1u);
+  EXPECT_NEAR(cloud_recorded[0], bag::kEpochS + 0.2, 1e-6);  // recorded at the end
   ASSERT_EQ(c.points.size(), 100u);
   EXPECT_FLOAT_EQ(c.points[42].x_m, 42.0f);
   EXPECT_FLOAT_EQ(c.points[42].z_m, 0.5f);
@@ -192,7 +197,7 @@ TEST(BagReader, ReadsTheSimulatorLayout) {
   EXPECT_EQ(c.points[42].ring, 42 % 16);
   EXPECT_FLOAT_EQ(c.points[42].time_s, 0.042f);
 
-  const std::vector<NavSatFixMessage> gps = r.ReadNavSatFix(bag::kGpsTopic);
+  const std::vector<msg::GpsFix> gps = r.ReadNavSatFix(bag::kGpsTopic);
   ASSERT_EQ(gps.size(), 1u);
   EXPECT_DOUBLE_EQ(gps[0].latitude_deg, 49.0);
   EXPECT_DOUBLE_EQ(gps[0].position_covariance_m2(0, 0), 4.0);

@@ -56,12 +56,13 @@ TEST(Lio, ReadsTheSimulatorsBag) {
   EXPECT_NEAR(static_cast<double>(s.ground_truth.size()), 300.0, 2.0);
   ASSERT_FALSE(s.scans.empty());
   EXPECT_GT(s.scans.front().points.size(), 3000u);
-  EXPECT_EQ(s.scans.front().points.size(), s.scans.front().time_s.size());
+  EXPECT_TRUE(s.scans.front().has_time);
+  EXPECT_EQ(s.scans.front().header.frame_id, "lidar");
   // The mounts of the scenario: IMU at (0.2, 0, 0.3), LiDAR at (0.3, 0, 0.8) in base_link.
   EXPECT_LT((s.T_base_imu.translation() - Eigen::Vector3d(0.2, 0, 0.3)).norm(), 1e-6);
   EXPECT_LT((s.T_imu_lidar.translation() - Eigen::Vector3d(0.1, 0, 0.5)).norm(), 1e-6);
   // At rest the accelerometer reads +g on z.
-  EXPECT_NEAR(s.imu.front().accel_mps2.z(), 9.80665, 0.1);
+  EXPECT_NEAR(s.imu.front().linear_acceleration_mps2.z(), 9.80665, 0.1);
 }
 
 TEST(Lio, TracksTheOutdoorDriveAndBeatsLidarOnly) {
@@ -88,6 +89,57 @@ TEST(Lio, TracksTheOutdoorDriveAndBeatsLidarOnly) {
   const LioMetrics ml = EvaluateLio(lo.trajectory, s.ground_truth);
   EXPECT_LT(ml.ate_rmse_m, 0.5);  // it tracks, less well
   EXPECT_EQ(lo.gravity_w, Eigen::Vector3d::Zero());
+}
+
+// The streaming odometry fed as a robot's messages arrive: each IMU sample at its stamp,
+// each sweep once complete (its last point). Sweeps before init_static_s of IMU are
+// skipped; from then on it tracks like the batch run.
+TEST(Lio, StreamingTracksAsTheMessagesArrive) {
+  const LioSequence& s = Recorded("lio_outdoor", 12.0);
+  const LioOptions o;
+  LioOdometry lio(o, s.T_imu_lidar, s.T_base_imu);
+  EXPECT_FALSE(lio.initialized());
+  size_t i = 0;
+  int skipped = 0;
+  std::vector<StampedPose> trajectory;
+  for (const msg::PointCloud& sweep : s.scans) {
+    double complete_s = sweep.header.stamp_s;
+    for (const msg::CloudPoint& p : sweep.points)
+      complete_s = std::max(complete_s, sweep.header.stamp_s + p.time_s);
+    for (; i < s.imu.size() && s.imu[i].header.stamp_s <= complete_s; ++i) lio.AddImu(s.imu[i]);
+    const std::optional<LioEstimate> e = lio.AddScan(sweep);
+    if (!e) {
+      ++skipped;
+      EXPECT_FALSE(lio.initialized()) << "a sweep at " << sweep.header.stamp_s << " s skipped";
+      continue;
+    }
+    EXPECT_NEAR(e->pose.t_s, complete_s, 1e-9);
+    EXPECT_EQ(e->first, trajectory.empty());
+    if (!e->first) {
+      EXPECT_GT(e->correspondences, 200);
+    }
+    trajectory.push_back(e->pose);
+  }
+  // The sweeps complete every 0.1 s; the IMU covers the 0.5 s window from the 6th on.
+  EXPECT_EQ(skipped, 5);
+  EXPECT_TRUE(lio.initialized());
+  const LioMetrics m = EvaluateLio(trajectory, s.ground_truth);
+  const LioMetrics batch = EvaluateLio(RunLio(s, o).trajectory, s.ground_truth);
+  EXPECT_LT(m.ate_rmse_m, 0.05);
+  EXPECT_LT(m.drift_percent, 0.5);
+  EXPECT_NEAR(m.drift_percent, batch.drift_percent, 0.1);
+  EXPECT_NEAR(lio.gravity_w().z(), -o.gravity_mps2, 1e-9);
+  EXPECT_GT(lio.Map().size(), 5000u);
+
+  // Inputs out of order or not finite are refused, naming the time.
+  msg::Imu late = s.imu.front();
+  EXPECT_NE(ErrorOf([&] { lio.AddImu(late); }).find("time goes backwards at"), std::string::npos);
+  msg::Imu bad = s.imu.back();
+  bad.header.stamp_s += 1.0;
+  bad.angular_velocity_radps.x() = std::nan("");
+  EXPECT_NE(ErrorOf([&] { lio.AddImu(bad); }).find("non-finite"), std::string::npos);
+  // A sweep no later than the last one registered is skipped.
+  EXPECT_FALSE(lio.AddScan(s.scans.back()).has_value());
 }
 
 TEST(Lio, GridFromTheMapMatchesTheObservableFootprints) {
@@ -441,7 +493,8 @@ TEST(Lio, VerticalVelocityFactorSeesAPitchError) {
 
 TEST(Lio, StartThatIsNotStaticIsRejected) {
   LioSequence s = Recorded("lio_outdoor", 3.0);
-  for (LioImuSample& i : s.imu) i.accel_mps2.x() += 2.0 * std::sin(40.0 * i.t_s);
+  for (msg::Imu& i : s.imu)
+    i.linear_acceleration_mps2.x() += 2.0 * std::sin(40.0 * i.header.stamp_s);
   EXPECT_NE(ErrorOf([&] { RunLio(s, LioOptions{}); }).find("not static"), std::string::npos);
   LioSequence none = s;
   none.imu.clear();

@@ -17,9 +17,24 @@ struct Drive {
   }
 };
 
-vehicle::ScanMsg EmptyScan(double t) {
-  vehicle::ScanMsg s;
-  s.t_s = t;
+// Wheel odometry's twist (forward speed, yaw rate) and the gyro's yaw rate as messages.
+msg::Odometry Odom(double t, double v, double w) {
+  msg::Odometry o;
+  o.header.stamp_s = t;
+  o.linear_velocity_mps.x() = v;
+  o.angular_velocity_radps.z() = w;
+  return o;
+}
+msg::Imu Gyro(double t, double w) {
+  msg::Imu m;
+  m.header.stamp_s = t;
+  m.angular_velocity_radps.z() = w;
+  return m;
+}
+
+msg::LaserScan EmptyScan(double t) {
+  msg::LaserScan s;
+  s.header.stamp_s = t;
   s.range_min_m = 0.1;
   s.range_max_m = 30.0;
   return s;
@@ -31,8 +46,8 @@ double FinalError(const MapMatcher& matcher) {
   DualLayerLocalizer loc(opt::SE2(), matcher);
   for (int k = 0; k <= 6000; ++k) {  // 200 Hz ticks
     const double t = k / 200.0;
-    if (k % 4 == 0) loc.AddOdometry(t, d.v, d.w + 0.05);  // a biased odometry yaw rate
-    loc.AddImu(t, d.w);
+    if (k % 4 == 0) loc.AddOdometry(Odom(t, d.v, d.w + 0.05));  // a biased odometry yaw rate
+    loc.AddImu(Gyro(t, d.w));
     if (k % 20 == 0) loc.AddScan(EmptyScan(t), opt::SE2());
   }
   return (loc.T_map_base().translation() - d.Truth(30.0).translation()).norm();
@@ -62,8 +77,8 @@ TEST(Localizer, MapLayerCorrectsTheDrift) {
   for (int k = 0; k <= 6000; ++k) {
     const double t = k / 200.0;
     t_now = t;
-    if (k % 4 == 0) loc.AddOdometry(t, d.v, d.w + 0.05);
-    loc.AddImu(t, d.w);
+    if (k % 4 == 0) loc.AddOdometry(Odom(t, d.v, d.w + 0.05));
+    loc.AddImu(Gyro(t, d.w));
     if (k % 20 == 0) loc.AddScan(EmptyScan(t), opt::SE2());
   }
   EXPECT_EQ(loc.status(), LocalizationStatus::kTracking);
@@ -86,7 +101,7 @@ TEST(Localizer, ReportsLossAndRecovers) {
   for (int k = 0; k <= 100; ++k) {  // 10 s at 10 Hz; the matcher fails from 2 s to 7 s
     const double t = k / 10.0;
     usable = t < 2.0 || t >= 7.0;
-    loc.AddOdometry(t, 0.5, 0.0);
+    loc.AddOdometry(Odom(t, 0.5, 0.0));
     loc.AddScan(EmptyScan(t), opt::SE2());
     if (t >= 5.1 && t < 7.0) {
       EXPECT_EQ(loc.status(), LocalizationStatus::kLost) << t;
@@ -117,7 +132,7 @@ TEST(Localizer, ReportsItsMapLayerCorrection) {
   for (int k = 0; k <= 8; ++k) {  // 0.8 s at 10 Hz: matches at 0, 0.2, 0.4, 0.6, 0.8 s
     const double t = k / 10.0;
     usable = k != 8;
-    loc.AddOdometry(t, 0.5, 0.1);
+    loc.AddOdometry(Odom(t, 0.5, 0.1));
     const opt::SE2 before = loc.T_map_base();
     if (auto r = loc.AddScan(EmptyScan(t), opt::SE2())) {
       results.push_back(*r);
@@ -148,8 +163,8 @@ TEST(Localizer, DeskewsTheScanWithTheTwist) {
     return m;
   };
   DualLayerLocalizer loc(opt::SE2(), capture);
-  for (int k = 0; k <= 10; ++k) loc.AddOdometry(k * 0.01, 1.0, 0.0);  // at 1 m/s, t = 0.1 s
-  vehicle::ScanMsg scan = EmptyScan(0.0);  // beams at t = 0, 0.05 (and a dropped one)
+  for (int k = 0; k <= 10; ++k) loc.AddOdometry(Odom(k * 0.01, 1.0, 0.0));  // at 1 m/s, t = 0.1 s
+  msg::LaserScan scan = EmptyScan(0.0);  // beams at t = 0, 0.05 (and a dropped one)
   scan.angle_min_rad = 0.0;
   scan.angle_increment_rad = 0.0;
   scan.time_increment_s = 0.05;
@@ -169,8 +184,8 @@ TEST(Localizer, GatesAnImuSpikeAndFrozenOdometry) {
     for (int k = 0; k <= 2000; ++k) {  // 10 s at 200 Hz
       const double t = k / 200.0;
       const bool frozen = faults && t >= 4.0 && t < 5.0;  // encoders stuck at zero
-      if (k % 4 == 0) loc.AddOdometry(t, frozen ? 0.0 : d.v, frozen ? 0.0 : d.w);
-      loc.AddImu(t, faults && k == 600 ? 20.0 : d.w);  // one spike at 3 s
+      if (k % 4 == 0) loc.AddOdometry(Odom(t, frozen ? 0.0 : d.v, frozen ? 0.0 : d.w));
+      loc.AddImu(Gyro(t, faults && k == 600 ? 20.0 : d.w));  // one spike at 3 s
     }
     *gated = loc.gated();
     return loc.T_map_base();
@@ -186,8 +201,8 @@ TEST(Localizer, GatesAnImuSpikeAndFrozenOdometry) {
 }
 
 // A scan of a 10 m x 8 m room (walls x = +-5, y = +-4) from a base pose, 360 beams.
-vehicle::ScanMsg RoomScan(double t, const opt::SE2& T_world_base) {
-  vehicle::ScanMsg s = EmptyScan(t);
+msg::LaserScan RoomScan(double t, const opt::SE2& T_world_base) {
+  msg::LaserScan s = EmptyScan(t);
   s.angle_min_rad = -M_PI;
   s.angle_increment_rad = 2 * M_PI / 360;
   for (int i = 0; i < 360; ++i) {
@@ -215,7 +230,7 @@ opt::SE2 DriveThroughTheRoom(DualLayerLocalizer* loc) {
   for (int k = 0; k <= 30; ++k) {
     const double t = 0.1 * k;
     truth = opt::SE2(-2.0 + 0.25 * t * t, 0.5, 0.05 * t);
-    loc->AddImu(t, 0.05);
+    loc->AddImu(Gyro(t, 0.05));
     loc->AddScan(RoomScan(t, truth), opt::SE2());
   }
   return truth;

@@ -18,12 +18,12 @@ std::string Source(const std::string& relative) {
 }
 
 struct Recorder : SimulatorListener {
-  std::vector<ScanMsg> scans;
-  std::vector<CloudMsg> clouds;
-  std::vector<ImuMsg> imu;
-  void OnScan(const ScanMsg& m) override { scans.push_back(m); }
-  void OnCloud(const CloudMsg& m) override { clouds.push_back(m); }
-  void OnImu(const ImuMsg& m) override { imu.push_back(m); }
+  std::vector<msg::LaserScan> scans;
+  std::vector<msg::PointCloud> clouds;
+  std::vector<msg::Imu> imu;
+  void OnScan(const msg::LaserScan& m) override { scans.push_back(m); }
+  void OnCloud(const msg::PointCloud& m, double) override { clouds.push_back(m); }
+  void OnImu(const msg::Imu& m) override { imu.push_back(m); }
 };
 
 /// Range from (ox, oy, oz) along d to the inside of the box room (walls x = 0, 10,
@@ -56,7 +56,7 @@ TEST(Lidar, TwoDimensionalScanInABoxRoomIsAnalytic) {
   Scenario sc;
   const Recorder rec = RunBoxRoom(false, &sc);
   ASSERT_EQ(rec.scans.size(), 1u);
-  const ScanMsg& s = rec.scans[0];
+  const msg::LaserScan& s = rec.scans[0];
   ASSERT_EQ(s.ranges_m.size(), 360u);
   EXPECT_NEAR(s.angle_min_rad, -M_PI, 1e-12);
   EXPECT_NEAR(s.time_increment_s, 0.1 / 360, 1e-12);
@@ -91,10 +91,10 @@ TEST(Lidar, ThreeDimensionalCloudHitsGroundAndWallsAtAnalyticRanges) {
       ground_points += d.z() < 0 && std::abs(r + o.z() / d.z()) < 1e-9;
     }
   }
-  const CloudMsg& cloud = rec.clouds[0];
+  const msg::PointCloud& cloud = rec.clouds[0];
   ASSERT_EQ(static_cast<int>(cloud.points.size()), expected_points);
   EXPECT_GT(ground_points, 500);  // the ground is really tested
-  for (const LidarPoint& q : cloud.points) {
+  for (const msg::CloudPoint& q : cloud.points) {
     const int col = static_cast<int>(std::lround(q.time_s / p.time_increment_s()));
     const double r =
         std::sqrt(double(q.x_m) * q.x_m + double(q.y_m) * q.y_m + double(q.z_m) * q.z_m);
@@ -128,13 +128,13 @@ TEST(Lidar, MovingSensorSeesTheWallFromThePoseAtEachPointsTime) {
   sim.Reset({});
   for (int n = 0; n < 60; ++n) sim.Step(2.0, 0.0);  // ideal plant: 2 m/s from the first step
   ASSERT_GE(rec.clouds.size(), 2u);
-  const CloudMsg& cloud = rec.clouds[1];  // the sweep of [0.1, 0.2) s
-  EXPECT_NEAR(cloud.t_s, 0.1, 1e-12);
+  const msg::PointCloud& cloud = rec.clouds[1];  // the sweep of [0.1, 0.2) s
+  EXPECT_NEAR(cloud.header.stamp_s, 0.1, 1e-12);
   int checked = 0;
   double t_min = 1, t_max = 0;
-  for (const LidarPoint& q : cloud.points) {
+  for (const msg::CloudPoint& q : cloud.points) {
     if (q.x_m <= 0 || std::abs(q.y_m) > q.x_m) continue;
-    const double t = cloud.t_s + q.time_s;
+    const double t = cloud.header.stamp_s + q.time_s;
     const double sensor_x = 2.0 * t + 0.2;
     ASSERT_NEAR(q.x_m, 20.0 - sensor_x, 1e-4) << "point at " << t;
     t_min = std::min(t_min, double(q.time_s));
@@ -157,11 +157,11 @@ TEST(Imu, AtRestReadsGravityAndZeroRateWithTheStatedNoise) {
   const int n = 40000;
   Eigen::Vector3d sg = Eigen::Vector3d::Zero(), sa = sg, sg2 = sg, sa2 = sg;
   for (int k = 0; k < n; ++k) {
-    const ImuMsg m = imu.Measure(k / p.rate_hz, rest, 0.0);
-    sg += m.gyro_radps;
-    sa += m.accel_mps2;
-    sg2 += m.gyro_radps.cwiseProduct(m.gyro_radps);
-    sa2 += m.accel_mps2.cwiseProduct(m.accel_mps2);
+    const msg::Imu m = imu.Measure(k / p.rate_hz, rest, 0.0);
+    sg += m.angular_velocity_radps;
+    sa += m.linear_acceleration_mps2;
+    sg2 += m.angular_velocity_radps.cwiseProduct(m.angular_velocity_radps);
+    sa2 += m.linear_acceleration_mps2.cwiseProduct(m.linear_acceleration_mps2);
   }
   const Eigen::Vector3d mg = sg / n, ma = sa / n;
   const Eigen::Vector3d vg = sg2 / n - mg.cwiseProduct(mg), va = sa2 / n - ma.cwiseProduct(ma);
@@ -184,9 +184,9 @@ TEST(Imu, MountRotationAndBiasWalk) {
   p.gyro_random_walk = 0.0;
   p.accel_random_walk = 0.0;
   ImuModel imu(p, 1);
-  const ImuMsg m = imu.Measure(0.0, PlantState{}, 0.0);
-  EXPECT_NEAR(m.accel_mps2.y(), 9.80665, 1e-12);
-  EXPECT_NEAR(m.accel_mps2.z(), 0.0, 1e-12);
+  const msg::Imu m = imu.Measure(0.0, PlantState{}, 0.0);
+  EXPECT_NEAR(m.linear_acceleration_mps2.y(), 9.80665, 1e-12);
+  EXPECT_NEAR(m.linear_acceleration_mps2.z(), 0.0, 1e-12);
   // A bias random walk of 0.01 m/s^3/sqrt(Hz) over 100 s has sigma 0.1 m/s^2 per axis:
   // over 3 axes x 20 seeds the mean square must be near 0.01.
   p.mount = Mount{};
@@ -214,12 +214,12 @@ TEST(Imu, OnACircleSeesCentripetalAccelerationAtTheLeverArm) {
   sim.Reset({});
   for (int n = 0; n < 400; ++n) sim.Step(1.0, 0.3);
   const double r = 1.0 * std::tan(0.3) / cfg.nominal.wheelbase_m;
-  const ImuMsg& m = rec.imu.back();
+  const msg::Imu& m = rec.imu.back();
   // a_p = a_rear + omega x (omega x p), a_rear = (0, v r, 0).
-  EXPECT_NEAR(m.gyro_radps.z(), r, 1e-9);
-  EXPECT_NEAR(m.accel_mps2.x(), -r * r * 0.2, 1e-5);
-  EXPECT_NEAR(m.accel_mps2.y(), 1.0 * r - r * r * 0.1, 1e-5);
-  EXPECT_NEAR(m.accel_mps2.z(), 9.80665, 1e-12);
+  EXPECT_NEAR(m.angular_velocity_radps.z(), r, 1e-9);
+  EXPECT_NEAR(m.linear_acceleration_mps2.x(), -r * r * 0.2, 1e-5);
+  EXPECT_NEAR(m.linear_acceleration_mps2.y(), 1.0 * r - r * r * 0.1, 1e-5);
+  EXPECT_NEAR(m.linear_acceleration_mps2.z(), 9.80665, 1e-12);
 }
 
 TEST(Encoders, WheelOdometryFollowsTheTruthWithoutNoise) {
@@ -228,9 +228,9 @@ TEST(Encoders, WheelOdometryFollowsTheTruthWithoutNoise) {
   cfg.sensors.encoders.speed_sigma_mps = 0.0;
   cfg.sensors.encoders.steer_sigma_rad = 0.0;
   struct : SimulatorListener {
-    OdometryMsg last;
+    msg::Odometry last;
     int n = 0;
-    void OnEncoders(const EncoderMsg&, const OdometryMsg& o) override {
+    void OnEncoders(const EncoderMsg&, const msg::Odometry& o) override {
       last = o;
       ++n;
     }
@@ -242,10 +242,13 @@ TEST(Encoders, WheelOdometryFollowsTheTruthWithoutNoise) {
   EXPECT_EQ(rec.n, 101);  // 50 Hz over [0, 2.005) s
   // At t = 2 s the truth in the odom frame is the exact arc from the origin.
   const Pose2 arc = KinematicStep(cfg.nominal, {}, 1.0, 0.2, 2.0);
-  EXPECT_NEAR(rec.last.t_s, 2.0, 1e-12);
-  EXPECT_NEAR(rec.last.pose.x_m, arc.x_m, 0.02);  // the first 20 ms at rest
-  EXPECT_NEAR(rec.last.pose.y_m, arc.y_m, 0.02);
-  EXPECT_NEAR(rec.last.pose.yaw_rad, arc.yaw_rad, 0.01);
+  EXPECT_NEAR(rec.last.header.stamp_s, 2.0, 1e-12);
+  EXPECT_EQ(rec.last.header.frame_id, "odom");
+  EXPECT_EQ(rec.last.child_frame_id, "base_link");
+  const Eigen::Isometry3d& T = rec.last.T_frame_child;
+  EXPECT_NEAR(T.translation().x(), arc.x_m, 0.02);  // the first 20 ms at rest
+  EXPECT_NEAR(T.translation().y(), arc.y_m, 0.02);
+  EXPECT_NEAR(msg::Yaw(T), arc.yaw_rad, 0.01);
 }
 
 TEST(Gps, FixesAreTheAntennaPositionOnTheLocalTangentPlane) {
@@ -257,8 +260,11 @@ TEST(Gps, FixesAreTheAntennaPositionOnTheLocalTangentPlane) {
   GpsModel gps(p, 1);
   PlantState s;
   s.pose = {0.0, 99.5, M_PI / 2};  // facing north: the antenna is at (0, 100)
-  const GpsMsg m = gps.Measure(0.0, s);
-  EXPECT_NEAR(m.position_m.y(), 100.0, 1e-12);
+  const msg::GpsFix m = gps.Measure(0.0, s);
+  EXPECT_EQ(m.header.frame_id, "gps");
+  EXPECT_EQ(m.status, 0);
+  EXPECT_EQ(m.position_covariance_type, 2);
+  EXPECT_EQ(m.position_covariance_m2, Eigen::Matrix3d::Zero());
   EXPECT_NEAR(m.latitude_deg, p.origin_latitude_deg + 100.0 / 6378137.0 * 180 / M_PI, 1e-12);
   EXPECT_NEAR(m.longitude_deg, p.origin_longitude_deg, 1e-12);
   EXPECT_NEAR(m.altitude_m, p.origin_altitude_m + 1.0, 1e-12);
@@ -267,11 +273,17 @@ TEST(Gps, FixesAreTheAntennaPositionOnTheLocalTangentPlane) {
   GpsModel noisy(p, 2);
   double sum_sq = 0.0;
   const int n = 20000;
+  const double metres_per_deg_lon =
+      6378137.0 * std::cos(p.origin_latitude_deg * M_PI / 180) * M_PI / 180;
   for (int k = 0; k < n; ++k) {
-    const double ex = noisy.Measure(0.0, s).position_m.x();  // truth: x = 0
+    const msg::GpsFix f = noisy.Measure(0.0, s);  // truth: x = 0, on the origin's meridian
+    const double ex = (f.longitude_deg - p.origin_longitude_deg) * metres_per_deg_lon;
     sum_sq += ex * ex;
   }
   EXPECT_NEAR(std::sqrt(sum_sq / n), 0.5, 0.02);
+  const msg::GpsFix f = noisy.Measure(0.0, s);
+  EXPECT_DOUBLE_EQ(f.position_covariance_m2(0, 0), 0.25);
+  EXPECT_DOUBLE_EQ(f.position_covariance_m2(1, 1), 0.25);
 }
 
 TEST(Sensors, SeedsDifferPerSensorAndScenario) {

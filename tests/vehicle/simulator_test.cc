@@ -25,24 +25,26 @@ struct Flatten : SimulatorListener {
   void OnGroundTruth(const GroundTruthMsg& m) override {
     Put(&stamps_per_kind[0], {m.t_s, m.state.pose.x_m, m.state.pose.y_m, m.state.pose.yaw_rad});
   }
-  void OnEncoders(const EncoderMsg& m, const OdometryMsg& o) override {
-    Put(&stamps_per_kind[1], {m.t_s, m.speed_mps, m.steer_rad, o.pose.x_m, o.pose.y_m});
+  void OnEncoders(const EncoderMsg& m, const msg::Odometry& o) override {
+    Put(&stamps_per_kind[1], {m.t_s, m.speed_mps, m.steer_rad, o.T_frame_child.translation().x(),
+                              o.T_frame_child.translation().y()});
   }
-  void OnImu(const ImuMsg& m) override {
-    stamps_per_kind[2].push_back(m.t_s);
-    Put(&imu, {m.t_s, m.gyro_radps.x(), m.gyro_radps.y(), m.gyro_radps.z(), m.accel_mps2.x(),
-               m.accel_mps2.y(), m.accel_mps2.z()});
+  void OnImu(const msg::Imu& m) override {
+    const Eigen::Vector3d& w = m.angular_velocity_radps;
+    const Eigen::Vector3d& a = m.linear_acceleration_mps2;
+    stamps_per_kind[2].push_back(m.header.stamp_s);
+    Put(&imu, {m.header.stamp_s, w.x(), w.y(), w.z(), a.x(), a.y(), a.z()});
   }
-  void OnGps(const GpsMsg& m) override {
-    Put(&stamps_per_kind[3], {m.t_s, m.latitude_deg, m.longitude_deg, m.altitude_m});
+  void OnGps(const msg::GpsFix& m) override {
+    Put(&stamps_per_kind[3], {m.header.stamp_s, m.latitude_deg, m.longitude_deg, m.altitude_m});
   }
-  void OnScan(const ScanMsg& m) override {
-    stamps_per_kind[4].push_back(m.t_s);
+  void OnScan(const msg::LaserScan& m) override {
+    stamps_per_kind[4].push_back(m.header.stamp_s);
     for (float r : m.ranges_m) all.push_back(r);
   }
-  void OnCloud(const CloudMsg& m) override {
-    stamps_per_kind[5].push_back(m.t_s);
-    for (const LidarPoint& p : m.points) {
+  void OnCloud(const msg::PointCloud& m, double) override {
+    stamps_per_kind[5].push_back(m.header.stamp_s);
+    for (const msg::CloudPoint& p : m.points) {
       Put(&cloud, {p.x_m, p.y_m, p.z_m, p.intensity, double(p.ring), p.time_s});
     }
   }
@@ -147,14 +149,14 @@ TEST(Simulator, RelocateMovesTheVehicleNotTheOdometry) {
   cfg.sensors.encoders.speed_sigma_mps = 0.0;
   cfg.sensors.encoders.steer_sigma_rad = 0.0;
   struct : SimulatorListener {
-    OdometryMsg last;
-    void OnEncoders(const EncoderMsg&, const OdometryMsg& o) override { last = o; }
+    msg::Odometry last;
+    void OnEncoders(const EncoderMsg&, const msg::Odometry& o) override { last = o; }
   } rec;
   Simulator sim(cfg, Scene(), 1);
   sim.set_listener(&rec);
   sim.Reset({});
   for (int n = 0; n < 200; ++n) sim.Step(1.0, 0.0);  // 1 s at 1 m/s (ideal plant)
-  const double odom_x = rec.last.pose.x_m;
+  const double odom_x = rec.last.T_frame_child.translation().x();
   sim.Relocate({5.0, 3.0, 1.0});
   EXPECT_DOUBLE_EQ(sim.state().pose.x_m, 5.0);
   EXPECT_DOUBLE_EQ(sim.state().pose.y_m, 3.0);
@@ -162,8 +164,8 @@ TEST(Simulator, RelocateMovesTheVehicleNotTheOdometry) {
   EXPECT_DOUBLE_EQ(sim.time_s(), 1.0);
   sim.Step(0.0, 0.0);
   EXPECT_NEAR(sim.state().pose.x_m, 5.0, 1e-12);
-  EXPECT_NEAR(rec.last.pose.x_m, odom_x, 0.03);  // at most one encoder period on
-  EXPECT_NEAR(rec.last.pose.y_m, 0.0, 1e-9);
+  EXPECT_NEAR(rec.last.T_frame_child.translation().x(), odom_x, 0.03);  // one encoder period on
+  EXPECT_NEAR(rec.last.T_frame_child.translation().y(), 0.0, 1e-9);
 }
 
 // The ideal plant takes a commanded speed or steering angle within one step, and its
@@ -180,8 +182,8 @@ TEST(Simulator, IdealImuReadsThePlantsStepMeanAccelerationSpeedStepsIncluded) {
   imu.gyro_noise_density = imu.gyro_random_walk = 0.0;
   imu.accel_noise_density = imu.accel_random_walk = 0.0;
   struct : SimulatorListener {
-    std::vector<ImuMsg> m;
-    void OnImu(const ImuMsg& x) override { m.push_back(x); }
+    std::vector<msg::Imu> m;
+    void OnImu(const msg::Imu& x) override { m.push_back(x); }
   } rec;
   Simulator sim(cfg, Scene(), 1);
   sim.set_listener(&rec);
@@ -195,7 +197,7 @@ TEST(Simulator, IdealImuReadsThePlantsStepMeanAccelerationSpeedStepsIncluded) {
   sim.Step(1.3, delta);  // a steering step: yaw rate 0 -> r
   ASSERT_EQ(rec.m.size(), 213u);
   for (int k = 0; k < 213; ++k) {
-    const Eigen::Vector3d& f = rec.m[k].accel_mps2;
+    const Eigen::Vector3d& f = rec.m[k].linear_acceleration_mps2;
     const double ax = k < 200 ? a : k == 210 ? 0.5 / dt : 0.0;
     if (k < 212) {
       EXPECT_NEAR(f.x(), ax, 1e-6) << "sample " << k;
@@ -204,7 +206,7 @@ TEST(Simulator, IdealImuReadsThePlantsStepMeanAccelerationSpeedStepsIncluded) {
     EXPECT_NEAR(f.z(), g, 1e-9) << "sample " << k;
   }
   // The steering step's sample: v r (turning) + (r / dt) 0.2 m (the yaw-rate step).
-  const Eigen::Vector3d& f = rec.m[212].accel_mps2;
+  const Eigen::Vector3d& f = rec.m[212].linear_acceleration_mps2;
   EXPECT_NEAR(f.y(), 1.3 * r + r / dt * 0.2, 1e-3 * r / dt);
   EXPECT_NEAR(f.x(), 0.0, 1e-2);
   EXPECT_GT(f.y(), 15.0);

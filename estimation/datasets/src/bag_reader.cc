@@ -1,4 +1,4 @@
-// The only file of strnav::estimation that includes ROS headers.
+// The only file of strnav::datasets that includes ROS headers.
 #include "strnav/estimation/bag_reader.h"
 
 #include <cstring>
@@ -19,8 +19,10 @@
 namespace strnav::estimation {
 namespace {
 
-MessageHeader Header(const std_msgs::Header& h, const ros::Time& record) {
-  return {h.stamp.toSec(), record.toSec(), h.frame_id};
+msg::Header Header(const std_msgs::Header& h) { return {h.stamp.toSec(), h.frame_id}; }
+
+void Record(const ros::Time& t, std::vector<double>* record_s) {
+  if (record_s) record_s->push_back(t.toSec());
 }
 
 template <int N>
@@ -115,12 +117,14 @@ BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()),
 
 BagReader::~BagReader() = default;
 
-std::vector<ImuMessage> BagReader::ReadImu(const std::string& topic) const {
-  std::vector<ImuMessage> out;
+std::vector<msg::Imu> BagReader::ReadImu(const std::string& topic,
+                                         std::vector<double>* record_s) const {
+  std::vector<msg::Imu> out;
   impl_->ForEach<sensor_msgs::Imu>(
       *this, topic, {"sensor_msgs/Imu"}, [&](const sensor_msgs::Imu& m, const ros::Time& t, long) {
-        ImuMessage o;
-        o.header = Header(m.header, t);
+        msg::Imu o;
+        o.header = Header(m.header);
+        Record(t, record_s);
         o.has_orientation = m.orientation_covariance[0] != -1.0;
         o.orientation = Quaternion(m.orientation);
         if (o.has_orientation && o.orientation.norm() > 1e-9) o.orientation.normalize();
@@ -134,12 +138,14 @@ std::vector<ImuMessage> BagReader::ReadImu(const std::string& topic) const {
   return out;
 }
 
-std::vector<OdometryMessage> BagReader::ReadOdometry(const std::string& topic) const {
-  std::vector<OdometryMessage> out;
+std::vector<msg::Odometry> BagReader::ReadOdometry(const std::string& topic,
+                                                   std::vector<double>* record_s) const {
+  std::vector<msg::Odometry> out;
   impl_->ForEach<nav_msgs::Odometry>(*this, topic, {"nav_msgs/Odometry"},
                                      [&](const nav_msgs::Odometry& m, const ros::Time& t, long) {
-                                       OdometryMessage o;
-                                       o.header = Header(m.header, t);
+                                       msg::Odometry o;
+                                       o.header = Header(m.header);
+                                       Record(t, record_s);
                                        o.child_frame_id = m.child_frame_id;
                                        o.T_frame_child =
                                            Pose(m.pose.pose.position, m.pose.pose.orientation);
@@ -152,13 +158,15 @@ std::vector<OdometryMessage> BagReader::ReadOdometry(const std::string& topic) c
   return out;
 }
 
-std::vector<NavSatFixMessage> BagReader::ReadNavSatFix(const std::string& topic) const {
-  std::vector<NavSatFixMessage> out;
+std::vector<msg::GpsFix> BagReader::ReadNavSatFix(const std::string& topic,
+                                                  std::vector<double>* record_s) const {
+  std::vector<msg::GpsFix> out;
   impl_->ForEach<sensor_msgs::NavSatFix>(
       *this, topic, {"sensor_msgs/NavSatFix"},
       [&](const sensor_msgs::NavSatFix& m, const ros::Time& t, long) {
-        NavSatFixMessage o;
-        o.header = Header(m.header, t);
+        msg::GpsFix o;
+        o.header = Header(m.header);
+        Record(t, record_s);
         o.status = m.status.status;
         o.service = m.status.service;
         o.latitude_deg = m.latitude;
@@ -171,13 +179,15 @@ std::vector<NavSatFixMessage> BagReader::ReadNavSatFix(const std::string& topic)
   return out;
 }
 
-std::vector<LaserScanMessage> BagReader::ReadLaserScans(const std::string& topic) const {
-  std::vector<LaserScanMessage> out;
+std::vector<msg::LaserScan> BagReader::ReadLaserScans(const std::string& topic,
+                                                      std::vector<double>* record_s) const {
+  std::vector<msg::LaserScan> out;
   impl_->ForEach<sensor_msgs::LaserScan>(
       *this, topic, {"sensor_msgs/LaserScan"},
       [&](const sensor_msgs::LaserScan& m, const ros::Time& t, long) {
-        LaserScanMessage o;
-        o.header = Header(m.header, t);
+        msg::LaserScan o;
+        o.header = Header(m.header);
+        Record(t, record_s);
         o.angle_min_rad = m.angle_min;
         o.angle_max_rad = m.angle_max;
         o.angle_increment_rad = m.angle_increment;
@@ -192,9 +202,10 @@ std::vector<LaserScanMessage> BagReader::ReadLaserScans(const std::string& topic
   return out;
 }
 
-std::vector<PointCloudMessage> BagReader::ReadPointClouds(const std::string& topic) const {
+std::vector<msg::PointCloud> BagReader::ReadPointClouds(const std::string& topic,
+                                                        std::vector<double>* record_s) const {
   using sensor_msgs::PointField;
-  std::vector<PointCloudMessage> out;
+  std::vector<msg::PointCloud> out;
   impl_->ForEach<sensor_msgs::PointCloud2>(
       *this, topic, {"sensor_msgs/PointCloud2"},
       [&](const sensor_msgs::PointCloud2& m, const ros::Time& t, long) {
@@ -236,8 +247,9 @@ std::vector<PointCloudMessage> BagReader::ReadPointClouds(const std::string& top
         const long oi = field("intensity", {PointField::FLOAT32}, false, &ti);
         const long orr = field("ring", {PointField::UINT16}, false, &tr);
         const long ot = field("time", {PointField::FLOAT32, PointField::FLOAT64}, false, &tt);
-        PointCloudMessage o;
-        o.header = Header(m.header, t);
+        msg::PointCloud o;
+        o.header = Header(m.header);
+        Record(t, record_s);
         o.has_intensity = oi >= 0;
         o.has_ring = orr >= 0;
         o.has_time = ot >= 0;
@@ -245,7 +257,7 @@ std::vector<PointCloudMessage> BagReader::ReadPointClouds(const std::string& top
         for (size_t k = 0; k < points; ++k) {
           const std::uint8_t* p =
               m.data.data() + (k / m.width) * m.row_step + (k % m.width) * m.point_step;
-          CloudPoint& c = o.points[k];
+          msg::CloudPoint& c = o.points[k];
           std::memcpy(&c.x_m, p + ox, 4);
           std::memcpy(&c.y_m, p + oy, 4);
           std::memcpy(&c.z_m, p + oz, 4);
@@ -263,15 +275,17 @@ std::vector<PointCloudMessage> BagReader::ReadPointClouds(const std::string& top
   return out;
 }
 
-std::vector<TransformMessage> BagReader::ReadTransforms(const std::string& topic) const {
-  std::vector<TransformMessage> out;
+std::vector<msg::Transform> BagReader::ReadTransforms(const std::string& topic,
+                                                      std::vector<double>* record_s) const {
+  std::vector<msg::Transform> out;
   // tf/tfMessage has the same definition and md5sum as tf2_msgs/TFMessage.
   impl_->ForEach<tf2_msgs::TFMessage>(
       *this, topic, {"tf2_msgs/TFMessage", "tf/tfMessage"},
       [&](const tf2_msgs::TFMessage& m, const ros::Time& t, long) {
         for (const geometry_msgs::TransformStamped& ts : m.transforms) {
-          TransformMessage o;
-          o.header = Header(ts.header, t);
+          msg::Transform o;
+          o.header = Header(ts.header);
+          Record(t, record_s);
           o.child_frame_id = ts.child_frame_id;
           o.T_parent_child = Pose(ts.transform.translation, ts.transform.rotation);
           out.push_back(o);
@@ -280,13 +294,15 @@ std::vector<TransformMessage> BagReader::ReadTransforms(const std::string& topic
   return out;
 }
 
-std::vector<PoseStampedMessage> BagReader::ReadPoses(const std::string& topic) const {
-  std::vector<PoseStampedMessage> out;
+std::vector<msg::Pose> BagReader::ReadPoses(const std::string& topic,
+                                            std::vector<double>* record_s) const {
+  std::vector<msg::Pose> out;
   impl_->ForEach<geometry_msgs::PoseStamped>(
       *this, topic, {"geometry_msgs/PoseStamped"},
       [&](const geometry_msgs::PoseStamped& m, const ros::Time& t, long) {
-        PoseStampedMessage o;
-        o.header = Header(m.header, t);
+        msg::Pose o;
+        o.header = Header(m.header);
+        Record(t, record_s);
         o.T_frame_body = Pose(m.pose.position, m.pose.orientation);
         out.push_back(o);
       });

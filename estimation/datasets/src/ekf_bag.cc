@@ -30,7 +30,7 @@ EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
       return m;
     };
     if (s.kind == EkfSensorConfig::Kind::kOdometry) {
-      for (const OdometryMessage& o : bag.ReadOdometry(s.topic)) {
+      for (const msg::Odometry& o : bag.ReadOdometry(s.topic)) {
         EkfMeasurement m = base(o.header.stamp_s);
         m.R.topLeftCorner<6, 6>() = o.pose_covariance;
         m.R.block<6, 6>(kVx, kVx) = o.twist_covariance;
@@ -43,7 +43,7 @@ EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
         all.push_back(m);
       }
     } else {
-      for (const ImuMessage& i : bag.ReadImu(s.topic)) {
+      for (const msg::Imu& i : bag.ReadImu(s.topic)) {
         EkfMeasurement m = base(i.header.stamp_s);
         if (!i.has_orientation)
           for (int a = kRoll; a <= kYaw; ++a) m.mask[a] = false;

@@ -28,37 +28,27 @@ LioSequence ReadLioBag(const std::string& path, bool require_imu, const std::str
   }
   std::string imu_frame;
   if (has_imu) {
-    for (const ImuMessage& m : bag.ReadImu(imu_topic)) {
+    for (const msg::Imu& m : bag.ReadImu(imu_topic)) {
       if (!m.angular_velocity_radps.allFinite() || !m.linear_acceleration_mps2.allFinite()) {
         throw std::runtime_error(path + ": " + imu_topic + ": a non-finite sample at " +
                                  std::to_string(m.header.stamp_s) + " s");
       }
-      if (!seq.imu.empty() && m.header.stamp_s < seq.imu.back().t_s) {
+      if (!seq.imu.empty() && m.header.stamp_s < seq.imu.back().header.stamp_s) {
         throw std::runtime_error(path + ": " + imu_topic + ": time goes backwards at " +
                                  std::to_string(m.header.stamp_s) + " s");
       }
-      seq.imu.push_back({m.header.stamp_s, m.angular_velocity_radps, m.linear_acceleration_mps2});
+      seq.imu.push_back(m);
       imu_frame = m.header.frame_id;
     }
   }
   std::string lidar_frame;
-  for (const PointCloudMessage& m : bag.ReadPointClouds(cloud_topic)) {
+  for (const msg::PointCloud& m : bag.ReadPointClouds(cloud_topic)) {
     if (!m.has_time) {
       throw std::runtime_error(path + ": " + cloud_topic +
                                ": the clouds have no per-point 'time' field (needed to deskew)");
     }
-    LioScan s;
-    s.t_s = m.header.stamp_s;
-    s.points.reserve(m.points.size());
-    s.time_s.reserve(m.points.size());
-    for (const CloudPoint& p : m.points) {
-      const Eigen::Vector3f v(p.x_m, p.y_m, p.z_m);
-      if (!v.allFinite() || !std::isfinite(p.time_s)) continue;  // no return
-      s.points.push_back(v);
-      s.time_s.push_back(p.time_s);
-    }
     lidar_frame = m.header.frame_id;
-    seq.scans.push_back(std::move(s));
+    seq.scans.push_back(m);
   }
   if (seq.scans.empty()) throw std::runtime_error(path + ": " + cloud_topic + ": no cloud");
 
@@ -66,7 +56,7 @@ LioSequence ReadLioBag(const std::string& path, bool require_imu, const std::str
   std::map<std::string, Eigen::Isometry3d> mount;
   for (const char* topic : {"/tf_static", "/tf"}) {
     if (!bag.HasTopic(topic)) continue;
-    for (const TransformMessage& t : bag.ReadTransforms(topic)) {
+    for (const msg::Transform& t : bag.ReadTransforms(topic)) {
       if (t.child_frame_id == lidar_frame || t.child_frame_id == imu_frame) {
         if (!mount.count(t.child_frame_id)) mount[t.child_frame_id] = t.T_parent_child;
       }
@@ -85,7 +75,7 @@ LioSequence ReadLioBag(const std::string& path, bool require_imu, const std::str
     seq.T_base_imu = T_base_lidar;  // the body is the LiDAR
   }
   if (bag.HasTopic("/ground_truth")) {
-    for (const OdometryMessage& m : bag.ReadOdometry("/ground_truth")) {
+    for (const msg::Odometry& m : bag.ReadOdometry("/ground_truth")) {
       StampedPose p;
       p.t_s = m.header.stamp_s;
       p.position = m.T_frame_child.translation();
@@ -94,16 +84,16 @@ LioSequence ReadLioBag(const std::string& path, bool require_imu, const std::str
     }
   }
   if (bag.HasTopic("/odom")) {
-    for (const OdometryMessage& m : bag.ReadOdometry("/odom")) {
+    for (const msg::Odometry& m : bag.ReadOdometry("/odom")) {
       if (!std::isfinite(m.linear_velocity_mps.x())) {
         throw std::runtime_error(path + ": /odom: a non-finite speed at " +
                                  std::to_string(m.header.stamp_s) + " s");
       }
-      if (!seq.wheel.empty() && m.header.stamp_s < seq.wheel.back().t_s) {
+      if (!seq.wheel.empty() && m.header.stamp_s < seq.wheel.back().header.stamp_s) {
         throw std::runtime_error(path + ": /odom: time goes backwards at " +
                                  std::to_string(m.header.stamp_s) + " s");
       }
-      seq.wheel.push_back({m.header.stamp_s, m.linear_velocity_mps.x()});
+      seq.wheel.push_back(m);
     }
   }
   return seq;

@@ -1,4 +1,4 @@
-// The only file of strnav::vehicle that includes ROS headers.
+// The only file of strnav::sim that includes ROS headers.
 #include "strnav/vehicle/bag_recorder.h"
 
 #include <cmath>
@@ -56,6 +56,14 @@ nav_msgs::Odometry Odometry(double t_s, const char* frame, const Pose2& pose, do
   o.twist.twist.linear.y = vy;
   o.twist.twist.angular.z = yaw_rate;
   return o;
+}
+
+// A covariance matrix into a ROS message's row-major array.
+template <int N, typename Array>
+void Copy(const Eigen::Matrix<double, N, N>& m, Array* out) {
+  static_assert(sizeof(Array) / sizeof(double) == N * N);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) (*out)[static_cast<size_t>(r * N + c)] = m(r, c);
 }
 
 geometry_msgs::TransformStamped MountTransform(const Mount& m, const char* child) {
@@ -169,78 +177,90 @@ void BagRecorder::OnGroundTruth(const GroundTruthMsg& m) {
       &counts_);
 }
 
-void BagRecorder::OnEncoders(const EncoderMsg& m, const OdometryMsg& odom) {
+void BagRecorder::OnEncoders(const EncoderMsg& m, const msg::Odometry& odom) {
   sensor_msgs::JointState j;
   j.header = Header(m.t_s, bag::kBaseFrame);
   j.name = {bag::kSpeedJoint, bag::kSteerJoint};
   j.position = {0.0, m.steer_rad};
   j.velocity = {m.speed_mps, 0.0};
   impl_->Write(bag::kEncodersTopic, m.t_s, j, &counts_);
+  const double t = odom.header.stamp_s;
+  const Eigen::Vector3d& p = odom.T_frame_child.translation();
   const nav_msgs::Odometry o =
-      Odometry(odom.t_s, bag::kOdomFrame, odom.pose, odom.v_mps, 0.0, odom.yaw_rate_radps);
-  impl_->Write(bag::kOdomTopic, odom.t_s, o, &counts_);
+      Odometry(t, odom.header.frame_id.c_str(), {p.x(), p.y(), msg::Yaw(odom.T_frame_child)},
+               odom.linear_velocity_mps.x(), 0.0, odom.angular_velocity_radps.z());
+  impl_->Write(bag::kOdomTopic, t, o, &counts_);
   tf2_msgs::TFMessage tf;
-  geometry_msgs::TransformStamped t;
-  t.header = o.header;
-  t.child_frame_id = bag::kBaseFrame;
-  t.transform.translation.x = odom.pose.x_m;
-  t.transform.translation.y = odom.pose.y_m;
-  t.transform.rotation = o.pose.pose.orientation;
-  tf.transforms.push_back(t);
-  impl_->Write(bag::kTfTopic, odom.t_s, tf, &counts_);
+  geometry_msgs::TransformStamped tr;
+  tr.header = o.header;
+  tr.child_frame_id = odom.child_frame_id;
+  tr.transform.translation.x = p.x();
+  tr.transform.translation.y = p.y();
+  tr.transform.rotation = o.pose.pose.orientation;
+  tf.transforms.push_back(tr);
+  impl_->Write(bag::kTfTopic, t, tf, &counts_);
 }
 
-void BagRecorder::OnImu(const ImuMsg& m) {
+void BagRecorder::OnImu(const msg::Imu& m) {
   sensor_msgs::Imu i;
-  i.header = Header(m.t_s, bag::kImuFrame);
-  i.orientation_covariance[0] = -1.0;  // no orientation (REP 145)
-  i.angular_velocity.x = m.gyro_radps.x();
-  i.angular_velocity.y = m.gyro_radps.y();
-  i.angular_velocity.z = m.gyro_radps.z();
-  i.linear_acceleration.x = m.accel_mps2.x();
-  i.linear_acceleration.y = m.accel_mps2.y();
-  i.linear_acceleration.z = m.accel_mps2.z();
-  impl_->Write(bag::kImuTopic, m.t_s, i, &counts_);
+  i.header = Header(m.header.stamp_s, m.header.frame_id.c_str());
+  if (m.has_orientation) {
+    i.orientation.x = m.orientation.x();
+    i.orientation.y = m.orientation.y();
+    i.orientation.z = m.orientation.z();
+    i.orientation.w = m.orientation.w();
+    Copy(m.orientation_covariance, &i.orientation_covariance);
+  } else {
+    i.orientation_covariance[0] = -1.0;  // no orientation (REP 145)
+  }
+  i.angular_velocity.x = m.angular_velocity_radps.x();
+  i.angular_velocity.y = m.angular_velocity_radps.y();
+  i.angular_velocity.z = m.angular_velocity_radps.z();
+  Copy(m.angular_velocity_covariance, &i.angular_velocity_covariance);
+  i.linear_acceleration.x = m.linear_acceleration_mps2.x();
+  i.linear_acceleration.y = m.linear_acceleration_mps2.y();
+  i.linear_acceleration.z = m.linear_acceleration_mps2.z();
+  Copy(m.linear_acceleration_covariance, &i.linear_acceleration_covariance);
+  impl_->Write(bag::kImuTopic, m.header.stamp_s, i, &counts_);
 }
 
-void BagRecorder::OnGps(const GpsMsg& m) {
+void BagRecorder::OnGps(const msg::GpsFix& m) {
   sensor_msgs::NavSatFix f;
-  f.header = Header(m.t_s, bag::kGpsFrame);
-  f.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
-  f.status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
+  f.header = Header(m.header.stamp_s, m.header.frame_id.c_str());
+  f.status.status = static_cast<std::int8_t>(m.status);
+  f.status.service = static_cast<std::uint16_t>(m.service);
   f.latitude = m.latitude_deg;
   f.longitude = m.longitude_deg;
   f.altitude = m.altitude_m;
-  const double h = m.position_sigma_m * m.position_sigma_m;
-  f.position_covariance = {h, 0, 0, 0, h, 0, 0, 0, m.altitude_sigma_m * m.altitude_sigma_m};
-  f.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN;
-  impl_->Write(bag::kGpsTopic, m.t_s, f, &counts_);
+  Copy(m.position_covariance_m2, &f.position_covariance);
+  f.position_covariance_type = static_cast<std::uint8_t>(m.position_covariance_type);
+  impl_->Write(bag::kGpsTopic, m.header.stamp_s, f, &counts_);
 }
 
-void BagRecorder::OnScan(const ScanMsg& m) {
+void BagRecorder::OnScan(const msg::LaserScan& m) {
   sensor_msgs::LaserScan s;
-  s.header = Header(m.t_s, bag::kLaserFrame);
+  s.header = Header(m.header.stamp_s, m.header.frame_id.c_str());
   s.angle_min = static_cast<float>(m.angle_min_rad);
   s.angle_increment = static_cast<float>(m.angle_increment_rad);
-  s.angle_max = static_cast<float>(
-      m.angle_min_rad + m.angle_increment_rad * (static_cast<double>(m.ranges_m.size()) - 1));
+  s.angle_max = static_cast<float>(m.angle_max_rad);
   s.time_increment = static_cast<float>(m.time_increment_s);
   s.scan_time = static_cast<float>(m.scan_time_s);
   s.range_min = static_cast<float>(m.range_min_m);
   s.range_max = static_cast<float>(m.range_max_m);
   s.ranges = m.ranges_m;
   s.intensities = m.intensities;
-  impl_->Write(bag::kScanTopic, m.t_s, s, &counts_);
+  impl_->Write(bag::kScanTopic, m.header.stamp_s, s, &counts_);
 }
 
-void BagRecorder::OnCloud(const CloudMsg& m) {
+void BagRecorder::OnCloud(const msg::PointCloud& m, double complete_s) {
   sensor_msgs::PointCloud2& c = impl_->cloud;
-  c.header.stamp = Stamp(m.t_s);
+  c.header.stamp = Stamp(m.header.stamp_s);
+  c.header.frame_id = m.header.frame_id;
   c.width = static_cast<std::uint32_t>(m.points.size());
   c.row_step = c.width * bag::kPointStep;
   c.data.resize(c.row_step);
   std::uint8_t* out = c.data.data();
-  for (const LidarPoint& p : m.points) {
+  for (const msg::CloudPoint& p : m.points) {
     std::memcpy(out + 0, &p.x_m, 4);
     std::memcpy(out + 4, &p.y_m, 4);
     std::memcpy(out + 8, &p.z_m, 4);
@@ -250,7 +270,7 @@ void BagRecorder::OnCloud(const CloudMsg& m) {
     out += bag::kPointStep;
   }
   // Recorded when the sweep is complete (its last column), stamped at its start.
-  impl_->Write(bag::kCloudTopic, m.end_t_s, c, &counts_);
+  impl_->Write(bag::kCloudTopic, complete_s, c, &counts_);
 }
 
 double RecordScenarioBag(const Scenario& sc, const std::string& path) {

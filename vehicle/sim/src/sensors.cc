@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "strnav/vehicle/bag_layout.h"
 #include "strnav/vehicle/models.h"
 
 namespace strnav::vehicle {
@@ -57,18 +58,22 @@ EncoderMsg EncoderModel::Measure(double t_s, const PlantState& s) {
   return m;
 }
 
-OdometryMsg WheelOdometry::Update(const EncoderMsg& m) {
+msg::Odometry WheelOdometry::Update(const EncoderMsg& m) {
   if (started_) {
     // The new measurement acts over the interval since the previous one.
-    last_.pose = KinematicStep(p_, last_.pose, m.speed_mps, m.steer_rad, m.t_s - last_.t_s);
+    pose_ = KinematicStep(p_, pose_, m.speed_mps, m.steer_rad, m.t_s - t_s_);
   }
   started_ = true;
   v_ = m.speed_mps;
   steer_ = m.steer_rad;
-  last_.t_s = m.t_s;
-  last_.v_mps = v_;
-  last_.yaw_rate_radps = YawRateFromSteering(p_, v_, steer_);
-  return last_;
+  t_s_ = m.t_s;
+  msg::Odometry o;
+  o.header = {m.t_s, bag::kOdomFrame};
+  o.child_frame_id = bag::kBaseFrame;
+  o.T_frame_child = msg::PlanarPose(pose_.x_m, pose_.y_m, pose_.yaw_rad);
+  o.linear_velocity_mps.x() = v_;
+  o.angular_velocity_radps.z() = YawRateFromSteering(p_, v_, steer_);
+  return o;
 }
 
 // ---- IMU --------------------------------------------------------------------------
@@ -76,7 +81,7 @@ OdometryMsg WheelOdometry::Update(const EncoderMsg& m) {
 ImuModel::ImuModel(const ImuParams& params, std::uint64_t seed)
     : p_(params), T_base_imu_(params.mount.T_base_sensor()), rng_(seed) {}
 
-ImuMsg ImuModel::Measure(double t_s, const PlantState& s, double yaw_accel_radps2) {
+msg::Imu ImuModel::Measure(double t_s, const PlantState& s, double yaw_accel_radps2) {
   const Eigen::Vector3d omega(0.0, 0.0, s.yaw_rate_radps);
   const Eigen::Vector3d alpha(0.0, 0.0, yaw_accel_radps2);
   const Eigen::Vector3d p = T_base_imu_.translation();
@@ -90,10 +95,11 @@ ImuMsg ImuModel::Measure(double t_s, const PlantState& s, double yaw_accel_radps
   // Discrete-time noise from the densities (Kalibr's IMU noise model).
   gyro_bias_ += (p_.gyro_random_walk / sqrt_rate) * gauss3();
   accel_bias_ += (p_.accel_random_walk / sqrt_rate) * gauss3();
-  ImuMsg m;
-  m.t_s = t_s;
-  m.gyro_radps = R_imu_base * omega + gyro_bias_ + (p_.gyro_noise_density * sqrt_rate) * gauss3();
-  m.accel_mps2 =
+  msg::Imu m;
+  m.header = {t_s, bag::kImuFrame};
+  m.angular_velocity_radps =
+      R_imu_base * omega + gyro_bias_ + (p_.gyro_noise_density * sqrt_rate) * gauss3();
+  m.linear_acceleration_mps2 =
       R_imu_base * f_base + accel_bias_ + (p_.accel_noise_density * sqrt_rate) * gauss3();
   return m;
 }
@@ -102,23 +108,24 @@ ImuMsg ImuModel::Measure(double t_s, const PlantState& s, double yaw_accel_radps
 
 GpsModel::GpsModel(const GpsParams& params, std::uint64_t seed) : p_(params), rng_(seed) {}
 
-GpsMsg GpsModel::Measure(double t_s, const PlantState& s) {
+msg::GpsFix GpsModel::Measure(double t_s, const PlantState& s) {
   const double c = std::cos(s.pose.yaw_rad), sn = std::sin(s.pose.yaw_rad);
   const Mount& m = p_.mount;
-  GpsMsg g;
-  g.t_s = t_s;
-  g.position_m =
-      Eigen::Vector3d(s.pose.x_m + c * m.x_m - sn * m.y_m + p_.position_sigma_m * n_(rng_),
-                      s.pose.y_m + sn * m.x_m + c * m.y_m + p_.position_sigma_m * n_(rng_),
-                      m.z_m + p_.altitude_sigma_m * n_(rng_));
+  const Eigen::Vector3d fix(s.pose.x_m + c * m.x_m - sn * m.y_m + p_.position_sigma_m * n_(rng_),
+                            s.pose.y_m + sn * m.x_m + c * m.y_m + p_.position_sigma_m * n_(rng_),
+                            m.z_m + p_.altitude_sigma_m * n_(rng_));
+  msg::GpsFix g;
+  g.header = {t_s, bag::kGpsFrame};
+  g.status = 0;   // a fix
+  g.service = 1;  // GPS
   constexpr double kEarthRadiusM = 6378137.0, kDeg = M_PI / 180.0;
   const double lat0 = p_.origin_latitude_deg * kDeg;
-  g.latitude_deg = p_.origin_latitude_deg + g.position_m.y() / kEarthRadiusM / kDeg;
-  g.longitude_deg =
-      p_.origin_longitude_deg + g.position_m.x() / (kEarthRadiusM * std::cos(lat0)) / kDeg;
-  g.altitude_m = p_.origin_altitude_m + g.position_m.z();
-  g.position_sigma_m = p_.position_sigma_m;
-  g.altitude_sigma_m = p_.altitude_sigma_m;
+  g.latitude_deg = p_.origin_latitude_deg + fix.y() / kEarthRadiusM / kDeg;
+  g.longitude_deg = p_.origin_longitude_deg + fix.x() / (kEarthRadiusM * std::cos(lat0)) / kDeg;
+  g.altitude_m = p_.origin_altitude_m + fix.z();
+  const double h = p_.position_sigma_m * p_.position_sigma_m;
+  g.position_covariance_m2.diagonal() << h, h, p_.altitude_sigma_m * p_.altitude_sigma_m;
+  g.position_covariance_type = 2;  // diagonal known
   return g;
 }
 
@@ -197,11 +204,12 @@ void LidarModel::Advance(const Scene& scene, double t0, const Pose2& pose0, doub
   }
 }
 
-ScanMsg LidarModel::MakeScan(const LidarSweep& sweep) const {
-  ScanMsg m;
-  m.t_s = sweep.t_s;
+msg::LaserScan LidarModel::MakeScan(const LidarSweep& sweep, const char* frame_id) const {
+  msg::LaserScan m;
+  m.header = {sweep.t_s, frame_id};
   m.angle_min_rad = p_.azimuth_min_rad();
   m.angle_increment_rad = p_.resolution_rad;
+  m.angle_max_rad = m.angle_min_rad + m.angle_increment_rad * (p_.columns() - 1);
   m.time_increment_s = p_.time_increment_s();
   m.scan_time_s = 1.0 / p_.rate_hz;
   m.range_min_m = p_.min_range_m;
@@ -216,9 +224,11 @@ ScanMsg LidarModel::MakeScan(const LidarSweep& sweep) const {
   return m;
 }
 
-void LidarModel::MakeCloud(const LidarSweep& sweep, CloudMsg* cloud) const {
-  cloud->t_s = sweep.t_s;
-  cloud->end_t_s = sweep.end_t_s;
+void LidarModel::MakeCloud(const LidarSweep& sweep, const char* frame_id,
+                           msg::PointCloud* cloud) const {
+  cloud->header.stamp_s = sweep.t_s;
+  cloud->header.frame_id = frame_id;
+  cloud->has_intensity = cloud->has_ring = cloud->has_time = true;
   cloud->points.clear();
   const int cols = p_.columns(), rings = p_.rings;
   const double dti = p_.time_increment_s();

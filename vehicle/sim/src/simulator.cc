@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "strnav/vehicle/bag_layout.h"
+
 namespace strnav::vehicle {
 namespace {
 
@@ -150,27 +152,27 @@ void Simulator::Step(double cmd_v, double cmd_delta) {
   });
   due(enc_, cfg.encoders.enabled, [&](double t, const PlantState& s) {
     const EncoderMsg m = encoders_.Measure(t, s);
-    const OdometryMsg o = odometry_.Update(m);
+    const msg::Odometry o = odometry_.Update(m);
     if (out) out->OnEncoders(m, o);
   });
   due(imu_s_, cfg.imu.enabled, [&](double t, const PlantState& s) {
-    const ImuMsg m = imu_.Measure(t, s, yaw_accel);
+    const msg::Imu m = imu_.Measure(t, s, yaw_accel);
     if (out) out->OnImu(m);
   });
   due(gps_s_, cfg.gps.enabled, [&](double t, const PlantState& s) {
-    const GpsMsg m = gps_.Measure(t, s);
+    const msg::GpsFix m = gps_.Measure(t, s);
     if (out) out->OnGps(m);
   });
   if (lidar_2d_) {
     lidar_2d_->Advance(scene_, t0, s0.pose, t1, s1.pose, [&](const LidarSweep& sweep) {
-      if (out) out->OnScan(lidar_2d_->MakeScan(sweep));
+      if (out) out->OnScan(lidar_2d_->MakeScan(sweep, bag::kLaserFrame));
     });
   }
   if (lidar_3d_) {
     lidar_3d_->Advance(scene_, t0, s0.pose, t1, s1.pose, [&](const LidarSweep& sweep) {
       if (!out) return;
-      lidar_3d_->MakeCloud(sweep, &cloud_);
-      out->OnCloud(cloud_);
+      lidar_3d_->MakeCloud(sweep, bag::kLidarFrame, &cloud_);
+      out->OnCloud(cloud_, sweep.end_t_s);
     });
   }
 }

@@ -197,11 +197,14 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "strnav/common/messages.h"
 #include "strnav/estimation/icp3d.h"
 #include "strnav/estimation/imu_preintegration.h"
 #include "strnav/estimation/tum_io.h"
@@ -302,31 +305,79 @@ void ValidateLioOptions(const LioOptions& options);
 /// wrong type, value out of range).
 LioOptions LoadLioOptions(const std::string& path);
 
-struct LioImuSample {
-  double t_s = 0.0;
-  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();
-  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  ///< specific force
+/// One scan's estimate (LioOdometry::AddScan).
+struct LioEstimate {
+  StampedPose pose;  ///< the base frame in W at the scan's last point (t_j)
+  /// Active point-to-plane correspondences and re-associations (0 for the first scan).
+  int correspondences = 0;
+  int iterations = 0;
+  /// The pose directions the scan did not observe (kept at the prediction).
+  int remapped_directions = 0;
+  bool first = false;  ///< the first scan: it only starts the map
+  /// IMU mode with marginal_prior (else zero): the marginal standard deviations of the
+  /// state carried into the next window, (rho, phi, v, b_g, b_a) in the tangent of the
+  /// window (rho, phi in the body frame at t_j; v, b as their vectors).
+  Eigen::Matrix<double, 15, 1> state_sigma = Eigen::Matrix<double, 15, 1>::Zero();
 };
 
-struct LioWheelSample {
-  double t_s = 0.0;
-  double speed_mps = 0.0;  ///< forward speed of the base (signed)
+/// The odometry online: IMU samples, wheel odometry and LiDAR sweeps as they arrive
+/// (the messages of strnav/common/messages.h), a pose per registered sweep.
+///
+/// The IMU (and the wheel odometry) must arrive in time order. A sweep is registered
+/// from the state of the previous one with the IMU received so far (beyond the last
+/// sample the last sample is held), so give it the IMU up to its last point first. In
+/// IMU mode the odometry starts once init_static_s of IMU data has come (the robot
+/// standing still: gravity, roll, pitch and the biases, see the header); sweeps before
+/// that are skipped.
+class LioOdometry {
+ public:
+  /// T_imu_lidar: the LiDAR's pose in the IMU (body) frame; T_base_imu: the IMU's in
+  /// the base frame (the poses are reported for the base). Throws
+  /// std::invalid_argument for invalid options.
+  LioOdometry(const LioOptions& options, const opt::SE3& T_imu_lidar, const opt::SE3& T_base_imu);
+  ~LioOdometry();
+  LioOdometry(const LioOdometry&) = delete;
+  LioOdometry& operator=(const LioOdometry&) = delete;
+
+  /// One IMU sample (angular velocity and specific force in the IMU frame). Throws
+  /// std::invalid_argument for a non-finite sample or one earlier than the last.
+  void AddImu(const msg::Imu& imu);
+  /// Wheel odometry: its twist's forward speed (linear x, in the base frame), for the
+  /// wheel factor. Throws std::invalid_argument for a non-finite speed or a sample
+  /// earlier than the last.
+  void AddWheel(const msg::Odometry& odometry);
+  /// Registers a sweep (points in the LiDAR frame, each at header.stamp_s + time_s;
+  /// non-finite points are dropped). std::nullopt when it is skipped: before the IMU
+  /// initialization, empty, or ending no later than the last one registered. Throws
+  /// std::runtime_error when the initialization finds the robot moving, and when the
+  /// wheel factor is on but no wheel odometry has come.
+  std::optional<LioEstimate> AddScan(const msg::PointCloud& sweep);
+  /// IMU mode: the initialization from the IMU received so far (AddScan does it on its
+  /// own once init_static_s of IMU has come). Throws std::runtime_error for no sample,
+  /// fewer than 10 in the first init_static_s, or a start that is not static.
+  void Initialize();
+  bool initialized() const;
+
+  /// The state at the last registered sweep (IMU frame in W; the velocity and the biases
+  /// in IMU mode).
+  const NavState& state() const;
+  Eigen::Vector3d gravity_w() const;  ///< zero for lidar_only
+  /// Every registered point (W), one per map voxel.
+  std::vector<Eigen::Vector3d> Map() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
-struct LioScan {
-  double t_s = 0.0;                     ///< stamp (the sweep's first point)
-  std::vector<Eigen::Vector3f> points;  ///< in the LiDAR frame at their own time
-  std::vector<float> time_s;            ///< per point, offset from t_s
-};
-
-/// What the odometry needs of a recording.
+/// A recording for the batch run (RunLio): the messages of each sensor in time order.
 struct LioSequence {
-  std::vector<LioImuSample> imu;          ///< time-sorted; may be empty for lidar_only
-  std::vector<LioScan> scans;             ///< time-sorted
+  std::vector<msg::Imu> imu;              ///< may be empty for lidar_only
+  std::vector<msg::PointCloud> scans;     ///< the LiDAR's sweeps, with per-point time
   opt::SE3 T_imu_lidar;                   ///< extrinsics (body = IMU frame)
   opt::SE3 T_base_imu;                    ///< the trajectory is reported for the base frame
   std::vector<StampedPose> ground_truth;  ///< base in its world; may be empty
-  std::vector<LioWheelSample> wheel;      ///< time-sorted; may be empty (no wheel factor)
+  std::vector<msg::Odometry> wheel;       ///< may be empty (no wheel factor)
 };
 
 struct LioResult {
@@ -349,8 +400,10 @@ struct LioResult {
   Eigen::Vector3d gravity_w = Eigen::Vector3d::Zero();  ///< zero for lidar_only
 };
 
-/// Runs the odometry over the sequence. `progress` (scans done, scans), when given, is
-/// called after every scan. Throws std::invalid_argument for invalid options,
+/// Runs the odometry (LioOdometry) over the sequence: each sweep after the IMU and wheel
+/// samples up to its last point (and, before the first, the IMU's initialization
+/// window). `progress` (scans done, scans), when given, is called after every scan.
+/// Throws std::invalid_argument for invalid options,
 /// std::runtime_error for a sequence it cannot run on (no scan; IMU mode: no IMU sample,
 /// fewer than 10 in the first init_static_s, a start that is not static; a wheel factor
 /// without wheel samples).

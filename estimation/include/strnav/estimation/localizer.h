@@ -26,11 +26,13 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "strnav/common/messages.h"
 
 #include "strnav/estimation/ekf.h"
 #include "strnav/estimation/scan_matching.h"
 #include "strnav/optimization/se2.h"
-#include "strnav/vehicle/sensors.h"
 
 namespace strnav::estimation {
 
@@ -90,15 +92,18 @@ class DualLayerLocalizer {
   DualLayerLocalizer(const opt::SE2& T_map_base0, MapMatcher matcher,
                      const LocalizerOptions& options = {});
 
-  /// Wheel odometry twist at t_s: forward speed and yaw rate of the base.
-  void AddOdometry(double t_s, double v_mps, double yaw_rate_radps);
-  /// Gyro yaw rate at t_s (in the base frame: the mount's rotation already applied).
-  void AddImu(double t_s, double yaw_rate_radps);
-  /// A planar scan (ScanMsg: beam i at angle_min + i increment, measured at t_s + i
+  /// Wheel odometry: the twist's forward speed (linear x) and yaw rate (angular z) in
+  /// its child frame, the base, at header.stamp_s; the pose is not used.
+  void AddOdometry(const msg::Odometry& odometry);
+  /// The gyro's yaw rate at header.stamp_s: the angular velocity turned into the base
+  /// frame by the IMU's mount (q_base_imu) and its z component.
+  void AddImu(const msg::Imu& imu,
+              const Eigen::Quaterniond& q_base_imu = Eigen::Quaterniond::Identity());
+  /// A planar scan (beam i at angle_min + i increment, measured at stamp + i
   /// time_increment) from a laser at T_base_laser. Runs the map layer when its period
   /// is due and returns its result (with the correction it made, MapMatch::correction);
   /// std::nullopt when it did not run. Non-finite or out-of-range returns are dropped.
-  std::optional<MapMatch> AddScan(const vehicle::ScanMsg& scan, const opt::SE2& T_base_laser);
+  std::optional<MapMatch> AddScan(const msg::LaserScan& scan, const opt::SE2& T_base_laser);
   /// Declares the localizer lost when no usable match came for lost_after_s by t_s.
   void Update(double t_s);
 

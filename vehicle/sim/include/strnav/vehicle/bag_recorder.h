@@ -25,11 +25,11 @@ class BagRecorder : public SimulatorListener {
   const std::map<std::string, long>& counts() const { return counts_; }
 
   void OnGroundTruth(const GroundTruthMsg& m) override;
-  void OnEncoders(const EncoderMsg& m, const OdometryMsg& odom) override;
-  void OnImu(const ImuMsg& m) override;
-  void OnGps(const GpsMsg& m) override;
-  void OnScan(const ScanMsg& m) override;
-  void OnCloud(const CloudMsg& m) override;
+  void OnEncoders(const EncoderMsg& m, const msg::Odometry& odom) override;
+  void OnImu(const msg::Imu& m) override;
+  void OnGps(const msg::GpsFix& m) override;
+  void OnScan(const msg::LaserScan& m) override;
+  void OnCloud(const msg::PointCloud& m, double complete_s) override;
 
  private:
   struct Impl;

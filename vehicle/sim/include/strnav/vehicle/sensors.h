@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "strnav/common/messages.h"
 #include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/world.h"
@@ -114,58 +115,14 @@ struct SensorSuite {
 };
 
 // ---- messages (times in seconds of simulation time) -------------------------------
+// The sensors make the common messages (strnav/common/messages.h) in the frames of
+// bag_layout.h; two are the simulator's own:
 
+/// What the wheel encoders measure (the layout of bag_layout.h's JointState).
 struct EncoderMsg {
   double t_s = 0.0;
   double speed_mps = 0.0;  ///< rear-axle speed
   double steer_rad = 0.0;  ///< road-wheel angle
-};
-
-/// Wheel odometry in the odom frame (the base pose at time 0).
-struct OdometryMsg {
-  double t_s = 0.0;
-  Pose2 pose;
-  double v_mps = 0.0, yaw_rate_radps = 0.0;
-};
-
-/// In the IMU frame: angular rate and specific force (gravity included: at rest with
-/// z up the accelerometer reads +g on z).
-struct ImuMsg {
-  double t_s = 0.0;
-  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();
-  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();
-};
-
-/// A 2D scan (the layout of sensor_msgs/LaserScan): ranges_m[k] at angle_min_rad + k *
-/// angle_increment_rad, measured at t_s + k * time_increment_s; +inf: no return.
-struct ScanMsg {
-  double t_s = 0.0;
-  double angle_min_rad = 0.0, angle_increment_rad = 0.0;
-  double time_increment_s = 0.0, scan_time_s = 0.0;
-  double range_min_m = 0.0, range_max_m = 0.0;
-  std::vector<float> ranges_m, intensities;
-};
-
-/// One return of a 3D sweep, in the sensor frame at its own time t_s + time_s.
-struct LidarPoint {
-  float x_m = 0, y_m = 0, z_m = 0;
-  float intensity = 0;  ///< the reflectivity of what was hit, in [0, 1]
-  std::uint16_t ring = 0;
-  float time_s = 0;  ///< offset from the sweep's start
-};
-
-/// A 3D sweep stamped at its start; only the returns (an unorganized cloud).
-struct CloudMsg {
-  double t_s = 0.0;
-  double end_t_s = 0.0;  ///< time of the last column (the message exists from then on)
-  std::vector<LidarPoint> points;
-};
-
-struct GpsMsg {
-  double t_s = 0.0;
-  double latitude_deg = 0.0, longitude_deg = 0.0, altitude_m = 0.0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< the noisy fix, world frame
-  double position_sigma_m = 0.0, altitude_sigma_m = 0.0;
 };
 
 struct GroundTruthMsg {
@@ -193,11 +150,13 @@ class WheelOdometry {
  public:
   explicit WheelOdometry(const AckermannParams& nominal) : p_(nominal) {}
   void Reset() { *this = WheelOdometry(p_); }
-  OdometryMsg Update(const EncoderMsg& m);
+  /// The pose of base_link in odom and its twist (forward speed, yaw rate) at m.t_s.
+  msg::Odometry Update(const EncoderMsg& m);
 
  private:
   AckermannParams p_;
-  OdometryMsg last_;
+  Pose2 pose_;
+  double t_s_ = 0.0;
   bool started_ = false;
   double v_ = 0.0, steer_ = 0.0;
 };
@@ -213,7 +172,7 @@ class WheelOdometry {
 class ImuModel {
  public:
   ImuModel(const ImuParams& params, std::uint64_t seed);
-  ImuMsg Measure(double t_s, const PlantState& truth, double yaw_accel_radps2);
+  msg::Imu Measure(double t_s, const PlantState& truth, double yaw_accel_radps2);
   const Eigen::Vector3d& gyro_bias() const { return gyro_bias_; }
   const Eigen::Vector3d& accel_bias() const { return accel_bias_; }
 
@@ -228,7 +187,9 @@ class ImuModel {
 class GpsModel {
  public:
   GpsModel(const GpsParams& params, std::uint64_t seed);
-  GpsMsg Measure(double t_s, const PlantState& truth);
+  /// A fix (status 0, GPS) with its diagonal covariance (position_sigma_m^2 east and
+  /// north, altitude_sigma_m^2 up).
+  msg::GpsFix Measure(double t_s, const PlantState& truth);
 
  private:
   GpsParams p_;
@@ -256,9 +217,11 @@ class LidarModel {
   /// each sweep that completes. No allocation after the first sweep.
   void Advance(const Scene& scene, double t0_s, const Pose2& pose0, double t1_s, const Pose2& pose1,
                const std::function<void(const LidarSweep&)>& done);
-  ScanMsg MakeScan(const LidarSweep& sweep) const;  ///< uses ring 0
-  /// The returns, each at range r along its direction in the sensor frame.
-  void MakeCloud(const LidarSweep& sweep, CloudMsg* cloud) const;
+  /// Ring 0 as a scan in `frame_id`, stamped at the sweep's start.
+  msg::LaserScan MakeScan(const LidarSweep& sweep, const char* frame_id) const;
+  /// The returns in `frame_id`, each at range r along its direction in the sensor frame,
+  /// with intensity, ring and time; stamped at the sweep's start.
+  void MakeCloud(const LidarSweep& sweep, const char* frame_id, msg::PointCloud* cloud) const;
   const LidarParams& params() const { return p_; }
   /// Unit direction of (column, ring) in the sensor frame.
   const Eigen::Vector3f& direction(int column, int ring) const {

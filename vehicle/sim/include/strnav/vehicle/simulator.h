@@ -37,19 +37,21 @@ struct SimulatorConfig {
   SensorSuite sensors;
 };
 
-/// Receives the messages. Called from inside Simulator::Step, in the order ground
-/// truth, encoders (+ odometry), IMU, GPS, 2D scan, 3D cloud; messages of one kind come
-/// in time order. References are valid during the call only.
+/// Receives the messages (in the frames of bag_layout.h). Called from inside
+/// Simulator::Step, in the order ground truth, encoders (+ the wheel odometry), IMU,
+/// GPS, 2D scan, 3D cloud; messages of one kind come in time order. References are
+/// valid during the call only.
 class SimulatorListener {
  public:
   virtual ~SimulatorListener() = default;
   virtual void OnGroundTruth(const GroundTruthMsg&) {}
-  virtual void OnEncoders(const EncoderMsg&, const OdometryMsg&) {}
-  virtual void OnImu(const ImuMsg&) {}
-  virtual void OnGps(const GpsMsg&) {}
-  virtual void OnScan(const ScanMsg&) {}
-  /// A 3D sweep, delivered when its last column has been measured.
-  virtual void OnCloud(const CloudMsg&) {}
+  virtual void OnEncoders(const EncoderMsg&, const msg::Odometry&) {}
+  virtual void OnImu(const msg::Imu&) {}
+  virtual void OnGps(const msg::GpsFix&) {}
+  virtual void OnScan(const msg::LaserScan&) {}
+  /// A 3D sweep (stamped at its first column), delivered when its last column has
+  /// been measured, at complete_s.
+  virtual void OnCloud(const msg::PointCloud&, double /*complete_s*/) {}
 };
 
 class Simulator {
@@ -105,7 +107,7 @@ class Simulator {
   GpsModel gps_;
   std::unique_ptr<LidarModel> lidar_2d_, lidar_3d_;
   Schedule gt_, enc_, imu_s_, gps_s_;
-  CloudMsg cloud_;
+  msg::PointCloud cloud_;
   std::mt19937_64 feedback_rng_;
 };
 
