@@ -22,7 +22,9 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StrnavDependencies)
 include(StrnavModule)
 
-set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+# Installed binaries and libraries find strnav's libraries relative to themselves
+# (bin/../lib and lib/../lib), so the install prefix can move.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_subdirectory(common)
 add_subdirectory(optimization)

@@ -11,12 +11,9 @@
 #include "mission_runner.h"
 #include "output.h"
 #include "stats.h"
-#include "strnav/estimation/scan_to_map.h"
 #include "strnav/estimation/tum_io.h"
-#include "strnav/planning/inflation.h"
 #include "strnav/planning/map_render.h"
 #include "strnav/planning/queries.h"
-#include "strnav/planning/smoothing.h"
 #include "track_commands.h"
 
 namespace strnav::app {
@@ -77,14 +74,10 @@ struct DemoArgs : MissionArgs {
   std::vector<std::string> faults;
 };
 
-// The map layer's distance field is truncated here (m): farther points do not pull.
-constexpr double kFieldTruncation_m = 1.0;
-
 std::string LocalizationLabel(const MissionSpec& m) {
   if (m.localization == Localization::kFeedback)
     return "the profile's feedback (true pose + noise)";
-  return m.field ? "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map"
-                 : "EKF (wheel odometry + IMU) only: no map layer";
+  return "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map";
 }
 
 // The mission's inputs that do not depend on the map: vehicle, profile, controller.
@@ -105,10 +98,6 @@ MissionSpec BaseSpec(const MissionArgs& a) {
     throw InputError("--speed must be in (0, max_speed_mps]");
   }
   m.speed_mps = a.speed_mps;
-  // The mission speed is a speed limit: the tracker may speed up by a quarter to catch
-  // up with its reference, not race round a loop at the vehicle's top speed.
-  m.controller.vehicle.max_speed_mps =
-      std::min(m.controller.vehicle.max_speed_mps, 1.25 * a.speed_mps);
   m.obstacles_per_leg = a.obstacles_per_leg;
   m.margin_m = a.margin_m;
   m.localization =
@@ -136,19 +125,12 @@ int RunDemo(const DemoArgs& a) {
       throw InputError(
           fmt::format("--fault blocked_goal@{}: there are {} goals", f.goal, m.goals.size()));
   }
-  const planning::OccupancyGrid inflated =
-      planning::Inflate(raw, m.vehicle.half_width_m + a.margin_m);
-  const planning::PathSmoother smoother(raw, inflated);
-  if (BlockedOn(inflated, {start[0], start[1]})) {
+  const navigation::NavigationMap map(raw, m.vehicle.half_width_m + a.margin_m);
+  if (BlockedOn(map.inflated(), {start[0], start[1]})) {
     throw InputError(
         fmt::format("--start {}: inside an (inflated) obstacle or outside the map", a.start));
   }
-  m.raw = &raw;
-  m.inflated = &inflated;
-  m.smoother = &smoother;
-  const estimation::DistanceGrid field =
-      estimation::DistanceGrid::FromOccupancyGrid(raw, kFieldTruncation_m);
-  if (m.localization == Localization::kEstimator) m.field = &field;
+  m.map = &map;
   m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
   fs::create_directories(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
@@ -188,7 +170,8 @@ int RunDemo(const DemoArgs& a) {
   WriteFileAtomic((fs::path(dir) / "timeseries.csv").string(), r.csv);
   estimation::WriteTum((fs::path(dir) / "truth.tum").string(), r.truth_tum);
   estimation::WriteTum((fs::path(dir) / "estimate.tum").string(), r.est_tum);
-  planning::RenderMapPng((fs::path(dir) / "demo.png").string(), raw, r.lines, &inflated, 2);
+  planning::RenderMapPng((fs::path(dir) / "demo.png").string(), map.raw(), r.lines, &map.inflated(),
+                         2);
   WriteJsonAtomic((fs::path(dir) / "summary.json").string(), j);
   fmt::print(
       "\nsummary: {}/{} goals reached, collisions: map {} ticks, moving obstacles {} ticks; "
@@ -256,11 +239,8 @@ int RunBenchNavigation(const BenchNavArgs& a) {
   fmt::print("{:<14} {:>8} {:>9} {:>10} {:>11} {:>10} {:>9} {:>8} {:>9}\n", "map", "missions",
              "success", "collisions", "goal_time_s", "xtrack_m", "ate_m", "detours", "realtime");
   for (const std::string& map_path : a.maps) {
-    const planning::OccupancyGrid raw = LoadMapFile(map_path);
-    const planning::OccupancyGrid inflated = planning::Inflate(raw, vc.half_width_m + a.margin_m);
-    const planning::PathSmoother smoother(raw, inflated);
-    const estimation::DistanceGrid field =
-        estimation::DistanceGrid::FromOccupancyGrid(raw, kFieldTruncation_m);
+    const navigation::NavigationMap map(LoadMapFile(map_path), vc.half_width_m + a.margin_m);
+    const planning::OccupancyGrid& inflated = map.inflated();
     // Starts and goals: cells of the largest free region, at least 8 m apart in turn.
     const std::vector<planning::CellIndex> region = planning::LargestFreeRegion(inflated);
     if (region.empty()) throw InputError(map_path + ": no free region after inflation");
@@ -284,10 +264,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     std::string worst_xt_mission;  // the mission with the largest cross-track RMSE
     for (int k = 0; k < a.missions; ++k) {
       MissionSpec m = base;
-      m.raw = &raw;
-      m.inflated = &inflated;
-      m.smoother = &smoother;
-      if (m.localization == Localization::kEstimator) m.field = &field;
+      m.map = &map;
       m.seed = a.seed * 1000003ULL + static_cast<uint64_t>(k);
       m.verbose = false;
       m.record = false;

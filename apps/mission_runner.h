@@ -1,17 +1,11 @@
-// One simulated navigation mission (`strnav demo`, `strnav bench navigation`): a robot
-// drives a list of goals on a map. For each goal (a leg) the improved A* plans on the
-// inflated grid, a manoeuvre (forward and reverse arcs) brings the robot onto the plan
-// when it does not leave along the robot's heading (stopped and planned again when the
-// robot leaves its arcs), NLopt smooths the route from the robot's heading on, and the
-// timed reference is tracked by a controller (A-GMPC by default) at 30 Hz on the plant
-// of a simulation profile. Pedestrians cross each leg; they are avoided by the Bezier
-// detour (Eq. 8, within the route's curvature limit) re-planned every 0.5 s, or waited
-// for (a stop along the route), and a protective stop keeps the robot off them
-// whatever the planner thinks. They are cylinders in the simulated world, so the LiDAR
-// sees them; the avoidance is told where they are (perception is not simulated). The
-// pose the stack plans and tracks from is the dual-layer localizer's (EKF +
-// scan-to-map) on the simulated sensors, or the profile's noisy true pose; the true
-// pose only judges (contacts, errors). Faults (mission_faults.h) can be injected.
+// One simulated navigation mission (`strnav demo`, `strnav bench navigation`): the
+// navigator (strnav/navigation/navigator.h) drives a list of goals on a map, and this
+// harness is its world: the simulator (the profile's plant at 600 Hz, wheel encoders,
+// an IMU and a 2D LiDAR whose messages feed the navigator's localizer), pedestrians
+// crossing each leg (cylinders in the simulated world, so the LiDAR sees them; the
+// navigator is told where they are, perception is not simulated), the faults
+// (mission_faults.h), and the judge: the true pose counts contacts and errors and
+// decides whether a goal the navigator believes it reached really is.
 #pragma once
 
 #include <cstdint>
@@ -21,11 +15,9 @@
 #include <Eigen/Core>
 
 #include "mission_faults.h"
-#include "strnav/estimation/scan_to_map.h"
 #include "strnav/estimation/tum_io.h"
+#include "strnav/navigation/navigator.h"
 #include "strnav/planning/map_render.h"
-#include "strnav/planning/occupancy_grid.h"
-#include "strnav/planning/smoothing.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/tracking.h"
 #include "strnav/vehicle/vehicle_config.h"
@@ -38,11 +30,10 @@ enum class Localization {
   kFeedback,   ///< the profile's feedback: the true pose with its noise
 };
 
-// One mission: the inputs (maps and the controller are shared, not copied).
+// One mission: the inputs (the map is shared, not copied).
 struct MissionSpec {
-  const planning::OccupancyGrid* raw = nullptr;
-  const planning::OccupancyGrid* inflated = nullptr;
-  const planning::PathSmoother* smoother = nullptr;
+  /// Inflated by the vehicle's half-width + margin_m.
+  const navigation::NavigationMap* map = nullptr;
   vehicle::VehicleConfig vehicle;
   vehicle::ControllerConfig controller;
   vehicle::Profile profile;
@@ -53,8 +44,6 @@ struct MissionSpec {
   double margin_m = 0.3;  ///< the grid is inflated by D_s + this
   uint64_t seed = 1;
   Localization localization = Localization::kEstimator;
-  /// The map layer's field (scan-to-map against it); nullptr: odometry only.
-  const estimation::DistanceGrid* field = nullptr;
   /// Scan odometry on every k-th LiDAR scan (LocalizerOptions::scan_odometry_every).
   int scan_odometry_every = 2;
   std::vector<Fault> faults;
@@ -93,8 +82,7 @@ struct MissionResult {
   bool success() const { return reached == goals && collisions() == 0; }
 };
 
-/// True when p lies on a blocked cell of g or outside it.
-bool BlockedOn(const planning::OccupancyGrid& g, const Eigen::Vector2d& p);
+using navigation::BlockedOn;
 
 /// Runs one mission (deterministic for a given spec).
 MissionResult RunMission(const MissionSpec& m);

@@ -122,10 +122,10 @@ int RunPlan(const PlanArgs& a) {
     planning::ReferenceOptions ro;
     ro.max_speed_mps = std::min(a.speed_mps, vc.ackermann.max_speed_mps);
     ro.dt_s = 1.0 / vc.control_rate_hz;
-    const auto ref = planning::MakeReference(path, ro);
-    planning::WriteReferenceCsv(a.reference, ref);
-    fmt::print("reference: {} samples over {:.1f} s (dt {:.4f} s) written to {}\n", ref.size(),
-               ref.back().t_s, ro.dt_s, a.reference);
+    const vehicle::ReferenceTrajectory ref = planning::MakeReference(path, ro);
+    vehicle::WriteReferenceCsv(a.reference, ref);
+    fmt::print("reference: {} samples over {:.1f} s (dt {:.4f} s) written to {}\n",
+               ref.samples().size(), ref.end_time_s(), ro.dt_s, a.reference);
   }
   if (!a.out_csv.empty()) {
     WritePathCsv(a.out_csv, path);

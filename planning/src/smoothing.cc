@@ -392,8 +392,9 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
   return finish();
 }
 
-std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& path,
-                                          const ReferenceOptions& o) {
+vehicle::ReferenceTrajectory MakeReference(const std::vector<Eigen::Vector2d>& path,
+                                           const ReferenceOptions& o, double t0_s,
+                                           const std::string& name) {
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0) || !std::isfinite(v)) {
       throw std::invalid_argument(std::string("reference: ") + name + " = " + std::to_string(v) +
@@ -478,7 +479,7 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
     t[i + 1] = t[i] + 2 * h / vm;
   }
   // Sample every dt.
-  std::vector<ReferencePoint> out;
+  std::vector<vehicle::ReferenceState> out;
   const double t_end = t.back();
   const int steps = static_cast<int>(std::floor(t_end / o.dt_s + 1e-9));
   int seg = 0;
@@ -497,9 +498,8 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
                       : dt > 0                  ? h * tau / dt
                                                 : h;
     const double a = ds / h;
-    ReferencePoint r;
-    r.t_s = tk;
-    r.s_m = s[seg] + ds;
+    vehicle::ReferenceState r;
+    r.t_s = t0_s + tk;
     r.x_m = (1 - a) * p[seg].x() + a * p[seg + 1].x();
     r.y_m = (1 - a) * p[seg].y() + a * p[seg + 1].y();
     r.yaw_rad = (1 - a) * yaw[seg] + a * yaw[seg + 1];
@@ -509,18 +509,7 @@ std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& pa
     out.push_back(r);
     if (tk >= t_end) break;
   }
-  return out;
-}
-
-void WriteReferenceCsv(const std::string& path, const std::vector<ReferencePoint>& ref) {
-  std::string csv = "t,x,y,yaw,v,omega\n";
-  char line[256];
-  for (const ReferencePoint& r : ref) {
-    std::snprintf(line, sizeof(line), "%.4f,%.5f,%.5f,%.6f,%.5f,%.6f\n", r.t_s, r.x_m, r.y_m,
-                  r.yaw_rad, r.v_mps, r.omega_radps);
-    csv += line;
-  }
-  WriteFileAtomic(path, csv);
+  return vehicle::ReferenceTrajectory(std::move(out), name);
 }
 
 }  // namespace strnav::planning

@@ -11,3 +11,6 @@ cmake --build "$scratch/build" -j 2 > "$scratch/build.log"
 out=$("$scratch/build/consumer")
 echo "$out"
 grep -q "solved z = (1, -1)" <<<"$out"
+nav=$("$scratch/build/navigate")
+echo "$nav" | tail -3
+grep -q "navigator finished" <<<"$nav"

@@ -193,7 +193,7 @@ TEST(Reference, StraightLineSpeedProfile) {
   o.max_speed_mps = 1.0;
   o.max_accel_mps2 = 0.5;
   o.dt_s = 0.05;
-  const auto ref = MakeReference({{0, 0}, {10, 0}}, o);
+  const auto ref = MakeReference({{0, 0}, {10, 0}}, o).samples();
   ASSERT_GT(ref.size(), 10u);
   EXPECT_DOUBLE_EQ(ref.front().v_mps, 0.0);
   EXPECT_NEAR(ref.back().v_mps, 0.0, 1e-9);
@@ -225,7 +225,7 @@ TEST(Reference, CircleHasOmegaEqualVKappaAndBoundedLateralAcceleration) {
   o.max_lateral_accel_mps2 = 0.5;  // v <= sqrt(0.5 * 2) = 1
   o.start_speed_mps = 1.0;
   o.end_speed_mps = 1.0;
-  const auto ref = MakeReference(circle, o);
+  const auto ref = MakeReference(circle, o).samples();
   for (size_t k = 2; k + 2 < ref.size(); ++k) {
     EXPECT_NEAR(ref[k].curvature_inv_m, 1.0 / R, 0.02);
     EXPECT_NEAR(ref[k].omega_radps, ref[k].v_mps * ref[k].curvature_inv_m, 1e-9);
@@ -250,7 +250,7 @@ TEST(Reference, TinyPathFromRestIsShortAndFinite) {
   o.dt_s = 0.01;
   for (double v0 : {0.0, 1e-9, 1e-7}) {
     o.start_speed_mps = v0;
-    const auto ref = MakeReference({{3.0, 4.0}, {3.001, 4.0}}, o);
+    const auto ref = MakeReference({{3.0, 4.0}, {3.001, 4.0}}, o).samples();
     ASSERT_GE(ref.size(), 2u) << v0;
     EXPECT_LT(ref.size(), 100u) << v0;
     EXPECT_LE(ref.back().t_s, 2.0 * std::sqrt(0.05 / o.max_accel_mps2) + 1e-9) << v0;
@@ -259,9 +259,9 @@ TEST(Reference, TinyPathFromRestIsShortAndFinite) {
 }
 
 TEST(Reference, CsvHasTheTrackingHeader) {
-  const auto ref = MakeReference({{0, 0}, {2, 0}});
+  const auto ref = MakeReference({{0, 0}, {2, 0}}).samples();
   const auto path = std::filesystem::temp_directory_path() / "strnav_ref.csv";
-  WriteReferenceCsv(path.string(), ref);
+  vehicle::WriteReferenceCsv(path.string(), MakeReference({{0, 0}, {2, 0}}));
   std::ifstream in(path);
   std::string header;
   std::getline(in, header);

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "strnav/common/atomic_file.h"
 
 namespace strnav::vehicle {
 namespace {
@@ -235,6 +238,17 @@ ReferenceTrajectory MakeReference(const std::string& name, double speed, double 
   if (name == "square") return MakeSquare(speed, dt);
   if (name == "circle") return MakeCircle(speed, dt);
   return LoadReferenceCsv(name);
+}
+
+void WriteReferenceCsv(const std::string& path, const ReferenceTrajectory& reference) {
+  std::string csv = "t,x,y,yaw,v,omega\n";
+  char line[256];
+  for (const ReferenceState& r : reference.samples()) {
+    std::snprintf(line, sizeof(line), "%.4f,%.5f,%.5f,%.6f,%.5f,%.6f\n", r.t_s, r.x_m, r.y_m,
+                  r.yaw_rad, r.v_mps, r.omega_radps);
+    csv += line;
+  }
+  WriteFileAtomic(path, csv);
 }
 
 }  // namespace strnav::vehicle

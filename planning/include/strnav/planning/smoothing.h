@@ -31,6 +31,7 @@
 
 #include "strnav/optimization/status.h"
 #include "strnav/planning/occupancy_grid.h"
+#include "strnav/vehicle/reference.h"
 
 namespace strnav::planning {
 
@@ -118,23 +119,14 @@ struct ReferenceOptions {
   double end_speed_mps = 0.0;
 };
 
-/// One sample: the pose T_ref = (x, y, yaw) on SE(2) and the input u_ref = (v, omega).
-struct ReferencePoint {
-  double t_s = 0.0;
-  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;  ///< yaw unwrapped (continuous)
-  double v_mps = 0.0, omega_radps = 0.0;
-  double s_m = 0.0;  ///< arc length
-  double curvature_inv_m = 0.0;
-};
-
-/// Arc-length parameterization of the path, the speed profile (v <= max_speed,
-/// v^2 |kappa| <= max_lateral_accel, |dv/dt| <= max_accel, given end speeds),
-/// omega_ref = v kappa, sampled every dt_s. Throws std::invalid_argument for a path
-/// of fewer than 2 distinct points or non-positive limits (naming the field).
-std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& path_m,
-                                          const ReferenceOptions& options = {});
-
-/// CSV with header `t,x,y,yaw,v,omega` (the tracking issue's format), atomic write.
-void WriteReferenceCsv(const std::string& path, const std::vector<ReferencePoint>& ref);
+/// The reference along a path: arc-length parameterization, the speed profile (v <=
+/// max_speed, v^2 |kappa| <= max_lateral_accel, |dv/dt| <= max_accel, given end
+/// speeds), omega_ref = v kappa, sampled every dt_s from t0_s: each sample the pose
+/// T_ref = (x, y, yaw) on SE(2), the input u_ref = (v, omega) and the curvature.
+/// Throws std::invalid_argument for a path of fewer than 2 distinct points or
+/// non-positive limits (naming the field).
+vehicle::ReferenceTrajectory MakeReference(const std::vector<Eigen::Vector2d>& path_m,
+                                           const ReferenceOptions& options = {}, double t0_s = 0.0,
+                                           const std::string& name = "");
 
 }  // namespace strnav::planning

@@ -1,6 +1,7 @@
-// SE(2) reference trajectories for the tracking controllers: the B3 lemniscate and
-// square (../shared/BENCHMARKS.md), a circle, and any reference read from CSV
-// (`t,x,y,yaw,v,omega`, the format planning's WriteReferenceCsv writes).
+// SE(2) reference trajectories, the one timed reference type of strnav: what the
+// planner makes (planning::MakeReference, Eq. 7) and the tracking controllers follow.
+// The B3 lemniscate and square (../shared/BENCHMARKS.md), a circle, and any reference
+// read from CSV (`t,x,y,yaw,v,omega`, WriteReferenceCsv).
 //
 // A reference is a list of samples at increasing times. Between samples it is
 // interpolated linearly (yaw unwrapped, so no +-pi jump can reach a cost); after the
@@ -24,6 +25,7 @@ struct ReferenceState {
   /// Body-frame lateral velocity of the reference (0 unless a controller models tyre
   /// slip, see ControllerConfig::slip_coefficient_s2pm).
   double vy_mps = 0.0;
+  double curvature_inv_m = 0.0;  ///< of the path (planning::MakeReference sets it)
 };
 
 /// Where a point projects onto the reference path.
@@ -80,6 +82,10 @@ ReferenceTrajectory MakeCircle(double speed_mps, double dt_s, double radius_m = 
 /// naming the file and line for a missing file, a bad header, a malformed or
 /// non-finite value, or times that do not increase.
 ReferenceTrajectory LoadReferenceCsv(const std::string& path);
+
+/// Writes `t,x,y,yaw,v,omega` (what LoadReferenceCsv reads), atomically; throws
+/// std::runtime_error naming the path when it cannot.
+void WriteReferenceCsv(const std::string& path, const ReferenceTrajectory& reference);
 
 /// By name: "lemniscate", "square", "circle"; anything else is read as a CSV file.
 ReferenceTrajectory MakeReference(const std::string& name_or_file, double speed_mps, double dt_s);
