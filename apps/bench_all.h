@@ -1,4 +1,4 @@
-// `strnav bench all --out DIR`: every benchmark of BENCHMARKS.md (B1-B5 and the B7
+// `strnav bench all --out DIR`: every benchmark of docs/benchmarks.md (B1-B5 and the B7
 // missions) run by this same binary, each writing DIR/<bench>.json (and its figures),
 // then DIR/report.md: the tables next to the paper's numbers, the figures, the
 // machine and the time each took. A benchmark that fails is reported as failed (with

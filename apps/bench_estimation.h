@@ -1,4 +1,4 @@
-// `strnav bench estimation --json F`: BENCHMARKS.md B5 on the shared real data.
+// `strnav bench estimation --json F`: B5 of docs/benchmarks.md on the shared real data.
 //   robot_localization_bag1 = {final_position, distance_to_reference_m, realtime_factor}
 //   slam2d.<intel|mit-csail>.<estimator> = {translation_m {mean, std},
 //       rotation_deg {mean, std}, relations, scans_per_s}

@@ -47,7 +47,7 @@ double Ms(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
-// The goal: within 2 cm and 0.2 deg of the reference.
+// The accuracy goal (docs/benchmarks.md, B5 icp3d): within 2 cm and 0.2 deg of the reference.
 constexpr double kGoalM = 0.02, kGoalDeg = 0.2;
 
 nlohmann::json Record(const opt::SE3& estimate, const opt::SE3& reference,

@@ -1,4 +1,4 @@
-// `strnav bench icp3d`: the B5 icp3d benchmark (BENCHMARKS.md). On the fast_gicp pair and
+// `strnav bench icp3d`: the B5 icp3d benchmark (docs/benchmarks.md). On the fast_gicp pair and
 // libpointmatcher's cloud.00000/cloud.00001, strnav's point-to-plane ICP (`strnav`) and
 // GICP (`strnav_gicp`) and PCL's IterativeClosestPoint (`pcl_icp`) and
 // GeneralizedIterativeClosestPoint (`pcl_gicp`) register the same voxel-downsampled

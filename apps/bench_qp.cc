@@ -153,7 +153,7 @@ nlohmann::json MeasureAgmpcQps(const BenchQpAgmpcOptions& o, const std::string& 
                                double speed_mps, const std::string& label) {
   const vehicle::Profile profile = LoadProfileByName("realistic");
   vehicle::ControllerConfig c = MakeControllerConfig(o.vehicle, o.config, "agmpc", profile, false);
-  c.horizon = 20;  // B4 is defined at horizon 20 (BENCHMARKS.md), whatever the config's
+  c.horizon = 20;  // B4 is defined at horizon 20 (docs/benchmarks.md), whatever the config's
   // Collect the QPs along the reference (looping it until there are enough).
   std::vector<opt::QpProblem> qps;
   const vehicle::ReferenceTrajectory ref = vehicle::MakeReference(trajectory, speed_mps, 0.01);

@@ -1,5 +1,5 @@
 // `strnav bench qp --random`: the B4 robustness and timing benchmark of the QP
-// backends on random convex QPs with known outcomes (see ../shared/BENCHMARKS.md).
+// backends on random convex QPs with known outcomes (see docs/benchmarks.md).
 #pragma once
 
 #include <cstdint>

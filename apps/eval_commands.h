@@ -1,4 +1,4 @@
-// The evaluation subcommands of the CLI (BENCHMARKS.md B5):
+// The evaluation subcommands of the CLI (docs/benchmarks.md, B5):
 //   strnav eval traj --ref R --est E --format tum|kitti [--align none|se2|se3|sim3]
 //                    [--max-dt S] [--rpe-frames N | --rpe-m D] [--json F]
 //   strnav eval slam2d --log L --relations R --estimator odometry|scan_to_scan|scan_to_map|ekf

@@ -1,6 +1,6 @@
 // `strnav tune`: tunes a tracking controller's weights (and horizon, prediction step)
 // in closed-loop simulation with the search engine of strnav/vehicle/tuning.h, then
-// compares the default and the tuned config on held-out runs (B6 in BENCHMARKS.md).
+// compares the default and the tuned config on held-out runs (B6 in docs/benchmarks.md).
 //
 // Objective of a config: the mean over the training runs (each --train trajectory at
 // each --speeds speed) of the cross-track RMSE, plus failure_penalty_m for each run

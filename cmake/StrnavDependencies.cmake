@@ -11,7 +11,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # The CARMEN logs of the SLAM benchmark are bzip2-compressed (estimation/ reads them).
 find_package(BZip2 REQUIRED)
-# PCL 1.13: estimation/src/pcd_reader.cc (io) and apps/bench_icp3d_pcl.cc (the PCL ICP
+# PCL 1.13: estimation/datasets/src/pcd_io.cc (io) and apps/bench_icp3d_pcl.cc (the PCL ICP
 # and GICP of the B5 icp3d comparison) are the only files that include PCL headers;
 # both link the component targets PRIVATE. PCL's config pulls VTK, whose MPI target
 # needs MPI's C component found first (and the C language enabled, see CMakeLists.txt).

@@ -22,8 +22,8 @@ function(strnav_add_module name)
 endfunction()
 
 # Writes <build>/link_interfaces.txt, one line per module: `name: deps` (what it links,
-# public and private, generator expressions evaluated). tests/install checks it against
-# the layering rules, and docs/architecture.md's module graph is drawn from it.
+# public and private, generator expressions evaluated). tests/architecture checks it
+# against the layering rules, and docs/architecture.md's module graph is drawn from it.
 function(strnav_write_link_interfaces)
   get_property(modules GLOBAL PROPERTY STRNAV_MODULES)
   set(content "")

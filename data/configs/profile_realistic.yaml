@@ -1,5 +1,5 @@
-# The realistic simulation profile, fixed by ../shared/BENCHMARKS.md (B3): it may
-# gain effects, never lose them.
+# The realistic simulation profile, fixed by docs/benchmarks.md (B3): it may gain
+# effects, never lose them.
 name: realistic
 plant:
   model: dynamic                      # dynamic bicycle, linear tyres
@@ -15,6 +15,6 @@ plant:
   cornering_stiffness_front_npr: 800.0   # N/rad per axle; axles at the wheelbase ends
   cornering_stiffness_rear_npr: 800.0
 feedback:
-  source: noisy_truth                 # until the estimator runs in the loop
+  source: noisy_truth                 # where no estimator runs in the loop
   position_sigma_m: 0.02
   yaw_sigma_rad: 0.008726646259971648 # 0.5 deg

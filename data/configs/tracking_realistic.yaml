@@ -2,10 +2,10 @@
 # shared by the mpc, agmpc and agmpc_nlp controllers (the controller is chosen on the
 # command line). Hand-tuned with the same 90-point grid for each MPC (prediction step
 # 0.125-0.2 s, Q, R, R_delta; objective: mean cross-track RMSE over lemniscate and
-# square at 0.6, 1.1 and 1.5 m/s with delay compensation): the same point won for
-# both (the baseline then weighed the longitudinal error too, mpc_longitudinal_error:
-# true). `strnav tune` searches further; data/configs/tuned/ holds each QP controller's
-# config tuned with the same budget (the fair B3 comparison, README).
+# square at 0.6, 1.1 and 1.5 m/s with delay compensation; the baseline with
+# mpc_longitudinal_error: true): the same point won for both. `strnav tune` searches
+# further; data/configs/tuned/ holds each QP controller's config tuned with the same
+# budget (the comparison at equal tuning effort, docs/tuning.md).
 horizon: 20
 dt_s: 0.2
 q: [2, 40, 1]

@@ -1,4 +1,4 @@
-# Default vehicle (../shared/BENCHMARKS.md, "Default vehicle and loop").
+# Default vehicle (docs/benchmarks.md, "Default vehicle and loop").
 wheelbase_m: 0.65       # L, rear to front axle
 max_steer_rad: 0.52     # |delta| bound
 max_speed_mps: 2.0      # |v| bound

@@ -4,11 +4,11 @@
 # base x ~ 50 m to x ~ 62 m nothing but the ground is within the LiDAR's 50 m, so the
 # motion in the plane and the yaw are unobservable from the LiDAR for about 6 s. The
 # turned faces observe x, y and yaw up to that stretch and after it (faces square to the
-# route would observe only x and yaw: the first version of this file had those, and its
-# lateral position went unobserved for the last ~20 s). Speed changes and gentle curves
-# in the field (the drive's speeds are capped at the vehicle's 2 m/s). After 1 s
-# standing still at x = -5. Same sensors as lio_outdoor.yaml. In the tests
-# (Lio.OpenFieldHoldsThroughItsFeaturelessStretch) and `bench estimation` (README, LIO).
+# route would observe only x and yaw, and leave the lateral position unobserved for the
+# last ~20 s). Speed changes and gentle curves in the field (the drive's speeds are
+# capped at the vehicle's 2 m/s). After 1 s standing still at x = -5. Same sensors as
+# lio_outdoor.yaml. In the tests (Lio.OpenFieldHoldsThroughItsFeaturelessStretch) and
+# `bench estimation` (docs/estimation.md, LIO).
 name: lio_open_field
 duration_s: 46
 seed: 13
@@ -48,8 +48,8 @@ drive:
   - {t_s: 24.0, v_mps: 3.0, steer_rad: 0.0}
   - {t_s: 34.0, v_mps: 2.0, steer_rad: 0.0}
 sensors:
-  # Wheel odometry (/odom) for the LIO's optional wheel factor (adding it leaves the
-  # other sensors' streams as they were).
+  # Wheel odometry (/odom) for the LIO's optional wheel factor (every sensor draws from
+  # its own random stream, so the others' messages do not depend on it).
   encoders: {rate_hz: 50, speed_sigma_mps: 0.01, steer_sigma_rad: 0.002}
   ground_truth: {rate_hz: 100}
   imu:

@@ -55,8 +55,8 @@ drive:
   - {t_s: 56.424778, v_mps: 2.0, steer_rad: 0.161756}
   - {t_s: 59.566371, v_mps: 2.0, steer_rad: 0.0}
 sensors:
-  # Wheel odometry (/odom) for the LIO's optional wheel factor (adding it leaves the
-  # other sensors' streams as they were).
+  # Wheel odometry (/odom) for the LIO's optional wheel factor (every sensor draws from
+  # its own random stream, so the others' messages do not depend on it).
   encoders: {rate_hz: 50, speed_sigma_mps: 0.01, steer_sigma_rad: 0.002}
   ground_truth: {rate_hz: 100}
   imu:

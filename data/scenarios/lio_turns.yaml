@@ -43,8 +43,8 @@ drive:
   - {t_s: 24.6719, v_mps: 2.5, steer_rad: -0.45}
   - {t_s: 28.0536, v_mps: 2.5, steer_rad: 0.0}        # straight east
 sensors:
-  # Wheel odometry (/odom) for the LIO's optional wheel factor (adding it leaves the
-  # other sensors' streams as they were).
+  # Wheel odometry (/odom) for the LIO's optional wheel factor (every sensor draws from
+  # its own random stream, so the others' messages do not depend on it).
   encoders: {rate_hz: 50, speed_sigma_mps: 0.01, steer_sigma_rad: 0.002}
   ground_truth: {rate_hz: 100}
   imu:

@@ -637,8 +637,7 @@ void DropBefore(std::deque<Sample>* series, double keep_s) {
 class LioOdometry::Impl {
  public:
   // The local map's cells are as large as the plane radius: a search visits at most
-  // 3 x 3 x 3 (measured on lio_turns with 16 neighbours within 2 m: 6.9x realtime,
-  // against 6.0x with cells of twice the radius, 6.5x / 5.5x with 0.75 / 0.5 times it).
+  // 3 x 3 x 3 of them.
   Impl(const LioOptions& o, const SE3& T_imu_lidar, const SE3& T_base_imu)
       : T_imu_lidar_(T_imu_lidar),
         T_base_imu_(T_base_imu),

@@ -10,5 +10,5 @@ set_tests_properties(sim_bag_python PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_cli_test.sh $<TARGET_FILE:strnav>)
 set_tests_properties(cli_eval PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}")
-# The faults of issue 9 injected into the demo mission (about half a minute).
+# The faults of `strnav demo --fault` injected into the demo mission (about half a minute).
 add_test(NAME demo_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh $<TARGET_FILE:strnav>)

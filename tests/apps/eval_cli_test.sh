@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `strnav eval`: bad input exits 2 naming it; figures on known perturbations of the
 # real data (KITTI 00 shifted by 1 m in x: unaligned ATE 1 m, aligned 0) and the raw
-# odometry of mit-csail scored as in BENCHMARKS.md (1.68 +- 5.29 m, 5.1 deg).
+# odometry of mit-csail scored as in docs/benchmarks.md (1.68 +- 5.29 m, 5.1 deg).
 set -u
 strnav="$1"
 data="${STRNAV_DATA_DIR:-../shared/data}"

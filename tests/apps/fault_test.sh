@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The faults the navigation stack must survive (issue 9), each injected into the default
+# The faults the navigation stack must survive, each injected into the default
 # demo mission (`strnav demo --fault ...`): no crash, no collision, a clear event in the
 # output, and the mission completed (or, for an unreachable goal, that goal reported
 # and skipped). Bad fault specs exit 2 naming them.

@@ -1,5 +1,5 @@
 // CARMEN logs and relations of the Freiburg SLAM benchmark, on the real files and on
-// broken copies; the relations metric on raw odometry against BENCHMARKS.md.
+// broken copies; the relations metric on raw odometry against docs/benchmarks.md.
 #include "strnav/estimation/carmen.h"
 
 #include <gtest/gtest.h>
@@ -154,7 +154,7 @@ struct RawOdometryCase {
   double t_mean, t_std, r_mean, r_std;
 };
 
-// BENCHMARKS.md B5: raw odometry, Intel 7.37 +- 14.35 m and 39.2 deg mean; MIT-CSAIL
+// docs/benchmarks.md, B5: raw odometry, Intel 7.37 +- 14.35 m and 39.2 deg mean; MIT-CSAIL
 // 1.68 +- 5.29 m and 5.1 deg. The figures are printed with 2-3 digits.
 void ExpectRawOdometryScore(const RawOdometryCase& c) {
   const std::string base = std::string("slam2d/") + c.log;

@@ -314,7 +314,7 @@ void ExpectPairWithinGoal(const RealPair& pair) {
     const auto err = PoseError(r.T_target_source, ref);
     EXPECT_TRUE(r.ok());
     EXPECT_GT(r.coarse_iterations, 0);  // the default coarse stage ran
-    // The goal of issue 7: within 2 cm and 0.2 deg of the reference.
+    // The accuracy goal (docs/benchmarks.md, B5 icp3d): within 2 cm and 0.2 deg.
     EXPECT_LT(err[0], 0.02);
     EXPECT_LT(err[1], 0.2);
   }

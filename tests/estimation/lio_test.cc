@@ -276,9 +276,8 @@ TEST(Lio, WheelFactorHoldsTheCorridorWhereTheImuDrifts) {
   const LioResult r = RunLio(s, o);
   EXPECT_EQ(r.degenerate_scans, 0);
   const LioMetrics wheel = EvaluateLio(r.trajectory, s.ground_truth);
-  // 0.063 m and 0.070 % (pure: 0.42 m, 2.3 %) with the default window (the marginal prior,
-  // session 12); 0.018 m and 0.33 % with the fixed sigmas, 0.51 % before the LiDAR acted
-  // on a tied copy of the pose (lio.h). The full corridor's figures per seed: README.
+  // About 0.06 m and 0.07 % (pure: 0.42 m, 2.3 %) with the default window (the marginal
+  // prior); about 0.02 m and 0.33 % with the fixed sigmas.
   EXPECT_LT(wheel.ate_rmse_m, 0.1);
   EXPECT_LT(wheel.drift_percent, 0.45);
   EXPECT_LT(wheel.ate_rmse_m, 0.5 * pure.ate_rmse_m);
@@ -306,16 +305,15 @@ TEST(Lio, ImuTiltKeepsTheCorridorLevelWithTheWheel) {
   // The shipped wheel configuration (marginal_prior + imu_tilt) on 40 s of the corridor:
   // the LiDAR's roll and pitch follow a map whose ground bends; the IMU's, with the wheel
   // giving the acceleration along the corridor, stay near gravity's. (With the angular
-  // term of step 4 the LiDAR's stay nearer too; imu_tilt still halves the full corridor's
-  // median drift with the wheel, README.)
+  // term of step 4 the LiDAR's stay nearer too.)
   const LioSequence& s = Recorded("lio_corridor", 40.0);
   const LioOptions o =
       LoadLioOptions(std::string(STRNAV_SOURCE_DIR) + "/data/configs/lio_wheel.yaml");
   ASSERT_TRUE(o.imu_tilt && o.marginal_prior && o.wheel_speed_sigma_mps > 0.0);
   const LioResult r = RunLio(s, o);
-  // The LiDAR's tilt, with the planes of before session 12 (5 neighbours within 1 m, no
-  // angular term: the far ground, laid with the tilt of the pose that first saw it, holds
-  // the tilt to the map's).
+  // The LiDAR's tilt, with planes of 5 neighbours within 1 m and no angular term (the far
+  // ground, laid with the tilt of the pose that first saw it, holds the tilt to the
+  // map's).
   LioOptions lidar_tilt = o;
   lidar_tilt.imu_tilt = false;
   lidar_tilt.plane_neighbors = 5;
@@ -348,10 +346,10 @@ TEST(Lio, ImuTiltKeepsTheCorridorLevelWithTheWheel) {
 
 TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   // The whole corridor re-recorded with noise seed 2 (the scenario's is 13): from ~23 s on
-  // the LiDAR sees no end of it. The former window (the previous pose held, a loose
-  // velocity prior, no degeneracy-aware update) let the gravity of a drifting pitch into
-  // the velocity: 24.5 % drift. The default window keeps it at the IMU's dead reckoning
-  // (session 12's defaults: 0.80 %).
+  // the LiDAR sees no end of it. A window with the previous pose held, a loose velocity
+  // prior and no degeneracy-aware update lets the gravity of a drifting pitch into the
+  // velocity (about 25 % drift). The default window keeps it at the IMU's dead reckoning
+  // (under 1 %).
   vehicle::Scenario sc = vehicle::LoadScenario(Scenario("lio_corridor"));
   sc.seed = 2;
   const std::string bag = ScratchPath("lio_corridor_seed2.bag");
@@ -368,7 +366,7 @@ TEST(Lio, GravityHeldAttitudeBoundsTheCorridorOnAnotherNoiseSeed) {
   former.prior_rotation_sigma_rad = 0.0;
   former.prior_velocity_sigma_mps = 0.05;
   former.degeneracy_threshold = 0.0;
-  former.marginal_prior = false;  // and the planes of before session 12
+  former.marginal_prior = false;  // and planes of 5 neighbours within 1 m
   former.plane_neighbors = 5;
   former.max_plane_distance_m = 1.0;
   former.point_angular_sigma_rad = 0.0;
@@ -405,9 +403,8 @@ TEST(Lio, PointPlaneSigmaWeighsFarGrazingPlanesLess) {
 TEST(Lio, OpenFieldHoldsThroughItsFeaturelessStretch) {
   // data/scenarios/lio_open_field.yaml whole (46 s, the shipped seed): about 6 s with only
   // the ground within the LiDAR's range, and long stretches before and after it where the
-  // only walls are 30-50 m away. Session 11's settings (the fixed-sigma window, planes of
-  // 5 neighbours within 1 m, no angular term) drifted 3.3 % here; the defaults 0.27 %
-  // (README: 0.12-0.54 % over eight noise seeds).
+  // only walls are 30-50 m away. The fixed-sigma window with planes of 5 neighbours
+  // within 1 m and no angular term drifts about 3 % here; the defaults about 0.3 %.
   const LioSequence& s = Recorded("lio_open_field", 46.0);
   const LioResult r = RunLio(s, LioOptions{});
   const LioMetrics m = EvaluateLio(r.trajectory, s.ground_truth);

@@ -91,7 +91,7 @@ TEST(Smoothing, EveryB1QueryOnWarehouseMeetsTheCurvatureLimitCollisionFree) {
   ExpectEveryB1QuerySmoothedWithinTheLimits(LoadRosMap(yaml));
 }
 
-// With the curvature as a penalty only (the former smoother) the paths stay
+// With the curvature as a penalty only (hard_curvature: false) the paths stay
 // collision-free but may exceed the limit: what the constraint is for.
 TEST(Smoothing, PenaltyOnlyStaysCollisionFree) {
   const OccupancyGrid raw = MakeDemoMap();

@@ -27,7 +27,7 @@ constexpr double kDt = 0.01;
 
 TEST(Reference, LemniscateMatchesBenchmarkFigures) {
   const ReferenceTrajectory r = MakeLemniscate(1.1, kDt);
-  EXPECT_NEAR(r.length_m(), 48.8, 0.1);  // BENCHMARKS.md: one loop, 48.8 m
+  EXPECT_NEAR(r.length_m(), 48.8, 0.1);  // docs/benchmarks.md: one loop, 48.8 m
   EXPECT_NEAR(r.end_time_s(), r.length_m() / 1.1, 0.02);
   double max_kappa = 0.0;
   for (const auto& s : r.samples()) max_kappa = std::max(max_kappa, std::abs(s.omega_radps) / 1.1);
@@ -154,7 +154,7 @@ TEST(Agmpc, MeetsTheIdealLemniscateGoalAndBeatsTheBaseline) {
   const LoopResult m = RunClosedLoop(ref, *mpc, IdealProfile(), AckermannParams{});
   ASSERT_TRUE(a.metrics.completed) << a.metrics.failure;
   ASSERT_TRUE(m.metrics.completed) << m.metrics.failure;
-  EXPECT_LE(a.metrics.rmse_crosstrack_m, 0.01);  // the goal
+  EXPECT_LE(a.metrics.rmse_crosstrack_m, 0.01);  // the target (docs/benchmarks.md, B3)
   EXPECT_LT(a.metrics.rmse_crosstrack_m, m.metrics.rmse_crosstrack_m);
 }
 

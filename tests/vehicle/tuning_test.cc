@@ -115,7 +115,7 @@ TEST(SearchSpace, ShippedSpaceHoldsTheDefaultAndTunedConfigs) {
   EXPECT_GT(a.parameters[0].lower, 0.0);
   const std::string dir = std::string(STRNAV_SOURCE_DIR) + "/data/configs/";
   // The shipped defaults, and the tuned configs (found in this space; the calibrated ones
-  // with the steering calibration on, session 9).
+  // with the steering calibration on).
   EXPECT_GT(LoadControllerConfig(dir + "tuned/agmpc_calibrated/best.yaml").steer_calibration_s,
             0.0);
   EXPECT_EQ(LoadControllerConfig(dir + "tuned/agmpc/best.yaml").steer_calibration_s, 0.0);

@@ -132,8 +132,8 @@ class QpTracker : public MpcTrackerBase {
   ///   +-w[1] / scale - g'(v_lin) v <= g(v_lin) - g'(v_lin) v_lin   (w[1] = scale u),
   /// which lies below the convex g: every solution keeps |v omega| <= a exactly (no
   /// linearization error), the bound being tighter than the true one where v moves
-  /// away from v_lin. (Linearizing v omega at the plan's own (v, omega) instead gives a
-  /// strip that a solution may leave: measured up to 2.3 a in a closed-loop transient.)
+  /// away from v_lin. (Linearizing v omega at the plan's own (v, omega) instead would give
+  /// a strip that a solution may leave by a multiple of a in a closed-loop transient.)
   void SetLateralAccelRows(int k, double v_lin, double g, double dg, double scale) {
     problem_.step_rows[k] << -scale * dg, 1.0, -scale * dg, -1.0;
     problem_.step_rows_upper[k].setConstant(scale * (g - dg * v_lin));

@@ -1,12 +1,12 @@
-# The best of the seed-1 tunings of agmpc on the realistic profile (README, "Tuning a
-# controller"), in two stages. Session 6: the steering lag and rate bound in the model
-# (`--config` = tracking_realistic.yaml + steer_tau_s: 0.15, steer_rate_limit_radps: 1.0),
-# `strnav tune --controller agmpc --profile realistic --train lemniscate,square --speeds 0.6,1.1,1.5
-#   --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200 --seed 1 --config F`.
-# Session 7: from that point with the baseline's tuned horizon and step (60 x 0.077 s) and
-# r[0] 10 (a hand step: its search had not reached them), the same command with
-# --method nlopt:bobyqa on data/configs/tune_space.yaml (widened in session 7). For
-# `strnav bench tracking --tuned data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
+# agmpc tuned for the realistic profile (docs/tuning.md), with the steering lag and rate
+# bound in its model (F = tracking_realistic.yaml + steer_tau_s: 0.15,
+# steer_rate_limit_radps: 1.0), in two stages:
+#   strnav tune --controller agmpc --profile realistic --train lemniscate,square
+#     --speeds 0.6,1.1,1.5 --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200
+#     --seed 1 --config F
+# then, from that point with the horizon and step of data/configs/tuned/mpc (60 x 0.077 s)
+# and r[0] 10, the same command with --method nlopt:bobyqa. Used by
+# `strnav bench tracking --tuned data/configs/tuned/mpc,data/configs/tuned/agmpc`.
 # strnav controller configuration (strnav track --config)
 controller: agmpc
 horizon: 60

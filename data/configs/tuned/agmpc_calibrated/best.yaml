@@ -1,9 +1,9 @@
-# Session 9: agmpc with the online steering calibration (steer_calibration_s: 20, README
-# "Controller options beyond the paper"), tuned with the same effort as the baseline's
-# calibrated run (data/configs/tuned/mpc_calibrated): from data/configs/tuned/agmpc/best.yaml
-# + steer_calibration_s: 20,
-# `strnav tune --controller agmpc --config F --params Q,R,Rdelta --method nlopt:bobyqa
-#   --budget 100 --threads 1 --seed 1` (README, "Tuning a controller"). For
+# agmpc with the online steering calibration (steer_calibration_s: 20, docs/control.md),
+# tuned with the same effort as data/configs/tuned/mpc_calibrated: from
+# F = data/configs/tuned/agmpc/best.yaml + steer_calibration_s: 20,
+#   strnav tune --controller agmpc --config F --params Q,R,Rdelta --method nlopt:bobyqa
+#     --budget 100 --threads 1 --seed 1
+# (docs/tuning.md). Used by
 # `strnav bench tracking --tuned data/configs/tuned/mpc,data/configs/tuned/agmpc_calibrated`.
 controller: agmpc
 horizon: 60

@@ -1,10 +1,10 @@
-# The best of the seed-1 tunings of mpc on the realistic profile (README, "Tuning a
-# controller"), in two stages: session 6 `strnav tune --controller mpc --profile realistic
-#   --train lemniscate,square --speeds 0.6,1.1,1.5 --params Q,R,Rdelta,dt,horizon
-#   --method nlopt:crs2 --budget 200 --seed 1`, session 7 from that point the same command
-# with --method nlopt:bobyqa and --config the CRS2 point, on data/configs/tune_space.yaml
-# (widened in session 7). For `strnav bench tracking --tuned
-# data/configs/tuned/mpc,data/configs/tuned/agmpc` (README, B3).
+# mpc tuned for the realistic profile (docs/tuning.md), in two stages:
+#   strnav tune --controller mpc --profile realistic --train lemniscate,square
+#     --speeds 0.6,1.1,1.5 --params Q,R,Rdelta,dt,horizon --method nlopt:crs2 --budget 200
+#     --seed 1
+# then the same command with --method nlopt:bobyqa and --config the CRS2 point, both on
+# data/configs/tune_space.yaml. Used by
+# `strnav bench tracking --tuned data/configs/tuned/mpc,data/configs/tuned/agmpc`.
 # strnav controller configuration (strnav track --config)
 controller: mpc
 horizon: 60

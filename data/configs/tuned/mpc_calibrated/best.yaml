@@ -1,9 +1,10 @@
-# Session 9: the baseline with the online steering calibration (steer_calibration_s: 20),
-# tuned with the same effort as agmpc_calibrated: from data/configs/tuned/mpc/best.yaml +
-# steer_calibration_s: 20, `strnav tune --controller mpc --config F --params Q,R,Rdelta
-#   --method nlopt:bobyqa --budget 100 --threads 1 --seed 1` (converged at 56). Worse than
-# the baseline without it (held-out 0.0242 against 0.0206 m), so data/configs/tuned/mpc
-# stays the baseline's best; shipped so that the comparison can be re-run.
+# The mpc baseline with the online steering calibration (steer_calibration_s: 20),
+# tuned with the same effort as data/configs/tuned/agmpc_calibrated: from
+# F = data/configs/tuned/mpc/best.yaml + steer_calibration_s: 20,
+#   strnav tune --controller mpc --config F --params Q,R,Rdelta --method nlopt:bobyqa
+#     --budget 100 --threads 1 --seed 1
+# Its held-out error is above that of data/configs/tuned/mpc, which remains the
+# baseline's tuned config; this file keeps the calibrated comparison reproducible.
 controller: mpc
 horizon: 60
 dt_s: 0.078822621534955187

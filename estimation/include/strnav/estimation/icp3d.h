@@ -36,12 +36,10 @@
 // long), the fine stage max_iterations. When the coarse stage finds fewer than
 // min_correspondences matches, the fine stage starts over from the guess, as without it.
 // The coarse re-associations do the long approach at a fraction of the cost (the KD-tree
-// queries and Ceres's evaluations scale with the points). On the real pairs of `strnav
-// bench icp3d` (session 13) the time falls 1.5-1.8x (fast_gicp) and 1.9-2.4x
-// (libpointmatcher), over seeds 1-10 the errors stay within 0.4 mm and 0.008 deg of the
-// fine stage alone, and from 20 guesses up to 2 m and 30 deg off (`--basin 20 --basin-m
-// 2 --basin-deg 30`) 16 and 19 reach 2 cm / 0.2 deg: the fine stage alone reaches 13
-// and 9 with its 30 re-associations, 17 and 19 with 60 at 4.4-4.7x the median time.
+// queries and Ceres's evaluations scale with the points); the result is that of the fine
+// stage alone to within the convergence thresholds, whatever the sample's seed (tests
+// Icp3d.CoarseStage*). `strnav bench icp3d` measures the time with and without the coarse
+// stage (--coarse-points 0) and, with --basin, the basin of convergence from far guesses.
 //
 // Neighbour search: a compact static KD-tree written here (KdTree3: median splits on
 // the widest axis, leaves of up to 8 points; nanoflann is not available); k-nearest and

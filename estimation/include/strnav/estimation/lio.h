@@ -1,16 +1,15 @@
 // LiDAR-inertial odometry (LIO): per-scan registration of a deskewed 3D LiDAR sweep to a
 // local voxel map, jointly with a preintegrated IMU factor (imu_preintegration.h), as one
 // Ceres problem per scan. A `lidar_only` mode runs the same code without the IMU.
+// LioOdometry is the streaming interface (AddImu, AddWheel, AddScan -> a pose per sweep);
+// RunLio runs it over a recorded sequence.
 //
 // The window. Each scan j is solved in a two-state window (i = the previous scan, j = this
 // one) over pose_i, v_i, b_i, pose_j, v_j, b_j with Forster's IMU factor (i -> j), the bias
 // random walk (b_i -> b_j), the point-to-plane residuals of scan j and a prior on state i,
 // one of two (marginal_prior):
-//  - fixed sigmas (marginal_prior: false): pose_i's position held (to kHeldPositionSigmaM), its
-//    attitude at prior_rotation_sigma_rad, v_i and b_i at prior_velocity_sigma_mps and
-//    prior_*_bias_sigma, all about the previous estimates and re-anchored at every scan;
-//  - the marginal (marginal_prior: true, the default): the information of the last solve's state j,
-//    carried as the prior on the next window's state i, i.e. an iterated EKF, or a
+//  - the marginal (marginal_prior: true, the default): the information of the last solve's
+//    state j, carried as the prior on the next window's state i, i.e. an iterated EKF, or a
 //    fixed-lag smoother of length 1 (Xu et al., "FAST-LIO2", T-RO 2022, for the iterated EKF
 //    view; the marginalization as in sliding-window VIO, Leutenegger et al. 2015): the
 //    window's Gauss-Newton Hessian H over the 30 tangent parameters (pose_i, v_i, b_i,
@@ -19,30 +18,20 @@
 //    LiDAR's information on pose_j (J^T J with the robust loss's weights, only in the
 //    directions the degeneracy-aware update used, so that the covariance grows in the
 //    others), then state i marginalized out: Lambda_j = H_jj - H_ji H_ii^-1 H_ij (Schur
-//    complement). The carried attitude gets a random walk, map_drift_rotation_sigma (the
-//    LiDAR's information is relative to a map built from the estimates themselves; 0 made
-//    lio_turns' ATE 0.025 m against 0.0035 m). MarginalizeImuWindow is this on the IMU
-//    alone (tested against the EKF's propagation in closed form).
-// The marginal is the principled prior, and the default since session 12. Before, with
-// planes of 5 neighbours within 1 m and no angular term (step 4), it was better on
-// lio_outdoor and lio_turns but not in the corridor (README: median drift over the seeds
-// 13, 1-7 5.3 % against 3.0 % for the fixed sigmas, 0.71 % against 0.41 % with the wheel
-// factor), and the fixed sigmas were the default. With both changes of step 4 it is better
-// everywhere (corridor 1.8 %, open field 0.29 %, against 7.5 % and 0.68 % for the fixed
-// sigmas with the same planes; README, session 12). Why the fixed sigmas won before (from the
-// per-scan errors against the truth, seed 13): in a straight corridor the pitch error
-// against gravity and the accelerometer's x bias are one unobservable combination (g theta
-// + b_ax) once the motion along the corridor is not observed; the LiDAR holds the attitude
-// to a map built from the estimates, whose tilt random-walks (2-14 mrad on seeds 13 and 7:
-// the estimate climbs 0.1-0.4 m); with the marginal the LiDAR's attitude information
-// accumulates and the bias estimate absorbs g times the map's tilt (b_ax reached 0.1
-// m/s^2, the true bias walks about 0.02 over the run), and g times each later change of the
-// tilt goes into the velocity. The fixed
-// sigmas re-anchor the attitude and the bias at every scan and hold the velocity (0.01 m/s
-// a scan), which keeps the velocity closer to the IMU's between the map's tilts. The
-// corridor re-recorded with the IMU's bias random walks set to 0 drifts as much (5.1-5.9 %
-// on seeds 13, 1, 2, with the window of session lio4): what bounds it is this tilt, not
-// the bias random walk.
+//    complement). The carried attitude gets a random walk, map_drift_rotation_sigma: the
+//    LiDAR's information is relative to a map built from the estimates themselves, which
+//    drifts. MarginalizeImuWindow is this on the IMU alone (tested against the EKF's
+//    propagation in closed form);
+//  - fixed sigmas (marginal_prior: false): pose_i's position held (to kHeldPositionSigmaM),
+//    its attitude at prior_rotation_sigma_rad, v_i and b_i at prior_velocity_sigma_mps and
+//    prior_*_bias_sigma, all about the previous estimates and re-anchored at every scan.
+//
+// What a straight featureless stretch leaves unobserved. Once the motion along a corridor
+// is not observed, the pitch error against gravity and the accelerometer's x bias form one
+// combination (g theta + b_ax) that nothing separates; the LiDAR holds the attitude to a
+// map built from the estimates, whose tilt random-walks, and g times each change of that
+// tilt goes into the velocity. The wheel factor (which observes the motion along the
+// corridor) and imu_tilt (roll and pitch from the IMU) address it; both are below.
 //
 // The degeneracy-aware update (Zhang, Kaess & Singh, "On degeneracy of optimization-based
 // state estimation problems", ICRA 2016). At every re-association the LiDAR's Gauss-Newton
@@ -54,18 +43,9 @@
 // the solve) and which is tied to pose_j in those directions only (a 6-residual tie U U^T dx /
 // kTieSigma, dx = the tangent of pose_l^-1 pose_j): the scan acts on pose_j where it observes it,
 // and in the degenerate directions pose_j is the other factors' (the IMU's propagation of state i,
-// the wheel speed). Before (session lio4) the restriction was on pose_j itself, which held pose_j
-// at the IMU's prediction there and kept the wheel factor from correcting it but through the next
-// scan's velocity: with the tie the wheel's drift on the corridor's seeds 13, 1, 2, 3 went from
-// 0.46, 0.18, 0.71, 1.05 % to 0.37, 0.32, 0.45, 0.13 %. With degeneracy_threshold 0 (off) the
-// residuals act on pose_j directly. 1/sqrt(eigenvalue) is the scan's standard deviation along the
-// (unit) direction: the default 1500 keeps what one scan pins down worse than 2.6 cm (or 26 mrad)
-// out of the LiDAR's update. Measured (with session 8's planes: 5 neighbours within 1 m, each
-// residual at point_sigma_m): in the corridor's featureless half the smallest eigenvalue is
-// 300-3000 with an eigenvector along the corridor (body x); on lio_outdoor and lio_turns it
-// is above 4000, earlier in the corridor above 10^4 but for its first scans. The threshold
-// was chosen on the corridor's seeds 13, 1-7 (lio4: median drift 3.9, 4.5, 3.7, 7.2 % at
-// 0, 500, 1500, 3000; with the tie 3.9, 3.0, 6.6, 5.6 % at 0, 1500, 3000, 6000).
+// the wheel speed). With degeneracy_threshold 0 (off) the residuals act on pose_j directly.
+// 1/sqrt(eigenvalue) is the scan's standard deviation along the (unit) direction: the default
+// 1500 keeps what one scan pins down worse than 2.6 cm (or 26 mrad) out of the LiDAR's update.
 //
 // Per scan (times: a sweep's state is at its last point, t_j = stamp + max point time):
 //  1. IMU propagation from state i over [t_i, t_j] (samples held piecewise constant),
@@ -82,81 +62,58 @@
 //     ground fixes no plane); residual r = n^T (T_j p - c) / sigma through a robust loss
 //     (Cauchy or Huber on r, its scale loss_scale_m / point_sigma_m: the knee is at
 //     loss_scale_m for a residual at point_sigma_m and farther for one with a larger
-//     sigma; 64 points' residuals per Ceres block with
-//     the loss applied inside, icp3d's exact reformulation), with
-//     sigma^2 = point_sigma_m^2 + (point_angular_sigma_rad |ray x n|)^2 (PointPlaneSigma;
-//     ray = the point less the LiDAR's origin). The second term is the part along the
-//     normal of an angular error a at range |ray| (the scan's attitude error, the map's,
-//     which the estimates built, and the beam's width): a plane seen at grazing incidence
-//     far away (the ground ahead, 45 m away for the lowest ring but one) weighs less, a
-//     plane facing the sensor does not. Without it the far ground, laid into the map with
-//     the tilt of the pose that first saw it (first insertion wins) times 45 m and then
-//     matched by the next scans' same ring, held the tilt to the map's own: in the corridor
-//     the pitch ramped, in the open field (README) the roll. 16 neighbours within 2 m (5
-//     within 1 m before session 12): a surface first seen far away is in the map as one
-//     scan's rings, 2 deg apart (1.6 m at 45 m), and a plane needs points of two of them;
-//     with 5 within 1 m the buildings the open field's route comes back into view of were
-//     unused until 30 m away. Measured (session 12, drift medians over seeds 13, 1-7):
-//     the two together 1.8 % in the corridor and 0.29 % in the open field; the planes
-//     alone 57 % / 0.41 % (the far ground then pins the tilt), the angular term alone 2.8 %
-//     / 0.96 %; a = 0.001 / 0.003 / 0.006 / 0.012: 6.6 / 1.8 / 2.3 / 1.9 % and 0.33 / 0.29 /
-//     0.28 / 0.26 %. Then
-//     ceres_iterations Levenberg-Marquardt iterations of the whole window. Stop when
-//     pose_j moved less than convergence_m and convergence_rad.
+//     sigma; 64 points' residuals per Ceres block with the loss applied inside, icp3d's
+//     exact reformulation), with
+//       sigma^2 = point_sigma_m^2 + (point_angular_sigma_rad |ray x n|)^2
+//     (PointPlaneSigma; ray = the point less the LiDAR's origin). The second term is the
+//     part along the normal of an angular error a at range |ray| (the scan's attitude
+//     error, the map's, which the estimates built, and the beam's width): a plane seen at
+//     grazing incidence far away (the ground ahead, 45 m away for the lowest ring but one)
+//     weighs less, a plane facing the sensor does not, so the far ground cannot hold the
+//     scan's tilt to the map's own. The neighbourhood (16 points within 2 m by default)
+//     spans two rings of a surface first seen far away (one scan's rings, 2 deg apart,
+//     are 1.6 m apart at 45 m). Then ceres_iterations Levenberg-Marquardt iterations of
+//     the whole window. Stop when pose_j moved less than convergence_m and
+//     convergence_rad.
 //  5. Map maintenance: the deskewed points (voxel-downsampled at map_voxel_m / 2),
 //     registered with T_j, go into the local map (a VoxelHashMap3, voxel_map.h:
 //     incremental, nothing to rebuild) every map_update_every scans, unless their voxel
-//     (map_voxel_m) already holds a point; then the points farther than map_radius_m
-//     from the robot are dropped. The lag (a scan registered to the map of the scans
-//     at least map_update_every back) is the behaviour of the former KD-tree, rebuilt
-//     every 4 scans, kept: it leaves the figures of the feature-rich sequences as they
-//     were, and updating every scan was no better in the corridor (drift over seeds
-//     13, 1, 2, 3: 9.8, 15.4, 15.2, 11.4 % against 0.4, 9.9, 24.5, 15.7 %). A second
-//     voxel map (same voxel, never cropped, updated at once) collects the whole
-//     registered map for output (map.pcd).
+//     (map_voxel_m) already holds a point (the first insertion wins); then the points
+//     farther than map_radius_m from the robot are dropped. A scan is thus registered to
+//     the map of the scans at least map_update_every back. A second voxel map (same voxel,
+//     never cropped, updated at once) collects the whole registered map for output
+//     (map.pcd).
 //
-// Wheel odometry (optional, IMU mode only; off by default: wheel_speed_sigma_mps = 0, the
-// issue's LIO uses the LiDAR and the IMU alone): with wheel_speed_sigma_mps > 0 the
-// window also holds a velocity factor at t_j (and the velocity prior is
-// wheel_prior_velocity_sigma_mps). The base's velocity in its own frame from
-// the IMU state, v_B = R_IB^T (R_WI^T v_W + w_I x p_IB) (p_IB the base origin in the IMU
-// frame, w_I the gyro rate at t_j less the bias), against the wheel speed s at t_j
-// (interpolated) and the non-holonomic constraint of a wheeled base (no lateral and no
-// vertical speed): r = [(v_B.x - s) / wheel_speed_sigma_mps, v_B.y / wheel_lateral_sigma_mps,
-// v_B.z / wheel_lateral_sigma_mps]. It observes the motion along a featureless corridor,
-// which neither the LiDAR nor (for long) the IMU does: at 0.05 m/s the corridor's drift on
-// seeds 13, 1-7 is 0.06-0.56 % (median 0.41 %), the error along it a few cm; what remains
-// is mostly height, the map's tilt (above; a straight drive does not observe it, wheel or
-// not). That was with the fixed sigmas and session 8's planes: not <= 0.5 % on every seed;
-// with session 12's defaults it is (0.08-0.39 %, median 0.22 %), and with imu_tilt
-// (data/configs/lio_wheel.yaml, below) median 0.11 %, worst 0.25 % (session 8: 0.16 %,
-// 0.26 %). It stays off by default: the issue's LIO is the LiDAR and the IMU (README).
+// Wheel odometry (optional, IMU mode only; off by default, wheel_speed_sigma_mps = 0: the
+// LIO proper uses the LiDAR and the IMU alone): with wheel_speed_sigma_mps > 0 the window
+// also holds a velocity factor at t_j (and the velocity prior is
+// wheel_prior_velocity_sigma_mps: the wheel observes the velocity at every scan, and a
+// tight prior would outweigh it). The base's velocity in its own frame from the IMU state,
+//   v_B = R_IB^T (R_WI^T v_W + w_I x p_IB)
+// (p_IB the base origin in the IMU frame, w_I the gyro rate at t_j less the bias), against
+// the wheel speed s at t_j (interpolated) and the non-holonomic constraint of a wheeled
+// base (no lateral and no vertical speed):
+//   r = [(v_B.x - s) / wheel_speed_sigma_mps, v_B.y / wheel_lateral_sigma_mps,
+//        v_B.z / wheel_lateral_sigma_mps].
+// It observes the motion along a featureless corridor, which neither the LiDAR nor (for
+// long) the IMU does; what it does not observe is the map's tilt (a straight drive does
+// not, wheel or not).
 //
 // Roll and pitch from the IMU (imu_tilt, with marginal_prior; off by default, on in the
 // shipped wheel configuration data/configs/lio_wheel.yaml). The LiDAR's roll and pitch are
-// relative to the local map, which the estimates themselves built: in the corridor its
-// ground bends (seed 13's map.pcd: level to 1 mm over the first 30 m, then sagging by 8-40
-// cm; a patch of ground goes in with the pitch error of the pose that first saw it, up to
-// 46 m away), so the attitude the LiDAR holds follows a tilt that wanders 5-15 mrad against
-// gravity (seeds 13, 1-7, with the wheel factor; the corridor's ground is level). Keeping
-// the points beyond 15 or 25 m out of the map did not help (median drift 4.0 / 9.4 %
-// without the wheel). With imu_tilt the LiDAR's information leaves out
-// the two tilt directions of the pose tangent (phi_x, phi_y in the body frame, the tilt
-// while near level: their rows and columns zeroed, the LiDAR's information given them), so
-// pose_l's tilt stays at the prediction and the tie and the carried information hold none:
-// roll and pitch are the iterated EKF's, from the gyro and the accelerometer's gravity.
-// That needs the marginal prior (the fixed sigmas carry no attitude from scan to scan:
-// 28 % drift in the corridor without it), checked. The accelerometer sees g theta + b_a;
-// with the wheel's speed the acceleration along the corridor is known, and the bias random
-// walk (0.003 m/s^2/sqrt(s)) is slower than the map's bends, so the EKF tells the tilt from
-// the bias: on the corridor's seeds 13, 1-7 (session 8, its planes) the largest tilt
-// against gravity is 2.8-8.0 mrad (6.2-14.5 without imu_tilt) and the drift 0.05-0.26 %,
-// median 0.16 % (the wheel factor with the then default window: 0.06-0.56 %, median
-// 0.41 %); with session 12's planes 0.11 % (0.22 % without imu_tilt). Without the wheel
-// the motion along the corridor is unobserved, g theta and the acceleration cannot be told
-// apart either, and it was worse (session 8: median 5.6 % against 3.0 %), so it is not the
-// default.
-// remapped_scans still counts what the scan does not observe, not the two tilt directions.
+// relative to the local map, which the estimates themselves built, and whose ground bends
+// where a patch of it went in with the pitch error of the pose that first saw it. With
+// imu_tilt the LiDAR's information leaves out the two tilt directions of the pose tangent
+// (phi_x, phi_y in the body frame, the tilt while near level: their rows and columns
+// zeroed), so pose_l's tilt stays at the prediction and the tie and the carried information
+// hold none: roll and pitch are the iterated EKF's, from the gyro and the accelerometer's
+// gravity. That needs the marginal prior (the fixed sigmas carry no attitude from scan to
+// scan), checked. The accelerometer sees g theta + b_a; with the wheel's speed the
+// acceleration along the corridor is known, and the bias random walk is slower than the
+// map's bends, so the filter tells the tilt from the bias. Without the wheel the motion
+// along a corridor is unobserved and g theta and the acceleration cannot be told apart,
+// so it is not the default. remapped_scans counts what the scan does not observe, not the
+// two tilt directions.
 //
 // The vertical non-holonomic constraint alone (nhc_vertical_sigma_mps, IMU mode; off by
 // default): a wheeled ground vehicle does not move along its own vertical axis
@@ -165,13 +122,8 @@
 // MakeVerticalVelocityFactor). A pitch error theta with the velocity level gives v_B.z =
 // v sin(theta), so the constraint sees the attitude against the velocity's direction, not
 // against gravity: tilting the velocity with the attitude satisfies it, and in a straight
-// drive g theta + b_ax stays the one combination the IMU sees. Measured on the corridor
-// (README): no better (median drift over seeds 13, 1-7 2.8 / 3.2 / 4.8 % at 0.01 / 0.02 /
-// 0.05 m/s against 3.0 % without; 5.4 % at 0.003), and with the wheel factor 0.50 / 0.47 %
-// against 0.41 %; the per-scan pitch error against the truth stays at the map's tilt (the
-// LiDAR's attitude information is far larger than the constraint's, even with a level-
-// ground v_W.z = 0 pseudo-measurement added, tried and not kept); neutral on lio_outdoor
-// and lio_turns. So it is off.
+// drive g theta + b_ax stays the one combination the IMU sees. It is therefore no cure for
+// the corridor's tilt.
 //
 // lidar_only: no IMU factor, no bias, no IMU in the deskew. The motion over the sweep and
 // the initial guess come from a constant-velocity model (the twist of the last two
@@ -228,9 +180,9 @@ struct LioOptions {
   double map_radius_m = 60.0;  ///< crop radius around the robot
   int map_update_every = 4;    ///< scans between local map updates (insert, crop)
   // Registration.
-  /// 16 within 2 m (5 within 1 m until session 12): a plane from one scan's rings on a
+  /// Neighbours of a plane (with max_plane_distance_m): a plane from one scan's rings on a
   /// surface first seen far away (2 deg apart: 1.6 m at 45 m) needs neighbours from two
-  /// of them (README, the open field).
+  /// of them.
   int plane_neighbors = 16;
   double max_plane_distance_m = 2.0;   ///< farthest neighbour
   double max_plane_thickness_m = 0.1;  ///< every neighbour this close to the plane
@@ -243,7 +195,7 @@ struct LioOptions {
   /// The angular error of a point (rad; see the header, step 4: the scan's and the map's
   /// attitude errors, the beam): r's sigma is sqrt(point_sigma_m^2 + (a |ray x n|)^2),
   /// so a far plane seen at grazing incidence (the ground ahead) weighs less and one
-  /// facing the sensor does not. 0: off (the former weighting).
+  /// facing the sensor does not. 0: off (every residual at point_sigma_m).
   double point_angular_sigma_rad = 0.003;
   double convergence_m = 1e-3;
   double convergence_rad = 1e-4;
@@ -254,14 +206,14 @@ struct LioOptions {
   /// below this keep the prediction. 0: off.
   double degeneracy_threshold = 1500.0;
   /// Threads of the plane fits (step 4) on fixed index ranges: the result does not depend
-  /// on it. 1 by default: 2 measured no faster on the shared 2-core machine (README).
+  /// on it.
   int num_threads = 1;
   // IMU.
   ImuNoise imu_noise;
   double gravity_mps2 = 9.80665;
   double init_static_s = 0.5;
-  /// The window's prior on the previous state (see the header): true (the default since
-  /// session 12), the marginal information of the last solve (15 x 15, the Schur
+  /// The window's prior on the previous state (see the header): true (the default), the
+  /// marginal information of the last solve (15 x 15, the Schur
   /// complement of its Hessian; the prior_* sigmas below then only give the first
   /// state's); false, the fixed sigmas below re-anchored at every scan.
   bool marginal_prior = true;
@@ -276,7 +228,7 @@ struct LioOptions {
   double map_drift_rotation_sigma = 1e-3;
   double prior_velocity_sigma_mps = 0.01;
   /// The previous pose's attitude free with this prior (rad; its position held); 0: the
-  /// whole previous pose held constant (the former window).
+  /// whole previous pose held constant.
   double prior_rotation_sigma_rad = 0.01;
   double prior_gyro_bias_sigma = 1e-3;   ///< rad/s
   double prior_accel_bias_sigma = 1e-2;  ///< m/s^2
@@ -284,9 +236,8 @@ struct LioOptions {
   double wheel_speed_sigma_mps = 0.0;     ///< 0: no wheel factor (the default)
   double wheel_lateral_sigma_mps = 0.05;  ///< of the non-holonomic constraint
   /// prior_velocity_sigma_mps when the wheel factor is on (the wheel observes the
-  /// velocity at every scan; the tight prior made the window ignore it: the corridor's
-  /// median drift over seeds 13, 1-7 was 1.23 % with 0.01, 0.41 % with 0.05, 0.40 % with
-  /// 0.2; README).
+  /// velocity at every scan, which a prior as tight as prior_velocity_sigma_mps would
+  /// outweigh).
   double wheel_prior_velocity_sigma_mps = 0.05;
   /// The vertical non-holonomic constraint without the wheels (IMU mode): a factor
   /// v_B.z / nhc_vertical_sigma_mps on the current velocity (see the header); 0: off.

@@ -3,7 +3,7 @@
 // the truth with Gaussian noise (profile.feedback). Deterministic for a seed (the
 // controller's compute time is recorded, and charged as latency only when asked).
 //
-// Metrics (../shared/BENCHMARKS.md, B3), over the control ticks of the reference's
+// Metrics (docs/benchmarks.md, B3), over the control ticks of the reference's
 // duration:
 //   rmse_crosstrack_m   distance of the true rear axle to the reference path (the
 //                       polyline of all samples): the headline;

@@ -55,7 +55,7 @@ enum class NlpWarmStart { kPrimal, kPrimalDual };
 const char* ToString(ReferenceInput value);
 const char* ToString(NlpWarmStart value);
 
-/// Defaults: hand-tuned on the B3 ideal runs (lemniscate and square at 1.1 m/s) with
+/// Defaults: hand-tuned for the B3 ideal runs (lemniscate and square at 1.1 m/s) with
 /// the same grid for both MPCs (prediction step, Q, R, R_delta); the prediction step
 /// is longer than the 30 Hz control period so that the 20-step horizon (2.5 s) sees a
 /// corner in time to turn before it.
@@ -143,8 +143,9 @@ struct ControllerConfig {
   /// by running the lags (and steer_rate_limit_radps) on the commands it sent, over
   /// the compensated delay too; with a speed lag, omega and delta are converted into
   /// each other at the estimated achieved speed (the one the vehicle turns at). The
-  /// realistic profile's lags: steering 0.15 s, speed 0.4 s (not shipped in
-  /// tracking_realistic.yaml: measured worse in closed loop, see README).
+  /// realistic profile's lags are steering 0.15 s and speed 0.4 s;
+  /// tracking_realistic.yaml leaves both at 0, data/configs/tuned/agmpc models the
+  /// steering lag.
   double steer_tau_s = 0.0;
   double speed_tau_s = 0.0;
   /// Beyond the paper, agmpc and agmpc_nlp (mpc ignores it, so that one config file
@@ -161,7 +162,7 @@ struct ControllerConfig {
   /// actuators do on the steering and the speed. With the paper's omega input and a
   /// speed lag in the model, the coupling |omega| <= v tan(delta_max) / L binds the
   /// commanded speed, not the lagging one the vehicle turns at, so the plan turns
-  /// tighter than the vehicle can (README, tracking). false: the paper's (v, omega).
+  /// tighter than the vehicle can (docs/control.md). false: the paper's (v, omega).
   bool curvature_input = false;
   /// Beyond the paper: a friction-circle bound on the lateral acceleration of the plan,
   /// |v omega| <= max_lateral_accel_mps2 = a at every step (m/s^2; 0: none, the default),
@@ -180,7 +181,7 @@ struct ControllerConfig {
   /// step's speed at 2x (1.5x for kappa, about 1.6x for mpc's delta) the speed it is taken
   /// at: the plan's speed grows at most that much from one tick to the next. agmpc_nlp imposes
   /// it exactly (a nonlinear row per step; with curvature_input and the bound active it
-  /// may stop at Ipopt's iteration limit, see README). With the linear tyres of the dynamic
+  /// may stop at Ipopt's iteration limit). With the linear tyres of the dynamic
   /// plant the rear axle's slip angle is k v omega (k of slip_coefficient_s2pm), so the
   /// bound also caps the slip.
   double max_lateral_accel_mps2 = 0.0;
@@ -200,7 +201,7 @@ struct ControllerConfig {
   /// the steering bound. The prior is g = 1, o = 0 (sigmas 0.3 and 0.05 rad), and the
   /// estimate is held within g in [0.5, 2], |o| <= 0.2 rad. It removes the steady errors of
   /// a steering offset and a wheelbase mismatch, which a controller without integral action
-  /// keeps (README, tracking).
+  /// keeps.
   double steer_calibration_s = 0.0;
   double steer_calibration_window_s = 0.5;  ///< > 0, the regression's window
   double stop_decel_mps2 = 1.0;

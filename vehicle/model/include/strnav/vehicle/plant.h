@@ -6,12 +6,12 @@
 //              speed step dv is an acceleration dv / dt over that step (PlantState,
 //              and the simulated IMU: 300 m/s^2 for 0 -> 1.5 m/s at 200 Hz), the
 //              true acceleration of this plant, not an artefact;
-//   realistic  ../shared/BENCHMARKS.md (B3), fixed there: steering lag 0.15 s and
+//   realistic  fixed by docs/benchmarks.md (B3): steering lag 0.15 s and
 //              rate limit 1.0 rad/s, speed lag 0.4 s and acceleration limit
 //              1.5 m/s^2, command delay 0.1 s, plant wheelbase 5 % longer than the
 //              controller's, steering offset 0.01 rad, the dynamic bicycle (50 kg,
 //              2.8 kg m^2, 800 N/rad per axle), and the pose fed back with Gaussian
-//              noise (0.02 m, 0.5 deg) until the estimator runs in the loop.
+//              noise (0.02 m, 0.5 deg) where no estimator runs in the loop.
 // Both ship as data/configs/profile_<name>.yaml and are built in (IdealProfile(),
 // RealisticProfile(); a test checks they equal the files).
 #pragma once
