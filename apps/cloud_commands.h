@@ -1,5 +1,5 @@
 // `strnav map from-cloud`: a 3D point cloud map (PCD or ASCII VTK) -> the 2D occupancy
-// grid of Eq. 16 (height band z_min..z_max projected to x-y), written as map_server
+// grid of Eq. 21 (height band z_min..z_max projected to x-y), written as map_server
 // YAML + PGM that `strnav plan --map` reads.
 #pragma once
 

@@ -41,7 +41,7 @@ planning::OccupancyGrid CloudToOccupancyGrid(const std::vector<Eigen::Vector3d>&
                                o.resolution_m, lo.x(), lo.y());
   std::vector<int> count(static_cast<size_t>(grid.width()) * grid.height(), 0);
   for (const auto& p : points) {
-    if (!p.allFinite() || p.z() < o.z_min_m || p.z() > o.z_max_m) continue;  // Eq. 16
+    if (!p.allFinite() || p.z() < o.z_min_m || p.z() > o.z_max_m) continue;  // Eq. 21
     const auto c = grid.WorldToCell(p.x(), p.y());
     if (!c) continue;
     if (++count[static_cast<size_t>(c->row) * grid.width() + c->col] == o.min_points)

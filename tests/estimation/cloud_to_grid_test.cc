@@ -1,4 +1,4 @@
-// 3D cloud -> 2D occupancy (Eq. 16) on a constructed scene with known footprints.
+// 3D cloud -> 2D occupancy (Eq. 21) on a constructed scene with known footprints.
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -143,13 +143,13 @@ TEST(Lio, StreamingTracksAsTheMessagesArrive) {
 }
 
 TEST(Lio, GridFromTheMapMatchesTheObservableFootprints) {
-  // The LIO map of 12 s of the outdoor drive (11 s east, 20.9 m) -> the Eq. 16 grid (the
+  // The LIO map of 12 s of the outdoor drive (11 s east, 20.9 m) -> the Eq. 21 grid (the
   // path of `strnav map from-cloud`), against the scene's true footprints where they are
   // observable. The map holds only the faces of the solids the LiDAR saw, not their
   // interiors, so the reference is: the cells holding a hit of a dense ray cast
   // (Scene::Cast; the static solids, not the ground) from the true LiDAR poses (ground
   // truth at 10 Hz), at the LiDAR's ring elevations, every 0.1 deg of azimuth (4x its
-  // columns), whose hit height is inside the Eq. 16 band. Both sides are restricted to
+  // columns), whose hit height is inside the Eq. 21 band. Both sides are restricted to
   // within kNear of the true path: farther, the LiDAR's columns (0.4 deg: 0.21 m apart at
   // 30 m, more on a face seen at a grazing angle) sample a face more sparsely than the
   // cell, and the map leaves holes the dense cast does not. The cell is the map's voxel

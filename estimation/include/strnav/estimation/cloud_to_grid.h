@@ -1,4 +1,4 @@
-// 3D point cloud map -> 2D occupancy grid (the paper's Eq. 16): the points with
+// 3D point cloud map -> 2D occupancy grid (the paper's Eq. 21): the points with
 // z_min <= z <= z_max (obstacles at the robot's height: above the ground, below the
 // overhangs it can pass under) are projected onto the x-y plane; a cell holding at least
 // min_points of them is occupied, every other cell of the map's extent free. The grid is
@@ -15,8 +15,8 @@
 namespace strnav::estimation {
 
 struct CloudToGridOptions {
-  double z_min_m = 0.1;       ///< Eq. 16 lower bound (above the ground)
-  double z_max_m = 1.5;       ///< Eq. 16 upper bound (the robot's height)
+  double z_min_m = 0.1;       ///< Eq. 21 lower bound (above the ground)
+  double z_max_m = 1.5;       ///< Eq. 21 upper bound (the robot's height)
   double resolution_m = 0.1;  ///< cell edge
   int min_points = 1;         ///< band points per cell for occupied (noise rejection)
   double padding_m = 0.5;     ///< free margin around the points' bounding box
