@@ -134,7 +134,7 @@ struct ReferencePoint {
 std::vector<ReferencePoint> MakeReference(const std::vector<Eigen::Vector2d>& path_m,
                                           const ReferenceOptions& options = {});
 
-/// CSV with header `t,x,y,yaw,v,omega` (read by vehicle::LoadReferenceCsv), atomic write.
+/// CSV with header `t,x,y,yaw,v,omega` (the tracking issue's format), atomic write.
 void WriteReferenceCsv(const std::string& path, const std::vector<ReferencePoint>& ref);
 
 }  // namespace strnav::planning

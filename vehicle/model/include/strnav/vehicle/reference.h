@@ -1,5 +1,5 @@
 // SE(2) reference trajectories for the tracking controllers: the B3 lemniscate and
-// square (docs/benchmarks.md), a circle, and any reference read from CSV
+// square (../shared/BENCHMARKS.md), a circle, and any reference read from CSV
 // (`t,x,y,yaw,v,omega`, the format planning's WriteReferenceCsv writes).
 //
 // A reference is a list of samples at increasing times. Between samples it is
