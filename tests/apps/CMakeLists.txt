@@ -12,3 +12,7 @@ add_test(NAME cli_eval
 set_tests_properties(cli_eval PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}")
 # The faults of `strnav demo --fault` injected into the demo mission (about half a minute).
 add_test(NAME demo_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh $<TARGET_FILE:strnav>)
+# docs/cli.md is the --help of every subcommand (scripts/gen-cli-docs.sh STRNAV > docs/cli.md).
+add_test(NAME cli_reference_docs
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/gen-cli-docs.sh --check
+                 ${CMAKE_SOURCE_DIR}/docs/cli.md $<TARGET_FILE:strnav>)
