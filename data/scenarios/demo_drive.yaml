@@ -2,7 +2,7 @@
 # anticlockwise on the lane centre lines (x = 13 and 47, y = 9 and 31), 1.5 m/s,
 # quarter turns of radius 3 m (steer = atan(0.65 / 3)). The ideal profile keeps the
 # open-loop drive on the lanes (the realistic one needs a controller). A test checks
-# that the footprint stays in free space (tests/planning/scene_from_grid_test.cc).
+# that the footprint stays in free space (tests/vehicle/scene_from_grid_test.cc).
 name: demo_drive
 duration_s: 60
 seed: 7
