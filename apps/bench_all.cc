@@ -138,7 +138,7 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
      << when << " in " << F(total_s / 60.0, 1) << " min.\n\n"
      << "Machine: " << Machine() << ".\n\n"
      << "Timings are medians on this machine; compare ratios measured in the same run. "
-        "The paper's numbers are from its Tables I-III (BENCHMARKS.md).\n\n"
+        "The paper's numbers are from its Tables I-III (docs/benchmarks.md).\n\n"
      << "| benchmark | command | exit | time (s) |\n|---|---|---|---|\n";
   for (const Step& s : steps) {
     md << "| " << s.title << " | `strnav bench " << s.args << "` | " << s.rc << " | "

@@ -38,7 +38,7 @@ void AddMapFromCloudCommand(CLI::App& map, Action* action) {
   auto a = std::make_shared<FromCloudArgs>();
   CLI::App* c = map.add_subcommand(
       "from-cloud",
-      "3D cloud (PCD or ASCII VTK) -> 2D occupancy grid (Eq. 16: z-min <= z <= z-max "
+      "3D cloud (PCD or ASCII VTK) -> 2D occupancy grid (Eq. (21): z-min <= z <= z-max "
       "projected), as map_server YAML + PGM");
   c->add_option("--cloud", a->cloud, "Point cloud map (.pcd or .vtk), z up")->required();
   c->add_option("--out", a->out, "Output YAML (the PGM is written next to it)")->required();

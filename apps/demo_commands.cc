@@ -119,7 +119,8 @@ int RunDemo(const DemoArgs& a) {
   if (m.goals.empty()) throw InputError("--goals: at least one goal");
   for (const std::string& f : a.faults) m.faults.push_back(ParseFault(f));
   for (const Fault& f : m.faults) {
-    if (f.kind == FaultKind::kSolverFailure && m.controller.controller == "agmpc_nlp")
+    if (f.kind == FaultKind::kSolverFailure &&
+        m.controller.controller == vehicle::ControllerKind::kAgmpcNlp)
       throw InputError("--fault solver_failure: needs a QP controller (mpc or agmpc)");
     if (f.kind == FaultKind::kBlockedGoal && f.goal > static_cast<int>(m.goals.size()))
       throw InputError(
@@ -134,7 +135,8 @@ int RunDemo(const DemoArgs& a) {
   m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
   fs::create_directories(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
-             m.goals.size(), a.map, profile.name, m.controller.controller, a.speed_mps, a.seed);
+             m.goals.size(), a.map, profile.name, vehicle::ToString(m.controller.controller),
+             a.speed_mps, a.seed);
   fmt::print("  localization: {}\n", LocalizationLabel(m));
   const MissionResult r = RunMission(m);
 
@@ -154,7 +156,7 @@ int RunDemo(const DemoArgs& a) {
       {"median", Percentile(r.solve_us, 0.5)},
       {"p99", Percentile(r.solve_us, 0.99)},
       {"max", r.solve_us.empty() ? 0.0 : *std::max_element(r.solve_us.begin(), r.solve_us.end())}};
-  j["controller"] = m.controller.controller;
+  j["controller"] = vehicle::ToString(m.controller.controller);
   j["profile"] = profile.name;
   j["detours"] = r.detours;
   j["waits"] = r.waits;
@@ -197,7 +199,7 @@ struct BenchNavArgs : MissionArgs {
   std::string json;
 };
 
-// The B7 keys (BENCHMARKS.md) over a set of missions. Cross-track error and ATE: the
+// The B7 keys (docs/benchmarks.md) over a set of missions. Cross-track error and ATE: the
 // root mean square over the missions' RMSEs.
 nlohmann::json Summary(int missions, int successes, int collisions,
                        const std::vector<double>& leg_times, const std::vector<double>& xts,
@@ -228,7 +230,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
   out["missions_per_map"] = a.missions;
   out["goals_per_mission"] = a.goals_per_mission;
   out["seed"] = a.seed;
-  out["controller"] = cc.controller;
+  out["controller"] = vehicle::ToString(cc.controller);
   out["profile"] = profile.name;
   bool all_ok = true;
   struct {

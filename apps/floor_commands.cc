@@ -72,8 +72,7 @@ int RunFloor(const FloorArgs& a) {
     StartSpec s{"", file, AsInputError([&] {
                   return MakeControllerConfig(a.vehicle, file, "", profile, false);
                 })};
-    RequireControllerNames({s.cfg.controller}, "bench floor: " + file);
-    s.name = s.cfg.controller + "@" + file;
+    s.name = std::string(vehicle::ToString(s.cfg.controller)) + "@" + file;
     specs.push_back(std::move(s));
   }
   // The plant's nominal geometry for the steady steering (every config starts from the
@@ -130,7 +129,7 @@ int RunFloor(const FloorArgs& a) {
       fmt::print("{:<11} {:>5.1f} {:<10} {:>11.4f} {:>11.4f} {:>11.4f} {:>9.3f}\n", ref.name(),
                  speed, starts[i].name, loops[i].first, loops[i].second, f.start_rmse_m[i].second,
                  f.rmse_crosstrack_m / loops[i].first);
-      controllers.push_back({{"controller", specs[i].cfg.controller},
+      controllers.push_back({{"controller", vehicle::ToString(specs[i].cfg.controller)},
                              {"name", starts[i].name},
                              {"config", specs[i].config},
                              {"rmse_crosstrack_m", loops[i].first},

@@ -13,6 +13,7 @@
 #include "bench_icp3d.h"
 #include "bench_qp.h"
 #include "cloud_commands.h"
+#include "config_commands.h"
 #include "demo_commands.h"
 #include "eval_commands.h"
 #include "floor_commands.h"
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Action action;
 
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (see BENCHMARKS.md)");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (docs/benchmarks.md)");
   bench->require_subcommand(1);
   CLI::App* qp = bench->add_subcommand(
       "qp", "B4: QP backends on the A-GMPC QPs (horizon 20) and on random convex QPs");
@@ -98,6 +99,7 @@ int main(int argc, char** argv) {
   strnav::app::AddSimCommands(app, &action);
   strnav::app::AddEvalCommands(app, &action);
   strnav::app::AddTuneCommand(app, &action);
+  strnav::app::AddConfigCommands(app, &action);
 
   CLI::App* solvers = app.add_subcommand("solvers", "List the registered solver backends");
   solvers->callback([&action] {

@@ -162,7 +162,7 @@ int RunSim(const SimOptions& o) {
     cc.vehicle = sc.sim.nominal;
     try {
       if (!o.config.empty()) cc = vehicle::LoadControllerConfig(o.config, cc);
-      if (!o.controller.empty()) cc.controller = o.controller;
+      if (!o.controller.empty()) cc.controller = vehicle::ControllerKindFromName(o.controller);
       SimOptions with_trajectory = o;
       if (with_trajectory.trajectory.empty()) with_trajectory.trajectory = "lemniscate";
       ref = PlacedReference(with_trajectory, sc.start);

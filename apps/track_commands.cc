@@ -74,7 +74,11 @@ int RunTrack(const TrackArgs& a) {
                                                         : "";
   ControllerConfig c =
       MakeControllerConfig(a.vehicle, config, a.controller, profile, a.delay_compensation);
-  if (!a.indexing.empty()) c.indexing = a.indexing;
+  if (!a.indexing.empty()) {
+    c = AsInputError([&] {
+      return vehicle::ControllerConfigSchema().Parse("indexing: " + a.indexing, "--indexing", c);
+    });
+  }
   AsInputError([&] {
     vehicle::ValidateControllerConfig(c);
     return 0;
@@ -90,7 +94,8 @@ int RunTrack(const TrackArgs& a) {
   const std::string csv = (fs::path(a.out) / "track.csv").string();
   vehicle::WriteLoopCsv(csv, r);
   nlohmann::json j = LoopMetricsJson(r.metrics);
-  j["controller"] = c.controller;
+  const std::string name = vehicle::ToString(c.controller);
+  j["controller"] = name;
   j["trajectory"] = ref.name();
   if (c.steer_calibration_s > 0.0) {
     const vehicle::SteerCalibration k = controller->steer_calibration();
@@ -101,7 +106,7 @@ int RunTrack(const TrackArgs& a) {
   j["profile"] = profile.name;
   j["seed"] = a.seed;
   j["delay_compensation"] = c.delay_compensation;
-  j["indexing"] = c.indexing;
+  j["indexing"] = vehicle::ToString(c.indexing);
   j["catch_up_mps"] = lo.limits.catch_up_mps >= 0.0 ? nlohmann::json(lo.limits.catch_up_mps)
                                                     : nlohmann::json(nullptr);
   j["crawl_mps"] =
@@ -110,17 +115,17 @@ int RunTrack(const TrackArgs& a) {
   WriteJsonAtomic(json, j);
   std::string note;
   const std::string png = (fs::path(a.out) / "track.png").string();
-  const bool drew = RunGnuplot(
-      PathPlotScript({{c.controller, csv}}, fmt::format("{} on {} at {} m/s ({})", c.controller,
-                                                        ref.name(), a.speed_mps, profile.name)),
-      png, &note);
+  const bool drew =
+      RunGnuplot(PathPlotScript({{name, csv}}, fmt::format("{} on {} at {} m/s ({})", name,
+                                                           ref.name(), a.speed_mps, profile.name)),
+                 png, &note);
   const auto& m = r.metrics;
   fmt::print(
       "{} on {} at {:.2f} m/s, {} profile: cross-track RMSE {:.4f} m (max {:.4f}), position "
       "RMSE {:.4f} m, heading RMSE {:.4f} rad, steer rate RMS {:.3f} rad/s\n"
       "solve median {:.1f} us, p99 {:.1f} us, max {:.1f} us; fallbacks {}; {}\n"
       "wrote {}, {}{}\n",
-      c.controller, ref.name(), a.speed_mps, profile.name, m.rmse_crosstrack_m, m.max_crosstrack_m,
+      name, ref.name(), a.speed_mps, profile.name, m.rmse_crosstrack_m, m.max_crosstrack_m,
       m.rmse_position_m, m.rmse_heading_rad, m.steer_rate_rms_rad_s, m.solve.median_us,
       m.solve.p99_us, m.solve.max_us, m.fallbacks,
       m.completed ? "completed" : "NOT completed: " + m.failure, csv, json, drew ? ", " + png : "");
@@ -151,8 +156,8 @@ std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& 
   std::map<std::string, std::string> tuned;
   for (const std::string& dir : dirs) {
     const std::string file = (fs::path(dir) / "best.yaml").string();
-    const std::string c =
-        AsInputError([&] { return vehicle::LoadControllerConfig(file); }).controller;
+    const std::string c = vehicle::ToString(
+        AsInputError([&] { return vehicle::LoadControllerConfig(file); }).controller);
     if (!tuned.emplace(c, file).second) {
       throw InputError("--tuned gives two configs for '" + c + "'");
     }
@@ -193,21 +198,21 @@ Row RunRow(const BenchTrackingArgs& a, const Profile& profile, const std::string
   // time indexing, no slip model); the others change one thing of the config.
   if (variant == "plain") {
     c.delay_compensation = false;
-    c.indexing = "time";
+    c.indexing = vehicle::Indexing::kTime;
     c.slip_coefficient_s2pm = 0.0;
   } else if (variant == "delay_compensation") {
     c.delay_compensation = true;
     c.delay_s = profile.plant.delay_s;
-    c.indexing = "time";
+    c.indexing = vehicle::Indexing::kTime;
   } else if (variant == "spatial") {
     c.delay_compensation = false;
-    c.indexing = "spatial";
+    c.indexing = vehicle::Indexing::kSpatial;
   } else if (variant == "delay_compensation+spatial") {
     c.delay_compensation = true;
     c.delay_s = profile.plant.delay_s;
-    c.indexing = "spatial";
+    c.indexing = vehicle::Indexing::kSpatial;
   } else if (variant == "euler") {
-    c.discretization = "euler";
+    c.discretization = vehicle::Discretization::kEuler;
   } else if (variant == "no_slip_model") {
     c.slip_coefficient_s2pm = 0.0;
   }
@@ -422,7 +427,9 @@ ControllerConfig MakeControllerConfig(const std::string& vehicle_file,
   if (!config_file.empty()) {
     c = AsInputError([&] { return vehicle::LoadControllerConfig(config_file, c); });
   }
-  if (!controller.empty()) c.controller = controller;
+  if (!controller.empty()) {
+    c.controller = AsInputError([&] { return vehicle::ControllerKindFromName(controller); });
+  }
   if (delay_compensation) {
     c.delay_compensation = true;
     if (c.delay_s == 0.0) c.delay_s = profile.plant.delay_s;

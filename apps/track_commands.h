@@ -55,7 +55,7 @@ vehicle::Profile LoadProfileByName(const std::string& name_or_file);
 std::map<std::string, std::string> TunedConfigs(const std::vector<std::string>& dirs);
 
 /// The controllers' names, as the CLI takes them.
-inline const std::vector<std::string> kControllerNames = {"mpc", "agmpc", "agmpc_nlp"};
+inline const std::vector<std::string> kControllerNames = vehicle::ControllerNames();
 
 /// InputError naming `command` unless every name is one of kControllerNames.
 void RequireControllerNames(const std::vector<std::string>& names, const std::string& command);

@@ -780,7 +780,7 @@ int RunTune(const TuneArgs& a) {
 void AddTuneCommand(CLI::App& app, Action* action) {
   auto a = std::make_shared<TuneArgs>();
   CLI::App* t = app.add_subcommand(
-      "tune", "Tune a tracking controller in closed-loop simulation (B6; see README)");
+      "tune", "Tune a tracking controller in closed-loop simulation (B6; docs/tuning.md)");
   t->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
       ->capture_default_str()
       ->check(CLI::IsMember(kControllerNames));

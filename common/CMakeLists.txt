@@ -5,6 +5,6 @@
 # project that includes it).
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(common
-  SOURCES src/atomic_file.cc src/text_lines.cc src/yaml_reader.cc
+  SOURCES src/atomic_file.cc src/params.cc src/text_lines.cc src/yaml_reader.cc
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp BZip2::BZip2)

@@ -39,10 +39,10 @@ YAML::Node LoadFile(const std::string& path) {
 MapReader::MapReader(std::string file, YAML::Node node, std::string context)
     : file_(std::move(file)), node_(std::move(node)), context_(std::move(context)) {
   if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) {
-    Fail(file_, node_.Mark(),
-         (context_.empty() ? std::string("the document")
-                           : "key '" + context_.substr(0, context_.size() - 1) + "'") +
-             " must be a mapping of keys");
+    Fail(
+        file_, node_.Mark(),
+        (context_.empty() ? std::string("the document") : context_.substr(0, context_.size() - 1)) +
+            ": expected a mapping of keys");
   }
 }
 
@@ -56,7 +56,7 @@ YAML::Node MapReader::Get(const char* key) {
 
 void MapReader::FailAt(const char* key, const std::string& what) const {
   const YAML::Node n = node_.IsMap() ? node_[key] : YAML::Node();
-  Fail(file_, n.IsDefined() ? n.Mark() : node_.Mark(), "key '" + Name(key) + "' " + what);
+  Fail(file_, n.IsDefined() ? n.Mark() : node_.Mark(), Name(key) + ": " + what);
 }
 
 double MapReader::Number(const char* key, double def, double lo, double hi) {
@@ -67,8 +67,8 @@ double MapReader::Number(const char* key, double def, double lo, double hi) {
   const double v = *parsed;
   if (!std::isfinite(v)) FailAt(key, "must be finite, got " + n.Scalar());
   if (v < lo || v > hi) {
-    FailAt(key, "= " + n.Scalar() + " is out of range [" + std::to_string(lo) + ", " +
-                    std::to_string(hi) + "]");
+    FailAt(key, n.Scalar() + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                    "]");
   }
   return v;
 }
@@ -106,7 +106,7 @@ std::string MapReader::String(const char* key, const std::string& def,
       ok = ok || a == s;
       list += (list.empty() ? "" : "|") + a;
     }
-    if (!ok) FailAt(key, "= '" + s + "' is not one of " + list);
+    if (!ok) FailAt(key, "'" + s + "' is not one of " + list);
   }
   return s;
 }
@@ -133,7 +133,7 @@ YAML::Node MapReader::Node(const char* key) { return Get(key); }
 void MapReader::Finish() const {
   const auto unknown =
       UnknownKey(node_, [this](const std::string& k) { return used_.count(k) > 0; });
-  if (unknown) Fail(file_, unknown->Mark(), "unknown key '" + context_ + unknown->Scalar() + "'");
+  if (unknown) Fail(file_, unknown->Mark(), context_ + unknown->Scalar() + ": unknown key");
 }
 
 }  // namespace strnav::yaml

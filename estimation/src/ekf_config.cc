@@ -35,7 +35,7 @@ struct Reader : ParamReader {
 EkfConfig LoadEkfConfig(const std::string& path) {
   const YAML::Node root = LoadYamlFile(path);
   if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of parameters");
-  const Reader r{path};
+  const Reader r{{path, root}};
   EkfConfig c;
   static const std::set<std::string> kIgnored = {"map_frame",
                                                  "odom_frame",

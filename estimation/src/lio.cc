@@ -410,68 +410,6 @@ void Require(bool ok, const std::string& field, double value, const char* what) 
 
 }  // namespace
 
-void ValidateLioOptions(const LioOptions& o) {
-  const auto positive = [](const char* f, double v) {
-    Require(v > 0.0 && std::isfinite(v), f, v, "must be finite and > 0");
-  };
-  Require(o.min_range_m >= 0.0 && std::isfinite(o.min_range_m), "min_range_m", o.min_range_m,
-          "must be finite and >= 0");
-  Require(o.max_range_m > o.min_range_m, "max_range_m", o.max_range_m, "must be > min_range_m");
-  positive("scan_voxel_m", o.scan_voxel_m);
-  positive("map_voxel_m", o.map_voxel_m);
-  positive("map_radius_m", o.map_radius_m);
-  Require(o.map_update_every >= 1, "map_update_every", o.map_update_every, "must be >= 1");
-  Require(o.plane_neighbors >= 3, "plane_neighbors", o.plane_neighbors, "must be >= 3");
-  positive("max_plane_distance_m", o.max_plane_distance_m);
-  positive("max_plane_thickness_m", o.max_plane_thickness_m);
-  Require(o.min_plane_width_m >= 0.0 && std::isfinite(o.min_plane_width_m), "min_plane_width_m",
-          o.min_plane_width_m, "must be finite and >= 0");
-  Require(o.max_iterations >= 1, "max_iterations", o.max_iterations, "must be >= 1");
-  Require(o.ceres_iterations >= 1, "ceres_iterations", o.ceres_iterations, "must be >= 1");
-  Require(o.num_threads >= 1, "num_threads", o.num_threads, "must be >= 1");
-  positive("loss_scale_m", o.loss_scale_m);
-  positive("point_sigma_m", o.point_sigma_m);
-  Require(o.point_angular_sigma_rad >= 0.0 && std::isfinite(o.point_angular_sigma_rad),
-          "point_angular_sigma_rad", o.point_angular_sigma_rad, "must be finite and >= 0 (0: off)");
-  positive("convergence_m", o.convergence_m);
-  positive("convergence_rad", o.convergence_rad);
-  Require(o.degeneracy_threshold >= 0.0 && std::isfinite(o.degeneracy_threshold),
-          "degeneracy_threshold", o.degeneracy_threshold, "must be finite and >= 0 (0: off)");
-  Require(o.min_correspondences >= 6, "min_correspondences", o.min_correspondences, "must be >= 6");
-  ValidateImuNoise(o.imu_noise);
-  positive("gravity_mps2", o.gravity_mps2);
-  positive("init_static_s", o.init_static_s);
-  positive("prior_velocity_sigma_mps", o.prior_velocity_sigma_mps);
-  Require(o.map_drift_rotation_sigma >= 0.0 && std::isfinite(o.map_drift_rotation_sigma),
-          "map_drift_rotation_sigma", o.map_drift_rotation_sigma, "must be finite and >= 0");
-  Require(o.prior_rotation_sigma_rad >= 0.0 && std::isfinite(o.prior_rotation_sigma_rad),
-          "prior_rotation_sigma_rad", o.prior_rotation_sigma_rad,
-          "must be finite and >= 0 (0: the previous pose held)");
-  positive("prior_gyro_bias_sigma", o.prior_gyro_bias_sigma);
-  positive("prior_accel_bias_sigma", o.prior_accel_bias_sigma);
-  positive("cv_prior_translation_sigma_m", o.cv_prior_translation_sigma_m);
-  positive("cv_prior_rotation_sigma_rad", o.cv_prior_rotation_sigma_rad);
-  Require(o.wheel_speed_sigma_mps >= 0.0 && std::isfinite(o.wheel_speed_sigma_mps),
-          "wheel_speed_sigma_mps", o.wheel_speed_sigma_mps, "must be finite and >= 0 (0: unused)");
-  positive("wheel_lateral_sigma_mps", o.wheel_lateral_sigma_mps);
-  positive("wheel_prior_velocity_sigma_mps", o.wheel_prior_velocity_sigma_mps);
-  Require(o.nhc_vertical_sigma_mps >= 0.0 && std::isfinite(o.nhc_vertical_sigma_mps),
-          "nhc_vertical_sigma_mps", o.nhc_vertical_sigma_mps,
-          "must be finite and >= 0 (0: unused)");
-  if (o.imu_tilt) {
-    // Without them nothing carries the tilt from scan to scan, or keeps the LiDAR off it.
-    const auto needs = [](bool ok, const char* what) {
-      if (!ok)
-        throw std::invalid_argument(std::string("LioOptions::imu_tilt = true needs ") + what);
-    };
-    needs(!o.lidar_only, "the IMU (lidar_only is set)");
-    needs(o.marginal_prior,
-          "marginal_prior: true (the fixed sigmas carry no attitude between scans)");
-    needs(o.degeneracy_threshold > 0.0,
-          "degeneracy_threshold > 0 (the LiDAR's tied copy of the pose)");
-  }
-}
-
 double PointPlaneSigma(const Eigen::Vector3d& ray, const Eigen::Vector3d& normal,
                        const LioOptions& o) {
   const double d2 = ray.squaredNorm();

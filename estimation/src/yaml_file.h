@@ -1,6 +1,6 @@
-// Private helper of the estimation YAML loaders (ekf_config.cc, lio_config.cc): the shared
-// strict reader's pieces (strnav/common/yaml_reader.h) with the messages of ROS
-// parameter files, "FILE: key 'K': what".
+// Private helper of the estimation YAML loader of ROS parameter files (ekf_config.cc: the
+// keys of robot_localization, some named by the sensors): the shared strict reader's
+// pieces (strnav/common/yaml_reader.h), messages "FILE:LINE: KEY: what".
 #pragma once
 
 #include <functional>
@@ -16,21 +16,30 @@ inline YAML::Node LoadYamlFile(const std::string& path) { return yaml::LoadFile(
 
 struct ParamReader {
   const std::string& path;
-  /// Throws std::runtime_error("PATH: key 'KEY': what").
+  /// The file's top-level mapping: a key's line for messages.
+  YAML::Node root = YAML::Node();
+  /// Throws std::runtime_error("PATH:LINE: KEY: what"); the line of the top-level key
+  /// KEY (or of its prefix before a '.'), when the file has it.
   [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw std::runtime_error(path + ": key '" + key + "': " + what);
+    const std::string top = key.substr(0, key.find('.'));
+    if (root.IsMap()) {
+      for (auto it = root.begin(); it != root.end(); ++it) {
+        if (it->first.Scalar() == top) yaml::Fail(path, it->first.Mark(), key + ": " + what);
+      }
+    }
+    throw std::runtime_error(path + ": " + key + ": " + what);
   }
-  /// The node as a T, else "key 'KEY': bad value 'TEXT'".
+  /// The node as a T, else "KEY: bad value 'TEXT'".
   template <typename T>
   T Scalar(const YAML::Node& n, const std::string& key) const {
     if (auto v = yaml::Convert<T>(n)) return *v;
     Fail(key, "bad value '" + yaml::Shown(n) + "'");
   }
-  /// "key 'PREFIX.K': unknown parameter" for the first key of `map` not `known`.
+  /// "PREFIX.K: unknown parameter" for the first key of `map` not `known`.
   void RejectUnknown(const YAML::Node& map, const std::function<bool(const std::string&)>& known,
                      const std::string& prefix = "") const {
     if (const auto k = yaml::UnknownKey(map, known)) {
-      Fail(prefix + k->Scalar(), "unknown parameter");
+      yaml::Fail(path, k->Mark(), prefix + k->Scalar() + ": unknown parameter");
     }
   }
 };

@@ -25,11 +25,10 @@ namespace fs = std::filesystem;
 template <typename T>
 T Get(const YAML::Node& root, const char* key, const std::string& file) {
   const YAML::Node n = root[key];
-  if (!n) Fail(file, std::string("missing key '") + key + "'");
+  if (!n) Fail(file, std::string(key) + ": missing");
   std::string error;
   if (auto v = yaml::Convert<T>(n, &error)) return *v;
-  Fail(file, "line " + std::to_string(n.Mark().line + 1) + ": key '" + key +
-                 "' has a bad value: " + error);
+  yaml::Fail(file, n.Mark(), std::string(key) + ": bad value (" + error + ")");
 }
 
 void CheckKeys(const YAML::Node& root, const std::string& file) {
@@ -38,8 +37,7 @@ void CheckKeys(const YAML::Node& root, const std::string& file) {
   const auto unknown =
       yaml::UnknownKey(root, [](const std::string& k) { return kKnown.count(k) > 0; });
   if (unknown) {
-    Fail(file, "line " + std::to_string(unknown->Mark().line + 1) + ": unknown key '" +
-                   unknown->Scalar() + "'");
+    yaml::Fail(file, unknown->Mark(), unknown->Scalar() + ": unknown key");
   }
 }
 

@@ -16,3 +16,6 @@ add_test(NAME demo_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh
 add_test(NAME cli_reference_docs
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/gen-cli-docs.sh --check
                  ${CMAKE_SOURCE_DIR}/docs/cli.md $<TARGET_FILE:strnav>)
+# docs/configuration.md is `strnav config describe` (every config's keys, from their schemas).
+add_test(NAME configuration_docs
+         COMMAND bash -c "diff <($<TARGET_FILE:strnav> config describe) ${CMAKE_SOURCE_DIR}/docs/configuration.md > /dev/null || { echo 'docs/configuration.md differs from strnav config describe: run build/apps/strnav config describe > docs/configuration.md'; exit 1; }")

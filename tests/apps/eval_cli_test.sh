@@ -47,7 +47,7 @@ run 2 "/imu/data" "$strnav" eval lio --bag "$tmp/room.bag" --out "$tmp/xout"
 printf 'scan_voxel_m: -1\n' > "$tmp/lio_bad.yaml"
 run 2 "scan_voxel_m" "$strnav" eval lio --bag "$tmp/lio.bag" --config "$tmp/lio_bad.yaml" --out "$tmp/xout"
 printf 'voxel: 1\n' > "$tmp/lio_bad.yaml"
-run 2 "key 'voxel': unknown" "$strnav" eval lio --bag "$tmp/lio.bag" --config "$tmp/lio_bad.yaml" \
+run 2 "voxel: unknown key" "$strnav" eval lio --bag "$tmp/lio.bag" --config "$tmp/lio_bad.yaml" \
     --out "$tmp/xout"
 run 2 "none.tum" "$strnav" eval lio --bag "$tmp/lio.bag" --gt "$tmp/none.tum" --out "$tmp/xout"
 run 0 "ATE RMSE" "$strnav" eval lio --bag "$tmp/lio.bag" --out "$tmp/lio_out"

@@ -13,3 +13,6 @@ add_test(NAME docs_module_graph
 add_test(NAME history_wording
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_wording.py
                  ${CMAKE_SOURCE_DIR})
+# Every config schema: Validate and Load accept and reject the same values.
+strnav_add_test(config_schemas_test SOURCES config_schemas_test.cc
+                LIBS strnav::control strnav::estimation strnav::model)

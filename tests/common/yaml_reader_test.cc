@@ -46,23 +46,23 @@ TEST(YamlReader, MapReaderReadsAndRejectsUnknownKeysAndWrongTypes) {
   MapReader bad(g, LoadFile(g));
   bad.Number("a", 0.0);
   bad.Node("sub");
-  EXPECT_EQ(ErrorOf([&] { bad.Finish(); }), g + ":2: unknown key 'b'");
+  EXPECT_EQ(ErrorOf([&] { bad.Finish(); }), g + ":2: b: unknown key");
   MapReader bad_sub(g, LoadFile(g)["sub"], "sub.");
   bad_sub.Number("x", 0.0);
-  EXPECT_EQ(ErrorOf([&] { bad_sub.Finish(); }), g + ":3: unknown key 'sub.y'");
+  EXPECT_EQ(ErrorOf([&] { bad_sub.Finish(); }), g + ":3: sub.y: unknown key");
   // Wrong types and values.
   const std::string h = Write("strnav_yaml_reader_types.yaml",
                               "a: abc\nflag: maybe\nv: [1, x]\nn: 2.5\nmode: odd\nk: .nan\n");
   MapReader t(h, LoadFile(h));
-  EXPECT_EQ(ErrorOf([&] { t.Number("a", 0.0); }), h + ":1: key 'a' needs a number, got 'abc'");
-  EXPECT_EQ(ErrorOf([&] { t.Bool("flag", false); }), h + ":2: key 'flag' needs true or false");
-  EXPECT_EQ(ErrorOf([&] { t.Numbers("v", {}); }), h + ":3: key 'v' needs numbers only");
-  EXPECT_EQ(ErrorOf([&] { t.Integer("n", 0, 0, 5); }), h + ":4: key 'n' must be an integer");
+  EXPECT_EQ(ErrorOf([&] { t.Number("a", 0.0); }), h + ":1: a: needs a number, got 'abc'");
+  EXPECT_EQ(ErrorOf([&] { t.Bool("flag", false); }), h + ":2: flag: needs true or false");
+  EXPECT_EQ(ErrorOf([&] { t.Numbers("v", {}); }), h + ":3: v: needs numbers only");
+  EXPECT_EQ(ErrorOf([&] { t.Integer("n", 0, 0, 5); }), h + ":4: n: must be an integer");
   EXPECT_EQ(ErrorOf([&] {
               t.String("mode", "", {"fast", "slow"});
             }),
-            h + ":5: key 'mode' = 'odd' is not one of fast|slow");
-  EXPECT_EQ(ErrorOf([&] { t.Number("k", 0.0); }), h + ":6: key 'k' must be finite, got .nan");
+            h + ":5: mode: 'odd' is not one of fast|slow");
+  EXPECT_EQ(ErrorOf([&] { t.Number("k", 0.0); }), h + ":6: k: must be finite, got .nan");
 }
 
 TEST(YamlReader, PiecesForReadersWithTheirOwnMessages) {

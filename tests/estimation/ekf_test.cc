@@ -162,18 +162,17 @@ TEST(EkfConfig, ErrorsNameTheKey) {
       "[true, false, false, false, false, false, false, false, false, "
       "false, false, false, false, false, false]";
   EXPECT_NE(error("a.yaml", "odom0: /odom\nodom0_config: " + mask + "\nfrequencyy: 3\n")
-                .find("key 'frequencyy': unknown parameter"),
+                .find("a.yaml:3: frequencyy: unknown parameter"),
             std::string::npos);
   EXPECT_NE(error("b.yaml", "odom0: /odom\nodom0_config: [true]\n")
-                .find("key 'odom0_config': expected 15 booleans"),
+                .find("b.yaml:2: odom0_config: expected 15 booleans"),
             std::string::npos);
-  EXPECT_NE(error("c.yaml", "odom0: /odom\n").find("key 'odom0_config': missing"),
-            std::string::npos);
+  EXPECT_NE(error("c.yaml", "odom0: /odom\n").find("odom0_config: missing"), std::string::npos);
   EXPECT_NE(error("d.yaml",
                   "odom0: /odom\nodom0_config: " + mask + "\nprocess_noise_covariance: [1, 2]\n")
-                .find("key 'process_noise_covariance': expected 225 numbers"),
+                .find("process_noise_covariance: expected 225 numbers"),
             std::string::npos);
-  EXPECT_NE(error("e.yaml", "frequency: abc\n").find("key 'frequency': bad value 'abc'"),
+  EXPECT_NE(error("e.yaml", "frequency: abc\n").find("e.yaml:1: frequency: bad value 'abc'"),
             std::string::npos);
   EXPECT_NE(error("f.yaml", "frequency: 30\n").find("no sensor"), std::string::npos);
 }

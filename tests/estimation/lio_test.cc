@@ -551,7 +551,8 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   const auto error = [](const std::string& text) {
     return ErrorOf([&] { LoadLioOptions(WriteBytes("lio_bad.yaml", text)); });
   };
-  EXPECT_NE(error("scan_voxel: 0.4\n").find("key 'scan_voxel': unknown"), std::string::npos);
+  EXPECT_NE(error("scan_voxel: 0.4\n").find("lio_bad.yaml:1: scan_voxel: unknown key"),
+            std::string::npos);
   EXPECT_NE(error("loss: l2\n").find("'l2' is not one of"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: -1\n").find("scan_voxel_m"), std::string::npos);
   EXPECT_NE(error("num_threads: 0\n").find("num_threads"), std::string::npos);
@@ -572,17 +573,18 @@ TEST(Lio, OptionsFileIsReadStrictly) {
   EXPECT_NE(error("point_angular_sigma_rad: .nan\n").find("point_angular_sigma_rad"),
             std::string::npos);
   EXPECT_NE(
-      error("imu_tilt: true\nmarginal_prior: false\n").find("imu_tilt = true needs marginal_prior"),
+      error("imu_tilt: true\nmarginal_prior: false\n").find("imu_tilt: true needs marginal_prior"),
       std::string::npos);
   EXPECT_NE(error("imu_tilt: true\nmarginal_prior: true\ndegeneracy_threshold: 0\n")
-                .find("imu_tilt = true needs degeneracy_threshold > 0"),
+                .find("imu_tilt: true needs degeneracy_threshold > 0"),
             std::string::npos);
   EXPECT_NE(error("imu_tilt: true\nmarginal_prior: true\nlidar_only: true\n")
-                .find("imu_tilt = true needs the IMU"),
+                .find("imu_tilt: true needs the IMU"),
             std::string::npos);
   EXPECT_NE(error("imu_tilt: 2\n").find("imu_tilt"), std::string::npos);
-  EXPECT_NE(error("max_iterations: many\n").find("bad value 'many'"), std::string::npos);
-  EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro"), std::string::npos);
+  EXPECT_NE(error("max_iterations: many\n").find("max_iterations: 'many' is not a number"),
+            std::string::npos);
+  EXPECT_NE(error("imu_noise: {gyro: 1}\n").find("imu_noise.gyro: unknown key"), std::string::npos);
   EXPECT_NE(error("scan_voxel_m: [1\n").find("lio_bad.yaml:"), std::string::npos);
   EXPECT_NE(ErrorOf([] { LoadLioOptions("/nonexistent/lio.yaml"); }).find("cannot open"),
             std::string::npos);

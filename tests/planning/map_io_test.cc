@@ -94,7 +94,7 @@ TEST(RosMap, BrokenFilesNameTheProblem) {
   EXPECT_NE(yaml_with("a.yaml", base + "free_thresh: 0.2\n").find("occupied_thresh"),
             std::string::npos);
   EXPECT_NE(yaml_with("b.yaml", base + "occupied_thresh: 0.6\nfree_thresh: 0.2\ncolour: 1\n")
-                .find("line 6: unknown key 'colour'"),
+                .find(":6: colour: unknown key"),
             std::string::npos);
   EXPECT_NE(yaml_with("c.yaml",
                       "image: ok.pgm\nresolution: -1\norigin: [0, 0, 0]\n"
@@ -104,7 +104,7 @@ TEST(RosMap, BrokenFilesNameTheProblem) {
   EXPECT_NE(yaml_with("d.yaml",
                       "image: ok.pgm\nresolution: abc\norigin: [0, 0, 0]\n"
                       "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
-                .find("line 2: key 'resolution'"),
+                .find(":2: resolution: bad value"),
             std::string::npos);
   EXPECT_NE(yaml_with("e.yaml",
                       "image: missing.pgm\nresolution: 1\norigin: [0, 0, 0]\n"

@@ -71,11 +71,16 @@ TEST(VehicleConfig, ShippedDefaultsLoad) {
 }
 
 TEST(VehicleConfig, BadFilesNameKeyAndLine) {
-  EXPECT_NE(ConfigError("wheelbase_m: 0.65\nwheel_base: 1\n").find(":2: unknown key 'wheel_base'"),
+  EXPECT_NE(ConfigError("wheelbase_m: 0.65\nwheel_base: 1\n").find(":2: wheel_base: unknown key"),
             std::string::npos);
-  EXPECT_NE(ConfigError("max_speed_mps: -1\n").find(":1: key 'max_speed_mps'"), std::string::npos);
-  EXPECT_NE(ConfigError("wheelbase_m: .nan\n").find("wheelbase_m"), std::string::npos);
-  EXPECT_NE(ConfigError("half_width_m: wide\n").find("needs a number"), std::string::npos);
+  EXPECT_NE(ConfigError("max_speed_mps: -1\n").find(":1: max_speed_mps: -1 is not > 0"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("wheelbase_m: .nan\n").find(":1: wheelbase_m: .nan is not a finite number"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("half_width_m: wide\n").find("half_width_m: 'wide' is not a number"),
+            std::string::npos);
+  EXPECT_NE(ConfigError("control_rate_hz: 1e9\n").find("control_rate_hz: 1e+09 is not <= 1000"),
+            std::string::npos);
   EXPECT_NE(ConfigError("mpc_horizon: 2.5\n").find("integer"), std::string::npos);
   EXPECT_NE(ConfigError("[1, 2\n").find("strnav_vehicle_test.yaml:"), std::string::npos);
 }

@@ -150,7 +150,7 @@ TEST(CommandLimits, BadOptionsAreRefused) {
 TEST(CommandLimits, ClosedLoopCapsTheCatchUp) {
   const ReferenceTrajectory ref = StraightAt(1.0, 12.0);
   ControllerConfig c;
-  c.controller = "agmpc";
+  c.controller = ControllerKind::kAgmpc;
   c.wall_clock_budget = false;
   ClosedLoopOptions o;
   o.start_offset.x_m = -1.0;  // 1 m behind its reference point

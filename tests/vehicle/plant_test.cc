@@ -47,17 +47,18 @@ std::string ProfileError(const std::string& text) {
 }
 
 TEST(Profile, BadFilesNameKeyAndLine) {
-  EXPECT_NE(ProfileError("name: x\nplant:\n  delay: 0.1\n").find(":3: unknown key 'plant.delay'"),
+  EXPECT_NE(ProfileError("name: x\nplant:\n  delay: 0.1\n").find(":3: plant.delay: unknown key"),
             std::string::npos);
-  EXPECT_NE(ProfileError("plant:\n  delay_s: -0.1\n").find(":2: key 'plant.delay_s'"),
+  EXPECT_NE(ProfileError("plant:\n  delay_s: -0.1\n").find(":2: plant.delay_s: -0.1 is not >= 0"),
             std::string::npos);
-  EXPECT_NE(ProfileError("plant:\n  mass_kg: .nan\n").find("plant.mass_kg' must be finite"),
+  EXPECT_NE(ProfileError("plant:\n  mass_kg: .nan\n").find("plant.mass_kg: .nan is not a finite"),
             std::string::npos);
   EXPECT_NE(ProfileError("plant:\n  model: bicycle\n").find("not one of kinematic|dynamic"),
             std::string::npos);
-  EXPECT_NE(ProfileError("feedback: 3\n").find(":1: key 'feedback' must be a mapping"),
+  EXPECT_NE(ProfileError("feedback: 3\n").find(":1: feedback: expected a mapping"),
             std::string::npos);
-  EXPECT_NE(ProfileError("plant: {mass_kg: 0}\n").find("must be > 0"), std::string::npos);
+  EXPECT_NE(ProfileError("plant: {mass_kg: 0}\n").find("plant.mass_kg: 0 is not > 0"),
+            std::string::npos);
 }
 
 TEST(Plant, IdealPlantIsTheKinematicBicycle) {

@@ -72,37 +72,36 @@ TEST(Scenario, InlineAndNamedProfiles) {
 TEST(Scenario, BadFilesNameTheKeyAndTheLine) {
   const std::string m = kMinimal;
   EXPECT_NE(ScenarioError(m + "sensors:\n  imu: {rate_hz: 100, rat: 3}\n")
-                .find(":4: unknown key 'sensors.imu.rat'"),
+                .find(":4: sensors.imu.rat: unknown key"),
             std::string::npos);
-  EXPECT_NE(ScenarioError("start: {x_m: 0, y_m: 0}\n").find(":1: key 'duration_s' is required"),
+  EXPECT_NE(ScenarioError("start: {x_m: 0, y_m: 0}\n").find(":1: duration_s: is required"),
             std::string::npos);
-  EXPECT_NE(ScenarioError("duration_s: 1\nstart: {x_m: 0}\n").find("key 'start.y_m' is required"),
+  EXPECT_NE(ScenarioError("duration_s: 1\nstart: {x_m: 0}\n").find("start.y_m: is required"),
             std::string::npos);
   EXPECT_NE(ScenarioError(m + "sensors:\n  encoders:\n    rate_hz: -5\n")
-                .find(":5: key 'sensors.encoders.rate_hz' must be > 0"),
+                .find(":5: sensors.encoders.rate_hz: must be > 0"),
             std::string::npos);
   EXPECT_NE(ScenarioError("duration_s: .nan\nstart: {x_m: 0, y_m: 0}\n")
-                .find(":1: key 'duration_s' must be finite"),
+                .find(":1: duration_s: must be finite"),
             std::string::npos);
   EXPECT_NE(ScenarioError(m + "sensors:\n  lidar_3d: {rate_hz: 500}\n")
-                .find("key 'sensors.lidar_3d.rate_hz' = 500.000000 exceeds the simulation"),
+                .find("sensors.lidar_3d.rate_hz: 500 exceeds the simulation"),
             std::string::npos);
   EXPECT_NE(ScenarioError(m + "drive:\n  - {t_s: 1}\n  - {t_s: 0.5}\n")
-                .find(":5: key 'drive[1].t_s' must be greater"),
+                .find(":5: drive[1].t_s: must be greater"),
             std::string::npos);
   EXPECT_NE(ScenarioError(m + "agents:\n  - {waypoints_m: [[1, 2]]}\n")
-                .find(":4: key 'agents[0].waypoints_m' needs a list of at least 2"),
+                .find(":4: agents[0].waypoints_m: needs a list of at least 2"),
             std::string::npos);
   EXPECT_NE(ScenarioError(m + "world:\n  boxes:\n    - {center_m: [1, 2], size_m: [1, 1, 1]}\n")
-                .find("key 'world.boxes[0].center_m' needs 3 numbers"),
+                .find("world.boxes[0].center_m: needs 3 numbers"),
             std::string::npos);
-  EXPECT_NE(ScenarioError(m + "map: {path: nowhere.yaml}\n").find("key 'map.path'"),
-            std::string::npos);
+  EXPECT_NE(ScenarioError(m + "map: {path: nowhere.yaml}\n").find("map.path"), std::string::npos);
   EXPECT_NE(ScenarioError(m + "profile: fast\n").find("not one of ideal|realistic"),
             std::string::npos);
   EXPECT_NE(
       ScenarioError(m + "agents:\n  - {shape: cylinder, size_m: [1, 1, 1], start_m: [0, 0]}\n")
-          .find("unknown key 'agents[0].size_m'"),
+          .find("agents[0].size_m: unknown key"),
       std::string::npos);
 }
 

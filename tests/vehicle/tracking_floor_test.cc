@@ -66,7 +66,7 @@ TEST(TrackingFloor, SquareOnTheIdealPlantBeatsTheController) {
   const double side = 4.0;
   const ReferenceTrajectory ref = MakeSquare(1.1, 0.01, side);
   ControllerConfig c;
-  c.controller = "agmpc";
+  c.controller = ControllerKind::kAgmpc;
   auto ctrl = CreateController(c);
   ClosedLoopOptions lo;
   const LoopResult loop = RunClosedLoop(ref, *ctrl, IdealProfile(), c.vehicle, lo);
@@ -126,7 +126,7 @@ TEST(TrackingFloor, ThreadsDoNotChangeTheResult) {
   std::vector<FloorStart> starts;
   for (const char* name : {"agmpc", "mpc"}) {
     ControllerConfig c;
-    c.controller = name;
+    c.controller = ControllerKindFromName(name);
     auto ctrl = CreateController(c);
     const LoopResult loop = RunClosedLoop(ref, *ctrl, IdealProfile(), c.vehicle, {});
     ASSERT_TRUE(loop.metrics.completed) << loop.metrics.failure;

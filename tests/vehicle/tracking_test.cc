@@ -104,7 +104,8 @@ bool CurvatureInput(const std::string& name) {
 ControllerConfig Config(const std::string& name) {
   ControllerConfig c;
   c.curvature_input = CurvatureInput(name);
-  c.controller = c.curvature_input ? name.substr(0, name.size() - 10) : name;
+  c.controller =
+      ControllerKindFromName(c.curvature_input ? name.substr(0, name.size() - 10) : name);
   c.wall_clock_budget = false;  // the same results however busy the test machine is
   return c;
 }
@@ -446,7 +447,7 @@ double MedianByHand(std::vector<double> v) {
 ControllerConfig RealisticConfig(const std::string& controller) {
   ControllerConfig c = LoadControllerConfig(
       std::string(STRNAV_SOURCE_DIR) + "/data/configs/tracking_realistic.yaml", Config(controller));
-  c.controller = controller;
+  c.controller = ControllerKindFromName(controller);
   c.wall_clock_budget = false;
   return c;
 }
@@ -722,9 +723,9 @@ TEST(Tracking, LagModelPredictsTheLaggedActuators) {
 // same pose and actuators: the same commands and predicted poses. Returns agmpc's.
 std::vector<Pose2> ExpectQpAndNlpAgree(ControllerConfig c, const ReferenceTrajectory& ref,
                                        double v0_mps, double steer0_rad, const TrackingInput& in) {
-  c.controller = "agmpc";
+  c.controller = ControllerKind::kAgmpc;
   auto qp = CreateController(c);
-  c.controller = "agmpc_nlp";
+  c.controller = ControllerKind::kAgmpcNlp;
   auto nlp = CreateController(c);
   for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(v0_mps, steer0_rad);
   const TrackingCommand a = qp->Compute(ref, in);
@@ -849,11 +850,11 @@ TEST(AgmpcNlp, CurvatureWarmStartKeepsItsScaleOverAFailedSolve) {
 
 TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   ControllerConfig c;
-  c.controller = "mpc";
+  c.controller = ControllerKind::kMpc;
   c.q = {1.5, 2.5, 3.5};
   c.r_delta = {0.25, 4.0};
   c.horizon = 17;
-  c.indexing = "spatial";
+  c.indexing = Indexing::kSpatial;
   c.delay_compensation = true;
   c.delay_s = 0.1;
   c.steer_rate_limit_radps = 1.25;
@@ -869,11 +870,11 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
   const auto p = std::filesystem::temp_directory_path() / "strnav_ctrl.yaml";
   SaveControllerConfig(p.string(), c);
   const ControllerConfig d = LoadControllerConfig(p.string());
-  EXPECT_EQ(d.controller, "mpc");
+  EXPECT_EQ(d.controller, ControllerKind::kMpc);
   EXPECT_EQ(d.horizon, 17);
   EXPECT_EQ(d.q, c.q);
   EXPECT_EQ(d.r_delta, c.r_delta);
-  EXPECT_EQ(d.indexing, "spatial");
+  EXPECT_EQ(d.indexing, Indexing::kSpatial);
   EXPECT_TRUE(d.delay_compensation);
   EXPECT_DOUBLE_EQ(d.dt_s, c.dt_s);
   EXPECT_DOUBLE_EQ(d.steer_rate_limit_radps, 1.25);
@@ -891,10 +892,12 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
     return test::ErrorOf(text, "strnav_ctrl_bad.yaml",
                          [](const std::string& f) { LoadControllerConfig(f); });
   };
-  EXPECT_NE(error("horizon: 20\nweights: 1\n").find(":2: unknown key 'weights'"),
+  EXPECT_NE(error("horizon: 20\nweights: 1\n").find(":2: weights: unknown key"), std::string::npos);
+  EXPECT_NE(error("q: [1, 2]\n").find(":1: q: expected a list of 3 numbers"), std::string::npos);
+  EXPECT_NE(error("r: [0, 1]\n").find(":1: r: entry 0: 0 is not > 0"), std::string::npos);
+  EXPECT_NE(error("horizon: 20\nhorizon: 30\n").find(":2: horizon: duplicate key"),
             std::string::npos);
-  EXPECT_NE(error("q: [1, 2]\n").find("needs 3 numbers"), std::string::npos);
-  EXPECT_NE(error("r: [0, 1]\n").find("'r' entries must be > 0"), std::string::npos);
+  EXPECT_NE(error("delay_s: 6\n").find(":1: delay_s: 6 is not <= 5"), std::string::npos);
   EXPECT_NE(error("controller: pid\n").find("not one of mpc|agmpc|agmpc_nlp"), std::string::npos);
   EXPECT_NE(error("dt_s: .nan\n").find("dt_s"), std::string::npos);
   EXPECT_NE(error("reference_input: clamped\n").find("reference_input"), std::string::npos);
@@ -925,7 +928,7 @@ TEST(ControllerConfig, SaveLoadRoundTripAndErrors) {
     ValidateControllerConfig(out_of_range);
     ADD_FAILURE() << "an out-of-range reference_input was accepted";
   } catch (const std::invalid_argument& ex) {
-    EXPECT_NE(std::string(ex.what()).find("reference_input must be raw|feasible"),
+    EXPECT_NE(std::string(ex.what()).find("controller: reference_input: not one of raw|feasible"),
               std::string::npos)
         << ex.what();
   }
@@ -1029,9 +1032,9 @@ TEST(Agmpc, LateralAccelBoundHoldsInThePlanAndQpAgreesWithNlp) {
       EXPECT_GT(*std::max_element(a.begin(), a.end()), 1.5 * kLateralBound);
     }
     c.max_lateral_accel_mps2 = kLateralBound;
-    c.controller = "agmpc_nlp";
+    c.controller = ControllerKind::kAgmpcNlp;
     auto nlp = CreateController(c);
-    c.controller = "agmpc";
+    c.controller = ControllerKind::kAgmpc;
     auto qp = CreateController(c);
     for (auto* t : {qp.get(), nlp.get()}) t->SetCurrentCommand(kTightSpeed, 0.4);
     const TrackingCommand b = nlp->Compute(ref, in);

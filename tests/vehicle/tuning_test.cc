@@ -48,36 +48,35 @@ TEST(SearchSpace, LoadsGroupsInTheRequestedOrder) {
 
 TEST(SearchSpace, RejectsBadSpecsNamingFileLineAndKey) {
   EXPECT_NE(SpaceError("q: {lower: [1, 2], upper: [3, 4, 5]}\n")
-                .find("strnav_space_bad.yaml:1: key 'q.lower' needs 3 numbers, got 2"),
+                .find("strnav_space_bad.yaml:1: q.lower: needs 3 numbers, got 2"),
             std::string::npos);
   EXPECT_NE(SpaceError("dt_s: {lower: 0.1, upper: 0.2}\nq: {lower: [1, 1, 1], upper: [2, 3, 4], "
                        "step: 1}\n")
-                .find(":2: unknown key 'q.step'"),
+                .find(":2: q.step: unknown key"),
             std::string::npos);
   EXPECT_NE(SpaceError("q: {lower: [1, 5, 1], upper: [2, 3, 4]}\n")
-                .find("key 'q.lower' = 5.000000 (entry 1) must be below upper = 3.000000"),
+                .find("q.lower: entry 1: 5 must be below upper = 3"),
             std::string::npos);
   EXPECT_NE(SpaceError("q: {lower: [0, 1, 1], upper: [2, 3, 4]}\n")
-                .find("key 'q.lower' = 0.000000 (entry 0) must be > 0 for scale: log"),
+                .find("q.lower: entry 0: 0 must be > 0 for scale: log"),
             std::string::npos);
   EXPECT_NE(SpaceError("q: {lower: [1, 1, 1], upper: [2, 3, 4], scale: cubic}\n")
-                .find("key 'q.scale' = 'cubic' is not one of log|linear"),
+                .find("q.scale: 'cubic' is not one of log|linear"),
             std::string::npos);
-  EXPECT_NE(SpaceError("q: {upper: [2, 3, 4]}\n").find(":1: key 'q.lower' is missing"),
+  EXPECT_NE(SpaceError("q: {upper: [2, 3, 4]}\n").find(":1: q.lower: is missing"),
             std::string::npos);
   EXPECT_NE(SpaceError("horizon: {lower: 10.5, upper: 30}\n", {"horizon"})
-                .find("key 'horizon.lower' = 10.500000 must be an integer in [1, 500]"),
+                .find("horizon.lower: 10.5 must be an integer in [1, 500]"),
             std::string::npos);
-  EXPECT_NE(
-      SpaceError("dt_s: {lower: -0.1, upper: 0.3}\n", {"dt"}).find("key 'dt_s.lower' must be > 0"),
-      std::string::npos);
+  EXPECT_NE(SpaceError("dt_s: {lower: -0.1, upper: 0.3}\n", {"dt"}).find("dt_s.lower: must be > 0"),
+            std::string::npos);
   EXPECT_NE(SpaceError("r: {lower: [0.1, 0.1], upper: [1, 1]}\ngains: 3\n", {"R"})
-                .find(":2: unknown key 'gains'"),
+                .find(":2: gains: unknown key"),
             std::string::npos);
   EXPECT_NE(SpaceError("r: {lower: [0.1, 0.1], upper: [1, 1]}\n", {"R", "Q"})
-                .find("key 'q' (bounds of --params Q) is missing"),
+                .find("q: missing (the bounds of --params Q)"),
             std::string::npos);
-  EXPECT_NE(SpaceError("q: [1, 2]\n").find(":1: key 'q' must be a mapping"), std::string::npos);
+  EXPECT_NE(SpaceError("q: [1, 2]\n").find(":1: q: expected a mapping"), std::string::npos);
   EXPECT_THROW(LoadSearchSpace("/nonexistent.yaml", {"Q"}), std::runtime_error);
   EXPECT_THROW(LoadSearchSpace("/nonexistent.yaml", {"Kp"}), std::invalid_argument);
   EXPECT_THROW(LoadSearchSpace("/nonexistent.yaml", {"Q", "q"}), std::invalid_argument);
@@ -90,11 +89,11 @@ TEST(SearchSpace, UnusedParametersAreDropped) {
   ControllerConfig c;
   for (const char* name : {"agmpc", "mpc"}) {
     for (bool longitudinal : {false, true}) {
-      c.controller = name;
+      c.controller = ControllerKindFromName(name);
       c.mpc_longitudinal_error = longitudinal;
       SearchSpace s = LoadSearchSpace(path, {"Q", "R"});
       const std::vector<std::string> dropped = DropUnusedParameters(c, &s);
-      const bool inert = c.controller == "mpc" && !longitudinal;
+      const bool inert = c.controller == ControllerKind::kMpc && !longitudinal;
       EXPECT_EQ(dropped, inert ? std::vector<std::string>{"q0"} : std::vector<std::string>{})
           << name << " " << longitudinal;
       EXPECT_EQ(s.Names(), inert ? std::vector<std::string>({"q1", "q2", "r0", "r1"})

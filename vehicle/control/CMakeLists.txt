@@ -4,5 +4,4 @@
 strnav_add_module(control
   SOURCES src/tracking_base.cc src/qp_trackers.cc src/agmpc_nlp.cc src/command_limits.cc
           src/path_follower.cc src/closed_loop.cc
-  PUBLIC_DEPS strnav::model strnav::optimization
-  PRIVATE_DEPS strnav::common yaml-cpp)
+  PUBLIC_DEPS strnav::model strnav::optimization strnav::common)

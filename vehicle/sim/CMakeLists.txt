@@ -5,4 +5,4 @@ strnav_add_module(sim
   SOURCES src/world.cc src/sensors.cc src/simulator.cc src/scenario.cc src/bag_recorder.cc
           src/scene_from_grid.cc
   PUBLIC_DEPS strnav::common strnav::model strnav::planning
-  PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:strnav_rosbag>)
+  PRIVATE_DEPS yaml-cpp fmt::fmt $<BUILD_INTERFACE:strnav_rosbag>)

@@ -3,4 +3,4 @@
 strnav_add_module(tuning
   SOURCES src/tuning.cc src/tracking_floor.cc
   PUBLIC_DEPS strnav::control
-  PRIVATE_DEPS strnav::common yaml-cpp)
+  PRIVATE_DEPS strnav::common yaml-cpp fmt::fmt)

@@ -217,7 +217,7 @@ class Agmpc final : public QpTracker {
     const double dt = config().dt_s;
     // Eq. (E = T_ref^-1 T, xi = Log E): Log reduces the heading error to (-pi, pi].
     problem_.x0 = (ToSE2(ref[0]).Inverse() * ToSE2(start)).Log();
-    const bool exact = config().discretization == "exact";
+    const bool exact = config().discretization == Discretization::kExact;
     const bool curvature = config().curvature_input;
     const double kappa_max = MaxCurvature();
     const bool lateral = config().max_lateral_accel_mps2 > 0.0;

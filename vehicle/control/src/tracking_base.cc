@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "strnav/common/atomic_file.h"
-#include "strnav/common/yaml_reader.h"
 
 namespace strnav::vehicle {
 
@@ -25,193 +24,136 @@ const char* ToString(CommandSource s) {
 }
 
 namespace {
-// The YAML names of the enum options: the one table per enum that the reader, the
-// writer and the validation use.
-template <typename E>
-struct NamedValue {
-  E value;
-  const char* name;
-};
-constexpr NamedValue<ReferenceInput> kReferenceInputs[] = {{ReferenceInput::kRaw, "raw"},
-                                                           {ReferenceInput::kFeasible, "feasible"}};
-constexpr NamedValue<NlpWarmStart> kNlpWarmStarts[] = {{NlpWarmStart::kPrimal, "primal"},
-                                                       {NlpWarmStart::kPrimalDual, "primal_dual"}};
-
-template <typename E, size_t N>
-const char* NameOf(const NamedValue<E> (&table)[N], E value) {
-  for (const NamedValue<E>& t : table) {
-    if (t.value == value) return t.name;
-  }
-  return nullptr;
-}
-template <typename E, size_t N>
-std::vector<std::string> Names(const NamedValue<E> (&table)[N]) {
-  std::vector<std::string> out;
-  for (const NamedValue<E>& t : table) out.push_back(t.name);
-  return out;
-}
-template <typename E, size_t N>
-std::string Alternatives(const NamedValue<E> (&table)[N]) {
-  std::string out;
-  for (const NamedValue<E>& t : table) out += (out.empty() ? "" : "|") + std::string(t.name);
-  return out;
-}
-// Reads key as one of the table's names (the reader rejects any other).
-template <typename E, size_t N>
-E ReadEnum(yaml::MapReader& r, const char* key, const NamedValue<E> (&table)[N], E def) {
-  const std::string name = r.String(key, NameOf(table, def), Names(table));
-  for (const NamedValue<E>& t : table) {
-    if (name == t.name) return t.value;
-  }
-  return def;  // not reached: String() accepts only the table's names
-}
+// The YAML names of the enum options: the one table per enum that the schema, the
+// writer and ToString use.
+const params::EnumNames<ControllerKind> kControllerKinds = {
+    {ControllerKind::kMpc, "mpc"},
+    {ControllerKind::kAgmpc, "agmpc"},
+    {ControllerKind::kAgmpcNlp, "agmpc_nlp"}};
+const params::EnumNames<ReferenceInput> kReferenceInputs = {
+    {ReferenceInput::kRaw, "raw"}, {ReferenceInput::kFeasible, "feasible"}};
+const params::EnumNames<NlpWarmStart> kNlpWarmStarts = {{NlpWarmStart::kPrimal, "primal"},
+                                                        {NlpWarmStart::kPrimalDual, "primal_dual"}};
+const params::EnumNames<Indexing> kIndexings = {{Indexing::kTime, "time"},
+                                                {Indexing::kSpatial, "spatial"}};
+const params::EnumNames<Discretization> kDiscretizations = {{Discretization::kEuler, "euler"},
+                                                            {Discretization::kExact, "exact"}};
 }  // namespace
 
-const char* ToString(ReferenceInput v) { return NameOf(kReferenceInputs, v); }
-const char* ToString(NlpWarmStart v) { return NameOf(kNlpWarmStarts, v); }
+const char* ToString(ControllerKind v) { return params::NameOf(kControllerKinds, v); }
+const char* ToString(ReferenceInput v) { return params::NameOf(kReferenceInputs, v); }
+const char* ToString(NlpWarmStart v) { return params::NameOf(kNlpWarmStarts, v); }
+const char* ToString(Indexing v) { return params::NameOf(kIndexings, v); }
+const char* ToString(Discretization v) { return params::NameOf(kDiscretizations, v); }
 
-void ValidateControllerConfig(const ControllerConfig& c) {
-  auto fail = [](const std::string& what) {
-    throw std::invalid_argument("controller config: " + what);
-  };
-  if (c.controller != "mpc" && c.controller != "agmpc" && c.controller != "agmpc_nlp") {
-    fail("controller '" + c.controller + "' is not one of mpc|agmpc|agmpc_nlp");
-  }
-  if (c.horizon < 1 || c.horizon > 500) fail("horizon must be in [1, 500]");
-  if (!(c.dt_s > 0.0) || !std::isfinite(c.dt_s)) fail("dt_s must be > 0");
-  for (double q : c.q) {
-    if (!(q >= 0.0) || !std::isfinite(q)) fail("q entries must be finite and >= 0");
-  }
-  for (double r : c.r) {
-    if (!(r > 0.0) || !std::isfinite(r)) fail("r entries must be finite and > 0");
-  }
-  for (double r : c.r_delta) {
-    if (!(r >= 0.0) || !std::isfinite(r)) fail("r_delta entries must be finite and >= 0");
-  }
-  if (!(c.q_terminal_scale >= 0.0) || !std::isfinite(c.q_terminal_scale)) {
-    fail("q_terminal_scale must be >= 0");
-  }
-  if (!(c.max_accel_mps2 >= 0.0) || !(c.max_turn_rate_rate >= 0.0) ||
-      !(c.steer_rate_limit_radps >= 0.0)) {
-    fail("max_accel_mps2, max_turn_rate_rate and steer_rate_limit_radps must be >= 0");
-  }
-  if (ToString(c.reference_input) == nullptr) {
-    fail("reference_input must be " + Alternatives(kReferenceInputs));
-  }
-  if (ToString(c.nlp_warm_start) == nullptr) {
-    fail("nlp_warm_start must be " + Alternatives(kNlpWarmStarts));
-  }
-  if (!(c.time_budget_s > 0.0)) fail("time_budget_s must be > 0");
-  if (!(c.delay_s >= 0.0) || !std::isfinite(c.delay_s)) fail("delay_s must be >= 0");
-  if (c.indexing != "time" && c.indexing != "spatial") fail("indexing must be time|spatial");
-  if (c.discretization != "euler" && c.discretization != "exact") {
-    fail("discretization must be euler|exact");
-  }
-  if (!(c.steer_tau_s >= 0.0) || !std::isfinite(c.steer_tau_s) || !(c.speed_tau_s >= 0.0) ||
-      !std::isfinite(c.speed_tau_s)) {
-    fail("steer_tau_s and speed_tau_s must be finite and >= 0");
-  }
-  if (!(c.max_lateral_accel_mps2 >= 0.0) || !std::isfinite(c.max_lateral_accel_mps2)) {
-    fail("max_lateral_accel_mps2 must be finite and >= 0");
-  }
-  if (!(c.steer_calibration_s >= 0.0) || !std::isfinite(c.steer_calibration_s)) {
-    fail("steer_calibration_s must be finite and >= 0");
-  }
-  if (!(c.steer_calibration_window_s > 0.0) || !std::isfinite(c.steer_calibration_window_s)) {
-    fail("steer_calibration_window_s must be finite and > 0");
-  }
-  if (!(c.stop_decel_mps2 > 0.0)) fail("stop_decel_mps2 must be > 0");
-  if (!(c.max_omega_radps >= 0.0)) fail("max_omega_radps must be >= 0");
-  if (!(c.slip_coefficient_s2pm >= 0.0) || !std::isfinite(c.slip_coefficient_s2pm)) {
-    fail("slip_coefficient_s2pm must be >= 0");
-  }
-  if (!(c.vehicle.wheelbase_m > 0.0) || !(c.vehicle.max_steer_rad > 0.0) ||
-      !(c.vehicle.max_speed_mps > 0.0)) {
-    fail("vehicle wheelbase, max steer and max speed must be > 0");
-  }
+ControllerKind ControllerKindFromName(const std::string& name) {
+  return params::ValueOf(kControllerKinds, name, "controller");
 }
 
+std::vector<std::string> ControllerNames() {
+  std::vector<std::string> out;
+  for (const auto& [kind, name] : kControllerKinds) out.emplace_back(name);
+  return out;
+}
+
+const params::Schema<ControllerConfig>& ControllerConfigSchema() {
+  using C = ControllerConfig;
+  using params::AboveUpTo;
+  using params::Between;
+  static const params::Schema<C> s =
+      params::Schema<C>("controller",
+                        "The tracking controller (`strnav track --config`, the `controller:` key "
+                        "of a mission). Keys not given keep their defaults.")
+          .Enum("controller", &C::controller, kControllerKinds, "which controller")
+          .Integer("horizon", &C::horizon, 1, 500, "N, the prediction steps")
+          .Number("dt_s", &C::dt_s, "s", AboveUpTo(0.0, 10.0), "the prediction step")
+          .Numbers("q", &C::q, "", Between(0.0, 1e6),
+                   "state weights: agmpc (e_x, e_y, e_psi); mpc (longitudinal, lateral, heading)")
+          .Number("q_terminal_scale", &C::q_terminal_scale, "", Between(0.0, 1e6), "Q_N = scale Q")
+          .Bool("mpc_longitudinal_error", &C::mpc_longitudinal_error,
+                "mpc also weighs the error along the reference's heading with q[0]")
+          .Numbers("r", &C::r, "", AboveUpTo(0.0, 1e6),
+                   "input-deviation weights: agmpc (v, omega); mpc (v, delta)")
+          .Numbers("r_delta", &C::r_delta, "", Between(0.0, 1e6), "input-increment weights")
+          .Number("max_accel_mps2", &C::max_accel_mps2, "m/s^2", Between(0.0, 1e3),
+                  "|dv/dt| bound on the increments (0: none)")
+          .Number("max_turn_rate_rate", &C::max_turn_rate_rate, "rad/s^2 or rad/s",
+                  Between(0.0, 1e3),
+                  "|domega/dt| (agmpc) or |ddelta/dt| (mpc) bound on the increments (0: none)")
+          .Number("steer_rate_limit_radps", &C::steer_rate_limit_radps, "rad/s", Between(0.0, 1e3),
+                  "the steering actuator's rate limit known to it (0: none)")
+          .Enum("reference_input", &C::reference_input, kReferenceInputs,
+                "the cost's reference input: the reference's own, or bounded to what the vehicle "
+                "can do")
+          .Enum("nlp_warm_start", &C::nlp_warm_start, kNlpWarmStarts,
+                "agmpc_nlp's warm start: the shifted plan, or also its multipliers")
+          .String("solver", &C::solver,
+                  "QP backend (mpc, agmpc: active_set, ipopt, a registered one) or NLP backend "
+                  "(agmpc_nlp: ipopt, nlopt)",
+                  [](const std::string& v) { return v.empty() ? std::string("empty") : ""; })
+          .Number("time_budget_s", &C::time_budget_s, "s", AboveUpTo(0.0, 10.0),
+                  "a slower solve is treated as failed")
+          .Bool("wall_clock_budget", &C::wall_clock_budget,
+                "enforce time_budget_s on the wall clock (false: reproducible simulations)")
+          .Bool("delay_compensation", &C::delay_compensation,
+                "predict over the known command delay before solving")
+          .Number("delay_s", &C::delay_s, "s", Between(0.0, 5.0), "the known command delay")
+          .Enum("indexing", &C::indexing, kIndexings,
+                "the reference at the clock, or from the nearest path point")
+          .Enum("discretization", &C::discretization, kDiscretizations,
+                "agmpc's error dynamics: Euler (the paper) or the exact discrete map")
+          .Number("slip_coefficient_s2pm", &C::slip_coefficient_s2pm, "s^2/m", Between(0.0, 1.0),
+                  "steady-state tyre slip beta = -k v omega (0: none)")
+          .Number("steer_tau_s", &C::steer_tau_s, "s", Between(0.0, 10.0),
+                  "the steering's first-order lag known to it (0: none)")
+          .Number("speed_tau_s", &C::speed_tau_s, "s", Between(0.0, 10.0),
+                  "the speed's first-order lag known to it (0: none)")
+          .Bool("curvature_input", &C::curvature_input,
+                "agmpc, agmpc_nlp: the path curvature as the second input instead of omega")
+          .Number("max_lateral_accel_mps2", &C::max_lateral_accel_mps2, "m/s^2",
+                  Between(0.0, 100.0), "|v omega| bound on the plan (0: none)")
+          .Number("steer_calibration_s", &C::steer_calibration_s, "s", Between(0.0, 1e4),
+                  "the online steering calibration's forgetting time constant (0: off)")
+          .Number("steer_calibration_window_s", &C::steer_calibration_window_s, "s",
+                  AboveUpTo(0.0, 100.0), "the calibration's regression window")
+          .Number("stop_decel_mps2", &C::stop_decel_mps2, "m/s^2", AboveUpTo(0.0, 100.0),
+                  "the controlled stop's deceleration")
+          .Number("max_omega_radps", &C::max_omega_radps, "rad/s", Between(0.0, 100.0),
+                  "|omega| bound (0: v_max tan(delta_max) / L)")
+          .Rule([](const C& c) -> std::string {
+            if (!(c.vehicle.wheelbase_m > 0.0) || !(c.vehicle.max_steer_rad > 0.0) ||
+                !(c.vehicle.max_speed_mps > 0.0) || !std::isfinite(c.vehicle.wheelbase_m) ||
+                !std::isfinite(c.vehicle.max_steer_rad) ||
+                !std::isfinite(c.vehicle.max_speed_mps)) {
+              return "vehicle: wheelbase, max steer and max speed must be finite and > 0";
+            }
+            return "";
+          });
+  return s;
+}
+
+void ValidateControllerConfig(const ControllerConfig& c) { ControllerConfigSchema().Validate(c); }
+
 ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base) {
-  yaml::MapReader r(path, yaml::LoadFile(path));
-  ControllerConfig c = base;
-  c.controller = r.String("controller", c.controller, {"mpc", "agmpc", "agmpc_nlp"});
-  c.horizon = r.Integer("horizon", c.horizon, 1, 500);
-  c.dt_s = r.Positive("dt_s", c.dt_s, 10.0);
-  const auto q = r.Numbers("q", {c.q.begin(), c.q.end()}, 3);
-  const auto rr = r.Numbers("r", {c.r.begin(), c.r.end()}, 2);
-  const auto rd = r.Numbers("r_delta", {c.r_delta.begin(), c.r_delta.end()}, 2);
-  for (int i = 0; i < 3; ++i) {
-    if (q[i] < 0) r.FailAt("q", "entries must be >= 0");
-    c.q[i] = q[i];
-  }
-  for (int i = 0; i < 2; ++i) {
-    if (!(rr[i] > 0)) r.FailAt("r", "entries must be > 0");
-    if (rd[i] < 0) r.FailAt("r_delta", "entries must be >= 0");
-    c.r[i] = rr[i];
-    c.r_delta[i] = rd[i];
-  }
-  c.q_terminal_scale = r.Number("q_terminal_scale", c.q_terminal_scale, 0.0, 1e6);
-  c.mpc_longitudinal_error = r.Bool("mpc_longitudinal_error", c.mpc_longitudinal_error);
-  c.max_accel_mps2 = r.Number("max_accel_mps2", c.max_accel_mps2, 0.0, 1e3);
-  c.max_turn_rate_rate = r.Number("max_turn_rate_rate", c.max_turn_rate_rate, 0.0, 1e3);
-  c.steer_rate_limit_radps = r.Number("steer_rate_limit_radps", c.steer_rate_limit_radps, 0.0, 1e3);
-  c.reference_input = ReadEnum(r, "reference_input", kReferenceInputs, c.reference_input);
-  c.nlp_warm_start = ReadEnum(r, "nlp_warm_start", kNlpWarmStarts, c.nlp_warm_start);
-  c.solver = r.String("solver", c.solver);
-  c.time_budget_s = r.Positive("time_budget_s", c.time_budget_s, 10.0);
-  c.wall_clock_budget = r.Bool("wall_clock_budget", c.wall_clock_budget);
-  c.delay_compensation = r.Bool("delay_compensation", c.delay_compensation);
-  c.delay_s = r.Number("delay_s", c.delay_s, 0.0, 5.0);
-  c.indexing = r.String("indexing", c.indexing, {"time", "spatial"});
-  c.discretization = r.String("discretization", c.discretization, {"euler", "exact"});
-  c.stop_decel_mps2 = r.Positive("stop_decel_mps2", c.stop_decel_mps2, 100.0);
-  c.max_omega_radps = r.Number("max_omega_radps", c.max_omega_radps, 0.0, 100.0);
-  c.slip_coefficient_s2pm = r.Number("slip_coefficient_s2pm", c.slip_coefficient_s2pm, 0.0, 1.0);
-  c.steer_tau_s = r.Number("steer_tau_s", c.steer_tau_s, 0.0, 10.0);
-  c.speed_tau_s = r.Number("speed_tau_s", c.speed_tau_s, 0.0, 10.0);
-  c.curvature_input = r.Bool("curvature_input", c.curvature_input);
-  c.max_lateral_accel_mps2 =
-      r.Number("max_lateral_accel_mps2", c.max_lateral_accel_mps2, 0.0, 100.0);
-  c.steer_calibration_s = r.Number("steer_calibration_s", c.steer_calibration_s, 0.0, 1e4);
-  c.steer_calibration_window_s =
-      r.Positive("steer_calibration_window_s", c.steer_calibration_window_s, 100.0);
-  r.Finish();
-  return c;
+  return ControllerConfigSchema().Load(path, base);
 }
 
 void SaveControllerConfig(const std::string& path, const ControllerConfig& c) {
-  std::ostringstream o;
-  o.precision(17);
-  o << "# strnav controller configuration (strnav track --config)\n"
-    << "controller: " << c.controller << "\nhorizon: " << c.horizon << "\ndt_s: " << c.dt_s
-    << "\nq: [" << c.q[0] << ", " << c.q[1] << ", " << c.q[2]
-    << "]\nq_terminal_scale: " << c.q_terminal_scale
-    << "\nmpc_longitudinal_error: " << (c.mpc_longitudinal_error ? "true" : "false") << "\nr: ["
-    << c.r[0] << ", " << c.r[1] << "]\nr_delta: [" << c.r_delta[0] << ", " << c.r_delta[1]
-    << "]\nmax_accel_mps2: " << c.max_accel_mps2 << "\nmax_turn_rate_rate: " << c.max_turn_rate_rate
-    << "\nsteer_rate_limit_radps: " << c.steer_rate_limit_radps
-    << "\nreference_input: " << ToString(c.reference_input)
-    << "\nnlp_warm_start: " << ToString(c.nlp_warm_start) << "\nsolver: " << c.solver
-    << "\ntime_budget_s: " << c.time_budget_s
-    << "\nwall_clock_budget: " << (c.wall_clock_budget ? "true" : "false")
-    << "\ndelay_compensation: " << (c.delay_compensation ? "true" : "false")
-    << "\ndelay_s: " << c.delay_s << "\nindexing: " << c.indexing
-    << "\ndiscretization: " << c.discretization << "\nstop_decel_mps2: " << c.stop_decel_mps2
-    << "\nmax_omega_radps: " << c.max_omega_radps
-    << "\nslip_coefficient_s2pm: " << c.slip_coefficient_s2pm << "\nsteer_tau_s: " << c.steer_tau_s
-    << "\nspeed_tau_s: " << c.speed_tau_s
-    << "\ncurvature_input: " << (c.curvature_input ? "true" : "false")
-    << "\nmax_lateral_accel_mps2: " << c.max_lateral_accel_mps2
-    << "\nsteer_calibration_s: " << c.steer_calibration_s
-    << "\nsteer_calibration_window_s: " << c.steer_calibration_window_s << "\n";
-  WriteFileAtomic(path, o.str());
+  WriteFileAtomic(path, "# strnav controller configuration (strnav track --config)\n" +
+                            ControllerConfigSchema().Yaml(c));
 }
 
 std::unique_ptr<TrackingController> CreateController(const ControllerConfig& config) {
   ValidateControllerConfig(config);
-  if (config.controller == "mpc") return CreateLinearMpc(config);
-  if (config.controller == "agmpc") return CreateAgmpc(config);
-  return CreateAgmpcNlp(config);
+  switch (config.controller) {
+    case ControllerKind::kMpc:
+      return CreateLinearMpc(config);
+    case ControllerKind::kAgmpc:
+      return CreateAgmpc(config);
+    case ControllerKind::kAgmpcNlp:
+      return CreateAgmpcNlp(config);
+  }
+  throw std::invalid_argument("controller config: controller: not one of mpc|agmpc|agmpc_nlp");
 }
 
 namespace {
@@ -468,7 +410,7 @@ TrackingCommand MpcTrackerBase::Compute(const ReferenceTrajectory& reference,
       start = PredictOverDelay(in.pose, in.t_s);
       t0 += CompensatedDelay();
     }
-    if (c_.indexing == "spatial") {
+    if (c_.indexing == Indexing::kSpatial) {
       if (segment_ < 0) {  // first tick: start from the clock's segment
         segment_ = reference.Project(reference.At(t0).x_m, reference.At(t0).y_m).segment;
       }

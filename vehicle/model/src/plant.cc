@@ -3,9 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "strnav/common/yaml_reader.h"
-#include "strnav/vehicle/profile_yaml.h"
-
 namespace strnav::vehicle {
 
 Profile IdealProfile() { return Profile{}; }
@@ -32,54 +29,90 @@ Profile RealisticProfile() {
   return p;
 }
 
-Profile LoadProfile(const std::string& path) {
-  yaml::MapReader r(path, yaml::LoadFile(path));
-  Profile p = ReadProfile(r);
-  r.Finish();
-  return p;
+const params::Schema<PlantParams>& PlantParamsSchema() {
+  using P = PlantParams;
+  using params::AboveUpTo;
+  using params::Between;
+  static const params::Schema<P> s =
+      params::Schema<P>("plant",
+                        "The simulated vehicle: its model and how it departs from the "
+                        "controller's (a profile's `plant:` mapping).")
+          .Enum("model", &P::model,
+                {{PlantModel::kKinematic, "kinematic"}, {PlantModel::kDynamic, "dynamic"}},
+                "the kinematic bicycle or the dynamic bicycle with linear tyres")
+          .Number("wheelbase_scale", &P::wheelbase_scale, "", Between(0.5, 2.0),
+                  "the plant's wheelbase over the controller's")
+          .NumberAt(
+              "steer_tau_s", [](P& p) -> double& { return p.actuators.steer_tau_s; }, "s",
+              Between(0.0, 10.0), "first-order lag of the steering (0: none)")
+          .NumberAt(
+              "steer_rate_limit_radps",
+              [](P& p) -> double& { return p.actuators.steer_rate_limit_radps; }, "rad/s",
+              Between(0.0, 100.0), "|d delta / dt| bound (0: none)")
+          .NumberAt(
+              "steer_offset_rad", [](P& p) -> double& { return p.actuators.steer_offset_rad; },
+              "rad", Between(-0.5, 0.5), "added to the actual steering angle (miscalibration)")
+          .NumberAt(
+              "steer_gain", [](P& p) -> double& { return p.actuators.steer_gain; }, "",
+              Between(0.5, 2.0), "the steering aims at gain x command")
+          .NumberAt(
+              "speed_gain", [](P& p) -> double& { return p.actuators.speed_gain; }, "",
+              Between(0.5, 2.0), "the speed aims at gain x command")
+          .NumberAt(
+              "speed_tau_s", [](P& p) -> double& { return p.actuators.speed_tau_s; }, "s",
+              Between(0.0, 10.0), "first-order lag of the speed (0: none)")
+          .NumberAt(
+              "max_accel_mps2", [](P& p) -> double& { return p.actuators.max_accel_mps2; }, "m/s^2",
+              Between(0.0, 100.0), "|dv / dt| bound (0: none)")
+          .Number("delay_s", &P::delay_s, "s", Between(0.0, 5.0),
+                  "pure command delay (whole simulation steps)")
+          .NumberAt(
+              "mass_kg", [](P& p) -> double& { return p.dynamics.mass_kg; }, "kg",
+              AboveUpTo(0.0, 1e4), "dynamic model: mass")
+          .NumberAt(
+              "yaw_inertia_kgm2", [](P& p) -> double& { return p.dynamics.yaw_inertia_kgm2; },
+              "kg m^2", AboveUpTo(0.0, 1e5), "dynamic model: yaw inertia")
+          .NumberAt(
+              "cornering_stiffness_front_npr",
+              [](P& p) -> double& { return p.dynamics.cornering_stiffness_front_npr; }, "N/rad",
+              AboveUpTo(0.0, 1e6), "dynamic model: front axle's cornering stiffness")
+          .NumberAt(
+              "cornering_stiffness_rear_npr",
+              [](P& p) -> double& { return p.dynamics.cornering_stiffness_rear_npr; }, "N/rad",
+              AboveUpTo(0.0, 1e6), "dynamic model: rear axle's cornering stiffness");
+  return s;
 }
 
-Profile ReadProfile(yaml::MapReader& r) {
-  const std::string& path = r.file();
-  const std::string ctx = r.Name("");
-  Profile p;
-  p.name = r.String("name", p.name);
-  {
-    yaml::MapReader q(path, r.Node("plant"), ctx + "plant.");
-    PlantParams& pl = p.plant;
-    pl.model = q.String("model", "kinematic", {"kinematic", "dynamic"}) == "dynamic"
-                   ? PlantModel::kDynamic
-                   : PlantModel::kKinematic;
-    pl.wheelbase_scale = q.Number("wheelbase_scale", 1.0, 0.5, 2.0);
-    ActuatorParams& a = pl.actuators;
-    a.steer_tau_s = q.Number("steer_tau_s", 0.0, 0.0, 10.0);
-    a.steer_rate_limit_radps = q.Number("steer_rate_limit_radps", 0.0, 0.0, 100.0);
-    a.steer_offset_rad = q.Number("steer_offset_rad", 0.0, -0.5, 0.5);
-    a.steer_gain = q.Number("steer_gain", 1.0, 0.5, 2.0);
-    a.speed_gain = q.Number("speed_gain", 1.0, 0.5, 2.0);
-    a.speed_tau_s = q.Number("speed_tau_s", 0.0, 0.0, 10.0);
-    a.max_accel_mps2 = q.Number("max_accel_mps2", 0.0, 0.0, 100.0);
-    pl.delay_s = q.Number("delay_s", 0.0, 0.0, 5.0);
-    DynamicBicycleParams& d = pl.dynamics;
-    d.mass_kg = q.Positive("mass_kg", d.mass_kg);
-    d.yaw_inertia_kgm2 = q.Positive("yaw_inertia_kgm2", d.yaw_inertia_kgm2);
-    d.cornering_stiffness_front_npr =
-        q.Positive("cornering_stiffness_front_npr", d.cornering_stiffness_front_npr);
-    d.cornering_stiffness_rear_npr =
-        q.Positive("cornering_stiffness_rear_npr", d.cornering_stiffness_rear_npr);
-    q.Finish();
-  }
-  {
-    yaml::MapReader f(path, r.Node("feedback"), ctx + "feedback.");
-    p.feedback.source = f.String("source", "truth", {"truth", "noisy_truth"}) == "noisy_truth"
-                            ? FeedbackParams::Source::kNoisyTruth
-                            : FeedbackParams::Source::kTruth;
-    p.feedback.position_sigma_m = f.Number("position_sigma_m", 0.0, 0.0, 10.0);
-    p.feedback.yaw_sigma_rad = f.Number("yaw_sigma_rad", 0.0, 0.0, 1.0);
-    f.Finish();
-  }
-  return p;
+const params::Schema<FeedbackParams>& FeedbackParamsSchema() {
+  using F = FeedbackParams;
+  static const params::Schema<F> s =
+      params::Schema<F>("feedback",
+                        "What a controller is told of the pose where no estimator runs "
+                        "(a profile's `feedback:` mapping).")
+          .Enum("source", &F::source,
+                {{F::Source::kTruth, "truth"}, {F::Source::kNoisyTruth, "noisy_truth"}},
+                "the true pose, or with Gaussian noise")
+          .Number("position_sigma_m", &F::position_sigma_m, "m", params::Between(0.0, 10.0),
+                  "noise per axis")
+          .Number("yaw_sigma_rad", &F::yaw_sigma_rad, "rad", params::Between(0.0, 1.0),
+                  "heading noise");
+  return s;
 }
+
+const params::Schema<Profile>& ProfileSchema() {
+  static const params::Schema<Profile> s =
+      params::Schema<Profile>(
+          "profile",
+          "A simulation profile (`--profile FILE`, data/configs/profile_*.yaml): "
+          "keys not given take the ideal profile's values.")
+          .String("name", &Profile::name, "the profile's name",
+                  [](const std::string& v) { return v.empty() ? std::string("empty") : ""; })
+          .Nested("plant", &Profile::plant, PlantParamsSchema(), "the simulated vehicle")
+          .Nested("feedback", &Profile::feedback, FeedbackParamsSchema(), "the pose fed back");
+  return s;
+}
+
+Profile LoadProfile(const std::string& path) { return ProfileSchema().Load(path); }
 
 double SteadyStateSlipCoefficient(const PlantParams& p, const AckermannParams& nominal) {
   if (p.model != PlantModel::kDynamic) return 0.0;

@@ -1,20 +1,31 @@
 #include "strnav/vehicle/vehicle_config.h"
 
-#include "strnav/common/yaml_reader.h"
-
 namespace strnav::vehicle {
 
+const params::Schema<VehicleConfig>& VehicleConfigSchema() {
+  using V = VehicleConfig;
+  using params::AboveUpTo;
+  static const params::Schema<V> s =
+      params::Schema<V>("vehicle", "The vehicle (`--vehicle`, data/configs/vehicle.yaml).")
+          .NumberAt(
+              "wheelbase_m", [](V& v) -> double& { return v.ackermann.wheelbase_m; }, "m",
+              AboveUpTo(0.0, 20.0), "L, rear to front axle")
+          .NumberAt(
+              "max_steer_rad", [](V& v) -> double& { return v.ackermann.max_steer_rad; }, "rad",
+              AboveUpTo(0.0, 1.5), "|delta| bound")
+          .NumberAt(
+              "max_speed_mps", [](V& v) -> double& { return v.ackermann.max_speed_mps; }, "m/s",
+              AboveUpTo(0.0, 100.0), "|v| bound")
+          .Number("half_width_m", &V::half_width_m, "m", AboveUpTo(0.0, 10.0),
+                  "D_s of Eq. (1): the body lies within this of its centre")
+          .Number("control_rate_hz", &V::control_rate_hz, "Hz", AboveUpTo(0.0, 1000.0),
+                  "the control loop's rate")
+          .Integer("mpc_horizon", &V::mpc_horizon, 1, 1000, "the MPCs' prediction steps");
+  return s;
+}
+
 VehicleConfig LoadVehicleConfig(const std::string& path) {
-  yaml::MapReader r(path, yaml::LoadFile(path));
-  VehicleConfig c;
-  c.ackermann.wheelbase_m = r.Positive("wheelbase_m", c.ackermann.wheelbase_m);
-  c.ackermann.max_steer_rad = r.Positive("max_steer_rad", c.ackermann.max_steer_rad, 1.5);
-  c.ackermann.max_speed_mps = r.Positive("max_speed_mps", c.ackermann.max_speed_mps);
-  c.half_width_m = r.Positive("half_width_m", c.half_width_m);
-  c.control_rate_hz = r.Positive("control_rate_hz", c.control_rate_hz);
-  c.mpc_horizon = r.Integer("mpc_horizon", c.mpc_horizon, 1, 1000);
-  r.Finish();
-  return c;
+  return VehicleConfigSchema().Load(path);
 }
 
 }  // namespace strnav::vehicle

@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
+#include "strnav/common/params_yaml.h"
 #include "strnav/common/yaml_reader.h"
-#include "strnav/vehicle/profile_yaml.h"
 #include "strnav/vehicle/vehicle_config.h"
 
 namespace strnav::vehicle {
@@ -51,7 +53,7 @@ std::vector<Eigen::Vector2d> Points(MapReader& r, const char* key, size_t min_po
       }
     }
     if (!ok || !v.allFinite()) {
-      yaml::Fail(r.file(), p.Mark(), "key '" + r.Name(key) + "' needs finite [x, y] points");
+      yaml::Fail(r.file(), p.Mark(), r.Name(key) + ": needs finite [x, y] points");
     }
     out.push_back(v);
   }
@@ -83,8 +85,7 @@ Mount ReadMount(MapReader& parent) {
 double Rate(MapReader& r, double def, double sim_rate_hz) {
   const double v = r.Positive("rate_hz", def);
   if (v > sim_rate_hz + 1e-9) {
-    r.FailAt("rate_hz", "= " + std::to_string(v) + " exceeds the simulation rate_hz " +
-                            std::to_string(sim_rate_hz));
+    r.FailAt("rate_hz", fmt::format("{:g} exceeds the simulation rate_hz {:g}", v, sim_rate_hz));
   }
   return v;
 }
@@ -256,10 +257,7 @@ Profile ReadScenarioProfile(MapReader& r) {
     const std::string name = r.String("profile", "ideal", {"ideal", "realistic"});
     return name == "realistic" ? RealisticProfile() : IdealProfile();
   }
-  MapReader q(r.file(), n, "profile.");
-  Profile p = ReadProfile(q);
-  q.Finish();
-  return p;
+  return params::ReadNode(ProfileSchema(), n, r.file(), "profile.");
 }
 
 }  // namespace

@@ -1,5 +1,4 @@
 #include "strnav/vehicle/tuning.h"
-#include "strnav/common/parallel_for.h"
 
 #include <algorithm>
 #include <atomic>
@@ -11,6 +10,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include <fmt/format.h>
+
+#include "strnav/common/parallel_for.h"
 #include "strnav/common/yaml_reader.h"
 #include "strnav/optimization/nlopt_backend.h"
 
@@ -75,20 +77,19 @@ std::vector<Parameter> ReadGroup(yaml::MapReader& top, const Group& g) {
   m.Finish();
   std::vector<Parameter> out;
   for (int i = 0; i < g.size; ++i) {
-    const std::string at = g.size == 1 ? "" : " (entry " + std::to_string(i) + ")";
+    const std::string at = g.size == 1 ? "" : "entry " + std::to_string(i) + ": ";
     if (!(lo[i] < hi[i])) {
-      m.FailAt("lower", "= " + std::to_string(lo[i]) + at +
-                            " must be below upper = " + std::to_string(hi[i]));
+      m.FailAt("lower", at + fmt::format("{:g} must be below upper = {:g}", lo[i], hi[i]));
     }
     if (scale == Scale::kLog && !(lo[i] > 0.0)) {
-      m.FailAt("lower", "= " + std::to_string(lo[i]) + at + " must be > 0 for scale: log");
+      m.FailAt("lower", at + fmt::format("{:g} must be > 0 for scale: log", lo[i]));
     }
-    if (g.weight && lo[i] < 0.0) m.FailAt("lower", at + " must be >= 0 for a weight");
+    if (g.weight && lo[i] < 0.0) m.FailAt("lower", at + "must be >= 0 for a weight");
     if (g.integer) {
       for (const char* k : {"lower", "upper"}) {
         const double v = std::string(k) == "lower" ? lo[i] : hi[i];
         if (v != std::floor(v) || v < 1 || v > 500) {
-          m.FailAt(k, "= " + std::to_string(v) + " must be an integer in [1, 500]");
+          m.FailAt(k, fmt::format("{:g} must be an integer in [1, 500]", v));
         }
       }
     }
@@ -269,9 +270,8 @@ SearchSpace LoadSearchSpace(const std::string& path, const std::vector<std::stri
   for (const Group* g : wanted) {
     auto it = read.find(g);
     if (it == read.end()) {
-      yaml::Fail(
-          path, top.node().Mark(),
-          "key '" + std::string(g->key) + "' (bounds of --params " + g->alias + ") is missing");
+      yaml::Fail(path, top.node().Mark(),
+                 std::string(g->key) + ": missing (the bounds of --params " + g->alias + ")");
     }
     space.parameters.insert(space.parameters.end(), it->second.begin(), it->second.end());
   }
@@ -308,7 +308,8 @@ std::vector<double> ReadParameters(const SearchSpace& space, const ControllerCon
 
 std::vector<std::string> DropUnusedParameters(const ControllerConfig& config, SearchSpace* space) {
   auto unused = [&](const Parameter& p) {
-    return config.controller == "mpc" && !config.mpc_longitudinal_error && p.name == "q0";
+    return config.controller == ControllerKind::kMpc && !config.mpc_longitudinal_error &&
+           p.name == "q0";
   };
   std::vector<std::string> dropped;
   std::vector<Parameter> kept;

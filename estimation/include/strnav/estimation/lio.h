@@ -157,6 +157,7 @@
 #include <Eigen/Core>
 
 #include "strnav/common/messages.h"
+#include "strnav/common/params.h"
 #include "strnav/estimation/icp3d.h"
 #include "strnav/estimation/imu_preintegration.h"
 #include "strnav/estimation/tum_io.h"
@@ -247,13 +248,14 @@ struct LioOptions {
   double cv_prior_rotation_sigma_rad = 0.02;
 };
 
-/// Throws std::invalid_argument naming the field and the value for an option out of range.
+/// The keys of a LIO YAML, their units, ranges and meaning (`strnav config describe lio`).
+const params::Schema<LioOptions>& LioOptionsSchema();
+const params::Schema<ImuNoise>& ImuNoiseSchema();
+/// The rules of LioOptionsSchema; throws std::invalid_argument "lio: key: what".
 void ValidateLioOptions(const LioOptions& options);
-
-/// Reads a LIO YAML: the keys of LioOptions by their names (loss: cauchy | huber | none;
-/// imu_noise: {gyro_noise_density, ...}), every key optional, unknown keys rejected.
-/// Throws std::runtime_error "path: key 'K' ..." (missing file, bad YAML, unknown key,
-/// wrong type, value out of range).
+/// Reads a LIO YAML (LioOptionsSchema), every key optional. Throws std::runtime_error
+/// "path:line: key: what" (missing file, bad YAML, unknown key, wrong type, value out of
+/// range).
 LioOptions LoadLioOptions(const std::string& path);
 
 /// One scan's estimate (LioOdometry::AddScan).

@@ -37,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "strnav/common/params.h"
 #include "strnav/optimization/qp_problem.h"
 #include "strnav/optimization/status.h"
 #include "strnav/vehicle/ackermann.h"
@@ -45,24 +46,37 @@
 
 namespace strnav::vehicle {
 
+/// ControllerConfig::controller: which tracking controller.
+enum class ControllerKind { kMpc, kAgmpc, kAgmpcNlp };
 /// ControllerConfig::reference_input.
 enum class ReferenceInput { kRaw, kFeasible };
 /// ControllerConfig::nlp_warm_start.
 enum class NlpWarmStart { kPrimal, kPrimalDual };
-/// The names the YAML uses ("raw", "feasible"; "primal", "primal_dual"): one table per
-/// enum, shared by LoadControllerConfig, SaveControllerConfig and
-/// ValidateControllerConfig. nullptr for a value outside the enum.
+/// ControllerConfig::indexing.
+enum class Indexing { kTime, kSpatial };
+/// ControllerConfig::discretization.
+enum class Discretization { kEuler, kExact };
+/// The names the YAML and the CLI use ("mpc", "agmpc", "agmpc_nlp"; "raw", "feasible";
+/// "primal", "primal_dual"; "time", "spatial"; "euler", "exact"): the tables of
+/// ControllerConfigSchema(). nullptr for a value outside the enum.
+const char* ToString(ControllerKind value);
 const char* ToString(ReferenceInput value);
 const char* ToString(NlpWarmStart value);
+const char* ToString(Indexing value);
+const char* ToString(Discretization value);
+/// The controller named `name`; std::invalid_argument listing the names otherwise.
+ControllerKind ControllerKindFromName(const std::string& name);
+/// "mpc", "agmpc", "agmpc_nlp".
+std::vector<std::string> ControllerNames();
 
 /// Defaults: hand-tuned for the B3 ideal runs (lemniscate and square at 1.1 m/s) with
 /// the same grid for both MPCs (prediction step, Q, R, R_delta); the prediction step
 /// is longer than the 30 Hz control period so that the 20-step horizon (2.5 s) sees a
 /// corner in time to turn before it.
 struct ControllerConfig {
-  std::string controller = "agmpc";  ///< mpc | agmpc | agmpc_nlp
-  int horizon = 20;                  ///< N
-  double dt_s = 0.125;               ///< prediction step (the control period may be shorter)
+  ControllerKind controller = ControllerKind::kAgmpc;
+  int horizon = 20;     ///< N
+  double dt_s = 0.125;  ///< prediction step (the control period may be shorter)
   /// State weights: agmpc (e_x, e_y, e_psi) of xi; mpc (longitudinal, lateral,
   /// heading) errors in the reference's frame, the longitudinal one only with
   /// mpc_longitudinal_error.
@@ -119,13 +133,13 @@ struct ControllerConfig {
   bool wall_clock_budget = true;
   bool delay_compensation = false;
   double delay_s = 0.0;  ///< the known command delay to compensate
-  /// "time": reference at the clock (the paper); "spatial": from the nearest point.
-  std::string indexing = "time";
-  /// agmpc's error dynamics: "euler" (the paper: A_d = I + A_c dt, B_d = B_c dt) or
-  /// "exact" (the discrete error map E_{k+1} = Exp(-tau_r) E_k Exp(tau) linearized:
+  /// kTime: reference at the clock (the paper); kSpatial: from the nearest point.
+  Indexing indexing = Indexing::kTime;
+  /// agmpc's error dynamics: kEuler (the paper: A_d = I + A_c dt, B_d = B_c dt) or
+  /// kExact (the discrete error map E_{k+1} = Exp(-tau_r) E_k Exp(tau) linearized:
   /// A_d = Ad(Exp(-tau_r)), B_d = Jr(tau_r) B_c dt, tau_r = dt [v_r, 0, omega_r]),
   /// which stays right when omega_r dt is large (a sharp corner).
-  std::string discretization = "exact";
+  Discretization discretization = Discretization::kExact;
   /// Beyond the paper: steady-state tyre slip. With linear tyres the rear axle slides
   /// outwards with side-slip beta = -k v omega (k = m l_f / (L C_r) for a bicycle);
   /// with k > 0 the reference heading is turned by -beta, so that the slipping
@@ -210,18 +224,18 @@ struct ControllerConfig {
   double max_omega_radps = 0.0;
 };
 
-/// Reads a controller YAML (keys as the fields above: controller, horizon, dt_s,
-/// q [3], q_terminal_scale, mpc_longitudinal_error, r [2], r_delta [2], max_accel_mps2,
-/// max_turn_rate_rate, steer_rate_limit_radps, reference_input, nlp_warm_start, solver,
-/// time_budget_s, wall_clock_budget, delay_compensation, delay_s, indexing, discretization,
-/// slip_coefficient_s2pm, steer_tau_s, speed_tau_s, curvature_input, max_lateral_accel_mps2,
-/// steer_calibration_s, steer_calibration_window_s, stop_decel_mps2, max_omega_radps). Keys not
-/// given keep the values of `base`. Throws std::runtime_error naming file, line and key for unknown
-/// keys or bad values.
+/// The keys of a controller YAML, their units, ranges and meaning (`strnav config
+/// describe controller`): every field above but `vehicle`, which comes from the vehicle
+/// config (it is checked by Validate: wheelbase, max steer and max speed > 0).
+const params::Schema<ControllerConfig>& ControllerConfigSchema();
+/// Reads a controller YAML (ControllerConfigSchema's keys); keys not given keep the values
+/// of `base`. Throws std::runtime_error "file:line: key: what" for unknown keys, values of
+/// the wrong type or out of range.
 ControllerConfig LoadControllerConfig(const std::string& path, const ControllerConfig& base = {});
-/// Writes the keys above (atomically); LoadControllerConfig reads it back.
+/// Writes every key (atomically); LoadControllerConfig reads it back.
 void SaveControllerConfig(const std::string& path, const ControllerConfig& config);
-/// Checks ranges; throws std::invalid_argument naming the field.
+/// The same rules as LoadControllerConfig; throws std::invalid_argument "controller: key:
+/// what".
 void ValidateControllerConfig(const ControllerConfig& config);
 
 /// What the controller is told at each control tick.

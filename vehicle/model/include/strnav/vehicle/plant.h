@@ -18,6 +18,7 @@
 
 #include <string>
 
+#include "strnav/common/params.h"
 #include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/models.h"
 
@@ -54,12 +55,13 @@ struct Profile {
 Profile IdealProfile();
 Profile RealisticProfile();
 
-/// Reads a profile YAML (keys: name, plant: {model, wheelbase_scale, steer_tau_s,
-/// steer_rate_limit_radps, steer_offset_rad, steer_gain, speed_gain, speed_tau_s, max_accel_mps2,
-/// delay_s, mass_kg, yaw_inertia_kgm2, cornering_stiffness_front_npr,
-/// cornering_stiffness_rear_npr}, feedback: {source: truth|noisy_truth,
-/// position_sigma_m, yaw_sigma_rad}). Missing keys take the ideal values; unknown
-/// keys, NaN or out-of-range values throw std::runtime_error naming file, line, key.
+/// The keys of a profile YAML (`strnav config describe profile`): name, plant: {...},
+/// feedback: {...}.
+const params::Schema<Profile>& ProfileSchema();
+const params::Schema<PlantParams>& PlantParamsSchema();
+const params::Schema<FeedbackParams>& FeedbackParamsSchema();
+/// Reads a profile YAML (ProfileSchema). Missing keys take the ideal values; unknown
+/// keys, NaN or out-of-range values throw std::runtime_error "file:line: key: what".
 Profile LoadProfile(const std::string& path);
 
 /// The steady-state slip coefficient k of the plant, for the controllers' slip model

@@ -1,6 +1,6 @@
 // SE(2) reference trajectories, the one timed reference type of strnav: what the
 // planner makes (planning::MakeReference, Eq. 7) and the tracking controllers follow.
-// The B3 lemniscate and square (../shared/BENCHMARKS.md), a circle, and any reference
+// The B3 lemniscate and square (docs/benchmarks.md), a circle, and any reference
 // read from CSV (`t,x,y,yaw,v,omega`, WriteReferenceCsv).
 //
 // A reference is a list of samples at increasing times. Between samples it is

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "strnav/common/params.h"
 #include "strnav/vehicle/ackermann.h"
 
 namespace strnav::vehicle {
@@ -17,7 +18,9 @@ struct VehicleConfig {
   int mpc_horizon = 20;
 };
 
-/// Throws std::runtime_error("FILE:LINE: key 'K' ...") on any problem.
+/// The keys of a vehicle YAML (`strnav config describe vehicle`).
+const params::Schema<VehicleConfig>& VehicleConfigSchema();
+/// Throws std::runtime_error("file:line: key: what") on any problem.
 VehicleConfig LoadVehicleConfig(const std::string& path);
 
 }  // namespace strnav::vehicle
