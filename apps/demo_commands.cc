@@ -146,10 +146,14 @@ int RunDemo(const DemoArgs& a) {
   j["collisions"] = r.collisions();
   j["collision_ticks"] = {{"map", r.map_contacts.ticks},
                           {"moving_obstacles", r.pedestrian_contacts.ticks}};
-  j["min_clearance_m"] = r.min_clearance;
-  j["min_obstacle_distance_m"] = r.min_obstacle;
-  j["rmse_crosstrack_m"] = r.xt_rmse;
-  j["localization_ate_m"] = r.ate;
+  // Figures with nothing to measure are null, not NaN or a sentinel.
+  const auto measured = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  };
+  j["min_clearance_m"] = measured(r.min_clearance);
+  j["min_obstacle_distance_m"] = measured(r.min_obstacle);
+  j["rmse_crosstrack_m"] = measured(r.xt_rmse);
+  j["localization_ate_m"] = measured(r.ate);
   j["localization"] = LocalizationLabel(m);
   j["localization_losses"] = r.localization_losses;
   j["solve_us"] = {
@@ -175,17 +179,28 @@ int RunDemo(const DemoArgs& a) {
   planning::RenderMapPng((fs::path(dir) / "demo.png").string(), map.raw(), r.lines, &map.inflated(),
                          2);
   WriteJsonAtomic((fs::path(dir) / "summary.json").string(), j);
+  if (r.ticks == 0) {
+    fmt::print(
+        "\nsummary: 0/{} goals reached: no goal could be planned, the robot did not move "
+        "(nothing to measure)\nwrote {}/summary.json, timeseries.csv, truth.tum, estimate.tum, "
+        "demo.png\n",
+        r.goals, dir);
+    return 1;
+  }
+  const auto shown = [](double v, const char* unit) {
+    return std::isfinite(v) ? fmt::format("{:.3f} {}", v, unit) : std::string("n/a");
+  };
   fmt::print(
       "\nsummary: {}/{} goals reached, collisions: map {} ticks, moving obstacles {} ticks; "
-      "min clearance {:.2f} m beyond the body, min distance to a pedestrian {:.2f} m\n"
-      "cross-track RMSE {:.3f} m, localization ATE {:.3f} m, {} detours, {} waits, {} fallbacks\n"
+      "min clearance {} beyond the body, min distance to a pedestrian {}\n"
+      "cross-track RMSE {}, localization ATE {}, {} detours, {} waits, {} fallbacks\n"
       "controller solve median {:.1f} us, p99 {:.1f} us; {:.1f} s simulated in {:.2f} s "
       "({:.0f}x realtime)\nwrote {}/summary.json, timeseries.csv, truth.tum, estimate.tum, "
       "demo.png\n",
-      r.reached, r.goals, r.map_contacts.ticks, r.pedestrian_contacts.ticks, r.min_clearance,
-      r.min_obstacle, r.xt_rmse, r.ate, r.detours, r.waits, r.fallbacks,
-      Percentile(r.solve_us, 0.5), Percentile(r.solve_us, 0.99), r.sim_time_s, r.wall_s,
-      r.sim_time_s / r.wall_s, dir);
+      r.reached, r.goals, r.map_contacts.ticks, r.pedestrian_contacts.ticks,
+      shown(r.min_clearance, "m"), shown(r.min_obstacle, "m"), shown(r.xt_rmse, "m"),
+      shown(r.ate, "m"), r.detours, r.waits, r.fallbacks, Percentile(r.solve_us, 0.5, 0.0),
+      Percentile(r.solve_us, 0.99, 0.0), r.sim_time_s, r.wall_s, r.sim_time_s / r.wall_s, dir);
   return r.success() ? 0 : 1;
 }
 

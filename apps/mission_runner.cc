@@ -258,6 +258,10 @@ MissionResult SimulatedMission::Run() {
   res_.solve_us = st.solve_us;
   res_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   res_.sim_time_s = t_;
+  res_.ticks = tick_;
+  // The sentinels of "nothing measured" (the robot never moved, no pedestrian came).
+  if (res_.min_clearance >= 1e8) res_.min_clearance = std::nan("");
+  if (res_.min_obstacle >= 1e8) res_.min_obstacle = std::nan("");
   res_.xt_rmse = std::sqrt(Mean(xt2_));
   res_.ate = std::sqrt(Mean(ate2_));
   if (m_.record) {

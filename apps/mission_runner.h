@@ -71,8 +71,12 @@ struct MissionResult {
   int waits = 0, maneuvers = 0, protective_stops = 0;
   int localization_losses = 0;
   Contacts map_contacts, pedestrian_contacts;  ///< collisions
+  /// Beyond the body (m); NaN when nothing was measured (no tick, no pedestrian present).
   double min_clearance = 1e9, min_obstacle = 1e9;
+  /// Root mean squares over the tracked ticks (cross-track) and all ticks (ATE); NaN
+  /// when there was none (every goal unreachable).
   double xt_rmse = 0.0, ate = 0.0, sim_time_s = 0.0, wall_s = 0.0;
+  int ticks = 0;  ///< control ticks driven (0: the robot never moved)
   std::vector<double> solve_us, leg_times_s;
   std::vector<std::string> events;
   std::string csv;

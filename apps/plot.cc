@@ -24,11 +24,17 @@ bool RunGnuplot(const std::string& script, const std::string& png_path, std::str
     *note = "gnuplot not found (apt-get install gnuplot-nox): " + png_path + " not drawn";
     return false;
   }
+  // Labels are plain text: in gnuplot's enhanced mode `agmpc_nlp` would print a subscript.
+  std::string plain = script;
+  for (size_t at = plain.find("set terminal pngcairo"); at != std::string::npos;
+       at = plain.find("set terminal pngcairo", at + 1)) {
+    plain.insert(at + std::string("set terminal pngcairo").size(), " noenhanced");
+  }
   const std::string tmp_png = png_path + ".tmp.png";
   const std::string tmp_script = png_path + ".gp.tmp";
   {
     std::ofstream s(tmp_script);
-    s << "out = " << GnuplotQuote(tmp_png) << "\n" << script << "\n";
+    s << "out = " << GnuplotQuote(tmp_png) << "\n" << plain << "\n";
     if (!s) {
       *note = "cannot write " + tmp_script;
       return false;

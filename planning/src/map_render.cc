@@ -1,5 +1,6 @@
 #include "strnav/planning/map_render.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -32,14 +33,6 @@ void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
     const double gy = (-s0 * dx + c0 * dy) / grid.resolution_m();
     return cv::Point(static_cast<int>(gx * scale), static_cast<int>((grid.height() - gy) * scale));
   };
-  int labelled = 0;
-  for (const MapPolyline& l : lines) labelled += !l.label.empty();
-  if (labelled > 0) {  // white legend box
-    cv::rectangle(img, cv::Point(2, 2), cv::Point(180, 8 + 18 * labelled),
-                  cv::Scalar(255, 255, 255), cv::FILLED);
-    cv::rectangle(img, cv::Point(2, 2), cv::Point(180, 8 + 18 * labelled), cv::Scalar(0, 0, 0), 1);
-  }
-  int legend_y = 20;
   for (const MapPolyline& l : lines) {
     const cv::Scalar color(l.rgb[2], l.rgb[1], l.rgb[0]);
     std::vector<cv::Point> pts;
@@ -49,13 +42,32 @@ void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
       cv::circle(img, pts.front(), 3 + l.thickness_px, color, cv::FILLED, cv::LINE_AA);
       cv::drawMarker(img, pts.back(), color, cv::MARKER_CROSS, 10 + 2 * l.thickness_px, 2);
     }
-    if (!l.label.empty()) {
-      cv::rectangle(img, cv::Point(6, legend_y - 12), cv::Point(26, legend_y - 2), color,
-                    cv::FILLED);
-      cv::putText(img, l.label, cv::Point(32, legend_y - 2), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                  cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-      legend_y += 18;
-    }
+  }
+  // The legend on top of the lines, in a white box as wide as its longest label.
+  constexpr double kFontScale = 0.45;
+  constexpr int kRow = 18, kSwatch = 32, kPad = 8;
+  int labelled = 0, text_width = 0;
+  for (const MapPolyline& l : lines) {
+    if (l.label.empty()) continue;
+    ++labelled;
+    int baseline = 0;
+    text_width = std::max(
+        text_width,
+        cv::getTextSize(l.label, cv::FONT_HERSHEY_SIMPLEX, kFontScale, 1, &baseline).width);
+  }
+  if (labelled > 0) {
+    const cv::Point corner(kSwatch + text_width + kPad, kPad + kRow * labelled);
+    cv::rectangle(img, cv::Point(2, 2), corner, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(img, cv::Point(2, 2), corner, cv::Scalar(0, 0, 0), 1);
+  }
+  int legend_y = 20;
+  for (const MapPolyline& l : lines) {
+    if (l.label.empty()) continue;
+    const cv::Scalar color(l.rgb[2], l.rgb[1], l.rgb[0]);
+    cv::rectangle(img, cv::Point(6, legend_y - 12), cv::Point(26, legend_y - 2), color, cv::FILLED);
+    cv::putText(img, l.label, cv::Point(kSwatch, legend_y - 2), cv::FONT_HERSHEY_SIMPLEX,
+                kFontScale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    legend_y += kRow;
   }
   std::vector<uint8_t> encoded;
   if (!cv::imencode(".png", img, encoded)) throw std::runtime_error(png_path + ": cannot encode");
