@@ -181,6 +181,11 @@ expect 2 "inside an (inflated) obstacle" -- "$strnav" demo --start 0.1,0.1 --out
 expect 2 "expected x,y" -- "$strnav" demo --goals 3 --out "$tmp/demo_bad"
 [ -e "$tmp/demo_bad" ] && { echo "FAIL: demo wrote output on bad input"; fail=1; }
 expect 0 "4/4 goals reached" -- "$strnav" demo --out "$tmp/demo"
+# Every goal inside an obstacle: nothing driven, nothing measured (null, not NaN or 1e9).
+expect 1 "nothing to measure" -- "$strnav" demo --goals 0.5,0.5 --out "$tmp/demo_none"
+grep -q '"min_clearance_m": null' "$tmp/demo_none/summary.json" &&
+  grep -q '"rmse_crosstrack_m": null' "$tmp/demo_none/summary.json" ||
+  { echo "FAIL: an undriven demo's summary.json lacks null figures"; fail=1; }
 for f in summary.json timeseries.csv truth.tum estimate.tum demo.png; do
   [ -s "$tmp/demo/$f" ] || { echo "FAIL: demo did not write $f"; fail=1; }
 done
