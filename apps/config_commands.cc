@@ -9,6 +9,8 @@
 
 #include "output.h"
 #include "strnav/estimation/lio.h"
+#include "strnav/estimation/localizer.h"
+#include "strnav/navigation/navigator.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/tracking.h"
 #include "strnav/vehicle/vehicle_config.h"
@@ -32,9 +34,12 @@ Config Of(const params::Schema<T>& schema) {
 }
 
 const std::vector<Config>& Configs() {
-  static const std::vector<Config> all = {
-      Of(vehicle::VehicleConfigSchema()), Of(vehicle::ControllerConfigSchema()),
-      Of(vehicle::ProfileSchema()), Of(estimation::LioOptionsSchema())};
+  static const std::vector<Config> all = {Of(vehicle::VehicleConfigSchema()),
+                                          Of(vehicle::ControllerConfigSchema()),
+                                          Of(vehicle::ProfileSchema()),
+                                          Of(estimation::LioOptionsSchema()),
+                                          Of(estimation::LocalizerOptionsSchema()),
+                                          Of(navigation::NavigatorConfigSchema())};
   return all;
 }
 

@@ -200,7 +200,11 @@ std::string SchemaBase::Violation(const void* obj) const {
 void SchemaBase::ReadFile(const std::string& path, void* obj, const std::string& section) const {
   const YAML::Node root = yaml::LoadFile(path);
   if (section.empty()) {
-    if (root.IsNull()) return;  // an empty file: the defaults
+    if (root.IsNull()) {  // an empty file: the defaults, checked as any file is
+      const std::string why = Violation(obj);
+      if (!why.empty()) throw std::runtime_error(path + ": " + why);
+      return;
+    }
     return ReadMapping(*this, root, path, "", obj);
   }
   if (!root.IsMap() || !root[section]) {
@@ -216,7 +220,11 @@ void SchemaBase::ReadText(const std::string& text, const std::string& origin, vo
   } catch (const YAML::Exception& e) {
     yaml::Fail(origin, e.mark, e.msg);
   }
-  if (root.IsNull()) return;
+  if (root.IsNull()) {
+    const std::string why = Violation(obj);
+    if (!why.empty()) throw std::runtime_error(origin + ": " + why);
+    return;
+  }
   ReadMapping(*this, root, origin, "", obj);
 }
 
@@ -242,7 +250,13 @@ std::string SchemaBase::ToYaml(const void* obj, int indent) const {
       case Kind::kString: {
         const std::string s = k.get_text(obj);
         o << " \"";
-        for (char c : s) o << (c == '"' || c == '\\' ? "\\" : "") << c;
+        for (char c : s) {
+          if (c == '\n') {
+            o << "\\n";
+          } else {
+            o << (c == '"' || c == '\\' ? "\\" : "") << c;
+          }
+        }
         o << "\"\n";
         break;
       }
@@ -254,9 +268,10 @@ std::string SchemaBase::ToYaml(const void* obj, int indent) const {
   return o.str();
 }
 
-std::string SchemaBase::Describe(const void* defaults) const {
+std::string SchemaBase::Describe(const void* defaults, const std::string& title) const {
   std::ostringstream o;
-  o << "## " << name_ << "\n\n"
+  const std::string heading = title.empty() ? name_ : title;
+  o << "## " << heading << "\n\n"
     << summary_ << "\n\n"
     << "| key | type | unit | default | allowed | meaning |\n|---|---|---|---|---|---|\n";
   std::vector<const Key*> nested;
@@ -298,7 +313,9 @@ std::string SchemaBase::Describe(const void* defaults) const {
     o << "| `" << k.name << "` | " << KindName(k.kind) << " | " << k.unit << " | " << def << " | "
       << allowed << " | " << help << " |\n";
   }
-  for (const Key* k : nested) o << '\n' << k->nested->Describe(k->nested_of_const(defaults));
+  for (const Key* k : nested) {
+    o << '\n' << k->nested->Describe(k->nested_of_const(defaults), heading + "." + k->name);
+  }
   return o.str();
 }
 

@@ -619,15 +619,22 @@ class LioOdometry::Impl {
   std::optional<LioEstimate> AddScan(const msg::PointCloud& cloud) {
     if (!o_.lidar_only && !initialized_) {
       if (!ImuCoversInit()) return std::nullopt;  // still standing for the initialization
-      Initialize();
-    }
-    if (UseWheel() && wheel_.empty()) {
-      throw std::runtime_error(
-          "LioOdometry: wheel_speed_sigma_mps > 0 but no wheel odometry has come (/odom)");
+      try {
+        Initialize();
+      } catch (const std::runtime_error&) {
+        // Not standing still (or too few samples): the window slides on, and a later
+        // sweep tries again from the last init_static_s of IMU.
+        const double from = imu_.back().t_s - o_.init_static_s;
+        while (imu_.size() > 1 && imu_.front().t_s < from) imu_.pop_front();
+        return std::nullopt;
+      }
     }
     const Sweep scan = ToSweep(cloud);
+    if (scan.points.empty()) return std::nullopt;
     const double t_end = EndTime(scan);
-    if (scans_ > 0 && !(t_end > t_)) return std::nullopt;  // out of order or empty: skipped
+    if (scans_ > 0 && !(t_end > t_)) return std::nullopt;  // out of order: skipped
+    // The wheel factor needs the wheel's speed from the second sweep on.
+    if (scans_ > 0 && UseWheel() && wheel_.empty()) return std::nullopt;
     LioEstimate e;
     e.first = scans_ == 0;
     if (e.first) {
@@ -673,6 +680,7 @@ class LioOdometry::Impl {
  public:
   // Gravity, roll/pitch and the initial biases from the first static samples (lio.h).
   void Initialize() {
+    if (initialized_) return;
     if (imu_.empty()) throw std::runtime_error("LioOdometry: no IMU sample (use lidar_only)");
     const double t0 = imu_.front().t_s;
     Eigen::Vector3d fa = Eigen::Vector3d::Zero(), wg = Eigen::Vector3d::Zero();
@@ -1035,6 +1043,8 @@ class LioOdometry::Impl {
   int since_update_ = 0;
 };
 
+double SweepEndTime(const msg::PointCloud& sweep) { return EndTime(ToSweep(sweep)); }
+
 LioOdometry::LioOdometry(const LioOptions& options, const opt::SE3& T_imu_lidar,
                          const opt::SE3& T_base_imu) {
   ValidateLioOptions(options);
@@ -1100,11 +1110,7 @@ LioResult RunLio(const LioSequence& seq, const LioOptions& options,
   double corr_sum = 0.0, iter_sum = 0.0;
   for (size_t k = 0; k < seq.scans.size(); ++k) {
     const msg::PointCloud& scan = seq.scans[k];
-    double t_end = scan.header.stamp_s;
-    for (const msg::CloudPoint& p : scan.points) {
-      if (std::isfinite(p.time_s)) t_end = std::max(t_end, scan.header.stamp_s + p.time_s);
-    }
-    feed(t_end);
+    feed(SweepEndTime(scan));
     const std::optional<LioEstimate> e = lio.AddScan(scan);
     if (e) {
       if (!e->first) {

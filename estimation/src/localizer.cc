@@ -24,29 +24,47 @@ EkfOptions LocalEkfOptions() {
 
 }  // namespace
 
-void ValidateLocalizerOptions(const LocalizerOptions& o) {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0.0) || !std::isfinite(v))
-      throw std::invalid_argument(fmt::format("localizer option {} must be > 0 (got {})", name, v));
-  };
-  positive(o.odom_speed_sigma_mps, "odom_speed_sigma_mps");
-  positive(o.odom_yaw_rate_sigma_radps, "odom_yaw_rate_sigma_radps");
-  positive(o.nonholonomic_sigma_mps, "nonholonomic_sigma_mps");
-  positive(o.imu_yaw_rate_sigma_radps, "imu_yaw_rate_sigma_radps");
-  positive(o.scan_odometry_sigma_mps, "scan_odometry_sigma_mps");
-  positive(o.scan_odometry_sigma_radps, "scan_odometry_sigma_radps");
-  positive(o.map_period_s, "map_period_s");
-  positive(o.lost_after_s, "lost_after_s");
-  positive(o.max_range_m, "max_range_m");
-  if (!(o.min_range_m >= 0.0) || !(o.min_range_m < o.max_range_m))
-    throw std::invalid_argument("localizer option min_range_m must be in [0, max_range_m)");
-  if (o.scan_odometry_every < 1)
-    throw std::invalid_argument(fmt::format(
-        "localizer option scan_odometry_every must be >= 1 (got {})", o.scan_odometry_every));
-  if (o.beam_stride < 1)
-    throw std::invalid_argument(
-        fmt::format("localizer option beam_stride must be >= 1 (got {})", o.beam_stride));
+const params::Schema<LocalizerOptions>& LocalizerOptionsSchema() {
+  using O = LocalizerOptions;
+  using params::AboveUpTo;
+  using params::Between;
+  static const params::Schema<O> s =
+      params::Schema<O>("localizer",
+                        "The dual-layer localizer: the local EKF's measurement sigmas "
+                        "and the map layer's schedule.")
+          .Number("odom_speed_sigma_mps", &O::odom_speed_sigma_mps, "m/s", AboveUpTo(0.0, 100.0),
+                  "wheel odometry's forward speed")
+          .Number("odom_yaw_rate_sigma_radps", &O::odom_yaw_rate_sigma_radps, "rad/s",
+                  AboveUpTo(0.0, 100.0), "wheel odometry's yaw rate")
+          .Number("nonholonomic_sigma_mps", &O::nonholonomic_sigma_mps, "m/s",
+                  AboveUpTo(0.0, 100.0), "the v_y = 0 pseudo-measurement")
+          .Number("imu_yaw_rate_sigma_radps", &O::imu_yaw_rate_sigma_radps, "rad/s",
+                  AboveUpTo(0.0, 100.0), "the gyro's yaw rate")
+          .Bool("scan_odometry", &O::scan_odometry, "scan-to-scan ICP fused as a twist")
+          .Integer("scan_odometry_every", &O::scan_odometry_every, 1, 1000,
+                   "match every k-th scan to the k-th before it")
+          .Number("scan_odometry_sigma_mps", &O::scan_odometry_sigma_mps, "m/s",
+                  AboveUpTo(0.0, 100.0), "scan odometry's linear velocity")
+          .Number("scan_odometry_sigma_radps", &O::scan_odometry_sigma_radps, "rad/s",
+                  AboveUpTo(0.0, 100.0), "scan odometry's yaw rate")
+          .Number("gate_sigmas", &O::gate_sigmas, "", Between(0.0, 1e6),
+                  "Mahalanobis gate on odometry and IMU (0: none)")
+          .Number("map_period_s", &O::map_period_s, "s", AboveUpTo(0.0, 3600.0),
+                  "the map layer matches a scan at most this often")
+          .Number("lost_after_s", &O::lost_after_s, "s", AboveUpTo(0.0, 3600.0),
+                  "no usable match for this long: lost")
+          .Number("min_range_m", &O::min_range_m, "m", Between(0.0, 1000.0),
+                  "closer returns are dropped")
+          .Number("max_range_m", &O::max_range_m, "m", AboveUpTo(0.0, 1000.0),
+                  "farther returns are dropped")
+          .Integer("beam_stride", &O::beam_stride, 1, 10000, "use every k-th beam")
+          .Rule([](const O& o) -> std::string {
+            return o.min_range_m < o.max_range_m ? "" : "min_range_m: must be < max_range_m";
+          });
+  return s;
 }
+
+void ValidateLocalizerOptions(const LocalizerOptions& o) { LocalizerOptionsSchema().Validate(o); }
 
 const char* ToString(LocalizationStatus s) {
   switch (s) {

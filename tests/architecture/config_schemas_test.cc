@@ -11,6 +11,8 @@
 
 #include "strnav/common/params.h"
 #include "strnav/estimation/lio.h"
+#include "strnav/estimation/localizer.h"
+#include "strnav/navigation/navigator.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/tracking.h"
 #include "strnav/vehicle/vehicle_config.h"
@@ -158,6 +160,8 @@ TEST(ConfigSchemas, ValidateAndLoadAgreeOnEveryKey) {
   CheckSchema(vehicle::VehicleConfigSchema());
   CheckSchema(vehicle::ProfileSchema());
   CheckSchema(estimation::LioOptionsSchema());
+  CheckSchema(estimation::LocalizerOptionsSchema());
+  CheckSchema(navigation::NavigatorConfigSchema());
 }
 
 TEST(ConfigSchemas, TheShippedConfigsAreValid) {

@@ -154,7 +154,7 @@ TEST(Params, DescribesEveryKey) {
   EXPECT_NE(d.find("| `weights` | list |  | [1, 0.5] | 2 x [0, 10] | two weights |"),
             std::string::npos)
       << d;
-  EXPECT_NE(d.find("## inner"), std::string::npos) << d;
+  EXPECT_NE(d.find("## options.inner"), std::string::npos) << d;
   EXPECT_NE(d.find("| `gain` | number | 1/s | 2 | > 0 | a gain |"), std::string::npos) << d;
 }
 

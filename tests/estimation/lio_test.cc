@@ -103,9 +103,7 @@ TEST(Lio, StreamingTracksAsTheMessagesArrive) {
   int skipped = 0;
   std::vector<StampedPose> trajectory;
   for (const msg::PointCloud& sweep : s.scans) {
-    double complete_s = sweep.header.stamp_s;
-    for (const msg::CloudPoint& p : sweep.points)
-      complete_s = std::max(complete_s, sweep.header.stamp_s + p.time_s);
+    const double complete_s = SweepEndTime(sweep);
     for (; i < s.imu.size() && s.imu[i].header.stamp_s <= complete_s; ++i) lio.AddImu(s.imu[i]);
     const std::optional<LioEstimate> e = lio.AddScan(sweep);
     if (!e) {
@@ -138,8 +136,45 @@ TEST(Lio, StreamingTracksAsTheMessagesArrive) {
   bad.header.stamp_s += 1.0;
   bad.angular_velocity_radps.x() = std::nan("");
   EXPECT_NE(ErrorOf([&] { lio.AddImu(bad); }).find("non-finite"), std::string::npos);
-  // A sweep no later than the last one registered is skipped.
+  // A sweep no later than the last one registered is skipped, and so is one with no
+  // finite point.
   EXPECT_FALSE(lio.AddScan(s.scans.back()).has_value());
+  msg::PointCloud empty = s.scans.back();
+  empty.header.stamp_s += 1.0;
+  for (msg::CloudPoint& p : empty.points) p.x_m = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(lio.AddScan(empty).has_value());
+}
+
+// A robot that does not stand still: the streaming odometry waits (the initialization
+// window slides on) instead of failing, and starts once the IMU has been still for
+// init_static_s; the batch run, given the whole recording, refuses it.
+TEST(Lio, StreamingWaitsForTheRobotToStandStill) {
+  LioSequence s = Recorded("lio_outdoor", 3.0);
+  // Shaken for the first 0.4 s, still afterwards up to 1 s (the recording's stand).
+  const double t0 = s.imu.front().header.stamp_s;
+  for (msg::Imu& i : s.imu) {
+    const double t = i.header.stamp_s - t0;
+    if (t < 0.4) i.linear_acceleration_mps2.x() += 2.0 * std::sin(40.0 * t);
+  }
+  LioOdometry lio(LioOptions{}, s.T_imu_lidar, s.T_base_imu);
+  size_t i = 0;
+  int registered = 0;
+  double first_s = -1.0;
+  for (const msg::PointCloud& sweep : s.scans) {
+    for (; i < s.imu.size() && s.imu[i].header.stamp_s <= SweepEndTime(sweep); ++i)
+      lio.AddImu(s.imu[i]);
+    std::optional<LioEstimate> e;
+    ASSERT_NO_THROW(e = lio.AddScan(sweep));
+    if (e && first_s < 0.0) first_s = e->pose.t_s - t0;
+    registered += e.has_value();
+  }
+  // Still from 0.4 s: after each failed try the window slides to the last 0.5 s of IMU
+  // (up to a sample), so the first still one is tried by the sweep ending at 1.0 or 1.1 s.
+  EXPECT_TRUE(lio.initialized());
+  EXPECT_GT(first_s, 0.95);
+  EXPECT_LT(first_s, 1.15);
+  EXPECT_GE(registered, 8);
+  EXPECT_NE(ErrorOf([&] { RunLio(s, LioOptions{}); }).find("not static"), std::string::npos);
 }
 
 TEST(Lio, GridFromTheMapMatchesTheObservableFootprints) {

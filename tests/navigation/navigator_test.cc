@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -298,6 +299,10 @@ TEST(Navigator, StopsWhenLocalizationIsLost) {
   }
   // Before it, the pose was dead reckoning on the odometry: it moved.
   EXPECT_GT(run.ticks[25].pose.x_m, start.x_m);
+  // It does not set off again while lost (no obstacle to wait for: the wait holds).
+  EXPECT_EQ(run.Count(EventKind::kResume), 0);
+  ASSERT_NE(nav.localizer(), nullptr);
+  EXPECT_EQ(nav.localizer()->status(), estimation::LocalizationStatus::kLost);
 }
 
 TEST(Navigator, FallsBackWhenTheSolverFailsAndSolvesAgain) {
@@ -348,12 +353,63 @@ TEST(Navigator, RejectsInvalidConfigurationsNamingTheField) {
   c.margin_m = std::nan("");
   EXPECT_THROW(Navigator(c, map, {3.0, 5.0, 0.0}), std::invalid_argument);
   EXPECT_THROW(NavigationMap(Room(), -1.0), std::invalid_argument);
-  // An external pose source needs the pose at every tick.
+  // The same rules from a YAML file, naming the line.
+  const std::string path = ::testing::TempDir() + "/navigator_bad.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("speed_mps: 1.5\ncontroller:\n  horizon: 0\n", f);
+    std::fclose(f);
+  }
+  try {
+    LoadNavigatorConfig(path);
+    FAIL() << "accepted horizon 0";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: controller.horizon: 0 is not >= 1"),
+              std::string::npos)
+        << e.what();
+  }
+  // The map must be inflated by the half-width + margin, the start lie on it.
   c = Config();
+  EXPECT_THROW(Navigator(c, NavigationMap(Room(), 0.5), {3.0, 5.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(Navigator(c, map, {-3.0, 5.0, 0.0}), std::invalid_argument);
+  // A bad tick is refused before anything changes: an external pose source needs the
+  // pose, time may not go backwards, no NaN.
   Navigator nav(c, map, {3.0, 5.0, 0.0});
+  EXPECT_EQ(nav.localizer(), nullptr);
   nav.SetGoals({{10.0, 5.0}});
   TickInput in;
   EXPECT_THROW(nav.Tick(in), std::invalid_argument);
+  in.pose = vehicle::Pose2{3.0, 5.0, 0.0};
+  in.t_s = 1.0;
+  const TickOutput first = nav.Tick(in);
+  ASSERT_FALSE(first.events.empty());
+  EXPECT_EQ(first.events.front().kind, EventKind::kRoutePlanned);
+  in.t_s = 0.5;
+  EXPECT_THROW(nav.Tick(in), std::invalid_argument);
+  in.t_s = 1.1;
+  in.speed_mps = std::nan("");
+  EXPECT_THROW(nav.Tick(in), std::invalid_argument);
+  in.speed_mps = 0.0;
+  EXPECT_EQ(nav.Tick(in).mode, Mode::kTracking);  // the refused ticks changed nothing
+}
+
+TEST(Navigator, NewGoalsReplaceTheLegAtTheNextTick) {
+  const NavigationMap map(Room(), 0.45 + 0.3);
+  const NavigatorConfig c = Config();
+  const vehicle::Pose2 start{3.0, 5.0, 0.0};
+  Navigator nav(c, map, start);
+  nav.SetGoals({{26.0, 5.0}});
+  bool replaced = false;
+  const Trace run = Drive(nav, c, start, 60.0, [&](double t, const vehicle::Pose2&) {
+    if (t >= 3.0 && !replaced) {
+      replaced = true;
+      nav.SetGoals({{10.0, 8.0}});
+    }
+  });
+  ExpectModesFollowEvents(run);
+  ASSERT_EQ(run.Count(EventKind::kRoutePlanned), 2);
+  EXPECT_EQ(run.Count(EventKind::kArrived), 1);
+  EXPECT_LT(DistanceTo(run.pose, {10.0, 8.0}), 0.5);
 }
 
 }  // namespace

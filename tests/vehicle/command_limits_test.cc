@@ -146,7 +146,7 @@ TEST(CommandLimits, BadOptionsAreRefused) {
 // In the closed loop (`strnav track --catch-up`): started 1 m behind a 1 m/s
 // reference the A-GMPC drives faster than v_ref + 0.15 to catch up; with the cap no
 // command does and the robot still completes the path; without limits (the default,
-// B3) the run is the controller's alone, the same as before.
+// B3) the run is the controller's alone.
 TEST(CommandLimits, ClosedLoopCapsTheCatchUp) {
   const ReferenceTrajectory ref = StraightAt(1.0, 12.0);
   ControllerConfig c;

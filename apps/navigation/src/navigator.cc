@@ -149,6 +149,8 @@ NavigationMap::NavigationMap(planning::OccupancyGrid raw, double inflation_m,
   field_ = estimation::DistanceGrid::FromOccupancyGrid(raw_, field_truncation_m);
 }
 
+NavigatorConfig::NavigatorConfig() : localizer(DefaultLocalizerOptions()) {}
+
 estimation::LocalizerOptions NavigatorConfig::DefaultLocalizerOptions() {
   estimation::LocalizerOptions o;
   o.lost_after_s = 1.0;  // five map periods without a usable match: stop
@@ -156,8 +158,42 @@ estimation::LocalizerOptions NavigatorConfig::DefaultLocalizerOptions() {
   return o;
 }
 
+const params::Schema<NavigatorConfig>& NavigatorConfigSchema() {
+  using C = NavigatorConfig;
+  static const params::Schema<C> s =
+      params::Schema<C>(
+          "navigator",
+          "The navigator (strnav/navigation/navigator.h): cruise speed, margin, where "
+          "its pose comes from, and the vehicle, controller and localizer configs.")
+          .Number("speed_mps", &C::speed_mps, "m/s", params::AboveUpTo(0.0, 100.0),
+                  "cruise speed, at most the vehicle's max_speed_mps")
+          .Number("margin_m", &C::margin_m, "m", params::Between(0.0, 10.0),
+                  "clearance planned beyond the half-width D_s")
+          .Enum("pose_source", &C::pose_source,
+                {{PoseSource::kLocalizer, "localizer"}, {PoseSource::kExternal, "external"}},
+                "its dual-layer localizer, or a pose given with each tick")
+          .Nested("vehicle", &C::vehicle, vehicle::VehicleConfigSchema(), "the vehicle")
+          .Nested("controller", &C::controller, vehicle::ControllerConfigSchema(),
+                  "the tracking controller")
+          .Nested("localizer", &C::localizer, estimation::LocalizerOptionsSchema(),
+                  "the dual-layer localizer")
+          .Rule([](const C& c) -> std::string {
+            if (c.speed_mps > c.vehicle.ackermann.max_speed_mps) {
+              return fmt::format("speed_mps: {} is above the vehicle's max_speed_mps {}",
+                                 c.speed_mps, c.vehicle.ackermann.max_speed_mps);
+            }
+            return "";
+          });
+  return s;
+}
+
+NavigatorConfig LoadNavigatorConfig(const std::string& path, const NavigatorConfig& base) {
+  return NavigatorConfigSchema().Load(path, base);
+}
+
 vehicle::ControllerConfig NavigatorConfig::TrackingController() const {
   vehicle::ControllerConfig c = controller;
+  c.vehicle = vehicle.ackermann;
   c.vehicle.max_speed_mps = std::min(c.vehicle.max_speed_mps, 1.25 * speed_mps);
   return c;
 }
@@ -232,13 +268,7 @@ class Navigator::Impl {
  public:
   Impl(const NavigatorConfig& config, const NavigationMap& map, const vehicle::Pose2& start);
 
-  void SetGoals(std::vector<Vector2d> goals) {
-    goals_ = std::move(goals);
-    leg_ = 0;
-    retries_ = 0;
-    leg_active_ = false;
-    mode_ = Mode::kIdle;
-  }
+  void SetGoals(std::vector<Vector2d> goals) { new_goals_ = std::move(goals); }
   void AddOdometry(const msg::Odometry& o) {
     if (localizer_) localizer_->AddOdometry(o);
   }
@@ -260,7 +290,7 @@ class Navigator::Impl {
   const vehicle::PathFollower* maneuver() const {
     return maneuver_.empty() ? nullptr : &maneuver_[std::min(stretch_, maneuver_.size() - 1)];
   }
-  const estimation::DualLayerLocalizer& localizer() const { return *localizer_; }
+  const estimation::DualLayerLocalizer* localizer() const { return localizer_.get(); }
 
  private:
   // How the end-of-leg check left the leg.
@@ -321,6 +351,8 @@ class Navigator::Impl {
   Mode mode_ = Mode::kIdle, reported_mode_ = Mode::kIdle;
   // The goals and the current leg.
   std::vector<Vector2d> goals_;
+  std::optional<std::vector<Vector2d>> new_goals_;  // SetGoals, applied by the next tick
+  double last_tick_s_ = -std::numeric_limits<double>::infinity();
   size_t leg_ = 0;
   bool leg_active_ = false;
   int retries_ = 0;
@@ -352,16 +384,15 @@ Navigator::Impl::Impl(const NavigatorConfig& config, const NavigationMap& map,
       vc_(c_.vehicle),
       body_r_(c_.vehicle.half_width_m),
       limiter_(c_.vehicle.ackermann, vehicle::CommandLimitOptions::Missions()) {
-  if (!(c_.speed_mps > 0.0) || c_.speed_mps > vc_.ackermann.max_speed_mps) {
+  NavigatorConfigSchema().Validate(c_);
+  if (std::abs(map_.inflation_m() - (vc_.half_width_m + c_.margin_m)) > 1e-9) {
     throw std::invalid_argument(
-        fmt::format("navigator: speed_mps {} must be in (0, max_speed_mps = {}]", c_.speed_mps,
-                    vc_.ackermann.max_speed_mps));
+        fmt::format("navigator: the map is inflated by {} m, not the half-width + margin_m = {} m",
+                    map_.inflation_m(), vc_.half_width_m + c_.margin_m));
   }
-  if (!std::isfinite(c_.margin_m) || c_.margin_m < 0.0) {
-    throw std::invalid_argument(fmt::format("navigator: margin_m {} must be >= 0", c_.margin_m));
-  }
-  if (!(vc_.control_rate_hz > 0.0)) {
-    throw std::invalid_argument("navigator: vehicle control_rate_hz must be > 0");
+  if (!map_.raw().WorldToCell(start.x_m, start.y_m)) {
+    throw std::invalid_argument(
+        fmt::format("navigator: the start ({}, {}) is outside the map", start.x_m, start.y_m));
   }
   controller_ = vehicle::CreateController(c_.TrackingController());
   controller_->Reset();
@@ -426,11 +457,34 @@ const planning::PathSmoother& Navigator::Impl::TightSmoother() {
 }
 
 TickOutput Navigator::Impl::Tick(const TickInput& in) {
+  if (!std::isfinite(in.t_s) || !std::isfinite(in.speed_mps) || !std::isfinite(in.steer_rad)) {
+    throw std::invalid_argument("navigator: Tick: a non-finite time, speed or steering angle");
+  }
+  if (in.t_s < last_tick_s_) {
+    throw std::invalid_argument(fmt::format(
+        "navigator: Tick: time {} s is before the last tick's {} s", in.t_s, last_tick_s_));
+  }
+  if (!localizer_ && !(in.pose && std::isfinite(in.pose->x_m) && std::isfinite(in.pose->y_m) &&
+                       std::isfinite(in.pose->yaw_rad))) {
+    throw std::invalid_argument("navigator: PoseSource::kExternal needs a finite TickInput::pose");
+  }
+  last_tick_s_ = in.t_s;
   TickOutput out;
   out_ = &out;
+  struct Clear {  // out_ points at `out` for this call only
+    TickOutput** p;
+    ~Clear() { *p = nullptr; }
+  } clear{&out_};
   t_ = in.t_s;
   meas_v_ = in.speed_mps;
   meas_steer_ = in.steer_rad;
+  if (new_goals_) {  // SetGoals: the current leg is dropped
+    goals_ = std::move(*new_goals_);
+    new_goals_.reset();
+    leg_ = 0;
+    retries_ = 0;
+    leg_active_ = false;
+  }
   // The end of the leg, judged on the pose of the previous tick, and the next leg.
   if (leg_active_) {
     const LegState state = LegEnd();
@@ -457,7 +511,6 @@ TickOutput Navigator::Impl::Tick(const TickInput& in) {
     out.mode = mode_;
     out.leg = static_cast<int>(leg_);
     out.pose = pose_;
-    out_ = nullptr;
     return out;
   }
   const vehicle::Pose2 meas = Localize(in);
@@ -475,7 +528,6 @@ TickOutput Navigator::Impl::Tick(const TickInput& in) {
   out.leg = static_cast<int>(leg_);
   out.pose = meas;
   out.protective_stop = guarding_;
-  out_ = nullptr;
   return out;
 }
 
@@ -516,6 +568,8 @@ bool Navigator::Impl::PlanLeg() {
   plan_ = pr;
   maneuver_.clear();
   s_entry_ = 0.0;
+  guarding_ = false;
+  maneuver_replans_ = corner_maneuvers_ = 0;  // the leg's counts start here
   if (!aligned) PlanManeuver();
   t_leg0_ = t_;
   ro_ = {};
@@ -530,10 +584,6 @@ bool Navigator::Impl::PlanLeg() {
     mode_ = Mode::kTracking;
     StartTracking();
   }
-  // The leg's counts start here (the first route above still saw the previous leg's
-  // corner manoeuvres).
-  guarding_ = false;
-  maneuver_replans_ = corner_maneuvers_ = 0;
   return true;
 }
 
@@ -706,8 +756,10 @@ void Navigator::Impl::Avoid(const Vector2d& p) {
   const planning::AvoidanceResult av =
       planning::AvoidMovingObstacles(current_path_, s_robot, obs, &map_.inflated(), ao);
   const bool waiting = mode_ == Mode::kWaiting;
-  clear_checks_ = waiting && !av.blocked ? clear_checks_ + 1 : 0;
-  if (waiting && clear_checks_ < kClearChecks && !av.replaced) return;
+  // While localization is lost the wait goes on whatever the obstacles do.
+  const bool lost = localizer_ && localizer_->status() == estimation::LocalizationStatus::kLost;
+  clear_checks_ = waiting && !av.blocked && !lost ? clear_checks_ + 1 : 0;
+  if (waiting && (lost || (clear_checks_ < kClearChecks && !av.replaced))) return;
   if (waiting && !av.blocked) {  // the way is clear again: go on along the path
     mode_ = Mode::kTracking;
     RetimeFromHere();
@@ -763,9 +815,7 @@ vehicle::Pose2 Navigator::Impl::Localize(const TickInput& in) {
            fmt::format("localization {}", estimation::ToString(last_status_)));
     }
   } else {
-    if (!in.pose)
-      throw std::invalid_argument("navigator: PoseSource::kExternal needs TickInput::pose");
-    meas = *in.pose;
+    meas = *in.pose;  // checked by Tick
   }
   last_meas_yaw_ = meas.yaw_rad;
   pose_ = meas;
@@ -946,6 +996,6 @@ const NavigatorStats& Navigator::stats() const { return impl_->stats(); }
 const vehicle::ReferenceTrajectory& Navigator::reference() const { return impl_->reference(); }
 long Navigator::reference_revision() const { return impl_->reference_revision(); }
 const vehicle::PathFollower* Navigator::maneuver() const { return impl_->maneuver(); }
-const estimation::DualLayerLocalizer& Navigator::localizer() const { return impl_->localizer(); }
+const estimation::DualLayerLocalizer* Navigator::localizer() const { return impl_->localizer(); }
 
 }  // namespace strnav::navigation

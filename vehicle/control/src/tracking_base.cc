@@ -25,34 +25,48 @@ const char* ToString(CommandSource s) {
 
 namespace {
 // The YAML names of the enum options: the one table per enum that the schema, the
-// writer and ToString use.
-const params::EnumNames<ControllerKind> kControllerKinds = {
-    {ControllerKind::kMpc, "mpc"},
-    {ControllerKind::kAgmpc, "agmpc"},
-    {ControllerKind::kAgmpcNlp, "agmpc_nlp"}};
-const params::EnumNames<ReferenceInput> kReferenceInputs = {
-    {ReferenceInput::kRaw, "raw"}, {ReferenceInput::kFeasible, "feasible"}};
-const params::EnumNames<NlpWarmStart> kNlpWarmStarts = {{NlpWarmStart::kPrimal, "primal"},
-                                                        {NlpWarmStart::kPrimalDual, "primal_dual"}};
-const params::EnumNames<Indexing> kIndexings = {{Indexing::kTime, "time"},
+// writer and ToString use (function-local, so they exist whenever they are first used).
+const params::EnumNames<ControllerKind>& ControllerKinds() {
+  static const params::EnumNames<ControllerKind> t = {{ControllerKind::kMpc, "mpc"},
+                                                      {ControllerKind::kAgmpc, "agmpc"},
+                                                      {ControllerKind::kAgmpcNlp, "agmpc_nlp"}};
+  return t;
+}
+const params::EnumNames<ReferenceInput>& ReferenceInputs() {
+  static const params::EnumNames<ReferenceInput> t = {{ReferenceInput::kRaw, "raw"},
+                                                      {ReferenceInput::kFeasible, "feasible"}};
+  return t;
+}
+const params::EnumNames<NlpWarmStart>& NlpWarmStarts() {
+  static const params::EnumNames<NlpWarmStart> t = {{NlpWarmStart::kPrimal, "primal"},
+                                                    {NlpWarmStart::kPrimalDual, "primal_dual"}};
+  return t;
+}
+const params::EnumNames<Indexing>& Indexings() {
+  static const params::EnumNames<Indexing> t = {{Indexing::kTime, "time"},
                                                 {Indexing::kSpatial, "spatial"}};
-const params::EnumNames<Discretization> kDiscretizations = {{Discretization::kEuler, "euler"},
-                                                            {Discretization::kExact, "exact"}};
+  return t;
+}
+const params::EnumNames<Discretization>& Discretizations() {
+  static const params::EnumNames<Discretization> t = {{Discretization::kEuler, "euler"},
+                                                      {Discretization::kExact, "exact"}};
+  return t;
+}
 }  // namespace
 
-const char* ToString(ControllerKind v) { return params::NameOf(kControllerKinds, v); }
-const char* ToString(ReferenceInput v) { return params::NameOf(kReferenceInputs, v); }
-const char* ToString(NlpWarmStart v) { return params::NameOf(kNlpWarmStarts, v); }
-const char* ToString(Indexing v) { return params::NameOf(kIndexings, v); }
-const char* ToString(Discretization v) { return params::NameOf(kDiscretizations, v); }
+const char* ToString(ControllerKind v) { return params::NameOf(ControllerKinds(), v); }
+const char* ToString(ReferenceInput v) { return params::NameOf(ReferenceInputs(), v); }
+const char* ToString(NlpWarmStart v) { return params::NameOf(NlpWarmStarts(), v); }
+const char* ToString(Indexing v) { return params::NameOf(Indexings(), v); }
+const char* ToString(Discretization v) { return params::NameOf(Discretizations(), v); }
 
 ControllerKind ControllerKindFromName(const std::string& name) {
-  return params::ValueOf(kControllerKinds, name, "controller");
+  return params::ValueOf(ControllerKinds(), name, "controller");
 }
 
 std::vector<std::string> ControllerNames() {
   std::vector<std::string> out;
-  for (const auto& [kind, name] : kControllerKinds) out.emplace_back(name);
+  for (const auto& [kind, name] : ControllerKinds()) out.emplace_back(name);
   return out;
 }
 
@@ -64,7 +78,7 @@ const params::Schema<ControllerConfig>& ControllerConfigSchema() {
       params::Schema<C>("controller",
                         "The tracking controller (`strnav track --config`, the `controller:` key "
                         "of a mission). Keys not given keep their defaults.")
-          .Enum("controller", &C::controller, kControllerKinds, "which controller")
+          .Enum("controller", &C::controller, ControllerKinds(), "which controller")
           .Integer("horizon", &C::horizon, 1, 500, "N, the prediction steps")
           .Number("dt_s", &C::dt_s, "s", AboveUpTo(0.0, 10.0), "the prediction step")
           .Numbers("q", &C::q, "", Between(0.0, 1e6),
@@ -82,10 +96,10 @@ const params::Schema<ControllerConfig>& ControllerConfigSchema() {
                   "|domega/dt| (agmpc) or |ddelta/dt| (mpc) bound on the increments (0: none)")
           .Number("steer_rate_limit_radps", &C::steer_rate_limit_radps, "rad/s", Between(0.0, 1e3),
                   "the steering actuator's rate limit known to it (0: none)")
-          .Enum("reference_input", &C::reference_input, kReferenceInputs,
+          .Enum("reference_input", &C::reference_input, ReferenceInputs(),
                 "the cost's reference input: the reference's own, or bounded to what the vehicle "
                 "can do")
-          .Enum("nlp_warm_start", &C::nlp_warm_start, kNlpWarmStarts,
+          .Enum("nlp_warm_start", &C::nlp_warm_start, NlpWarmStarts(),
                 "agmpc_nlp's warm start: the shifted plan, or also its multipliers")
           .String("solver", &C::solver,
                   "QP backend (mpc, agmpc: active_set, ipopt, a registered one) or NLP backend "
@@ -98,9 +112,9 @@ const params::Schema<ControllerConfig>& ControllerConfigSchema() {
           .Bool("delay_compensation", &C::delay_compensation,
                 "predict over the known command delay before solving")
           .Number("delay_s", &C::delay_s, "s", Between(0.0, 5.0), "the known command delay")
-          .Enum("indexing", &C::indexing, kIndexings,
+          .Enum("indexing", &C::indexing, Indexings(),
                 "the reference at the clock, or from the nearest path point")
-          .Enum("discretization", &C::discretization, kDiscretizations,
+          .Enum("discretization", &C::discretization, Discretizations(),
                 "agmpc's error dynamics: Euler (the paper) or the exact discrete map")
           .Number("slip_coefficient_s2pm", &C::slip_coefficient_s2pm, "s^2/m", Between(0.0, 1.0),
                   "steady-state tyre slip beta = -k v omega (0: none)")
@@ -359,8 +373,8 @@ Pose2 MpcTrackerBase::PredictOverDelay(const Pose2& pose, double t) {
     for (int i = 0; i < steps; ++i) {
       const double s = t + (i + 0.5) * h;
       // Without the lag model, the replay of the paper-style delay compensation: no
-      // motion before the first command (as before the lag model; the take-over
-      // command is only modelled with the lags).
+      // motion before the first command (the take-over command is only modelled with
+      // the lags).
       if (!ModelsLag() && SentCommandActing(s) == nullptr) continue;
       const Eigen::Vector2d& u = ActingCommand(s);
       act.Step(u[0], u[1], h);

@@ -22,8 +22,8 @@ double YawRateFromSteering(const AckermannParams& p, double v, double delta) {
   return v * std::tan(ClampSteer(p, delta)) / p.wheelbase_m;
 }
 
-// |v| tan(delta_max) / L in this order (not |v| MaxCurvature(p)): the same bits as before,
-// which the closed loops' figures depend on.
+// |v| tan(delta_max) / L in this order (not |v| MaxCurvature(p)): the closed loops'
+// figures depend on these bits.
 double MaxYawRate(const AckermannParams& p, double v) {
   return std::abs(v) * std::tan(p.max_steer_rad) / p.wheelbase_m;
 }

@@ -20,7 +20,8 @@ const params::Schema<VehicleConfig>& VehicleConfigSchema() {
                   "D_s of Eq. (1): the body lies within this of its centre")
           .Number("control_rate_hz", &V::control_rate_hz, "Hz", AboveUpTo(0.0, 1000.0),
                   "the control loop's rate")
-          .Integer("mpc_horizon", &V::mpc_horizon, 1, 1000, "the MPCs' prediction steps");
+          .Integer("mpc_horizon", &V::mpc_horizon, 1, 500,
+                   "the MPCs' prediction steps (the controller config's horizon)");
   return s;
 }
 

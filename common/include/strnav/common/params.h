@@ -111,9 +111,10 @@ class SchemaBase {
   void ReadText(const std::string& text, const std::string& origin, void* obj) const;
   /// The keys and their values as YAML, one per line (nested structs as mappings).
   std::string ToYaml(const void* obj, int indent = 0) const;
-  /// A Markdown table of the keys: key, type, unit, default (from `defaults`), allowed,
-  /// meaning; nested structs follow as their own tables.
-  std::string Describe(const void* defaults) const;
+  /// A Markdown table of the keys under the heading `title` (the name when empty): key,
+  /// type, unit, default (from `defaults`), allowed, meaning; nested structs follow as
+  /// their own tables, titled by their path ("profile.plant").
+  std::string Describe(const void* defaults, const std::string& title = "") const;
 
  protected:
   void Add(Key key) { keys_.push_back(std::move(key)); }
@@ -194,8 +195,8 @@ class Schema : public SchemaBase {
       const char* n = NameOf(names, static_cast<const T*>(o)->*field);
       return std::string(n ? n : "");
     };
-    k.set_text = [field, names, key](void* o, const std::string& v) {
-      static_cast<T*>(o)->*field = ValueOf(names, v, key);
+    k.set_text = [field, names, name = std::string(key)](void* o, const std::string& v) {
+      static_cast<T*>(o)->*field = ValueOf(names, v, name);
     };
     Add(std::move(k));
     return *this;

@@ -278,10 +278,12 @@ struct LioEstimate {
 ///
 /// The IMU (and the wheel odometry) must arrive in time order. A sweep is registered
 /// from the state of the previous one with the IMU received so far (beyond the last
-/// sample the last sample is held), so give it the IMU up to its last point first. In
-/// IMU mode the odometry starts once init_static_s of IMU data has come (the robot
-/// standing still: gravity, roll, pitch and the biases, see the header); sweeps before
-/// that are skipped.
+/// sample the last sample is held), so give it the IMU up to its last point
+/// (SweepEndTime) first; the wheel factor's speed is interpolated between the wheel
+/// samples around that time, and held beyond the last one (RunLio gives it the next
+/// sample too). In IMU mode the odometry starts once init_static_s of IMU data has come
+/// with the robot standing still (gravity, roll, pitch and the biases, see the header);
+/// sweeps before that are skipped, and while the robot moves the window slides on.
 class LioOdometry {
  public:
   /// T_imu_lidar: the LiDAR's pose in the IMU (body) frame; T_base_imu: the IMU's in
@@ -301,13 +303,13 @@ class LioOdometry {
   void AddWheel(const msg::Odometry& odometry);
   /// Registers a sweep (points in the LiDAR frame, each at header.stamp_s + time_s;
   /// non-finite points are dropped). std::nullopt when it is skipped: before the IMU
-  /// initialization, empty, or ending no later than the last one registered. Throws
-  /// std::runtime_error when the initialization finds the robot moving, and when the
-  /// wheel factor is on but no wheel odometry has come.
+  /// initialization, with no finite point, ending no later than the last one
+  /// registered, or (the wheel factor on) before any wheel odometry has come.
   std::optional<LioEstimate> AddScan(const msg::PointCloud& sweep);
   /// IMU mode: the initialization from the IMU received so far (AddScan does it on its
-  /// own once init_static_s of IMU has come). Throws std::runtime_error for no sample,
-  /// fewer than 10 in the first init_static_s, or a start that is not static.
+  /// own once init_static_s of IMU has come; once done, a call does nothing). Throws
+  /// std::runtime_error for no sample, fewer than 10 in the first init_static_s, or a
+  /// start that is not static.
   void Initialize();
   bool initialized() const;
 
@@ -322,6 +324,10 @@ class LioOdometry {
   class Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The time of a sweep's last finite point (its stamp when it has none): when the
+/// sweep is complete.
+double SweepEndTime(const msg::PointCloud& sweep);
 
 /// A recording for the batch run (RunLio): the messages of each sensor in time order.
 struct LioSequence {

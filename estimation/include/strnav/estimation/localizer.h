@@ -29,6 +29,7 @@
 #include <Eigen/Geometry>
 
 #include "strnav/common/messages.h"
+#include "strnav/common/params.h"
 
 #include "strnav/estimation/ekf.h"
 #include "strnav/estimation/scan_matching.h"
@@ -76,7 +77,9 @@ struct LocalizerOptions {
   double min_range_m = 0.1, max_range_m = 25.0;
   int beam_stride = 1;  ///< use every k-th beam
 };
-/// Throws std::invalid_argument naming the field for options out of range.
+/// Its keys, units, ranges and meaning (`strnav config describe localizer`).
+const params::Schema<LocalizerOptions>& LocalizerOptionsSchema();
+/// Throws std::invalid_argument "localizer: key: what" for options out of range.
 void ValidateLocalizerOptions(const LocalizerOptions& o);
 
 enum class LocalizationStatus {

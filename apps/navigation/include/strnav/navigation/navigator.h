@@ -68,6 +68,9 @@ class NavigationMap {
   /// Throws std::invalid_argument for a negative or non-finite inflation.
   NavigationMap(planning::OccupancyGrid raw, double inflation_m,
                 double field_truncation_m = kFieldTruncation_m);
+  // The smoother refers to the grids held here: the map stays where it was built.
+  NavigationMap(const NavigationMap&) = delete;
+  NavigationMap& operator=(const NavigationMap&) = delete;
   /// The localizer's distance field is truncated here (m): farther points do not pull.
   static constexpr double kFieldTruncation_m = 1.0;
 
@@ -98,9 +101,11 @@ enum class PoseSource {
 };
 
 struct NavigatorConfig {
+  NavigatorConfig();  ///< the defaults below (the localizer's: DefaultLocalizerOptions())
   vehicle::VehicleConfig vehicle;
-  /// The tracking controller; its vehicle's top speed is capped at 1.25 speed_mps (the
-  /// tracker may catch up with its reference, not race at the vehicle's top speed).
+  /// The tracking controller; it is given `vehicle`'s geometry, its top speed capped at
+  /// 1.25 speed_mps (the tracker may catch up with its reference, not race at the
+  /// vehicle's top speed). Its own `vehicle` field is not used.
   vehicle::ControllerConfig controller;
   double speed_mps = 1.0;  ///< cruise speed, in (0, the vehicle's max_speed_mps]
   /// The clearance planned beyond the half-width D_s (m); the NavigationMap must be
@@ -109,15 +114,24 @@ struct NavigatorConfig {
   PoseSource pose_source = PoseSource::kLocalizer;
   /// The localizer's options (pose_source kLocalizer): lost after 1 s (five map periods)
   /// without a usable match, scan odometry on every second scan.
-  estimation::LocalizerOptions localizer = DefaultLocalizerOptions();
+  estimation::LocalizerOptions localizer;
   /// The mounts of the 2D LiDAR (in the base plane) and of the IMU.
   opt::SE2 T_base_laser;
   Eigen::Quaterniond q_base_imu = Eigen::Quaterniond::Identity();
 
   static estimation::LocalizerOptions DefaultLocalizerOptions();
-  /// The controller the navigator runs: `controller` with its top speed capped.
+  /// The controller the navigator runs: `controller` on `vehicle`, its top speed capped.
   vehicle::ControllerConfig TrackingController() const;
 };
+
+/// The keys of a navigator YAML (`strnav config describe navigator`): speed_mps,
+/// margin_m, pose_source, and the nested vehicle, controller and localizer configs. The
+/// mounts (T_base_laser, q_base_imu) are not in it: they come from the robot's TF.
+/// Validate checks also that the speed is within the vehicle's max_speed_mps.
+const params::Schema<NavigatorConfig>& NavigatorConfigSchema();
+/// `base` with the keys of the YAML file `path`; std::runtime_error "path:line: key:
+/// what".
+NavigatorConfig LoadNavigatorConfig(const std::string& path, const NavigatorConfig& base = {});
 
 /// The state machine's states.
 enum class Mode {
@@ -210,14 +224,16 @@ struct NavigatorStats {
 
 class Navigator {
  public:
-  /// `map` must outlive the navigator. Throws std::invalid_argument for an invalid
-  /// configuration (naming the field) or a start outside the map.
+  /// `map` must outlive the navigator and be inflated by the vehicle's half-width +
+  /// margin_m. Throws std::invalid_argument for an invalid configuration (naming the
+  /// field), a map inflated otherwise, or a start outside the map.
   Navigator(const NavigatorConfig& config, const NavigationMap& map, const vehicle::Pose2& start);
   ~Navigator();
   Navigator(const Navigator&) = delete;
   Navigator& operator=(const Navigator&) = delete;
 
-  /// The goals to drive to, in order (replacing any; the next tick plans the first).
+  /// The goals to drive to, in order, replacing any: the next tick drops the current leg
+  /// and plans the first (its events say so).
   void SetGoals(std::vector<Eigen::Vector2d> goals);
 
   // Sensor messages for the localizer (PoseSource::kLocalizer), at any time between ticks.
@@ -228,6 +244,8 @@ class Navigator {
   void SetObstacles(std::vector<Obstacle> obstacles);
 
   /// One control tick at input.t_s (1 / control_rate_hz after the previous one).
+  /// Throws std::invalid_argument, before anything changes, for a non-finite input, a
+  /// time earlier than the previous tick's, or (PoseSource::kExternal) no finite pose.
   TickOutput Tick(const TickInput& input);
 
   Mode mode() const;
@@ -240,7 +258,8 @@ class Navigator {
   /// The manoeuvre stretch being driven (or the last one of the leg), nullptr if the
   /// leg has none.
   const vehicle::PathFollower* maneuver() const;
-  const estimation::DualLayerLocalizer& localizer() const;
+  /// Its localizer (nullptr with PoseSource::kExternal).
+  const estimation::DualLayerLocalizer* localizer() const;
 
  private:
   class Impl;
