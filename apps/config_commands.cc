@@ -8,8 +8,10 @@
 #include <fmt/format.h>
 
 #include "output.h"
+#include "strnav/estimation/icp3d.h"
 #include "strnav/estimation/lio.h"
 #include "strnav/estimation/localizer.h"
+#include "strnav/estimation/scan_to_map.h"
 #include "strnav/navigation/navigator.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/tracking.h"
@@ -39,6 +41,8 @@ const std::vector<Config>& Configs() {
                                           Of(vehicle::ProfileSchema()),
                                           Of(estimation::LioOptionsSchema()),
                                           Of(estimation::LocalizerOptionsSchema()),
+                                          Of(estimation::ScanToMapOptionsSchema()),
+                                          Of(estimation::Icp3dOptionsSchema()),
                                           Of(navigation::NavigatorConfigSchema())};
   return all;
 }

@@ -107,6 +107,7 @@ void ReadMapping(const SchemaBase& schema, const YAML::Node& node, const std::st
         if (v != std::floor(v)) fail(yaml::Shown(value) + " is not an integer");
         const std::string why = k.range.Check(v);
         if (!why.empty()) fail(why);  // before the cast: 1e300 does not fit an int
+        if (k.fits && !k.fits(v)) fail(yaml::Shown(value) + " does not fit the field");
         k.set_number(obj, 0, v);
         break;
       }

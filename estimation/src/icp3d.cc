@@ -39,20 +39,6 @@ void CheckFinite(const std::vector<Eigen::Vector3d>& points, const char* what) {
   }
 }
 
-void Positive(double v, const char* name) {
-  if (!(v > 0.0) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string("Icp3dOptions::") + name + " = " + std::to_string(v) +
-                                " must be finite and > 0");
-  }
-}
-
-void AtLeast(int v, int lo, const char* name) {
-  if (v < lo) {
-    throw std::invalid_argument(std::string("Icp3dOptions::") + name + " = " + std::to_string(v) +
-                                " must be >= " + std::to_string(lo));
-  }
-}
-
 }  // namespace
 
 // ---- downsampling ------------------------------------------------------------------
@@ -238,25 +224,55 @@ const char* Icp3dStatusName(Icp3dStatus s) {
   return "unknown";
 }
 
-void ValidateIcp3dOptions(const Icp3dOptions& o) {
-  AtLeast(o.max_iterations, 1, "max_iterations");
-  AtLeast(o.ceres_iterations, 1, "ceres_iterations");
-  AtLeast(o.min_correspondences, 6, "min_correspondences");
-  AtLeast(o.num_threads, 1, "num_threads");
-  Positive(o.initial_max_distance_m, "initial_max_distance_m");
-  Positive(o.min_max_distance_m, "min_max_distance_m");
-  Positive(o.adaptive_factor, "adaptive_factor");
-  Positive(o.loss_scale_m, "loss_scale_m");
-  Positive(o.convergence_m, "convergence_m");
-  Positive(o.convergence_rad, "convergence_rad");
-  AtLeast(o.coarse_points, 0, "coarse_points");
-  AtLeast(o.coarse_max_iterations, 1, "coarse_max_iterations");
-  if (o.min_max_distance_m > o.initial_max_distance_m) {
-    throw std::invalid_argument(
-        "Icp3dOptions::min_max_distance_m = " + std::to_string(o.min_max_distance_m) +
-        " exceeds initial_max_distance_m = " + std::to_string(o.initial_max_distance_m));
-  }
+const params::Schema<Icp3dOptions>& Icp3dOptionsSchema() {
+  using O = Icp3dOptions;
+  using params::AboveUpTo;
+  using params::Between;
+  static const params::Schema<O> s =
+      params::Schema<O>("icp3d",
+                        "3D registration (point-to-plane ICP or GICP on SE(3), Ceres), "
+                        "coarse to fine.")
+          .Enum("method", &O::method,
+                {{Icp3dMethod::kPointToPlane, "point_to_plane"}, {Icp3dMethod::kGicp, "gicp"}},
+                "the residual")
+          .Integer("max_iterations", &O::max_iterations, 1, 10000,
+                   "the fine stage's re-associations")
+          .Integer("ceres_iterations", &O::ceres_iterations, 1, 1000,
+                   "Levenberg-Marquardt iterations per solve")
+          .Number("initial_max_distance_m", &O::initial_max_distance_m, "m", AboveUpTo(0.0, 1000.0),
+                  "the correspondence gate at the first association")
+          .Number("min_max_distance_m", &O::min_max_distance_m, "m", AboveUpTo(0.0, 1000.0),
+                  "the adaptive gate never goes below this")
+          .Number("adaptive_factor", &O::adaptive_factor, "", AboveUpTo(0.0, 1000.0),
+                  "gate = factor x the inliers' RMS distance")
+          .Enum("loss", &O::loss,
+                {{RobustLoss::kHuber, "huber"},
+                 {RobustLoss::kCauchy, "cauchy"},
+                 {RobustLoss::kNone, "none"}},
+                "the robust loss")
+          .Number("loss_scale_m", &O::loss_scale_m, "m", AboveUpTo(0.0, 100.0),
+                  "the robust loss's scale")
+          .Number("convergence_m", &O::convergence_m, "m", AboveUpTo(0.0, 10.0),
+                  "done below this translation change (and the rotation's)")
+          .Number("convergence_rad", &O::convergence_rad, "rad", AboveUpTo(0.0, 3.2),
+                  "and this rotation change")
+          .Integer("min_correspondences", &O::min_correspondences, 6, 100000000,
+                   "fewer: too few correspondences, the guess is returned")
+          .Integer("coarse_points", &O::coarse_points, 0, 100000000,
+                   "source points of the coarse stage (0: none)")
+          .Integer("coarse_seed", &O::coarse_seed, 0, 4294967295.0, "the coarse sample's seed")
+          .Integer("coarse_max_iterations", &O::coarse_max_iterations, 1, 10000,
+                   "the coarse stage's re-associations")
+          .Integer("num_threads", &O::num_threads, 1, 256, "association and Ceres threads")
+          .Rule([](const O& o) -> std::string {
+            return o.min_max_distance_m <= o.initial_max_distance_m
+                       ? ""
+                       : "min_max_distance_m: must be <= initial_max_distance_m";
+          });
+  return s;
 }
+
+void ValidateIcp3dOptions(const Icp3dOptions& o) { Icp3dOptionsSchema().Validate(o); }
 
 namespace {
 

@@ -18,13 +18,6 @@ namespace {
 using Matrix9 = ImuPreintegration::Matrix9;
 using opt::SO3;
 
-void PositiveField(double v, const char* name) {
-  if (!(v > 0.0) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string("ImuNoise::") + name + " = " + std::to_string(v) +
-                                " must be finite and > 0");
-  }
-}
-
 // The square root of the information: U with U^T U = covariance^-1.
 Matrix9 SqrtInformation(const Matrix9& covariance) {
   const Eigen::LLT<Matrix9> cov_llt(covariance);
@@ -114,12 +107,25 @@ class BiasWalkFunctor {
 
 }  // namespace
 
-void ValidateImuNoise(const ImuNoise& n) {
-  PositiveField(n.gyro_noise_density, "gyro_noise_density");
-  PositiveField(n.accel_noise_density, "accel_noise_density");
-  PositiveField(n.gyro_random_walk, "gyro_random_walk");
-  PositiveField(n.accel_random_walk, "accel_random_walk");
+const params::Schema<ImuNoise>& ImuNoiseSchema() {
+  using N = ImuNoise;
+  using params::AboveUpTo;
+  static const params::Schema<N> s =
+      params::Schema<N>("imu_noise",
+                        "The IMU's continuous-time noise (Kalibr's model): the "
+                        "preintegration's covariance.")
+          .Number("gyro_noise_density", &N::gyro_noise_density, "rad/s/sqrt(Hz)",
+                  AboveUpTo(0.0, 1.0), "white noise of the gyro")
+          .Number("accel_noise_density", &N::accel_noise_density, "m/s^2/sqrt(Hz)",
+                  AboveUpTo(0.0, 10.0), "white noise of the accelerometer")
+          .Number("gyro_random_walk", &N::gyro_random_walk, "rad/s^2/sqrt(Hz)", AboveUpTo(0.0, 1.0),
+                  "the gyro bias's random walk")
+          .Number("accel_random_walk", &N::accel_random_walk, "m/s^3/sqrt(Hz)",
+                  AboveUpTo(0.0, 10.0), "the accelerometer bias's random walk");
+  return s;
 }
+
+void ValidateImuNoise(const ImuNoise& n) { ImuNoiseSchema().Validate(n); }
 
 ImuPreintegration::ImuPreintegration(const ImuBias& bias, const ImuNoise& noise)
     : bias_(bias), noise_(noise) {

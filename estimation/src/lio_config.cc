@@ -7,24 +7,6 @@
 
 namespace strnav::estimation {
 
-const params::Schema<ImuNoise>& ImuNoiseSchema() {
-  using N = ImuNoise;
-  using params::AboveUpTo;
-  static const params::Schema<N> s =
-      params::Schema<N>("imu_noise",
-                        "The IMU's continuous-time noise (Kalibr's model): the "
-                        "preintegration's covariance.")
-          .Number("gyro_noise_density", &N::gyro_noise_density, "rad/s/sqrt(Hz)",
-                  AboveUpTo(0.0, 1.0), "white noise of the gyro")
-          .Number("accel_noise_density", &N::accel_noise_density, "m/s^2/sqrt(Hz)",
-                  AboveUpTo(0.0, 10.0), "white noise of the accelerometer")
-          .Number("gyro_random_walk", &N::gyro_random_walk, "rad/s^2/sqrt(Hz)", AboveUpTo(0.0, 1.0),
-                  "the gyro bias's random walk")
-          .Number("accel_random_walk", &N::accel_random_walk, "m/s^3/sqrt(Hz)",
-                  AboveUpTo(0.0, 10.0), "the accelerometer bias's random walk");
-  return s;
-}
-
 const params::Schema<LioOptions>& LioOptionsSchema() {
   using O = LioOptions;
   using params::AboveUpTo;

@@ -144,57 +144,52 @@ const char* ScanToMapStatusName(ScanToMapStatus s) {
   return "unknown";
 }
 
-void ValidateScanToMapOptions(const ScanToMapOptions& o) {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0.0) || !std::isfinite(v)) {
-      throw std::invalid_argument(std::string("ScanToMapOptions::") + name + " = " +
-                                  std::to_string(v) + " must be finite and > 0");
-    }
-  };
-  auto fraction = [](double v, const char* name) {
-    if (!(v >= 0.0 && v <= 1.0)) {
-      throw std::invalid_argument(std::string("ScanToMapOptions::") + name + " = " +
-                                  std::to_string(v) + " must be in [0, 1]");
-    }
-  };
-  if (o.max_iterations < 1) {
-    throw std::invalid_argument(
-        "ScanToMapOptions::max_iterations = " + std::to_string(o.max_iterations) + " must be >= 1");
-  }
-  if (o.min_points < 1) {
-    throw std::invalid_argument("ScanToMapOptions::min_points = " + std::to_string(o.min_points) +
-                                " must be >= 1");
-  }
-  positive(o.loss_scale_m, "loss_scale_m");
-  positive(o.point_sigma_m, "point_sigma_m");
-  positive(o.prior_sigma_m, "prior_sigma_m");
-  positive(o.prior_sigma_rad, "prior_sigma_rad");
-  positive(o.inlier_distance_m, "inlier_distance_m");
-  positive(o.max_jump_m, "max_jump_m");
-  positive(o.max_jump_rad, "max_jump_rad");
-  fraction(o.min_inlier_fraction, "min_inlier_fraction");
-  fraction(o.min_constraint, "min_constraint");
-  fraction(o.confident_inlier_fraction, "confident_inlier_fraction");
-  if (!(o.search_below_inliers >= 0.0 && o.search_below_inliers <= 1.0)) {
-    throw std::invalid_argument("ScanToMapOptions::search_below_inliers = " +
-                                std::to_string(o.search_below_inliers) + " must be in [0, 1]");
-  }
-  if (!(o.search_window_m >= 0.0) || !(o.search_window_rad >= 0.0) ||
-      !std::isfinite(o.search_window_m) || !std::isfinite(o.search_window_rad)) {
-    throw std::invalid_argument(
-        "ScanToMapOptions::search_window_m / search_window_rad must be "
-        "finite and >= 0");
-  }
-  positive(o.search_step_rad, "search_step_rad");
-  if (!(o.wide_search_factor >= 1.0) || !std::isfinite(o.wide_search_factor)) {
-    throw std::invalid_argument("ScanToMapOptions::wide_search_factor = " +
-                                std::to_string(o.wide_search_factor) + " must be finite and >= 1");
-  }
-  if (!(o.coarse_loss_factor >= 1.0) || !std::isfinite(o.coarse_loss_factor)) {
-    throw std::invalid_argument("ScanToMapOptions::coarse_loss_factor = " +
-                                std::to_string(o.coarse_loss_factor) + " must be finite and >= 1");
-  }
+const params::Schema<ScanToMapOptions>& ScanToMapOptionsSchema() {
+  using O = ScanToMapOptions;
+  using params::AboveUpTo;
+  using params::Between;
+  static const params::Schema<O> s =
+      params::Schema<O>("scan_to_map",
+                        "Scan-to-map matching on the map's distance field (Eq. (19)): "
+                        "the map layer of the dual-layer localizer.")
+          .Integer("max_iterations", &O::max_iterations, 1, 10000, "Ceres iterations per stage")
+          .Number("loss_scale_m", &O::loss_scale_m, "m", AboveUpTo(0.0, 100.0),
+                  "the Cauchy loss's scale on the residuals")
+          .Number("point_sigma_m", &O::point_sigma_m, "m", AboveUpTo(0.0, 10.0),
+                  "a residual's sigma: weighs the prior against the points")
+          .Number("prior_sigma_m", &O::prior_sigma_m, "m", AboveUpTo(0.0, 1000.0),
+                  "the prediction's prior, translation")
+          .Number("prior_sigma_rad", &O::prior_sigma_rad, "rad", AboveUpTo(0.0, 10.0),
+                  "the prediction's prior, heading")
+          .Integer("min_points", &O::min_points, 1, 10000000, "fewer scan points: rejected")
+          .Number("inlier_distance_m", &O::inlier_distance_m, "m", AboveUpTo(0.0, 100.0),
+                  "a point this close to the map is an inlier")
+          .Number("min_inlier_fraction", &O::min_inlier_fraction, "", Between(0.0, 1.0),
+                  "fewer inliers: rejected")
+          .Number("min_constraint", &O::min_constraint, "", Between(0.0, 1.0),
+                  "the weakest direction's share below this: degenerate")
+          .Number("max_jump_m", &O::max_jump_m, "m", AboveUpTo(0.0, 1000.0),
+                  "a solution farther from the prediction: diverged")
+          .Number("max_jump_rad", &O::max_jump_rad, "rad", AboveUpTo(0.0, 10.0),
+                  "a solution turned more from the prediction: diverged")
+          .Number("confident_inlier_fraction", &O::confident_inlier_fraction, "", Between(0.0, 1.0),
+                  "unless at least this share of the points are inliers")
+          .Number("coarse_loss_factor", &O::coarse_loss_factor, "", Between(1.0, 1000.0),
+                  "a first solve with the loss scale times this (1: a single solve)")
+          .Number("search_below_inliers", &O::search_below_inliers, "", Between(0.0, 1.0),
+                  "fewer inliers than this after the solve: a window search (0: off)")
+          .Number("search_window_m", &O::search_window_m, "m", Between(0.0, 100.0),
+                  "the search's +- translation")
+          .Number("search_window_rad", &O::search_window_rad, "rad", Between(0.0, 10.0),
+                  "the search's +- heading")
+          .Number("search_step_rad", &O::search_step_rad, "rad", AboveUpTo(0.0, 10.0),
+                  "the search's heading step")
+          .Number("wide_search_factor", &O::wide_search_factor, "", Between(1.0, 1000.0),
+                  "a second search over a window this many times wider (1: off)");
+  return s;
 }
+
+void ValidateScanToMapOptions(const ScanToMapOptions& o) { ScanToMapOptionsSchema().Validate(o); }
 
 namespace {
 

@@ -10,8 +10,10 @@
 #include <vector>
 
 #include "strnav/common/params.h"
+#include "strnav/estimation/icp3d.h"
 #include "strnav/estimation/lio.h"
 #include "strnav/estimation/localizer.h"
+#include "strnav/estimation/scan_to_map.h"
 #include "strnav/navigation/navigator.h"
 #include "strnav/vehicle/plant.h"
 #include "strnav/vehicle/tracking.h"
@@ -94,10 +96,7 @@ void CheckAgreement(const params::Schema<T>& top, const SchemaBase& schema,
         void* part = NestedOf<T>(top, &obj, path, 0);
         ASSERT_NE(part, nullptr);
         bool settable = true;
-        if (integer) {
-          settable = std::isfinite(v) && v == std::floor(v) &&
-                     std::abs(v) <= std::numeric_limits<int>::max();
-        }
+        if (integer) settable = std::isfinite(v) && k.fits(v);
         bool valid_by_validate = false;
         if (settable) {
           k.set_number(part, entry, v);
@@ -161,6 +160,8 @@ TEST(ConfigSchemas, ValidateAndLoadAgreeOnEveryKey) {
   CheckSchema(vehicle::ProfileSchema());
   CheckSchema(estimation::LioOptionsSchema());
   CheckSchema(estimation::LocalizerOptionsSchema());
+  CheckSchema(estimation::ScanToMapOptionsSchema());
+  CheckSchema(estimation::Icp3dOptionsSchema());
   CheckSchema(navigation::NavigatorConfigSchema());
 }
 

@@ -191,11 +191,11 @@ TEST(Icp3d, CoarseStageShortensTheFineStageAndKeepsThePose) {
   o = {};
   o.coarse_points = -1;
   std::string e = ErrorOf([&] { ValidateIcp3dOptions(o); });
-  EXPECT_TRUE(Contains(e, "coarse_points = -1")) << e;
+  EXPECT_EQ(e, "icp3d: coarse_points: -1 is not >= 0");
   o = {};
   o.coarse_max_iterations = 0;
   e = ErrorOf([&] { ValidateIcp3dOptions(o); });
-  EXPECT_TRUE(Contains(e, "coarse_max_iterations = 0")) << e;
+  EXPECT_EQ(e, "icp3d: coarse_max_iterations: 0 is not >= 1");
 }
 
 // Over coarse seeds 1-4, the coarse stage (coarse_points) leaves the final gate (which

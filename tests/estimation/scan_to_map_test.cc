@@ -61,7 +61,7 @@ TEST(ScanToMapOptions, InvalidOptionsNameTheField) {
   ScanToMapOptions o;
   EXPECT_EQ(message(o), "");
   o.max_iterations = 0;
-  EXPECT_NE(message(o).find("max_iterations = 0"), std::string::npos);
+  EXPECT_EQ(message(o), "scan_to_map: max_iterations: 0 is not >= 1");
   o = {};
   o.loss_scale_m = -1.0;
   EXPECT_NE(message(o).find("loss_scale_m"), std::string::npos);
@@ -70,7 +70,7 @@ TEST(ScanToMapOptions, InvalidOptionsNameTheField) {
   EXPECT_NE(message(o).find("prior_sigma_rad"), std::string::npos);
   o = {};
   o.min_inlier_fraction = 1.5;
-  EXPECT_NE(message(o).find("min_inlier_fraction = 1.5"), std::string::npos);
+  EXPECT_EQ(message(o), "scan_to_map: min_inlier_fraction: 1.5 is not <= 1");
   o = {};
   o.coarse_loss_factor = 0.5;
   EXPECT_NE(message(o).find("coarse_loss_factor"), std::string::npos);

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <initializer_list>
@@ -29,6 +30,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -94,6 +96,8 @@ class SchemaBase {
     std::function<void*(void*)> nested_of;
     std::function<const void*(const void*)> nested_of_const;
     std::function<std::string(const std::string&)> check_text;  // strings: "" when valid
+    // Integers: whether a value fits the field's type (set_number needs one that does).
+    std::function<bool(double)> fits;
   };
 
   SchemaBase(std::string name, std::string summary);
@@ -155,13 +159,21 @@ class Schema : public SchemaBase {
     Add(std::move(k));
     return *this;
   }
-  Schema& Integer(const char* key, int T::*field, int lo, int hi, const char* help) {
+  /// An integer of any integral type in [lo, hi] (which must fit the type).
+  template <typename I, typename = std::enable_if_t<std::is_integral_v<I>>>
+  Schema& Integer(const char* key, I T::*field, double lo, double hi, const char* help) {
     Key k = Base(key, "", help, Kind::kInteger);
     k.range = Between(lo, hi);
     k.count = 1;
-    k.get_number = [field](const void* o, size_t) { return static_cast<const T*>(o)->*field; };
+    k.get_number = [field](const void* o, size_t) {
+      return static_cast<double>(static_cast<const T*>(o)->*field);
+    };
     k.set_number = [field](void* o, size_t, double v) {
-      static_cast<T*>(o)->*field = static_cast<int>(v);
+      static_cast<T*>(o)->*field = static_cast<I>(v);
+    };
+    k.fits = [](double v) {
+      return v == std::floor(v) && v >= static_cast<double>(std::numeric_limits<I>::lowest()) &&
+             v <= static_cast<double>(std::numeric_limits<I>::max());
     };
     Add(std::move(k));
     return *this;

@@ -55,6 +55,7 @@
 
 #include <Eigen/Core>
 
+#include "strnav/common/params.h"
 #include "strnav/optimization/se3.h"
 
 namespace strnav::estimation {
@@ -147,7 +148,9 @@ struct Icp3dOptions {
   int num_threads = 1;             ///< association and Ceres evaluation threads
 };
 
-/// Throws std::invalid_argument naming the field and the value for options out of range.
+/// Its keys, units, ranges and meaning (`strnav config describe icp3d`).
+const params::Schema<Icp3dOptions>& Icp3dOptionsSchema();
+/// Throws std::invalid_argument "icp3d: key: what" for options out of range.
 void ValidateIcp3dOptions(const Icp3dOptions& options);
 
 enum class Icp3dStatus {

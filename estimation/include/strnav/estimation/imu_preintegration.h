@@ -35,6 +35,7 @@
 
 #include <Eigen/Core>
 
+#include "strnav/common/params.h"
 #include "strnav/optimization/se3.h"
 
 namespace ceres {
@@ -50,7 +51,9 @@ struct ImuNoise {
   double gyro_random_walk = 2.0e-5;     ///< rad/s^2/sqrt(Hz)
   double accel_random_walk = 3.0e-3;    ///< m/s^3/sqrt(Hz)
 };
-/// Throws std::invalid_argument naming the field for a density that is not finite and > 0.
+/// Its keys (the LIO config's `imu_noise:`), units and ranges.
+const params::Schema<ImuNoise>& ImuNoiseSchema();
+/// Throws std::invalid_argument "imu_noise: key: what" for a density out of range.
 void ValidateImuNoise(const ImuNoise& noise);
 
 struct ImuBias {

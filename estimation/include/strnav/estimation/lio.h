@@ -250,7 +250,6 @@ struct LioOptions {
 
 /// The keys of a LIO YAML, their units, ranges and meaning (`strnav config describe lio`).
 const params::Schema<LioOptions>& LioOptionsSchema();
-const params::Schema<ImuNoise>& ImuNoiseSchema();
 /// The rules of LioOptionsSchema; throws std::invalid_argument "lio: key: what".
 void ValidateLioOptions(const LioOptions& options);
 /// Reads a LIO YAML (LioOptionsSchema), every key optional. Throws std::runtime_error

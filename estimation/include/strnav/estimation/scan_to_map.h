@@ -33,6 +33,7 @@
 
 #include <Eigen/Core>
 
+#include "strnav/common/params.h"
 #include "strnav/optimization/se2.h"
 #include "strnav/planning/occupancy_grid.h"
 
@@ -124,9 +125,9 @@ struct ScanToMapOptions {
   double wide_search_factor = 3.0;
 };
 
-/// Throws std::invalid_argument naming the field and value for options out of range
-/// (iterations or min_points < 1, non-positive sigmas/distances/scales, fractions
-/// outside [0, 1], coarse_loss_factor < 1, negative search windows, NaN).
+/// Its keys, units, ranges and meaning (`strnav config describe scan_to_map`).
+const params::Schema<ScanToMapOptions>& ScanToMapOptionsSchema();
+/// Throws std::invalid_argument "scan_to_map: key: what" for options out of range.
 void ValidateScanToMapOptions(const ScanToMapOptions& options);
 
 enum class ScanToMapStatus {
