@@ -15,6 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(BUILD_SHARED_LIBS "Build the strnav libraries as shared libraries" ON)
 option(STRNAV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(STRNAV_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+option(STRNAV_BUILD_ROS "Build the ROS 1 nodes (strnav_node, strnav_sim_node)" ON)
 option(STRNAV_WERROR "Treat warnings in strnav's own code as errors" OFF)
 
 include(GNUInstallDirs)

@@ -5,7 +5,7 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps configure build demo test bench install clean format
+.PHONY: all deps configure build demo test bench install clean format ros-sim
 
 all: build
 
@@ -23,6 +23,15 @@ demo: build
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# The simulated robot over ROS in one command: roslaunch starts a rosmaster (on loopback
+# unless ROS_MASTER_URI says otherwise), strnav_sim_node and strnav_node, and ends with
+# the mission; its outputs go to $(ROS_OUT).
+ROS_OUT ?= out/ros_demo
+ros-sim: build
+	ROS_PACKAGE_PATH=$(abspath $(BUILD_DIR))/ros/share CMAKE_PREFIX_PATH=$(abspath $(BUILD_DIR))/ros \
+	ROS_MASTER_URI=$${ROS_MASTER_URI:-http://127.0.0.1:11311} ROS_IP=$${ROS_IP:-127.0.0.1} \
+	roslaunch strnav sim.launch out:=$(abspath $(ROS_OUT))
 
 bench: build
 	$(BUILD_DIR)/apps/strnav bench qp --random

@@ -1,13 +1,25 @@
 add_subdirectory(navigation)
 
-add_executable(strnav main.cc bench_all.cc bench_qp.cc bench_estimation.cc plan_commands.cc track_commands.cc
-               tune_commands.cc sim_commands.cc demo_commands.cc mission_runner.cc mission_faults.cc eval_commands.cc
-               plot.cc output.cc floor_commands.cc bench_icp3d.cc bench_icp3d_pcl.cc cloud_commands.cc config_commands.cc
-               register_command.cc localize_command.cc)
-target_link_libraries(strnav PRIVATE strnav::common strnav::optimization strnav::model
+# The commands of the strnav CLI, as a static library: the strnav executable and
+# strnav_sim_node (which runs `strnav demo`'s mission over ROS) link it.
+add_library(strnav_commands STATIC bench_all.cc bench_qp.cc bench_estimation.cc plan_commands.cc
+            track_commands.cc tune_commands.cc sim_commands.cc demo_commands.cc mission_runner.cc
+            mission_faults.cc eval_commands.cc plot.cc output.cc floor_commands.cc bench_icp3d.cc
+            bench_icp3d_pcl.cc cloud_commands.cc config_commands.cc register_command.cc
+            localize_command.cc)
+target_include_directories(strnav_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(strnav_commands PUBLIC strnav::common strnav::optimization strnav::model
                       strnav::control strnav::sim strnav::tuning strnav::planning
                       strnav::estimation strnav::datasets strnav::navigation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                       # only bench_icp3d_pcl.cc includes PCL (ICP and GICP for B5 icp3d)
-                      pcl_registration)
+                      PRIVATE pcl_registration)
+strnav_warnings(strnav_commands)
+add_executable(strnav main.cc)
+target_link_libraries(strnav PRIVATE strnav_commands)
 strnav_warnings(strnav)
 install(TARGETS strnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The ROS 1 nodes (roscpp, tf2_ros): strnav_node and strnav_sim_node.
+if(STRNAV_BUILD_ROS)
+  add_subdirectory(ros)
+endif()

@@ -22,22 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector2d;
 
-// The options `demo` and `bench navigation` share.
-struct MissionArgs {
-  std::string controller = "agmpc";
-  std::string profile = "realistic";
-  std::string config;  // default: data/configs/tracking_realistic.yaml for realistic
-  std::string vehicle = DataFile("configs/vehicle.yaml");
-  double speed_mps = 1.0;
-  int obstacles_per_leg = 1;
-  double margin_m = 0.3;  // planned clearance beyond D_s (tracking error, off-tracking)
-  std::string localization = "estimator";
-  // Every second scan: a quarter less CPU per mission than every scan, the same ATE
-  // (default demo: 3.2 s against 4.3 s of CPU, ATE 0.010 m both).
-  int scan_odometry_every = 2;
-  uint64_t seed = 1;
-};
-
 void AddMissionOptions(CLI::App* c, MissionArgs* a) {
   c->add_option("--controller", a->controller, "mpc | agmpc | agmpc_nlp")
       ->capture_default_str()
@@ -68,22 +52,14 @@ void AddMissionOptions(CLI::App* c, MissionArgs* a) {
   c->add_option("--seed", a->seed, "Seed (noise, pedestrians, missions)")->capture_default_str();
 }
 
-struct DemoArgs : MissionArgs {
-  std::string map = DataFile("maps/demo.yaml");
-  std::string start = "16,9,0";
-  std::vector<std::string> goals = {"44,10", "45,28", "15,30", "10,14"};
-  std::string out = "out/demo";
-  std::vector<std::string> faults;
-  std::string record;  ///< a ROS1 bag of the mission's sensors and true pose
-};
-
 std::string LocalizationLabel(const MissionSpec& m) {
   if (m.localization == Localization::kFeedback)
     return "the profile's feedback (true pose + noise)";
   return "dual layer: EKF (wheel odometry + IMU) + scan-to-map on the map";
 }
 
-// The mission's inputs that do not depend on the map: vehicle, profile, controller.
+}  // namespace
+
 MissionSpec BaseSpec(const MissionArgs& a) {
   MissionSpec m;
   m.vehicle = LoadVehicleFile(a.vehicle);
@@ -110,7 +86,7 @@ MissionSpec BaseSpec(const MissionArgs& a) {
   return m;
 }
 
-int RunDemo(const DemoArgs& a) {
+int RunDemo(const DemoArgs& a, const NavigatorFactory& navigator) {
   const planning::OccupancyGrid raw = LoadMapFile(a.map);
   MissionSpec m = BaseSpec(a);
   const vehicle::Profile& profile = m.profile;
@@ -137,6 +113,7 @@ int RunDemo(const DemoArgs& a) {
   m.map = &map;
   m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
   m.record_bag = a.record;
+  m.navigator = navigator;
   fs::create_directories(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
              m.goals.size(), a.map, profile.name, vehicle::ToString(m.controller.controller),
@@ -207,6 +184,8 @@ int RunDemo(const DemoArgs& a) {
       Percentile(r.solve_us, 0.99, 0.0), r.sim_time_s, r.wall_s, r.sim_time_s / r.wall_s, dir);
   return r.success() ? 0 : 1;
 }
+
+namespace {
 
 // ---- strnav bench navigation -----------------------------------------------------
 
@@ -400,11 +379,16 @@ void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
 
   auto a = std::make_shared<DemoArgs>();
   CLI::App* d = app.add_subcommand("demo", "The main job: plan and track a mission in simulation");
+  AddDemoOptions(d, a.get());
+  d->callback([action, a] { *action = [a] { return RunDemo(*a); }; });
+}
+
+void AddDemoOptions(CLI::App* d, DemoArgs* a) {
   d->add_option("--map", a->map, "map_server YAML")->capture_default_str();
   d->add_option("--start", a->start, "x,y[,yaw] start pose (m, rad)")->capture_default_str();
   d->add_option("--goals", a->goals, "Goals x,y (repeat or separate by spaces)")
       ->capture_default_str();
-  AddMissionOptions(d, a.get());
+  AddMissionOptions(d, a);
   d->add_option("--out", a->out, "Output folder")->capture_default_str();
   d->add_option("--record", a->record,
                 "Also write the simulated sensors and the true pose to this ROS1 bag (for "
@@ -412,7 +396,6 @@ void AddDemoCommand(CLI::App& app, CLI::App& bench, Action* action) {
   d->add_option("--fault", a->faults,
                 "Inject a fault (repeatable): lidar_dropout@T:D, odometry_freeze@T:D, "
                 "imu_spike@T, kidnap@T, blocked_goal@K, solver_failure@T:D (T, D in s)");
-  d->callback([action, a] { *action = [a] { return RunDemo(*a); }; });
 }
 
 }  // namespace strnav::app

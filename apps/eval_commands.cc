@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "output.h"
+#include "strnav/estimation/bag_reader.h"
 #include "strnav/estimation/carmen.h"
 #include "strnav/estimation/ekf.h"
 #include "strnav/estimation/ekf_bag.h"
@@ -75,8 +76,36 @@ int RunTraj(const TrajArgs& a) {
     }
     fmt::print("associated {} of {} estimated poses with the {} reference poses (max dt {} s)\n",
                ref.size(), e.size(), r.size(), a.max_dt_s);
+  } else if (a.format == "bag") {
+    // BAG:TOPIC, poses (PoseStamped, PoseWithCovarianceStamped, Odometry) by header time.
+    auto read = [](const std::string& spec, const char* option) {
+      const size_t colon = spec.rfind(":/");
+      if (colon == std::string::npos)
+        throw InputError(fmt::format(
+            "{} '{}': with --format bag, BAG:TOPIC (run.bag:/ground_truth)", option, spec));
+      const std::string bag = spec.substr(0, colon), topic = spec.substr(colon + 1);
+      std::vector<est::StampedPose> out;
+      for (const msg::Pose& p :
+           AsInputError([&] { return est::BagReader(bag).ReadPoses(topic); })) {
+        est::StampedPose s;
+        s.t_s = p.header.stamp_s;
+        s.position = p.T_frame_body.translation();
+        s.orientation = Eigen::Quaterniond(p.T_frame_body.linear());
+        out.push_back(s);
+      }
+      if (out.empty()) throw InputError(fmt::format("{} '{}': no pose on the topic", option, spec));
+      return out;
+    };
+    const auto r = read(a.ref, "--ref");
+    const auto e = read(a.est, "--est");
+    for (const auto& [i, j] : est::AssociateByTime(r, e, a.max_dt_s)) {
+      ref.push_back(est::ToIsometry(r[static_cast<size_t>(i)]));
+      estimate.push_back(est::ToIsometry(e[static_cast<size_t>(j)]));
+    }
+    fmt::print("associated {} of {} estimated poses with the {} reference poses (max dt {} s)\n",
+               ref.size(), e.size(), r.size(), a.max_dt_s);
   } else {
-    throw InputError("--format: '" + a.format + "' is not one of tum, kitti, euroc");
+    throw InputError("--format: '" + a.format + "' is not one of tum, kitti, euroc, bag");
   }
   const est::AteResult ate =
       AsInputError([&] { return est::ComputeAte(ref, estimate, alignment); });
@@ -421,11 +450,13 @@ void AddEvalCommands(CLI::App& app, Action* action) {
   auto t = std::make_shared<TrajArgs>();
   CLI::App* traj = eval->add_subcommand(
       "traj", "ATE (Umeyama-aligned), RPE and KITTI segment errors of an estimate");
-  traj->add_option("--ref", t->ref, "Reference trajectory")->required();
-  traj->add_option("--est", t->est, "Estimated trajectory")->required();
+  traj->add_option("--ref", t->ref, "Reference trajectory (bag: BAG:TOPIC)")->required();
+  traj->add_option("--est", t->est, "Estimated trajectory (bag: BAG:TOPIC)")->required();
   traj->add_option("--format", t->format,
-                   "tum (paired by time), kitti (paired by line) or euroc (EuRoC ground-truth "
-                   "CSV, paired by time; a .csv estimate is read as one too, else as TUM)")
+                   "tum (paired by time), kitti (paired by line), euroc (EuRoC ground-truth "
+                   "CSV, paired by time; a .csv estimate is read as one too, else as TUM) or bag "
+                   "(--ref and --est as BAG:TOPIC: PoseStamped, PoseWithCovarianceStamped or "
+                   "Odometry messages, paired by header time)")
       ->capture_default_str();
   traj->add_option("--align", t->align, "ATE alignment: none, se2, se3, sim3")
       ->capture_default_str();

@@ -84,13 +84,37 @@ vehicle::SensorSuite MissionSensors() {
   return s;
 }
 
+// strnav's navigator in this process.
+class LocalNavigator : public NavigatorLink {
+ public:
+  explicit LocalNavigator(const LinkSetup& s) : nav_(s.config, s.map, s.start) {
+    nav_.SetGoals(s.goals);
+  }
+  void AddOdometry(const msg::Odometry& o) override { nav_.AddOdometry(o); }
+  void AddImu(const msg::Imu& i) override { nav_.AddImu(i); }
+  void AddScan(const msg::LaserScan& s) override { nav_.AddScan(s); }
+  void SetObstacles(std::vector<navigation::Obstacle> o) override {
+    nav_.SetObstacles(std::move(o));
+  }
+  navigation::TickOutput Tick(const navigation::TickInput& in) override { return nav_.Tick(in); }
+  navigation::NavigatorStats stats() const override { return nav_.stats(); }
+  const vehicle::ReferenceTrajectory& reference() const override { return nav_.reference(); }
+  long reference_revision() const override { return nav_.reference_revision(); }
+  const vehicle::PathFollower* maneuver() const override { return nav_.maneuver(); }
+
+ private:
+  navigation::Navigator nav_;
+};
+
 // The simulator's sensor messages into the navigator, with the sensor faults.
 struct SensorTap : vehicle::SimulatorListener {
-  navigation::Navigator* nav = nullptr;  // null: feedback localization (record only)
-  vehicle::BagRecorder* bag = nullptr;   // every message, before the faults
+  NavigatorLink* nav = nullptr;         // null: feedback localization (record only)
+  NavigatorLink* truth = nullptr;       // a link that publishes the true state
+  vehicle::BagRecorder* bag = nullptr;  // every message, before the faults
   bool drop_scans = false, freeze_odometry = false, imu_spike = false;  // faults
   void OnGroundTruth(const vehicle::GroundTruthMsg& m) override {
     if (bag) bag->OnGroundTruth(m);
+    if (truth) truth->OnGroundTruth(m);
   }
   void OnGps(const msg::GpsFix& m) override {
     if (bag) bag->OnGps(m);
@@ -144,7 +168,7 @@ class SimulatedMission {
   // The map, with the blocked_goal faults' obstacles when there are any.
   std::unique_ptr<navigation::NavigationMap> own_map_;
   const navigation::NavigationMap* map_ = nullptr;
-  std::unique_ptr<navigation::Navigator> nav_;
+  std::unique_ptr<NavigatorLink> nav_;
   std::unique_ptr<vehicle::Simulator> sim_;
   SensorTap tap_;
   std::unique_ptr<vehicle::BagRecorder> bag_;
@@ -182,9 +206,7 @@ SimulatedMission::SimulatedMission(const MissionSpec& m)
       rng_(m.seed) {
   res_.goals = static_cast<int>(m.goals.size());
   SetUpMap();
-  navigation::NavigatorConfig nc;
-  nc.vehicle = m.vehicle;
-  nc.controller = m.controller;
+  navigation::NavigatorConfig nc = MissionNavigatorConfig(m);
   const bool solver_faults = std::any_of(m.faults.begin(), m.faults.end(), [](const Fault& f) {
     return f.kind == FaultKind::kSolverFailure;
   });
@@ -192,11 +214,6 @@ SimulatedMission::SimulatedMission(const MissionSpec& m)
     RegisterFaultInjectionQp();
     nc.controller.solver = "fault_injection";
   }
-  nc.speed_mps = m.speed_mps;
-  nc.margin_m = m.margin_m;
-  nc.pose_source = m.localization == Localization::kEstimator ? navigation::PoseSource::kLocalizer
-                                                              : navigation::PoseSource::kExternal;
-  nc.localizer.scan_odometry_every = m.scan_odometry_every;
   // The simulator: the profile's plant at 600 Hz, the map's occupied cells as 2 m
   // columns for the LiDAR, wheel encoders, an IMU and a 2D LiDAR.
   vehicle::SimulatorConfig sc;
@@ -206,18 +223,19 @@ SimulatedMission::SimulatedMission(const MissionSpec& m)
   sc.sensors = MissionSensors();
   const vehicle::Mount& lidar = sc.sensors.lidar_2d.mount;
   nc.T_base_laser = opt::SE2(lidar.x_m, lidar.y_m, lidar.yaw_rad);
-  nav_ = std::make_unique<navigation::Navigator>(nc, *map_, m.start);
-  nav_->SetGoals(m.goals);
+  const LinkSetup setup{nc, *map_, m.start, m.goals, sc.sensors};
+  nav_ = m.navigator ? m.navigator(setup) : std::make_unique<LocalNavigator>(setup);
   vehicle::Scene scene;
   vehicle::AddGridToScene(map_->raw(), 2.0, &scene);
   sim_ = std::make_unique<vehicle::Simulator>(sc, std::move(scene), m.seed);
   sim_->Reset(m.start);
   if (m.localization == Localization::kEstimator) tap_.nav = nav_.get();
+  if (m.navigator) tap_.truth = nav_.get();
   if (!m.record_bag.empty()) {
     bag_ = std::make_unique<vehicle::BagRecorder>(m.record_bag, sc.sensors);
     tap_.bag = bag_.get();
   }
-  if (tap_.nav || tap_.bag) sim_->set_listener(&tap_);
+  if (tap_.nav || tap_.bag || tap_.truth) sim_->set_listener(&tap_);
   csv_.precision(9);
   csv_ << "t,leg,x,y,yaw,x_meas,y_meas,yaw_meas,crosstrack,clearance,obstacle_distance,cmd_v,"
           "cmd_steer,source,solve_us\n";
@@ -277,7 +295,7 @@ MissionResult SimulatedMission::Run() {
     }
   }
   if (bag_) bag_->Close();
-  const navigation::NavigatorStats& st = nav_->stats();
+  const navigation::NavigatorStats st = nav_->stats();
   res_.fallbacks = st.fallbacks;
   res_.detours = st.detours;
   res_.waits = st.waits;
@@ -485,6 +503,18 @@ void SimulatedMission::InjectFaults() {
 }
 
 }  // namespace
+
+navigation::NavigatorConfig MissionNavigatorConfig(const MissionSpec& m) {
+  navigation::NavigatorConfig nc;
+  nc.vehicle = m.vehicle;
+  nc.controller = m.controller;
+  nc.speed_mps = m.speed_mps;
+  nc.margin_m = m.margin_m;
+  nc.pose_source = m.localization == Localization::kEstimator ? navigation::PoseSource::kLocalizer
+                                                              : navigation::PoseSource::kExternal;
+  nc.localizer.scan_odometry_every = m.scan_odometry_every;
+  return nc;
+}
 
 MissionResult RunMission(const MissionSpec& m) {
   SimulatedMission mission(m);

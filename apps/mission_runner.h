@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "strnav/navigation/navigator.h"
 #include "strnav/planning/map_render.h"
 #include "strnav/vehicle/plant.h"
+#include "strnav/vehicle/sensors.h"
 #include "strnav/vehicle/tracking.h"
 #include "strnav/vehicle/vehicle_config.h"
 
@@ -29,6 +32,40 @@ enum class Localization {
   kEstimator,  ///< the dual-layer localizer on the simulated sensors
   kFeedback,   ///< the profile's feedback: the true pose with its noise
 };
+
+// The navigator as the simulated world talks to it: in this process (LocalNavigator,
+// the default) or over ROS (apps/ros/strnav_sim_node.cc). The world hands it the
+// sensor messages (after the faults), the obstacles, and the ticks; it answers each
+// tick with the navigator's output and its events (kRoutePlanned with the path and
+// the reference).
+class NavigatorLink {
+ public:
+  virtual ~NavigatorLink() = default;
+  virtual void AddOdometry(const msg::Odometry& odometry) = 0;
+  virtual void AddImu(const msg::Imu& imu) = 0;
+  virtual void AddScan(const msg::LaserScan& scan) = 0;
+  /// The simulator's true state (a link that publishes it; the navigator never sees it).
+  virtual void OnGroundTruth(const vehicle::GroundTruthMsg&) {}
+  virtual void SetObstacles(std::vector<navigation::Obstacle> obstacles) = 0;
+  virtual navigation::TickOutput Tick(const navigation::TickInput& input) = 0;
+  virtual navigation::NavigatorStats stats() const = 0;
+  /// The reference tracked now and how many times it has been replaced.
+  virtual const vehicle::ReferenceTrajectory& reference() const = 0;
+  virtual long reference_revision() const = 0;
+  /// The manoeuvre being driven; nullptr when none (or not known over the link).
+  virtual const vehicle::PathFollower* maneuver() const { return nullptr; }
+};
+
+// What a link is made from: the navigator's config and map, the start, the goals and
+// the simulated robot's sensors (their mounts).
+struct LinkSetup {
+  const navigation::NavigatorConfig& config;
+  const navigation::NavigationMap& map;
+  vehicle::Pose2 start;
+  const std::vector<Eigen::Vector2d>& goals;
+  const vehicle::SensorSuite& sensors;
+};
+using NavigatorFactory = std::function<std::unique_ptr<NavigatorLink>(const LinkSetup&)>;
 
 // One mission: the inputs (the map is shared, not copied).
 struct MissionSpec {
@@ -52,6 +89,8 @@ struct MissionSpec {
   /// Also write the simulated sensors (as the robot received them, before the faults)
   /// and the true pose to this ROS1 bag (the layout of strnav/vehicle/bag_layout.h).
   std::string record_bag;
+  /// Makes the navigator the mission drives; empty: strnav's navigator in this process.
+  NavigatorFactory navigator;
 };
 
 // Contact of the true body with obstacles: episodes (a contact that starts) and the
@@ -90,6 +129,9 @@ struct MissionResult {
 };
 
 using navigation::BlockedOn;
+
+/// The navigator's config of the mission (the mounts aside: the simulated sensors').
+navigation::NavigatorConfig MissionNavigatorConfig(const MissionSpec& m);
 
 /// Runs one mission (deterministic for a given spec).
 MissionResult RunMission(const MissionSpec& m);

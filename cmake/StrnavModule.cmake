@@ -17,9 +17,10 @@ function(strnav_add_module name)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  # Headers that bring yaml-cpp (linked privately) serve the modules' own .cc files only.
+  # Headers that bring yaml-cpp or ROS (linked privately) serve strnav's own .cc files only.
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          PATTERN "yaml_reader.h" EXCLUDE PATTERN "params_yaml.h" EXCLUDE)
+          PATTERN "yaml_reader.h" EXCLUDE PATTERN "params_yaml.h" EXCLUDE
+          PATTERN "*ros_messages.h" EXCLUDE)
   set_property(GLOBAL APPEND PROPERTY STRNAV_MODULES ${name})
 endfunction()
 

@@ -17,6 +17,10 @@ PACKAGES=(
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libtf2-msgs-dev pluginlib-dev librcpputils-dev libament-index-cpp-dev
   python3-rosbag
+  # ROS1 nodes (apps/ros: strnav_node, strnav_sim_node) and the tools their tests run
+  libroscpp-dev libtf2-ros-dev libtf2-geometry-msgs-dev libstd-msgs-dev
+  libdiagnostic-msgs-dev libvisualization-msgs-dev
+  python3-rosmaster python3-roslaunch python3-rosparam python3-rostopic rosout
   # CLI, formatting, logging
   libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   # tests and benchmarks

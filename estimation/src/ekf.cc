@@ -180,6 +180,112 @@ void ApplyPoseModes(const EkfSensorConfig& s, const Eigen::Isometry3d& T_in, Pos
   st->have_prev = true;
 }
 
+namespace {
+void SetBlock(EkfMeasurement* m, int at, const Eigen::Vector3d& v, const Eigen::Matrix3d& cov) {
+  m->z.segment<3>(at) = v;
+  m->R.block<3, 3>(at, at) = cov;
+}
+
+// True when every value is finite and within kMaxEkfValue; else `why` says so.
+template <typename V>
+bool Sane(const V& v, std::string* why) {
+  if (v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxEkfValue) return true;
+  if (why) *why = "a non-finite or absurd value";
+  return false;
+}
+
+EkfMeasurement SensorMeasurement(const EkfSensorConfig& s, size_t k, double t_s) {
+  EkfMeasurement m;
+  m.t_s = t_s;
+  m.mask = s.mask;
+  m.sensor = static_cast<int>(k);
+  return m;
+}
+}  // namespace
+
+EkfMeasurements::EkfMeasurements(const EkfConfig& config)
+    : config_(config), modes_(config.sensors.size()) {}
+
+std::optional<EkfMeasurement> EkfMeasurements::FromOdometry(size_t k, const msg::Odometry& o,
+                                                            std::string* why) {
+  const EkfSensorConfig& s = config_.sensors.at(k);
+  Eigen::Matrix<double, 6 + 6 + 36 + 36, 1> v;
+  v << o.T_frame_child.translation(), o.linear_velocity_mps, o.angular_velocity_radps,
+      o.T_frame_child.linear().col(0),
+      Eigen::Map<const Eigen::Matrix<double, 36, 1>>(o.pose_covariance.data()),
+      Eigen::Map<const Eigen::Matrix<double, 36, 1>>(o.twist_covariance.data());
+  if (!Sane(v, why)) return std::nullopt;
+  const Eigen::Matrix3d Rm = s.T_base_sensor.linear();  // R_base_sensor
+  EkfMeasurement m = SensorMeasurement(s, k, o.header.stamp_s);
+  m.R.topLeftCorner<6, 6>() = o.pose_covariance;
+  m.R.block<6, 6>(kVx, kVx) = o.twist_covariance;
+  ApplyPoseModes(s, o.T_frame_child * s.T_base_sensor.inverse(), &modes_[k], &m);
+  if (!s.differential) {
+    m.z.segment<3>(kVx) = Rm * o.linear_velocity_mps;
+    m.z.segment<3>(kVroll) = Rm * o.angular_velocity_radps;
+  }
+  m.mahalanobis_threshold = std::max(s.pose_rejection_threshold, s.twist_rejection_threshold);
+  return m;
+}
+
+std::optional<EkfMeasurement> EkfMeasurements::FromImu(size_t k, const msg::Imu& i,
+                                                       std::string* why) {
+  const EkfSensorConfig& s = config_.sensors.at(k);
+  Eigen::Matrix<double, 4 + 3 + 3 + 27, 1> v;
+  v << i.orientation.coeffs(), i.angular_velocity_radps, i.linear_acceleration_mps2,
+      Eigen::Map<const Eigen::Matrix<double, 9, 1>>(i.orientation_covariance.data()),
+      Eigen::Map<const Eigen::Matrix<double, 9, 1>>(i.angular_velocity_covariance.data()),
+      Eigen::Map<const Eigen::Matrix<double, 9, 1>>(i.linear_acceleration_covariance.data());
+  if (!Sane(v, why)) return std::nullopt;
+  const Eigen::Matrix3d Rm = s.T_base_sensor.linear();  // R_base_sensor
+  EkfMeasurement m = SensorMeasurement(s, k, i.header.stamp_s);
+  if (!i.has_orientation)
+    for (int a = kRoll; a <= kYaw; ++a) m.mask[a] = false;
+  // q_world_base = q_world_imu q_base_imu^-1 (the mount removed).
+  const Eigen::Matrix3d R_world_imu = i.orientation.toRotationMatrix();
+  m.R.block<3, 3>(kRoll, kRoll) = Rm * i.orientation_covariance * Rm.transpose();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R_world_imu * Rm.transpose();
+  ApplyPoseModes(s, T, &modes_[k], &m);
+  SetBlock(&m, kVroll, Rm * i.angular_velocity_radps,
+           Rm * i.angular_velocity_covariance * Rm.transpose());
+  Eigen::Vector3d acc = i.linear_acceleration_mps2;
+  if (s.remove_gravitational_acceleration && i.has_orientation) {
+    acc -= R_world_imu.transpose() * Eigen::Vector3d(0.0, 0.0, config_.gravity_mps2);
+  }
+  SetBlock(&m, kAx, Rm * acc, Rm * i.linear_acceleration_covariance * Rm.transpose());
+  m.mahalanobis_threshold = std::max({s.pose_rejection_threshold, s.twist_rejection_threshold,
+                                      s.linear_acceleration_rejection_threshold});
+  return m;
+}
+
+EkfLoop::EkfLoop(const EkfConfig& config) : config_(config), ekf_(config.options) {}
+
+bool EkfLoop::Process(const EkfMeasurement& m) {
+  if (!std::isfinite(m.t_s))
+    throw std::invalid_argument("ekf: a measurement without a finite time");
+  const double period = 1.0 / config_.frequency_hz;
+  if (!started_) {
+    tick_ = m.t_s;
+    started_ = true;
+  }
+  if ((m.t_s - tick_) * config_.frequency_hz > kMaxEkfPeriods) {
+    throw std::invalid_argument(
+        "ekf: a measurement " + std::to_string(m.t_s - tick_) + " s after the filter's time, " +
+        "more than " + std::to_string(static_cast<long>(kMaxEkfPeriods)) + " filter periods at " +
+        std::to_string(config_.frequency_hz) + " Hz (a bad stamp?)");
+  }
+  // The filter's periodic loop: with no measurement for sensor_timeout, predict alone.
+  while (tick_ + period <= m.t_s) {
+    tick_ += period;
+    if (ekf_.initialized() && tick_ - ekf_.time_s() > config_.sensor_timeout_s) {
+      ekf_.PredictTo(tick_);
+      ++timeout_predictions_;
+    }
+  }
+  return ekf_.Process(m);
+}
+
 EkfRunResult RunEkfOnMeasurements(const std::vector<EkfMeasurement>& all, const EkfConfig& config) {
   EkfRunResult r;
   if (all.empty()) return r;
@@ -194,24 +300,15 @@ EkfRunResult RunEkfOnMeasurements(const std::vector<EkfMeasurement>& all, const 
         std::to_string(static_cast<long>(kMaxEkfPeriods)) + " filter periods at " +
         std::to_string(config.frequency_hz) + " Hz (a bad stamp?)");
   }
-  Ekf ekf(config.options);
-  const double period = 1.0 / config.frequency_hz;
-  double tick = all.front().t_s;
+  EkfLoop loop(config);
   for (const EkfMeasurement& m : all) {
-    // The filter's periodic loop: with no measurement for sensor_timeout, predict alone.
-    while (tick + period <= m.t_s) {
-      tick += period;
-      if (ekf.initialized() && tick - ekf.time_s() > config.sensor_timeout_s) {
-        ekf.PredictTo(tick);
-        ++r.timeout_predictions;
-      }
-    }
-    if (!ekf.Process(m)) ++r.rejected;
+    if (!loop.Process(m)) ++r.rejected;
     ++r.measurements;
-    r.t_s.push_back(ekf.time_s());
-    r.poses.push_back(ekf.Pose());
+    r.t_s.push_back(loop.ekf().time_s());
+    r.poses.push_back(loop.ekf().Pose());
   }
-  r.final_state = ekf.state();
+  r.timeout_predictions = loop.timeout_predictions();
+  r.final_state = loop.ekf().state();
   r.duration_s = all.back().t_s - all.front().t_s;
   return r;
 }

@@ -132,6 +132,9 @@ void DualLayerLocalizer::AddImu(const msg::Imu& imu, const Eigen::Quaterniond& q
 }
 
 void DualLayerLocalizer::Update(double t_s) {
+  // The clock of lost_after_s starts at the first update (stamps may be absolute times).
+  if (!updated_ && matches_ == 0) last_match_s_ = t_s;
+  updated_ = true;
   if (matcher_ && t_s - last_match_s_ > o_.lost_after_s) status_ = LocalizationStatus::kLost;
 }
 

@@ -30,6 +30,16 @@ grep -q '"final_position"' ekf.json
 tail -3 demo.log
 test -s demo/summary.json
 grep -q '"goals_reached": 4' demo/summary.json
+# The ROS package: roslaunch finds the nodes and the launch files in the moved prefix,
+# and the installed strnav_sim_node finds its data.
+if [ -x "$prefix/bin/strnav_node" ]; then
+  found=$(ROS_PACKAGE_PATH="$prefix/share" CMAKE_PREFIX_PATH="$prefix" /usr/bin/python3 -c \
+    "from roslib.packages import find_node, find_resource; print(find_node('strnav', 'strnav_node'), find_resource('strnav', 'sim.launch'))")
+  echo "$found"
+  grep -q "lib/strnav/strnav_node" <<<"$found"
+  grep -q "launch/sim.launch" <<<"$found"
+  "$prefix/lib/strnav/strnav_sim_node" --print-navigator-config | grep -q "controller: agmpc"
+fi
 cmake -S "$consumer" -B "$scratch/build" -DCMAKE_PREFIX_PATH="$prefix" \
       -DCMAKE_BUILD_TYPE=Release > "$scratch/configure.log"
 cmake --build "$scratch/build" -j 2 > "$scratch/build.log"

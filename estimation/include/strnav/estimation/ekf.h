@@ -13,11 +13,14 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "strnav/common/messages.h"
 
 namespace strnav::estimation {
 
@@ -162,6 +165,44 @@ struct PoseModeState {
 };
 void ApplyPoseModes(const EkfSensorConfig& sensor, const Eigen::Isometry3d& T, PoseModeState* state,
                     EkfMeasurement* m);
+
+/// The sensors' messages as measurements for the sensors of a config: odometry (its pose
+/// in its frame, its twist in its child frame) and IMU (orientation, angular velocity
+/// and linear acceleration turned from the sensor's mount into base_link, gravity
+/// removed with the IMU's own orientation), with each sensor's differential and
+/// relative modes. RunEkfOnBag and a live node (apps/ros) make them alike.
+class EkfMeasurements {
+ public:
+  explicit EkfMeasurements(const EkfConfig& config);
+  /// The measurement of sensor `k` (an odometry sensor); nullopt with `why` when the
+  /// message has a non-finite value or one beyond kMaxEkfValue.
+  std::optional<EkfMeasurement> FromOdometry(size_t k, const msg::Odometry& o, std::string* why);
+  /// The same for an IMU sensor.
+  std::optional<EkfMeasurement> FromImu(size_t k, const msg::Imu& i, std::string* why);
+
+ private:
+  const EkfConfig& config_;
+  std::vector<PoseModeState> modes_;  // per sensor
+};
+
+/// The filter's loop, one measurement at a time (in time order): before each, at
+/// frequency_hz, a prediction alone wherever no measurement came for sensor_timeout_s.
+class EkfLoop {
+ public:
+  explicit EkfLoop(const EkfConfig& config);
+  /// Returns false when the measurement was gated out. Throws std::invalid_argument for
+  /// a non-finite time or a jump of more than kMaxEkfPeriods filter periods.
+  bool Process(const EkfMeasurement& m);
+  const Ekf& ekf() const { return ekf_; }
+  long timeout_predictions() const { return timeout_predictions_; }
+
+ private:
+  const EkfConfig& config_;
+  Ekf ekf_;
+  double tick_ = 0.0;
+  bool started_ = false;
+  long timeout_predictions_ = 0;
+};
 
 /// The filter loop (RunEkfOnBag, ekf_bag.h) over measurements sorted by time: each processed
 /// in order; between them, at frequency_hz, a prediction alone wherever no measurement

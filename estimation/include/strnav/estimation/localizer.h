@@ -112,7 +112,8 @@ class DualLayerLocalizer {
   /// is due and returns its result (with the correction it made, MapMatch::correction);
   /// std::nullopt when it did not run. Non-finite or out-of-range returns are dropped.
   std::optional<MapMatch> AddScan(const msg::LaserScan& scan, const opt::SE2& T_base_laser);
-  /// Declares the localizer lost when no usable match came for lost_after_s by t_s.
+  /// Declares the localizer lost when no usable match came for lost_after_s by t_s
+  /// (counted from the first Update before the first match).
   void Update(double t_s);
 
   opt::SE2 T_odom_base() const;
@@ -135,6 +136,7 @@ class DualLayerLocalizer {
   opt::SE2 T_map_odom_;
   LocalizationStatus status_ = LocalizationStatus::kTracking;
   double last_match_s_ = 0.0, last_attempt_s_ = -1e18;
+  bool updated_ = false;  // Update has run
   int matches_ = 0, rejected_ = 0, gated_ = 0, scan_updates_ = 0;
   std::vector<Eigen::Vector2d> points_;
   // Scan odometry: the previous scan (deskewed, base frame) and the EKF pose then.

@@ -63,6 +63,8 @@ class BagReader {
   /// tf2_msgs/TFMessage or tf/tfMessage; each transform of each message.
   std::vector<msg::Transform> ReadTransforms(const std::string& topic,
                                              std::vector<double>* record_s = nullptr) const;
+  /// geometry_msgs/PoseStamped, geometry_msgs/PoseWithCovarianceStamped, or the pose of a
+  /// nav_msgs/Odometry (child_frame_id in header.frame_id).
   std::vector<msg::Pose> ReadPoses(const std::string& topic,
                                    std::vector<double>* record_s = nullptr) const;
   /// The mount of a sensor frame: the first transform to `child_frame` in /tf_static,
