@@ -5,7 +5,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
-          src/demo_map.cc src/map_render.cc src/smoothing.cc src/queries.cc
-          src/avoidance.cc src/maneuver.cc src/polyline.cc src/planning_options.cc
+          src/jump_point_search.cc src/demo_map.cc src/map_render.cc src/smoothing.cc
+          src/queries.cc src/avoidance.cc src/maneuver.cc src/polyline.cc
+          src/planning_options.cc
   PUBLIC_DEPS strnav::model strnav::optimization strnav::common Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

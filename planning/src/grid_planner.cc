@@ -1,25 +1,18 @@
 #include "strnav/planning/grid_planner.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
+#include "grid_search_common.h"
+
 namespace strnav::planning {
-namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr double kSqrt2 = 1.4142135623730951;
-constexpr uint8_t kNoDirection = 8;
-// Directions 0..7 counter-clockwise from +x; odd ones are diagonal.
-constexpr int kDc[8] = {1, 1, 0, -1, -1, -1, 0, 1};
-constexpr int kDr[8] = {0, 1, 1, 1, 0, -1, -1, -1};
-constexpr double kStep[8] = {1, kSqrt2, 1, kSqrt2, 1, kSqrt2, 1, kSqrt2};
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
-
-}  // namespace
+using grid_search::Clock;
+using grid_search::kDc;
+using grid_search::kDr;
+using grid_search::kNoDirection;
+using grid_search::kStep;
+using grid_search::Seconds;
 
 const char* ToString(PlanStatus s) {
   switch (s) {
@@ -82,37 +75,20 @@ GridPlanner::GridPlanner(const OccupancyGrid& grid) : grid_(grid), stride_(grid.
   }
   st_.assign(cells, CellState{0.0, 0, kNoDirection});
   closed_.assign((cells + 63) / 64, 0);
-}
-
-inline void GridPlanner::RadixHeap::Clear() {
-  for (auto& b : buckets_) b.clear();
-  last_ = 0;
-  size_ = 0;
-}
-
-inline void GridPlanner::RadixHeap::Push(uint64_t key, int32_t index) {
-  key = std::max(key, last_);  // rounding in f could put a tie an ulp below
-  buckets_[Bucket(key, last_)].push_back({key, index});
-  ++size_;
-}
-
-inline GridPlanner::RadixHeap::Item GridPlanner::RadixHeap::Pop() {
-  if (buckets_[0].empty()) {
-    // Move the first non-empty bucket down: its smallest key becomes the new last
-    // key, and each of its items lands in a lower bucket (at most 64 moves per item).
-    int b = 1;
-    while (buckets_[b].empty()) ++b;
-    std::vector<Item>& from = buckets_[b];
-    uint64_t smallest = from.front().key;
-    for (const Item& it : from) smallest = std::min(smallest, it.key);
-    last_ = smallest;
-    for (const Item& it : from) buckets_[Bucket(it.key, last_)].push_back(it);
-    from.clear();
+  // jps's bit rows: a free cell sets bit col + 64 of its row and bit row + 64 of its
+  // column (the 64 zero bits before and after let a 64-bit window be read anywhere
+  // from one cell outside the grid).
+  row_words_ = (grid.width() + 127) / 64 + 2;
+  col_words_ = (grid.height() + 127) / 64 + 2;
+  rows_.assign(static_cast<size_t>(row_words_) * (grid.height() + 2), 0);
+  cols_.assign(static_cast<size_t>(col_words_) * (grid.width() + 2), 0);
+  for (int r = 0; r < grid.height(); ++r) {
+    for (int c = 0; c < grid.width(); ++c) {
+      if (Blocked(Index({c, r}))) continue;
+      rows_[static_cast<size_t>(r + 1) * row_words_ + (c + 64) / 64] |= uint64_t{1} << (c & 63);
+      cols_[static_cast<size_t>(c + 1) * col_words_ + (r + 64) / 64] |= uint64_t{1} << (r & 63);
+    }
   }
-  const Item it = buckets_[0].back();
-  buckets_[0].pop_back();
-  --size_;
-  return it;
 }
 
 bool GridPlanner::LineOfSight(const CellIndex& a, const CellIndex& b) const {
@@ -171,15 +147,19 @@ void GridPlanner::Simplify(std::vector<CellIndex>* cells) const {
   v.swap(out);
 }
 
-template <bool kImproved, Heuristic kHeuristic>
-int GridPlanner::Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& o,
-                        PlanSummary* summary, bool* limit) {
-  const auto t0 = Clock::now();
+uint32_t GridPlanner::NextGeneration() {
   if (++generation_ == 0) {  // wrapped: clear the stamps once every 2^32 queries
     for (CellState& c : st_) c.stamp = 0;
     generation_ = 1;
   }
-  const uint32_t seen = generation_;
+  return generation_;
+}
+
+template <bool kImproved, Heuristic kHeuristic>
+int GridPlanner::Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& o,
+                        PlanSummary* summary, bool* limit) {
+  const auto t0 = Clock::now();
+  const uint32_t seen = NextGeneration();
   // Expanded cells: a bit each, cleared per query (tens of kB that stay in cache;
   // the neighbours of an expanded cell are mostly expanded ones, so their state is
   // rarely read).
@@ -192,15 +172,9 @@ int GridPlanner::Search(int start, int goal, const CellIndex& goal_cell, const P
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
   const auto h_of = [&](int col, int row) {
-    const double dx = std::abs(col - goal_cell.col), dy = std::abs(row - goal_cell.row);
-    if constexpr (kHeuristic == Heuristic::kOctile) {
-      return std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy);
-    } else {
-      return std::sqrt(dx * dx + dy * dy);
-    }
+    return grid_search::HeuristicCells<kHeuristic>(col, row, goal_cell);
   };
-  // f >= 0 in cells as fixed point with 16 fractional bits (see the header).
-  const auto key = [](double f) { return static_cast<uint64_t>(f * 65536.0 + 0.5); };
+  const auto key = grid_search::FixedKey;
   const long max_expansions = o.max_expansions > 0 ? o.max_expansions : -1;
   const bool timed = o.time_limit_s > 0.0;
 
@@ -320,7 +294,11 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   const bool improved = o.kind == PlannerKind::kImproved;
   const bool octile = o.heuristic == Heuristic::kOctile;
   int reached;
-  if (improved) {
+  if (o.kind == PlannerKind::kJps) {
+    PrepareJps();
+    reached = octile ? SearchJps<Heuristic::kOctile>(s, goal_index, goal, o, &r.summary, &limit)
+                     : SearchJps<Heuristic::kEuclidean>(s, goal_index, goal, o, &r.summary, &limit);
+  } else if (improved) {
     reached = octile
                   ? Search<true, Heuristic::kOctile>(s, goal_index, goal, o, &r.summary, &limit)
                   : Search<true, Heuristic::kEuclidean>(s, goal_index, goal, o, &r.summary, &limit);
@@ -339,14 +317,18 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
     r.summary.total_time_s = r.summary.search_time_s;
     return r;
   }
-  int offset[8];
-  for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
-  for (int k = reached;; k -= offset[st_[k].dir]) {
-    r.cells.push_back(Cell(k));
-    if (st_[k].dir == kNoDirection) break;
+  if (o.kind == PlannerKind::kJps) {
+    JpsPath(s, reached, &r.cells);
+  } else {
+    int offset[8];
+    for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
+    for (int k = reached;; k -= offset[st_[k].dir]) {
+      r.cells.push_back(Cell(k));
+      if (st_[k].dir == kNoDirection) break;
+    }
+    std::reverse(r.cells.begin(), r.cells.end());
+    if (reached != goal_index) r.cells.push_back(goal);
   }
-  std::reverse(r.cells.begin(), r.cells.end());
-  if (reached != goal_index) r.cells.push_back(goal);
   if (improved && o.simplify) Simplify(&r.cells);
   r.points_m.reserve(r.cells.size());
   for (const CellIndex& c : r.cells) {

@@ -22,11 +22,16 @@ std::string NloptName(const std::string& name) {
 const params::Schema<PlannerOptions>& PlannerOptionsSchema() {
   using O = PlannerOptions;
   static const params::Schema<O> s =
-      params::Schema<O>("planner", "The grid A* (Eqs. (3)-(5)): baseline or improved.")
+      params::Schema<O>("planner",
+                        "The grid planner: A* (Eqs. (3)-(5)), baseline or improved, or Jump "
+                        "Point Search.")
           .Enum("kind", &O::kind,
-                {{PlannerKind::kBaseline, "baseline"}, {PlannerKind::kImproved, "improved"}},
-                "the paper's baseline A* or the improved one (turning cost, line of sight, "
-                "simplification)")
+                {{PlannerKind::kBaseline, "baseline"},
+                 {PlannerKind::kImproved, "improved"},
+                 {PlannerKind::kJps, "jps"}},
+                "the paper's baseline A*, the improved one (turning cost, line of sight, "
+                "simplification), or Jump Point Search (the baseline's optimal lengths, "
+                "faster; no corner cutting)")
           .Enum("heuristic", &O::heuristic,
                 {{Heuristic::kEuclidean, "euclidean"}, {Heuristic::kOctile, "octile"}},
                 "Euclidean (Eq. (3)) or octile distance; both admissible")
@@ -41,7 +46,13 @@ const params::Schema<PlannerOptions>& PlannerOptionsSchema() {
           .Integer("max_expansions", &O::max_expansions, 0, 1e12,
                    "stop with status limit after this many expansions (0: no limit)")
           .Number("time_limit_s", &O::time_limit_s, "s", Between(0.0, 86400.0),
-                  "stop with status limit after this much wall time (0: no limit)");
+                  "stop with status limit after this much wall time (0: no limit)")
+          .Rule([](const O& o) -> std::string {
+            if (o.kind == PlannerKind::kJps && o.allow_corner_cutting) {
+              return "allow_corner_cutting: jps moves without corner cutting only";
+            }
+            return "";
+          });
   return s;
 }
 

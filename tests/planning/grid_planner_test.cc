@@ -249,27 +249,36 @@ TEST(Inflation, RadiusInCellsAndDisk) {
 }
 
 // MovingAI: the baseline with the MovingAI convention reproduces the optimal lengths
-// of a sample of every shared scenario file (every 7th scenario).
+// of a sample of every shared scenario file (every 7th scenario), Jump Point Search
+// those of every scenario.
 class MovingAiOptimal : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(MovingAiOptimal, SampleMatchesTheOptimalLengths) {
+TEST_P(MovingAiOptimal, MatchesTheOptimalLengths) {
   STRNAV_REQUIRE_DATA(map, "movingai/" + GetParam() + ".map");
   STRNAV_REQUIRE_DATA(scen, "movingai/" + GetParam() + ".map.scen");
   const OccupancyGrid g = LoadMovingAiMap(map);
   GridPlanner p(g);
-  PlannerOptions o;
-  o.heuristic = Heuristic::kOctile;
   const auto scenarios = LoadMovingAiScenarios(scen);
-  ASSERT_FALSE(scenarios.empty());
-  int checked = 0;
-  for (size_t k = 0; k < scenarios.size(); k += 7) {
-    const auto& s = scenarios[k];
-    const PlanResult r = p.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
-    ASSERT_EQ(r.status, PlanStatus::kSolved) << "scenario " << k << ": " << r.message;
-    EXPECT_NEAR(r.length_m, s.optimal_length, 1e-4) << "scenario " << k;
-    ++checked;
+  ASSERT_GT(scenarios.size(), 100u);
+  for (const auto& [kind, every] : {std::pair{PlannerKind::kBaseline, 7}, {PlannerKind::kJps, 1}}) {
+    PlannerOptions o;
+    o.kind = kind;
+    o.heuristic = Heuristic::kOctile;
+    int checked = 0, wrong = 0;
+    for (size_t k = 0; k < scenarios.size(); k += every) {
+      const auto& s = scenarios[k];
+      const PlanResult r = p.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
+      ASSERT_EQ(r.status, PlanStatus::kSolved) << "scenario " << k << ": " << r.message;
+      if (std::abs(r.length_m - s.optimal_length) > 1e-4) {
+        ++wrong;
+        ADD_FAILURE() << (kind == PlannerKind::kJps ? "jps" : "baseline") << " scenario " << k
+                      << ": " << r.length_m << " instead of " << s.optimal_length;
+      }
+      ++checked;
+    }
+    EXPECT_EQ(wrong, 0);
+    EXPECT_GE(checked, static_cast<int>(scenarios.size()) / every);
   }
-  EXPECT_GT(checked, 10);
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, MovingAiOptimal,

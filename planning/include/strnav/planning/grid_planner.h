@@ -1,5 +1,6 @@
 // A* on an 8-connected occupancy grid: the paper's baseline and improved planners
-// (STR Robot, Sec. III-B) sharing one search core.
+// (STR Robot, Sec. III-B) sharing one search core, and Jump Point Search for the
+// uniform-cost case.
 //
 // - baseline: F = G + H (Eq. 2) with the Euclidean heuristic (Eq. 3) and step cost
 //   the distance between cell centres (Eq. 4).
@@ -10,6 +11,16 @@
 //   other). As in the paper the search state is the cell alone (the direction of
 //   arrival is that of the best parent found so far), so C shapes the search rather
 //   than being minimized exactly.
+// - jps: Jump Point Search (D. Harabor, A. Grastien, "Online Graph Pruning for
+//   Pathfinding on Grid Maps", AAAI 2011), in the variant without corner cutting, with
+//   ideas of Harabor & Grastien, "Improving Jump Point Search", ICAPS 2014: block-based
+//   straight jumps (63 cells at a time with bit operations on rows of free bits, a
+//   transposed copy for the columns), a precomputed table of where each cell's diagonal
+//   jumps stop (as JPS+ does; built by PrepareJps or the first jps query), and no
+//   intermediate nodes (a diagonal jump hands the jump points its straight jumps find to
+//   the open list directly and goes on). The same optimal lengths as the baseline with
+//   far fewer expansions; it needs no corner cutting (the option is refused) and ignores
+//   the improved planner's options. The path is returned as its turning cells.
 //
 // The planner works on the grid as given: inflate it first (inflation.h). Unknown
 // and occupied cells are blocked. Diagonal moves past a blocked orthogonal neighbour
@@ -40,7 +51,7 @@
 
 namespace strnav::planning {
 
-enum class PlannerKind { kBaseline, kImproved };
+enum class PlannerKind { kBaseline, kImproved, kJps };
 enum class Heuristic { kEuclidean, kOctile };
 
 struct PlannerOptions {
@@ -86,7 +97,9 @@ struct PlanSummary {
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoPath;
   /// The path's vertices, start to goal: every cell for the baseline, the remaining
-  /// nodes after simplification for the improved planner.
+  /// nodes after simplification for the improved planner, the cells where the
+  /// direction changes for jps (consecutive ones joined by a straight or diagonal run
+  /// of free cells).
   std::vector<CellIndex> cells;
   /// The same vertices in world coordinates (cell centres), metres.
   std::vector<Eigen::Vector2d> points_m;
@@ -118,6 +131,10 @@ class GridPlanner {
   PlanResult PlanWorld(const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
                        const PlannerOptions& options);
 
+  /// Builds what Jump Point Search precomputes (the diagonal jumps' table, 8 bytes per
+  /// cell) unless built; the first jps query calls it. Returns the seconds it took.
+  double PrepareJps();
+
   /// True when the segment between the centres of a and b crosses no blocked cell
   /// (every cell the segment touches, both sides of an exact corner crossing).
   bool LineOfSight(const CellIndex& a, const CellIndex& b) const;
@@ -129,9 +146,21 @@ class GridPlanner {
   CellIndex Cell(int index) const { return {index % stride_ - 1, index / stride_ - 1}; }
   bool Blocked(int index) const { return blocked_[index] != 0; }
   void Simplify(std::vector<CellIndex>* cells) const;
+  // The stamp of a new query (CellState::stamp == it: seen in this query).
+  uint32_t NextGeneration();
   template <bool kImproved, Heuristic kHeuristic>
   int Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
              PlanSummary* summary, bool* limit);
+  // Jump Point Search (jump_point_search.cc): the goal's index when reached (parent_
+  // then links the jump points back to the start), else -1.
+  template <Heuristic kHeuristic>
+  int SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
+                PlanSummary* summary, bool* limit);
+  // The jump point reached from (col, row) in straight direction d (0, 2, 4, 6), as a
+  // column (d 0, 4) or row (d 2, 6), or -1 at a dead end.
+  int Jump(int col, int row, int d, const CellIndex& goal) const;
+  // The path's turning cells from the jump points linked by parent_.
+  void JpsPath(int start, int goal, std::vector<CellIndex>* cells) const;
 
   /// A monotone priority queue on 64-bit keys (see the header comment): push keys
   /// >= the last popped key (smaller ones are raised to it), pop the smallest.
@@ -171,6 +200,16 @@ class GridPlanner {
   uint32_t generation_ = 0;
   std::vector<uint64_t> closed_;  // a bit per cell: expanded in this query
   RadixHeap heap_;
+  // jps: free cells as bits (1 free), bit col + 64 of word row (row + 1) * row_words_
+  // (rows -1 .. height, 64 blocked bits of margin at each end); cols_ the same for the
+  // transposed grid. By PrepareJps: parent_, the jump point a node was reached from;
+  // diag_[4 * cell + d / 2] for diagonal d (1, 3, 5, 7), the steps from the cell to the
+  // first cell along d whose straight jumps along d's components find a jump point
+  // (> 0), else minus the steps the diagonal allows.
+  int row_words_, col_words_;
+  std::vector<uint64_t> rows_, cols_;
+  std::vector<int32_t> parent_;
+  std::vector<int16_t> diag_;
 };
 
 }  // namespace strnav::planning
