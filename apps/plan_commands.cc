@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -61,8 +62,10 @@ PlannerOptions Options(const std::string& name, double turning_cost_m) {
   PlannerOptions o;
   if (name == "improved") {
     o.kind = PlannerKind::kImproved;
+  } else if (name == "jps") {
+    o.kind = PlannerKind::kJps;
   } else if (name != "baseline") {
-    throw InputError("--planner '" + name + "': expected baseline or improved");
+    throw InputError("--planner '" + name + "': expected baseline, improved or jps");
   }
   o.turning_cost_m = turning_cost_m;
   return o;
@@ -97,10 +100,10 @@ int RunPlan(const PlanArgs& a) {
   }
   const planning::PathMetrics m = planning::ComputePathMetrics(r.points_m);
   fmt::print(
-      "{} A*: {} vertices, length {:.2f} m, turning {:.1f} deg, {} inflection points, "
+      "{}: {} vertices, length {:.2f} m, turning {:.1f} deg, {} inflection points, "
       "{} expansions, {:.2f} ms\n",
-      a.planner, r.points_m.size(), m.length_m, m.turning_angle_deg, m.inflection_points,
-      r.summary.expansions, r.summary.total_time_s * 1e3);
+      a.planner == "jps" ? "jps" : a.planner + " A*", r.points_m.size(), m.length_m,
+      m.turning_angle_deg, m.inflection_points, r.summary.expansions, r.summary.total_time_s * 1e3);
   std::vector<Eigen::Vector2d> path = r.points_m;
   std::vector<planning::MapPolyline> lines = {{r.points_m, {220, 30, 30}, 2, a.planner}};
   if (a.smooth) {
@@ -272,61 +275,161 @@ int RunPlanningBench(const PlanningBenchArgs& a) {
 
 // ---- strnav bench movingai (B2) -----------------------------------------------
 struct MovingAiArgs {
-  std::string map, scen, json;
+  std::vector<std::string> maps, scens;
+  std::string planner = "baseline", compare, json;
   int repeat = 1;
 };
 
-int RunMovingAi(const MovingAiArgs& a) {
-  const OccupancyGrid grid = LoadAnyMap(a.map);
+// One planner's figures over a scenario file.
+struct MovingAiRun {
+  PlannerOptions options;
+  std::vector<double> us;
+  double max_err = 0.0, expansions = 0.0;
+  int failed = 0, length_errors = 0;
+
+  nlohmann::json Json(const std::string& name) const {
+    return {{"planner", name},
+            {"failed", failed},
+            {"length_errors", length_errors},
+            {"max_abs_length_error", max_err},
+            {"mean_query_us", Mean(us)},
+            {"median_query_us", Percentile(us, 0.5)},
+            {"mean_expansions", expansions / std::max<size_t>(1, us.size())}};
+  }
+};
+
+constexpr double kLengthTolerance = 1e-4;  // cells, against the file's optimal lengths
+
+// Both planners on every scenario of one file, in turn on each query (so that a change
+// of the machine's speed affects both alike); `runs` holds one or two planners.
+nlohmann::json MovingAiFile(const std::string& map, const std::string& scen_path, int repeat,
+                            const std::vector<std::string>& names, std::vector<MovingAiRun>* runs) {
+  const OccupancyGrid grid = LoadAnyMap(map);
   std::vector<planning::MovingAiScenario> scen;
   try {
-    scen = planning::LoadMovingAiScenarios(a.scen);
+    scen = planning::LoadMovingAiScenarios(scen_path);
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
   GridPlanner planner(grid);
-  PlannerOptions o;  // baseline, no corner cutting: the MovingAI convention
-  o.heuristic = planning::Heuristic::kOctile;
-  std::vector<double> us;
-  double max_err = 0.0, expansions = 0.0;
-  int failed = 0;
+  // What Jump Point Search precomputes is built once per map, outside the queries.
+  double prepare_s = 0.0;
+  for (const MovingAiRun& run : *runs) {
+    if (run.options.kind == PlannerKind::kJps) prepare_s = planner.PrepareJps();
+  }
+  std::vector<double> ratio;  // per query: the compared planner's time over the first's
   for (const auto& s : scen) {
     if (s.width != grid.width() || s.height != grid.height()) {
-      throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", a.scen,
-                                   s.width, s.height, a.map, grid.width(), grid.height()));
+      throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", scen_path,
+                                   s.width, s.height, map, grid.width(), grid.height()));
     }
+    std::vector<double> best(runs->size(), std::numeric_limits<double>::infinity());
+    std::vector<PlanResult> result(runs->size());
     // The query alone (the map and planner are set up above); with --repeat the
     // fastest of the runs, which filters out the time other processes take.
-    PlanResult r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
-    double best_s = r.summary.total_time_s;
-    for (int k = 1; k < a.repeat; ++k) {
-      r = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, o);
-      best_s = std::min(best_s, r.summary.total_time_s);
+    for (int k = 0; k < repeat; ++k) {
+      for (size_t p = 0; p < runs->size(); ++p) {
+        result[p] = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, (*runs)[p].options);
+        best[p] = std::min(best[p], result[p].summary.total_time_s);
+      }
     }
-    us.push_back(best_s * 1e6);
-    expansions += r.summary.expansions;
-    if (r.status != PlanStatus::kSolved) {
-      ++failed;
-      continue;
+    for (size_t p = 0; p < runs->size(); ++p) {
+      MovingAiRun& run = (*runs)[p];
+      run.us.push_back(best[p] * 1e6);
+      run.expansions += result[p].summary.expansions;
+      if (result[p].status != PlanStatus::kSolved) {
+        ++run.failed;
+        continue;
+      }
+      const double err = std::abs(result[p].length_m - s.optimal_length);
+      run.max_err = std::max(run.max_err, err);
+      run.length_errors += err > kLengthTolerance;
     }
-    max_err = std::max(max_err, std::abs(r.length_m - s.optimal_length));
+    if (runs->size() == 2) ratio.push_back(best[1] / std::max(best[0], 1e-9));
   }
-  const nlohmann::json j = {{"map", a.map},
-                            {"scenarios", scen.size()},
-                            {"repeat", a.repeat},
-                            {"failed", failed},
-                            {"max_abs_length_error", max_err},
-                            {"mean_query_us", Mean(us)},
-                            {"median_query_us", Percentile(us, 0.5)},
-                            {"mean_expansions", expansions / std::max<size_t>(1, scen.size())}};
-  fmt::print(
-      "B2 MovingAI {}: {} scenarios, {} failed, max |length error| {:.2e}, "
-      "mean {:.1f} us, median {:.1f} us{}, mean expansions {:.0f}\n",
-      a.map, scen.size(), failed, max_err, Mean(us), Percentile(us, 0.5),
-      a.repeat > 1 ? fmt::format(" (fastest of {} runs per query)", a.repeat) : "",
-      j["mean_expansions"].get<double>());
-  if (!a.json.empty()) WriteJsonAtomic(a.json, j);
-  return failed == 0 && max_err <= 1e-4 ? 0 : 1;
+  const MovingAiRun& main = runs->front();
+  nlohmann::json j = main.Json(names[0]);
+  j["map"] = map;
+  j["scenarios"] = scen.size();
+  j["repeat"] = repeat;
+  if (prepare_s > 0.0) j["jps_prepare_ms"] = prepare_s * 1e3;
+  std::string line = fmt::format(
+      "B2 MovingAI {} ({}): {} scenarios, {} failed, {} length errors, max |length error| "
+      "{:.2e}, mean {:.1f} us, median {:.1f} us{}, mean expansions {:.0f}{}\n",
+      map, names[0], scen.size(), main.failed, main.length_errors, main.max_err, Mean(main.us),
+      Percentile(main.us, 0.5),
+      repeat > 1 ? fmt::format(" (fastest of {} runs per query)", repeat) : "",
+      j["mean_expansions"].get<double>(),
+      prepare_s > 0.0 ? fmt::format("; jps tables built in {:.2f} ms", prepare_s * 1e3) : "");
+  if (runs->size() == 2) {
+    const MovingAiRun& other = (*runs)[1];
+    j["compare"] = other.Json(names[1]);
+    j["speedup_mean"] = Mean(other.us) / Mean(main.us);
+    j["speedup_median"] = Percentile(other.us, 0.5) / Percentile(main.us, 0.5);
+    j["speedup_per_query_median"] = Percentile(ratio, 0.5);
+    line += fmt::format(
+        "  against {}: {} failed, {} length errors, mean {:.1f} us, median {:.1f} us, mean "
+        "expansions {:.0f}; {} is {:.2f}x faster by the mean, {:.2f}x by the median, {:.2f}x "
+        "per query (median)\n",
+        names[1], other.failed, other.length_errors, Mean(other.us), Percentile(other.us, 0.5),
+        j["compare"]["mean_expansions"].get<double>(), names[0], j["speedup_mean"].get<double>(),
+        j["speedup_median"].get<double>(), j["speedup_per_query_median"].get<double>());
+  }
+  fmt::print("{}", line);
+  return j;
+}
+
+int RunMovingAi(const MovingAiArgs& a) {
+  if (!a.scens.empty() && a.scens.size() != a.maps.size()) {
+    throw InputError(
+        fmt::format("--scen given {} times for {} --map: give it once per map or "
+                    "not at all (MAP.scen)",
+                    a.scens.size(), a.maps.size()));
+  }
+  if (a.compare == a.planner) throw InputError("--compare: the same planner as --planner");
+  std::vector<std::string> names = {a.planner};
+  if (!a.compare.empty()) names.push_back(a.compare);
+  nlohmann::json all;
+  std::vector<std::string> rows;
+  bool ok = true;
+  for (size_t m = 0; m < a.maps.size(); ++m) {
+    std::vector<MovingAiRun> runs;
+    for (const std::string& name : names) {
+      MovingAiRun run;
+      run.options = Options(name, 0.5);  // no corner cutting: the MovingAI convention
+      run.options.heuristic = planning::Heuristic::kOctile;
+      runs.push_back(run);
+    }
+    const std::string scen = a.scens.empty() ? a.maps[m] + ".scen" : a.scens[m];
+    nlohmann::json j = MovingAiFile(a.maps[m], scen, a.repeat, names, &runs);
+    for (const MovingAiRun& run : runs) {
+      ok = ok && run.failed == 0 && run.length_errors == 0;
+    }
+    if (runs.size() == 2) {
+      rows.push_back(
+          fmt::format("{:<24}{:>7}{:>9}{:>9}{:>11.1f}{:>11.1f}{:>11.1f}{:>11.1f}{:>9.2f}{:>9.2f}",
+                      fs::path(a.maps[m]).stem().string(), j["scenarios"].get<size_t>(),
+                      j["length_errors"].get<int>(), j["compare"]["length_errors"].get<int>(),
+                      j["compare"]["mean_query_us"].get<double>(),
+                      j["compare"]["median_query_us"].get<double>(),
+                      j["mean_query_us"].get<double>(), j["median_query_us"].get<double>(),
+                      j["speedup_mean"].get<double>(), j["speedup_median"].get<double>()));
+    }
+    if (a.maps.size() == 1) {
+      all = j;
+    } else {
+      all["maps"].push_back(j);
+    }
+  }
+  if (rows.size() > 1) {
+    fmt::print("\n{:<24}{:>7}{:>9}{:>9}{:>22}{:>22}{:>18}\n", "", "", "errors", "errors",
+               names[1] + " us", names[0] + " us", "speed-up");
+    fmt::print("{:<24}{:>7}{:>9}{:>9}{:>11}{:>11}{:>11}{:>11}{:>9}{:>9}\n", "file", "scen.",
+               names[0], names[1], "mean", "median", "mean", "median", "mean", "median");
+    for (const std::string& r : rows) fmt::print("{}\n", r);
+  }
+  if (!a.json.empty()) WriteJsonAtomic(a.json, all);
+  return ok ? 0 : 1;
 }
 
 }  // namespace
@@ -344,11 +447,12 @@ int RunDemoPlanning(const std::string& out_dir) {
 void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   auto plan = std::make_shared<PlanArgs>();
   plan->vehicle = DataFile("configs/vehicle.yaml");
-  CLI::App* p = app.add_subcommand("plan", "Plan a path on a map (A*, baseline or improved)");
+  CLI::App* p = app.add_subcommand(
+      "plan", "Plan a path on a map (A*, baseline or improved, or Jump Point Search)");
   p->add_option("--map", plan->map, "map_server YAML or MovingAI .map")->required();
   p->add_option("--start", plan->start, "x,y[,yaw] in metres")->required();
   p->add_option("--goal", plan->goal, "x,y[,yaw] in metres")->required();
-  p->add_option("--planner", plan->planner, "baseline | improved")->capture_default_str();
+  p->add_option("--planner", plan->planner, "baseline | improved | jps")->capture_default_str();
   p->add_option("--vehicle", plan->vehicle, "Vehicle YAML (half_width_m inflates obstacles)")
       ->capture_default_str();
   p->add_option("--inflation-m", plan->inflation_m, "Override the inflation radius D_s (m)")
@@ -404,13 +508,22 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   b1->callback([pb, action] { *action = [pb] { return RunPlanningBench(*pb); }; });
 
   auto ma = std::make_shared<MovingAiArgs>();
-  CLI::App* b2 = bench.add_subcommand("movingai", "B2: baseline A* on MovingAI scenarios");
-  b2->add_option("--map", ma->map, "MovingAI .map")->required();
-  b2->add_option("--scen", ma->scen, "MovingAI .map.scen")->required();
+  CLI::App* b2 = bench.add_subcommand("movingai",
+                                      "B2: baseline A* or Jump Point Search on MovingAI scenarios");
+  b2->add_option("--map", ma->maps, "MovingAI .map (repeatable)")->required();
+  b2->add_option("--scen", ma->scens,
+                 "MovingAI .map.scen, once per --map (default: the map's path + .scen)");
+  b2->add_option("--planner", ma->planner, "baseline | jps")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"baseline", "jps"}));
+  b2->add_option("--compare", ma->compare,
+                 "Also run this planner on every query, in turn with --planner, and report "
+                 "the speed-up of --planner over it (baseline | jps)")
+      ->check(CLI::IsMember({"baseline", "jps"}));
   b2->add_option("--repeat", ma->repeat,
                  "Run each query N times and time the fastest (filters machine load)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1000));
   b2->add_option("--json", ma->json, "Write the figures as JSON");
   b2->callback([ma, action] { *action = [ma] { return RunMovingAi(*ma); }; });
 }

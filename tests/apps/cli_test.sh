@@ -53,7 +53,8 @@ expect 2 "outside the map" -- "$strnav" plan --map "$map" --start -3,20 --goal 5
 expect 2 "expected x,y" -- "$strnav" plan --map "$map" --start 5 --goal 55,28
 expect 2 "expected x,y" -- "$strnav" plan --map "$map" --start 5,nan --goal 55,28
 expect 2 "not found" -- "$strnav" plan --map "$tmp/none.yaml" --start 5,20 --goal 55,28
-expect 2 "baseline or improved" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner fast
+expect 2 "baseline, improved or jps" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner fast
+expect 0 "jps: .* vertices, length" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner jps
 printf 'image: demo.png\nresolution: 0\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n' > "$tmp/bad.yaml"
 expect 2 "resolution" -- "$strnav" plan --map "$tmp/bad.yaml" --start 12,20 --goal 55,28
 expect 0 "smoothing: done" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --smooth \
@@ -68,6 +69,13 @@ arena="${STRNAV_DATA_DIR:-$source_dir/data}/movingai/arena.map"
 if [ -f "$arena" ]; then
   expect 0 "0 failed" -- "$strnav" bench movingai --map "$arena" --scen "$arena.scen"
   expect 2 "expected 'version 1'" -- "$strnav" bench movingai --map "$arena" --scen "$map"
+  # Jump Point Search against the A* on the same queries: 0 length errors for both.
+  expect 0 "(jps): 130 scenarios, 0 failed, 0 length errors" -- \
+    "$strnav" bench movingai --map "$arena" --planner jps --compare baseline
+  expect 0 "against baseline: 0 failed, 0 length errors" -- \
+    "$strnav" bench movingai --map "$arena" --planner jps --compare baseline --json "$tmp/b2.json"
+  grep -q '"speedup_mean"' "$tmp/b2.json" || { echo "FAIL: no speedup_mean in the B2 JSON"; fail=1; }
+  expect 2 "once per map" -- "$strnav" bench movingai --map "$arena" --map "$arena" --scen "$arena.scen"
 else
   echo "skip: missing data file $arena"
 fi
