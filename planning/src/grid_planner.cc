@@ -75,20 +75,6 @@ GridPlanner::GridPlanner(const OccupancyGrid& grid) : grid_(grid), stride_(grid.
   }
   st_.assign(cells, CellState{0.0, 0, kNoDirection});
   closed_.assign((cells + 63) / 64, 0);
-  // jps's bit rows: a free cell sets bit col + 64 of its row and bit row + 64 of its
-  // column (the 64 zero bits before and after let a 64-bit window be read anywhere
-  // from one cell outside the grid).
-  row_words_ = (grid.width() + 127) / 64 + 2;
-  col_words_ = (grid.height() + 127) / 64 + 2;
-  rows_.assign(static_cast<size_t>(row_words_) * (grid.height() + 2), 0);
-  cols_.assign(static_cast<size_t>(col_words_) * (grid.width() + 2), 0);
-  for (int r = 0; r < grid.height(); ++r) {
-    for (int c = 0; c < grid.width(); ++c) {
-      if (Blocked(Index({c, r}))) continue;
-      rows_[static_cast<size_t>(r + 1) * row_words_ + (c + 64) / 64] |= uint64_t{1} << (c & 63);
-      cols_[static_cast<size_t>(c + 1) * col_words_ + (r + 64) / 64] |= uint64_t{1} << (r & 63);
-    }
-  }
 }
 
 bool GridPlanner::LineOfSight(const CellIndex& a, const CellIndex& b) const {

@@ -12,16 +12,18 @@
 // components and the diagonal jump onward; from the start, all eight.
 //
 // A straight jump stops at the first cell that is the goal or has a forced neighbour
-// (a jump point), or ends before a blocked cell (nothing); it reads the bit rows, 63
-// cells per step. A diagonal jump steps while the diagonal move is allowed; the cells
-// where its straight jumps along its components find a jump point are precomputed
-// (PrepareJps: per cell and diagonal, the steps to the first such cell), so it goes
-// from one of those to the next, runs the two straight jumps there and hands the jump
-// points they find to the open list with their full cost, as successors of the node
-// being expanded (no intermediate node). The goal, which the table does not know, is
-// looked for where the diagonal comes level with it. Every edge of the search is a
-// diagonal run followed by a straight run, whose cost is the octile distance of its
-// ends, so the path between two jump points is recovered from their positions alone.
+// (a jump point), or ends before a blocked cell (nothing). A diagonal jump steps while
+// the diagonal move is allowed and, at every cell, runs the two straight jumps along its
+// components. Both are precomputed for every cell without the goal (PrepareJps: the
+// steps to a straight jump's jump point or end, and to the first cell of a diagonal
+// whose straight jumps find a jump point), and the goal is looked for on the way: on
+// a straight jump's stretch, and on a diagonal where it comes level with the goal. A
+// diagonal jump goes from one table stop to the next, runs the two straight jumps there
+// and hands the jump points they find to the open list with their full cost, as
+// successors of the node being expanded (no intermediate node). Every edge of the
+// search is a diagonal run followed by a straight run, whose cost is the octile
+// distance of its ends, so the path between two jump points is recovered from their
+// positions alone.
 #include <cstdlib>
 #include <stdexcept>
 
@@ -35,44 +37,8 @@ using grid_search::kDc;
 using grid_search::kDr;
 using grid_search::kSqrt2;
 
-// The 64 bits of a bit line from bit `pos` on: bit j of the result is bit pos + j.
-inline uint64_t Window(const uint64_t* line, int pos) {
-  const int k = pos >> 6, s = pos & 63;
-  return (line[k] >> s) | ((line[k + 1] << 1) << (63 - s));
-}
-
-// A straight jump along the bit line `self` from bit p toward higher bits, with the
-// lines on both sides `a` and `b`; `target` is the goal's bit on this line or -1.
-// Returns the jump point's bit, or -1 when a blocked bit comes first. A bit i stops
-// the scan when it is blocked, or when a side has i free and i - 1 blocked (a forced
-// neighbour), or it is the target; 63 bits are tested per round.
-inline int ScanUp(const uint64_t* self, const uint64_t* a, const uint64_t* b, int p, int target) {
-  for (;;) {
-    const uint64_t m = Window(self, p), u = Window(a, p), v = Window(b, p);
-    uint64_t stop = (~m | (u & ~(u << 1)) | (v & ~(v << 1))) & ~uint64_t{1};
-    if (target > p && target - p < 64) stop |= uint64_t{1} << (target - p);
-    if (stop != 0) {
-      const int j = __builtin_ctzll(stop);
-      return (m >> j) & 1 ? p + j : -1;
-    }
-    p += 63;
-  }
-}
-
-// The same toward lower bits (a side's bit i free and i + 1 blocked forces).
-inline int ScanDown(const uint64_t* self, const uint64_t* a, const uint64_t* b, int p, int target) {
-  for (;;) {
-    const int q = p - 63;  // the window holds bits q .. p
-    const uint64_t m = Window(self, q), u = Window(a, q), v = Window(b, q);
-    uint64_t stop = (~m | (u & ~(u >> 1)) | (v & ~(v >> 1))) & ~(uint64_t{1} << 63);
-    if (target >= q && target < p) stop |= uint64_t{1} << (target - q);
-    if (stop != 0) {
-      const int j = 63 - __builtin_clzll(stop);
-      return (m >> j) & 1 ? q + j : -1;
-    }
-    p = q;
-  }
-}
+// A straight run of the table longer than this continues at the cell this far ahead.
+constexpr int kOpenRun = 32767;
 
 int Sign(int v) { return (v > 0) - (v < 0); }
 
@@ -84,31 +50,44 @@ int Direction(int dc, int dr) {
 
 }  // namespace
 
-inline int GridPlanner::Jump(int col, int row, int d, const CellIndex& goal) const {
-  // Bit k + 64 of a line stands for cell k (see the header).
-  int p;
+inline int GridPlanner::Jump(int j, int col, int row, int d, const CellIndex& goal) const {
+  // The steps to the goal when it lies ahead on this line, else 0.
+  int to_goal = 0;
   if (d == 0 || d == 4) {
-    const uint64_t* line = rows_.data() + static_cast<size_t>(row + 1) * row_words_;
-    const int target = goal.row == row ? goal.col + 64 : -1;
-    p = d == 0 ? ScanUp(line, line - row_words_, line + row_words_, col + 64, target)
-               : ScanDown(line, line - row_words_, line + row_words_, col + 64, target);
-  } else {
-    const uint64_t* line = cols_.data() + static_cast<size_t>(col + 1) * col_words_;
-    const int target = goal.col == col ? goal.row + 64 : -1;
-    p = d == 2 ? ScanUp(line, line - col_words_, line + col_words_, row + 64, target)
-               : ScanDown(line, line - col_words_, line + col_words_, row + 64, target);
+    if (goal.row == row && (goal.col - col) * kDc[d] > 0) to_goal = std::abs(goal.col - col);
+  } else if (goal.col == col && (goal.row - row) * kDr[d] > 0) {
+    to_goal = std::abs(goal.row - row);
   }
-  return p < 0 ? -1 : p - 64;
+  const int step = kDr[d] * stride_ + kDc[d];
+  int steps = 0;
+  for (;;) {
+    const int n = jump_[8 * static_cast<size_t>(j) + d];
+    const int span = n == kOpenRun ? kOpenRun : std::abs(n);
+    if (to_goal > steps && to_goal <= steps + span) {
+      steps = to_goal;
+      break;
+    }
+    if (n != kOpenRun) {
+      if (n <= 0) return -1;
+      steps += n;
+      break;
+    }
+    steps += kOpenRun;
+    j += kOpenRun * step;
+  }
+  return d == 0 ? col + steps : d == 4 ? col - steps : d == 2 ? row + steps : row - steps;
 }
 
 double GridPlanner::PrepareJps() {
-  if (!diag_.empty()) return 0.0;
+  if (!jump_.empty()) return 0.0;
   const auto t0 = Clock::now();
   const int w = grid_.width(), h = grid_.height();
-  // A diagonal run is at most min(w, h) steps: int16 holds it on any grid that fits
-  // in memory (below 2^30 cells).
-  if (std::min(w, h) > 32767) throw std::length_error("jps: grid sides above 32767 cells");
-  parent_.assign(st_.size(), -1);
+  // A diagonal run is at most min(w, h) steps: an int16 holds it on any grid that
+  // fits in memory (below 2^30 cells). Straight runs longer than kOpenRun are chained.
+  if (std::min(w, h) >= kOpenRun) throw std::length_error("jps: grid sides above 32766 cells");
+  const size_t cells = st_.size();
+  nodes_.assign(cells, JpsNode{0.0, 0, -1});
+  jps_generation_ = 0;
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
   // Visits every cell of the grid so that the cell one step away in direction d
@@ -119,32 +98,38 @@ double GridPlanner::PrepareJps() {
       for (int b = 0; b < w; ++b) visit(Index({kDc[d] > 0 ? w - 1 - b : b, r}));
     }
   };
-  // finds[d / 2][j]: the straight jump from j in direction d finds a jump point other
-  // than the goal (the rule of ScanUp / ScanDown, cell by cell).
-  std::vector<uint8_t> finds[4];
+  jump_.assign(8 * cells, 0);
   for (int d = 0; d < 8; d += 2) {
-    std::vector<uint8_t>& f = finds[d / 2];
-    f.assign(st_.size(), 0);
     each_cell(d, [&](int j) {
       const int x = j + offset[d];
-      if (Blocked(j) || Blocked(x)) return;
+      if (Blocked(j) || Blocked(x)) return;  // 0: no step
       bool forced = false;
       for (const int side : {(d + 2) & 7, (d + 6) & 7}) {
         forced = forced || (Blocked(j + offset[side]) && !Blocked(x + offset[side]));
       }
-      f[j] = forced || f[x];
+      const int next = jump_[8 * x + d];
+      int n = forced ? 1 : next == kOpenRun ? kOpenRun : next > 0 ? next + 1 : next - 1;
+      if (std::abs(n) >= kOpenRun) n = kOpenRun;
+      jump_[8 * j + d] = static_cast<int16_t>(n);
     });
   }
-  diag_.assign(4 * st_.size(), 0);
+  // Whether the straight jump from j in direction d finds a jump point (not the goal).
+  const auto finds = [&](int j, int d) {
+    for (;;) {
+      const int n = jump_[8 * j + d];
+      if (n != kOpenRun) return n > 0;
+      j += kOpenRun * offset[d];
+    }
+  };
   for (int d = 1; d < 8; d += 2) {
     const int along_col = kDc[d] > 0 ? 0 : 4, along_row = kDr[d] > 0 ? 2 : 6;
     each_cell(d, [&](int j) {
       if (!((moves_[j] >> d) & 1)) return;  // no diagonal step: 0
       const int y = j + offset[d];
-      const int16_t next = diag_[4 * y + d / 2];
-      diag_[4 * j + d / 2] = finds[along_col / 2][y] || finds[along_row / 2][y] ? 1
-                             : next > 0                                         ? next + 1
-                                                                                : next - 1;
+      const int16_t next = jump_[8 * y + d];
+      jump_[8 * j + d] = finds(y, along_col) || finds(y, along_row) ? 1
+                         : next > 0                                 ? next + 1
+                                                                    : next - 1;
     });
   }
   return grid_search::Seconds(t0, Clock::now());
@@ -154,12 +139,15 @@ template <Heuristic kHeuristic>
 int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& o,
                            PlanSummary* summary, bool* limit) {
   const auto t0 = Clock::now();
-  const uint32_t seen = NextGeneration();
-  // CellState::dir holds whether a node seen in this query is expanded.
-  constexpr uint8_t kOpen = 0, kClosed = 1;
-  CellState* const st = st_.data();
-  int32_t* const parent = parent_.data();
-  const int16_t* const diag = diag_.data();
+  // A node's stamp: `open` when seen in this query, `closed` once expanded.
+  jps_generation_ += 2;
+  if (jps_generation_ < 2) {  // wrapped: clear the stamps once every 2^31 queries
+    for (JpsNode& n : nodes_) n.stamp = 0;
+    jps_generation_ = 2;
+  }
+  const uint32_t open = jps_generation_, closed = open + 1;
+  JpsNode* const nodes = nodes_.data();
+  const int16_t* const jump = jump_.data();
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
   const long max_expansions = o.max_expansions > 0 ? o.max_expansions : -1;
@@ -167,18 +155,16 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
 
   // A successor j = (col, row) at cost g through the expanded node `from`.
   const auto reach = [&](int j, int col, int row, double g, int from) {
-    CellState& s = st[j];
-    if (s.stamp == seen && (s.dir == kClosed || g >= s.g)) return;
-    s = {g, seen, kOpen};
-    parent[j] = from;
+    JpsNode& n = nodes[j];
+    if (n.stamp == closed || (n.stamp == open && g >= n.g)) return;
+    n = {g, open, from};
     heap_.Push(
         grid_search::FixedKey(g + grid_search::HeuristicCells<kHeuristic>(col, row, goal_cell)), j);
   };
   heap_.Clear();
   {
     const CellIndex c = Cell(start);
-    st[start] = {0.0, seen, kOpen};
-    parent[start] = -1;
+    nodes[start] = {0.0, open, -1};
     heap_.Push(
         grid_search::FixedKey(grid_search::HeuristicCells<kHeuristic>(c.col, c.row, goal_cell)),
         start);
@@ -187,8 +173,8 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
   int reached = -1;
   while (!heap_.Empty()) {
     const int i = heap_.Pop().index;
-    if (st[i].dir == kClosed) continue;  // a stale entry (lazy deletion)
-    st[i].dir = kClosed;
+    if (nodes[i].stamp == closed) continue;  // a stale entry (lazy deletion)
+    nodes[i].stamp = closed;
     ++expansions;
     if (i == goal) {
       reached = i;
@@ -200,11 +186,11 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
       break;
     }
     const CellIndex x = Cell(i);
-    const double g = st[i].g;
+    const double g = nodes[i].g;
     // The directions to jump in, a bit each.
     unsigned dirs = 0xFF;
-    if (parent[i] >= 0) {
-      const CellIndex p = Cell(parent[i]);
+    if (nodes[i].parent >= 0) {
+      const CellIndex p = Cell(nodes[i].parent);
       const int dc = x.col - p.col, dr = x.row - p.row;
       const int adc = std::abs(dc), adr = std::abs(dr);
       // The last step of the diagonal-then-straight run from the parent.
@@ -224,7 +210,7 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
     for (; dirs != 0; dirs &= dirs - 1) {
       const int d = __builtin_ctz(dirs);
       if ((d & 1) == 0) {
-        const int k = Jump(x.col, x.row, d, goal_cell);
+        const int k = Jump(i, x.col, x.row, d, goal_cell);
         if (k < 0) continue;
         if (d == 0 || d == 4) {
           reach(Index({k, x.row}), k, x.row, g + std::abs(k - x.col), i);
@@ -238,7 +224,7 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
       int j = i, col = x.col, row = x.row;
       double gd = g;
       for (;;) {
-        const int n = diag[4 * j + d / 2];
+        const int n = jump[8 * static_cast<size_t>(j) + d];
         // The goal ahead of this stretch, off its start's row and column: the diagonal
         // cell level with it is where a straight run can reach it. Before the stretch's
         // end no straight jump along d's components finds a jump point, so that run
@@ -254,7 +240,8 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
               break;
             }
             const bool by_col = gx > gy;
-            const int k = Jump(tc, tr, by_col ? along_col : along_row, goal_cell);
+            const int k =
+                Jump(j + m * offset[d], tc, tr, by_col ? along_col : along_row, goal_cell);
             if (k == (by_col ? goal_cell.col : goal_cell.row)) {
               reach(goal, goal_cell.col, goal_cell.row, gt + std::abs(gx - gy), i);
             }
@@ -269,9 +256,9 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
           reach(j, col, row, gd, i);
           break;
         }
-        int k = Jump(col, row, along_col, goal_cell);
+        int k = Jump(j, col, row, along_col, goal_cell);
         if (k >= 0) reach(Index({k, row}), k, row, gd + std::abs(k - col), i);
-        k = Jump(col, row, along_row, goal_cell);
+        k = Jump(j, col, row, along_row, goal_cell);
         if (k >= 0) reach(Index({col, k}), col, k, gd + std::abs(k - row), i);
       }
     }
@@ -288,7 +275,7 @@ template int GridPlanner::SearchJps<Heuristic::kEuclidean>(int, int, const CellI
 
 void GridPlanner::JpsPath(int start, int goal, std::vector<CellIndex>* cells) const {
   std::vector<CellIndex> nodes;
-  for (int k = goal;; k = parent_[k]) {
+  for (int k = goal;; k = nodes_[k].parent) {
     nodes.push_back(Cell(k));
     if (k == start) break;
   }

@@ -205,6 +205,29 @@ TEST(JumpPointSearch, AlongTheMapBorders) {
   }
 }
 
+TEST(JumpPointSearch, StraightRunsLongerThanTheTableHolds) {
+  // The table holds a straight run of up to 32766 steps; longer ones are chained. A
+  // 40000 x 3 corridor with a notch beyond the first 32767 cells: the forced neighbour
+  // there, the goal on and past it.
+  OccupancyGrid g(40000, 3, 1.0, 0, 0);
+  g.set({35000, 2}, Cell::kOccupied);
+  GridPlanner p(g);
+  for (const auto& [s, t] : std::vector<std::pair<CellIndex, CellIndex>>{{{0, 1}, {39999, 1}},
+                                                                         {{0, 1}, {35001, 2}},
+                                                                         {{39999, 2}, {0, 0}},
+                                                                         {{0, 0}, {33000, 0}},
+                                                                         {{2, 2}, {32770, 2}}}) {
+    const PlanResult r = p.Plan(s, t, Jps());
+    const PlanResult ref = p.Plan(s, t, Baseline());
+    ASSERT_EQ(r.status, PlanStatus::kSolved) << r.message;
+    EXPECT_NEAR(r.length_m, ref.length_m, 1e-9) << t.col;
+    EXPECT_NEAR(ExpandAndCheck(g, r, s, t), r.length_m, 1e-9);
+  }
+  // Along row 2 the notch blocks the way: the path steps down and back up around it.
+  const PlanResult r = p.Plan({34000, 2}, {36000, 2}, Jps());
+  EXPECT_NEAR(r.length_m, 1998 + 2 * kSqrt2, 1e-9);
+}
+
 TEST(JumpPointSearch, MatchesTheBaselineOnRandomGrids) {
   // Several densities, many seeds, sizes across word boundaries; both heuristics. The
   // baseline itself is checked against a plain Dijkstra (grid_planner_test.cc).

@@ -13,14 +13,13 @@
 //   than being minimized exactly.
 // - jps: Jump Point Search (D. Harabor, A. Grastien, "Online Graph Pruning for
 //   Pathfinding on Grid Maps", AAAI 2011), in the variant without corner cutting, with
-//   ideas of Harabor & Grastien, "Improving Jump Point Search", ICAPS 2014: block-based
-//   straight jumps (63 cells at a time with bit operations on rows of free bits, a
-//   transposed copy for the columns), a precomputed table of where each cell's diagonal
-//   jumps stop (as JPS+ does; built by PrepareJps or the first jps query), and no
-//   intermediate nodes (a diagonal jump hands the jump points its straight jumps find to
-//   the open list directly and goes on). The same optimal lengths as the baseline with
-//   far fewer expansions; it needs no corner cutting (the option is refused) and ignores
-//   the improved planner's options. The path is returned as its turning cells.
+//   ideas of Harabor & Grastien, "Improving Jump Point Search", ICAPS 2014: the jumps
+//   are precomputed (JPS+: per cell and direction, where a jump from it stops; built by
+//   PrepareJps or the first jps query), and a diagonal jump makes no intermediate nodes
+//   (it hands the jump points its straight jumps find to the open list directly and
+//   goes on). The same optimal lengths as the baseline with far fewer expansions; it
+//   needs no corner cutting (the option is refused) and ignores the improved planner's
+//   options. The path is returned as its turning cells.
 //
 // The planner works on the grid as given: inflate it first (inflation.h). Unknown
 // and occupied cells are blocked. Diagonal moves past a blocked orthogonal neighbour
@@ -131,8 +130,9 @@ class GridPlanner {
   PlanResult PlanWorld(const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
                        const PlannerOptions& options);
 
-  /// Builds what Jump Point Search precomputes (the diagonal jumps' table, 8 bytes per
-  /// cell) unless built; the first jps query calls it. Returns the seconds it took.
+  /// Builds what Jump Point Search precomputes (the jump table, 16 bytes per cell, and
+  /// its search state, 16 more) unless built; the first jps query calls it. Returns the
+  /// seconds it took.
   double PrepareJps();
 
   /// True when the segment between the centres of a and b crosses no blocked cell
@@ -151,15 +151,15 @@ class GridPlanner {
   template <bool kImproved, Heuristic kHeuristic>
   int Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
              PlanSummary* summary, bool* limit);
-  // Jump Point Search (jump_point_search.cc): the goal's index when reached (parent_
+  // Jump Point Search (jump_point_search.cc): the goal's index when reached (nodes_
   // then links the jump points back to the start), else -1.
   template <Heuristic kHeuristic>
   int SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
                 PlanSummary* summary, bool* limit);
-  // The jump point reached from (col, row) in straight direction d (0, 2, 4, 6), as a
-  // column (d 0, 4) or row (d 2, 6), or -1 at a dead end.
-  int Jump(int col, int row, int d, const CellIndex& goal) const;
-  // The path's turning cells from the jump points linked by parent_.
+  // The jump point reached from cell j = (col, row) in straight direction d (0, 2, 4,
+  // 6), as a column (d 0, 4) or row (d 2, 6), or -1 at a dead end.
+  int Jump(int j, int col, int row, int d, const CellIndex& goal) const;
+  // The path's turning cells from the jump points linked by JpsNode::parent.
   void JpsPath(int start, int goal, std::vector<CellIndex>* cells) const;
 
   /// A monotone priority queue on 64-bit keys (see the header comment): push keys
@@ -200,16 +200,20 @@ class GridPlanner {
   uint32_t generation_ = 0;
   std::vector<uint64_t> closed_;  // a bit per cell: expanded in this query
   RadixHeap heap_;
-  // jps: free cells as bits (1 free), bit col + 64 of word row (row + 1) * row_words_
-  // (rows -1 .. height, 64 blocked bits of margin at each end); cols_ the same for the
-  // transposed grid. By PrepareJps: parent_, the jump point a node was reached from;
-  // diag_[4 * cell + d / 2] for diagonal d (1, 3, 5, 7), the steps from the cell to the
-  // first cell along d whose straight jumps along d's components find a jump point
-  // (> 0), else minus the steps the diagonal allows.
-  int row_words_, col_words_;
-  std::vector<uint64_t> rows_, cols_;
-  std::vector<int32_t> parent_;
-  std::vector<int16_t> diag_;
+  // jps, built by PrepareJps. jump_[8 * cell + d]: for a straight d (0, 2, 4, 6) the
+  // steps to the jump point (> 0), else minus the free steps before a blocked cell,
+  // or 32767 for a longer run that goes on from the cell as far ahead; for a diagonal d
+  // the steps to the first cell whose straight jumps along d's components find a jump
+  // point (> 0), else minus the steps the diagonal allows. nodes_: the search state,
+  // the node each was reached from (a jump point).
+  struct JpsNode {
+    double g;
+    uint32_t stamp;  // jps_generation_: open in this query, + 1: expanded
+    int32_t parent;
+  };
+  std::vector<int16_t> jump_;
+  std::vector<JpsNode> nodes_;
+  uint32_t jps_generation_ = 0;
 };
 
 }  // namespace strnav::planning
