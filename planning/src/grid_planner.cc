@@ -206,7 +206,7 @@ int GridPlanner::Search(int start, int goal, const CellIndex& goal_cell, const P
       }
     }
     const double gi = st[i].g;
-    const uint8_t din = st[i].dir;
+    const int32_t din = st[i].link;
     for (unsigned m = moves[i]; m != 0; m &= m - 1) {
       const int d = __builtin_ctz(m);
       const int j = i + offset[d];
@@ -217,7 +217,7 @@ int GridPlanner::Search(int start, int goal, const CellIndex& goal_cell, const P
       if (sj.stamp != seen || ng < sj.g) {
         sj.g = ng;
         sj.stamp = seen;
-        sj.dir = static_cast<uint8_t>(d);
+        sj.link = d;
         heap_.Push(key(ng + h_of(col + kDc[d], row + kDr[d])), j);
       }
     }
@@ -308,9 +308,9 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   } else {
     int offset[8];
     for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
-    for (int k = reached;; k -= offset[st_[k].dir]) {
+    for (int k = reached;; k -= offset[st_[k].link]) {
       r.cells.push_back(Cell(k));
-      if (st_[k].dir == kNoDirection) break;
+      if (st_[k].link == kNoDirection) break;
     }
     std::reverse(r.cells.begin(), r.cells.end());
     if (reached != goal_index) r.cells.push_back(goal);

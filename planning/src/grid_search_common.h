@@ -15,7 +15,7 @@ namespace strnav::planning::grid_search {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kSqrt2 = 1.4142135623730951;
-constexpr uint8_t kNoDirection = 8;
+constexpr int32_t kNoDirection = 8;
 // Directions 0..7 counter-clockwise from +x; odd ones are diagonal.
 constexpr int kDc[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDr[8] = {0, 1, 1, 1, 0, -1, -1, -1};

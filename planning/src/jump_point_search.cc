@@ -86,8 +86,6 @@ double GridPlanner::PrepareJps() {
   // fits in memory (below 2^30 cells). Straight runs longer than kOpenRun are chained.
   if (std::min(w, h) >= kOpenRun) throw std::length_error("jps: grid sides above 32766 cells");
   const size_t cells = st_.size();
-  nodes_.assign(cells, JpsNode{0.0, 0, -1});
-  jps_generation_ = 0;
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
   // Visits every cell of the grid so that the cell one step away in direction d
@@ -139,14 +137,10 @@ template <Heuristic kHeuristic>
 int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& o,
                            PlanSummary* summary, bool* limit) {
   const auto t0 = Clock::now();
-  // A node's stamp: `open` when seen in this query, `closed` once expanded.
-  jps_generation_ += 2;
-  if (jps_generation_ < 2) {  // wrapped: clear the stamps once every 2^31 queries
-    for (JpsNode& n : nodes_) n.stamp = 0;
-    jps_generation_ = 2;
-  }
-  const uint32_t open = jps_generation_, closed = open + 1;
-  JpsNode* const nodes = nodes_.data();
+  // A node's stamp: `open` when seen in this query, `closed` once expanded (two
+  // generations; earlier queries' stamps are neither).
+  const uint32_t open = NextGeneration(), closed = NextGeneration();
+  CellState* const nodes = st_.data();
   const int16_t* const jump = jump_.data();
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
@@ -155,7 +149,7 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
 
   // A successor j = (col, row) at cost g through the expanded node `from`.
   const auto reach = [&](int j, int col, int row, double g, int from) {
-    JpsNode& n = nodes[j];
+    CellState& n = nodes[j];
     if (n.stamp == closed || (n.stamp == open && g >= n.g)) return;
     n = {g, open, from};
     heap_.Push(
@@ -189,8 +183,8 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
     const double g = nodes[i].g;
     // The directions to jump in, a bit each.
     unsigned dirs = 0xFF;
-    if (nodes[i].parent >= 0) {
-      const CellIndex p = Cell(nodes[i].parent);
+    if (nodes[i].link >= 0) {
+      const CellIndex p = Cell(nodes[i].link);
       const int dc = x.col - p.col, dr = x.row - p.row;
       const int adc = std::abs(dc), adr = std::abs(dr);
       // The last step of the diagonal-then-straight run from the parent.
@@ -275,7 +269,7 @@ template int GridPlanner::SearchJps<Heuristic::kEuclidean>(int, int, const CellI
 
 void GridPlanner::JpsPath(int start, int goal, std::vector<CellIndex>* cells) const {
   std::vector<CellIndex> nodes;
-  for (int k = goal;; k = nodes_[k].parent) {
+  for (int k = goal;; k = st_[k].link) {
     nodes.push_back(Cell(k));
     if (k == start) break;
   }

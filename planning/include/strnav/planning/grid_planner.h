@@ -130,9 +130,8 @@ class GridPlanner {
   PlanResult PlanWorld(const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
                        const PlannerOptions& options);
 
-  /// Builds what Jump Point Search precomputes (the jump table, 16 bytes per cell, and
-  /// its search state, 16 more) unless built; the first jps query calls it. Returns the
-  /// seconds it took.
+  /// Builds what Jump Point Search precomputes (the jump table, 16 bytes per cell)
+  /// unless built; the first jps query calls it. Returns the seconds it took.
   double PrepareJps();
 
   /// True when the segment between the centres of a and b crosses no blocked cell
@@ -151,7 +150,7 @@ class GridPlanner {
   template <bool kImproved, Heuristic kHeuristic>
   int Search(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
              PlanSummary* summary, bool* limit);
-  // Jump Point Search (jump_point_search.cc): the goal's index when reached (nodes_
+  // Jump Point Search (jump_point_search.cc): the goal's index when reached (st_
   // then links the jump points back to the start), else -1.
   template <Heuristic kHeuristic>
   int SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
@@ -159,7 +158,7 @@ class GridPlanner {
   // The jump point reached from cell j = (col, row) in straight direction d (0, 2, 4,
   // 6), as a column (d 0, 4) or row (d 2, 6), or -1 at a dead end.
   int Jump(int j, int col, int row, int d, const CellIndex& goal) const;
-  // The path's turning cells from the jump points linked by JpsNode::parent.
+  // The path's turning cells from the jump points linked by CellState::link.
   void JpsPath(int start, int goal, std::vector<CellIndex>* cells) const;
 
   /// A monotone priority queue on 64-bit keys (see the header comment): push keys
@@ -194,7 +193,9 @@ class GridPlanner {
   struct CellState {
     double g;
     uint32_t stamp;  // == generation_: g and dir valid (seen in this query)
-    uint8_t dir;     // direction of arrival (0-7, 8 = none); the parent is one step back
+    // A*: the direction of arrival (0-7, 8 = none), the parent one step back; jps: the
+    // jump point the node was reached from (-1: none).
+    int32_t link;
   };
   std::vector<CellState> st_;
   uint32_t generation_ = 0;
@@ -204,16 +205,8 @@ class GridPlanner {
   // steps to the jump point (> 0), else minus the free steps before a blocked cell,
   // or 32767 for a longer run that goes on from the cell as far ahead; for a diagonal d
   // the steps to the first cell whose straight jumps along d's components find a jump
-  // point (> 0), else minus the steps the diagonal allows. nodes_: the search state,
-  // the node each was reached from (a jump point).
-  struct JpsNode {
-    double g;
-    uint32_t stamp;  // jps_generation_: open in this query, + 1: expanded
-    int32_t parent;
-  };
+  // point (> 0), else minus the steps the diagonal allows. The search state is st_.
   std::vector<int16_t> jump_;
-  std::vector<JpsNode> nodes_;
-  uint32_t jps_generation_ = 0;
 };
 
 }  // namespace strnav::planning
