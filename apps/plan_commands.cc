@@ -300,8 +300,11 @@ struct MovingAiRun {
 
 constexpr double kLengthTolerance = 1e-4;  // cells, against the file's optimal lengths
 
-// Both planners on every scenario of one file, in turn on each query (so that a change
-// of the machine's speed affects both alike); `runs` holds one or two planners.
+// One or two planners (`runs`) on every scenario of one file. Each planner answers the
+// file's queries in a row, as a benchmark of one planner does (its caches keep its own
+// data from query to query), the planners in turn; with --repeat the rounds alternate
+// which planner goes first, and a query's time is its fastest round, which filters out
+// the time other processes take and a drift of the machine's speed.
 nlohmann::json MovingAiFile(const std::string& map, const std::string& scen_path, int repeat,
                             const std::vector<std::string>& names, std::vector<MovingAiRun>* runs) {
   const OccupancyGrid grid = LoadAnyMap(map);
@@ -311,41 +314,46 @@ nlohmann::json MovingAiFile(const std::string& map, const std::string& scen_path
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
+  for (const auto& s : scen) {
+    if (s.width != grid.width() || s.height != grid.height()) {
+      throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", scen_path,
+                                   s.width, s.height, map, grid.width(), grid.height()));
+    }
+  }
   GridPlanner planner(grid);
   // What Jump Point Search precomputes is built once per map, outside the queries.
   double prepare_s = 0.0;
   for (const MovingAiRun& run : *runs) {
     if (run.options.kind == PlannerKind::kJps) prepare_s = planner.PrepareJps();
   }
+  for (MovingAiRun& run : *runs)
+    run.us.assign(scen.size(), std::numeric_limits<double>::infinity());
+  for (int k = 0; k < repeat; ++k) {
+    for (size_t n = 0; n < runs->size(); ++n) {
+      MovingAiRun& run = (*runs)[(n + k) % runs->size()];
+      for (size_t q = 0; q < scen.size(); ++q) {
+        const planning::MovingAiScenario& s = scen[q];
+        // The query alone (the map and planner are set up above).
+        const PlanResult r =
+            planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, run.options);
+        run.us[q] = std::min(run.us[q], r.summary.total_time_s * 1e6);
+        if (k > 0) continue;
+        run.expansions += r.summary.expansions;
+        if (r.status != PlanStatus::kSolved) {
+          ++run.failed;
+          continue;
+        }
+        const double err = std::abs(r.length_m - s.optimal_length);
+        run.max_err = std::max(run.max_err, err);
+        run.length_errors += err > kLengthTolerance;
+      }
+    }
+  }
   std::vector<double> ratio;  // per query: the compared planner's time over the first's
-  for (const auto& s : scen) {
-    if (s.width != grid.width() || s.height != grid.height()) {
-      throw InputError(fmt::format("{}: scenario map size {}x{} differs from {} ({}x{})", scen_path,
-                                   s.width, s.height, map, grid.width(), grid.height()));
+  if (runs->size() == 2) {
+    for (size_t q = 0; q < scen.size(); ++q) {
+      ratio.push_back((*runs)[1].us[q] / std::max((*runs)[0].us[q], 1e-3));
     }
-    std::vector<double> best(runs->size(), std::numeric_limits<double>::infinity());
-    std::vector<PlanResult> result(runs->size());
-    // The query alone (the map and planner are set up above); with --repeat the
-    // fastest of the runs, which filters out the time other processes take.
-    for (int k = 0; k < repeat; ++k) {
-      for (size_t p = 0; p < runs->size(); ++p) {
-        result[p] = planner.Plan({s.start_x, s.start_y}, {s.goal_x, s.goal_y}, (*runs)[p].options);
-        best[p] = std::min(best[p], result[p].summary.total_time_s);
-      }
-    }
-    for (size_t p = 0; p < runs->size(); ++p) {
-      MovingAiRun& run = (*runs)[p];
-      run.us.push_back(best[p] * 1e6);
-      run.expansions += result[p].summary.expansions;
-      if (result[p].status != PlanStatus::kSolved) {
-        ++run.failed;
-        continue;
-      }
-      const double err = std::abs(result[p].length_m - s.optimal_length);
-      run.max_err = std::max(run.max_err, err);
-      run.length_errors += err > kLengthTolerance;
-    }
-    if (runs->size() == 2) ratio.push_back(best[1] / std::max(best[0], 1e-9));
   }
   const MovingAiRun& main = runs->front();
   nlohmann::json j = main.Json(names[0]);
@@ -517,11 +525,12 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"baseline", "jps"}));
   b2->add_option("--compare", ma->compare,
-                 "Also run this planner on every query, in turn with --planner, and report "
-                 "the speed-up of --planner over it (baseline | jps)")
+                 "Also run this planner on the same queries (the two take turns over the "
+                 "file) and report the speed-up of --planner over it (baseline | jps)")
       ->check(CLI::IsMember({"baseline", "jps"}));
   b2->add_option("--repeat", ma->repeat,
-                 "Run each query N times and time the fastest (filters machine load)")
+                 "Run the file's queries N times over and time each query's fastest run "
+                 "(filters machine load)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   b2->add_option("--json", ma->json, "Write the figures as JSON");
