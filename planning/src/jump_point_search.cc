@@ -105,16 +105,16 @@ double GridPlanner::PrepareJps() {
       for (const int side : {(d + 2) & 7, (d + 6) & 7}) {
         forced = forced || (Blocked(j + offset[side]) && !Blocked(x + offset[side]));
       }
-      const int next = jump_[8 * x + d];
+      const int next = jump_[8 * static_cast<size_t>(x) + d];
       int n = forced ? 1 : next == kOpenRun ? kOpenRun : next > 0 ? next + 1 : next - 1;
       if (std::abs(n) >= kOpenRun) n = kOpenRun;
-      jump_[8 * j + d] = static_cast<int16_t>(n);
+      jump_[8 * static_cast<size_t>(j) + d] = static_cast<int16_t>(n);
     });
   }
   // Whether the straight jump from j in direction d finds a jump point (not the goal).
   const auto finds = [&](int j, int d) {
     for (;;) {
-      const int n = jump_[8 * j + d];
+      const int n = jump_[8 * static_cast<size_t>(j) + d];
       if (n != kOpenRun) return n > 0;
       j += kOpenRun * offset[d];
     }
@@ -124,10 +124,10 @@ double GridPlanner::PrepareJps() {
     each_cell(d, [&](int j) {
       if (!((moves_[j] >> d) & 1)) return;  // no diagonal step: 0
       const int y = j + offset[d];
-      const int16_t next = jump_[8 * y + d];
-      jump_[8 * j + d] = finds(y, along_col) || finds(y, along_row) ? 1
-                         : next > 0                                 ? next + 1
-                                                                    : next - 1;
+      const int16_t next = jump_[8 * static_cast<size_t>(y) + d];
+      jump_[8 * static_cast<size_t>(j) + d] = finds(y, along_col) || finds(y, along_row) ? 1
+                                              : next > 0                                 ? next + 1
+                                                                                         : next - 1;
     });
   }
   return grid_search::Seconds(t0, Clock::now());
