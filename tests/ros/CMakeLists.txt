@@ -20,3 +20,6 @@ add_test(NAME ros_faults
                  ${STRNAV_DATA_DIR})
 set_tests_properties(ros_faults PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}"
                      TIMEOUT 600 RESOURCE_LOCK ros_cpu)
+add_test(NAME ros_launch_sim
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_launch_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(ros_launch_sim PROPERTIES TIMEOUT 300 RESOURCE_LOCK ros_cpu)

@@ -1,7 +1,7 @@
 <!-- The simulated robot over ROS: strnav_sim_node (the simulator, /clock, the sensors
      and the map) and strnav_node (the navigator) on simulated time. The mission is
      `strnav demo`'s (its start and goals are given to strnav_node here, as a robot's
-     operator would); `sim_args` takes any option of `strnav_sim_node --help`
+     operator would); `sim_args` takes any option of strnav_sim_node (its help lists them)
      (another map, start and goals, profile, pedestrians, faults, seed). The run ends
      when the mission does; the demo's outputs are written to `out`. -->
 <launch>
