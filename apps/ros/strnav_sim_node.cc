@@ -130,6 +130,7 @@ class RosNavigatorLink : public app::NavigatorLink {
     plan_sub_ = nh.subscribe(o_.node + "/plan", 5, &RosNavigatorLink::OnPlan, this);
     maneuver_sub_ = nh.subscribe(o_.node + "/maneuver", 5, &RosNavigatorLink::OnManeuver, this);
     detour_sub_ = nh.subscribe(o_.node + "/detour", 5, &RosNavigatorLink::OnDetour, this);
+    last_out_.pose = s.start;  // before the first record (real time): where it stands
     WaitForNode();
     CheckConfig(s.config);
   }
