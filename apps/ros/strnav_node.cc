@@ -49,6 +49,10 @@
 namespace strnav::ros_node {
 namespace {
 
+// Control inputs go out at once: TCP_NODELAY (Nagle's algorithm with delayed ACKs held
+// small messages for tens of milliseconds).
+ros::TransportHints NoDelay() { return ros::TransportHints().tcpNoDelay(); }
+
 using Eigen::Vector2d;
 
 // The node's own parameters (beside the navigator's config).
@@ -138,17 +142,21 @@ class NavigatorNode {
     tick_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("tick", 50);
     diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
 
-    subs_.push_back(nh_.subscribe("odom", 50, &NavigatorNode::OnOdometry, this));
-    subs_.push_back(nh_.subscribe("imu/data", 200, &NavigatorNode::OnImu, this));
-    subs_.push_back(nh_.subscribe("scan", 5, &NavigatorNode::OnScan, this));
-    subs_.push_back(nh_.subscribe("wheel/encoders", 50, &NavigatorNode::OnEncoders, this));
-    subs_.push_back(nh_.subscribe("obstacles", 5, &NavigatorNode::OnObstacles, this));
-    subs_.push_back(nh_.subscribe("move_base_simple/goal", 5, &NavigatorNode::OnGoal, this));
-    subs_.push_back(nh_.subscribe("initialpose", 2, &NavigatorNode::OnInitialPose, this));
+    subs_.push_back(nh_.subscribe("odom", 50, &NavigatorNode::OnOdometry, this, NoDelay()));
+    subs_.push_back(nh_.subscribe("imu/data", 200, &NavigatorNode::OnImu, this, NoDelay()));
+    subs_.push_back(nh_.subscribe("scan", 5, &NavigatorNode::OnScan, this, NoDelay()));
+    subs_.push_back(
+        nh_.subscribe("wheel/encoders", 50, &NavigatorNode::OnEncoders, this, NoDelay()));
+    subs_.push_back(nh_.subscribe("obstacles", 5, &NavigatorNode::OnObstacles, this, NoDelay()));
+    subs_.push_back(
+        nh_.subscribe("move_base_simple/goal", 5, &NavigatorNode::OnGoal, this, NoDelay()));
+    subs_.push_back(
+        nh_.subscribe("initialpose", 2, &NavigatorNode::OnInitialPose, this, NoDelay()));
     if (config_.pose_source == navigation::PoseSource::kExternal)
-      subs_.push_back(nh_.subscribe("external_pose", 20, &NavigatorNode::OnExternalPose, this));
+      subs_.push_back(
+          nh_.subscribe("external_pose", 20, &NavigatorNode::OnExternalPose, this, NoDelay()));
     if (params_.map_yaml.empty()) {
-      subs_.push_back(nh_.subscribe("map", 1, &NavigatorNode::OnMap, this));
+      subs_.push_back(nh_.subscribe("map", 1, &NavigatorNode::OnMap, this, NoDelay()));
     } else {
       SetMap(planning::LoadRosMap(params_.map_yaml), params_.map_yaml);
     }
@@ -745,18 +753,22 @@ class EstimatorNode {
       const estimation::EkfSensorConfig& sc = config_.sensors[k];
       if (sc.kind == estimation::EkfSensorConfig::Kind::kOdometry) {
         subs_.push_back(nh.subscribe<nav_msgs::Odometry>(
-            sc.topic, 200, [this, k](const nav_msgs::Odometry::ConstPtr& m) {
+            sc.topic, 200,
+            [this, k](const nav_msgs::Odometry::ConstPtr& m) {
               const msg::Odometry o = estimation::ros_in::Odometry(*m);
               Take(k, o.header.stamp_s,
                    [&](std::string* why) { return make_->FromOdometry(k, o, why); });
-            }));
+            },
+            ros::VoidConstPtr(), NoDelay()));
       } else {
         subs_.push_back(nh.subscribe<sensor_msgs::Imu>(
-            sc.topic, 500, [this, k](const sensor_msgs::Imu::ConstPtr& m) {
+            sc.topic, 500,
+            [this, k](const sensor_msgs::Imu::ConstPtr& m) {
               const msg::Imu i = estimation::ros_in::Imu(*m);
               Take(k, i.header.stamp_s,
                    [&](std::string* why) { return make_->FromImu(k, i, why); });
-            }));
+            },
+            ros::VoidConstPtr(), NoDelay()));
       }
       ROS_INFO("strnav_node: EKF sensor %s on %s", sc.name.c_str(), sc.topic.c_str());
     }

@@ -123,13 +123,20 @@ class RosNavigatorLink : public app::NavigatorLink {
     for (const WireFault& f : o_.faults)
       if (f.kind == WireFaultKind::kTfLate) tf_late_s_ = std::max(tf_late_s_, f.t_s);
     if (tf_late_s_ <= 0.0) PublishMounts();
-    cmd_sub_ = nh.subscribe("/cmd_vel", 10, &RosNavigatorLink::OnCmd, this);
-    steer_sub_ = nh.subscribe("/cmd_steering_angle", 10, &RosNavigatorLink::OnSteer, this);
-    tick_sub_ = nh.subscribe(o_.node + "/tick", 50, &RosNavigatorLink::OnTick, this);
-    reference_sub_ = nh.subscribe(o_.node + "/reference", 5, &RosNavigatorLink::OnReference, this);
-    plan_sub_ = nh.subscribe(o_.node + "/plan", 5, &RosNavigatorLink::OnPlan, this);
-    maneuver_sub_ = nh.subscribe(o_.node + "/maneuver", 5, &RosNavigatorLink::OnManeuver, this);
-    detour_sub_ = nh.subscribe(o_.node + "/detour", 5, &RosNavigatorLink::OnDetour, this);
+    cmd_sub_ = nh.subscribe("/cmd_vel", 10, &RosNavigatorLink::OnCmd, this,
+                            ros::TransportHints().tcpNoDelay());
+    steer_sub_ = nh.subscribe("/cmd_steering_angle", 10, &RosNavigatorLink::OnSteer, this,
+                              ros::TransportHints().tcpNoDelay());
+    tick_sub_ = nh.subscribe(o_.node + "/tick", 50, &RosNavigatorLink::OnTick, this,
+                             ros::TransportHints().tcpNoDelay());
+    reference_sub_ = nh.subscribe(o_.node + "/reference", 5, &RosNavigatorLink::OnReference, this,
+                                  ros::TransportHints().tcpNoDelay());
+    plan_sub_ = nh.subscribe(o_.node + "/plan", 5, &RosNavigatorLink::OnPlan, this,
+                             ros::TransportHints().tcpNoDelay());
+    maneuver_sub_ = nh.subscribe(o_.node + "/maneuver", 5, &RosNavigatorLink::OnManeuver, this,
+                                 ros::TransportHints().tcpNoDelay());
+    detour_sub_ = nh.subscribe(o_.node + "/detour", 5, &RosNavigatorLink::OnDetour, this,
+                               ros::TransportHints().tcpNoDelay());
     last_out_.pose = s.start;  // before the first record (real time): where it stands
     WaitForNode();
     CheckConfig(s.config);
