@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <fmt/format.h>
@@ -139,6 +141,17 @@ void Equalities(unsigned m, double* result, unsigned n, const double* x, double*
 
 Error Invalid(std::string message) { return {ErrorCode::kInvalidOption, std::move(message)}; }
 
+// NLopt's algorithm of that short name ("LN_SBPLX"), compared as
+// nlopt_algorithm_from_string does; that function returns -1 for an unknown name, which
+// is no value of the enum (undefined behaviour to load), so it is not called.
+std::optional<nlopt_algorithm> AlgorithmNamed(const std::string& name) {
+  for (int k = 0; k < NLOPT_NUM_ALGORITHMS; ++k) {
+    const auto a = static_cast<nlopt_algorithm>(k);
+    if (name == nlopt_algorithm_to_string(a)) return a;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::vector<std::string> NloptSolver::AlgorithmNames() {
@@ -148,8 +161,7 @@ std::vector<std::string> NloptSolver::AlgorithmNames() {
 }
 
 bool NloptSolver::IsAlgorithm(const std::string& name) {
-  return Algorithms().count(name) > 0 ||
-         static_cast<int>(nlopt_algorithm_from_string(name.c_str())) >= 0;
+  return Algorithms().count(name) > 0 || AlgorithmNamed(name).has_value();
 }
 
 Error NloptSolver::Solve(const NlpProblem& problem, const NlpOptions& options,
@@ -162,8 +174,8 @@ Error NloptSolver::Solve(const NlpProblem& problem, const NlpOptions& options,
   if (auto it = Algorithms().find(options.algorithm); it != Algorithms().end()) {
     info = it->second;
   } else {
-    const nlopt_algorithm a = nlopt_algorithm_from_string(options.algorithm.c_str());
-    if (static_cast<int>(a) < 0) {
+    const std::optional<nlopt_algorithm> a = AlgorithmNamed(options.algorithm);
+    if (!a) {
       return Invalid(fmt::format("algorithm = '{}' is not an NLopt algorithm (use one of {})",
                                  options.algorithm, fmt::join(AlgorithmNames(), ", ")));
     }
@@ -173,7 +185,8 @@ Error NloptSolver::Solve(const NlpProblem& problem, const NlpOptions& options,
     const bool constrained = name.find("COBYLA") != std::string::npos ||
                              name.find("SLSQP") != std::string::npos ||
                              name.find("ISRES") != std::string::npos;
-    info = {a, constrained || name.find("MMA") != std::string::npos, constrained, gradient, global};
+    info = {*a, constrained || name.find("MMA") != std::string::npos, constrained, gradient,
+            global};
   }
 
   const int n = problem.num_variables(), m = problem.num_constraints();

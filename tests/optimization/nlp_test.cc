@@ -281,6 +281,13 @@ TEST(NloptNlp, AlgorithmsRefuseWhatTheyCannotDo) {
   e = solver.Solve(Rosenbrock(), o, &s);
   EXPECT_EQ(e.code, ErrorCode::kInvalidOption);
   EXPECT_NE(e.message.find("no_such_algorithm"), std::string::npos) << e.message;
+  // NLopt's own short names are looked up without nlopt_algorithm_from_string, whose -1
+  // for an unknown name is no nlopt_algorithm (UBSan's enum check stops on it).
+  EXPECT_TRUE(NloptSolver::IsAlgorithm("LN_SBPLX"));
+  EXPECT_FALSE(NloptSolver::IsAlgorithm("LN_NO_SUCH"));
+  o.algorithm = "LN_NELDERMEAD";
+  e = solver.Solve(Rosenbrock(), o, &s);
+  EXPECT_TRUE(e.ok()) << e.message;
   NlpProblem unbounded = Rosenbrock();
   unbounded.x_upper[0] = kInf;
   o.algorithm = "direct";
