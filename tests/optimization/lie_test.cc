@@ -487,8 +487,10 @@ TEST(SO3Test, GroupOperationsMatchMatrices) {
     EXPECT_NEAR(R.determinant(), 1.0, 4e-15);
     EXPECT_TRUE((A * A.Inverse()).IsApprox(SO3::Identity(), 1e-15));
     EXPECT_TRUE((A.Inverse() * A).IsApprox(SO3::Identity(), 1e-15));
-    EXPECT_LE(MaxAbsDiff((A * B).Matrix(), A.Matrix() * B.Matrix()), 1e-15);
-    EXPECT_LE(MaxAbsDiff(A.Inverse().Matrix(), R.transpose()), 1e-15);
+    // A few ulps: the quaternion product and the matrix product round differently, and
+    // by how much depends on the compiler's code (clang's differs from gcc's).
+    EXPECT_LE(MaxAbsDiff((A * B).Matrix(), A.Matrix() * B.Matrix()), 4e-15);
+    EXPECT_LE(MaxAbsDiff(A.Inverse().Matrix(), R.transpose()), 4e-15);
     EXPECT_TRUE(((A * B) * C).IsApprox(A * (B * C), 4e-15));
     EXPECT_LE(MaxAbsDiff(A * p, R * p), 1e-14);
     EXPECT_LE(MaxAbsDiff(A.Act(p), A * p), 0.0);
@@ -688,8 +690,9 @@ TEST(SE3Test, GroupOperationsMatchMatrices) {
     const Eigen::Vector4d p_h = A.Matrix() * Eigen::Vector4d(p.x(), p.y(), p.z(), 1.0);
     EXPECT_LE(MaxAbsDiff(A * p, p_h.head<3>()), 1e-14);
     EXPECT_LE(MaxAbsDiff(A.Act(p), A * p), 0.0);
-    EXPECT_TRUE(SE3::FromMatrix(A.Matrix()).IsApprox(A, 1e-15));
-    EXPECT_TRUE(SE3(A.rotation().quaternion(), A.translation()).IsApprox(A, 1e-15));
+    // A few ulps (the quaternion is normalized again; the rounding is the compiler's).
+    EXPECT_TRUE(SE3::FromMatrix(A.Matrix()).IsApprox(A, 4e-15));
+    EXPECT_TRUE(SE3(A.rotation().quaternion(), A.translation()).IsApprox(A, 4e-15));
   }
 }
 
