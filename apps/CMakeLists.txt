@@ -1,12 +1,19 @@
 add_subdirectory(navigation)
 
+# The tuner's journal reader, shared by strnav, its test and its fuzz target.
+add_library(strnav_tune_journal STATIC tune_journal.cc)
+target_include_directories(strnav_tune_journal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(strnav_tune_journal PUBLIC strnav::tuning strnav::common CLI11::CLI11
+                      nlohmann_json::nlohmann_json fmt::fmt)
+strnav_warnings(strnav_tune_journal)
+
 add_executable(strnav main.cc bench_all.cc bench_qp.cc bench_estimation.cc plan_commands.cc track_commands.cc
                tune_commands.cc sim_commands.cc demo_commands.cc mission_runner.cc mission_faults.cc eval_commands.cc
                plot.cc output.cc floor_commands.cc bench_icp3d.cc bench_icp3d_pcl.cc cloud_commands.cc config_commands.cc
                register_command.cc localize_command.cc)
 target_link_libraries(strnav PRIVATE strnav::common strnav::optimization strnav::model
                       strnav::control strnav::sim strnav::tuning strnav::planning
-                      strnav::estimation strnav::datasets strnav::navigation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                      strnav::estimation strnav::datasets strnav::navigation strnav_tune_journal CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                       # only bench_icp3d_pcl.cc includes PCL (ICP and GICP for B5 icp3d)
                       pcl_registration)
 strnav_warnings(strnav)

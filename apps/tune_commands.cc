@@ -20,6 +20,7 @@
 #include "strnav/common/parallel_for.h"
 #include "strnav/vehicle/tuning.h"
 #include "track_commands.h"
+#include "tune_journal.h"
 
 namespace strnav::app {
 namespace {
@@ -94,11 +95,13 @@ bool IsBuiltinTrajectory(const std::string& t) {
 std::vector<RunSpec> MakeRuns(const std::vector<std::pair<std::string, double>>& pairs,
                               uint64_t first_seed) {
   std::vector<RunSpec> runs;
-  for (const auto& [t, v] : pairs) {
+  for (const auto& pair : pairs) {
     RunSpec r;
-    r.trajectory = t;
-    r.speed_mps = v;
-    r.reference = AsInputError([&] { return vehicle::MakeReference(t, v, kReferenceStep); });
+    r.trajectory = pair.first;
+    r.speed_mps = pair.second;
+    // (C++17 lambdas cannot capture structured bindings, clang refuses them.)
+    r.reference = AsInputError(
+        [&] { return vehicle::MakeReference(pair.first, pair.second, kReferenceStep); });
     r.noise_seed = first_seed + runs.size();
     runs.push_back(std::move(r));
   }
@@ -286,75 +289,6 @@ tn::ObjectiveValue Evaluate(const Setup& s, const std::vector<double>& values) {
                        {"failed_runs", sc.failed},
                        {"runs", sc.runs}};
   return {sc.objective, sc.failed > 0, detail.dump()};
-}
-
-json EvaluationJson(const tn::SearchSpace& space, const tn::Evaluation& e) {
-  json params;
-  for (int i = 0; i < space.size(); ++i) params[space.parameters[i].name] = e.values[i];
-  return {
-      {"index", e.index},          {"unit", e.unit},     {"values", e.values},
-      {"params", params},          {"seed", e.seed},     {"objective", e.result.value},
-      {"failed", e.result.failed}, {"wall_s", e.wall_s}, {"detail", json::parse(e.result.detail)}};
-}
-
-// A record whose values are out of range (not a truncated line).
-struct BadRecord : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-tn::Evaluation EvaluationFromJson(const json& j) {
-  tn::Evaluation e;
-  e.index = j.at("index").get<int>();
-  e.unit = j.at("unit").get<std::vector<double>>();
-  e.values = j.at("values").get<std::vector<double>>();
-  e.seed = j.at("seed").get<uint64_t>();
-  e.result.value = j.at("objective").get<double>();
-  e.result.failed = j.at("failed").get<bool>();
-  e.result.detail = j.at("detail").dump();
-  e.wall_s = j.at("wall_s").get<double>();
-  // The objective is an RMSE plus non-negative penalties (m): a record outside [0, 1e6]
-  // would become the best point of a resumed search.
-  if (!std::isfinite(e.result.value) || e.result.value < 0.0 || e.result.value > 1e6) {
-    throw BadRecord("objective " + std::to_string(e.result.value) + " is not within [0, 1e6]");
-  }
-  if (e.index < 0) throw BadRecord("index " + std::to_string(e.index) + " is negative");
-  for (const double u : e.unit) {
-    if (!(u >= 0.0 && u <= 1.0)) throw BadRecord("a unit coordinate is not within [0, 1]");
-  }
-  for (const double v : e.values) {
-    if (!std::isfinite(v)) throw BadRecord("a parameter value is not finite");
-  }
-  if (!std::isfinite(e.wall_s) || e.wall_s < 0.0) throw BadRecord("wall_s is not >= 0");
-  return e;
-}
-
-// Reads DIR/evaluations.jsonl. A last line cut short by an interruption is dropped
-// (with a note) and the file rewritten without it; any other bad line is an error.
-std::vector<tn::Evaluation> ReadEvaluations(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open");
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  std::vector<tn::Evaluation> out;
-  std::string kept;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    if (lines[i].empty()) continue;
-    try {
-      out.push_back(EvaluationFromJson(json::parse(lines[i])));
-      kept += lines[i] + "\n";
-    } catch (const BadRecord& e) {
-      throw InputError(fmt::format("{}:{}: {}", path, i + 1, e.what()));
-    } catch (const std::exception& e) {
-      if (i + 1 == lines.size()) {
-        fmt::print("note: {}:{}: dropping a truncated last record (an interrupted write)\n", path,
-                   i + 1);
-        WriteFileAtomic(path, kept);
-        break;
-      }
-      throw InputError(fmt::format("{}:{}: not an evaluation record: {}", path, i + 1, e.what()));
-    }
-  }
-  return out;
 }
 
 std::string Duration(double s) {

@@ -23,3 +23,5 @@ add_test(NAME configuration_docs
 add_test(NAME cli_user_data
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/user_data_test.sh $<TARGET_FILE:strnav>)
 set_tests_properties(cli_user_data PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}")
+# The tuner's journal reader (apps/tune_journal.cc).
+strnav_add_test(tune_journal_test SOURCES tune_journal_test.cc LIBS strnav_tune_journal)
