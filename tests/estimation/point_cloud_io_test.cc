@@ -85,10 +85,13 @@ TEST(PcdReader, RoundTripEveryEncoding) {
   EXPECT_TRUE(Contains(text, "DATA binary_compressed"));
 }
 
+// An ASCII PCD of two points, the base of the broken copies below.
+const char* const kTwoPointPcd =
+    "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+
 TEST(PcdReader, BrokenFilesNameLineAndField) {
-  const std::string good =
-      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-      "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  const std::string good = kTwoPointPcd;
   EXPECT_EQ(ReadPcd(WriteBytes("good.pcd", good)).size(), 2u);
   ExpectEditErrors(
       [](const std::string& f) { ReadPcd(f); }, good,
@@ -102,6 +105,34 @@ TEST(PcdReader, BrokenFilesNameLineAndField) {
   EXPECT_TRUE(Contains(e, "no DATA line")) << e;
   e = ErrorOf([&] { ReadPcd(ScratchPath("does_not_exist.pcd")); });
   EXPECT_TRUE(Contains(e, "cannot open")) << e;
+}
+
+// Counts beyond what the file holds are refused before anything is multiplied out or
+// allocated: the pcd fuzz target's findings (WIDTH 2^63 - 1 x HEIGHT 3 overflowed a
+// long, undefined behaviour; 10^8 declared ASCII points made PCL allocate 1.2 GB and run
+// for half a minute).
+TEST(PcdReader, CountsBeyondTheFileAreRefusedBeforeAllocating) {
+  const std::string good = kTwoPointPcd;
+  ExpectEditErrors(
+      [](const std::string& f) { ReadPcd(f); }, good,
+      {{"overflow.pcd",
+        "WIDTH 2\nHEIGHT 1",
+        "WIDTH 9223372036854775807\nHEIGHT 3",
+        {"overflow.pcd:11: WIDTH 9223372036854775807 x HEIGHT 3 points cannot be in the 12 "
+         "bytes after the header"}},
+       {"many.pcd",
+        "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2",
+        "WIDTH 100000000\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 100000000",
+        {"many.pcd:11: WIDTH 100000000 x HEIGHT 1 points cannot be in the 12 bytes"}},
+       {"ascii.pcd",
+        "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2",
+        "WIDTH 4\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4",
+        {"ascii.pcd: ascii point data truncated: 12 bytes for 4 points of 3 values"}},
+       {"valuesize.pcd", "SIZE 4 4 4", "SIZE 4 3 4", {"valuesize.pcd:4: SIZE entry '3'"}},
+       {"count.pcd", "COUNT 1 1 1", "COUNT 1 1 2000000", {"count.pcd:6: COUNT entry '2000000'"}}});
+  // The least ASCII data: one digit and one separator a value, no final newline.
+  const std::string tight = good.substr(0, good.find("1 2 3")) + "1 2 3\n4 5 6";
+  EXPECT_EQ(ReadPcd(WriteBytes("tight.pcd", tight)).size(), 2u);
 }
 
 TEST(PcdReader, TruncatedBinaryData) {
@@ -149,7 +180,7 @@ TEST(VtkReader, FreeLayoutAndBrokenFiles) {
       {{"coord.vtk", "5 6", "5 x6", {"coord.vtk:7:", "coordinate 2 of point 1"}},
        {"count.vtk",
         "POINTS 3 float",
-        "POINTS 30 float",
+        "POINTS 4 float",
         {"count.vtk:9: coordinate 0 of point 3 is not a number: 'VERTICES'"}},
        {"type.vtk", "POINTS 3 float", "POINTS 3 int", {"type.vtk:5:"}},
        {"binary.vtk", "ASCII", "BINARY", {"binary.vtk:3:", "BINARY"}},
@@ -163,6 +194,20 @@ TEST(VtkReader, FreeLayoutAndBrokenFiles) {
   EXPECT_TRUE(Contains(e, "POINTS announced 4 points, the file ends after 11 coordinates")) << e;
   e = ErrorOf([&] { ReadVtkPoints(WriteBytes("more.vtk", four + "10 11 12 13\n")); });
   EXPECT_TRUE(Contains(e, "more.vtk:9: more coordinates than POINTS announced")) << e;
+  // A count the file cannot hold is refused before the points are allocated (900
+  // billion points were allocated first: std::bad_alloc, or the memory exhausted).
+  std::string huge = cut;
+  huge.replace(huge.find("POINTS 3"), 8, "POINTS 900000000000");
+  e = ErrorOf([&] { ReadVtkPoints(WriteBytes("huge.vtk", huge)); });
+  EXPECT_TRUE(Contains(e,
+                       "huge.vtk:5: POINTS 900000000000 is more than the 18 bytes after it "
+                       "can hold (at most 3 points)"))
+      << e;
+  // The least room: "0 0 0" per point, one separator between points, no final newline.
+  const PointCloud3 tight = ReadVtkPoints(WriteBytes(
+      "tight.vtk",
+      "# vtk DataFile Version 3.0\n\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n1 2 3\n4 5 6"));
+  EXPECT_EQ(tight.size(), 2u);
   e = ErrorOf([&] { ReadPointCloud(WriteBytes("cloud.xyz", "1 2 3\n")); });
   EXPECT_TRUE(Contains(e, "unknown point cloud extension")) << e;
 }

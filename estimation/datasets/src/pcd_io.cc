@@ -69,6 +69,11 @@ void CheckPcdHeader(const std::string& path) {
         for (size_t k = 1; k < t.size(); ++k) {
           const long x = std::strtol(t[k].c_str(), nullptr, 10);
           if (x <= 0) fail(key + " entry '" + t[k] + "' is not a positive integer");
+          // PCL's value sizes are 1, 2, 4 or 8 bytes; a count above 2^20 values per point
+          // (descriptors have a few hundred) would overflow the sizes computed below.
+          if (key == "SIZE" && x != 1 && x != 2 && x != 4 && x != 8)
+            fail("SIZE entry '" + t[k] + "' is not 1, 2, 4 or 8");
+          if (key == "COUNT" && x > (1L << 20)) fail("COUNT entry '" + t[k] + "' is above 2^20");
           v.push_back(x);
         }
       }
@@ -94,42 +99,65 @@ void CheckPcdHeader(const std::string& path) {
           fail(std::string("FIELDS lacks '") + axis + "' (the header ends here)");
       }
       if (width < 0 || height < 0) fail("WIDTH or HEIGHT missing before DATA");
-      if (points >= 0 && points != width * height) {
-        fail("POINTS " + std::to_string(points) +
-             " != WIDTH * HEIGHT = " + std::to_string(width * height));
+      const auto header_end = static_cast<long>(in.tellg());
+      in.seekg(0, std::ios::end);
+      const auto file_bytes = static_cast<long>(in.tellg());
+      const long data_bytes = header_end >= 0 ? file_bytes - header_end : 0;
+      // Every point takes at least one byte of the file (binary_compressed: of what
+      // its block unpacks to, at most 4 GiB), so WIDTH * HEIGHT is bounded before it
+      // is multiplied out (large values overflowed) and before PCL allocates the points.
+      const long max_points = t[1] == "binary_compressed" ? (1L << 32) : data_bytes;
+      if (width > 0 && height > max_points / width) {
+        fail("WIDTH " + std::to_string(width) + " x HEIGHT " + std::to_string(height) +
+             " points cannot be in the " + std::to_string(data_bytes) + " bytes after the header");
+      }
+      const long n = width * height;
+      if (points >= 0 && points != n) {
+        fail("POINTS " + std::to_string(points) + " != WIDTH * HEIGHT = " + std::to_string(n));
+      }
+      long values = 0;  // per point
+      for (size_t k = 0; k < fields.size(); ++k)
+        values += counts.size() == fields.size() ? counts[k] : 1;
+      if (t[1] == "ascii") {
+        // ASCII points take at least two bytes a value (a digit and a separator).
+        if (n > 0 && values > (data_bytes + 1) / (2 * n)) {
+          throw std::runtime_error(
+              path + ": ascii point data truncated: " + std::to_string(data_bytes) + " bytes for " +
+              std::to_string(n) + " points of " + std::to_string(values) + " values");
+        }
+        return;
       }
       // Binary data must hold every point (PCL's reader does not always notice); a
       // compressed block (two uint32: compressed and raw size, then the LZF data) must
       // be complete and unpack to every point.
-      if (t[1] != "ascii" && sizes.size() == fields.size()) {
+      if (sizes.size() == fields.size()) {
         long point_bytes = 0;
         for (size_t k = 0; k < sizes.size(); ++k)
           point_bytes += sizes[k] * (counts.size() == sizes.size() ? counts[k] : 1);
-        const auto header_end = static_cast<long>(in.tellg());
+        in.clear();
+        in.seekg(header_end);
         uint32_t block[2] = {0, 0};
         in.read(reinterpret_cast<char*>(block), sizeof block);
         const bool got_block = static_cast<bool>(in);
-        in.clear();
-        in.seekg(0, std::ios::end);
-        const auto file_bytes = static_cast<long>(in.tellg());
-        const long need = point_bytes * width * height;
+        long need = 0;
+        if (__builtin_mul_overflow(point_bytes, n, &need))
+          fail(std::to_string(n) + " points of " + std::to_string(point_bytes) + " bytes overflow");
         if (t[1] == "binary_compressed") {
-          if (!got_block || file_bytes - header_end - 8 < static_cast<long>(block[0])) {
-            throw std::runtime_error(path + ": compressed point data truncated (" +
-                                     std::to_string(file_bytes - header_end) +
-                                     " bytes after the header, block of " +
-                                     std::to_string(block[0]) + " + 8)");
+          if (!got_block || data_bytes - 8 < static_cast<long>(block[0])) {
+            throw std::runtime_error(
+                path + ": compressed point data truncated (" + std::to_string(data_bytes) +
+                " bytes after the header, block of " + std::to_string(block[0]) + " + 8)");
           }
           if (static_cast<long>(block[1]) != need) {
             throw std::runtime_error(path + ": compressed block unpacks to " +
                                      std::to_string(block[1]) + " bytes, " + std::to_string(need) +
                                      " expected");
           }
-        } else if (header_end >= 0 && file_bytes - header_end < need) {
+        } else if (data_bytes < need) {
           throw std::runtime_error(
-              path + ": binary point data truncated: " + std::to_string(file_bytes - header_end) +
-              " bytes for " + std::to_string(width * height) + " points of " +
-              std::to_string(point_bytes) + " bytes (" + std::to_string(need) + " needed)");
+              path + ": binary point data truncated: " + std::to_string(data_bytes) +
+              " bytes for " + std::to_string(n) + " points of " + std::to_string(point_bytes) +
+              " bytes (" + std::to_string(need) + " needed)");
         }
       }
       return;

@@ -35,6 +35,8 @@ class RawLines {
   [[noreturn]] void Fail(const std::string& what) const {
     throw std::runtime_error(path_ + ":" + std::to_string(line_no_) + ": " + what);
   }
+  /// Bytes after the current line.
+  size_t Remaining() const { return pos_ < text_.size() ? text_.size() - pos_ : 0; }
 
  private:
   std::string path_;
@@ -90,6 +92,13 @@ PointCloud3 ReadVtkPoints(const std::string& path) {
       r.Fail(std::string("POINTS count is not a non-negative integer: '") + count_text + "'");
     const std::string ty = type;
     if (ty != "float" && ty != "double") r.Fail("POINTS type '" + ty + "' is not float or double");
+    // n points take at least 6 n - 1 bytes ("0 0 0" and a separator each): a larger
+    // count is refused before the points are allocated.
+    const size_t room = (r.Remaining() + 1) / 6;
+    if (static_cast<unsigned long>(n) > room) {
+      r.Fail("POINTS " + std::to_string(n) + " is more than the " + std::to_string(r.Remaining()) +
+             " bytes after it can hold (at most " + std::to_string(room) + " points)");
+    }
     PointCloud3 cloud;
     cloud.points.resize(static_cast<size_t>(n));
     const size_t total = static_cast<size_t>(n) * 3;
