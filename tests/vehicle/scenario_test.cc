@@ -97,6 +97,12 @@ TEST(Scenario, BadFilesNameTheKeyAndTheLine) {
                 .find("world.boxes[0].center_m: needs 3 numbers"),
             std::string::npos);
   EXPECT_NE(ScenarioError(m + "map: {path: nowhere.yaml}\n").find("map.path"), std::string::npos);
+  // A vehicle file that is not there: the scenario's line and key, then the path.
+  const std::string no_vehicle = ScenarioError(m + "vehicle: ../configs/vehicle.yaml\n");
+  EXPECT_NE(no_vehicle.find("strnav_scenario_test.yaml:3: vehicle: '"), std::string::npos)
+      << no_vehicle;
+  EXPECT_NE(no_vehicle.find("configs/vehicle.yaml': no such file"), std::string::npos)
+      << no_vehicle;
   EXPECT_NE(ScenarioError(m + "profile: fast\n").find("not one of ideal|realistic"),
             std::string::npos);
   EXPECT_NE(

@@ -287,6 +287,7 @@ Scenario LoadScenario(const std::string& path) {
   s.sim.profile = ReadScenarioProfile(r);
   if (r.Has("vehicle")) {
     const std::string v = resolve(r.String("vehicle", ""));
+    if (!fs::is_regular_file(v)) r.FailAt("vehicle", "'" + v + "': no such file");
     s.sim.nominal = LoadVehicleConfig(v).ackermann;
   } else {
     r.Node("vehicle");
