@@ -21,6 +21,7 @@ include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StrnavDependencies)
 include(StrnavModule)
+include(StrnavSanitize)
 
 # Installed binaries and libraries find strnav's libraries relative to themselves
 # (bin/../lib and lib/../lib), so the install prefix can move.

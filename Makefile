@@ -5,7 +5,26 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_OUT ?= out/demo
 
+# The sanitizer and fuzzing targets (docs/testing.md) build in their own folder with
+# clang 14: ASan + UBSan everywhere, libFuzzer coverage, the fuzz targets of tests/fuzz.
+SANITIZE_BUILD_DIR ?= build-asan
+# The ctest subset under the sanitizers: every test that runs strnav's code (the
+# GoogleTest suites, the CLI scripts) except
+# - the two that install and package the build (a sanitized install is not what users
+#   get, and the outside consumer project is built with the default compiler);
+# - the checks of sources and docs that run no strnav code (formatting, wording, data);
+# - the closed loops of the Ipopt-based controller (agmpc_nlp*) and the closed-loop and
+#   QP tests that take 20 s to over 2 min each under ASan (multi-seed sweeps, random
+#   Ipopt problems): the same code runs in the shorter closed-loop tests that stay.
+SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|history_wording|data_checksums)$$|agmpc_nlp|^Tracking\.(SlipModelRemovesTheSlipBias|SteerCalibrationLearnsTheOffsetAndTheWheelbase)$$|^AgmpcNlp\.DualWarmStartGivesTheSameOptimaInFewerIterations$$|^QpAgreement\.ActiveSetAndIpoptAgreeOnRandomProblems$$|^Backends/QpBackends\.RandomProblemsHaveTheKnownOutcome/ipopt$$|^ClosedLoop\.SeedSweepIsTheMedianOfItsSingleSeedRuns$$
+FUZZ_SECONDS ?= 5
+FUZZ_LONG_SECONDS ?= 600
+SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0
+
 .PHONY: all deps configure build demo test bench install clean format
+.PHONY: deps-sanitize sanitize-build sanitize fuzz-smoke fuzz-long
 
 all: build
 
@@ -26,6 +45,27 @@ test: build
 
 bench: build
 	$(BUILD_DIR)/apps/strnav bench qp --random
+
+deps-sanitize:
+	@bash scripts/install-deps.sh sanitize
+
+sanitize-build: deps-sanitize
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(SANITIZE_BUILD_DIR) -DCMAKE_BUILD_TYPE=Release \
+	  -DSTRNAV_FUZZ=ON -DSTRNAV_BUILD_BENCHMARKS=OFF
+	cmake --build $(SANITIZE_BUILD_DIR) -j $(JOBS)
+
+# The test suite (less SANITIZE_EXCLUDE) under ASan + UBSan: any error fails its test.
+sanitize: sanitize-build
+	$(SANITIZER_ENV) ctest --test-dir $(SANITIZE_BUILD_DIR) --output-on-failure -j $(JOBS) \
+	  -E '$(SANITIZE_EXCLUDE)'
+
+# Every fuzz target for FUZZ_SECONDS (5) from its seed corpus, one at a time on one core.
+fuzz-smoke: sanitize-build
+	bash scripts/fuzz-run.sh $(SANITIZE_BUILD_DIR) $(FUZZ_SECONDS)
+
+# The long run: every target (or FUZZ_TARGETS) for FUZZ_LONG_SECONDS (10 minutes).
+fuzz-long: sanitize-build
+	bash scripts/fuzz-run.sh $(SANITIZE_BUILD_DIR) $(FUZZ_LONG_SECONDS) $(FUZZ_TARGETS)
 
 format:
 	find common optimization vehicle planning estimation apps tests \( -name '*.h' -o -name '*.cc' \) -print0 | xargs -0 clang-format -i

@@ -2,6 +2,8 @@
 # Installs every Debian 12 package strnav needs to build, test and run.
 # Idempotent: when all packages are present it does nothing (no apt-get call).
 # Run as root (or with sudo available). Uses --no-install-recommends.
+# `install-deps.sh sanitize` also installs what the sanitizer build and the fuzzers
+# need (make sanitize, make fuzz-smoke: clang 14, its runtimes and libFuzzer).
 set -euo pipefail
 
 PACKAGES=(
@@ -24,6 +26,16 @@ PACKAGES=(
   # charts
   gnuplot-nox
 )
+SANITIZE_PACKAGES=(
+  # clang with ASan/UBSan runtimes, libFuzzer, llvm-symbolizer for stack traces
+  clang-14 llvm-14 libclang-rt-14-dev libfuzzer-14-dev
+)
+for group in "$@"; do
+  case "$group" in
+    sanitize) PACKAGES+=("${SANITIZE_PACKAGES[@]}") ;;
+    *) echo "install-deps: unknown group '$group' (known: sanitize)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

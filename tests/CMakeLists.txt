@@ -38,3 +38,8 @@ if(CLANG_FORMAT)
            COMMAND bash -c "find common optimization vehicle planning estimation apps tests \\( -name '*.h' -o -name '*.cc' \\) -print0 | xargs -0 ${CLANG_FORMAT} --dry-run --Werror"
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+
+# libFuzzer targets, one per reader (STRNAV_FUZZ=ON; see docs/testing.md).
+if(STRNAV_FUZZ)
+  add_subdirectory(fuzz)
+endif()
