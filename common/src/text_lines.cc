@@ -54,7 +54,7 @@ std::string Bunzip2(const std::string& path, const std::string& compressed) {
 
 }  // namespace
 
-std::string ReadFileText(const std::string& path) {
+std::string ReadFileBytes(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": cannot open");
   if (!std::filesystem::is_regular_file(path, ec))
@@ -67,7 +67,11 @@ std::string ReadFileText(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::ostringstream ss;
   ss << in.rdbuf();
-  std::string bytes = ss.str();
+  return ss.str();
+}
+
+std::string ReadFileText(const std::string& path) {
+  std::string bytes = ReadFileBytes(path);
   if (bytes.compare(0, 3, "BZh") == 0) return Bunzip2(path, bytes);
   return bytes;
 }

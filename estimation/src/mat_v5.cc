@@ -1,10 +1,12 @@
 #include "strnav/estimation/mat_v5.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <limits>
 #include <stdexcept>
+
+#include "strnav/common/text_lines.h"
 
 namespace strnav::estimation {
 namespace {
@@ -65,6 +67,10 @@ class Cursor {
     Need(offset, 8, what);
     const std::uint32_t word = Read<std::uint32_t>(offset);
     if (word >> 16) {  // small data element: bytes in the upper half, data in 4 bytes
+      if ((word >> 16) > 4) {
+        Fail(offset, what + ": a small data element of " + std::to_string(word >> 16) +
+                         " bytes (at most 4)");
+      }
       return {word & 0xffff, word >> 16, offset + 4, offset + 8};
     }
     const std::uint32_t n = Read<std::uint32_t>(offset + 4);
@@ -150,11 +156,8 @@ class Cursor {
 }  // namespace
 
 MatFile ReadMatV5(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  // A regular file of at most text::kMaxTextBytes (a link to /dev/zero is refused).
+  const std::string bytes = text::ReadFileBytes(path);
   if (bytes.size() < 128) throw std::runtime_error(path + ": shorter than a MAT v5 header");
   const bool swap = bytes[126] == 'M' && bytes[127] == 'I';
   if (!swap && !(bytes[126] == 'I' && bytes[127] == 'M'))
@@ -196,6 +199,12 @@ MatFile ReadMatV5(const std::string& path) {
       file.skipped.push_back(label + ": " + std::to_string(dims.size()) + " dimensions");
     } else {
       const Cursor::Element real = c.Tag(name_e.next, label + " real part");
+      for (const double d : dims) {
+        if (!(d >= 0.0 && d <= std::numeric_limits<int>::max()) || d != std::floor(d)) {
+          c.Fail(dims_e.data, label + ": dimension " + std::to_string(d) +
+                                  " is not an integer within [0, 2^31 - 1]");
+        }
+      }
       MatMatrix m;
       m.rows = static_cast<int>(dims[0]);
       m.cols = static_cast<int>(dims[1]);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "../planning/data_dir.h"
@@ -93,6 +94,42 @@ TEST(MatV5, BigEndianDoubleMatrix) {
   EXPECT_EQ(m.cols, 2);
   EXPECT_DOUBLE_EQ(m(0, 0), 1.5);
   EXPECT_DOUBLE_EQ(m(0, 1), -2.25);
+}
+
+// A little-endian file of one double matrix "v": dimensions given as doubles (miDOUBLE)
+// and the name element's first word as given (a small element: byte count << 16 | type).
+std::string OneMatrixFile(double rows, double cols, std::uint32_t name_word) {
+  std::string b(128, ' ');
+  b.replace(0, 10, "MATLAB 5.0");
+  b.replace(124, 4, std::string("\x00\x01IM", 4));
+  auto put = [&](const void* p, size_t n) { b.append(static_cast<const char*>(p), n); };
+  auto u32 = [&](std::uint32_t v) { put(&v, 4); };
+  auto f64 = [&](double v) { put(&v, 8); };
+  u32(14), u32(16 + 24 + 8 + 24);  // flags, dims (two doubles), name (small), real part
+  u32(6), u32(8), u32(6), u32(0);  // array flags: mxDOUBLE_CLASS
+  u32(9), u32(16), f64(rows), f64(cols);
+  u32(name_word);
+  b += std::string("v\0\0\0", 4);
+  u32(9), u32(16), f64(1.5), f64(-2.25);
+  return b;
+}
+
+// The mat fuzz target's findings: a small data element claiming more than its 4 bytes
+// was read past the end of the file (a heap-buffer-overflow), and a dimension beyond int
+// was converted to int (undefined behaviour). Both are errors naming the byte.
+TEST(MatV5, SmallElementsAndDimensionsOutOfRange) {
+  const std::string good = WriteBytes("one.mat", OneMatrixFile(1, 2, (1u << 16) | 1u));
+  EXPECT_EQ(ReadMatV5(good).matrices.at("v").cols, 2);
+  const std::string big_name = WriteBytes("name.mat", OneMatrixFile(1, 2, (200u << 16) | 1u));
+  EXPECT_EQ(
+      ErrorOf([&] { ReadMatV5(big_name); }),
+      big_name + ": byte 176: variable #1 name: a small data element of 200 bytes (at most 4)");
+  for (const double bad : {1e10, -1.0, 0.5, std::nan("")}) {
+    const std::string dims = WriteBytes("dims.mat", OneMatrixFile(1, bad, (1u << 16) | 1u));
+    const std::string e = ErrorOf([&] { ReadMatV5(dims); });
+    EXPECT_NE(e.find(dims + ": byte 160: variable 'v': dimension "), std::string::npos) << e;
+    EXPECT_NE(e.find(" is not an integer within [0, 2^31 - 1]"), std::string::npos) << e;
+  }
 }
 
 }  // namespace

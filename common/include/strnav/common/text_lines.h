@@ -19,6 +19,10 @@ inline constexpr size_t kMaxTextBytes = size_t{512} << 20;
 /// corrupt or truncated bzip2 stream.
 std::string ReadFileText(const std::string& path);
 
+/// The bytes of `path` as they are (no decompression), with the same checks: a missing
+/// file, one that is not a regular file, one above kMaxTextBytes are errors naming it.
+std::string ReadFileBytes(const std::string& path);
+
 /// Splits a text into whitespace-separated tokens line by line. Blank lines and
 /// lines starting with '#' are skipped.
 class LineReader {
