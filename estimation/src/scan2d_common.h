@@ -14,6 +14,13 @@
 
 namespace strnav::estimation::internal {
 
+/// The key of the 2D grid cell (ix, iy): ix in the high 32 bits, the low 32 bits of iy
+/// below. Shifted as unsigned: shifting a negative ix left is undefined behaviour in C++17.
+inline long long CellKey(long long ix, long long iy) {
+  return static_cast<long long>((static_cast<unsigned long long>(ix) << 32) ^
+                                (static_cast<unsigned long long>(iy) & 0xffffffffULL));
+}
+
 inline double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 inline opt::SE2 ToSE2(const Pose2D& p) { return opt::SE2(p.x_m, p.y_m, p.theta_rad); }

@@ -102,7 +102,7 @@ ScanReference::ScanReference(std::vector<Eigen::Vector2d> points, double normal_
     if (normals_[i].isZero()) continue;
     const auto ix = static_cast<long long>(std::floor(points_[i].x() / cell_size_m_));
     const auto iy = static_cast<long long>(std::floor(points_[i].y() / cell_size_m_));
-    cells_.emplace_back(CellKey(ix, iy), i);
+    cells_.emplace_back(internal::CellKey(ix, iy), i);
   }
   std::sort(cells_.begin(), cells_.end());
 }
@@ -114,7 +114,7 @@ int ScanReference::Nearest(const Eigen::Vector2d& p, double max_distance_m) cons
   int best_index = -1;
   for (long long dx = -1; dx <= 1; ++dx) {
     for (long long dy = -1; dy <= 1; ++dy) {
-      const long long key = CellKey(cx + dx, cy + dy);
+      const long long key = internal::CellKey(cx + dx, cy + dy);
       auto it = std::lower_bound(cells_.begin(), cells_.end(),
                                  std::make_pair(key, std::numeric_limits<int>::min()));
       for (; it != cells_.end() && it->first == key; ++it) {

@@ -26,7 +26,7 @@ std::vector<Eigen::Vector2d> Thin(const std::vector<Eigen::Vector2d>& points, do
   for (const Eigen::Vector2d& p : points) {
     const auto ix = static_cast<long long>(std::floor(p.x() / voxel_m));
     const auto iy = static_cast<long long>(std::floor(p.y() / voxel_m));
-    if (seen.insert((ix << 32) ^ (iy & 0xffffffffLL)).second) out.push_back(p);
+    if (seen.insert(internal::CellKey(ix, iy)).second) out.push_back(p);
   }
   return out;
 }

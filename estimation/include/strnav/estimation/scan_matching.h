@@ -84,7 +84,6 @@ class ScanReference {
   const std::vector<Eigen::Vector2d>& normals() const { return normals_; }
 
  private:
-  long long CellKey(long long ix, long long iy) const { return (ix << 32) ^ (iy & 0xffffffffLL); }
   std::vector<Eigen::Vector2d> points_;
   std::vector<Eigen::Vector2d> normals_;  ///< zero where no line could be fitted
   double cell_size_m_;
