@@ -13,10 +13,13 @@ SANITIZE_BUILD_DIR ?= build-asan
 # - the two that install and package the build (a sanitized install is not what users
 #   get, and the outside consumer project is built with the default compiler);
 # - the checks of sources and docs that run no strnav code (formatting, wording, data);
-# - the closed loops of the Ipopt-based controller (agmpc_nlp*) and the closed-loop and
-#   QP tests that take 20 s to over 2 min each under ASan (multi-seed sweeps, random
-#   Ipopt problems): the same code runs in the shorter closed-loop tests that stay.
-SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|history_wording|data_checksums)$$|agmpc_nlp|^Tracking\.(SlipModelRemovesTheSlipBias|SteerCalibrationLearnsTheOffsetAndTheWheelbase)$$|^AgmpcNlp\.DualWarmStartGivesTheSameOptimaInFewerIterations$$|^QpAgreement\.ActiveSetAndIpoptAgreeOnRandomProblems$$|^Backends/QpBackends\.RandomProblemsHaveTheKnownOutcome/ipopt$$|^ClosedLoop\.SeedSweepIsTheMedianOfItsSingleSeedRuns$$
+# - the closed loops of the Ipopt-based controller (agmpc_nlp*) and the closed-loop, QP
+#   and 2D SLAM tests that take 20 s to over 5 min each under ASan (multi-seed sweeps,
+#   calibration loops, random Ipopt problems, whole CARMEN logs);
+# - the LIO drives (Lio.*, LioMarginal.RunCarries*: a simulated sequence each) and the
+#   CLI's whole missions (demo_faults, cli_user_data), minutes each under ASan.
+# The same code runs in the shorter tests that stay (docs/testing.md lists them).
+SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|history_wording|data_checksums|demo_faults|cli_user_data)$$|agmpc_nlp|^Tracking\.(SlipModelRemovesTheSlipBias|SteerCalibrationLearnsTheOffsetAndTheWheelbase)$$|^AgmpcNlp\.DualWarmStartGivesTheSameOptimaInFewerIterations$$|^QpAgreement\.ActiveSetAndIpoptAgreeOnRandomProblems$$|^Backends/QpBackends\.RandomProblemsHaveTheKnownOutcome/ipopt$$|^ClosedLoop\.SeedSweepIsTheMedianOfItsSingleSeedRuns$$|^TrackingFloor\.ThreadsDoNotChangeTheResult$$|^RunScanToMapSlam\.BeatsRawOdometryOn|^Lio\.|^LioMarginal\.RunCarries
 FUZZ_SECONDS ?= 5
 FUZZ_LONG_SECONDS ?= 600
 SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
