@@ -17,9 +17,9 @@ SANITIZE_BUILD_DIR ?= build-asan
 #   and 2D SLAM tests that take 20 s to over 5 min each under ASan (multi-seed sweeps,
 #   calibration loops, random Ipopt problems, whole CARMEN logs);
 # - the LIO drives (Lio.*, LioMarginal.RunCarries*: a simulated sequence each) and the
-#   CLI's whole missions (demo_faults, cli_user_data), minutes each under ASan.
+#   CLI's whole missions and logs (demo_faults, cli_user_data, cli_eval), minutes each.
 # The same code runs in the shorter tests that stay (docs/testing.md lists them).
-SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|history_wording|data_checksums|demo_faults|cli_user_data)$$|agmpc_nlp|^Tracking\.(SlipModelRemovesTheSlipBias|SteerCalibrationLearnsTheOffsetAndTheWheelbase)$$|^AgmpcNlp\.DualWarmStartGivesTheSameOptimaInFewerIterations$$|^QpAgreement\.ActiveSetAndIpoptAgreeOnRandomProblems$$|^Backends/QpBackends\.RandomProblemsHaveTheKnownOutcome/ipopt$$|^ClosedLoop\.SeedSweepIsTheMedianOfItsSingleSeedRuns$$|^TrackingFloor\.ThreadsDoNotChangeTheResult$$|^RunScanToMapSlam\.BeatsRawOdometryOn|^Lio\.|^LioMarginal\.RunCarries
+SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|history_wording|data_checksums|demo_faults|cli_user_data|cli_eval)$$|agmpc_nlp|^Tracking\.(SlipModelRemovesTheSlipBias|SteerCalibrationLearnsTheOffsetAndTheWheelbase)$$|^AgmpcNlp\.DualWarmStartGivesTheSameOptimaInFewerIterations$$|^QpAgreement\.ActiveSetAndIpoptAgreeOnRandomProblems$$|^Backends/QpBackends\.RandomProblemsHaveTheKnownOutcome/ipopt$$|^ClosedLoop\.SeedSweepIsTheMedianOfItsSingleSeedRuns$$|^TrackingFloor\.ThreadsDoNotChangeTheResult$$|^RunScanToMapSlam\.BeatsRawOdometryOn|^Lio\.|^LioMarginal\.RunCarries
 FUZZ_SECONDS ?= 5
 FUZZ_LONG_SECONDS ?= 600
 SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
