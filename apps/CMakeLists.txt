@@ -1,5 +1,12 @@
 add_subdirectory(navigation)
 
+# The tuner's journal reader, shared by strnav, its test and its fuzz target.
+add_library(strnav_tune_journal STATIC tune_journal.cc)
+target_include_directories(strnav_tune_journal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(strnav_tune_journal PUBLIC strnav::tuning strnav::common CLI11::CLI11
+                      nlohmann_json::nlohmann_json fmt::fmt)
+strnav_warnings(strnav_tune_journal)
+
 # The commands of the strnav CLI, as a static library: the strnav executable and
 # strnav_sim_node (which runs `strnav demo`'s mission over ROS) link it.
 add_library(strnav_commands STATIC bench_all.cc bench_qp.cc bench_estimation.cc plan_commands.cc
@@ -10,7 +17,7 @@ add_library(strnav_commands STATIC bench_all.cc bench_qp.cc bench_estimation.cc 
 target_include_directories(strnav_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(strnav_commands PUBLIC strnav::common strnav::optimization strnav::model
                       strnav::control strnav::sim strnav::tuning strnav::planning
-                      strnav::estimation strnav::datasets strnav::navigation CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                      strnav::estimation strnav::datasets strnav::navigation strnav_tune_journal CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                       # only bench_icp3d_pcl.cc includes PCL (ICP and GICP for B5 icp3d)
                       PRIVATE pcl_registration)
 strnav_warnings(strnav_commands)
