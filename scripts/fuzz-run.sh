@@ -28,7 +28,8 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus/$t"
   log=$logs/$t.log
   start=$(date +%s)
-  "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  # A fixed seed: the same inputs in the same order on every run (CI repeats itself).
+  "$build/tests/fuzz/fuzz_$t" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -close_fd_mask=1 -artifact_prefix="$artifacts/$t-" "$corpus/$t" \
     > "$log" 2>&1
   rc=$?

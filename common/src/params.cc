@@ -198,6 +198,18 @@ std::string SchemaBase::Violation(const void* obj) const {
   return "";
 }
 
+namespace {
+// ReadMapping with yaml-cpp's own errors (a value of the wrong kind) naming the file too.
+void ReadNamed(const SchemaBase& schema, const YAML::Node& node, const std::string& origin,
+               const std::string& prefix, void* obj) {
+  try {
+    ReadMapping(schema, node, origin, prefix, obj);
+  } catch (const YAML::Exception& e) {
+    yaml::Fail(origin, e.mark, e.msg);
+  }
+}
+}  // namespace
+
 void SchemaBase::ReadFile(const std::string& path, void* obj, const std::string& section) const {
   const YAML::Node root = yaml::LoadFile(path);
   if (section.empty()) {
@@ -206,12 +218,12 @@ void SchemaBase::ReadFile(const std::string& path, void* obj, const std::string&
       if (!why.empty()) throw std::runtime_error(path + ": " + why);
       return;
     }
-    return ReadMapping(*this, root, path, "", obj);
+    return ReadNamed(*this, root, path, "", obj);
   }
   if (!root.IsMap() || !root[section]) {
     yaml::Fail(path, root.Mark(), section + ": missing");
   }
-  ReadMapping(*this, root[section], path, section + ".", obj);
+  ReadNamed(*this, root[section], path, section + ".", obj);
 }
 
 void SchemaBase::ReadText(const std::string& text, const std::string& origin, void* obj) const {
@@ -227,7 +239,7 @@ void SchemaBase::ReadText(const std::string& text, const std::string& origin, vo
     if (!why.empty()) throw std::runtime_error(origin + ": " + why);
     return;
   }
-  ReadMapping(*this, root, origin, "", obj);
+  ReadNamed(*this, root, origin, "", obj);
 }
 
 std::string SchemaBase::ToYaml(const void* obj, int indent) const {

@@ -144,7 +144,7 @@ OccupancyGrid LoadRosMap(const std::string& yaml_path, std::vector<std::string>*
                "image: '" + image_path.string() + "' not found (no such file)");
   }
   if (const auto size = ImageSize(image_path)) {
-    if (size->first < 1 || size->second < 1 || size->first * size->second > kMaxMapCells) {
+    if (size->first < 1 || size->second < 1 || size->first > kMaxMapCells / size->second) {
       Fail(image_path.string(), fmt::format("{} x {} pixels: at most {} cells are read",
                                             size->first, size->second, kMaxMapCells));
     }

@@ -114,6 +114,42 @@ TEST(BagReader, CorruptLengthsAreErrorsNotAborts) {
   EXPECT_NE(e.find("cut.bag"), std::string::npos) << e;
 }
 
+// Found by the bag fuzzer: a message record whose header_len runs past its
+// (uncompressed) chunk made librosbag parse the header beyond its buffer (ASan:
+// heap-buffer-overflow). The structure pre-walk refuses it, naming the offset.
+TEST(BagReader, ARecordRunningPastItsChunkIsAnError) {
+  const std::string path = strnav::testing::ScratchPath("chunked.bag");
+  {
+    vehicle::SensorSuite sensors;
+    sensors.imu.enabled = true;
+    vehicle::BagRecorder rec(path, sensors);
+    for (int k = 0; k < 5; ++k) {
+      msg::Imu imu;
+      imu.header = {0.1 * k, bag::kImuFrame};
+      rec.OnImu(imu);
+    }
+    rec.Close();
+  }
+  const std::string good = ReadBytes(path);
+  ASSERT_NE(good.find("compression=none"), std::string::npos);
+  auto le32 = [&good](size_t at) {
+    uint32_t v = 0;
+    for (int b = 3; b >= 0; --b) v = (v << 8) | static_cast<unsigned char>(good[at + b]);
+    return v;
+  };
+  // The records: the bag header, then the first chunk; its data holds the records.
+  const size_t bag_header = 13;
+  const size_t chunk =
+      bag_header + 4 + le32(bag_header) + 4 + le32(bag_header + 4 + le32(bag_header));
+  const size_t inner = chunk + 4 + le32(chunk) + 4;  // the chunk's first record
+  ASSERT_LT(inner + 4, good.size());
+  std::string bad = good;
+  for (int b = 0; b < 4; ++b) bad[inner + b] = static_cast<char>(b < 3 ? 0xf0 : 0x00);
+  const std::string e = ErrorOf([&] { BagReader r(WriteBytes("inner.bag", bad)); });
+  EXPECT_NE(e.find("in a chunk"), std::string::npos) << e;
+  EXPECT_NE(e.find("inner.bag"), std::string::npos) << e;
+}
+
 TEST(BagReader, ReadsTheSimulatorLayout) {
   vehicle::SensorSuite sensors;
   sensors.imu.enabled = true;

@@ -19,6 +19,27 @@ uint32_t Le32(const unsigned char* p) {
          (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
 }
 
+// The fields of a record header (field_len, then name=value); `fail` for a field that
+// runs past the header.
+template <typename Fail>
+std::map<std::string, std::string> HeaderFields(const unsigned char* h, uint32_t header_len,
+                                                const Fail& fail) {
+  std::map<std::string, std::string> fields;
+  for (uint32_t k = 0; k < header_len;) {
+    if (header_len - k < 4) fail("a header field is cut short");
+    const uint32_t field_len = Le32(h + k);
+    if (field_len > header_len - k - 4) fail("a header field runs past its header");
+    const char* f = reinterpret_cast<const char*>(h + k + 4);
+    const void* eq = std::memchr(f, '=', field_len);
+    if (eq != nullptr) {
+      const size_t name_len = static_cast<size_t>(static_cast<const char*>(eq) - f);
+      fields[std::string(f, name_len)] = std::string(f + name_len + 1, field_len - name_len - 1);
+    }
+    k += 4 + field_len;
+  }
+  return fields;
+}
+
 }  // namespace
 
 void CheckBagStructure(const std::string& path) {
@@ -51,20 +72,8 @@ void CheckBagStructure(const std::string& path) {
     header.resize(header_len);
     in.read(reinterpret_cast<char*>(header.data()), header_len);
     if (!in) fail(at, "cannot read a record header");
-    // The header's fields: field_len, then name=value.
-    std::map<std::string, std::string> fields;
-    for (uint32_t k = 0; k < header_len;) {
-      if (header_len - k < 4) fail(at, "a header field is cut short");
-      const uint32_t field_len = Le32(header.data() + k);
-      if (field_len > header_len - k - 4) fail(at, "a header field runs past its header");
-      const char* f = reinterpret_cast<const char*>(header.data() + k + 4);
-      const void* eq = std::memchr(f, '=', field_len);
-      if (eq != nullptr) {
-        const size_t name_len = static_cast<size_t>(static_cast<const char*>(eq) - f);
-        fields[std::string(f, name_len)] = std::string(f + name_len + 1, field_len - name_len - 1);
-      }
-      k += 4 + field_len;
-    }
+    const std::map<std::string, std::string> fields =
+        HeaderFields(header.data(), header_len, [&](const std::string& what) { fail(at, what); });
     const uint64_t data_at = at + 4 + header_len;
     if (size - data_at < 4) fail(at, "the record has no data length");
     in.read(reinterpret_cast<char*>(len), 4);
@@ -84,6 +93,25 @@ void CheckBagStructure(const std::string& path) {
       if (c != fields.end() && c->second == "none" && chunk != data_len) {
         fail(at, "an uncompressed chunk of size " + std::to_string(chunk) + " holds " +
                      std::to_string(data_len) + " bytes");
+      }
+      if (c != fields.end() && c->second == "none") {
+        // Its records: each header and data within the chunk (librosbag parses a message
+        // header past its buffer otherwise).
+        std::vector<unsigned char> d(data_len);
+        in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(data_len));
+        if (!in) fail(at, "cannot read a chunk");
+        const uint64_t n = data_len, base = data_at + 4;
+        for (uint64_t k = 0; k < n;) {
+          auto inner = [&](const std::string& what) { fail(base + k, what + " (in a chunk)"); };
+          if (n - k < 4) inner("a record is cut short");
+          const uint32_t hl = Le32(d.data() + k);
+          if (hl > n - k - 4) inner("header_len " + std::to_string(hl) + " runs past the chunk");
+          HeaderFields(d.data() + k + 4, hl, inner);
+          if (n - k - 4 - hl < 4) inner("the record has no data length");
+          const uint32_t dl = Le32(d.data() + k + 4 + hl);
+          if (dl > n - k - 8 - hl) inner("data_len " + std::to_string(dl) + " runs past the chunk");
+          k += 8 + static_cast<uint64_t>(hl) + dl;
+        }
       }
     } else if (kind == 0x03) {  // the bag header: where the index starts
       const auto i = fields.find("index_pos");

@@ -225,10 +225,21 @@ PointCloud3 FromCloud2(const std::string& path, const pcl::PCLPointCloud2& cloud
   const pcl::PCLPointField* axes[3] = {FindField(cloud, "x"), FindField(cloud, "y"),
                                        FindField(cloud, "z")};
   const pcl::PCLPointField* intensity = FindField(cloud, "intensity");
+  for (int a = 0; a < 3; ++a) {
+    if (axes[a] == nullptr)
+      throw std::runtime_error(path + ": no field '" + std::string(1, "xyz"[a]) + "'");
+  }
   for (const auto* f : {axes[0], axes[1], axes[2], intensity}) {
     if (f != nullptr && f->datatype != pcl::PCLPointField::FLOAT32 &&
         f->datatype != pcl::PCLPointField::FLOAT64) {
       throw std::runtime_error(path + ": field '" + f->name + "' is not float or double");
+    }
+    // The field within its point (an offset past point_step read beyond the data).
+    const size_t size = f != nullptr && f->datatype == pcl::PCLPointField::FLOAT64 ? 8 : 4;
+    if (f != nullptr && static_cast<size_t>(f->offset) + size > cloud.point_step) {
+      throw std::runtime_error(path + ": field '" + f->name + "' lies outside the point (offset " +
+                               std::to_string(f->offset) + ", " + std::to_string(cloud.point_step) +
+                               " bytes a point)");
     }
   }
   PointCloud3 out;

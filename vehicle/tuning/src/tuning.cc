@@ -262,8 +262,12 @@ SearchSpace LoadSearchSpace(const std::string& path, const std::vector<std::stri
   if (wanted.empty()) throw std::invalid_argument("no parameter group to tune");
   yaml::MapReader top(path, yaml::LoadFile(path));
   std::map<const Group*, std::vector<Parameter>> read;
-  for (const Group& g : Groups()) {
-    if (top.Has(g.key)) read[&g] = ReadGroup(top, g);
+  try {
+    for (const Group& g : Groups()) {
+      if (top.Has(g.key)) read[&g] = ReadGroup(top, g);
+    }
+  } catch (const YAML::Exception& e) {  // a value of the wrong kind (a map for a number, ...)
+    yaml::Fail(path, e.mark, e.msg);
   }
   top.Finish();
   SearchSpace space;
