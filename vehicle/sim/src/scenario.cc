@@ -269,7 +269,20 @@ DriveSegment Scenario::CommandAt(double t_s) const {
   return *(it - 1);
 }
 
+namespace {
+Scenario ReadScenario(const std::string& path);
+}  // namespace
+
 Scenario LoadScenario(const std::string& path) {
+  try {
+    return ReadScenario(path);
+  } catch (const YAML::Exception& e) {  // a value of the wrong kind (a map for a number, ...)
+    yaml::Fail(path, e.mark, e.msg);
+  }
+}
+
+namespace {
+Scenario ReadScenario(const std::string& path) {
   MapReader r(path, yaml::LoadFile(path));
   const fs::path dir = fs::path(path).parent_path();
   auto resolve = [&](const std::string& p) {
@@ -332,5 +345,6 @@ Scenario LoadScenario(const std::string& path) {
   r.Finish();
   return s;
 }
+}  // namespace
 
 }  // namespace strnav::vehicle
