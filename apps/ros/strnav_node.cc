@@ -326,6 +326,20 @@ class NavigatorNode {
     }
     return false;
   }
+  // A message converted, its stamp made relative to origin_ and checked; nullopt (refused,
+  // counted) for no stamp or one off by more than stale_after_s.
+  template <typename Ros, typename Convert>
+  auto Take(InputHealth* h, const Ros& m, Convert convert) -> std::optional<decltype(convert(m))> {
+    if (m.header.stamp.isZero()) {
+      Refuse(h, "no stamp");
+      return std::nullopt;
+    }
+    auto out = convert(m);
+    out.header.stamp_s = Rel(m.header.stamp);
+    if (BadStamp(h, out.header.stamp_s)) return std::nullopt;
+    return out;
+  }
+
   void Accept(InputHealth* h) {
     ++h->received;
     h->last_s = ros::Time::now().toSec();
@@ -333,10 +347,9 @@ class NavigatorNode {
   }
 
   void OnOdometry(const nav_msgs::Odometry& m) {
-    if (m.header.stamp.isZero()) return void(Refuse(&odom_, "no stamp"));
-    msg::Odometry o = estimation::ros_in::Odometry(m);
-    o.header.stamp_s = Rel(m.header.stamp);
-    if (BadStamp(&odom_, o.header.stamp_s)) return;
+    std::optional<msg::Odometry> in = Take(&odom_, m, estimation::ros_in::Odometry);
+    if (!in) return;
+    const msg::Odometry& o = *in;
     if (!o.T_frame_child.matrix().allFinite() || !o.linear_velocity_mps.allFinite() ||
         !o.angular_velocity_radps.allFinite())
       return void(Refuse(&odom_, "a non-finite pose or twist"));
@@ -350,10 +363,9 @@ class NavigatorNode {
   }
 
   void OnImu(const sensor_msgs::Imu& m) {
-    if (m.header.stamp.isZero()) return void(Refuse(&imu_, "no stamp"));
-    msg::Imu i = estimation::ros_in::Imu(m);
-    i.header.stamp_s = Rel(m.header.stamp);
-    if (BadStamp(&imu_, i.header.stamp_s)) return;
+    std::optional<msg::Imu> in = Take(&imu_, m, estimation::ros_in::Imu);
+    if (!in) return;
+    const msg::Imu& i = *in;
     if (!i.angular_velocity_radps.allFinite() || !i.linear_acceleration_mps2.allFinite() ||
         i.angular_velocity_radps.norm() > 100.0 || i.linear_acceleration_mps2.norm() > 1000.0)
       return void(Refuse(&imu_,
@@ -368,10 +380,9 @@ class NavigatorNode {
   }
 
   void OnScan(const sensor_msgs::LaserScan& m) {
-    if (m.header.stamp.isZero()) return void(Refuse(&scan_, "no stamp"));
-    msg::LaserScan s = estimation::ros_in::Scan(m);
-    s.header.stamp_s = Rel(m.header.stamp);
-    if (BadStamp(&scan_, s.header.stamp_s)) return;
+    std::optional<msg::LaserScan> in = Take(&scan_, m, estimation::ros_in::Scan);
+    if (!in) return;
+    msg::LaserScan& s = *in;
     for (double v : {s.angle_min_rad, s.angle_max_rad, s.angle_increment_rad, s.time_increment_s,
                      s.range_min_m, s.range_max_m}) {
       if (!std::isfinite(v)) return void(Refuse(&scan_, "a non-finite angle, time or range limit"));
@@ -416,10 +427,9 @@ class NavigatorNode {
   }
 
   void OnExternalPose(const nav_msgs::Odometry& m) {
-    if (m.header.stamp.isZero()) return void(Refuse(&external_, "no stamp"));
-    msg::Odometry o = estimation::ros_in::Odometry(m);
-    o.header.stamp_s = Rel(m.header.stamp);
-    if (BadStamp(&external_, o.header.stamp_s)) return;
+    std::optional<msg::Odometry> in = Take(&external_, m, estimation::ros_in::Odometry);
+    if (!in) return;
+    const msg::Odometry& o = *in;
     if (!o.T_frame_child.matrix().allFinite()) return void(Refuse(&external_, "a non-finite pose"));
     Accept(&external_);
     external_pose_ = vehicle::Pose2{o.T_frame_child.translation().x(),
