@@ -179,6 +179,25 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
     }
   }
   for (const std::string& png : Pngs(dir, "b1")) md << "\n![" << png << "](" << png << ")\n";
+  const json suite = Load(dir / "b1_suite.json");
+  md << "\n## B1 planning suite by map kind (`bench planning --suite`)\n\n"
+     << "Improved A* + the smoother (curvature limit 0.8 1/m, hard), 20 queries per map.\n\n"
+     << "| kind | maps | queries | smoothed | max curvature (1/m) | smoothing median / p95 / "
+        "max (ms) | improved / baseline time | turning % | inflections % |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  if (suite.is_object() && suite.contains("kinds")) {
+    for (const json& k : suite["kinds"]) {
+      md << "| " << k.value("kind", "") << " | " << F(Num(k, "/maps"), 0) << " | "
+         << F(Num(k, "/queries"), 0) << " | " << F(Num(k, "/smoothed"), 0) << " | "
+         << F(Num(k, "/max_curvature_inv_m"), 2) << " | "
+         << F(Num(k, "/smoothing_time_ms/median"), 1) << " / "
+         << F(Num(k, "/smoothing_time_ms/p95"), 1) << " / "
+         << F(Num(k, "/smoothing_time_ms/max"), 1) << " | "
+         << F(Num(k, "/improved_over_baseline_median_time"), 2) << " | "
+         << F(Num(k, "/turning_angle_percent_of_baseline"), 1) << " | "
+         << F(Num(k, "/inflection_points_percent_of_baseline"), 1) << " |\n";
+    }
+  }
   // B2
   md << "\n## B2 MovingAI (baseline A*, octile, no corner cutting)\n\n"
      << "| map | scenarios | max length error | mean (us) | median (us) |\n|---|---|---|---|---|\n";
@@ -306,6 +325,9 @@ int RunBenchAll(const BenchAllArgs& a) {
   steps.emplace_back("b1", "B1 planning",
                      fmt::format("planning {} --json {} --png {}", maps, Quote(d + "/b1.json"),
                                  Quote(d + "/b1.png")));
+  steps.emplace_back("b1_suite", "B1 planning suite",
+                     fmt::format("planning --suite{} --json {}", a.quick ? " --suite-seeds 1" : "",
+                                 Quote(d + "/b1_suite.json")));
   for (const char* m :
        {"arena", "den312d", "8room_000", "Berlin_0_256", "Berlin_0_512", "random512-10-0"}) {
     const std::string map = (data / "movingai" / (std::string(m) + ".map")).string();
@@ -351,7 +373,8 @@ void AddBenchAllCommand(CLI::App& bench, Action* action) {
   c->add_option("--data", a->data,
                 "Datasets folder (default: the data folder, $STRNAV_DATA_DIR or "
                 "PREFIX/share/strnav)");
-  c->add_flag("--quick", a->quick, "5 missions per map and 1000 random QPs");
+  c->add_flag("--quick", a->quick,
+              "5 missions per map, 1000 random QPs, one generated map per kind in the suite");
   c->add_option("--missions", a->missions, "B7 missions per map")->capture_default_str();
   c->add_option("--seed", a->seed, "B7 seed")->capture_default_str();
   c->callback([action, a] { *action = [a] { return RunBenchAll(*a); }; });

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -16,6 +17,7 @@
 #include "strnav/planning/demo_map.h"
 #include "strnav/planning/grid_planner.h"
 #include "strnav/planning/inflation.h"
+#include "strnav/planning/map_generator.h"
 #include "strnav/planning/map_io.h"
 #include "strnav/planning/map_render.h"
 #include "strnav/planning/queries.h"
@@ -153,39 +155,47 @@ struct PlanningBenchArgs {
   unsigned seed = 42;
   double min_distance_m = 10.0, turning_cost_m = 0.5;
   std::string curvature = "hard";  // the smoother's curvature limit: hard | penalty
+  bool suite = false;
+  int suite_seeds = 3;
 };
 
-nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs& a,
-                           const std::string& png) {
-  const OccupancyGrid raw = LoadAnyMap(map_path);
+// B1 on one map: baseline, improved and improved + smoothing on the same queries.
+// `quiet` prints one line instead of the table (the suite).
+nlohmann::json BenchOneMap(const OccupancyGrid& raw, const std::string& name,
+                           const PlanningBenchArgs& a, const std::string& png, bool quiet) {
   const double inflation_m = LoadVehicle(a.vehicle).half_width_m;
   const OccupancyGrid grid = planning::Inflate(raw, inflation_m);
-  std::vector<std::pair<CellIndex, CellIndex>> queries;
-  try {
-    queries = planning::DrawQueries(grid, a.queries, a.seed, a.min_distance_m);
-  } catch (const std::runtime_error& e) {
-    throw InputError(map_path + ": " + e.what());
-  }
+  // On a map smaller than the least distance, queries a third of its diagonal apart.
+  const double min_distance_m =
+      std::min(a.min_distance_m, std::hypot(raw.width(), raw.height()) * raw.resolution_m() / 3);
+  std::vector<std::pair<CellIndex, CellIndex>> queries =
+      planning::DrawQueries(grid, a.queries, a.seed, min_distance_m);
   GridPlanner planner(grid);
-  nlohmann::json out = {{"map", map_path},
+  nlohmann::json out = {{"map", name},
+                        {"cells", {raw.width(), raw.height()}},
+                        {"resolution_m", raw.resolution_m()},
                         {"queries", a.queries},
                         {"seed", a.seed},
+                        {"min_distance_m", min_distance_m},
                         {"inflation_m", inflation_m},
                         {"turning_cost_m", a.turning_cost_m}};
-  fmt::print("\nB1 planning on {} ({} queries, seed {}, >= {} m apart)\n", map_path, a.queries,
-             a.seed, a.min_distance_m);
-  fmt::print("{:<18}{:>10}{:>12}{:>12}{:>12}{:>12}{:>12}{:>10}\n", "planner", "length m",
-             "turn deg", "inflect.", "mean ms", "median ms", "expansions", "success");
+  if (!quiet) {
+    fmt::print("\nB1 planning on {} ({} queries, seed {}, >= {} m apart)\n", name, a.queries,
+               a.seed, min_distance_m);
+    fmt::print("{:<18}{:>10}{:>12}{:>12}{:>12}{:>12}{:>12}{:>10}\n", "planner", "length m",
+               "turn deg", "inflect.", "mean ms", "median ms", "expansions", "success");
+  }
   std::vector<planning::MapPolyline> drawn;
   const planning::PathSmoother smoother(raw, grid);
   const std::array<unsigned char, 3> colors[] = {{30, 80, 220}, {220, 30, 30}, {20, 160, 60}};
   int color = 0;
-  for (const std::string name : {"baseline", "improved", "improved_smoothed"}) {
-    const bool smooth = name == "improved_smoothed";
-    const PlannerOptions o = Options(smooth ? "improved" : name, a.turning_cost_m);
+  for (const std::string planner_name : {"baseline", "improved", "improved_smoothed"}) {
+    const bool smooth = planner_name == "improved_smoothed";
+    const PlannerOptions o = Options(smooth ? "improved" : planner_name, a.turning_cost_m);
     std::vector<double> length, turn, inflect, ms, expansions, smooth_ms;
     int success = 0, smoothed = 0;
     double max_kappa = 0.0;
+    nlohmann::json per_query = nlohmann::json::array();
     for (size_t q = 0; q < queries.size(); ++q) {
       const PlanResult r = planner.Plan(queries[q].first, queries[q].second, o);
       double total_s = r.summary.total_time_s;
@@ -198,11 +208,21 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
         total_s += sr.time_s;
         smooth_ms.push_back(sr.time_s * 1e3);
         smoothed += sr.smoothed;
-        max_kappa = std::max(max_kappa, sr.max_curvature_inv_m);
+        if (sr.smoothed) max_kappa = std::max(max_kappa, sr.max_curvature_inv_m);
         points = sr.points_m;
         if (!sr.collision_free) {
-          throw std::runtime_error(fmt::format("query {}: smoothed path collides", q));
+          throw std::runtime_error(fmt::format("{}: query {}: smoothed path collides", name, q));
         }
+        double sx = 0, sy = 0, gx = 0, gy = 0;
+        grid.CellToWorld(queries[q].first, &sx, &sy);
+        grid.CellToWorld(queries[q].second, &gx, &gy);
+        per_query.push_back({{"start", {sx, sy}},
+                             {"goal", {gx, gy}},
+                             {"smoothed", sr.smoothed},
+                             {"time_ms", sr.time_s * 1e3},
+                             {"max_curvature_inv_m", sr.max_curvature_inv_m},
+                             {"min_clearance_m", sr.min_clearance_m},
+                             {"message", sr.message}});
       }
       ms.push_back(total_s * 1e3);
       if (r.status != PlanStatus::kSolved) continue;
@@ -213,10 +233,10 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
       // A smooth curve turns at every sample: its inflection points are where the
       // curvature changes sign.
       inflect.push_back(smooth ? m.curvature_sign_changes : m.inflection_points);
-      if (q == 0) drawn.push_back({points, colors[color], 2, name});
+      if (q == 0) drawn.push_back({points, colors[color], 2, planner_name});
     }
     ++color;
-    out["planners"][name] = {
+    out["planners"][planner_name] = {
         {"path_length_m", Mean(length)},
         {"turning_angle_deg", Mean(turn)},
         {"inflection_points", Mean(inflect)},
@@ -225,24 +245,41 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
         {"success", success}};
     if (smooth) {
       const planning::SmootherOptions so;
-      out["planners"][name]["smoothed"] = smoothed;
-      out["planners"][name]["curvature_limit"] = a.curvature;
-      out["planners"][name]["max_curvature_inv_m"] = max_kappa;
-      out["planners"][name]["limit_curvature_inv_m"] = so.max_curvature_inv_m;
-      out["planners"][name]["smoothing_time_ms"] = {{"mean", Mean(smooth_ms)},
-                                                    {"median", Percentile(smooth_ms, 0.5)}};
+      auto& j = out["planners"][planner_name];
+      j["smoothed"] = smoothed;
+      j["curvature_limit"] = a.curvature;
+      j["max_curvature_inv_m"] = max_kappa;
+      j["limit_curvature_inv_m"] = so.max_curvature_inv_m;
+      j["smoothing_time_ms"] = {{"mean", Mean(smooth_ms)},
+                                {"median", Percentile(smooth_ms, 0.5)},
+                                {"p95", Percentile(smooth_ms, 0.95)},
+                                {"max", Percentile(smooth_ms, 1.0)}};
+      j["per_query"] = per_query;
+    } else {
+      out["planners"][planner_name]["planning_time_ms"]["all"] = ms;
     }
-    fmt::print("{:<18}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n", name,
-               Mean(length), Mean(turn), Mean(inflect), Mean(ms), Percentile(ms, 0.5),
-               Mean(expansions), success, a.queries);
+    if (!quiet) {
+      fmt::print("{:<18}{:>10.2f}{:>12.1f}{:>12.2f}{:>12.3f}{:>12.3f}{:>12.0f}{:>7}/{}\n",
+                 planner_name, Mean(length), Mean(turn), Mean(inflect), Mean(ms),
+                 Percentile(ms, 0.5), Mean(expansions), success, a.queries);
+    }
   }
-  {
-    const auto& sm = out["planners"]["improved_smoothed"];
+  const auto& sm = out["planners"]["improved_smoothed"];
+  if (!quiet) {
     fmt::print(
         "smoothing ({} curvature limit): {}/{} smoothed, max curvature {:.3f} 1/m (limit "
         "{:.3f}), median {:.1f} ms per query\n",
         a.curvature, sm["smoothed"].get<int>(), a.queries, sm["max_curvature_inv_m"].get<double>(),
         sm["limit_curvature_inv_m"].get<double>(), sm["smoothing_time_ms"]["median"].get<double>());
+  } else {
+    fmt::print(
+        "  {:<40} {:>4}x{:<4} smoothed {:>2}/{:<2} max kappa {:.2f}  smooth median {:>7.1f} "
+        "max {:>7.1f} ms  improved/baseline {:.2f}\n",
+        name, raw.width(), raw.height(), sm["smoothed"].get<int>(), a.queries,
+        sm["max_curvature_inv_m"].get<double>(), sm["smoothing_time_ms"]["median"].get<double>(),
+        sm["smoothing_time_ms"]["max"].get<double>(),
+        out["planners"]["improved"]["planning_time_ms"]["median"].get<double>() /
+            out["planners"]["baseline"]["planning_time_ms"]["median"].get<double>());
   }
   if (!png.empty()) {
     planning::RenderMapPng(png, raw, drawn, &grid);
@@ -251,7 +288,139 @@ nlohmann::json BenchOneMap(const std::string& map_path, const PlanningBenchArgs&
   return out;
 }
 
+// The suite's maps: name, kind and grid. MovingAI grids are read with each of their
+// cells 1 m wide, at 0.05 and 0.1 m per cell, cropped to 1000 x 1000 cells.
+struct SuiteMap {
+  std::string name, kind;
+  OccupancyGrid grid;
+};
+
+std::vector<SuiteMap> SuiteMaps(int seeds) {
+  std::vector<SuiteMap> maps;
+  maps.push_back({"demo", "shipped", LoadAnyMap(DataFile("maps/demo.yaml"))});
+  for (const char* m : {"depot", "warehouse", "turtlebot3_world", "tb3_sandbox", "testmap"}) {
+    maps.push_back({m, "shipped", LoadAnyMap(DataFile(std::string("ros_maps/") + m + ".yaml"))});
+  }
+  for (const char* m :
+       {"arena", "den312d", "8room_000", "Berlin_0_256", "Berlin_0_512", "random512-10-0"}) {
+    const OccupancyGrid coarse =
+        planning::LoadMovingAiMap(DataFile(std::string("movingai/") + m + ".map"));
+    for (const double res : {0.05, 0.1}) {
+      maps.push_back({fmt::format("{}@{}", m, res), "movingai",
+                      planning::ResampleMap(coarse, 1.0, res, 1000, 1000)});
+    }
+  }
+  for (const planning::MapKind k : planning::AllMapKinds()) {
+    for (int s = 1; s <= seeds; ++s) {
+      planning::GeneratedMapOptions o;
+      o.kind = k;
+      o.seed = static_cast<unsigned>(s);
+      maps.push_back({fmt::format("{}-{}", planning::ToString(k), s), planning::ToString(k),
+                      planning::GenerateMap(o)});
+    }
+  }
+  return maps;
+}
+
+// The suite's figures per map kind, from the per-map JSON of BenchOneMap.
+nlohmann::json SuiteSummary(const nlohmann::json& maps) {
+  struct Acc {
+    int maps = 0, skipped = 0, queries = 0, smoothed = 0;
+    double max_kappa = 0.0, turn_base = 0, turn_impr = 0, infl_base = 0, infl_impr = 0;
+    std::vector<double> smooth_ms, base_ms, impr_ms;
+    std::map<std::string, int> reasons;
+  };
+  std::map<std::string, Acc> kinds;
+  std::vector<std::string> order;
+  for (const auto& m : maps) {
+    const std::string kind = m["kind"];
+    if (!kinds.count(kind)) order.push_back(kind);
+    Acc& k = kinds[kind];
+    if (m.contains("skipped")) {
+      ++k.skipped;
+      continue;
+    }
+    ++k.maps;
+    const auto& p = m["planners"];
+    for (const auto& q : p["improved_smoothed"]["per_query"]) {
+      ++k.queries;
+      k.smooth_ms.push_back(q["time_ms"]);
+      if (q["smoothed"].get<bool>()) {
+        ++k.smoothed;
+        k.max_kappa = std::max(k.max_kappa, q["max_curvature_inv_m"].get<double>());
+      } else {  // counted by the message's kind: the text before its details
+        const std::string msg = q["message"];
+        ++k.reasons[msg.substr(0, msg.find(':'))];
+      }
+    }
+    for (double v : p["baseline"]["planning_time_ms"]["all"]) k.base_ms.push_back(v);
+    for (double v : p["improved"]["planning_time_ms"]["all"]) k.impr_ms.push_back(v);
+    k.turn_base += p["baseline"]["turning_angle_deg"].get<double>();
+    k.turn_impr += p["improved"]["turning_angle_deg"].get<double>();
+    k.infl_base += p["baseline"]["inflection_points"].get<double>();
+    k.infl_impr += p["improved"]["inflection_points"].get<double>();
+  }
+  nlohmann::json out = nlohmann::json::array();
+  fmt::print("\nsuite by map kind (smoothing: improved A* + the smoother, curvature limit hard)\n");
+  fmt::print("{:<10}{:>6}{:>9}{:>11}{:>10}{:>10}{:>10}{:>10}{:>10}{:>8}{:>8}\n", "kind", "maps",
+             "queries", "smoothed", "max kap", "med ms", "p95 ms", "max ms", "impr/base", "turn%",
+             "infl%");
+  for (const std::string& name : order) {
+    const Acc& k = kinds[name];
+    const double ratio = Percentile(k.impr_ms, 0.5) / Percentile(k.base_ms, 0.5);
+    const double turn = k.turn_base > 0 ? 100.0 * k.turn_impr / k.turn_base : std::nan("");
+    const double infl = k.infl_base > 0 ? 100.0 * k.infl_impr / k.infl_base : std::nan("");
+    nlohmann::json reasons = nlohmann::json::object();
+    for (const auto& [r, n] : k.reasons) reasons[r] = n;
+    out.push_back({{"kind", name},
+                   {"maps", k.maps},
+                   {"maps_skipped", k.skipped},
+                   {"queries", k.queries},
+                   {"smoothed", k.smoothed},
+                   {"max_curvature_inv_m", k.max_kappa},
+                   {"smoothing_time_ms",
+                    {{"median", Percentile(k.smooth_ms, 0.5)},
+                     {"p95", Percentile(k.smooth_ms, 0.95)},
+                     {"max", Percentile(k.smooth_ms, 1.0)}}},
+                   {"improved_over_baseline_median_time", ratio},
+                   {"turning_angle_percent_of_baseline", turn},
+                   {"inflection_points_percent_of_baseline", infl},
+                   {"not_smoothed_reasons", reasons}});
+    fmt::print(
+        "{:<10}{:>6}{:>9}{:>7}/"
+        "{:<3}{:>10.2f}{:>10.1f}{:>10.1f}{:>10.1f}{:>10.2f}{:>8.1f}{:>8.1f}\n",
+        name, k.maps, k.queries, k.smoothed, k.queries, k.max_kappa, Percentile(k.smooth_ms, 0.5),
+        Percentile(k.smooth_ms, 0.95), Percentile(k.smooth_ms, 1.0), ratio, turn, infl);
+    for (const auto& [r, n] : k.reasons) fmt::print("{:<10}  not smoothed x{}: {}\n", "", n, r);
+    if (k.skipped > 0) fmt::print("{:<10}  {} map(s) skipped (see the JSON)\n", "", k.skipped);
+  }
+  return out;
+}
+
 int RunPlanningBench(const PlanningBenchArgs& a) {
+  if (a.suite) {
+    if (!a.maps.empty()) throw InputError("--suite and --map: choose one");
+    nlohmann::json all = {{"suite", nlohmann::json::array()},
+                          {"queries", a.queries},
+                          {"seed", a.seed},
+                          {"suite_seeds", a.suite_seeds}};
+    fmt::print("B1 planning suite: {} queries per map, seed {}, >= {} m apart\n", a.queries, a.seed,
+               a.min_distance_m);
+    for (SuiteMap& m : SuiteMaps(a.suite_seeds)) {
+      nlohmann::json j;
+      try {
+        j = BenchOneMap(m.grid, m.name, a, "", true);
+      } catch (const std::runtime_error& e) {  // too little free space for the queries
+        j = {{"map", m.name}, {"skipped", e.what()}};
+        fmt::print("  {:<40} skipped: {}\n", m.name, e.what());
+      }
+      j["kind"] = m.kind;
+      all["suite"].push_back(j);
+    }
+    all["kinds"] = SuiteSummary(all["suite"]);
+    if (!a.json.empty()) WriteJsonAtomic(a.json, all);
+    return 0;
+  }
   std::vector<std::string> maps = a.maps;
   if (maps.empty()) maps.push_back(DataFile("maps/demo.yaml"));
   nlohmann::json all;
@@ -262,7 +431,13 @@ int RunPlanningBench(const PlanningBenchArgs& a) {
              (fs::path(png).stem().string() + "_" + fs::path(maps[k]).stem().string() + ".png"))
                 .string();
     }
-    nlohmann::json j = BenchOneMap(maps[k], a, png);
+    nlohmann::json j;
+    const OccupancyGrid raw = LoadAnyMap(maps[k]);
+    try {
+      j = BenchOneMap(raw, maps[k], a, png, false);
+    } catch (const std::runtime_error& e) {
+      throw InputError(maps[k] + ": " + e.what());
+    }
     if (maps.size() == 1) {
       all = j;
     } else {
@@ -494,6 +669,49 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
     };
   });
 
+  struct GenerateArgs {
+    planning::GeneratedMapOptions map;
+    std::string kind = "office", out, format = "pgm";
+  };
+  auto gen = std::make_shared<GenerateArgs>();
+  CLI::App* mg = map->add_subcommand(
+      "generate",
+      "A generated map (planning/map_generator.h): an office floor plan, a maze of narrow "
+      "passages, a parking lot or an open field with scattered obstacles, drawn from a seed; "
+      "written as map_server YAML + image");
+  mg->add_option("--kind", gen->kind, "office | maze | parking | open")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"office", "maze", "parking", "open"}));
+  mg->add_option("--seed", gen->map.seed, "Seed of the layout")->capture_default_str();
+  mg->add_option("--resolution", gen->map.resolution_m, "Metres per cell")
+      ->capture_default_str()
+      ->check(Within(0.01, 1.0, "m"));
+  mg->add_option("--width", gen->map.width_m,
+                 "Width (m); default: office, parking, open 40, maze 15")
+      ->check(Within(10.0, 500.0, "m"));
+  mg->add_option("--height", gen->map.height_m,
+                 "Height (m); default: office, parking 30, open 40, maze 15")
+      ->check(Within(10.0, 500.0, "m"));
+  mg->add_option("--format", gen->format, "Image format: pgm | png")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"pgm", "png"}));
+  mg->add_option("--out", gen->out, "Output YAML (the image is written next to it)")->required();
+  mg->callback([gen, action] {
+    *action = [gen] {
+      gen->map.kind = *planning::ParseMapKind(gen->kind);
+      OccupancyGrid g;
+      try {
+        g = planning::GenerateMap(gen->map);
+      } catch (const std::invalid_argument& e) {  // a size beyond the cell limit
+        throw InputError(e.what());
+      }
+      planning::SaveRosMap(gen->out, g, gen->format);
+      fmt::print("wrote {} (+ .{}): {} map, seed {}, {} x {} cells of {} m\n", gen->out,
+                 gen->format, gen->kind, gen->map.seed, g.width(), g.height(), g.resolution_m());
+      return 0;
+    };
+  });
+
   auto pb = std::make_shared<PlanningBenchArgs>();
   pb->vehicle = DataFile("configs/vehicle.yaml");
   CLI::App* b1 = bench.add_subcommand("planning", "B1: baseline vs improved A* on maps");
@@ -511,6 +729,14 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
                  "The smoother's curvature limit: hard (a constraint) or penalty")
       ->capture_default_str()
       ->check(CLI::IsMember({"hard", "penalty"}));
+  b1->add_flag("--suite", pb->suite,
+               "Run the map suite instead of --map: the shipped maps, the MovingAI maps (cells "
+               "of 1 m, as grids of 0.05 and 0.1 m, cropped to 1000 x 1000) and generated "
+               "office, maze, parking and open maps (seeds 1..--suite-seeds); figures per map "
+               "kind");
+  b1->add_option("--suite-seeds", pb->suite_seeds, "Generated maps per kind in the suite")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   b1->add_option("--json", pb->json, "Write the figures as JSON");
   b1->add_option("--png", pb->png, "PNG of both planners' paths for query 0");
   b1->callback([pb, action] { *action = [pb] { return RunPlanningBench(*pb); }; });

@@ -5,7 +5,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
-          src/jump_point_search.cc src/demo_map.cc src/map_render.cc src/smoothing.cc
+          src/jump_point_search.cc src/demo_map.cc src/map_drawing.cc src/map_generator.cc src/map_render.cc src/smoothing.cc
           src/queries.cc src/avoidance.cc src/maneuver.cc src/polyline.cc
           src/planning_options.cc
   PUBLIC_DEPS strnav::model strnav::optimization strnav::common Eigen3::Eigen

@@ -3,34 +3,13 @@
 #include <cmath>
 #include <random>
 
+#include "map_drawing.h"
+
 namespace strnav::planning {
 namespace {
 
-// Occupies the axis-aligned rectangle [x0, x1] x [y0, y1] (metres).
-void FillRect(OccupancyGrid* g, double x0, double y0, double x1, double y1) {
-  const double res = g->resolution_m();
-  for (int r = std::max(0, static_cast<int>(y0 / res));
-       r < std::min(g->height(), static_cast<int>(std::ceil(y1 / res))); ++r) {
-    for (int c = std::max(0, static_cast<int>(x0 / res));
-         c < std::min(g->width(), static_cast<int>(std::ceil(x1 / res))); ++c) {
-      g->set({c, r}, Cell::kOccupied);
-    }
-  }
-}
-
-void FillDisk(OccupancyGrid* g, double cx, double cy, double radius) {
-  const double res = g->resolution_m();
-  for (int r = static_cast<int>((cy - radius) / res); r <= static_cast<int>((cy + radius) / res);
-       ++r) {
-    for (int c = static_cast<int>((cx - radius) / res); c <= static_cast<int>((cx + radius) / res);
-         ++c) {
-      if (!g->Contains({c, r})) continue;
-      if (std::hypot((c + 0.5) * res - cx, (r + 0.5) * res - cy) <= radius) {
-        g->set({c, r}, Cell::kOccupied);
-      }
-    }
-  }
-}
+using drawing::FillDisk;
+using drawing::FillRect;
 
 bool Inside(double x, double y, double x0, double y0, double x1, double y1, double margin) {
   return x > x0 - margin && x < x1 + margin && y > y0 - margin && y < y1 + margin;

@@ -91,7 +91,13 @@ const params::Schema<SmootherOptions>& SmootherOptionsSchema() {
           .Integer("max_constrained_iterations", &O::max_constrained_iterations, 1, 1e7,
                    "function evaluations per constrained round")
           .Integer("curvature_window", &O::curvature_window, 1, 10000,
-                   "samples freed on each side of a vertex above the limit");
+                   "samples freed on each side of a vertex above the limit")
+          .Integer("max_window_points", &O::max_window_points, 3, 1000,
+                   "points of one constrained solve (longer windows are cut)")
+          .Integer("max_constrained_evaluations", &O::max_constrained_evaluations, 0, 1e8,
+                   "constrained evaluations of one smoothing, all rounds and attempts")
+          .Number("max_time_s", &O::max_time_s, "s", AboveUpTo(0.0, 3600.0),
+                  "wall-clock bound of one smoothing (a safety net)");
   return s;
 }
 

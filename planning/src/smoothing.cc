@@ -8,6 +8,8 @@
 #include <functional>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "strnav/common/atomic_file.h"
 #include "strnav/optimization/nlopt_backend.h"
 #include "strnav/planning/inflation.h"
@@ -128,124 +130,165 @@ namespace {
 
 using Eval = std::function<bool(const opt::ConstVectorRef& z, double* f, Eigen::VectorXd* grad)>;
 
-// The curvature limit as a hard constraint, from the penalty solution sol->x (the
-// interior points of an n-point path, 2 coordinates each): every interior vertex
-// must satisfy |kappa_i| <= (1 - margin) kappa_max, kappa_i = theta_i / ds_i (turn
-// angle over the mean of the two segment lengths: DiscreteCurvature, the measure
-// SmoothResult reports). The violations are local (tight corners, the first samples
-// next to a fixed end), so only windows of +-curvature_window samples around them
-// are free: a constrained NLopt solve (SLSQP by default, analytic Jacobian) on those
-// points with the constraints of every vertex they move, the rest of the path fixed,
-// the same cost `eval` (without the curvature penalty). Repeated with grown windows
-// while a vertex still violates the limit, at most three rounds.
-opt::Error ImposeCurvature(const Eval& eval, const SmootherOptions& o, const Eigen::Vector2d& first,
-                           const Eigen::Vector2d& last, int n, opt::NlpSolution* sol,
-                           int* evaluations, bool* usable) {
-  const int m = n - 2;
+// The curvature limit as a hard constraint, from the penalty solution z (the interior
+// points of an n-point path, 2 coordinates each): every interior vertex must satisfy
+// |kappa_i| <= (1 - margin) kappa_max, kappa_i = theta_i / ds_i (turn angle over the
+// mean of the two segment lengths: DiscreteCurvature, the measure SmoothResult
+// reports). The violations are local (tight corners, the first samples next to a
+// fixed end), so only windows of +-curvature_window samples around them are free.
+// Overlapping windows merge; each merged window (at most max_window_points points,
+// longer ones are cut) is one small constrained NLopt solve (SLSQP by default, analytic Jacobians)
+// with the rest of the path fixed: the same cost `eval` (without the curvature penalty) and the
+// curvature constraints of every vertex its points move. Up to six rounds: the windows
+// of new violations join the earlier ones, and a window whose vertices all meet the
+// limit is not solved again (a restarted SLSQP often ends a solve the last one left
+// with a round-off error). Small solves keep SLSQP's dense linear algebra cheap (its
+// cost grows with the cube of the variables). Stops at `deadline` or when `budget`
+// evaluations are spent.
+struct ImposeOutcome {
+  bool met = false;           // no vertex above the target
+  int worst_vertex = -1;      // where it is not
+  double worst_kappa = 0;     // its curvature
+  bool timed_out = false;     // max_time_s
+  bool budget_spent = false;  // max_constrained_evaluations
+};
+
+ImposeOutcome ImposeCurvature(const Eval& eval, const SmootherOptions& o,
+                              const std::vector<Eigen::Vector2d>& init, Eigen::VectorXd* z_io,
+                              int* evaluations, int* budget,
+                              const std::chrono::steady_clock::time_point& deadline) {
+  const int n = static_cast<int>(init.size()), m = n - 2;
   const double target = o.max_curvature_inv_m * (1.0 - o.curvature_margin);
-  Eigen::VectorXd z = sol->x;
-  std::vector<Eigen::Vector2d> x(n);
-  x[0] = first;
-  x[n - 1] = last;
+  Eigen::VectorXd& z = *z_io;
+  std::vector<Eigen::Vector2d> x(init);
   const auto points = [&](const Eigen::VectorXd& zz) {
     for (int i = 0; i < m; ++i) x[i + 1] = zz.segment<2>(2 * i);
   };
-  std::vector<char> free_point(n, 0);  // the window points (1 .. n-2)
+  const auto curvature = [&](int v) { return DiscreteCurvature(x[v - 1], x[v], x[v + 1]); };
+  ImposeOutcome out;
   opt::NloptSolver solver;
-  for (int round = 0; round < 3; ++round) {
+  std::vector<char> free_point(n, 0);  // window points (1 .. n-2), kept from round to round
+  for (int round = 0; round < 6; ++round) {
     points(z);
     bool violated = false;
+    std::vector<char> hot(n, 0);  // vertices above the target
     for (int v = 1; v + 1 < n; ++v) {
-      if (std::abs(DiscreteCurvature(x[v - 1], x[v], x[v + 1])) <= target) continue;
+      if (std::abs(curvature(v)) <= target) continue;
       violated = true;
+      hot[v] = 1;
       for (int q = std::max(1, v - o.curvature_window);
            q <= std::min(n - 2, v + o.curvature_window); ++q) {
         free_point[q] = 1;
       }
     }
     if (!violated) break;
-    std::vector<int> var_of(n, -1), vars, rows;  // rows: the constrained vertices
-    for (int q = 1; q + 1 < n; ++q) {
-      if (free_point[q]) {
-        var_of[q] = static_cast<int>(vars.size());
-        vars.push_back(q);
+    // Runs of free points, cut at max_window_points; a piece is solved when one of the
+    // vertices it constrains is above the target.
+    std::vector<std::pair<int, int>> pieces;
+    for (int q = 1; q + 1 < n;) {
+      if (!free_point[q]) {
+        ++q;
+        continue;
       }
+      int end = q;
+      while (end + 1 < n - 1 && free_point[end + 1] && end - q + 1 < o.max_window_points) ++end;
+      bool needed = false;
+      for (int v = std::max(1, q - 1); v <= std::min(n - 2, end + 1); ++v) needed |= hot[v];
+      if (needed) pieces.push_back({q, end});
+      q = end + 1;
     }
-    for (int v = 1; v + 1 < n; ++v) {
-      if (free_point[v - 1] || free_point[v] || free_point[v + 1]) rows.push_back(v);
-    }
-    const int k = static_cast<int>(vars.size()), r = static_cast<int>(rows.size());
-    const auto full = [&](const opt::ConstVectorRef& y) {
-      Eigen::VectorXd zz = z;
-      for (int j = 0; j < k; ++j) zz.segment<2>(2 * (vars[j] - 1)) = y.segment<2>(2 * j);
-      return zz;
-    };
-    opt::NlpProblem p;
-    p.x0.resize(2 * k);
-    for (int j = 0; j < k; ++j) p.x0.segment<2>(2 * j) = z.segment<2>(2 * (vars[j] - 1));
-    p.x_lower = Eigen::VectorXd::Constant(2 * k, -std::numeric_limits<double>::infinity());
-    p.x_upper = Eigen::VectorXd::Constant(2 * k, std::numeric_limits<double>::infinity());
-    p.objective = [&](const opt::ConstVectorRef& y, double* f) {
-      return eval(full(y), f, nullptr);
-    };
-    p.gradient = [&](const opt::ConstVectorRef& y, opt::VectorRef g) {
-      double f = 0.0;
-      Eigen::VectorXd gz(2 * m);
-      if (!eval(full(y), &f, &gz)) return false;
-      for (int j = 0; j < k; ++j) g.segment<2>(2 * j) = gz.segment<2>(2 * (vars[j] - 1));
-      return true;
-    };
-    p.c_lower = Eigen::VectorXd::Constant(r, -target);
-    p.c_upper = Eigen::VectorXd::Constant(r, target);
-    for (int c = 0; c < r; ++c) {
-      for (int q = rows[c] - 1; q <= rows[c] + 1; ++q) {
-        if (var_of[q] < 0) continue;
-        for (int d = 0; d < 2; ++d) {
-          p.jacobian_rows.push_back(c);
-          p.jacobian_cols.push_back(2 * var_of[q] + d);
-        }
+    for (const auto& [lo, hi] : pieces) {
+      const double left_s =
+          std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+      if (left_s <= 0.0 || *budget <= 0) {
+        out.timed_out = left_s <= 0.0;
+        out.budget_spent = !out.timed_out;
+        break;
       }
-    }
-    p.constraints = [&](const opt::ConstVectorRef& y, opt::VectorRef c) {
-      points(full(y));
-      for (int i = 0; i < r; ++i) {
-        const int v = rows[i];
-        c[i] = DiscreteCurvature(x[v - 1], x[v], x[v + 1]);
-      }
-      return true;
-    };
-    p.jacobian = [&](const opt::ConstVectorRef& y, opt::VectorRef values) {
-      points(full(y));
-      int e = 0;
-      for (int i = 0; i < r; ++i) {
-        const int v = rows[i];
-        Eigen::Vector2d d[3];
-        DiscreteCurvature(x[v - 1], x[v], x[v + 1], d);
+      const int k = hi - lo + 1;
+      const int v0 = std::max(1, lo - 1), v1 = std::min(n - 2, hi + 1);  // constrained vertices
+      const int r = v1 - v0 + 1;
+      const auto full = [&](const opt::ConstVectorRef& y) {
+        Eigen::VectorXd zz = z;
+        zz.segment(2 * (lo - 1), 2 * k) = y;
+        return zz;
+      };
+      opt::NlpProblem p;
+      p.x0 = z.segment(2 * (lo - 1), 2 * k);
+      p.x_lower = Eigen::VectorXd::Constant(2 * k, -std::numeric_limits<double>::infinity());
+      p.x_upper = Eigen::VectorXd::Constant(2 * k, std::numeric_limits<double>::infinity());
+      p.objective = [&](const opt::ConstVectorRef& y, double* f) {
+        return eval(full(y), f, nullptr);
+      };
+      p.gradient = [&](const opt::ConstVectorRef& y, opt::VectorRef g) {
+        double f = 0.0;
+        Eigen::VectorXd gz(2 * m);
+        if (!eval(full(y), &f, &gz)) return false;
+        g = gz.segment(2 * (lo - 1), 2 * k);
+        return true;
+      };
+      // Row c: the curvature of vertex v0 + c.
+      p.c_lower = Eigen::VectorXd::Constant(r, -target);
+      p.c_upper = Eigen::VectorXd::Constant(r, target);
+      for (int c = 0; c < r; ++c) {
+        const int v = v0 + c;
         for (int q = v - 1; q <= v + 1; ++q) {
-          if (var_of[q] < 0) continue;
-          values[e++] = d[q - v + 1].x();
-          values[e++] = d[q - v + 1].y();
+          if (q < lo || q > hi) continue;
+          for (int d = 0; d < 2; ++d) {
+            p.jacobian_rows.push_back(c);
+            p.jacobian_cols.push_back(2 * (q - lo) + d);
+          }
         }
       }
-      return true;
-    };
-    opt::NlpOptions co;
-    co.algorithm = o.constrained_algorithm;
-    co.max_iterations = o.max_constrained_iterations;
-    co.tolerance = 1e-6;
-    co.constraint_tolerance = 1e-6;
-    opt::NlpSolution s;
-    if (opt::Error e = solver.Solve(p, co, &s); !e.ok()) return e;
-    *evaluations += s.summary.function_evaluations;
-    sol->summary = s.summary;
-    *usable = s.summary.status == opt::SolveStatus::kSolved ||
-              s.summary.status == opt::SolveStatus::kMaxIterations ||
-              s.summary.status == opt::SolveStatus::kNumericalError;  // checked by the caller
-    if (!*usable) return {};
-    z = full(s.x);
+      p.constraints = [&](const opt::ConstVectorRef& y, opt::VectorRef c) {
+        points(full(y));
+        for (int i = 0; i < r; ++i) c[i] = curvature(v0 + i);
+        return true;
+      };
+      p.jacobian = [&](const opt::ConstVectorRef& y, opt::VectorRef values) {
+        points(full(y));
+        int e = 0;
+        for (int i = 0; i < r; ++i) {
+          const int v = v0 + i;
+          Eigen::Vector2d d[3];
+          DiscreteCurvature(x[v - 1], x[v], x[v + 1], d);
+          for (int q = v - 1; q <= v + 1; ++q) {
+            if (q < lo || q > hi) continue;
+            values[e++] = d[q - v + 1].x();
+            values[e++] = d[q - v + 1].y();
+          }
+        }
+        return true;
+      };
+      opt::NlpOptions co;
+      co.algorithm = o.constrained_algorithm;
+      co.max_iterations = std::min(o.max_constrained_iterations, *budget);
+      co.time_limit_s = left_s;
+      co.tolerance = 1e-6;
+      co.constraint_tolerance = 1e-6;
+      opt::NlpSolution s;
+      if (opt::Error e = solver.Solve(p, co, &s); !e.ok()) throw std::runtime_error(e.message);
+      *evaluations += s.summary.function_evaluations;
+      *budget -= s.summary.function_evaluations;
+      const bool usable = s.summary.status == opt::SolveStatus::kSolved ||
+                          s.summary.status == opt::SolveStatus::kMaxIterations ||
+                          s.summary.status == opt::SolveStatus::kTimeLimit ||
+                          s.summary.status == opt::SolveStatus::kNumericalError;
+      if (usable && s.x.allFinite()) z = full(s.x);  // judged by the caller
+    }
+    if (out.timed_out || out.budget_spent) break;
   }
-  sol->x = z;
-  return {};
+  points(z);
+  out.met = true;
+  for (int v = 1; v + 1 < n; ++v) {
+    const double kv = std::abs(curvature(v));
+    if (kv > o.max_curvature_inv_m && kv > out.worst_kappa) {
+      out.met = false;
+      out.worst_vertex = v;
+      out.worst_kappa = kv;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -276,7 +319,10 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
   const double h = length / (n - 1);
 
   double w_clear = o.w_clearance, clearance = o.clearance_m;
+  const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(o.max_time_s));
   const int m = n - 2;
+  int budget = o.max_constrained_evaluations;  // SLSQP evaluations left
   const auto points_of = [&](const Eigen::VectorXd& z) {
     std::vector<Eigen::Vector2d> x(init);
     for (int i = 0; i < m; ++i) x[i + 1] = z.segment<2>(2 * i);
@@ -345,10 +391,14 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
     no.max_iterations = o.max_iterations;
     no.tolerance = 1e-6;
     no.backend_options = {{"vector_storage", 10}};
+    no.time_limit_s = std::max(
+        1e-3, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
     // Continuation on the curvature penalty: each stage starts where the last ended,
     // with a ten times heavier weight, so the limit is approached without the
     // ill-conditioning of a heavy weight from the start.
-    opt::NlpSolution sol;
+    opt::NlpSolution sol;  // with no stages: the resampled path itself
+    sol.x = p.x0;
+    sol.summary.status = opt::SolveStatus::kSolved;
     for (int stage = 0; stage < o.curvature_stages; ++stage) {
       const opt::Error e = solver.Solve(p, no, &sol);
       if (!e.ok()) {
@@ -360,35 +410,62 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
           sol.summary.status != opt::SolveStatus::kMaxIterations) {
         break;
       }
+      no.time_limit_s = std::max(
+          1e-3, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
       p.x0 = sol.x;
       w_curv *= 10.0;
     }
     w_curv = 0.0;  // from here on the curvature limit is a constraint (when hard)
-    bool usable = sol.summary.status == opt::SolveStatus::kSolved ||
-                  sol.summary.status == opt::SolveStatus::kMaxIterations;
-    if (usable && o.hard_curvature) {
-      const opt::Error e =
-          ImposeCurvature(eval, o, init.front(), init.back(), n, &sol, &out.evaluations, &usable);
-      if (!e.ok()) {
-        out.message = "smoother: " + e.message;
+    const bool usable = sol.summary.status == opt::SolveStatus::kSolved ||
+                        sol.summary.status == opt::SolveStatus::kMaxIterations ||
+                        sol.summary.status == opt::SolveStatus::kTimeLimit;
+    out.status = sol.summary.status;
+    if (!usable) {
+      out.message = std::string("NLopt: ") + opt::ToString(sol.summary.status);
+      break;
+    }
+    ImposeOutcome imposed;
+    imposed.met = true;
+    if (o.hard_curvature) {
+      try {
+        imposed = ImposeCurvature(eval, o, init, &sol.x, &out.evaluations, &budget, deadline);
+      } catch (const std::runtime_error& e) {
+        out.message = std::string("smoother: ") + e.what();
         return finish();
       }
     }
-    out.status = sol.summary.status;
     std::vector<Eigen::Vector2d> x = points_of(sol.x);
-    const bool curvature_ok = !o.hard_curvature || MaxDiscreteCurvature(x) <= o.max_curvature_inv_m;
-    if (usable && curvature_ok && CollisionFree(x)) {
+    if (!imposed.met) {
+      // No curve within the limit and the clearance from this start (or time ran out):
+      // the next attempt, with more clearance weight, starts from another curve.
+      const Eigen::Vector2d& at = x[imposed.worst_vertex];
+      out.message =
+          imposed.timed_out ? fmt::format("time limit reached (max_time_s {} s)", o.max_time_s)
+          : imposed.budget_spent
+              ? fmt::format(
+                    "constrained evaluations spent (max_constrained_evaluations {}): {:.2f} 1/m "
+                    "left near ({:.2f}, {:.2f}) m; kept the pruned path",
+                    o.max_constrained_evaluations, imposed.worst_kappa, at.x(), at.y())
+              : fmt::format(
+                    "corner too tight for the curvature limit: {:.2f} 1/m needed near ({:.2f}, "
+                    "{:.2f}) m; kept the pruned path",
+                    imposed.worst_kappa, at.x(), at.y());
+      if (imposed.timed_out || imposed.budget_spent) break;
+    } else if (CollisionFree(x)) {
       out.points_m = std::move(x);
       out.smoothed = true;
       out.collision_free = true;
       out.message.clear();
       return finish();
+    } else {
+      out.message = "smoothed path not collision-free; kept the pruned path";
     }
-    out.message = !usable         ? std::string("NLopt: ") + opt::ToString(sol.summary.status)
-                  : !curvature_ok ? "curvature above the limit; kept the pruned path"
-                                  : "smoothed path not collision-free; kept the pruned path";
     w_clear *= 10.0;
     clearance += 0.1;
+    if (std::chrono::steady_clock::now() >= deadline) {
+      out.message = fmt::format("time limit reached (max_time_s {} s)", o.max_time_s);
+      break;
+    }
   }
   return finish();
 }

@@ -65,6 +65,18 @@ head -1 "$tmp/path.csv" | grep -q '^x_m,y_m$' || { echo "FAIL: path header"; fai
 ls "$tmp" | grep -q '\.tmp' && { echo "FAIL: temporary files left"; fail=1; }
 expect 0 "wrote" -- "$strnav" map demo --out "$tmp/demo.yaml"
 cmp -s "$tmp/demo.png" "$source_dir/data/maps/demo.png" || { echo "FAIL: demo map differs from the shipped one"; fail=1; }
+expect 0 "maze map, seed 2, 300 x 300 cells of 0.05 m" -- "$strnav" map generate --kind maze --seed 2 \
+  --out "$tmp/maze.yaml"
+[ -s "$tmp/maze.pgm" ] || { echo "FAIL: no maze.pgm"; fail=1; }
+expect 0 "smoothing" -- "$strnav" bench planning --map "$tmp/maze.yaml" --queries 3 --json "$tmp/maze_b1.json"
+grep -q '"per_query"' "$tmp/maze_b1.json" || { echo "FAIL: no per_query in the B1 JSON"; fail=1; }
+expect 2 "forest" -- "$strnav" map generate --kind forest --out "$tmp/f.yaml"
+expect 2 "resolution" -- "$strnav" map generate --kind open --resolution 0 --out "$tmp/f.yaml"
+expect 2 "width" -- "$strnav" map generate --kind open --width nan --out "$tmp/f.yaml"
+expect 2 "cells" -- "$strnav" map generate --kind open --resolution 0.01 --width 500 --height 500 \
+  --out "$tmp/f.yaml"
+[ -e "$tmp/f.yaml" ] && { echo "FAIL: map generate wrote a file on bad input"; fail=1; }
+expect 2 "choose one" -- "$strnav" bench planning --suite --map "$tmp/maze.yaml"
 arena="${STRNAV_DATA_DIR:-$source_dir/data}/movingai/arena.map"
 if [ -f "$arena" ]; then
   expect 0 "0 failed" -- "$strnav" bench movingai --map "$arena" --scen "$arena.scen"

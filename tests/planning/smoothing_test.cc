@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -157,6 +158,71 @@ TEST(Smoothing, RoundsACornerAwayFromObstacles) {
   double closest = 1e9;
   for (const auto& p : sr.points_m) closest = std::min(closest, (p - Eigen::Vector2d(8, 2)).norm());
   EXPECT_GT(closest, 0.3);
+}
+
+// An L of corridors 1.2 m wide: at the 0.45 m inflation 0.3 m of free band is left,
+// and no curve of radius 1 / 0.8 m gets round the corner inside it. The smoother says
+// so, names where, and keeps the pruned path (collision-free).
+OccupancyGrid LCorridors() {
+  OccupancyGrid raw(200, 200, 0.05, 0, 0, Cell::kOccupied);
+  const auto carve = [&](double x0, double y0, double x1, double y1) {
+    for (int r = static_cast<int>(y0 / 0.05); r < static_cast<int>(y1 / 0.05); ++r) {
+      for (int c = static_cast<int>(x0 / 0.05); c < static_cast<int>(x1 / 0.05); ++c) {
+        raw.set({c, r}, Cell::kFree);
+      }
+    }
+  };
+  carve(1.0, 1.0, 8.2, 2.2);  // along x, y in [1, 2.2]
+  carve(7.0, 1.0, 8.2, 9.0);  // along y, x in [7, 8.2]
+  return raw;
+}
+
+TEST(Smoothing, SaysWhenACornerIsTooTightForTheLimit) {
+  const OccupancyGrid raw = LCorridors();
+  const OccupancyGrid inflated = Inflate(raw, 0.45);
+  const PathSmoother smoother(raw, inflated);
+  const std::vector<Eigen::Vector2d> path = {{2.0, 1.6}, {7.6, 1.6}, {7.6, 8.0}};
+  ASSERT_TRUE(smoother.CollisionFree(path));
+  const SmoothResult sr = smoother.Smooth(path);
+  EXPECT_FALSE(sr.smoothed);
+  EXPECT_TRUE(sr.collision_free);
+  EXPECT_EQ(sr.points_m, path);
+  // Either no curve was found within the rounds, or the budget of constrained
+  // evaluations ran out first: both name the curvature and the place.
+  const bool tight = sr.message.rfind("corner too tight for the curvature limit: ", 0) == 0;
+  const bool spent = sr.message.rfind("constrained evaluations spent", 0) == 0;
+  EXPECT_TRUE(tight || spent) << sr.message;
+  double kappa = 0, x = 0, y = 0;
+  const size_t at = sr.message.find(": ", spent ? sr.message.find(')') : 0);
+  ASSERT_NE(at, std::string::npos) << sr.message;
+  ASSERT_EQ(std::sscanf(sr.message.c_str() + at, ": %lf 1/m", &kappa), 1) << sr.message;
+  const size_t near = sr.message.find("near (");
+  ASSERT_NE(near, std::string::npos) << sr.message;
+  ASSERT_EQ(std::sscanf(sr.message.c_str() + near, "near (%lf, %lf)", &x, &y), 2) << sr.message;
+  EXPECT_GT(kappa, 0.8);
+  EXPECT_LT(std::hypot(x - 7.6, y - 1.6), 1.5) << sr.message;  // at the corner
+  // Deterministic: the same answer again.
+  EXPECT_EQ(smoother.Smooth(path).message, sr.message);
+}
+
+// The constrained phase has a budget of evaluations; with none left the corner is
+// reported with that reason, and a path that needs no constrained solve is unaffected.
+TEST(Smoothing, ConstrainedEvaluationBudget) {
+  OccupancyGrid raw(200, 200, 0.05, 0, 0);
+  const OccupancyGrid inflated = Inflate(raw, 0.45);
+  const PathSmoother smoother(raw, inflated);
+  SmootherOptions o;
+  o.max_constrained_evaluations = 0;
+  o.curvature_stages = 0;  // no penalty: the corner stays a corner for the constraints
+  const SmoothResult sr = smoother.Smooth({{2, 2}, {8, 2}, {8, 8}}, o);
+  EXPECT_FALSE(sr.smoothed);
+  EXPECT_EQ(sr.message.rfind("constrained evaluations spent (max_constrained_evaluations 0)", 0),
+            0u)
+      << sr.message;
+  const SmoothResult straight = smoother.Smooth({{2, 2}, {8, 2}}, o);
+  EXPECT_TRUE(straight.smoothed) << straight.message;
+  o.max_constrained_evaluations = -1;
+  EXPECT_THROW(smoother.Smooth({{2, 2}, {8, 2}}, o), std::invalid_argument);
 }
 
 // A smoother built on another's distance field (the missions' tight-grid smoother)

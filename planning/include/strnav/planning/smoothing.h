@@ -14,13 +14,16 @@
 // gradients. Then (hard_curvature, the default) the limit becomes a constraint:
 // |DiscreteCurvature| <= (1 - curvature_margin) kappa_max at every interior vertex
 // (turn angle over mean segment length, which does not assume even spacing), solved
-// by SLSQP with analytic Jacobians on windows of samples around the vertices that
-// violate it (see ImposeCurvature in smoothing.cc), the rest of the path fixed; a
+// by SLSQP with analytic Jacobians on small windows of samples around the vertices
+// that violate it (see ImposeCurvature in smoothing.cc), the rest of the path fixed; a
 // result above kappa_max is refused. The result is then checked on the inflated grid
-// (every cell the polyline touches must be free); when it is refused the clearance
-// weight is raised and the solve repeated, and after `max_attempts` the pruned path
-// is returned unsmoothed with `smoothed = false`, so the output is always
-// collision-free.
+// (every cell the polyline touches must be free). When it is refused, the clearance
+// weight is raised and the solve repeated; after `max_attempts`, when
+// max_constrained_evaluations are spent, or when max_time_s of wall time has passed
+// (NLopt's time limits bound every solve), the pruned path is
+// returned unsmoothed with `smoothed = false` and a message that says why (a corner
+// too tight for the limit names the curvature it needs and where), so the output is
+// always collision-free.
 #pragma once
 
 #include <memory>
@@ -56,7 +59,12 @@ struct SmootherOptions {
   double curvature_margin = 0.01;
   std::string constrained_algorithm = "slsqp";  ///< NLopt, takes inequality constraints
   int max_constrained_iterations = 400;         ///< function evaluations per round
-  int curvature_window = 8;  ///< samples freed on each side of a vertex above the limit
+  int curvature_window = 8;    ///< samples freed on each side of a vertex above the limit
+  int max_window_points = 24;  ///< points of one constrained solve; longer windows are cut
+  /// Constrained (SLSQP) function evaluations of one Smooth call, over all its rounds
+  /// and attempts: the deterministic bound on its time.
+  int max_constrained_evaluations = 600;
+  double max_time_s = 2.0;  ///< wall-clock bound of one Smooth call (a safety net)
 };
 /// Its keys, units and ranges (`strnav config describe smoother`); PathSmoother::Smooth
 /// throws std::invalid_argument "smoother: key: what" for options outside them.
