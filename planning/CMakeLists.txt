@@ -1,12 +1,12 @@
 # strnav::planning — occupancy grids and map IO, inflation, A*, smoothing, references,
-# local avoidance, manoeuvres. OpenCV and yaml-cpp stay inside map_io.cc and
+# local avoidance, Reeds-Shepp paths, manoeuvres. OpenCV and yaml-cpp stay inside map_io.cc and
 # inflation.cc.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
           src/jump_point_search.cc src/demo_map.cc src/map_render.cc src/smoothing.cc
-          src/queries.cc src/avoidance.cc src/maneuver.cc src/polyline.cc
+          src/queries.cc src/avoidance.cc src/maneuver.cc src/polyline.cc src/reeds_shepp.cc
           src/planning_options.cc
   PUBLIC_DEPS strnav::model strnav::optimization strnav::common Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)
