@@ -7,6 +7,7 @@ strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
           src/jump_point_search.cc src/demo_map.cc src/map_render.cc src/smoothing.cc
           src/queries.cc src/avoidance.cc src/maneuver.cc src/polyline.cc src/reeds_shepp.cc
+          src/hybrid_astar.cc
           src/planning_options.cc
   PUBLIC_DEPS strnav::model strnav::optimization strnav::common Eigen3::Eigen
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

@@ -3,6 +3,7 @@
 #include "strnav/optimization/nlopt_backend.h"
 #include "strnav/planning/avoidance.h"
 #include "strnav/planning/grid_planner.h"
+#include "strnav/planning/hybrid_astar.h"
 #include "strnav/planning/maneuver.h"
 #include "strnav/planning/smoothing.h"
 
@@ -143,12 +144,13 @@ const params::Schema<AvoidanceOptions>& AvoidanceOptionsSchema() {
   return s;
 }
 
-const params::Schema<ManeuverOptions>& ManeuverOptionsSchema() {
-  using O = ManeuverOptions;
+const params::Schema<HybridAStarOptions>& HybridAStarOptionsSchema() {
+  using O = HybridAStarOptions;
   static const params::Schema<O> s =
       params::Schema<O>("maneuver",
-                        "The manoeuvre search: a lattice of forward and reverse arcs "
-                        "(strnav/planning/maneuver.h).")
+                        "The Hybrid A* search of manoeuvres and of `strnav plan --planner "
+                        "hybrid`: a lattice of forward and reverse arcs "
+                        "(strnav/planning/hybrid_astar.h).")
           .Number("primitive_m", &O::primitive_m, "m", AboveUpTo(0.0, 100.0),
                   "arc length of one motion primitive")
           .Number("check_step_m", &O::check_step_m, "m", AboveUpTo(0.0, 100.0),
@@ -159,6 +161,10 @@ const params::Schema<ManeuverOptions>& ManeuverOptionsSchema() {
                   "cost factor on reverse length")
           .Number("switch_cost_m", &O::switch_cost_m, "m", Between(0.0, 1000.0),
                   "cost of a change of gear")
+          .Number("steer_cost_m", &O::steer_cost_m, "m", Between(0.0, 1000.0),
+                  "cost per metre driven at full lock, in proportion to |steer| / max_steer")
+          .Number("steer_change_cost_m", &O::steer_change_cost_m, "m", Between(0.0, 1000.0),
+                  "cost of a change of steering between primitives, per max_steer of change")
           .Number("xy_resolution_m", &O::xy_resolution_m, "m", AboveUpTo(0.0, 100.0),
                   "the lattice's position bins")
           .Number("yaw_resolution_rad", &O::yaw_resolution_rad, "rad", AboveUpTo(0.0, 3.15),
@@ -167,7 +173,17 @@ const params::Schema<ManeuverOptions>& ManeuverOptionsSchema() {
                   "arrived within this of the goal's position")
           .Number("goal_yaw_tol_rad", &O::goal_yaw_tol_rad, "rad", AboveUpTo(0.0, 3.15),
                   "and this of its heading")
+          .Enum("heuristic", &O::heuristic,
+                {{HybridHeuristic::kEuclidean, "euclidean"},
+                 {HybridHeuristic::kReedsShepp, "reeds_shepp"}},
+                "the Euclidean distance, or the larger of it and the obstacle-free "
+                "Reeds-Shepp length (with the 2-D obstacle distance where the caller gives it)")
+          .Integer("analytic_every", &O::analytic_every, 0, 1e6,
+                   "try a collision-checked Reeds-Shepp path to the goal every n-th "
+                   "expansion (0: never)")
           .Integer("max_expansions", &O::max_expansions, 1, 1e8, "not found beyond")
+          .Number("time_limit_s", &O::time_limit_s, "s", Between(0.0, 86400.0),
+                  "not found after this much wall time (0: no limit)")
           .Number("max_length_m", &O::max_length_m, "m", AboveUpTo(0.0, 10000.0),
                   "paths longer than this are not searched")
           .Rule([](const O& o) -> std::string {
@@ -176,6 +192,10 @@ const params::Schema<ManeuverOptions>& ManeuverOptionsSchema() {
             return "";
           });
   return s;
+}
+
+const params::Schema<ManeuverOptions>& ManeuverOptionsSchema() {
+  return HybridAStarOptionsSchema();
 }
 
 void ValidateManeuverOptions(const ManeuverOptions& o) { ManeuverOptionsSchema().Validate(o); }
