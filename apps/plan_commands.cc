@@ -15,6 +15,7 @@
 #include "stats.h"
 #include "strnav/planning/demo_map.h"
 #include "strnav/planning/grid_planner.h"
+#include "strnav/planning/hybrid_astar.h"
 #include "strnav/planning/inflation.h"
 #include "strnav/planning/map_io.h"
 #include "strnav/planning/map_render.h"
@@ -80,11 +81,122 @@ void WritePathCsv(const std::string& path, const std::vector<Eigen::Vector2d>& p
 // ---- strnav plan -------------------------------------------------------------
 struct PlanArgs {
   std::string map, start, goal, planner = "improved", vehicle, out_csv, png, json, reference;
+  std::string hybrid_config;
   double inflation_m = -1.0, turning_cost_m = 0.5, speed_mps = 1.1;
   bool smooth = false;
 };
 
+// A pose of --`what` with its yaw for the hybrid planner: inside the map, yaw within
+// [-2 pi, 2 pi] rad, the body free.
+vehicle::Pose2 HybridPose(const std::string& text, const char* what, const OccupancyGrid& raw,
+                          const std::function<bool(const vehicle::Pose2&)>& hits) {
+  const std::vector<double> v = ParsePose(text, what);
+  if (v.size() != 3) {
+    throw InputError(
+        fmt::format("--{} '{}': --planner hybrid needs x,y,yaw (m, m, rad)", what, text));
+  }
+  if (std::abs(v[2]) > 2.0 * M_PI) {
+    throw InputError(
+        fmt::format("--{} '{}': yaw {} rad is not within [-6.2832, 6.2832] rad", what, text, v[2]));
+  }
+  if (!raw.WorldToCell(v[0], v[1])) {
+    throw InputError(fmt::format("--{} '{}': outside the map", what, text));
+  }
+  const vehicle::Pose2 q{v[0], v[1], v[2]};
+  if (hits(q)) {
+    throw InputError(
+        fmt::format("--{} '{}': the body at this pose touches an obstacle", what, text));
+  }
+  return q;
+}
+
+// `strnav plan --planner hybrid`: Hybrid A* (hybrid_astar.h) with the body as a disc of
+// the inflation radius half a wheelbase ahead of the rear axle.
+int RunHybridPlan(const PlanArgs& a) {
+  if (a.smooth || !a.reference.empty()) {
+    throw InputError(fmt::format("--{}: not for --planner hybrid (its path has cusps)",
+                                 a.smooth ? "smooth" : "reference"));
+  }
+  const OccupancyGrid raw = LoadAnyMap(a.map);
+  const vehicle::VehicleConfig vc = LoadVehicle(a.vehicle);
+  const double radius = a.inflation_m >= 0 ? a.inflation_m : vc.half_width_m;
+  if (radius <= 0.0)
+    throw InputError("--inflation-m: the hybrid planner's body needs a radius > 0 m");
+  planning::HybridAStarOptions o = planning::HybridAStarOptions::Planner();
+  if (!a.hybrid_config.empty()) {
+    try {
+      o = planning::HybridAStarOptionsSchema().Load(a.hybrid_config, o);
+    } catch (const std::runtime_error& e) {
+      throw InputError(e.what());
+    }
+  }
+  const planning::CircleFootprint fp = planning::CircleFootprint::Disc(vc.ackermann, radius);
+  const auto hits = planning::FootprintCollisionTest(raw, fp);
+  const vehicle::Pose2 s = HybridPose(a.start, "start", raw, hits);
+  const vehicle::Pose2 g = HybridPose(a.goal, "goal", raw, hits);
+  const auto t0 = std::chrono::steady_clock::now();
+  const planning::ObstacleDistance od(planning::ReferencePointSpace(raw, fp), g.x_m, g.y_m);
+  const double heuristic_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const planning::HybridAStarResult r = planning::PlanHybridAStar(s, g, vc.ackermann, hits, o, &od);
+  const double total_ms = (heuristic_s + r.time_s) * 1e3;
+  if (!r.found) {
+    const std::string msg = fmt::format("plan: {} ({}, {} expansions, {:.1f} ms)", r.message,
+                                        planning::ToString(r.status), r.expansions, total_ms);
+    if (r.status == planning::HybridStatus::kInvalidInput) throw InputError(msg);
+    throw std::runtime_error(msg);
+  }
+  double max_kappa = 0.0;
+  std::string csv = "x_m,y_m,yaw_rad,reverse\n";
+  std::vector<planning::MapPolyline> lines;
+  for (size_t i = 0; i < r.segments.size(); ++i) {
+    const planning::MotionSegment& seg = r.segments[i];
+    std::vector<Eigen::Vector2d> pts;
+    for (size_t k = 0; k < seg.poses.size(); ++k) {
+      const vehicle::Pose2& q = seg.poses[k];
+      pts.emplace_back(q.x_m, q.y_m);
+      if (k == 0 && !lines.empty()) continue;  // the previous segment's last pose
+      csv += fmt::format("{:.4f},{:.4f},{:.5f},{}\n", q.x_m, q.y_m, q.yaw_rad, seg.reverse ? 1 : 0);
+      if (k > 0) {
+        const vehicle::Pose2& p = seg.poses[k - 1];
+        const double chord = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
+        if (chord > 0.0) max_kappa = std::max(max_kappa, std::abs(q.yaw_rad - p.yaw_rad) / chord);
+      }
+    }
+    lines.push_back({pts,
+                     seg.reverse ? std::array<unsigned char, 3>{30, 80, 220}
+                                 : std::array<unsigned char, 3>{220, 30, 30},
+                     2, i < 2 ? (seg.reverse ? "hybrid, reverse" : "hybrid, forward") : ""});
+  }
+  fmt::print(
+      "hybrid A*: length {:.2f} m in {} segment{}, {} gear change{}, max curvature {:.3f} 1/m "
+      "(limit {:.3f}), {} expansions, {:.2f} ms (2-D heuristic {:.2f} ms, search {:.2f} ms){}\n",
+      r.length_m, r.segments.size(), r.segments.size() == 1 ? "" : "s", r.gear_changes,
+      r.gear_changes == 1 ? "" : "s", max_kappa, vehicle::MaxCurvature(vc.ackermann), r.expansions,
+      total_ms, heuristic_s * 1e3, r.time_s * 1e3,
+      r.analytic ? ", ends with a Reeds-Shepp shot" : "");
+  if (!a.out_csv.empty()) WriteFileAtomic(a.out_csv, csv);
+  if (!a.png.empty()) planning::RenderMapPng(a.png, raw, lines);
+  if (!a.json.empty()) {
+    WriteJsonAtomic(a.json, {{"status", planning::ToString(r.status)},
+                             {"length_m", r.length_m},
+                             {"segments", r.segments.size()},
+                             {"gear_changes", r.gear_changes},
+                             {"max_curvature_inv_m", max_kappa},
+                             {"analytic_expansion", r.analytic},
+                             {"expansions", r.expansions},
+                             {"planning_time_ms", total_ms},
+                             {"heuristic_time_ms", heuristic_s * 1e3},
+                             {"search_time_ms", r.time_s * 1e3}});
+  }
+  return 0;
+}
+
 int RunPlan(const PlanArgs& a) {
+  if (a.planner == "hybrid") return RunHybridPlan(a);
+  if (a.planner != "baseline" && a.planner != "improved" && a.planner != "jps") {
+    throw InputError("--planner '" + a.planner + "': expected baseline, improved, jps or hybrid");
+  }
   const OccupancyGrid raw = LoadAnyMap(a.map);
   const vehicle::VehicleConfig vc = LoadVehicle(a.vehicle);
   const double radius = a.inflation_m >= 0 ? a.inflation_m : vc.half_width_m;
@@ -455,12 +567,20 @@ int RunDemoPlanning(const std::string& out_dir) {
 void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   auto plan = std::make_shared<PlanArgs>();
   plan->vehicle = DataFile("configs/vehicle.yaml");
-  CLI::App* p = app.add_subcommand(
-      "plan", "Plan a path on a map (A*, baseline or improved, or Jump Point Search)");
+  CLI::App* p = app.add_subcommand("plan",
+                                   "Plan a path on a map (A*, baseline or improved, Jump Point "
+                                   "Search, or Hybrid A* forward and reverse)");
   p->add_option("--map", plan->map, "map_server YAML or MovingAI .map")->required();
-  p->add_option("--start", plan->start, "x,y[,yaw] in metres")->required();
-  p->add_option("--goal", plan->goal, "x,y[,yaw] in metres")->required();
-  p->add_option("--planner", plan->planner, "baseline | improved | jps")->capture_default_str();
+  p->add_option("--start", plan->start,
+                "x,y[,yaw]: metres, radians (yaw in [-2 pi, 2 pi], needed by hybrid)")
+      ->required();
+  p->add_option("--goal", plan->goal, "x,y[,yaw]: as --start")->required();
+  p->add_option("--planner", plan->planner, "baseline | improved | jps | hybrid")
+      ->capture_default_str();
+  p->add_option("--hybrid-config", plan->hybrid_config,
+                "hybrid: YAML of maneuver keys (strnav config describe maneuver) over the "
+                "planner's preset (Reeds-Shepp heuristic, a shot every 10th expansion, 5 "
+                "steering levels, steering costs)");
   p->add_option("--vehicle", plan->vehicle, "Vehicle YAML (half_width_m inflates obstacles)")
       ->capture_default_str();
   p->add_option("--inflation-m", plan->inflation_m, "Override the inflation radius D_s (m)")
@@ -473,7 +593,8 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   p->add_option("--speed", plan->speed_mps, "Cruise speed of the reference (m/s)")
       ->capture_default_str()
       ->check(Within(0.01, 100.0, "m/s"));
-  p->add_option("--out", plan->out_csv, "Write the path as CSV (x_m,y_m)");
+  p->add_option("--out", plan->out_csv,
+                "Write the path as CSV (x_m,y_m; hybrid: x_m,y_m,yaw_rad,reverse)");
   p->add_option("--png", plan->png, "Write a PNG of the map with the path");
   p->add_option("--json", plan->json, "Write the path metrics as JSON");
   p->callback([plan, action] { *action = [plan] { return RunPlan(*plan); }; });

@@ -99,6 +99,8 @@ double MotionSegment::length_m() const {
 }
 
 // ---- the 2-D heuristic ------------------------------------------------------------
+// Dial's bucket queue on integer costs: a straight step is kStraight units, a diagonal
+// kDiagonal (99 / 70 = 1.41429, sqrt 2 to 3e-5).
 ObstacleDistance::ObstacleDistance(const OccupancyGrid& free_space, double goal_x_m,
                                    double goal_y_m)
     : grid_(free_space),
@@ -106,34 +108,41 @@ ObstacleDistance::ObstacleDistance(const OccupancyGrid& free_space, double goal_
             std::numeric_limits<float>::infinity()) {
   const std::optional<CellIndex> goal = grid_.WorldToCell(goal_x_m, goal_y_m);
   if (!goal) return;
+  constexpr int kStraight = 70, kDiagonal = 99, kBuckets = kDiagonal + 1;
   const int w = grid_.width();
-  const double res = grid_.resolution_m();
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  dist_[static_cast<size_t>(goal->row) * w + goal->col] = 0.0f;
-  open.push({0.0, goal->row * w + goal->col});
-  std::vector<double> best(dist_.size(), kInf);
-  best[static_cast<size_t>(goal->row) * w + goal->col] = 0.0;
-  while (!open.empty()) {
-    const auto [d, i] = open.top();
-    open.pop();
-    if (d > best[i]) continue;
-    const int c = i % w, r = i / w;
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        if (dr == 0 && dc == 0) continue;
-        const CellIndex n{c + dc, r + dr};
-        if (grid_.IsBlocked(n)) continue;
-        const double nd = d + res * ((dr != 0 && dc != 0) ? M_SQRT2 : 1.0);
-        const int j = n.row * w + n.col;
-        if (nd < best[j]) {
-          best[j] = nd;
-          open.push({nd, j});
+  std::vector<int> units(dist_.size(), std::numeric_limits<int>::max());
+  std::vector<std::vector<int>> buckets(kBuckets);
+  const int g0 = goal->row * w + goal->col;
+  units[g0] = 0;
+  buckets[0].push_back(g0);
+  size_t pending = 1;
+  for (int cur = 0; pending > 0; ++cur) {
+    std::vector<int>& bucket = buckets[cur % kBuckets];
+    while (!bucket.empty()) {
+      const int i = bucket.back();
+      bucket.pop_back();
+      --pending;
+      if (units[i] != cur) continue;  // reached more cheaply since
+      const int c = i % w, r = i / w;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          if ((dr == 0 && dc == 0) || grid_.IsBlocked({c + dc, r + dr})) continue;
+          const int j = i + dr * w + dc;
+          const int nd = cur + ((dr != 0 && dc != 0) ? kDiagonal : kStraight);
+          if (nd < units[j]) {
+            units[j] = nd;
+            buckets[nd % kBuckets].push_back(j);
+            ++pending;
+          }
         }
       }
     }
   }
-  for (size_t i = 0; i < best.size(); ++i) dist_[i] = static_cast<float>(best[i]);
+  const double unit_m = grid_.resolution_m() / kStraight;
+  for (size_t i = 0; i < units.size(); ++i) {
+    if (units[i] != std::numeric_limits<int>::max())
+      dist_[i] = static_cast<float>(units[i] * unit_m);
+  }
 }
 
 double ObstacleDistance::At(double x_m, double y_m) const {

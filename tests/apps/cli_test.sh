@@ -53,7 +53,27 @@ expect 2 "outside the map" -- "$strnav" plan --map "$map" --start -3,20 --goal 5
 expect 2 "expected x,y" -- "$strnav" plan --map "$map" --start 5 --goal 55,28
 expect 2 "expected x,y" -- "$strnav" plan --map "$map" --start 5,nan --goal 55,28
 expect 2 "not found" -- "$strnav" plan --map "$tmp/none.yaml" --start 5,20 --goal 55,28
-expect 2 "baseline, improved or jps" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner fast
+expect 2 "baseline, improved, jps or hybrid" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner fast
+# Hybrid A*: poses with a yaw in range, inside the map and with the body free; a run
+# writes its CSV (with yaw and gear), JSON and PNG; a search that runs out of expansions
+# is a failed run (exit 1) naming its status.
+expect 2 "start '12,20': --planner hybrid needs x,y,yaw" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28,0 --planner hybrid
+expect 2 "goal '55,28,7': yaw 7 rad is not within" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 55,28,7 --planner hybrid
+expect 2 "goal '75,28,0': outside the map" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 75,28,0 --planner hybrid
+expect 2 "goal '5,5,0': the body at this pose touches an obstacle" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 5,5,0 --planner hybrid
+expect 2 "smooth: not for --planner hybrid" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 55,28,0 --planner hybrid --smooth
+printf 'steer_levels: 4\n' > "$tmp/hybrid_bad.yaml"
+expect 2 "steer_levels" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 55,28,0 --planner hybrid --hybrid-config "$tmp/hybrid_bad.yaml"
+printf 'max_expansions: 5\nanalytic_every: 0\n' > "$tmp/hybrid_short.yaml"
+expect 1 "expansion_limit" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 55,28,3.14 --planner hybrid --hybrid-config "$tmp/hybrid_short.yaml" --json "$tmp/hybrid_fail.json"
+[ -e "$tmp/hybrid_fail.json" ] && { echo "FAIL: hybrid JSON written on a failed run"; fail=1; }
+expect 0 "hybrid A\*: length .* gear change.* expansions" -- "$strnav" plan --map "$map" --start 12,20,0 --goal 55,28,0 \
+  --planner hybrid --out "$tmp/hybrid.csv" --json "$tmp/hybrid.json" --png "$tmp/hybrid.png"
+head -1 "$tmp/hybrid.csv" | grep -q '^x_m,y_m,yaw_rad,reverse$' || { echo "FAIL: hybrid path header"; fail=1; }
+for key in '"status": "found"' '"gear_changes"' '"expansions"' '"max_curvature_inv_m"'; do
+  grep -q "$key" "$tmp/hybrid.json" || { echo "FAIL: $tmp/hybrid.json lacks $key"; fail=1; }
+done
+[ -s "$tmp/hybrid.png" ] || { echo "FAIL: no hybrid.png"; fail=1; }
 expect 0 "jps: .* vertices, length" -- "$strnav" plan --map "$map" --start 12,20 --goal 55,28 --planner jps
 printf 'image: demo.png\nresolution: 0\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n' > "$tmp/bad.yaml"
 expect 2 "resolution" -- "$strnav" plan --map "$tmp/bad.yaml" --start 12,20 --goal 55,28

@@ -102,7 +102,8 @@ struct HybridAStarResult {
 
 /// The 2-D heuristic: distances (m) to the goal around the obstacles, by Dijkstra from
 /// the goal's cell over the free cells of a grid, 8-connected, steps the distances between
-/// cell centres. Cost: O(cells log cells) at construction.
+/// cell centres (the diagonal as 99/70 of a cell). Cost: O(cells) at construction (a
+/// bucket queue on integer step costs).
 class ObstacleDistance {
  public:
   /// `free_space`: where the rear axle may be (ReferencePointSpace). A goal cell that is
