@@ -44,19 +44,27 @@ struct Binning {
   }
 };
 
-// The cost of a Reeds-Shepp path driven from a state in gear `reverse` (`first`: the
-// state is the start), under the options' cost terms; its arcs are at full lock.
-double ShotCost(const CurvePath& p, bool reverse, bool first, const HybridAStarOptions& o) {
+// The cost of a Reeds-Shepp path driven from a state in gear `reverse` at steering
+// `steer_frac` (of the lock; `first`: the state is the start), under the options' cost
+// terms; its arcs are at full lock.
+double ShotCost(const CurvePath& p, bool reverse, double steer_frac, bool first,
+                const HybridAStarOptions& o) {
   double g = 0.0;
   bool gear = reverse;
+  double steer = steer_frac;
   for (size_t k = 0; k < p.pieces.size(); ++k) {
     const PathPiece& piece = p.pieces[k];
     const bool r = piece.length_m < 0.0;
     const double len = std::abs(piece.length_m);
-    g += len * (r ? o.reverse_weight : 1.0);
-    if (piece.type != PieceType::kStraight) g += o.steer_cost_m * len;
-    if ((k == 0 && first && r) || (!(k == 0 && first) && r != gear)) g += o.switch_cost_m;
+    const double s = piece.type == PieceType::kLeft    ? 1.0
+                     : piece.type == PieceType::kRight ? -1.0
+                                                       : 0.0;
+    g += len * (r ? o.reverse_weight : 1.0) + o.steer_cost_m * len * std::abs(s);
+    const bool from_start = k == 0 && first;
+    if (from_start ? r : r != gear) g += o.switch_cost_m;
+    if (!from_start) g += o.steer_change_cost_m * std::abs(s - steer);
     gear = r;
+    steer = s;
   }
   return g;
 }
@@ -229,7 +237,7 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
   auto h = [&](const Pose2& q) {
     double d = std::hypot(q.x_m - goal.x_m, q.y_m - goal.y_m);
     if (o.heuristic == HybridHeuristic::kReedsShepp) {
-      d = std::max(d, ShortestReedsShepp(q, goal, radius_m).length_m());
+      d = std::max(d, ReedsSheppLength(q, goal, radius_m));
     }
     if (od != nullptr) d = std::max(d, od->At(q.x_m, q.y_m));
     return d;
@@ -260,7 +268,7 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
   auto try_shot = [&](int i) {
     const Node& nd = nodes[i];
     const CurvePath p = ShortestReedsShepp(nd.pose, goal, radius_m);
-    const double g = nd.g + ShotCost(p, nd.reverse, i == 0, o);
+    const double g = nd.g + ShotCost(p, nd.reverse, nd.steer / vehicle.max_steer_rad, i == 0, o);
     if (g > g_max) return -1;
     const std::vector<PathSample> samples = SamplePath(nd.pose, p, ds);
     for (size_t k = 1; k < samples.size(); ++k) {

@@ -190,8 +190,8 @@ CurvePath ToPath(const Word& w, double radius_m) {
 
 // The formula's word under time-flip and reflection (each on or off), and, when
 // `backwards`, for the backwards goal with the pieces in reverse order.
-void AllSymmetries(Formula f, const Goal& g, bool backwards, double radius_m,
-                   std::vector<CurvePath>* out) {
+template <typename Visit>
+void AllSymmetries(Formula f, const Goal& g, bool backwards, const Visit& visit) {
   Goal base = g;
   if (backwards) {
     const double c = std::cos(g.phi), s = std::sin(g.phi);
@@ -211,9 +211,23 @@ void AllSymmetries(Formula f, const Goal& g, bool backwards, double radius_m,
         std::reverse(w.types.begin(), w.types.begin() + w.n);
         std::reverse(w.lengths.begin(), w.lengths.begin() + w.n);
       }
-      out->push_back(ToPath(w, radius_m));
+      visit(w);
     }
   }
+}
+
+// Every candidate word for the goal (unit radius), to `visit`.
+template <typename Visit>
+void EveryWord(const Goal& g, const Visit& visit) {
+  for (Formula f : {Lsl, Lsr, Lrlr, LrlrCusps, Lrslr}) AllSymmetries(f, g, false, visit);
+  for (Formula f : {Lrl, Lrsl, Lrsr}) {
+    AllSymmetries(f, g, false, visit);
+    AllSymmetries(f, g, true, visit);
+  }
+}
+
+bool AtStart(const Goal& g) {
+  return std::abs(g.x) < kEps && std::abs(g.y) < kEps && std::abs(g.phi) < kEps;
 }
 
 void CheckInputs(const Pose2& start, const Pose2& goal, double radius_m) {
@@ -323,18 +337,27 @@ std::vector<CurvePath> ReedsSheppCandidates(const Pose2& start, const Pose2& goa
   const Goal g = Normalize(start, goal, radius_m);
   std::vector<CurvePath> out;
   out.reserve(44);
-  if (std::abs(g.x) < kEps && std::abs(g.y) < kEps && std::abs(g.phi) < kEps) {
+  if (AtStart(g)) {
     CurvePath p;
     p.radius_m = radius_m;
     out.push_back(p);
     return out;
   }
-  for (Formula f : {Lsl, Lsr, Lrlr, LrlrCusps, Lrslr}) AllSymmetries(f, g, false, radius_m, &out);
-  for (Formula f : {Lrl, Lrsl, Lrsr}) {
-    AllSymmetries(f, g, false, radius_m, &out);
-    AllSymmetries(f, g, true, radius_m, &out);
-  }
+  EveryWord(g, [&](const Word& w) { out.push_back(ToPath(w, radius_m)); });
   return out;
+}
+
+double ReedsSheppLength(const Pose2& start, const Pose2& goal, double radius_m) {
+  CheckInputs(start, goal, radius_m);
+  const Goal g = Normalize(start, goal, radius_m);
+  if (AtStart(g)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  EveryWord(g, [&](const Word& w) {
+    double len = 0.0;
+    for (int i = 0; i < w.n; ++i) len += std::abs(w.lengths[i]);
+    best = std::min(best, len);
+  });
+  return best * radius_m;
 }
 
 CurvePath ShortestReedsShepp(const Pose2& start, const Pose2& goal, double radius_m) {

@@ -80,6 +80,7 @@ TEST(ReedsShepp, RandomPairsEndAtTheGoalAndTheShortestIsTheLeast) {
     const std::vector<CurvePath> all = ReedsSheppCandidates(s, g, r);
     ASSERT_FALSE(all.empty());
     const CurvePath best = ShortestReedsShepp(s, g, r);
+    EXPECT_NEAR(ReedsSheppLength(s, g, r), best.length_m(), 1e-9);
     for (const CurvePath& c : all) {
       ExpectEndsAt(s, c, g, 1e-9);
       EXPECT_LE(best.length_m(), c.length_m() + 1e-12);

@@ -70,6 +70,10 @@ std::vector<CurvePath> ReedsSheppCandidates(const vehicle::Pose2& start, const v
 CurvePath ShortestReedsShepp(const vehicle::Pose2& start, const vehicle::Pose2& goal,
                              double radius_m);
 
+/// ShortestReedsShepp(start, goal, radius_m).length_m() without building the paths (no
+/// allocation): the Hybrid A* heuristic. Throws as ReedsSheppCandidates.
+double ReedsSheppLength(const vehicle::Pose2& start, const vehicle::Pose2& goal, double radius_m);
+
 /// The forward-only words (Dubins' six) joining start to goal; throws likewise.
 std::vector<CurvePath> DubinsCandidates(const vehicle::Pose2& start, const vehicle::Pose2& goal,
                                         double radius_m);
