@@ -47,6 +47,7 @@ constexpr PieceType L = PieceType::kLeft, R = PieceType::kRight, S = PieceType::
 // The goal (x, y, phi) in the start's frame, in turning radii.
 struct Goal {
   double x, y, phi;
+  double s, c;  // sin phi, cos phi
 };
 
 // ---- the formulas of section 8, for the base word of each family -----------------
@@ -55,7 +56,7 @@ struct Goal {
 // (8.1) L+ S+ L+, with the arcs' angles wrapped by `wrap`.
 Word LslPieces(const Goal& g, double (*wrap)(double)) {
   double u, t;
-  Polar(g.x - std::sin(g.phi), g.y - 1.0 + std::cos(g.phi), &u, &t);
+  Polar(g.x - g.s, g.y - 1.0 + g.c, &u, &t);
   t = wrap(t);
   return {{L, S, L}, {t, u, wrap(g.phi - t)}, 3};
 }
@@ -63,7 +64,7 @@ Word LslPieces(const Goal& g, double (*wrap)(double)) {
 // (8.2) L+ S+ R+, likewise; false where the circles overlap.
 bool LsrPieces(const Goal& g, double (*wrap)(double), Word* w) {
   double u1, t1;
-  Polar(g.x + std::sin(g.phi), g.y - 1.0 - std::cos(g.phi), &u1, &t1);
+  Polar(g.x + g.s, g.y - 1.0 - g.c, &u1, &t1);
   if (u1 * u1 < 4.0) return false;
   const double u = std::sqrt(u1 * u1 - 4.0);
   const double t = wrap(t1 + std::atan2(2.0, u));
@@ -84,7 +85,7 @@ bool Lsr(const Goal& g, Word* w) {
 // (8.3), (8.4) L+ R- L+ and L+ R- L-: the last arc's gear is the sign of v.
 bool Lrl(const Goal& g, Word* w) {
   double u1, theta;
-  Polar(g.x - std::sin(g.phi), g.y - 1.0 + std::cos(g.phi), &u1, &theta);
+  Polar(g.x - g.s, g.y - 1.0 + g.c, &u1, &theta);
   if (u1 > 4.0) return false;
   const double u = -2.0 * std::asin(0.25 * u1);
   const double t = Mod2Pi(theta + 0.5 * u + kPi);
@@ -107,7 +108,7 @@ void TauOmega(double u, double v, double xi, double eta, double phi, double* tau
 
 // (8.7) L+ R+ L- R-.
 bool Lrlr(const Goal& g, Word* w) {
-  const double xi = g.x + std::sin(g.phi), eta = g.y - 1.0 - std::cos(g.phi);
+  const double xi = g.x + g.s, eta = g.y - 1.0 - g.c;
   const double rho = 0.25 * (2.0 + std::hypot(xi, eta));
   if (rho > 1.0) return false;
   const double u = std::acos(rho);
@@ -120,7 +121,7 @@ bool Lrlr(const Goal& g, Word* w) {
 
 // (8.8) L+ R- L- R+.
 bool LrlrCusps(const Goal& g, Word* w) {
-  const double xi = g.x + std::sin(g.phi), eta = g.y - 1.0 - std::cos(g.phi);
+  const double xi = g.x + g.s, eta = g.y - 1.0 - g.c;
   const double rho = (20.0 - xi * xi - eta * eta) / 16.0;
   if (rho < 0.0 || rho > 1.0) return false;
   const double u = -std::acos(rho);
@@ -135,7 +136,7 @@ bool LrlrCusps(const Goal& g, Word* w) {
 // (8.9) L+ R-(pi/2) S- L-.
 bool Lrsl(const Goal& g, Word* w) {
   double rho, theta;
-  Polar(g.x - std::sin(g.phi), g.y - 1.0 + std::cos(g.phi), &rho, &theta);
+  Polar(g.x - g.s, g.y - 1.0 + g.c, &rho, &theta);
   if (rho < 2.0) return false;
   const double r = std::sqrt(rho * rho - 4.0);
   const double u = 2.0 - r;
@@ -148,7 +149,7 @@ bool Lrsl(const Goal& g, Word* w) {
 
 // (8.10) L+ R-(pi/2) S- R-.
 bool Lrsr(const Goal& g, Word* w) {
-  const double xi = g.x + std::sin(g.phi), eta = g.y - 1.0 - std::cos(g.phi);
+  const double xi = g.x + g.s, eta = g.y - 1.0 - g.c;
   double rho, theta;
   Polar(-eta, xi, &rho, &theta);
   if (rho < 2.0) return false;
@@ -161,7 +162,7 @@ bool Lrsr(const Goal& g, Word* w) {
 
 // (8.11) L+ R-(pi/2) S- L-(pi/2) R+.
 bool Lrslr(const Goal& g, Word* w) {
-  const double xi = g.x + std::sin(g.phi), eta = g.y - 1.0 - std::cos(g.phi);
+  const double xi = g.x + g.s, eta = g.y - 1.0 - g.c;
   double rho, theta;
   Polar(xi, eta, &rho, &theta);
   if (rho < 2.0) return false;
@@ -194,13 +195,13 @@ template <typename Visit>
 void AllSymmetries(Formula f, const Goal& g, bool backwards, const Visit& visit) {
   Goal base = g;
   if (backwards) {
-    const double c = std::cos(g.phi), s = std::sin(g.phi);
-    base = {g.x * c + g.y * s, g.x * s - g.y * c, g.phi};
+    base = {g.x * g.c + g.y * g.s, g.x * g.s - g.y * g.c, g.phi, g.s, g.c};
   }
   for (int flip = 0; flip < 2; ++flip) {
     for (int reflect = 0; reflect < 2; ++reflect) {
+      const bool negate = flip != reflect;  // phi -> -phi
       const Goal q{flip ? -base.x : base.x, reflect ? -base.y : base.y,
-                   (flip != reflect) ? -base.phi : base.phi};
+                   negate ? -base.phi : base.phi, negate ? -base.s : base.s, base.c};
       Word w;
       if (!f(q, &w)) continue;
       for (int i = 0; i < w.n; ++i) {
@@ -245,8 +246,9 @@ void CheckInputs(const Pose2& start, const Pose2& goal, double radius_m) {
 Goal Normalize(const Pose2& start, const Pose2& goal, double radius_m) {
   const double dx = goal.x_m - start.x_m, dy = goal.y_m - start.y_m;
   const double c = std::cos(start.yaw_rad), s = std::sin(start.yaw_rad);
-  return {(c * dx + s * dy) / radius_m, (-s * dx + c * dy) / radius_m,
-          Mod2Pi(goal.yaw_rad - start.yaw_rad)};
+  const double phi = Mod2Pi(goal.yaw_rad - start.yaw_rad);
+  return {(c * dx + s * dy) / radius_m, (-s * dx + c * dy) / radius_m, phi, std::sin(phi),
+          std::cos(phi)};
 }
 
 CurvePath Shortest(std::vector<CurvePath> candidates) {
@@ -267,7 +269,7 @@ bool DubinsLsr(const Goal& g, Word* w) { return LsrPieces(g, Mod2PiPositive, w);
 // L+ R+ L+: the middle circle touches the start's and the goal's left circles (centres
 // c1 = (0, 1), c3); `side` picks one of its two places.
 bool DubinsLrl(const Goal& g, int side, Word* w) {
-  const double c3x = g.x - std::sin(g.phi), c3y = g.y + std::cos(g.phi);
+  const double c3x = g.x - g.s, c3y = g.y + g.c;
   double d, theta;
   Polar(c3x, c3y - 1.0, &d, &theta);
   if (d > 4.0) return false;
@@ -282,7 +284,7 @@ bool DubinsLrl(const Goal& g, int side, Word* w) {
 void DubinsBoth(const Goal& g, double radius_m, const std::function<bool(const Goal&, Word*)>& f,
                 std::vector<CurvePath>* out) {
   for (int reflect = 0; reflect < 2; ++reflect) {
-    const Goal q{g.x, reflect ? -g.y : g.y, reflect ? -g.phi : g.phi};
+    const Goal q{g.x, reflect ? -g.y : g.y, reflect ? -g.phi : g.phi, reflect ? -g.s : g.s, g.c};
     Word w;
     if (!f(q, &w)) continue;
     if (reflect) {

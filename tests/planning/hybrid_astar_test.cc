@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include "box_map.h"
 #include "strnav/planning/reeds_shepp.h"
 
 namespace strnav::planning {
 namespace {
 
+using testing_maps::BoxMap;
 using vehicle::Pose2;
 
 vehicle::AckermannParams Vehicle() {
@@ -19,23 +21,6 @@ vehicle::AckermannParams Vehicle() {
 }
 
 double AngleDiff(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
-
-// A map of `w` x `h` metres at 0.05 m with a wall round it and the boxes
-// {x0, y0, x1, y1} occupied.
-OccupancyGrid Map(double w, double h, const std::vector<std::array<double, 4>>& boxes) {
-  const double res = 0.05;
-  OccupancyGrid g(static_cast<int>(std::lround(w / res)), static_cast<int>(std::lround(h / res)),
-                  res, 0.0, 0.0);
-  for (int r = 0; r < g.height(); ++r) {
-    for (int c = 0; c < g.width(); ++c) {
-      const double x = (c + 0.5) * res, y = (r + 0.5) * res;
-      bool occ = c == 0 || r == 0 || c == g.width() - 1 || r == g.height() - 1;
-      for (const auto& b : boxes) occ = occ || (x >= b[0] && x <= b[2] && y >= b[1] && y <= b[3]);
-      if (occ) g.set({c, r}, Cell::kOccupied);
-    }
-  }
-  return g;
-}
 
 // The result is a drivable path: segments alternate gear and join, every pose is free,
 // steps are at most check_step_m and move in the segment's gear, the curvature is within
@@ -92,7 +77,7 @@ struct World {
 // A dead-end corridor 1.4 m wide (the body is 0.9 m, the turning circle 2.3 m across)
 // off a yard: the car faces the end wall and must back out to turn round.
 TEST(HybridAStar, TurnsRoundInADeadEndWithReverse) {
-  const World w(Map(16, 10, {{6, 0, 16, 4.3}, {6, 5.7, 16, 10}}));
+  const World w(testing_maps::DeadEndMap());
   const Pose2 start{13.0, 5.0, 0.0}, goal{3.0, 5.0, M_PI};
   ASSERT_FALSE(w.hits(start));
   const HybridAStarOptions o = HybridAStarOptions::Planner();
@@ -112,7 +97,7 @@ TEST(HybridAStar, TurnsRoundInADeadEndWithReverse) {
 // A kerbside slot 1.6 m long (the body is 0.9 m) between two parked boxes: the car on
 // the street beside the slot gets in with reverse.
 TEST(HybridAStar, ParksInASlotBetweenTwoBoxes) {
-  const World w(Map(14, 6, {{0, 0, 5.0, 1.1}, {6.6, 0, 14, 1.1}}));
+  const World w(testing_maps::ParkingMap());
   const Pose2 start{6.5, 2.4, 0.0}, goal{5.5, 0.6, 0.0};
   ASSERT_FALSE(w.hits(start));
   ASSERT_FALSE(w.hits(goal));
@@ -127,7 +112,7 @@ TEST(HybridAStar, ParksInASlotBetweenTwoBoxes) {
 
 TEST(HybridAStar, UnreachableGoalFailsWithAMessageWithinItsBounds) {
   // The goal sits in a walled-off room.
-  const World w(Map(12, 8, {{7, 2, 7.3, 8}, {7, 2, 12, 2.3}}));
+  const World w(BoxMap(12, 8, {{7, 2, 7.3, 8}, {7, 2, 12, 2.3}}));
   const Pose2 start{2.0, 4.0, 0.0}, goal{9.5, 5.0, 0.0};
   HybridAStarOptions o = HybridAStarOptions::Planner();
   o.max_expansions = 3000;
@@ -166,7 +151,7 @@ TEST(HybridAStar, InvalidOptionsNameTheKey) {
   o = {};
   o.time_limit_s = NAN;
   EXPECT_NE(message(o).find("time_limit_s"), std::string::npos);
-  EXPECT_THROW(FootprintCollisionTest(Map(4, 4, {}), CircleFootprint{{}, 0.4}),
+  EXPECT_THROW(FootprintCollisionTest(BoxMap(4, 4, {}), CircleFootprint{{}, 0.4}),
                std::invalid_argument);
 }
 
@@ -174,7 +159,7 @@ TEST(HybridAStar, InvalidOptionsNameTheKey) {
 // 8 % of 8-connected moves and one cell), around a wall the way round, infinite where
 // walled off.
 TEST(HybridAStar, ObstacleDistanceGoesRoundWalls) {
-  const OccupancyGrid g = Map(10, 10, {{5, 0, 5.2, 8}});
+  const OccupancyGrid g = BoxMap(10, 10, {{5, 0, 5.2, 8}});
   const ObstacleDistance od(g, 2.0, 2.0);
   EXPECT_NEAR(od.At(2.0, 2.0), 0.0, 1e-9);
   EXPECT_GE(od.At(2.0, 6.0), 4.0 - 0.1);
@@ -187,7 +172,7 @@ TEST(HybridAStar, ObstacleDistanceGoesRoundWalls) {
 // The footprint test is conservative: a circle clear by more than a cell's diagonal is
 // free, one that overlaps an obstacle is not, and leaving the map is a collision.
 TEST(HybridAStar, FootprintTestIsConservative) {
-  const World w(Map(10, 10, {{5, 0, 6, 10}}));
+  const World w(BoxMap(10, 10, {{5, 0, 6, 10}}));
   const double ahead = 0.5 * Vehicle().wheelbase_m;
   EXPECT_FALSE(w.hits({5.0 - ahead - 0.45 - 0.1 - 0.1, 5.0, 0.0}));
   EXPECT_TRUE(w.hits({5.0 - ahead - 0.3, 5.0, 0.0}));
@@ -201,12 +186,12 @@ TEST(HybridAStar, RandomMapsGiveFeasiblePaths) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> x(1.0, 19.0), y(1.0, 14.0), size(0.5, 2.5),
         yaw(-M_PI, M_PI);
-    std::vector<std::array<double, 4>> boxes;
+    std::vector<testing_maps::Box> boxes;
     for (int b = 0; b < 12; ++b) {
       const double cx = x(rng), cy = y(rng), sx = size(rng), sy = size(rng);
       boxes.push_back({cx - sx / 2, cy - sy / 2, cx + sx / 2, cy + sy / 2});
     }
-    const World w(Map(20, 15, boxes));
+    const World w(BoxMap(20, 15, boxes));
     for (int q = 0; q < 3; ++q) {
       Pose2 s, g;
       do s = {x(rng), y(rng), yaw(rng)};
