@@ -128,8 +128,30 @@ TEST(HybridAStar, UnreachableGoalFailsWithAMessageWithinItsBounds) {
   EXPECT_TRUE(blind.status == HybridStatus::kExpansionLimit ||
               blind.status == HybridStatus::kNoPath)
       << ToString(blind.status);
+  o.time_limit_s = 1e-9;  // spent before the first expansion ends
+  const HybridAStarResult late = w.Plan(start, {3.0, 6.0, 0.0}, o, false);
+  EXPECT_EQ(late.status, HybridStatus::kTimeLimit);
+  EXPECT_NE(late.message.find("time limit"), std::string::npos);
   const HybridAStarResult nan = w.Plan({NAN, 0, 0}, goal, o, false);
   EXPECT_EQ(nan.status, HybridStatus::kInvalidInput);
+}
+
+// In the open the first expansion's Reeds-Shepp shot is the path: the optimum's length
+// (the poses' chords are within 1e-3 of the arcs), exactly at the goal.
+TEST(HybridAStar, InTheOpenThePathIsTheReedsSheppOptimum) {
+  const World w(BoxMap(30, 30, {}));
+  const HybridAStarOptions o = HybridAStarOptions::Planner();
+  const double radius = 1.0 / vehicle::MaxCurvature(Vehicle());
+  for (const Pose2& g : {Pose2{20, 15, 0}, Pose2{12, 17, M_PI}, Pose2{15, 12, -M_PI / 2}}) {
+    const Pose2 s{15, 15, 0};
+    const HybridAStarResult r = w.Plan(s, g, o);
+    ExpectFeasible(r, s, g, w.hits, o);
+    EXPECT_TRUE(r.analytic);
+    EXPECT_EQ(r.expansions, 1);
+    const CurvePath rs = ShortestReedsShepp(s, g, radius);
+    EXPECT_NEAR(r.length_m, rs.length_m(), 1e-3 * rs.length_m());
+    EXPECT_EQ(r.gear_changes, rs.gear_changes());
+  }
 }
 
 TEST(HybridAStar, InvalidOptionsNameTheKey) {
@@ -212,6 +234,8 @@ TEST(HybridAStar, RandomMapsGiveFeasiblePaths) {
       ExpectFeasible(r, s, g, w.hits, o);
     }
   }
+  RecordProperty("found", found);
+  RecordProperty("queries", queries);
   EXPECT_GE(found, queries * 2 / 3);  // most random pairs are connected
 }
 
