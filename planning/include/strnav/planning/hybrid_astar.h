@@ -22,8 +22,10 @@
 // obstacles (reeds_shepp.h, at the turning radius wheelbase / tan(max_steer)); and, when
 // the caller passes an ObstacleDistance, the larger of that and the 2-D distance to the
 // goal around the obstacles (Dolgov's two heuristics). The Reeds-Shepp term is
-// admissible for the cost above; the grid distance is 8-connected and can exceed the
-// true distance by up to 8 %, so the result is near-optimal, not optimal. A state whose
+// admissible for the cost above to the exact goal pose (the goal tolerance lets a path
+// end short of it); the grid distance is 8-connected and can exceed the true distance
+// by up to 8 %; and a free Reeds-Shepp shot is taken when found, not when it is the
+// cheapest way on: the result is feasible and near-optimal, not optimal. A state whose
 // grid distance is infinite (walled off from the goal) is never queued.
 //
 // Analytic expansion: every analytic_every-th expansion (0: never) tries the shortest

@@ -25,8 +25,9 @@
 // [0, 2 pi)) and their reflections, and L R L, R L R.
 //
 // Poses are rear-axle poses in metres and radians (vehicle::Pose2); a piece's length is
-// signed: negative drives it in reverse. Cost: ShortestReedsShepp is about fifty
-// closed-form evaluations (a few microseconds); nothing allocates beyond the result.
+// signed: negative drives it in reverse. Cost: 44 closed-form evaluations, a few
+// microseconds; ReedsSheppLength allocates nothing, the others their results. The
+// tests check every candidate's end pose against the goal on random queries.
 #pragma once
 
 #include <string>
