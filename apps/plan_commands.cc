@@ -579,7 +579,7 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
       ->capture_default_str();
   p->add_option("--hybrid-config", plan->hybrid_config,
                 "hybrid: YAML of maneuver keys (strnav config describe maneuver) over the "
-                "planner's preset (Reeds-Shepp heuristic, a shot every 10th expansion, 5 "
+                "planner's preset (Reeds-Shepp heuristic, a shot every 5th expansion, 5 "
                 "steering levels, steering costs)");
   p->add_option("--vehicle", plan->vehicle, "Vehicle YAML (half_width_m inflates obstacles)")
       ->capture_default_str();

@@ -75,7 +75,7 @@ HybridAStarOptions HybridAStarOptions::Planner() {
   HybridAStarOptions o;
   o.steer_levels = 5;
   o.heuristic = HybridHeuristic::kReedsShepp;
-  o.analytic_every = 10;
+  o.analytic_every = 5;
   o.steer_cost_m = 0.1;
   o.steer_change_cost_m = 0.2;
   o.max_expansions = 200000;
@@ -270,10 +270,9 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
     const CurvePath p = ShortestReedsShepp(nd.pose, goal, radius_m);
     const double g = nd.g + ShotCost(p, nd.reverse, nd.steer / vehicle.max_steer_rad, i == 0, o);
     if (g > g_max) return -1;
-    const std::vector<PathSample> samples = SamplePath(nd.pose, p, ds);
-    for (size_t k = 1; k < samples.size(); ++k) {
-      if (in_collision(samples[k].pose)) return -1;
-    }
+    const bool free = VisitSamples(
+        nd.pose, p, ds, [&](const PathSample& q) { return q.s_m == 0.0 || !in_collision(q.pose); });
+    if (!free) return -1;
     shots.push_back(p);
     const bool last_reverse = !p.pieces.empty() && p.pieces.back().length_m < 0.0;
     nodes.push_back(

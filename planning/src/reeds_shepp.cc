@@ -396,26 +396,33 @@ Pose2 PoseAlong(const Pose2& start, const CurvePath& path, double s_m) {
   return q;
 }
 
-std::vector<PathSample> SamplePath(const Pose2& start, const CurvePath& path, double step_m) {
+bool VisitSamples(const Pose2& start, const CurvePath& path, double step_m,
+                  const std::function<bool(const PathSample&)>& visit) {
   if (!(std::isfinite(step_m) && step_m > 0.0)) {
     throw std::invalid_argument(fmt::format("step_m {}: must be positive", step_m));
   }
-  std::vector<PathSample> out;
-  out.push_back({start, !path.pieces.empty() && path.pieces.front().length_m < 0.0, 0.0});
-  Pose2 piece_start = start;
-  double s0 = 0.0;
+  PathSample sample{start, !path.pieces.empty() && path.pieces.front().length_m < 0.0, 0.0};
+  if (!visit(sample)) return false;
   for (const PathPiece& p : path.pieces) {
-    const double len = std::abs(p.length_m);
+    const double len = std::abs(p.length_m), s0 = sample.s_m;
+    const Pose2 piece_start = sample.pose;
     const int n = std::max(1, static_cast<int>(std::ceil(len / step_m - 1e-9)));
     const bool reverse = p.length_m < 0.0;
     for (int i = 1; i <= n; ++i) {
       const double s = len * i / n;
-      out.push_back(
-          {Advance(piece_start, p.type, reverse ? -s : s, path.radius_m), reverse, s0 + s});
+      sample = {Advance(piece_start, p.type, reverse ? -s : s, path.radius_m), reverse, s0 + s};
+      if (!visit(sample)) return false;
     }
-    piece_start = out.back().pose;
-    s0 += len;
   }
+  return true;
+}
+
+std::vector<PathSample> SamplePath(const Pose2& start, const CurvePath& path, double step_m) {
+  std::vector<PathSample> out;
+  VisitSamples(start, path, step_m, [&out](const PathSample& s) {
+    out.push_back(s);
+    return true;
+  });
   return out;
 }
 

@@ -127,6 +127,23 @@ TEST(ReedsShepp, ForwardOnlyPathsOfKnownLength) {
   EXPECT_NEAR(ShortestDubins({0, 0, 0}, {0, 2, M_PI}, 1.0).length_m(), M_PI, 1e-9);
 }
 
+// VisitSamples hands over SamplePath's samples in order and stops where told.
+TEST(ReedsShepp, VisitSamplesStopsAtTheFirstRefusal) {
+  const Pose2 s{0, 0, 0}, g{-2, 3, 2.0};
+  const CurvePath p = ShortestReedsShepp(s, g, 1.0);
+  const std::vector<PathSample> all = SamplePath(s, p, 0.1);
+  std::vector<PathSample> seen;
+  EXPECT_TRUE(VisitSamples(s, p, 0.1, [&](const PathSample& q) {
+    seen.push_back(q);
+    return true;
+  }));
+  ASSERT_EQ(seen.size(), all.size());
+  for (size_t i = 0; i < all.size(); ++i) EXPECT_EQ(seen[i].pose.x_m, all[i].pose.x_m);
+  int calls = 0;
+  EXPECT_FALSE(VisitSamples(s, p, 0.1, [&](const PathSample&) { return ++calls < 5; }));
+  EXPECT_EQ(calls, 5);
+}
+
 TEST(ReedsShepp, InvalidInputsAreNamed) {
   EXPECT_THROW(ShortestReedsShepp({0, 0, 0}, {1, 0, 0}, 0.0), std::invalid_argument);
   EXPECT_THROW(ShortestReedsShepp({0, 0, 0}, {1, 0, 0}, NAN), std::invalid_argument);

@@ -69,7 +69,7 @@ struct HybridAStarOptions {
   double max_length_m = 40.0;  ///< paths longer than this are not searched
 
   /// The options of `strnav plan --planner hybrid`: the Reeds-Shepp heuristic, a shot
-  /// every 10th expansion, 5 steering levels, steering costs, 200000 expansions, paths up
+  /// every 5th expansion, 5 steering levels, steering costs, 200000 expansions, paths up
   /// to 500 m.
   static HybridAStarOptions Planner();
 };

@@ -30,6 +30,7 @@
 // tests check every candidate's end pose against the goal on random queries.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -89,5 +90,9 @@ vehicle::Pose2 PoseAlong(const vehicle::Pose2& start, const CurvePath& path, dou
 /// and finite.
 std::vector<PathSample> SamplePath(const vehicle::Pose2& start, const CurvePath& path,
                                    double step_m);
+/// The samples of SamplePath, one by one to `visit`, until it returns false (then false;
+/// true when every sample was visited): a collision check that stops at the first hit.
+bool VisitSamples(const vehicle::Pose2& start, const CurvePath& path, double step_m,
+                  const std::function<bool(const PathSample&)>& visit);
 
 }  // namespace strnav::planning
