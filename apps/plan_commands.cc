@@ -135,7 +135,8 @@ int RunHybridPlan(const PlanArgs& a) {
   const vehicle::Pose2 s = HybridPose(a.start, "start", raw, hits);
   const vehicle::Pose2 g = HybridPose(a.goal, "goal", raw, hits);
   const auto t0 = std::chrono::steady_clock::now();
-  const planning::ObstacleDistance od(planning::ReferencePointSpace(raw, fp), g.x_m, g.y_m);
+  const planning::ObstacleDistance od(planning::ReferencePointSpace(raw, fp), g.x_m, g.y_m,
+                                      o.xy_resolution_m);
   const double heuristic_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const planning::HybridAStarResult r = planning::PlanHybridAStar(s, g, vc.ackermann, hits, o, &od);

@@ -109,10 +109,33 @@ double MotionSegment::length_m() const {
 // ---- the 2-D heuristic ------------------------------------------------------------
 // Dial's bucket queue on integer costs: a straight step is kStraight units, a diagonal
 // kDiagonal (99 / 70 = 1.41429, sqrt 2 to 3e-5).
+namespace {
+// `fine` in cells of `factor` x `factor`, each free where one of its cells is.
+OccupancyGrid Coarsen(const OccupancyGrid& fine, int factor) {
+  if (factor <= 1) return fine;
+  OccupancyGrid g((fine.width() + factor - 1) / factor, (fine.height() + factor - 1) / factor,
+                  fine.resolution_m() * factor, fine.origin_x_m(), fine.origin_y_m(),
+                  Cell::kOccupied, fine.origin_yaw_rad());
+  for (int r = 0; r < fine.height(); ++r) {
+    for (int c = 0; c < fine.width(); ++c) {
+      if (fine.at({c, r}) == Cell::kFree) g.set({c / factor, r / factor}, Cell::kFree);
+    }
+  }
+  return g;
+}
+
+int CoarseFactor(const OccupancyGrid& g, double cell_m) {
+  if (!(std::isfinite(cell_m) && cell_m >= 0.0)) {
+    throw std::invalid_argument(fmt::format("ObstacleDistance: cell_m {}: not >= 0", cell_m));
+  }
+  return std::max(1, static_cast<int>(std::lround(cell_m / g.resolution_m())));
+}
+}  // namespace
+
 ObstacleDistance::ObstacleDistance(const OccupancyGrid& free_space, double goal_x_m,
-                                   double goal_y_m)
-    : grid_(free_space),
-      dist_(static_cast<size_t>(free_space.width()) * free_space.height(),
+                                   double goal_y_m, double cell_m)
+    : grid_(Coarsen(free_space, CoarseFactor(free_space, cell_m))),
+      dist_(static_cast<size_t>(grid_.width()) * grid_.height(),
             std::numeric_limits<float>::infinity()) {
   const std::optional<CellIndex> goal = grid_.WorldToCell(goal_x_m, goal_y_m);
   if (!goal) return;

@@ -2,9 +2,9 @@
 // - ReedsShepp/length, ReedsShepp/shortest: 1000 seeded random pose pairs within 8 m, one
 //   pair per iteration in turn (radius 1.13 m, the default vehicle's);
 // - HybridAStar/<case>: one query of `strnav plan --planner hybrid`'s options with the
-//   body a 0.45 m disc half a wheelbase ahead and the 2-D heuristic (built once): the
-//   dead end and the kerbside slot of the tests, and on the demo map a leg east
-//   (12, 20, 0) -> (55, 28, 0) and the same ending turned round (yaw pi).
+//   body a 0.45 m disc half a wheelbase ahead and the 2-D heuristic on 0.2 m cells (built once):
+//   the dead end and the kerbside slot of the tests, and on the demo map a leg east (12, 20, 0) ->
+//   (55, 28, 0) and the same ending turned round (yaw pi).
 #include <memory>
 #include <random>
 #include <vector>
@@ -56,8 +56,8 @@ void Hybrid(benchmark::State& state, const OccupancyGrid* (*map)(), Pose2 start,
   const strnav::vehicle::AckermannParams vehicle;
   const CircleFootprint fp = CircleFootprint::Disc(vehicle, 0.45);
   const auto hits = FootprintCollisionTest(raw, fp);
-  const ObstacleDistance od(ReferencePointSpace(raw, fp), goal.x_m, goal.y_m);
   const HybridAStarOptions o = HybridAStarOptions::Planner();
+  const ObstacleDistance od(ReferencePointSpace(raw, fp), goal.x_m, goal.y_m, o.xy_resolution_m);
   HybridAStarResult r;
   for (auto _ : state) {
     r = PlanHybridAStar(start, goal, vehicle, hits, o, &od);

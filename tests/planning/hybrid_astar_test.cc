@@ -69,7 +69,7 @@ struct World {
   }
   HybridAStarResult Plan(const Pose2& s, const Pose2& g, const HybridAStarOptions& o,
                          bool grid_heuristic = true) const {
-    const ObstacleDistance od(ReferencePointSpace(raw, fp), g.x_m, g.y_m);
+    const ObstacleDistance od(ReferencePointSpace(raw, fp), g.x_m, g.y_m, o.xy_resolution_m);
     return PlanHybridAStar(s, g, Vehicle(), hits, o, grid_heuristic ? &od : nullptr);
   }
 };
@@ -189,6 +189,13 @@ TEST(HybridAStar, ObstacleDistanceGoesRoundWalls) {
   EXPECT_GT(od.At(8.0, 2.0), 2.0 * std::hypot(3.1, 6.0) - 0.5);  // over the wall's end at y = 8
   EXPECT_TRUE(std::isinf(od.At(5.1, 4.0)));
   EXPECT_TRUE(std::isinf(od.At(-1.0, 4.0)));
+  // On 0.2 m cells: a lower bound of the fine distance, within two coarse cells of it.
+  const ObstacleDistance coarse(g, 2.0, 2.0, 0.2);
+  for (const auto& [x, y] : {std::pair{2.0, 6.0}, {8.0, 2.0}, {9.0, 9.0}, {4.0, 1.0}}) {
+    EXPECT_LE(coarse.At(x, y), od.At(x, y) + 1e-6) << x << ", " << y;
+    EXPECT_GE(coarse.At(x, y), od.At(x, y) - 0.45) << x << ", " << y;
+  }
+  EXPECT_THROW(ObstacleDistance(g, 2.0, 2.0, -1.0), std::invalid_argument);
 }
 
 // The footprint test is conservative: a circle clear by more than a cell's diagonal is

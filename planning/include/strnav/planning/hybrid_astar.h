@@ -110,7 +110,12 @@ class ObstacleDistance {
  public:
   /// `free_space`: where the rear axle may be (ReferencePointSpace). A goal cell that is
   /// blocked or outside still seeds the search (it is reachable from its neighbours).
-  ObstacleDistance(const OccupancyGrid& free_space, double goal_x_m, double goal_y_m);
+  /// `cell_m` > the grid's resolution runs the search on coarser cells of about that
+  /// size (a whole number of the grid's), each free where one of its cells is: a lower
+  /// bound of the fine distance, for a fraction of the cost. Throws
+  /// std::invalid_argument for a cell_m that is negative or not finite.
+  ObstacleDistance(const OccupancyGrid& free_space, double goal_x_m, double goal_y_m,
+                   double cell_m = 0.0);
   /// The distance at the cell of (x, y) less one cell (a lower bound for any point in
   /// it), >= 0; infinity outside the grid or where the goal cannot be reached.
   double At(double x_m, double y_m) const;
