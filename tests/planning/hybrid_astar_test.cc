@@ -110,6 +110,24 @@ TEST(HybridAStar, ParksInASlotBetweenTwoBoxes) {
   EXPECT_TRUE(any_reverse);
 }
 
+// A longer body of three circles (1.3 m x 0.64 m) parallel-parks between two boxes in
+// a slot 2.4 m long and 0.9 m deep: in reverse, with the heading along the kerb.
+TEST(HybridAStar, ParallelParksABodyOfThreeCircles) {
+  World w(BoxMap(16, 6, {{0, 0, 5.0, 0.9}, {7.4, 0, 16, 0.9}}));
+  w.fp = CircleFootprint{{-0.1, 0.35, 0.8}, 0.32};
+  w.hits = FootprintCollisionTest(w.raw, w.fp);
+  const Pose2 start{7.8, 2.0, 0.0}, goal{5.6, 0.5, 0.0};
+  ASSERT_FALSE(w.hits(start));
+  ASSERT_FALSE(w.hits(goal));
+  HybridAStarOptions o = HybridAStarOptions::Planner();
+  o.check_step_m = 0.05;
+  o.goal_position_tol_m = 0.15;
+  o.goal_yaw_tol_rad = 0.1;
+  const HybridAStarResult r = w.Plan(start, goal, o);
+  ExpectFeasible(r, start, goal, w.hits, o);
+  EXPECT_TRUE(r.segments.back().reverse);  // backs into the slot
+}
+
 TEST(HybridAStar, UnreachableGoalFailsWithAMessageWithinItsBounds) {
   // The goal sits in a walled-off room.
   const World w(BoxMap(12, 8, {{7, 2, 7.3, 8}, {7, 2, 12, 2.3}}));
