@@ -115,8 +115,8 @@ TEST(ReedsShepp, RandomPairsEndAtTheGoalAndTheShortestIsTheLeast) {
     }
     EXPECT_LE(best.length_m(), ShortestDubins(s, g, r).length_m() + 1e-9);
   }
-  // Every family formula contributes: the paper's 48 words less the degenerate ones.
-  EXPECT_GE(words.size(), 44u);
+  // Every formula under every symmetry contributes: the paper's 48 words (signed).
+  EXPECT_EQ(words.size(), 48u);
 }
 
 TEST(ReedsShepp, ForwardOnlyPathsOfKnownLength) {
