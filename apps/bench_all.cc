@@ -183,8 +183,9 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
   md << "\n## B1 planning suite by map kind (`bench planning --suite`)\n\n"
      << "Improved A* + the smoother (curvature limit 0.8 1/m, hard), 20 queries per map.\n\n"
      << "| kind | maps | queries | smoothed | max curvature (1/m) | smoothing median / p95 / "
-        "max (ms) | improved / baseline time | turning % | inflections % |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+        "max (ms) | hybrid found (of the rest) | drivable | improved / baseline time | "
+        "turning % | inflections % |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   if (suite.is_object() && suite.contains("kinds")) {
     for (const json& k : suite["kinds"]) {
       md << "| " << k.value("kind", "") << " | " << F(Num(k, "/maps"), 0) << " | "
@@ -192,7 +193,8 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
          << F(Num(k, "/max_curvature_inv_m"), 2) << " | "
          << F(Num(k, "/smoothing_time_ms/median"), 1) << " / "
          << F(Num(k, "/smoothing_time_ms/p95"), 1) << " / "
-         << F(Num(k, "/smoothing_time_ms/max"), 1) << " | "
+         << F(Num(k, "/smoothing_time_ms/max"), 1) << " | " << F(Num(k, "/hybrid_found"), 0)
+         << " | " << F(Num(k, "/drivable"), 0) << " | "
          << F(Num(k, "/improved_over_baseline_median_time"), 2) << " | "
          << F(Num(k, "/turning_angle_percent_of_baseline"), 1) << " | "
          << F(Num(k, "/inflection_points_percent_of_baseline"), 1) << " |\n";

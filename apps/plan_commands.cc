@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -272,12 +273,65 @@ struct PlanningBenchArgs {
   int suite_seeds = 3;
 };
 
+// The hybrid planner on a B1 query the smoother could not make drivable (handed over),
+// between the route's ends, leaving in the heading of its first segment and arriving in
+// any heading. The route's points are the body disc's centre (what the grid plans), the
+// hybrid planner's poses the rear axle, half a wheelbase behind it; its collision test
+// is the grid planner's own: the disc centre on a free cell of the inflated grid.
+struct HybridFallback {
+  const vehicle::VehicleConfig& vc;
+  std::function<bool(const vehicle::Pose2&)> hits;
+  OccupancyGrid space;  // where the rear axle may be
+  planning::HybridAStarOptions options = planning::HybridAStarOptions::Planner();
+
+  HybridFallback(const OccupancyGrid& raw, const OccupancyGrid& inflated,
+                 const vehicle::VehicleConfig& v)
+      : vc(v),
+        space(planning::ReferencePointSpace(
+            raw, planning::CircleFootprint::Disc(v.ackermann, v.half_width_m))) {
+    const double ahead = 0.5 * v.ackermann.wheelbase_m;
+    hits = [&inflated, ahead](const vehicle::Pose2& q) {
+      const auto cell = inflated.WorldToCell(q.x_m + ahead * std::cos(q.yaw_rad),
+                                             q.y_m + ahead * std::sin(q.yaw_rad));
+      return !cell || inflated.IsBlocked(*cell);
+    };
+    // A B1 goal is a position: any heading will do there (the Reeds-Shepp heuristic,
+    // which aims at one heading, would over-estimate).
+    options.goal_yaw_tol_rad = M_PI;
+    options.heuristic = planning::HybridHeuristic::kEuclidean;
+  }
+
+  nlohmann::json Plan(const std::vector<Eigen::Vector2d>& route) const {
+    const auto pose = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& d) {
+      const double yaw = std::atan2(d.y(), d.x());
+      const double back = 0.5 * vc.ackermann.wheelbase_m;
+      return vehicle::Pose2{p.x() - back * std::cos(yaw), p.y() - back * std::sin(yaw), yaw};
+    };
+    const vehicle::Pose2 s = pose(route.front(), route[1] - route.front());
+    const vehicle::Pose2 g = pose(route.back(), route.back() - route[route.size() - 2]);
+    const auto t0 = std::chrono::steady_clock::now();
+    const planning::ObstacleDistance od(space, g.x_m, g.y_m, options.xy_resolution_m);
+    const planning::HybridAStarResult r =
+        planning::PlanHybridAStar(s, g, vc.ackermann, hits, options, &od);
+    const double ms =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3;
+    return {{"status", planning::ToString(r.status)},
+            {"time_ms", ms},
+            {"length_m", r.length_m},
+            {"gear_changes", r.gear_changes},
+            {"expansions", r.expansions},
+            {"message", r.message}};
+  }
+};
+
 // B1 on one map: baseline, improved and improved + smoothing on the same queries.
 // `quiet` prints one line instead of the table (the suite).
 nlohmann::json BenchOneMap(const OccupancyGrid& raw, const std::string& name,
                            const PlanningBenchArgs& a, const std::string& png, bool quiet) {
-  const double inflation_m = LoadVehicle(a.vehicle).half_width_m;
+  const vehicle::VehicleConfig vc = LoadVehicle(a.vehicle);
+  const double inflation_m = vc.half_width_m;
   const OccupancyGrid grid = planning::Inflate(raw, inflation_m);
+  const HybridFallback hybrid(raw, grid, vc);
   // On a map smaller than the least distance, queries a third of its diagonal apart.
   const double min_distance_m =
       std::min(a.min_distance_m, std::hypot(raw.width(), raw.height()) * raw.resolution_m() / 3);
@@ -336,6 +390,9 @@ nlohmann::json BenchOneMap(const OccupancyGrid& raw, const std::string& name,
                              {"max_curvature_inv_m", sr.max_curvature_inv_m},
                              {"min_clearance_m", sr.min_clearance_m},
                              {"message", sr.message}});
+        if (!sr.smoothed && r.points_m.size() >= 2) {
+          per_query.back()["hybrid"] = hybrid.Plan(r.points_m);
+        }
       }
       ms.push_back(total_s * 1e3);
       if (r.status != PlanStatus::kSolved) continue;
@@ -438,7 +495,8 @@ std::vector<SuiteMap> SuiteMaps(int seeds) {
 // The suite's figures per map kind, from the per-map JSON of BenchOneMap.
 nlohmann::json SuiteSummary(const nlohmann::json& maps) {
   struct Acc {
-    int maps = 0, skipped = 0, queries = 0, smoothed = 0;
+    int maps = 0, skipped = 0, queries = 0, smoothed = 0, hybrid = 0;
+    std::vector<double> hybrid_ms;
     double max_kappa = 0.0, turn_base = 0, turn_impr = 0, infl_base = 0, infl_impr = 0;
     std::vector<double> smooth_ms, base_ms, impr_ms;
     std::map<std::string, int> reasons;
@@ -464,6 +522,10 @@ nlohmann::json SuiteSummary(const nlohmann::json& maps) {
       } else {  // counted by the message's kind: the text before its details
         const std::string msg = q["message"];
         ++k.reasons[msg.substr(0, msg.find(':'))];
+        if (q.contains("hybrid")) {
+          k.hybrid += q["hybrid"]["status"] == "found";
+          k.hybrid_ms.push_back(q["hybrid"]["time_ms"]);
+        }
       }
     }
     for (double v : p["baseline"]["planning_time_ms"]["all"]) k.base_ms.push_back(v);
@@ -475,9 +537,9 @@ nlohmann::json SuiteSummary(const nlohmann::json& maps) {
   }
   nlohmann::json out = nlohmann::json::array();
   fmt::print("\nsuite by map kind (smoothing: improved A* + the smoother, curvature limit hard)\n");
-  fmt::print("{:<10}{:>6}{:>9}{:>11}{:>10}{:>10}{:>10}{:>10}{:>10}{:>8}{:>8}\n", "kind", "maps",
-             "queries", "smoothed", "max kap", "med ms", "p95 ms", "max ms", "impr/base", "turn%",
-             "infl%");
+  fmt::print("{:<10}{:>6}{:>9}{:>11}{:>10}{:>10}{:>10}{:>10}{:>9}{:>11}{:>10}{:>8}{:>8}\n", "kind",
+             "maps", "queries", "smoothed", "max kap", "med ms", "p95 ms", "max ms", "hybrid",
+             "drivable", "impr/base", "turn%", "infl%");
   for (const std::string& name : order) {
     const Acc& k = kinds[name];
     const double ratio = Percentile(k.impr_ms, 0.5) / Percentile(k.base_ms, 0.5);
@@ -485,25 +547,37 @@ nlohmann::json SuiteSummary(const nlohmann::json& maps) {
     const double infl = k.infl_base > 0 ? 100.0 * k.infl_impr / k.infl_base : std::nan("");
     nlohmann::json reasons = nlohmann::json::object();
     for (const auto& [r, n] : k.reasons) reasons[r] = n;
-    out.push_back({{"kind", name},
-                   {"maps", k.maps},
-                   {"maps_skipped", k.skipped},
-                   {"queries", k.queries},
-                   {"smoothed", k.smoothed},
-                   {"max_curvature_inv_m", k.max_kappa},
-                   {"smoothing_time_ms",
-                    {{"median", Percentile(k.smooth_ms, 0.5)},
-                     {"p95", Percentile(k.smooth_ms, 0.95)},
-                     {"max", Percentile(k.smooth_ms, 1.0)}}},
-                   {"improved_over_baseline_median_time", ratio},
-                   {"turning_angle_percent_of_baseline", turn},
-                   {"inflection_points_percent_of_baseline", infl},
-                   {"not_smoothed_reasons", reasons}});
+    out.push_back(
+        {{"kind", name},
+         {"maps", k.maps},
+         {"maps_skipped", k.skipped},
+         {"queries", k.queries},
+         {"smoothed", k.smoothed},
+         {"max_curvature_inv_m", k.max_kappa},
+         {"smoothing_time_ms",
+          {{"median", Percentile(k.smooth_ms, 0.5)},
+           {"p95", Percentile(k.smooth_ms, 0.95)},
+           {"max", Percentile(k.smooth_ms, 1.0)}}},
+         {"hybrid_found", k.hybrid},
+         {"drivable", k.smoothed + k.hybrid},
+         {"hybrid_time_ms",
+          {{"median", Percentile(k.hybrid_ms, 0.5)}, {"max", Percentile(k.hybrid_ms, 1.0)}}},
+         {"improved_over_baseline_median_time", ratio},
+         {"turning_angle_percent_of_baseline", turn},
+         {"inflection_points_percent_of_baseline", infl},
+         {"not_smoothed_reasons", reasons}});
     fmt::print(
-        "{:<10}{:>6}{:>9}{:>7}/"
-        "{:<3}{:>10.2f}{:>10.1f}{:>10.1f}{:>10.1f}{:>10.2f}{:>8.1f}{:>8.1f}\n",
+        "{:<10}{:>6}{:>9}{:>7}/{:<3}{:>10.2f}{:>10.1f}{:>10.1f}{:>10.1f}{:>5}/{:<3}{:>7}/{:<3}"
+        "{:>10.2f}{:>8.1f}{:>8.1f}\n",
         name, k.maps, k.queries, k.smoothed, k.queries, k.max_kappa, Percentile(k.smooth_ms, 0.5),
-        Percentile(k.smooth_ms, 0.95), Percentile(k.smooth_ms, 1.0), ratio, turn, infl);
+        Percentile(k.smooth_ms, 0.95), Percentile(k.smooth_ms, 1.0), k.hybrid,
+        k.queries - k.smoothed, k.smoothed + k.hybrid, k.queries, ratio, turn, infl);
+    if (!k.hybrid_ms.empty()) {
+      fmt::print(
+          "{:<10}  hybrid A* on the {} not smoothed: {} found, median {:.1f} ms, max {:.1f} ms\n",
+          "", k.queries - k.smoothed, k.hybrid, Percentile(k.hybrid_ms, 0.5),
+          Percentile(k.hybrid_ms, 1.0));
+    }
     for (const auto& [r, n] : k.reasons) fmt::print("{:<10}  not smoothed x{}: {}\n", "", n, r);
     if (k.skipped > 0) fmt::print("{:<10}  {} map(s) skipped (see the JSON)\n", "", k.skipped);
   }

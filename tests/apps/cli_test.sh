@@ -90,6 +90,13 @@ expect 0 "maze map, seed 2, 300 x 300 cells of 0.05 m" -- "$strnav" map generate
 [ -s "$tmp/maze.pgm" ] || { echo "FAIL: no maze.pgm"; fail=1; }
 expect 0 "smoothing" -- "$strnav" bench planning --map "$tmp/maze.yaml" --queries 3 --json "$tmp/maze_b1.json"
 grep -q '"per_query"' "$tmp/maze_b1.json" || { echo "FAIL: no per_query in the B1 JSON"; fail=1; }
+# Every query is drivable: smoothed within the curvature limit, or handed to the hybrid
+# planner, which finds it.
+python3 - "$tmp/maze_b1.json" <<'PY' || { echo "FAIL: a maze query is not drivable"; fail=1; }
+import json, sys
+for q in json.load(open(sys.argv[1]))["planners"]["improved_smoothed"]["per_query"]:
+    assert q["smoothed"] or q["hybrid"]["status"] == "found", q
+PY
 expect 2 "forest" -- "$strnav" map generate --kind forest --out "$tmp/f.yaml"
 expect 2 "resolution" -- "$strnav" map generate --kind open --resolution 0 --out "$tmp/f.yaml"
 expect 2 "width" -- "$strnav" map generate --kind open --width nan --out "$tmp/f.yaml"
