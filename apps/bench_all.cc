@@ -317,7 +317,7 @@ int RunBenchAll(const BenchAllArgs& a) {
   const fs::path data = SharedDataDir(a.data);
   if (a.missions < 1) throw InputError("--missions must be >= 1");
   const fs::path dir = a.out;
-  fs::create_directories(dir);
+  MakeOutputDir(dir.string());
   const std::string d = fs::absolute(dir).string();
   const std::string maps =
       fmt::format("--map {} --map {} --map {}", Quote(DataFile("maps/demo.yaml")),

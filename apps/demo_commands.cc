@@ -114,7 +114,7 @@ int RunDemo(const DemoArgs& a, const NavigatorFactory& navigator) {
   m.start = {start[0], start[1], start.size() > 2 ? start[2] : 0.0};
   m.record_bag = a.record;
   m.navigator = navigator;
-  fs::create_directories(a.out);
+  MakeOutputDir(a.out);
   fmt::print("strnav demo: {} goals on {} ({} profile, {} at {:.1f} m/s, seed {})\n",
              m.goals.size(), a.map, profile.name, vehicle::ToString(m.controller.controller),
              a.speed_mps, a.seed);

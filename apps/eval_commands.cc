@@ -202,7 +202,7 @@ void PrintSlam2d(const std::string& log_path, const std::string& relations_path,
 }
 
 void WriteSlam2dOutputs(const std::string& dir, const Slam2dRun& run) {
-  std::filesystem::create_directories(dir);
+  MakeOutputDir(dir);
   const std::string tum = (std::filesystem::path(dir) / "trajectory.tum").string();
   est::WriteTum(tum, run.trajectory);
   fmt::print("wrote {}\n", tum);
@@ -316,7 +316,7 @@ int RunLioCommand(const LioArgs& a) {
   }
   if (!a.out.empty()) {
     const fs::path dir(a.out);
-    fs::create_directories(dir);
+    MakeOutputDir(dir.string());
     est::WriteTum((dir / "trajectory.tum").string(), r.trajectory);
     est::PointCloud3 map;
     map.points = r.map;

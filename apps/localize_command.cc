@@ -50,7 +50,7 @@ int RunLocalize(LocalizeArgs a) {
       AsInputError([&] { return est::RunLocalizerOnBag(a.bag, map, a.o); });
   if (a.gt.empty()) reference = run.truth;
 
-  fs::create_directories(a.out);
+  MakeOutputDir(a.out);
   const fs::path dir(a.out);
   est::WriteTum((dir / "trajectory.tum").string(), run.trajectory);
   std::ostringstream csv;

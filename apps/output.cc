@@ -60,4 +60,21 @@ int ThreadsOrCores(int threads) {
                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+void MakeOutputDir(const std::string& dir, const std::string& option) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw InputError(option + ": an empty path");
+  std::error_code ec;
+  const fs::path path = fs::absolute(dir, ec);
+  if (fs::is_directory(path, ec)) return;
+  if (fs::exists(path, ec)) throw InputError(option + " " + dir + ": exists and is not a folder");
+  const fs::path parent = path.parent_path();
+  if (!fs::is_directory(parent, ec)) {
+    throw InputError(option + " " + dir + ": its parent folder " + parent.string() +
+                     " does not exist (make it first)");
+  }
+  if (!fs::create_directory(path, ec) && !fs::is_directory(path)) {
+    throw InputError(option + " " + dir + ": cannot make the folder: " + ec.message());
+  }
+}
+
 }  // namespace strnav::app

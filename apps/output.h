@@ -42,6 +42,11 @@ std::string DataFile(const std::string& relative);
 /// InputError (naming `option`) when it is not a directory.
 std::string SharedDataDir(const std::string& given, const std::string& option = "--data");
 
+/// Makes the output folder `dir` of an option (an existing folder is fine). Its parent
+/// must exist: a mistyped path does not grow a tree of folders somewhere. Throws
+/// InputError naming `option` when the parent is missing or `dir` is not a folder.
+void MakeOutputDir(const std::string& dir, const std::string& option = "--out");
+
 using strnav::WriteFileAtomic;  // strnav/common/atomic_file.h
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 

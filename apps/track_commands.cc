@@ -90,7 +90,7 @@ int RunTrack(const TrackArgs& a) {
   lo.limits.catch_up_mps = a.catch_up_mps;
   lo.limits.crawl_mps = a.crawl_mps;
   const LoopResult r = vehicle::RunClosedLoop(ref, *controller, profile, c.vehicle, lo);
-  fs::create_directories(a.out);
+  MakeOutputDir(a.out);
   const std::string csv = (fs::path(a.out) / "track.csv").string();
   vehicle::WriteLoopCsv(csv, r);
   nlohmann::json j = LoopMetricsJson(r.metrics);
@@ -299,7 +299,7 @@ int RunBenchTracking(const BenchTrackingArgs& a) {
   }
   RequireControllerNames(a.controllers, "bench tracking");
   const std::map<std::string, std::string> tuned = TunedConfigs(a.tuned);
-  fs::create_directories(a.out);
+  MakeOutputDir(a.out);
   const Profile ideal = LoadProfileByName("ideal"), realistic = LoadProfileByName("realistic");
   struct Case {
     const Profile* profile;

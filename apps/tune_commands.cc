@@ -587,7 +587,7 @@ int Finish(const Setup& s, const std::vector<tn::Evaluation>& evals, const tn::S
   const Score d_val = ScoreRuns(s, s.base, s.validation, s.threads, true);
   const Score t_train = ScoreRuns(s, tuned, s.train, s.threads, true);
   const Score t_val = ScoreRuns(s, tuned, s.validation, s.threads, true);
-  fs::create_directories(s.args.out);
+  MakeOutputDir(s.args.out);
   const fs::path out(s.args.out);
   vehicle::SaveControllerConfig((out / "best.yaml").string(), tuned);
   int failed_evals = 0;
@@ -679,7 +679,7 @@ int RunTune(const TuneArgs& a) {
     fmt::print("\n");
     std::string lines;
     for (const auto& e : evals) lines += EvaluationJson(s.space, e).dump() + "\n";
-    fs::create_directories(out);
+    MakeOutputDir(out);
     WriteFileAtomic((out / "evaluations.jsonl").string(), lines);
     return Finish(s, evals, nullptr, elapsed(), missing);
   }
@@ -703,7 +703,7 @@ int RunTune(const TuneArgs& a) {
     previous = ReadEvaluations(log);
     fmt::print("resuming: {} evaluations in {}\n", previous.size(), log);
   }
-  fs::create_directories(out);
+  MakeOutputDir(out);
   WriteJsonAtomic(settings, s.settings);
   std::ofstream append(log, std::ios::app);
   if (!append) throw std::runtime_error(log + ": cannot open for appending");
