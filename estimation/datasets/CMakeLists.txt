@@ -4,6 +4,6 @@
 # and the EKF from a bag.
 strnav_add_module(datasets
   SOURCES src/bag_reader.cc src/point_cloud_io.cc src/pcd_io.cc src/lio_bag.cc src/ekf_bag.cc
-          src/localizer_bag.cc src/bag_structure.cc
+          src/localizer_bag.cc src/bag_structure.cc src/message_wire.cc
   PUBLIC_DEPS strnav::estimation
   PRIVATE_DEPS strnav::common $<BUILD_INTERFACE:strnav_rosbag> $<BUILD_INTERFACE:pcl_io>)

@@ -150,6 +150,101 @@ TEST(BagReader, ARecordRunningPastItsChunkIsAnError) {
   EXPECT_NE(e.find("inner.bag"), std::string::npos) << e;
 }
 
+// A uint32 in little-endian bytes, and a string as ROS serializes it (its length first).
+std::string Le32(uint32_t v) {
+  std::string b(4, '\0');
+  for (int k = 0; k < 4; ++k) b[static_cast<size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xff);
+  return b;
+}
+std::string Serialized(const std::string& s) { return Le32(static_cast<uint32_t>(s.size())) + s; }
+
+// Where `pattern` occurs in `bytes`, once.
+size_t FindOnce(const std::string& bytes, const std::string& pattern) {
+  const size_t at = bytes.find(pattern);
+  EXPECT_NE(at, std::string::npos);
+  EXPECT_EQ(bytes.find(pattern, at + 1), std::string::npos);
+  return at;
+}
+
+// Found by the bag fuzzer: a TFMessage whose transforms[] count was about 4e9 made
+// librosbag's deserializer resize its vector to that count (ASan: out of memory asking for
+// hundreds of GB); a smaller count (1e7) allocates gigabytes before the stream overrun is
+// noticed. Every message is checked against its wire layout before it is deserialized:
+// a count or string length beyond the message's bytes is an error naming the bag, the
+// topic, the message and the field, and nothing of that size is allocated.
+TEST(BagReader, LengthPrefixesBeyondTheMessageAreErrorsNamingTheField) {
+  const std::string path = strnav::testing::ScratchPath("lengths.bag");
+  const std::string scan_frame = "scan_frame_under_test";
+  {
+    vehicle::SensorSuite sensors;
+    sensors.imu.enabled = true;  // /tf_static: one transform, base -> imu
+    vehicle::BagRecorder rec(path, sensors);
+    msg::LaserScan scan;
+    scan.header = {0.2, scan_frame};
+    scan.ranges_m = {1.0f, 2.0f, 3.0f, 4.0f, 5.0f};
+    rec.OnScan(scan);
+    rec.Close();
+  }
+  const std::string good = ReadBytes(path);
+  {
+    const BagReader r(path);  // the bag as written reads
+    ASSERT_EQ(r.ReadTransforms(bag::kTfStaticTopic).size(), 1u);
+    ASSERT_EQ(r.ReadLaserScans(bag::kScanTopic).at(0).ranges_m.size(), 5u);
+  }
+  auto with = [&good](size_t at, uint32_t v) {
+    std::string bad = good;
+    bad.replace(at, 4, Le32(v));
+    return bad;
+  };
+  // TFMessage: transforms count, then the header (seq, stamp, frame_id), child_frame_id.
+  const size_t tf_frames = FindOnce(good, Serialized(bag::kBaseFrame) + Serialized(bag::kImuFrame));
+  const size_t transforms = tf_frames - 12 - 4;
+  ASSERT_EQ(good.substr(transforms, 4), Le32(1));
+  std::string bad = WriteBytes("tf_count.bag", with(transforms, 0xFFFFFFF0u));
+  std::string e = ErrorOf([&] { BagReader(bad).ReadTransforms(bag::kTfStaticTopic); });
+  EXPECT_NE(e.find(bad + ": topic '" + bag::kTfStaticTopic + "', message 0: recorded at "),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("field 'transforms' holds 4294967280 elements"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf([&] { BagReader(bad).Mount(bag::kImuFrame); }).find("field 'transforms'"),
+            std::string::npos);
+  // The same count inside the element: its frame_id of 4e9 bytes.
+  e = ErrorOf([&] {
+    BagReader(WriteBytes("tf_frame.bag", with(tf_frames, 4000000000u)))
+        .ReadTransforms(bag::kTfStaticTopic);
+  });
+  EXPECT_NE(e.find("field 'transforms[0].header.frame_id' holds a string of 4000000000 bytes"),
+            std::string::npos)
+      << e;
+
+  // LaserScan: header (frame_id), 7 float32, then the ranges count.
+  const size_t scan_frame_at = FindOnce(good, Serialized(scan_frame));
+  const size_t ranges = scan_frame_at + 4 + scan_frame.size() + 7 * 4;
+  ASSERT_EQ(good.substr(ranges, 4), Le32(5));
+  bad = WriteBytes("scan_ranges.bag", with(ranges, 100000000u));
+  e = ErrorOf([&] { BagReader(bad).ReadLaserScans(bag::kScanTopic); });
+  EXPECT_NE(e.find(bad + ": topic '" + bag::kScanTopic + "', message 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("field 'ranges' holds 100000000 elements of 4 bytes"), std::string::npos) << e;
+  bad = WriteBytes("scan_frame.bag", with(scan_frame_at, 4000000000u));
+  e = ErrorOf([&] { BagReader(bad).ReadLaserScans(bag::kScanTopic); });
+  EXPECT_NE(e.find("field 'header.frame_id' holds a string of 4000000000 bytes"), std::string::npos)
+      << e;
+  // A count below the data (ranges 4 of 5): the fifth range (5.0f) is read as the
+  // intensities count, more than the bytes left hold.
+  e = ErrorOf([&] {
+    BagReader(WriteBytes("scan_short.bag", with(ranges, 4))).ReadLaserScans(bag::kScanTopic);
+  });
+  EXPECT_NE(e.find("field 'intensities' holds 1084227584 elements"), std::string::npos) << e;
+  // The fifth range zero as well (an empty intensities): the fields end 4 bytes before
+  // the message does.
+  std::string shorter = with(ranges, 4);
+  shorter.replace(ranges + 4 + 4 * 4, 4, Le32(0));
+  e = ErrorOf(
+      [&] { BagReader(WriteBytes("scan_over.bag", shorter)).ReadLaserScans(bag::kScanTopic); });
+  EXPECT_NE(e.find("4 bytes follow the last field of sensor_msgs/LaserScan"), std::string::npos)
+      << e;
+}
+
 TEST(BagReader, ReadsTheSimulatorLayout) {
   vehicle::SensorSuite sensors;
   sensors.imu.enabled = true;

@@ -77,15 +77,17 @@ void ReadEveryTopic(const estimation::BagReader& bag) {
       bag.ReadPointClouds(topic, &record_s);
     } else if (info.type == "tf2_msgs/TFMessage" || info.type == "tf/tfMessage") {
       bag.ReadTransforms(topic, &record_s);
-    } else if (info.type == "geometry_msgs/PoseStamped") {
+    } else if (info.type == "geometry_msgs/PoseStamped" ||
+               info.type == "geometry_msgs/PoseWithCovarianceStamped") {
       bag.ReadPoses(topic, &record_s);
     }
   }
   bag.Mount("imu");
 }
 
-// A ROS1 bag through strnav's reader (the record walk of bag_structure.cc, then
-// librosbag), every topic by its type and the mounts; then the LIO's reader.
+// A ROS1 bag through strnav's reader (the record walk of bag_structure.cc, each
+// message's wire-layout walk of message_wire.cc, then librosbag), every topic by its type
+// and the mounts; then the LIO's reader.
 void Bag(Input input) {
   OneFile("in.bag", input, [](const std::string& path) {
     const estimation::BagReader bag(path);

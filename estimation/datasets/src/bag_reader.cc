@@ -2,9 +2,11 @@
 // ROS messages into strnav's (ros_messages.h).
 #include "strnav/estimation/bag_reader.h"
 
+#include <cstdint>
 #include <cstring>
 #include <functional>
 #include <stdexcept>
+#include <vector>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -14,6 +16,7 @@
 #include "strnav/estimation/ros_messages.h"
 
 #include "bag_structure.h"
+#include "message_wire.h"
 
 namespace strnav::estimation {
 namespace ros_in {
@@ -198,13 +201,44 @@ namespace {
 void Record(const ros::Time& t, std::vector<double>* record_s) {
   if (record_s) record_s->push_back(t.toSec());
 }
+
+// The wire layout of each message type read (message_wire.h), by overload on a null pointer.
+const wire::Layout& LayoutOf(const sensor_msgs::Imu*) { return wire::kImu; }
+const wire::Layout& LayoutOf(const nav_msgs::Odometry*) { return wire::kOdometry; }
+const wire::Layout& LayoutOf(const sensor_msgs::NavSatFix*) { return wire::kNavSatFix; }
+const wire::Layout& LayoutOf(const sensor_msgs::LaserScan*) { return wire::kLaserScan; }
+const wire::Layout& LayoutOf(const sensor_msgs::PointCloud2*) { return wire::kPointCloud2; }
+const wire::Layout& LayoutOf(const tf2_msgs::TFMessage*) { return wire::kTfMessage; }
+const wire::Layout& LayoutOf(const geometry_msgs::PoseStamped*) { return wire::kPoseStamped; }
+const wire::Layout& LayoutOf(const geometry_msgs::PoseWithCovarianceStamped*) {
+  return wire::kPoseWithCovarianceStamped;
+}
+
+// The stream rosbag::MessageInstance::write copies a message's serialized bytes into: the
+// first `size` bytes of `buffer`, which grows to the largest message (a record lies within
+// its chunk, at most 1 GiB) and is reused.
+struct CopyStream {
+  std::vector<std::uint8_t>* buffer;
+  std::uint32_t size = 0;
+  std::uint8_t* advance(std::uint32_t bytes) {
+    if (bytes > (1u << 30)) {
+      throw std::runtime_error("a message of " + std::to_string(bytes) + " bytes (at most 1 GiB)");
+    }
+    if (bytes > buffer->size()) buffer->resize(bytes);
+    size = bytes;
+    return buffer->data();
+  }
+};
 }  // namespace
 
 struct BagReader::Impl {
   rosbag::Bag bag;
 
   // Calls `f` for each message of `topic` (of one of `types`) in time order, with the
-  // deserialized message and its record time. Errors name the bag, topic and index.
+  // deserialized message and its record time. Each message's serialized bytes are checked
+  // against the wire layout of M (wire::CheckMessage) before they are deserialized, so a
+  // corrupt length prefix is an error, not an allocation of what it says. Errors name the
+  // bag, topic and index.
   template <typename M>
   void ForEach(const BagReader& r, const std::string& topic,
                std::initializer_list<const char*> types,
@@ -228,12 +262,23 @@ struct BagReader::Impl {
                                ", expected " + expected);
     }
     long index = 0;
+    std::vector<std::uint8_t> bytes;  // one message's serialized bytes, reused
     try {
       rosbag::View view(bag, rosbag::TopicQuery(topic));
       for (const rosbag::MessageInstance& m : view) {
-        const boost::shared_ptr<M> msg = m.instantiate<M>();
-        if (!msg) throw std::runtime_error("cannot be read as " + expected);
-        f(*msg, m.getTime(), index);
+        if (!m.isType<M>()) throw std::runtime_error("cannot be read as " + expected);
+        CopyStream copy{&bytes};
+        m.write(copy);
+        try {
+          wire::CheckMessage(LayoutOf(static_cast<const M*>(nullptr)), bytes.data(), copy.size);
+        } catch (const std::exception& e) {
+          throw std::runtime_error("recorded at " + std::to_string(m.getTime().toSec()) +
+                                   " s: " + e.what());
+        }
+        M msg;
+        ros::serialization::IStream in(bytes.data(), copy.size);
+        ros::serialization::deserialize(in, msg);
+        f(msg, m.getTime(), index);
         ++index;
       }
     } catch (const std::exception& e) {

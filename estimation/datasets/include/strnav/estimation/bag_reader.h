@@ -27,8 +27,11 @@ namespace strnav::estimation {
 /// (one per message returned; the header stamps are the messages' own). Errors are
 /// std::runtime_error naming the bag and the topic: a missing topic (the message lists the topics
 /// present), a topic of another type, a message that does not deserialize (with its index), a
-/// malformed PointCloud2 (missing x/y/z, wrong field types, big-endian data, data shorter than
-/// height * row_step). The readers are const and may be called in any order.
+/// message whose string or array lengths do not fit its bytes (each message is checked against
+/// its type's wire layout before librosbag deserializes it, so no length prefix is allocated
+/// unchecked; the error names the field and the record time), a malformed PointCloud2 (missing
+/// x/y/z, wrong field types, big-endian data, data shorter than height * row_step). The readers
+/// are const and may be called in any order.
 class BagReader {
  public:
   struct TopicInfo {
