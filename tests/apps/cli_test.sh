@@ -104,6 +104,10 @@ expect 2 "cells" -- "$strnav" map generate --kind open --resolution 0.01 --width
   --out "$tmp/f.yaml"
 [ -e "$tmp/f.yaml" ] && { echo "FAIL: map generate wrote a file on bad input"; fail=1; }
 expect 2 "choose one" -- "$strnav" bench planning --suite --map "$tmp/maze.yaml"
+# Output folders: made only where their parent exists, never over a file.
+expect 2 "parent folder .*/no/such does not exist" -- "$strnav" demo --out "$tmp/no/such/dir"
+[ -e "$tmp/no" ] && { echo "FAIL: demo made a tree of folders"; fail=1; }
+expect 2 "exists and is not a folder" -- "$strnav" demo --out "$tmp/maze.yaml"
 arena="${STRNAV_DATA_DIR:-$source_dir/data}/movingai/arena.map"
 if [ -f "$arena" ]; then
   expect 0 "0 failed" -- "$strnav" bench movingai --map "$arena" --scen "$arena.scen"
