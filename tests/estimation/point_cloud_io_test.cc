@@ -100,8 +100,20 @@ TEST(PcdReader, BrokenFilesNameLineAndField) {
        {"size.pcd", "SIZE 4 4 4", "SIZE 4 4", {"size.pcd:4:"}},
        {"points.pcd", "POINTS 2", "POINTS 3", {"points.pcd:11:", "WIDTH * HEIGHT"}},
        {"data.pcd", "DATA ascii", "DATA binary_lzf", {"data.pcd:11:"}},
-       {"type.pcd", "TYPE F F F", "TYPE F U F", {"field 'y'"}}});
-  std::string e = ErrorOf([&] { ReadPcd(WriteBytes("empty.pcd", "")); });
+       {"type.pcd", "TYPE F F F", "TYPE F U F", {"field 'y'"}},
+       {"nosize.pcd", "SIZE 4 4 4\n", "", {"nosize.pcd:10: SIZE missing before DATA"}},
+       {"notype.pcd", "TYPE F F F\n", "", {"notype.pcd:10: TYPE missing before DATA"}},
+       {"twice.pcd",
+        "SIZE 4 4 4\n",
+        "SIZE 4 4 4\nFIELDS x y z\n",
+        {"twice.pcd:5: FIELDS repeated"}}});
+  // The pcd fuzz target's finding: no SIZE or TYPE, binary data; PCL's reader crashed
+  // (SEGV) on fields of no size.
+  std::string e = ErrorOf([&] {
+    ReadPcd(WriteBytes("sizeless.pcd", "\r\nFIELDS x y z\nWIDTH 4\nHEIGHT 1\nDATA binary\nasst"));
+  });
+  EXPECT_TRUE(Contains(e, "sizeless.pcd:5: SIZE missing before DATA")) << e;
+  e = ErrorOf([&] { ReadPcd(WriteBytes("empty.pcd", "")); });
   EXPECT_TRUE(Contains(e, "no DATA line")) << e;
   e = ErrorOf([&] { ReadPcd(ScratchPath("does_not_exist.pcd")); });
   EXPECT_TRUE(Contains(e, "cannot open")) << e;

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -31,6 +32,8 @@ void CheckPcdHeader(const std::string& path) {
   std::vector<std::string> fields;
   std::vector<long> sizes, counts;
   long width = -1, height = -1, points = -1;
+  bool have_type = false;
+  std::set<std::string> seen;  // header keywords
   auto fail = [&](const std::string& what) {
     throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + what);
   };
@@ -54,6 +57,8 @@ void CheckPcdHeader(const std::string& path) {
     const std::vector<std::string> t = tokens_of(line);
     if (t.empty() || t[0][0] == '#') continue;
     const std::string& key = t[0];
+    // A keyword twice: PCL's reader and this check could read different headers.
+    if (!seen.insert(key).second) fail(key + " repeated");
     if (key == "VERSION" || key == "VIEWPOINT") continue;
     if (key == "FIELDS") {
       fields.assign(t.begin() + 1, t.end());
@@ -78,6 +83,7 @@ void CheckPcdHeader(const std::string& path) {
         }
       }
       if (key == "TYPE") {
+        have_type = true;
         for (size_t k = 0; k < fields.size(); ++k) {
           const bool xyz = fields[k] == "x" || fields[k] == "y" || fields[k] == "z";
           if (xyz && t[k + 1] != "F")
@@ -99,6 +105,9 @@ void CheckPcdHeader(const std::string& path) {
           fail(std::string("FIELDS lacks '") + axis + "' (the header ends here)");
       }
       if (width < 0 || height < 0) fail("WIDTH or HEIGHT missing before DATA");
+      // PCL reads a header without them with fields of no size (and crashed on one).
+      if (sizes.size() != fields.size()) fail("SIZE missing before DATA");
+      if (!have_type) fail("TYPE missing before DATA");
       const auto header_end = static_cast<long>(in.tellg());
       in.seekg(0, std::ios::end);
       const auto file_bytes = static_cast<long>(in.tellg());
