@@ -57,8 +57,11 @@ void ExpectEveryB1QuerySmoothedWithinTheLimits(const OccupancyGrid& raw) {
   const OccupancyGrid inflated = Inflate(raw, 0.45);
   GridPlanner planner(inflated);
   const PathSmoother smoother(raw, inflated);
-  const SmootherOptions so;
+  SmootherOptions so;
   ASSERT_TRUE(so.hard_curvature);
+  // The answer is the evaluation budget's, not the wall clock's (a sanitizer build is
+  // several times slower): the safety net out of the way.
+  so.max_time_s = 60.0;
   PlannerOptions o;
   o.kind = PlannerKind::kImproved;
   int q = 0;
@@ -183,7 +186,9 @@ TEST(Smoothing, SaysWhenACornerIsTooTightForTheLimit) {
   const PathSmoother smoother(raw, inflated);
   const std::vector<Eigen::Vector2d> path = {{2.0, 1.6}, {7.6, 1.6}, {7.6, 8.0}};
   ASSERT_TRUE(smoother.CollisionFree(path));
-  const SmoothResult sr = smoother.Smooth(path);
+  SmootherOptions o;
+  o.max_time_s = 60.0;  // the budget's answer, not the wall clock's (sanitizer builds)
+  const SmoothResult sr = smoother.Smooth(path, o);
   EXPECT_FALSE(sr.smoothed);
   EXPECT_TRUE(sr.collision_free);
   EXPECT_EQ(sr.points_m, path);
@@ -202,7 +207,7 @@ TEST(Smoothing, SaysWhenACornerIsTooTightForTheLimit) {
   EXPECT_GT(kappa, 0.8);
   EXPECT_LT(std::hypot(x - 7.6, y - 1.6), 1.5) << sr.message;  // at the corner
   // Deterministic: the same answer again.
-  EXPECT_EQ(smoother.Smooth(path).message, sr.message);
+  EXPECT_EQ(smoother.Smooth(path, o).message, sr.message);
 }
 
 // The constrained phase has a budget of evaluations; with none left the corner is
