@@ -23,7 +23,6 @@ class Draw {
   double U(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
   int I(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
   bool P(double p) { return U(0.0, 1.0) < p; }
-  std::mt19937& rng() { return rng_; }
 
  private:
   std::mt19937 rng_;
