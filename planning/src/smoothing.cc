@@ -197,7 +197,9 @@ ImposeOutcome ImposeCurvature(const Eval& eval, const SmootherOptions& o,
       if (needed) pieces.push_back({q, end});
       q = end + 1;
     }
-    for (const auto& [lo, hi] : pieces) {
+    for (const auto& piece : pieces) {
+      // Plain copies: lambdas below use them (clang does not capture structured bindings in C++17).
+      const int lo = piece.first, hi = piece.second;
       const double left_s =
           std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
       if (left_s <= 0.0 || *budget <= 0) {
