@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <queue>
 #include <stdexcept>
-#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -43,6 +43,57 @@ struct Binning {
     return ((ix & 0xfffffLL) << 40) | ((iy & 0xfffffLL) << 20) | iyaw;
   }
 };
+
+// The set of expanded bins: open addressing with linear probing on the bin keys
+// (std::unordered_set's node allocation and bucket walk took a sixth of the search).
+// Written here: no package of the dependencies offers a flat hash set.
+class BinSet {
+ public:
+  BinSet() : slots_(1 << 12, kEmpty) {}
+  bool Contains(long long key) const {
+    for (size_t i = Slot(key);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i] == key) return true;
+      if (slots_[i] == kEmpty) return false;
+    }
+  }
+  void Insert(long long key) {
+    if (2 * (size_ + 1) > slots_.size()) Grow();
+    size_t i = Slot(key);
+    while (slots_[i] != kEmpty && slots_[i] != key) i = (i + 1) & (slots_.size() - 1);
+    if (slots_[i] == kEmpty) ++size_;
+    slots_[i] = key;
+  }
+
+ private:
+  static constexpr long long kEmpty = -1;  // keys are >= 0 (Binning::Key)
+  size_t Slot(long long key) const {
+    uint64_t h = static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ULL;  // Fibonacci hashing
+    return static_cast<size_t>(h ^ (h >> 29)) & (slots_.size() - 1);
+  }
+  void Grow() {
+    std::vector<long long> old(2 * slots_.size(), kEmpty);
+    old.swap(slots_);
+    size_ = 0;
+    for (long long k : old)
+      if (k != kEmpty) Insert(k);
+  }
+  std::vector<long long> slots_;
+  size_t size_ = 0;
+};
+
+// A motion primitive's poses every check step, in the frame of the pose it starts
+// from: the kinematic bicycle's exact arcs (vehicle::KinematicStep), computed once
+// per search instead of two sines and cosines per step and expansion.
+struct Primitive {
+  bool reverse = false;
+  double steer = 0.0;
+  std::vector<Pose2> steps;  // after 1, 2, ... checks
+};
+
+Pose2 Compose(const Pose2& a, const Pose2& local, double cos_a, double sin_a) {
+  return {a.x_m + cos_a * local.x_m - sin_a * local.y_m,
+          a.y_m + sin_a * local.x_m + cos_a * local.y_m, a.yaw_rad + local.yaw_rad};
+}
 
 // The cost of a Reeds-Shepp path driven from a state in gear `reverse` at steering
 // `steer_frac` (of the lock; `first`: the state is the start), under the options' cost
@@ -273,7 +324,7 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
   nodes.reserve(4096);
   nodes.push_back({start, 0.0, -1, false, 0.0, 0.0, -1});
   std::vector<CurvePath> shots;
-  std::unordered_set<long long> closed;  // bins expanded
+  BinSet closed;                         // bins expanded
   using Entry = std::pair<double, int>;  // (f, node)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   std::vector<double> steers;
@@ -281,6 +332,18 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
     steers.push_back(vehicle.max_steer_rad * (2.0 * i / (o.steer_levels - 1) - 1.0));
   const int checks = std::max(1, static_cast<int>(std::ceil(o.primitive_m / o.check_step_m)));
   const double ds = o.primitive_m / checks;
+  std::vector<Primitive> primitives;
+  for (bool reverse : {false, true}) {
+    for (double steer : steers) {
+      Primitive pr{reverse, steer, {}};
+      Pose2 q{0.0, 0.0, 0.0};
+      for (int n = 0; n < checks; ++n) {
+        q = vehicle::KinematicStep(vehicle, q, reverse ? -ds : ds, steer, 1.0);
+        pr.steps.push_back(q);
+      }
+      primitives.push_back(std::move(pr));
+    }
+  }
   const double g_max = o.max_length_m * o.reverse_weight;
 
   int goal_node = at_goal(start) ? 0 : -1;
@@ -306,8 +369,8 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
     const auto [f, i] = open.top();
     open.pop();
     const long long k = bins.Key(nodes[i].pose);
-    if (closed.count(k)) continue;
-    closed.insert(k);
+    if (closed.Contains(k)) continue;
+    closed.Insert(k);
     if (++res.expansions > o.max_expansions) break;
     if (o.time_limit_s > 0.0 && elapsed() > o.time_limit_s) {
       out_of_time = true;
@@ -317,38 +380,39 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
       goal_node = try_shot(i);
       if (goal_node >= 0) break;
     }
-    for (bool reverse : {false, true}) {
-      for (double steer : steers) {
-        Pose2 q = nodes[i].pose;
-        bool hit = false, reached = false;
-        int n = 0;
-        while (n < checks && !hit && !reached) {
-          q = vehicle::KinematicStep(vehicle, q, reverse ? -ds : ds, steer, 1.0);
-          ++n;
-          hit = in_collision(q);
-          reached = !hit && at_goal(q);
-        }
-        if (hit) continue;
-        const double len = n * ds;
-        double g = nodes[i].g + len * (reverse ? o.reverse_weight : 1.0);
-        if (i != 0 && nodes[i].reverse != reverse) g += o.switch_cost_m;
-        if (i == 0 && reverse) g += o.switch_cost_m;  // starting in reverse is a change too
-        g += o.steer_cost_m * len * std::abs(steer) / vehicle.max_steer_rad;
-        if (i != 0) {
-          g += o.steer_change_cost_m * std::abs(steer - nodes[i].steer) / vehicle.max_steer_rad;
-        }
-        if (g > g_max) continue;
-        if (closed.count(bins.Key(q))) continue;
-        const double hq = reached ? 0.0 : h(q);
-        if (!std::isfinite(hq)) continue;
-        nodes.push_back({q, g, i, reverse, steer, len, -1});
-        if (reached) {
-          goal_node = static_cast<int>(nodes.size()) - 1;
-          break;
-        }
-        open.push({g + hq, static_cast<int>(nodes.size()) - 1});
+    const Pose2 from = nodes[i].pose;
+    const double cos_from = std::cos(from.yaw_rad), sin_from = std::sin(from.yaw_rad);
+    for (const Primitive& pr : primitives) {
+      const bool reverse = pr.reverse;
+      const double steer = pr.steer;
+      Pose2 q = from;
+      bool hit = false, reached = false;
+      int n = 0;
+      while (n < checks && !hit && !reached) {
+        q = Compose(from, pr.steps[n], cos_from, sin_from);
+        ++n;
+        hit = in_collision(q);
+        reached = !hit && at_goal(q);
       }
-      if (goal_node >= 0) break;
+      if (hit) continue;
+      const double len = n * ds;
+      double g = nodes[i].g + len * (reverse ? o.reverse_weight : 1.0);
+      if (i != 0 && nodes[i].reverse != reverse) g += o.switch_cost_m;
+      if (i == 0 && reverse) g += o.switch_cost_m;  // starting in reverse is a change too
+      g += o.steer_cost_m * len * std::abs(steer) / vehicle.max_steer_rad;
+      if (i != 0) {
+        g += o.steer_change_cost_m * std::abs(steer - nodes[i].steer) / vehicle.max_steer_rad;
+      }
+      if (g > g_max) continue;
+      if (closed.Contains(bins.Key(q))) continue;
+      const double hq = reached ? 0.0 : h(q);
+      if (!std::isfinite(hq)) continue;
+      nodes.push_back({q, g, i, reverse, steer, len, -1});
+      if (reached) {
+        goal_node = static_cast<int>(nodes.size()) - 1;
+        break;
+      }
+      open.push({g + hq, static_cast<int>(nodes.size()) - 1});
     }
   }
   res.time_s = elapsed();

@@ -14,6 +14,7 @@
 
 #include "strnav/optimization/fault_injection_qp.h"
 #include "strnav/optimization/solver_registry.h"
+#include "strnav/planning/map_generator.h"
 #include "strnav/vehicle/ackermann.h"
 #include "strnav/vehicle/models.h"
 
@@ -67,9 +68,9 @@ struct Trace {
 // Ticks the navigator at its control rate for up to max_s seconds (or until finished),
 // the robot following its command exactly. `before` (t, pose) runs before each tick
 // (obstacles, faults); with the localizer, wheel odometry and the gyro are fed at the
-// tick rate from the kinematic motion.
+// tick rate from the kinematic motion. `before` may move the robot (a push).
 Trace Drive(Navigator& nav, const NavigatorConfig& c, vehicle::Pose2 pose, double max_s,
-            const std::function<void(double, const vehicle::Pose2&)>& before = {}) {
+            const std::function<void(double, vehicle::Pose2&)>& before = {}) {
   Trace run;
   const double dt = 1.0 / c.vehicle.control_rate_hz;
   double v = 0.0, steer = 0.0;
@@ -272,6 +273,78 @@ TEST(Navigator, ManoeuvresOntoARouteBehindIt) {
   EXPECT_EQ(run.Count(EventKind::kArrived), 1);
   EXPECT_LT(DistanceTo(run.pose, {18.0, 1.75}), 0.5);
   EXPECT_EQ(nav.stats().maneuvers, 1);
+}
+
+// The smallest gap between the body disc and the map over a run (m, < 0: a collision).
+double MinBodyGap(const Trace& run, const NavigationMap& map, const NavigatorConfig& c) {
+  double gap = 1e9;
+  for (const TickOutput& out : run.ticks) {
+    gap = std::min(gap, map.smoother().Clearance(BodyCentre(c.vehicle.ackermann, out.pose)) -
+                            c.vehicle.half_width_m);
+  }
+  return gap;
+}
+
+TEST(Navigator, DrivesAKinematicRouteWhereNoSmoothRouteExists) {
+  // A generated maze (passages 1.2-2.0 m): the route from the west side to the south-west
+  // corner turns through a passage no curve of the route curvature fits (the smoother
+  // says where), so the navigator plans Hybrid A* forward and reverse to the goal.
+  planning::GeneratedMapOptions g;
+  g.kind = planning::MapKind::kMaze;
+  g.seed = 1;
+  const NavigationMap map(planning::GenerateMap(g), 0.45 + 0.3);
+  const NavigatorConfig c = Config();
+  const vehicle::Pose2 start{1.375, 9.525, 2.440517};
+  const Vector2d goal(1.075, 1.125);
+  Navigator nav(c, map, start);
+  nav.SetGoals({goal});
+  const Trace run = Drive(nav, c, start, 120.0);
+  ExpectModesFollowEvents(run);
+  const Event* kinematic = run.First(EventKind::kKinematicRoute);
+  ASSERT_NE(kinematic, nullptr);
+  EXPECT_NE(kinematic->text.find("no smooth route"), std::string::npos) << kinematic->text;
+  EXPECT_GE(kinematic->path.size(), 10u);
+  EXPECT_GE(nav.stats().kinematic_routes, 1);
+  bool reversed = false;
+  for (const TickOutput& out : run.ticks) reversed = reversed || out.v_mps < -0.05;
+  EXPECT_TRUE(reversed) << "the kinematic route turns with the reverse gear";
+  EXPECT_EQ(run.Count(EventKind::kArrived), 1);
+  EXPECT_LT(DistanceTo(run.pose, goal), 0.5);
+  EXPECT_GT(MinBodyGap(run, map, c), 0.05);
+}
+
+TEST(Navigator, StopsAndPlansTheLegAgainWhenPushedOffTheRoute) {
+  const NavigationMap map(Room(10.0, false), 0.45 + 0.3);
+  const NavigatorConfig c = Config();
+  const vehicle::Pose2 start{3.0, 5.0, 0.0};
+  Navigator nav(c, map, start);
+  nav.SetGoals({{25.0, 5.0}});
+  bool pushed = false;
+  const Trace run = Drive(nav, c, start, 60.0, [&](double t, vehicle::Pose2& pose) {
+    if (t >= 6.0 && !pushed) {  // 0.5 m sideways: more than 0.75 of the 0.3 m margin
+      pose.y_m += 0.5;
+      pushed = true;
+    }
+  });
+  ExpectModesFollowEvents(run);
+  const Event* off = run.First(EventKind::kRouteOffTrack);
+  ASSERT_NE(off, nullptr);
+  EXPECT_NEAR(off->t_s, 6.0, 0.05);
+  EXPECT_EQ(off->to, Mode::kStoppingToReplan);
+  EXPECT_EQ(run.Count(EventKind::kRouteOffTrack), 1);
+  EXPECT_EQ(nav.stats().route_replans, 1);
+  // Stopped, then a route from where it stands.
+  int planned_after = 0;
+  for (const Event& e : run.events)
+    planned_after += e.kind == EventKind::kRoutePlanned && e.t_s > off->t_s;
+  EXPECT_EQ(planned_after, 1);
+  for (const TickOutput& out : run.ticks) {
+    if (out.mode == Mode::kStoppingToReplan) {
+      EXPECT_EQ(out.v_mps, 0.0);
+    }
+  }
+  EXPECT_EQ(run.Count(EventKind::kArrived), 1);
+  EXPECT_LT(DistanceTo(run.pose, {25.0, 5.0}), 0.5);
 }
 
 TEST(Navigator, StopsWhenLocalizationIsLost) {

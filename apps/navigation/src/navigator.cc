@@ -29,8 +29,10 @@ constexpr double kCurvatureShare = 0.75;
 constexpr double kLateralAccel_mps2 = 0.4;
 // The reference's sampling step (s).
 constexpr double kReferenceStep_s = 0.01;
-// The manoeuvre search keeps the body disc this far off the map's obstacles.
-constexpr double kManeuverClearance_m = 0.1;
+// The manoeuvre search keeps the body disc this far off the map's obstacles: the first
+// of these at which a manoeuvre exists (the follower leaves its arcs by up to about
+// 0.15 m under the realistic plant; the last is for the tightest spots).
+constexpr double kManeuverClearances_m[] = {0.25, 0.1};
 // Manoeuvres are planned at this share of full lock: the plant's wheelbase error and
 // steering offset leave the follower no authority on a full-lock arc.
 constexpr double kManeuverLockShare = 0.85;
@@ -47,6 +49,22 @@ constexpr int kManeuverReplans = 3;
 // A route the smoother cannot get round a corner of is driven past that corner by a
 // manoeuvre, up to kCornerManeuvers times a leg.
 constexpr int kCornerManeuvers = 2;
+// Where the smoother leaves the route unsmoothed: a kinematic route to the goal (Hybrid
+// A*), up to kKinematicRoutes times a leg, within kKinematicExpansions expansions.
+constexpr int kKinematicRoutes = 2;
+constexpr int kKinematicExpansions = 60000;
+// A tracked route the robot has left by kRouteOffTrackShare of the margin (at least
+// kRouteOffTrackMin_m) is stopped and the leg planned again from where the robot stands,
+// up to kRouteReplans times a leg: drifting on past the margin ends on the map.
+constexpr double kRouteOffTrackShare = 0.75;
+constexpr double kRouteOffTrackMin_m = 0.1;
+constexpr int kRouteReplans = 3;
+// ... and so is a robot more than kRouteOffTrackMin_m off its route heading into the map:
+// the body would come closer than kMapGuardGap_m to it if it braked now (the gap less its
+// rate of change times the time to stop: the speed over the reference's deceleration
+// plus kStopLatency_s).
+constexpr double kMapGuardGap_m = 0.1;
+constexpr double kStopLatency_s = 0.2;
 // The margin a smoothed route may come down to where the full one leaves no smooth
 // path (a lane along a wall one cell wide on the inflated grid).
 constexpr double kTightMargin_m = 0.15;
@@ -232,6 +250,10 @@ const char* ToString(EventKind kind) {
       return "maneuver_off_track";
     case EventKind::kCornerManeuver:
       return "corner_maneuver";
+    case EventKind::kKinematicRoute:
+      return "kinematic_route";
+    case EventKind::kRouteOffTrack:
+      return "route_off_track";
     case EventKind::kDetour:
       return "detour";
     case EventKind::kSlowDown:
@@ -297,7 +319,10 @@ class Navigator::Impl {
   enum class LegState { kDriving, kReached, kRetry, kFailed };
 
   void Emit(EventKind kind, std::string text, std::vector<Vector2d> path = {});
-  bool BodyHits(const vehicle::Pose2& q) const;
+  bool BodyHits(const vehicle::Pose2& q, double clearance_m) const;
+  // The body's gap to the map (m) when it brakes from pose q at the measured speed, by
+  // the distance field's gradient along the heading (kMapGuardGap_m).
+  double GapIfStoppedNow(const vehicle::Pose2& q) const;
   bool Blocked(const Vector2d& p) const { return BlockedOn(map_.inflated(), p); }
   double RouteCurvature() const {
     return kCurvatureShare * vehicle::MaxCurvature(c_.vehicle.ackermann);
@@ -305,7 +330,9 @@ class Navigator::Impl {
   const planning::PathSmoother& TightSmoother();
   bool PlanLeg();
   void PlanManeuver(double s_from = 0.0);
+  bool PlanKinematicRoute(const std::string& why);
   void StartTracking();
+  void TrackPath(const std::vector<Vector2d>& path, const std::string& note);
   void HandOverToTracker();
   void HoldHere();
   void RetimeFromHere(double max_speed_mps = 0.0);
@@ -362,7 +389,14 @@ class Navigator::Impl {
   double s_entry_ = 0.0;
   size_t stretch_ = 0;
   bool guarding_ = false;  // the protective stop holds
-  int maneuver_replans_ = 0, corner_maneuvers_ = 0;
+  int maneuver_replans_ = 0, corner_maneuvers_ = 0, kinematic_routes_ = 0;
+  // Stops to plan again off the route (kRouteOffTrack) on leg route_replans_leg_.
+  int route_replans_ = 0;
+  size_t route_replans_leg_ = 0;
+  bool replan_leg_ = false;  // kStoppingToReplan: plan the leg, not a manoeuvre
+  // The last forward stretch of a kinematic route (PlanKinematicRoute), tracked after
+  // the manoeuvre of the stretches before it.
+  std::vector<Vector2d> kinematic_tail_;
   int clear_checks_ = 0;        // avoidance checks in a row that found the way clear, waiting
   double maneuver_from_ = 0.0;  // the manoeuvre's target lies a few metres past this
   planning::ReferenceOptions ro_;
@@ -435,8 +469,16 @@ void Navigator::Impl::Emit(EventKind kind, std::string text, std::vector<Vector2
   out_->events.push_back(std::move(e));
 }
 
-bool Navigator::Impl::BodyHits(const vehicle::Pose2& q) const {
-  return map_.smoother().Clearance(BodyCentre(vc_.ackermann, q)) < body_r_ + kManeuverClearance_m;
+double Navigator::Impl::GapIfStoppedNow(const vehicle::Pose2& q) const {
+  Vector2d grad;
+  const double gap = map_.smoother().Clearance(BodyCentre(vc_.ackermann, q), &grad) - body_r_;
+  const double rate = meas_v_ * grad.dot(Vector2d(std::cos(q.yaw_rad), std::sin(q.yaw_rad)));
+  const double t_stop = std::abs(meas_v_) / ro_.max_accel_mps2 + kStopLatency_s;
+  return gap + std::min(0.0, rate) * t_stop;
+}
+
+bool Navigator::Impl::BodyHits(const vehicle::Pose2& q, double clearance_m) const {
+  return map_.smoother().Clearance(BodyCentre(vc_.ackermann, q)) < body_r_ + clearance_m;
 }
 
 const planning::PathSmoother& Navigator::Impl::TightSmoother() {
@@ -561,7 +603,9 @@ bool Navigator::Impl::PlanLeg() {
   maneuver_.clear();
   s_entry_ = 0.0;
   guarding_ = false;
-  maneuver_replans_ = corner_maneuvers_ = 0;  // the leg's counts start here
+  maneuver_replans_ = corner_maneuvers_ = kinematic_routes_ = 0;  // the leg's counts start here
+  kinematic_tail_.clear();
+  replan_leg_ = false;
   if (!aligned) PlanManeuver();
   t_leg0_ = t_;
   ro_ = {};
@@ -584,37 +628,101 @@ bool Navigator::Impl::PlanLeg() {
 void Navigator::Impl::PlanManeuver(double s_from) {
   maneuver_from_ = s_from;
   const double plan_length = planning::PolylineLength(plan_.points_m);
-  for (double s_e : {2.5, 1.5, 4.0}) {
-    s_e = std::min(s_from + s_e, std::max(s_from + 0.5, 0.8 * plan_length));
-    const std::vector<Vector2d> rest = planning::PolylineFrom(plan_.points_m, s_e);
-    const Vector2d dir = rest[1] - rest[0];
-    const vehicle::Pose2 entry{rest[0].x(), rest[0].y(), std::atan2(dir.y(), dir.x())};
-    const planning::ManeuverResult mr = planning::PlanManeuver(
-        pose_, entry, maneuver_vehicle_, [this](const vehicle::Pose2& q) { return BodyHits(q); });
-    if (!mr.found) continue;
-    for (const auto& seg : mr.segments)
-      maneuver_.emplace_back(vc_.ackermann, seg.poses, seg.reverse);
-    std::vector<Vector2d> drawn;
-    for (const auto& seg : mr.segments)
-      for (const auto& q : seg.poses) drawn.emplace_back(q.x_m, q.y_m);
-    ++stats_.maneuvers;
-    s_entry_ = s_e;
-    mode_ = Mode::kManeuvering;
-    Emit(EventKind::kManeuverPlanned,
-         fmt::format("manoeuvre onto the route first: {:.1f} m in {} stretch{} ({} gear change{}, "
-                     "{} expansions)",
-                     mr.length_m, mr.segments.size(), mr.segments.size() > 1 ? "es" : "",
-                     mr.gear_changes, mr.gear_changes == 1 ? "" : "s", mr.expansions),
-         std::move(drawn));
-    return;
+  for (const double clearance : kManeuverClearances_m) {
+    for (double s_e : {2.5, 1.5, 4.0}) {
+      s_e = std::min(s_from + s_e, std::max(s_from + 0.5, 0.8 * plan_length));
+      const std::vector<Vector2d> rest = planning::PolylineFrom(plan_.points_m, s_e);
+      const Vector2d dir = rest[1] - rest[0];
+      const vehicle::Pose2 entry{rest[0].x(), rest[0].y(), std::atan2(dir.y(), dir.x())};
+      const planning::ManeuverResult mr =
+          planning::PlanManeuver(pose_, entry, maneuver_vehicle_,
+                                 [&](const vehicle::Pose2& q) { return BodyHits(q, clearance); });
+      if (!mr.found) continue;
+      for (const auto& seg : mr.segments)
+        maneuver_.emplace_back(vc_.ackermann, seg.poses, seg.reverse);
+      std::vector<Vector2d> drawn;
+      for (const auto& seg : mr.segments)
+        for (const auto& q : seg.poses) drawn.emplace_back(q.x_m, q.y_m);
+      ++stats_.maneuvers;
+      s_entry_ = s_e;
+      mode_ = Mode::kManeuvering;
+      Emit(
+          EventKind::kManeuverPlanned,
+          fmt::format("manoeuvre onto the route first: {:.1f} m in {} stretch{} ({} gear change{}, "
+                      "{} expansions)",
+                      mr.length_m, mr.segments.size(), mr.segments.size() > 1 ? "es" : "",
+                      mr.gear_changes, mr.gear_changes == 1 ? "" : "s", mr.expansions),
+          std::move(drawn));
+      return;
+    }
   }
   Emit(EventKind::kNoManeuver, "no manoeuvre onto the route found: the tracker drives from here");
+}
+
+// A kinematic route from the robot's pose to the goal, where no smooth route exists:
+// Hybrid A* (planning/hybrid_astar.h) forward and reverse at the route curvature, its
+// body disc the margin off the map (else kTightMargin_m), arriving in any heading. Its
+// stretches up to the last forward one become the manoeuvre; that one is tracked
+// (kinematic_tail_). False when none is found.
+bool Navigator::Impl::PlanKinematicRoute(const std::string& why) {
+  const Vector2d goal = goals_[leg_];
+  planning::HybridAStarOptions o = planning::HybridAStarOptions::Planner();
+  o.heuristic = planning::HybridHeuristic::kEuclidean;  // any heading at the goal
+  o.goal_yaw_tol_rad = M_PI;
+  o.goal_position_tol_m = 0.5 * kArrival_m;
+  o.max_expansions = kKinematicExpansions;
+  o.max_length_m = std::max(20.0, 3.0 * planning::PolylineLength(plan_.points_m));
+  vehicle::AckermannParams kin = vc_.ackermann;
+  kin.max_steer_rad = std::atan(RouteCurvature() * kin.wheelbase_m);
+  const vehicle::Pose2 goal_pose{goal.x(), goal.y(), 0.0};
+  for (const double clearance : {c_.margin_m, std::min(kTightMargin_m, c_.margin_m)}) {
+    const planning::CircleFootprint fp = planning::CircleFootprint::Disc(kin, body_r_ + clearance);
+    const planning::ObstacleDistance od(planning::ReferencePointSpace(map_.raw(), fp), goal.x(),
+                                        goal.y(), o.xy_resolution_m);
+    const planning::HybridAStarResult r = planning::PlanHybridAStar(
+        pose_, goal_pose, kin, [&](const vehicle::Pose2& q) { return BodyHits(q, clearance); }, o,
+        &od);
+    if (!r.found) continue;
+    ++stats_.kinematic_routes;
+    maneuver_.clear();
+    stretch_ = 0;
+    kinematic_tail_.clear();
+    const size_t n = r.segments.size();
+    const size_t tail = r.segments.back().reverse ? n : n - 1;  // the tracked stretch
+    std::vector<Vector2d> drawn;
+    for (size_t i = 0; i < n; ++i) {
+      if (i < tail)
+        maneuver_.emplace_back(vc_.ackermann, r.segments[i].poses, r.segments[i].reverse);
+      for (const auto& q : r.segments[i].poses) {
+        drawn.emplace_back(q.x_m, q.y_m);
+        if (i == tail) kinematic_tail_.push_back(drawn.back());
+      }
+    }
+    if (kinematic_tail_.empty()) kinematic_tail_ = {goal};  // it arrives in reverse
+    if (!maneuver_.empty()) mode_ = Mode::kManeuvering;
+    Emit(EventKind::kKinematicRoute,
+         fmt::format("no smooth route ({}): kinematic route {:.1f} m, {} gear change{}, clearance "
+                     "{:.2f} m ({} expansions, {:.0f} ms)",
+                     why, r.length_m, r.gear_changes, r.gear_changes == 1 ? "" : "s", clearance,
+                     r.expansions, r.time_s * 1e3),
+         std::move(drawn));
+    return true;
+  }
+  return false;
 }
 
 // The tracked leg from the robot's position: smoothed and timed.
 void Navigator::Impl::StartTracking() {
   const Vector2d p0(pose_.x_m, pose_.y_m);
   std::vector<Vector2d> path = {p0};
+  if (!kinematic_tail_.empty()) {  // a kinematic route's last forward stretch: as it is
+    for (const Vector2d& p : kinematic_tail_)
+      if ((p - path.back()).norm() > 1e-3) path.push_back(p);
+    kinematic_tail_.clear();
+    if (path.size() < 2) path.push_back(goals_[leg_]);
+    TrackPath(path, " (the kinematic route's last forward stretch)");
+    return;
+  }
   if (s_entry_ <= 0.0) {  // no manoeuvre: the plan from its start
     path.insert(path.end(), plan_.points_m.begin(), plan_.points_m.end());
   } else {
@@ -635,6 +743,13 @@ void Navigator::Impl::StartTracking() {
   }
   if (!sr.smoothed) sr = TightSmoother().Smooth(path, so);  // on the tight grid
   if (sr.smoothed) path = sr.points_m;
+  if (!sr.smoothed && kinematic_routes_ < kKinematicRoutes) {
+    ++kinematic_routes_;
+    if (PlanKinematicRoute(sr.message)) {
+      if (maneuver_.empty()) StartTracking();  // all forward: tracked from here
+      return;
+    }
+  }
   if (!sr.smoothed && corner_maneuvers_ < kCornerManeuvers) {
     // The pruned polyline has a corner no smooth path within the free space gets
     // round (a turn into a narrow aisle): a manoeuvre, with reverse arcs, past it.
@@ -655,18 +770,22 @@ void Navigator::Impl::StartTracking() {
       s_entry_ = 0.0;
     }
   }
+  TrackPath(path, sr.smoothed ? "" : " (not smoothed: " + sr.message + ")");
+}
+
+// The leg's route from here: timed (the reference) and tracked. `note` ends its event.
+void Navigator::Impl::TrackPath(const std::vector<Vector2d>& path, const std::string& note) {
   ro_.start_speed_mps = std::clamp(meas_v_, 0.0, c_.speed_mps);
   SetReference(planning::MakeReference(path, ro_, t_, fmt::format("leg{}", leg_ + 1)));
   const double length = ref_.length_m();
   const Vector2d goal = goals_[leg_];
   current_path_ = path;
   route_s_ = 0.0;  // it starts where the robot is
-  Emit(
-      EventKind::kRoutePlanned,
-      fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s{}",
-                  leg_ + 1, goal.x(), goal.y(), length, plan_.summary.total_time_s * 1e3,
-                  ref_.end_time_s() - t_, sr.smoothed ? "" : " (not smoothed: " + sr.message + ")"),
-      path);
+  Emit(EventKind::kRoutePlanned,
+       fmt::format("goal {} ({:.1f}, {:.1f}): planned {:.1f} m ({:.1f} ms), reference {:.1f} s{}",
+                   leg_ + 1, goal.x(), goal.y(), length, plan_.summary.total_time_s * 1e3,
+                   ref_.end_time_s() - t_, note),
+       path);
   out_->events.back().reference = std::make_shared<const vehicle::ReferenceTrajectory>(ref_);
 }
 
@@ -818,23 +937,59 @@ vehicle::Pose2 Navigator::Impl::Localize(const TickInput& in) {
 vehicle::TrackingCommand Navigator::Impl::Command(const vehicle::Pose2& meas, std::string* source) {
   vehicle::TrackingCommand cmd;
   *source = "maneuver";
+  if (route_replans_leg_ != leg_) {
+    route_replans_leg_ = leg_;
+    route_replans_ = 0;
+  }
   if (mode_ == Mode::kManeuvering && maneuver_replans_ < kManeuverReplans) {
     const double off = maneuver_[stretch_].CrossTrack(meas);
     if (off > kManeuverOffTrack_m) {
       mode_ = Mode::kStoppingToReplan;
+      // Off a kinematic route's manoeuvre: the leg is planned again (a manoeuvre onto
+      // the grid route would lead back to the route that could not be smoothed).
+      replan_leg_ = !kinematic_tail_.empty() && route_replans_ < kRouteReplans;
       Emit(EventKind::kManeuverOffTrack,
-           fmt::format("{:.2f} m off the manoeuvre: stopping to plan it again", off));
+           fmt::format("{:.2f} m off the manoeuvre: stopping to plan {} again", off,
+                       replan_leg_ ? "the leg" : "it"));
+    }
+  }
+  if (IsTracking(mode_) && mode_ != Mode::kWaiting && route_replans_ < kRouteReplans &&
+      current_path_.size() >= 2) {
+    const double off =
+        (planning::PointAtArcLength(current_path_, route_s_) - Vector2d(meas.x_m, meas.y_m)).norm();
+    const bool far_off = off > std::max(kRouteOffTrackMin_m, kRouteOffTrackShare * c_.margin_m);
+    const double gap = off > kRouteOffTrackMin_m ? GapIfStoppedNow(meas) : kMapGuardGap_m;
+    if (far_off || gap < kMapGuardGap_m) {
+      mode_ = Mode::kStoppingToReplan;
+      replan_leg_ = true;
+      Emit(EventKind::kRouteOffTrack,
+           far_off ? fmt::format("{:.2f} m off the route: stopping to plan the leg again", off)
+                   : fmt::format("{:.2f} m off the route, heading into the map (a gap of {:.2f} m "
+                                 "if it braked now): stopping to plan the leg again",
+                                 off, std::max(0.0, gap)));
     }
   }
   if (mode_ == Mode::kStoppingToReplan) {
     cmd.v_mps = 0.0;
     cmd.steer_rad = meas_steer_;
     if (std::abs(meas_v_) >= kStill_mps) return cmd;
-    ++maneuver_replans_;
-    maneuver_.clear();
-    stretch_ = 0;
-    PlanManeuver(maneuver_from_);
-    if (maneuver_.empty()) HandOverToTracker();
+    if (replan_leg_) {  // the leg from where the robot stands
+      replan_leg_ = false;
+      ++route_replans_;
+      ++stats_.route_replans;
+      leg_active_ = PlanLeg();
+      if (!leg_active_) {
+        ++leg_;
+        retries_ = 0;
+        return cmd;
+      }
+    } else {
+      ++maneuver_replans_;
+      maneuver_.clear();
+      stretch_ = 0;
+      PlanManeuver(maneuver_from_);
+      if (maneuver_.empty()) HandOverToTracker();
+    }
   }
   if (mode_ == Mode::kManeuvering) {
     const vehicle::PathFollower::Command fc = maneuver_[stretch_].Compute(meas, meas_steer_);

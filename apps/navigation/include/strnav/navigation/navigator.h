@@ -6,17 +6,23 @@
 //             way ahead is free and the route leaves along its heading, else from where
 //             it stands; an unreachable goal is skipped;
 //   manoeuvre when the route does not leave along the robot's heading, forward and
-//             reverse arcs onto it (planning/maneuver.h), followed by a pure-pursuit
+//             reverse arcs onto it (planning/maneuver.h) keeping the body disc 0.25 m
+//             off the map (0.1 m where nothing else fits), followed by a pure-pursuit
 //             follower; left by more than 0.2 m it is stopped and planned again;
 //   smooth    NLopt (planning/smoothing.h) from the robot's heading on, within the
 //             curvature limit and the clearance; where that fails, with the clearance
 //             down to the margin, then on the map inflated by half-width + 0.15 m, then
-//             a manoeuvre past the corner the smoother cannot get round (the fallback
-//             ladder);
+//             a kinematic route (Hybrid A*, planning/hybrid_astar.h: forward and
+//             reverse at the route curvature, the body disc the margin off the map,
+//             then 0.15 m) whose stretches up to the last forward one are driven as a
+//             manoeuvre and whose last forward stretch is tracked, then a manoeuvre
+//             past the corner the smoother cannot get round (the fallback ladder);
 //   reference the timed SE(2) reference along the route (Eq. 7, planning's
 //             MakeReference), slowed in the turns;
 //   track     the tracking controller (A-GMPC by default, vehicle/tracking.h) at the
-//             control rate, under the command limits (command_limits.h);
+//             control rate, under the command limits (command_limits.h); off the route
+//             by more than 0.75 of the margin (at least 0.1 m), it stops and plans the
+//             leg again from where it stands (up to three times a leg);
 //   avoid     every 0.5 s the Bezier detour of Eq. 8 round the obstacles it is told of
 //             (planning/avoidance.h); with no detour, slowing down while the conflict
 //             is far ahead, else a stop along the route and a wait;
@@ -150,17 +156,19 @@ inline bool IsTracking(Mode m) {
 }
 
 enum class EventKind {
-  kGoalUnreachable,     ///< the leg is skipped
-  kRoutePlanned,        ///< the tracked route: `path` (smoothed), `reference`
-  kManeuverPlanned,     ///< `path`: its poses
-  kNoManeuver,          ///< none found: the tracker drives from here
-  kManeuverOffTrack,    ///< stopping to plan it again
-  kCornerManeuver,      ///< the route cannot be smoothed round a corner
-  kDetour,              ///< `path`: the detour round a moving obstacle
-  kSlowDown,            ///< an obstacle's conflict far ahead: half speed
-  kBackToSpeed,         ///< the way is clear again
-  kWait,                ///< no detour: stopping to wait
-  kResume,              ///< the way is clear: going on
+  kGoalUnreachable,   ///< the leg is skipped
+  kRoutePlanned,      ///< the tracked route: `path` (smoothed), `reference`
+  kManeuverPlanned,   ///< `path`: its poses
+  kNoManeuver,        ///< none found: the tracker drives from here
+  kManeuverOffTrack,  ///< stopping to plan it again
+  kCornerManeuver,    ///< the route cannot be smoothed round a corner
+  kKinematicRoute,    ///< no smooth route: Hybrid A* to the goal (`path`: its poses)
+  kRouteOffTrack,  ///< off the tracked route by more than the margin allows: stopping to plan again
+  kDetour,         ///< `path`: the detour round a moving obstacle
+  kSlowDown,       ///< an obstacle's conflict far ahead: half speed
+  kBackToSpeed,    ///< the way is clear again
+  kWait,           ///< no detour: stopping to wait
+  kResume,         ///< the way is clear: going on
   kProtectiveStop,      ///< an obstacle close ahead
   kLocalization,        ///< the localizer's status changed (`text`: the new one)
   kMapCorrection,       ///< the map layer moved the pose by more than 0.3 m
@@ -218,6 +226,8 @@ struct TickOutput {
 struct NavigatorStats {
   int fallbacks = 0;  ///< controller commands that were fallbacks
   int detours = 0, waits = 0, maneuvers = 0, protective_stops = 0;
+  int kinematic_routes = 0;  ///< legs (or their rest) driven on a Hybrid A* route
+  int route_replans = 0;     ///< stops to plan again off the tracked route
   int localization_losses = 0;
   std::vector<double> solve_us;  ///< the controller's optimal solves (microseconds)
 };
