@@ -20,6 +20,8 @@
 #include <nlohmann/json.hpp>
 
 #include "output.h"
+#include "strnav/planning/map_generator.h"
+#include "strnav/planning/map_io.h"
 
 namespace strnav::app {
 namespace {
@@ -307,6 +309,10 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
     for (const auto& [name, m] : b7["maps"].items()) nav_row(name, m);
     nav_row("all", b7);
   }
+  const json b7g = Load(dir / "b7_generated.json");
+  if (b7g.is_object() && b7g.contains("maps")) {
+    for (const auto& [name, m] : b7g["maps"].items()) nav_row(name + " (generated, seed 1)", m);
+  }
   WriteFileAtomic((dir / "report.md").string(), md.str());
 }
 
@@ -352,6 +358,22 @@ int RunBenchAll(const BenchAllArgs& a) {
                   a.quick ? std::min(a.missions, 5) : a.missions, a.seed,
                   Quote(DataFile("maps/demo.yaml")), Quote((data / "ros_maps/depot.yaml").string()),
                   Quote(d + "/b7.json")));
+  // B7 on maps nobody tuned on: a generated office floor plan and a maze of narrow
+  // passages (planning/map_generator.h, seed 1), written into OUT/maps.
+  std::string generated;
+  MakeOutputDir((dir / "maps").string());
+  for (const planning::MapKind kind : {planning::MapKind::kOffice, planning::MapKind::kMaze}) {
+    planning::GeneratedMapOptions g;
+    g.kind = kind;
+    g.seed = 1;
+    const std::string yaml = d + "/maps/" + planning::ToString(kind) + "_seed1.yaml";
+    planning::SaveRosMap(yaml, planning::GenerateMap(g), "pgm");
+    generated += " --map " + Quote(yaml);
+  }
+  steps.emplace_back("b7_generated", "B7 navigation on generated maps",
+                     fmt::format("navigation --missions {} --seed {}{} --json {}",
+                                 a.quick ? std::min(a.missions, 5) : a.missions, a.seed, generated,
+                                 Quote(d + "/b7_generated.json")));
   const auto t0 = std::chrono::steady_clock::now();
   for (Step& s : steps) Run(self.string(), dir, &s);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -369,8 +391,9 @@ void AddBenchAllCommand(CLI::App& bench, Action* action) {
   auto a = std::make_shared<BenchAllArgs>();
   CLI::App* c = bench.add_subcommand(
       "all",
-      "B1-B5 and the B7 missions, then OUT/report.md with every table next to the "
-      "paper's numbers (about 20 min; --quick: fewer missions and QPs)");
+      "B1-B5 and the B7 missions (the shipped maps, and a generated office and maze in "
+      "OUT/maps), then OUT/report.md with every table next to the paper's numbers (about 30 "
+      "min; --quick: fewer missions and QPs)");
   c->add_option("--out", a->out, "Output folder")->capture_default_str();
   c->add_option("--data", a->data,
                 "Datasets folder (default: the data folder, $STRNAV_DATA_DIR or "

@@ -23,5 +23,10 @@ add_test(NAME configuration_docs
 add_test(NAME cli_user_data
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/user_data_test.sh $<TARGET_FILE:strnav>)
 set_tests_properties(cli_user_data PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}")
+# The longest tests first (COST orders a run without CTest's timing file: a fresh
+# build), so that no minute-long test starts last on an otherwise idle core.
+set_tests_properties(cli_user_data PROPERTIES COST 60)
+set_tests_properties(demo_faults PROPERTIES COST 20)
+set_tests_properties(cli_eval PROPERTIES COST 13)
 # The tuner's journal reader (apps/tune_journal.cc).
 strnav_add_test(tune_journal_test SOURCES tune_journal_test.cc LIBS strnav_tune_journal)

@@ -5,7 +5,7 @@ add_test(NAME ros_mission
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_mission_test.sh ${PROJECT_BINARY_DIR}/apps
                  ${STRNAV_DATA_DIR})
 set_tests_properties(ros_mission PROPERTIES ENVIRONMENT "STRNAV_DATA_DIR=${STRNAV_DATA_DIR}"
-                     TIMEOUT 600 RESOURCE_LOCK ros_cpu)
+                     TIMEOUT 600 RESOURCE_LOCK ros_cpu COST 40)
 # The navigator config of the simulated robot is the one `strnav demo` runs.
 add_test(NAME ros_navigator_config
          COMMAND bash -c "diff <(grep -v '^#' ${STRNAV_DATA_DIR}/configs/navigator_sim.yaml) <($<TARGET_FILE:strnav_sim_node> --print-navigator-config)")
@@ -13,7 +13,7 @@ set_tests_properties(ros_navigator_config PROPERTIES ENVIRONMENT "STRNAV_DATA_DI
 add_test(NAME ros_ekf_bag
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_ekf_bag_test.sh ${PROJECT_BINARY_DIR}/apps
                  ${STRNAV_DATA_DIR})
-set_tests_properties(ros_ekf_bag PROPERTIES TIMEOUT 300 RESOURCE_LOCK ros_cpu
+set_tests_properties(ros_ekf_bag PROPERTIES TIMEOUT 300 RESOURCE_LOCK ros_cpu COST 25
                      SKIP_REGULAR_EXPRESSION "SKIPPED:")
 add_test(NAME ros_faults
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_faults_test.sh ${PROJECT_BINARY_DIR}/apps
