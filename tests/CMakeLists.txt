@@ -9,6 +9,11 @@ function(strnav_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   strnav_warnings(${name})
+  # The test's own code at -O1 in Release: the code under test is the libraries' (built
+  # at -O3); the suites' template-heavy sources compile in a third to a half less time at
+  # -O1 (without -ffast-math the floating-point results are the same), and a third of
+  # the build is test code (make test's 15 minutes on 2 cores).
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   # The repo's own files (configs, the demo map) are found through STRNAV_SOURCE_DIR.
   target_compile_definitions(${name} PRIVATE STRNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name}
