@@ -2,6 +2,7 @@
 // a non-zero exit code (2 for bad input, 1 for a failed run); outputs are written
 // atomically.
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 
@@ -114,6 +115,14 @@ int main(int argc, char** argv) {
       return 0;
     };
   });
+
+  // Every --seed is a whole number of its type: CLI11 reads "-1" into an unsigned seed as
+  // 2^64 - 1 and would run with it.
+  std::function<void(CLI::App*)> check_seeds = [&](CLI::App* a) {
+    if (CLI::Option* o = a->get_option_no_throw("--seed")) o->check(strnav::app::Seed());
+    for (CLI::App* sub : a->get_subcommands([](CLI::App*) { return true; })) check_seeds(sub);
+  };
+  check_seeds(&app);
 
   try {
     app.parse(argc, argv);

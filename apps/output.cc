@@ -55,6 +55,20 @@ CLI::Validator Within(double lo, double hi, const std::string& unit) {
       range);
 }
 
+CLI::Validator Seed() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        // 20 digits may exceed 2^64 - 1 = 18446744073709551615 (compared as text).
+        if (!digits || (text.size() == 20 && text > "18446744073709551615")) {
+          return "'" + text + "' is not a seed (a whole number in [0, 18446744073709551615])";
+        }
+        return "";
+      },
+      "SEED");
+}
+
 int ThreadsOrCores(int threads) {
   return threads > 0 ? threads
                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

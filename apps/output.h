@@ -55,6 +55,9 @@ void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 /// naming the range.
 CLI::Validator Within(double lo, double hi, const std::string& unit);
 
+/// A CLI check for a seed: decimal digits only (no sign), at most 2^64 - 1.
+CLI::Validator Seed();
+
 /// A --threads value: `threads` when > 0, else the machine's hardware threads (at least 1).
 int ThreadsOrCores(int threads);
 

@@ -45,6 +45,11 @@ expect 2 "inflation-m: nan is not within" -- "$strnav" plan --map "$map" --start
 expect 2 "inflation-m: -0.1 is not within" -- "$strnav" plan --map "$map" --start 16,9 --goal 44,10 --inflation-m -0.1
 expect 2 "margin: 1e308 is not within \[0, 10\] m" -- "$strnav" demo --margin 1e308 --out "$tmp/absurd"
 expect 2 "speed: '0x10' is not a decimal number" -- "$strnav" plan --map "$map" --start 16,9 --goal 44,10 --speed 0x10
+# Every --seed is a whole number of its type (CLI11 alone would read -1 as 2^64 - 1).
+expect 2 "seed: '-1' is not a seed" -- "$strnav" demo --seed -1 --out "$tmp/seeded"
+[ -e "$tmp/seeded" ] && { echo "FAIL: demo --seed -1 made its folder"; fail=1; }
+expect 2 "seed: '18446744073709551616' is not a seed" -- "$strnav" bench planning --seed 18446744073709551616
+expect 2 "seed: '1e3' is not a seed" -- "$strnav" map generate --kind maze --seed 1e3 --out "$tmp/m.yaml"
 expect 2 "speed: 1e308 is not within" -- "$strnav" track --speed 1e308 --out "$tmp/absurd"
 expect 2 "goals: Value 1000000000 not in range" -- "$strnav" bench navigation --goals 1000000000
 [ -e "$tmp/absurd" ] && { echo "FAIL: output written for refused options"; fail=1; }
