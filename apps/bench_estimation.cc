@@ -28,6 +28,7 @@ struct BenchEstimationArgs {
   std::vector<std::string> estimators;  ///< empty: all of Slam2dEstimators()
   bool skip_bag = false;
   bool skip_lio = false;
+  bool skip_icp3d = false;
   bool lio_only = false;
 };
 
@@ -155,8 +156,10 @@ int RunBenchEstimation(const BenchEstimationArgs& a) {
   nlohmann::json j;
   if (!a.skip_bag) j["robot_localization_bag1"] = BenchBag1(data);
   j["slam2d"] = BenchSlam2d(data, a.logs, estimators);
-  const nlohmann::json icp3d = BenchIcp3d(data);
-  if (!icp3d.is_null()) j["icp3d"] = icp3d;
+  if (!a.skip_icp3d) {
+    const nlohmann::json icp3d = BenchIcp3d(data);
+    if (!icp3d.is_null()) j["icp3d"] = icp3d;
+  }
   if (!a.skip_lio) j["lio"] = BenchLio();
   if (!a.json.empty()) {
     WriteJsonAtomic(a.json, j);
@@ -183,6 +186,8 @@ void AddBenchEstimationCommand(CLI::App& bench, Action* action) {
   b5->add_flag("--no-bag", a->skip_bag, "Leave out robot_localization_bag1");
   b5->add_flag("--no-lio", a->skip_lio,
                "Leave out lio (the LIO and LiDAR-only odometry on the simulated sequences)");
+  b5->add_flag("--no-icp3d", a->skip_icp3d,
+               "Leave out icp3d (the 3-D registrations of DATA/pointclouds)");
   b5->add_flag("--lio-only", a->lio_only, "Only lio (needs no shared data)");
   b5->callback([action, a] { *action = [a] { return RunBenchEstimation(*a); }; });
 }

@@ -132,15 +132,15 @@ assert j["estimator"] == "scan_to_map" and j["translation_m"]["mean"] < 0.05 and
 assert j["accepted"] > 1500 and j["relations"] == 1172, j
 print("ok: mit-csail scan_to_map", j["translation_m"], j["rotation_deg"])
 PY
-  run 0 "mit-csail  odometry" "$strnav" bench estimation --data "$data" --no-bag --logs mit-csail \
-      --estimators odometry --json "$tmp/b5.json"
+  run 0 "mit-csail  odometry" "$strnav" bench estimation --data "$data" --no-bag --no-icp3d \
+      --no-lio --logs mit-csail --estimators odometry --json "$tmp/b5.json"
   python3 - "$tmp/b5.json" <<'PY' || fail=1
 import json, sys
 j = json.load(open(sys.argv[1]))
 r = j["slam2d"]["mit-csail"]["odometry"]
 assert abs(r["translation_m"]["mean"] - 1.68) < 0.006 and r["relations"] == 1172, r
 assert set(r) == {"translation_m", "rotation_deg", "relations", "scans_per_s"}, r
-assert "robot_localization_bag1" not in j, j
+assert "robot_localization_bag1" not in j and "icp3d" not in j and "lio" not in j, j
 print("ok: bench estimation record", r)
 PY
 else
