@@ -11,9 +11,6 @@
 #include "strnav/planning/map_io.h"
 
 namespace strnav::ros_node {
-namespace {
-
-using Eigen::Vector2d;
 
 geometry_msgs::Quaternion YawQuaternion(double yaw) {
   geometry_msgs::Quaternion q;
@@ -21,6 +18,10 @@ geometry_msgs::Quaternion YawQuaternion(double yaw) {
   q.w = std::cos(0.5 * yaw);
   return q;
 }
+
+namespace {
+
+using Eigen::Vector2d;
 
 double YawOf(const geometry_msgs::Quaternion& q) {
   return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));

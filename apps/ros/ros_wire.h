@@ -28,6 +28,9 @@
 
 namespace strnav::ros_node {
 
+/// The rotation about z by `yaw` (rad) as a ROS quaternion (the planar poses' one).
+geometry_msgs::Quaternion YawQuaternion(double yaw);
+
 /// The grid as map_server publishes it (frame `frame`, stamped `stamp`).
 nav_msgs::OccupancyGrid ToRos(const planning::OccupancyGrid& grid, const std::string& frame,
                               const ros::Time& stamp);

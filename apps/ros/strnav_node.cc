@@ -99,13 +99,6 @@ std::string PoseText(const vehicle::Pose2& p) {
   return s.str();
 }
 
-geometry_msgs::Quaternion YawQ(double yaw) {
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
-  return q;
-}
-
 double Median(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   const size_t k = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
@@ -623,7 +616,7 @@ class NavigatorNode {
     p.header.frame_id = params_.map_frame;
     p.pose.pose.position.x = out.pose.x_m;
     p.pose.pose.position.y = out.pose.y_m;
-    p.pose.pose.orientation = YawQ(out.pose.yaw_rad);
+    p.pose.pose.orientation = YawQuaternion(out.pose.yaw_rad);
     if (const estimation::DualLayerLocalizer* loc = nav_->localizer()) {
       const Eigen::MatrixXd P = loc->ekf().covariance();
       // The EKF's (x, y, yaw) block into (x, y, z, roll, pitch, yaw).
@@ -647,7 +640,7 @@ class NavigatorNode {
       t.child_frame_id = child;
       t.transform.translation.x = T.x();
       t.transform.translation.y = T.y();
-      t.transform.rotation = YawQ(T.angle());
+      t.transform.rotation = YawQuaternion(T.angle());
       tfs.push_back(t);
     };
     add(params_.map_frame, params_.odom_frame, T_map_odom);
