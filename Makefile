@@ -24,6 +24,10 @@ SANITIZE_BUILD_DIR ?= build-asan
 # code runs in the tests that stay, and CI's 45 minutes do not hold a third build of
 # them.
 SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|history_wording|data_checksums|demo_faults|cli_user_data|cli_eval|cli_errors_and_help)$$|agmpc_nlp|^Tracking\.(SlipModelRemovesTheSlipBias|SteerCalibrationLearnsTheOffsetAndTheWheelbase)$$|^AgmpcNlp\.DualWarmStartGivesTheSameOptimaInFewerIterations$$|^QpAgreement\.ActiveSetAndIpoptAgreeOnRandomProblems$$|^Backends/QpBackends\.RandomProblemsHaveTheKnownOutcome/ipopt$$|^ClosedLoop\.SeedSweepIsTheMedianOfItsSingleSeedRuns$$|^TrackingFloor\.ThreadsDoNotChangeTheResult$$|^RunScanToMapSlam\.BeatsRawOdometryOn|^Lio\.|^LioMarginal\.RunCarries
+# New build folders use Ninja (scripts/install-deps.sh installs it): on 2 cores it keeps
+# both busy where Make's per-target steps wait. A folder configured before keeps its
+# generator, and CMAKE_GENERATOR in the environment overrides.
+generator_for = $(if $(or $(wildcard $(1)/CMakeCache.txt),$(CMAKE_GENERATOR)),,-G Ninja)
 FUZZ_SECONDS ?= 5
 FUZZ_LONG_SECONDS ?= 600
 SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
@@ -39,7 +43,7 @@ deps:
 	@bash scripts/install-deps.sh
 
 configure: deps
-	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DSTRNAV_WERROR=ON
+	cmake -S . -B $(BUILD_DIR) $(call generator_for,$(BUILD_DIR)) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DSTRNAV_WERROR=ON
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -66,7 +70,8 @@ deps-sanitize:
 	@bash scripts/install-deps.sh sanitize
 
 sanitize-build: deps-sanitize
-	CC=clang-14 CXX=clang++-14 cmake -S . -B $(SANITIZE_BUILD_DIR) -DCMAKE_BUILD_TYPE=Release \
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(SANITIZE_BUILD_DIR) \
+	  $(call generator_for,$(SANITIZE_BUILD_DIR)) -DCMAKE_BUILD_TYPE=Release \
 	  -DSTRNAV_FUZZ=ON -DSTRNAV_BUILD_BENCHMARKS=OFF -DSTRNAV_BUILD_ROS=OFF
 	cmake --build $(SANITIZE_BUILD_DIR) -j $(JOBS)
 

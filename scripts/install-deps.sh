@@ -8,12 +8,13 @@ set -euo pipefail
 
 PACKAGES=(
   # toolchain
-  build-essential cmake pkg-config git clang-format
+  build-essential cmake ninja-build pkg-config git clang-format
   # numerics and solvers
   libeigen3-dev libceres-dev coinor-libipopt-dev libnlopt-dev libnlopt-cxx-dev
   libsuitesparse-dev
   # perception and IO
-  libpcl-dev mpi-default-dev libopencv-dev libyaml-cpp-dev libbz2-dev
+  libpcl-dev mpi-default-dev libopencv-dev libpng-dev libnetpbm-dev libyaml-cpp-dev
+  libbz2-dev
   # ROS1 bags (librosbag's CMake/pkg-config files are broken on Debian 12; see
   # cmake/StrnavDependencies.cmake for how the libraries are found)
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev

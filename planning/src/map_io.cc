@@ -11,9 +11,8 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
+#include "image_io.h"
 #include "strnav/common/atomic_file.h"
 #include "strnav/common/yaml_reader.h"
 
@@ -69,36 +68,6 @@ double Number(const YAML::Node& root, const char* key, const std::string& file, 
   return v;
 }
 
-// The pixel size of a PNG (its IHDR) or a binary/ASCII PGM/PPM header, if it is one.
-std::optional<std::pair<long long, long long>> ImageSize(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char h[24] = {};
-  in.read(reinterpret_cast<char*>(h), sizeof(h));
-  if (in.gcount() == 24 && h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') {
-    auto be32 = [&h](int at) {
-      return (static_cast<long long>(h[at]) << 24) | (h[at + 1] << 16) | (h[at + 2] << 8) |
-             h[at + 3];
-    };
-    return std::make_pair(be32(16), be32(20));
-  }
-  if (in.gcount() >= 2 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6') {
-    in.clear();
-    in.seekg(2);
-    long long dims[2] = {0, 0};
-    for (long long& d : dims) {
-      in >> std::ws;
-      while (in.peek() == '#') {
-        std::string comment;
-        std::getline(in, comment);
-        in >> std::ws;
-      }
-      if (!(in >> d)) return std::nullopt;
-    }
-    return std::make_pair(dims[0], dims[1]);
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 OccupancyGrid LoadRosMap(const std::string& yaml_path, std::vector<std::string>* warnings) {
@@ -143,35 +112,18 @@ OccupancyGrid LoadRosMap(const std::string& yaml_path, std::vector<std::string>*
     yaml::Fail(yaml_path, root["image"].Mark(),
                "image: '" + image_path.string() + "' not found (no such file)");
   }
-  if (const auto size = ImageSize(image_path)) {
-    if (size->first < 1 || size->second < 1 || size->first > kMaxMapCells / size->second) {
-      Fail(image_path.string(), fmt::format("{} x {} pixels: at most {} cells are read",
-                                            size->first, size->second, kMaxMapCells));
-    }
-  }
-  cv::Mat img;
-  try {
-    img = cv::imread(image_path.string(), cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    Fail(image_path.string(), "cannot decode the image (" + e.msg + ")");
-  }
-  if (img.empty()) Fail(image_path.string(), "cannot decode the image");
-  if (img.depth() != CV_8U) Fail(image_path.string(), "only 8-bit images are supported");
-  if (static_cast<long long>(img.cols) * img.rows > kMaxMapCells) {
-    Fail(image_path.string(), fmt::format("{} x {} pixels: at most {} cells are read", img.cols,
-                                          img.rows, kMaxMapCells));
-  }
-  const int channels = img.channels();
+  const image::Image8 img = image::Decode(image_path.string(), kMaxMapCells);
+  const int channels = img.channels;
   const bool has_alpha = channels == 4 || channels == 2;
   const int color_channels = has_alpha ? channels - 1 : channels;
   const bool scale = mode == "scale", raw = mode == "raw";
 
-  OccupancyGrid grid(img.cols, img.rows, resolution, origin[0], origin[1], Cell::kUnknown,
+  OccupancyGrid grid(img.width, img.height, resolution, origin[0], origin[1], Cell::kUnknown,
                      origin[2]);
-  for (int r = 0; r < img.rows; ++r) {
-    const uint8_t* px = img.ptr<uint8_t>(r);
-    const int row = img.rows - 1 - r;  // image top = grid top
-    for (int c = 0; c < img.cols; ++c) {
+  for (int r = 0; r < img.height; ++r) {
+    const uint8_t* px = img.Row(r);
+    const int row = img.height - 1 - r;  // image top = grid top
+    for (int c = 0; c < img.width; ++c) {
       int sum = 0;
       for (int k = 0; k < color_channels; ++k) sum += px[c * channels + k];
       const double p = static_cast<double>(sum) / color_channels;
@@ -201,23 +153,29 @@ void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid,
     Fail(yaml_path, "image_format = '" + image_format + "' (expected pgm or png)");
   }
   const fs::path image = fs::path(yaml_path).replace_extension("." + image_format);
-  cv::Mat img(grid.height(), grid.width(), CV_8U);
+  std::vector<uint8_t> img(static_cast<size_t>(grid.width()) * grid.height());
   for (int r = 0; r < grid.height(); ++r) {
-    uint8_t* px = img.ptr<uint8_t>(grid.height() - 1 - r);
+    uint8_t* px = img.data() + static_cast<size_t>(grid.height() - 1 - r) * grid.width();
     for (int c = 0; c < grid.width(); ++c) {
       const Cell v = grid.at({c, r});
       px[c] = v == Cell::kFree ? 254 : v == Cell::kOccupied ? 0 : 205;
     }
   }
-  std::vector<uint8_t> encoded;
-  if (!cv::imencode("." + image_format, img, encoded)) Fail(image.string(), "cannot encode");
+  std::string encoded;
+  try {
+    encoded = image_format == "png"
+                  ? image::EncodePng(img.data(), grid.width(), grid.height(), 1, grid.width())
+                  : image::EncodePgm(img.data(), grid.width(), grid.height(), grid.width());
+  } catch (const std::runtime_error& e) {
+    Fail(image.string(), e.what());
+  }
   std::ostringstream y;
   y.precision(17);
   y << "image: " << image.filename().string()
     << "\nmode: trinary\nresolution: " << grid.resolution_m() << "\norigin: [" << grid.origin_x_m()
     << ", " << grid.origin_y_m() << ", " << grid.origin_yaw_rad()
     << "]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.19\n";
-  WriteFileAtomic(image.string(), std::string(encoded.begin(), encoded.end()));
+  WriteFileAtomic(image.string(), encoded);
   WriteFileAtomic(yaml_path, y.str());
 }
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "image_io.h"
 #include "strnav/common/atomic_file.h"
 
 namespace strnav::planning {
@@ -69,9 +69,13 @@ void RenderMapPng(const std::string& png_path, const OccupancyGrid& grid,
                 kFontScale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     legend_y += kRow;
   }
-  std::vector<uint8_t> encoded;
-  if (!cv::imencode(".png", img, encoded)) throw std::runtime_error(png_path + ": cannot encode");
-  WriteFileAtomic(png_path, std::string(encoded.begin(), encoded.end()));
+  std::string encoded;
+  try {
+    encoded = image::EncodePng(img.data, img.cols, img.rows, 3, img.step, /*bgr=*/true);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(png_path + ": " + e.what());
+  }
+  WriteFileAtomic(png_path, encoded);
 }
 
 }  // namespace strnav::planning

@@ -13,8 +13,8 @@ depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 # Ceres is linked statically (Debian's CMake target is libceres.a): its own run-time
 # libraries (glog, CHOLMOD) are the dependencies.
-for lib in coinor-libipopt libnlopt libopencv-imgcodecs libyaml-cpp librosbag-storage \
-           libpcl-io libgoogle-glog libcholmod; do
+for lib in coinor-libipopt libnlopt libopencv-imgproc libpng16 libnetpbm libyaml-cpp \
+           librosbag-storage libpcl-io libgoogle-glog libcholmod; do
   grep -q "$lib" <<<"$depends" || { echo "FAIL: Depends lacks $lib"; exit 1; }
 done
 dpkg-deb -x "$deb" "$scratch/root"

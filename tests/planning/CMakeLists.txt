@@ -3,4 +3,4 @@ strnav_add_test(planning_test
           smoothing_test.cc map_generator_test.cc
           avoidance_test.cc maneuver_test.cc polyline_test.cc
           reeds_shepp_test.cc hybrid_astar_test.cc
-  LIBS strnav::planning strnav::control)
+  LIBS strnav::planning strnav::control PNG::PNG)

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include "../common/temp_files.h"
 #include "data_dir.h"
@@ -196,6 +197,91 @@ TEST(RosMap, EveryModeReadsAsMapServerDoes) {
   // not applied.
   EXPECT_EQ(cells("mode: raw\n"), (std::vector<Cell>{F, O, U, U}));
   EXPECT_EQ(cells("mode: raw\nnegate: 1\n"), (std::vector<Cell>{F, O, U, U}));
+}
+
+// Every image kind map_server maps come in decodes to the same three cells: black is
+// occupied, 205 grey unknown, 254 free (trinary, thresholds 0.65 / 0.196).
+TEST(RosMap, EveryImageKindDecodesToTheSameCells) {
+  const fs::path d = Scratch();
+  auto load = [&](const std::string& image, const std::string& bytes) {
+    std::ofstream(d / image, std::ios::binary) << bytes;
+    std::ofstream(d / "kind.yaml") << "image: " << image
+                                   << "\nresolution: 1\norigin: [0, 0, 0]\n"
+                                      "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    return LoadRosMap((d / "kind.yaml").string());
+  };
+  auto cells = [&](const std::string& image, const std::string& bytes) {
+    const OccupancyGrid g = load(image, bytes);
+    EXPECT_EQ(g.width(), 3) << image;
+    EXPECT_EQ(g.height(), 1) << image;
+    std::vector<Cell> v;
+    for (int c = 0; c < g.width(); ++c) v.push_back(g.at({c, 0}));
+    return v;
+  };
+  auto error = [&](const std::string& image, const std::string& bytes) {
+    return ErrorOf([&] { load(image, bytes); });
+  };
+  auto png = [](uint32_t format, const std::vector<uint8_t>& samples,
+                const std::vector<uint8_t>& colormap = {}) {
+    png_image im{};
+    im.version = PNG_IMAGE_VERSION;
+    im.width = 3;
+    im.height = 1;
+    im.format = format;
+    im.colormap_entries = static_cast<uint32_t>(colormap.size() / 3);
+    png_alloc_size_t bytes = 0;
+    png_image_write_to_memory(&im, nullptr, &bytes, 0, samples.data(), 0,
+                              colormap.empty() ? nullptr : colormap.data());
+    std::string out(bytes, '\0');
+    EXPECT_NE(png_image_write_to_memory(&im, out.data(), &bytes, 0, samples.data(), 0,
+                                        colormap.empty() ? nullptr : colormap.data()),
+              0);
+    return out;
+  };
+  const Cell F = Cell::kFree, O = Cell::kOccupied, U = Cell::kUnknown;
+  const std::vector<Cell> expected{O, U, F};
+  EXPECT_EQ(cells("plain.pgm", "P2\n# plain\n3 1\n255\n0 205 254\n"), expected);
+  EXPECT_EQ(cells("raw.pgm", std::string("P5\n3 1\n255\n\x00\xcd\xfe", 14)), expected);
+  // maxval 15: 12 scales to 204, 15 to 255.
+  EXPECT_EQ(cells("fifteen.pgm", "P2\n3 1\n15\n0 12 15\n"), expected);
+  // PBM: 1 is black.
+  EXPECT_EQ(cells("bits.pbm", "P1\n3 1\n1 0 0\n"), (std::vector<Cell>{O, F, F}));
+  // PPM: the mean of the three channels.
+  EXPECT_EQ(cells("colour.ppm", "P3\n3 1\n255\n0 0 0  255 205 155  254 254 254\n"), expected);
+  EXPECT_EQ(cells("grey.png", png(PNG_FORMAT_GRAY, {0, 205, 254})), expected);
+  EXPECT_EQ(cells("rgba.png",
+                  png(PNG_FORMAT_RGBA, {0, 0, 0, 255, 255, 205, 155, 255, 254, 254, 254, 255})),
+            expected);
+  EXPECT_EQ(cells("palette.png",
+                  png(PNG_FORMAT_RGB_COLORMAP, {2, 1, 0}, {254, 254, 254, 205, 205, 205, 0, 0, 0})),
+            expected);
+  // Refused, with why: 16-bit samples, truncated data, neither format.
+  EXPECT_NE(error("deep.pgm", std::string("P5\n3 1\n65535\n\0\0\0\0\0\0", 20))
+                .find("only 8-bit images are supported"),
+            std::string::npos);
+  const std::vector<uint8_t> linear(6, 0);
+  png_image deep{};
+  deep.version = PNG_IMAGE_VERSION;
+  deep.width = 3;
+  deep.height = 1;
+  deep.format = PNG_FORMAT_LINEAR_Y;
+  png_alloc_size_t deep_bytes = 0;
+  png_image_write_to_memory(&deep, nullptr, &deep_bytes, 0, linear.data(), 0, nullptr);
+  std::string deep_png(deep_bytes, '\0');
+  ASSERT_NE(
+      png_image_write_to_memory(&deep, deep_png.data(), &deep_bytes, 0, linear.data(), 0, nullptr),
+      0);
+  EXPECT_NE(error("deep.png", deep_png).find("only 8-bit images are supported"), std::string::npos);
+  const std::string grey = png(PNG_FORMAT_GRAY, {0, 205, 254});
+  EXPECT_NE(error("cut.png", grey.substr(0, grey.size() - 20)).find("cannot decode the image"),
+            std::string::npos);
+  EXPECT_NE(error("cut.pbm", "P4\n30 2\n").find("cannot decode the image"), std::string::npos);
+  EXPECT_NE(error("cut.ppm", "P3\n3 1\n255\n0 0 0 7\n").find("cannot decode the image"),
+            std::string::npos);
+  EXPECT_NE(error("text.pgm", "hello\n").find("neither PNG nor"), std::string::npos);
+  EXPECT_NE(error("deep.pam", "P7\nWIDTH 1\nHEIGHT 1\nDEPTH 9\nMAXVAL 255\nENDHDR\n")
+                .find("9 samples per pixel"),
+            std::string::npos);
 }
 
 TEST(MovingAi, ArenaMapAndScenarios) {
