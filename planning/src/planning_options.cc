@@ -71,7 +71,11 @@ const params::Schema<SmootherOptions>& SmootherOptionsSchema() {
                   "weight of the curvature penalty, first stage (x10 per stage)")
           .Integer("curvature_stages", &O::curvature_stages, 0, 20,
                    "penalty stages, each with 10 times the curvature weight")
+          .Number("curvature_penalty_margin", &O::curvature_penalty_margin, "", Between(0.0, 0.5),
+                  "the penalty acts above (1 - this) times the limit")
           .Number("w_clearance", &O::w_clearance, "", Between(0.0, 1e9), "weight of clearance")
+          .Number("w_body", &O::w_body, "", Between(0.0, 1e12),
+                  "weight of the term that keeps the samples off the inflated obstacles")
           .Number("max_curvature_inv_m", &O::max_curvature_inv_m, "1/m", AboveUpTo(0.0, 1000.0),
                   "1 / R_min: the curvature limit")
           .Number("clearance_m", &O::clearance_m, "m", Between(0.0, 100.0),

@@ -69,13 +69,36 @@ double MaxDiscreteCurvature(const std::vector<Eigen::Vector2d>& q) {
   return kmax;
 }
 
+namespace {
+// The largest raw clearance of a cell the inflation blocks: below it the body touches.
+double BodyDistance(const OccupancyGrid& raw, const OccupancyGrid& inflated,
+                    const std::vector<float>& field) {
+  double d = 0.0;
+  for (int r = 0; r < raw.height(); ++r) {
+    for (int c = 0; c < raw.width(); ++c) {
+      if (inflated.IsBlocked({c, r}) && !raw.IsBlocked({c, r})) {
+        d = std::max(d, static_cast<double>(field[static_cast<size_t>(r) * raw.width() + c]));
+      }
+    }
+  }
+  return d;
+}
+}  // namespace
+
 PathSmoother::PathSmoother(const OccupancyGrid& raw, const OccupancyGrid& inflated)
     : raw_(raw),
       inflated_(inflated),
-      field_(std::make_shared<const std::vector<float>>(DistanceField(raw))) {}
+      field_(std::make_shared<const std::vector<float>>(DistanceField(raw))),
+      body_distance_m_(BodyDistance(raw, inflated, *field_)),
+      cos_yaw_(std::cos(raw.origin_yaw_rad())),
+      sin_yaw_(std::sin(raw.origin_yaw_rad())) {}
 
 PathSmoother::PathSmoother(const PathSmoother& base, const OccupancyGrid& inflated)
-    : raw_(base.raw_), inflated_(inflated), field_(base.field_) {
+    : raw_(base.raw_),
+      inflated_(inflated),
+      field_(base.field_),
+      cos_yaw_(base.cos_yaw_),
+      sin_yaw_(base.sin_yaw_) {
   if (inflated.width() != raw_.width() || inflated.height() != raw_.height() ||
       inflated.resolution_m() != raw_.resolution_m() ||
       inflated.origin_x_m() != raw_.origin_x_m() || inflated.origin_y_m() != raw_.origin_y_m() ||
@@ -83,11 +106,12 @@ PathSmoother::PathSmoother(const PathSmoother& base, const OccupancyGrid& inflat
     throw std::invalid_argument(
         "PathSmoother: the inflated grid's geometry differs from the raw map's");
   }
+  body_distance_m_ = BodyDistance(raw_, inflated, *field_);
 }
 
 double PathSmoother::Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) const {
   // Grid-frame coordinates in cells, then bilinear interpolation between centres.
-  const double c = std::cos(raw_.origin_yaw_rad()), s = std::sin(raw_.origin_yaw_rad());
+  const double c = cos_yaw_, s = sin_yaw_;
   const double dx = p.x() - raw_.origin_x_m(), dy = p.y() - raw_.origin_y_m();
   const double res = raw_.resolution_m();
   const double u = (c * dx + s * dy) / res - 0.5, v = (-s * dx + c * dy) / res - 0.5;
@@ -109,26 +133,108 @@ double PathSmoother::Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradie
   return value;
 }
 
-bool PathSmoother::CollisionFree(const std::vector<Eigen::Vector2d>& pts) const {
+std::optional<Eigen::Vector2d> PathSmoother::FirstBlocked(
+    const std::vector<Eigen::Vector2d>& pts) const {
   const double step = 0.25 * inflated_.resolution_m();
   auto free_at = [&](const Eigen::Vector2d& q) {
     const auto cell = inflated_.WorldToCell(q.x(), q.y());
     return cell && !inflated_.IsBlocked(*cell);
   };
-  if (pts.empty() || !free_at(pts.front())) return false;
+  if (pts.empty()) return std::nullopt;
+  if (!free_at(pts.front())) return pts.front();
   for (size_t i = 1; i < pts.size(); ++i) {
     const Eigen::Vector2d d = pts[i] - pts[i - 1];
     const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
     for (int k = 1; k <= n; ++k) {
-      if (!free_at(pts[i - 1] + d * (static_cast<double>(k) / n))) return false;
+      const Eigen::Vector2d q = pts[i - 1] + d * (static_cast<double>(k) / n);
+      if (!free_at(q)) return q;
     }
   }
-  return true;
+  return std::nullopt;
+}
+
+bool PathSmoother::CollisionFree(const std::vector<Eigen::Vector2d>& pts) const {
+  return !pts.empty() && !FirstBlocked(pts);
 }
 
 namespace {
 
-using Eval = std::function<bool(const opt::ConstVectorRef& z, double* f, Eigen::VectorXd* grad)>;
+// The smoothing cost (smoothing.h) of the terms that involve the points lo..hi of the
+// path x (n points, the ends fixed): the length of the edges lo-1 .. hi, the bending and
+// the curvature penalty of the vertices lo-1 .. hi+1 (interior ones), the clearance of
+// the points lo..hi. lo = 1, hi = n-2 is the whole cost; a window's terms cost O(its
+// points). `g` (n entries, optional) receives the gradient of each of lo..hi (only
+// those entries are written). False when the cost is not finite.
+struct PathCost {
+  const PathSmoother* smoother = nullptr;
+  const SmootherOptions* o = nullptr;
+  double h = 0.0;  // the even spacing
+  double w_curvature = 0.0, w_clearance = 0.0, clearance_m = 0.0;
+  double w_body = 0.0, body_m = 0.0;  // the body term: w_body max(0, body_m - d)^2 h
+
+  bool operator()(const std::vector<Eigen::Vector2d>& x, int lo, int hi, double* f,
+                  std::vector<Eigen::Vector2d>* g) const {
+    const int n = static_cast<int>(x.size());
+    const double h2 = h * h;
+    if (g != nullptr) {
+      for (int i = lo; i <= hi; ++i) (*g)[i].setZero();
+    }
+    const auto add = [&](int i, const Eigen::Vector2d& d) {
+      if (g != nullptr && i >= lo && i <= hi) (*g)[i] += d;
+    };
+    double cost = 0.0;
+    for (int i = lo - 1; i <= hi; ++i) {  // length
+      const Eigen::Vector2d e = x[i + 1] - x[i];
+      cost += o->w_length * e.squaredNorm() / h;
+      add(i + 1, 2 * o->w_length * e / h);
+      add(i, -2 * o->w_length * e / h);
+    }
+    for (int i = std::max(1, lo - 1); i <= std::min(n - 2, hi + 1); ++i) {
+      const Eigen::Vector2d sdd = x[i - 1] - 2 * x[i] + x[i + 1];
+      // Bending: kappa^2 h = |sdd|^2 / h^3.
+      Eigen::Vector2d ds = 2 * o->w_smooth * sdd / (h2 * h);
+      cost += o->w_smooth * sdd.squaredNorm() / (h2 * h);
+      add(i - 1, ds);
+      add(i, -2 * ds);
+      add(i + 1, ds);
+      if (w_curvature > 0.0) {
+        // The penalty's measure is the constraints' (DiscreteCurvature), below the limit
+        // by curvature_penalty_margin, so its solution mostly meets them already.
+        const double limit = (1.0 - o->curvature_penalty_margin) * o->max_curvature_inv_m;
+        const Eigen::Vector2d a = x[i] - x[i - 1], b = x[i + 1] - x[i];
+        const double cross = a.x() * b.y() - a.y() * b.x(), dot = a.dot(b);
+        // theta <= |cross| / dot when dot > 0: below the limit without the atan2.
+        const double mean_length = 0.5 * (a.norm() + b.norm());
+        if (!(dot > 0.0 && std::abs(cross) <= limit * mean_length * dot)) {
+          Eigen::Vector2d dk[3];
+          const double kappa = DiscreteCurvature(x[i - 1], x[i], x[i + 1], dk);
+          if (std::abs(kappa) > limit) {
+            const double excess = std::abs(kappa) - limit;
+            cost += w_curvature * excess * excess * h;
+            const double c = 2 * w_curvature * excess * h * (kappa > 0 ? 1.0 : -1.0);
+            add(i - 1, c * dk[0]);
+            add(i, c * dk[1]);
+            add(i + 1, c * dk[2]);
+          }
+        }
+      }
+    }
+    for (int i = lo; i <= hi; ++i) {  // clearance
+      Eigen::Vector2d dgrad;
+      const double d = smoother->Clearance(x[i], g != nullptr ? &dgrad : nullptr);
+      if (d < clearance_m) {
+        cost += w_clearance * (clearance_m - d) * (clearance_m - d) * h;
+        add(i, -2 * w_clearance * (clearance_m - d) * h * dgrad);
+      }
+      if (d < body_m) {
+        cost += w_body * (body_m - d) * (body_m - d) * h;
+        add(i, -2 * w_body * (body_m - d) * h * dgrad);
+      }
+    }
+    *f = cost;
+    return std::isfinite(cost);
+  }
+};
 
 // The curvature limit as a hard constraint, from the penalty solution z (the interior
 // points of an n-point path, 2 coordinates each): every interior vertex must satisfy
@@ -138,13 +244,12 @@ using Eval = std::function<bool(const opt::ConstVectorRef& z, double* f, Eigen::
 // fixed end), so only windows of +-curvature_window samples around them are free.
 // Overlapping windows merge; each merged window (at most max_window_points points,
 // longer ones are cut) is one small constrained NLopt solve (SLSQP by default, analytic Jacobians)
-// with the rest of the path fixed: the same cost `eval` (without the curvature penalty) and the
-// curvature constraints of every vertex its points move. Up to six rounds: the windows
-// of new violations join the earlier ones, and a window whose vertices all meet the
-// limit is not solved again (a restarted SLSQP often ends a solve the last one left
-// with a round-off error). Small solves keep SLSQP's dense linear algebra cheap (its
-// cost grows with the cube of the variables). Stops at `deadline` or when `budget`
-// evaluations are spent.
+// with the rest of the path fixed: the terms of `cost` its points enter (without the
+// curvature penalty) and the curvature constraints of every vertex its points move. Up to six
+// rounds: the windows of new violations join the earlier ones, and a window whose vertices all meet
+// the limit is not solved again (a restarted SLSQP often ends a solve the last one left with a
+// round-off error). Small solves keep SLSQP's dense linear algebra cheap (its cost grows with the
+// cube of the variables). Stops at `deadline` or when `budget` evaluations are spent.
 struct ImposeOutcome {
   bool met = false;           // no vertex above the target
   int worst_vertex = -1;      // where it is not
@@ -153,7 +258,7 @@ struct ImposeOutcome {
   bool budget_spent = false;  // max_constrained_evaluations
 };
 
-ImposeOutcome ImposeCurvature(const Eval& eval, const SmootherOptions& o,
+ImposeOutcome ImposeCurvature(const PathCost& cost, const SmootherOptions& o,
                               const std::vector<Eigen::Vector2d>& init, Eigen::VectorXd* z_io,
                               int* evaluations, int* budget,
                               const std::chrono::steady_clock::time_point& deadline) {
@@ -210,23 +315,25 @@ ImposeOutcome ImposeCurvature(const Eval& eval, const SmootherOptions& o,
       const int k = hi - lo + 1;
       const int v0 = std::max(1, lo - 1), v1 = std::min(n - 2, hi + 1);  // constrained vertices
       const int r = v1 - v0 + 1;
-      const auto full = [&](const opt::ConstVectorRef& y) {
-        Eigen::VectorXd zz = z;
-        zz.segment(2 * (lo - 1), 2 * k) = y;
-        return zz;
+      // The window's points in x, the rest of the path fixed at z.
+      points(z);
+      std::vector<Eigen::Vector2d> g(n);
+      const auto place = [&](const opt::ConstVectorRef& y) {
+        for (int i = 0; i < k; ++i) x[lo + i] = y.segment<2>(2 * i);
       };
       opt::NlpProblem p;
       p.x0 = z.segment(2 * (lo - 1), 2 * k);
       p.x_lower = Eigen::VectorXd::Constant(2 * k, -std::numeric_limits<double>::infinity());
       p.x_upper = Eigen::VectorXd::Constant(2 * k, std::numeric_limits<double>::infinity());
       p.objective = [&](const opt::ConstVectorRef& y, double* f) {
-        return eval(full(y), f, nullptr);
+        place(y);
+        return cost(x, lo, hi, f, nullptr);
       };
-      p.gradient = [&](const opt::ConstVectorRef& y, opt::VectorRef g) {
+      p.gradient = [&](const opt::ConstVectorRef& y, opt::VectorRef gy) {
+        place(y);
         double f = 0.0;
-        Eigen::VectorXd gz(2 * m);
-        if (!eval(full(y), &f, &gz)) return false;
-        g = gz.segment(2 * (lo - 1), 2 * k);
+        if (!cost(x, lo, hi, &f, &g)) return false;
+        for (int i = 0; i < k; ++i) gy.segment<2>(2 * i) = g[lo + i];
         return true;
       };
       // Row c: the curvature of vertex v0 + c.
@@ -243,12 +350,12 @@ ImposeOutcome ImposeCurvature(const Eval& eval, const SmootherOptions& o,
         }
       }
       p.constraints = [&](const opt::ConstVectorRef& y, opt::VectorRef c) {
-        points(full(y));
+        place(y);
         for (int i = 0; i < r; ++i) c[i] = curvature(v0 + i);
         return true;
       };
       p.jacobian = [&](const opt::ConstVectorRef& y, opt::VectorRef values) {
-        points(full(y));
+        place(y);
         int e = 0;
         for (int i = 0; i < r; ++i) {
           const int v = v0 + i;
@@ -276,7 +383,7 @@ ImposeOutcome ImposeCurvature(const Eval& eval, const SmootherOptions& o,
                           s.summary.status == opt::SolveStatus::kMaxIterations ||
                           s.summary.status == opt::SolveStatus::kTimeLimit ||
                           s.summary.status == opt::SolveStatus::kNumericalError;
-      if (usable && s.x.allFinite()) z = full(s.x);  // judged by the caller
+      if (usable && s.x.allFinite()) z.segment(2 * (lo - 1), 2 * k) = s.x;  // judged by the caller
     }
     if (out.timed_out || out.budget_spent) break;
   }
@@ -333,47 +440,17 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
   opt::NloptSolver solver;
   for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
     out.attempts = attempt;
-    // Cost and gradient over all points (the fixed ends get a gradient we drop).
-    double w_curv = o.w_curvature;
-    const Eval eval = [&, w_clear, clearance](const opt::ConstVectorRef& z, double* f,
-                                              Eigen::VectorXd* grad) {
-      std::vector<Eigen::Vector2d> x(init);
-      for (int i = 0; i < m; ++i) x[i + 1] = Eigen::Vector2d(z[2 * i], z[2 * i + 1]);
-      std::vector<Eigen::Vector2d> g(n, Eigen::Vector2d::Zero());
-      double cost = 0.0;
-      for (int i = 0; i + 1 < n; ++i) {  // length
-        const Eigen::Vector2d e = x[i + 1] - x[i];
-        cost += o.w_length * e.squaredNorm() / h;
-        g[i + 1] += 2 * o.w_length * e / h;
-        g[i] -= 2 * o.w_length * e / h;
-      }
-      for (int i = 1; i + 1 < n; ++i) {
-        const Eigen::Vector2d sdd = x[i - 1] - 2 * x[i] + x[i + 1];
-        const double h2 = h * h;
-        // Bending: kappa^2 h = |sdd|^2 / h^3.
-        Eigen::Vector2d ds = 2 * o.w_smooth * sdd / (h2 * h);
-        cost += o.w_smooth * sdd.squaredNorm() / (h2 * h);
-        const double kappa = sdd.norm() / h2;
-        if (w_curv > 0.0 && kappa > o.max_curvature_inv_m) {
-          const double excess = kappa - o.max_curvature_inv_m;
-          cost += w_curv * excess * excess * h;
-          ds += 2 * w_curv * excess * h * (sdd / sdd.norm()) / h2;
-        }
-        g[i - 1] += ds;
-        g[i] -= 2 * ds;
-        g[i + 1] += ds;
-        Eigen::Vector2d dgrad;
-        const double d = Clearance(x[i], &dgrad);
-        if (d < clearance) {
-          cost += w_clear * (clearance - d) * (clearance - d) * h;
-          g[i] -= 2 * w_clear * (clearance - d) * h * dgrad;
-        }
-      }
-      *f = cost;
+    // Cost and gradient over all interior points.
+    PathCost cost{this,    &o,        h,        o.w_curvature,
+                  w_clear, clearance, o.w_body, body_distance_m_ + raw_.resolution_m()};
+    std::vector<Eigen::Vector2d> xe(init), g(n);
+    const auto eval = [&](const opt::ConstVectorRef& z, double* f, Eigen::VectorXd* grad) {
+      for (int i = 0; i < m; ++i) xe[i + 1] = z.segment<2>(2 * i);
+      if (!cost(xe, 1, n - 2, f, grad != nullptr ? &g : nullptr)) return false;
       if (grad) {
         for (int i = 0; i < m; ++i) grad->segment<2>(2 * i) = g[i + 1];
       }
-      return std::isfinite(cost);
+      return true;
     };
     opt::NlpProblem p;
     p.x0.resize(2 * m);
@@ -401,6 +478,7 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
     opt::NlpSolution sol;  // with no stages: the resampled path itself
     sol.x = p.x0;
     sol.summary.status = opt::SolveStatus::kSolved;
+    bool stalled = false;
     for (int stage = 0; stage < o.curvature_stages; ++stage) {
       const opt::Error e = solver.Solve(p, no, &sol);
       if (!e.ok()) {
@@ -408,6 +486,14 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
         return finish();
       }
       out.evaluations += sol.summary.function_evaluations;
+      if (sol.summary.status == opt::SolveStatus::kNumericalError) {
+        // L-BFGS's line search can stall under the heavy weights of the last stages (the
+        // distance field is bilinear, its gradient steps at cell edges): the stages end
+        // at the best point it reached.
+        stalled = true;
+        if (!sol.x.allFinite()) sol.x = p.x0;
+        break;
+      }
       if (sol.summary.status != opt::SolveStatus::kSolved &&
           sol.summary.status != opt::SolveStatus::kMaxIterations) {
         break;
@@ -415,10 +501,10 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
       no.time_limit_s = std::max(
           1e-3, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count());
       p.x0 = sol.x;
-      w_curv *= 10.0;
+      cost.w_curvature *= 10.0;
     }
-    w_curv = 0.0;  // from here on the curvature limit is a constraint (when hard)
-    const bool usable = sol.summary.status == opt::SolveStatus::kSolved ||
+    cost.w_curvature = 0.0;  // from here on the curvature limit is a constraint (when hard)
+    const bool usable = stalled || sol.summary.status == opt::SolveStatus::kSolved ||
                         sol.summary.status == opt::SolveStatus::kMaxIterations ||
                         sol.summary.status == opt::SolveStatus::kTimeLimit;
     out.status = sol.summary.status;
@@ -430,7 +516,7 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
     imposed.met = true;
     if (o.hard_curvature) {
       try {
-        imposed = ImposeCurvature(eval, o, init, &sol.x, &out.evaluations, &budget, deadline);
+        imposed = ImposeCurvature(cost, o, init, &sol.x, &out.evaluations, &budget, deadline);
       } catch (const std::runtime_error& e) {
         out.message = std::string("smoother: ") + e.what();
         return finish();
@@ -453,14 +539,17 @@ SmoothResult PathSmoother::Smooth(const std::vector<Eigen::Vector2d>& path,
                     "{:.2f}) m; kept the pruned path",
                     imposed.worst_kappa, at.x(), at.y());
       if (imposed.timed_out || imposed.budget_spent) break;
-    } else if (CollisionFree(x)) {
+    } else if (const auto blocked = FirstBlocked(x); !blocked) {
       out.points_m = std::move(x);
       out.smoothed = true;
       out.collision_free = true;
       out.message.clear();
       return finish();
     } else {
-      out.message = "smoothed path not collision-free; kept the pruned path";
+      out.message = fmt::format(
+          "smoothed path not collision-free: the curve within the curvature limit leaves "
+          "the free space near ({:.2f}, {:.2f}) m; kept the pruned path",
+          blocked->x(), blocked->y());
     }
     w_clear *= 10.0;
     clearance += 0.1;

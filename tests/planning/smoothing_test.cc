@@ -175,8 +175,10 @@ OccupancyGrid LCorridors() {
       }
     }
   };
-  carve(1.0, 1.0, 8.2, 2.2);  // along x, y in [1, 2.2]
-  carve(7.0, 1.0, 8.2, 9.0);  // along y, x in [7, 8.2]
+  // 1.1 m wide: inflated by 0.45 m, 0.2 m for the centre, and the widest arc through the
+  // corner has a radius of 0.2 / (1 - 1/sqrt(2)) = 0.68 m, under R_min = 1.25 m.
+  carve(1.0, 1.0, 8.2, 2.1);  // along x, y in [1, 2.1]
+  carve(7.1, 1.0, 8.2, 9.0);  // along y, x in [7.1, 8.2]
   return raw;
 }
 
@@ -184,7 +186,7 @@ TEST(Smoothing, SaysWhenACornerIsTooTightForTheLimit) {
   const OccupancyGrid raw = LCorridors();
   const OccupancyGrid inflated = Inflate(raw, 0.45);
   const PathSmoother smoother(raw, inflated);
-  const std::vector<Eigen::Vector2d> path = {{2.0, 1.6}, {7.6, 1.6}, {7.6, 8.0}};
+  const std::vector<Eigen::Vector2d> path = {{2.0, 1.55}, {7.65, 1.55}, {7.65, 8.0}};
   ASSERT_TRUE(smoother.CollisionFree(path));
   SmootherOptions o;
   o.max_time_s = 60.0;  // the budget's answer, not the wall clock's (sanitizer builds)
@@ -192,20 +194,37 @@ TEST(Smoothing, SaysWhenACornerIsTooTightForTheLimit) {
   EXPECT_FALSE(sr.smoothed);
   EXPECT_TRUE(sr.collision_free);
   EXPECT_EQ(sr.points_m, path);
-  // Either no curve was found within the rounds, or the budget of constrained
-  // evaluations ran out first: both name the curvature and the place.
+  // No curve was found within the rounds, or the budget of constrained evaluations ran
+  // out first, or the curves within the limit left the free space: each names the place,
+  // the first two the curvature needed.
   const bool tight = sr.message.rfind("corner too tight for the curvature limit: ", 0) == 0;
   const bool spent = sr.message.rfind("constrained evaluations spent", 0) == 0;
-  EXPECT_TRUE(tight || spent) << sr.message;
-  double kappa = 0, x = 0, y = 0;
-  const size_t at = sr.message.find(": ", spent ? sr.message.find(')') : 0);
-  ASSERT_NE(at, std::string::npos) << sr.message;
-  ASSERT_EQ(std::sscanf(sr.message.c_str() + at, ": %lf 1/m", &kappa), 1) << sr.message;
+  const bool leaves = sr.message.rfind("smoothed path not collision-free: ", 0) == 0;
+  EXPECT_TRUE(tight || spent || leaves) << sr.message;
+  double x = 0, y = 0;
+  if (tight || spent) {
+    double kappa = 0;
+    const size_t at = sr.message.find(": ", spent ? sr.message.find(')') : 0);
+    ASSERT_NE(at, std::string::npos) << sr.message;
+    ASSERT_EQ(std::sscanf(sr.message.c_str() + at, ": %lf 1/m", &kappa), 1) << sr.message;
+    EXPECT_GT(kappa, 0.8);
+  }
   const size_t near = sr.message.find("near (");
   ASSERT_NE(near, std::string::npos) << sr.message;
   ASSERT_EQ(std::sscanf(sr.message.c_str() + near, "near (%lf, %lf)", &x, &y), 2) << sr.message;
-  EXPECT_GT(kappa, 0.8);
-  EXPECT_LT(std::hypot(x - 7.6, y - 1.6), 1.5) << sr.message;  // at the corner
+  if (tight || spent) {
+    EXPECT_LT(std::hypot(x - 7.65, y - 1.55), 1.5) << sr.message;  // at the corner
+  } else {
+    // A blocked cell of the inflated grid at the place named (to its two decimals).
+    const auto cell = inflated.WorldToCell(x, y);
+    ASSERT_TRUE(cell.has_value()) << sr.message;
+    bool blocked = false;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc)
+        blocked |= inflated.IsBlocked({cell->col + dc, cell->row + dr});
+    }
+    EXPECT_TRUE(blocked) << sr.message;
+  }
   // Deterministic: the same answer again.
   EXPECT_EQ(smoother.Smooth(path, o).message, sr.message);
 }

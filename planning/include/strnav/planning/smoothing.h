@@ -8,9 +8,12 @@
 // cost approximates integrals along the path:
 //   w_smooth  sum kappa_i^2 h                           (bending energy: smoothness)
 // + w_length  sum |x_{i+1} - x_i|^2 / h                 (length, even spacing)
-// + w_curv    sum max(0, kappa_i - kappa_max)^2 h       (curvature <= 1 / R_min)
+// + w_curv    sum max(0, |k_i| - (1 - m_p) kappa_max)^2 h  (curvature <= 1 / R_min)
 // + w_clear   sum max(0, clearance - d(x_i))^2 h        (clearance)
-// solved with L-BFGS in `curvature_stages` stages of growing w_curv, analytic
+// + w_body    sum max(0, d_body - d(x_i))^2 h           (off the inflated obstacles)
+// with k_i the DiscreteCurvature below (the constraints' measure), m_p the
+// curvature_penalty_margin and d_body the raw clearance of the inflation's edge plus a
+// cell, solved with L-BFGS in `curvature_stages` stages of growing w_curv, analytic
 // gradients. Then (hard_curvature, the default) the limit becomes a constraint:
 // |DiscreteCurvature| <= (1 - curvature_margin) kappa_max at every interior vertex
 // (turn angle over mean segment length, which does not assume even spacing), solved
@@ -27,6 +30,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,8 +48,14 @@ struct SmootherOptions {
   double w_smooth = 1.0;
   double w_length = 0.2;
   double w_curvature = 10.0;  ///< first stage; x10 in each of `curvature_stages`
-  int curvature_stages = 3;
+  int curvature_stages = 5;
+  /// The penalty acts above (1 - this) * max_curvature_inv_m, so that its solution meets
+  /// the constraints' (1 - curvature_margin) * max_curvature_inv_m without them.
+  double curvature_penalty_margin = 0.07;
   double w_clearance = 200.0;
+  /// Weight of the body term: it keeps the samples off the inflated obstacles (their raw
+  /// clearance above the inflation's plus a cell).
+  double w_body = 1e5;
   double max_curvature_inv_m = 0.8;  ///< 1 / R_min: tan(0.52) / 0.65 = 0.88 for the default car
   double clearance_m = 0.6;          ///< wanted distance to the nearest obstacle
   int max_iterations = 300;          ///< function evaluations per stage
@@ -101,11 +111,16 @@ class PathSmoother {
   double Clearance(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
   /// Every cell the polyline touches is free on the inflated grid.
   bool CollisionFree(const std::vector<Eigen::Vector2d>& points_m) const;
+  /// The first point along the polyline in a blocked cell of the inflated grid (or
+  /// outside it), if any.
+  std::optional<Eigen::Vector2d> FirstBlocked(const std::vector<Eigen::Vector2d>& points_m) const;
 
  private:
   const OccupancyGrid& raw_;
   const OccupancyGrid& inflated_;
   std::shared_ptr<const std::vector<float>> field_;  ///< of raw_, shared between smoothers
+  double body_distance_m_ = 0.0;          ///< the raw clearance below which inflated_ is blocked
+  double cos_yaw_ = 1.0, sin_yaw_ = 0.0;  ///< of raw_'s origin
 };
 
 /// The discrete curvature at p1 of the polyline p0 p1 p2: the signed turn angle
