@@ -260,8 +260,9 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     double sim = 0.0, wall = 0.0;
     int detours = 0;
     std::vector<std::string> failures;
-    double worst_xt = -1.0;
+    double worst_xt = -1.0, slowest_wall = -1.0;
     std::string worst_xt_mission;  // the mission with the largest cross-track RMSE
+    std::string slowest_mission;   // the one with the longest wall time
     for (int k = 0; k < a.missions; ++k) {
       MissionSpec m = base;
       m.map = &map;
@@ -304,6 +305,11 @@ int RunBenchNavigation(const BenchNavArgs& a) {
       const std::string reproduce =
           fmt::format("strnav demo --map {} --start {:.3f},{:.3f},{:.6f} --goals{} --seed {}",
                       map_path, m.start.x_m, m.start.y_m, m.start.yaw_rad, goals_arg, m.seed);
+      if (r.wall_s > slowest_wall) {
+        slowest_wall = r.wall_s;
+        slowest_mission =
+            fmt::format("mission {}: {:.2f} s (reproduce: {})", k, r.wall_s, reproduce);
+      }
       if (std::isfinite(r.xt_rmse) && r.xt_rmse > worst_xt) {
         worst_xt = r.xt_rmse;
         worst_xt_mission =
@@ -331,6 +337,8 @@ int RunBenchNavigation(const BenchNavArgs& a) {
     j["detours"] = detours;
     j["failures"] = failures;
     j["largest_crosstrack"] = worst_xt_mission;
+    j["max_mission_wall_s"] = std::max(0.0, slowest_wall);
+    j["slowest_mission"] = slowest_mission;
     out["maps"][name] = j;
     fmt::print("{:<14} {:>8} {:>8.1f}% {:>10} {:>11.1f} {:>10.3f} {:>9.3f} {:>8} {:>8.0f}x\n", name,
                ran, 100.0 * j["success_rate"].get<double>(), collisions, Mean(leg_times),
@@ -338,6 +346,7 @@ int RunBenchNavigation(const BenchNavArgs& a) {
                sim / wall);
     for (const auto& f : failures) fmt::print("  {}\n", f);
     if (!worst_xt_mission.empty()) fmt::print("  largest cross-track RMSE: {}\n", worst_xt_mission);
+    if (!slowest_mission.empty()) fmt::print("  longest wall time: {}\n", slowest_mission);
     all.missions += ran;
     all.successes += successes;
     all.collisions += collisions;

@@ -278,7 +278,8 @@ PlanResult GridPlanner::Plan(const CellIndex& start, const CellIndex& goal,
   bool limit = false;
   const int s = Index(start), goal_index = Index(goal);
   const bool improved = o.kind == PlannerKind::kImproved;
-  const bool octile = o.heuristic == Heuristic::kOctile;
+  const bool octile =
+      o.heuristic == Heuristic::kOctile || (o.heuristic == Heuristic::kAuto && improved);
   int reached;
   if (o.kind == PlannerKind::kJps) {
     PrepareJps();

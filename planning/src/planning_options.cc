@@ -34,8 +34,11 @@ const params::Schema<PlannerOptions>& PlannerOptionsSchema() {
                 "simplification), or Jump Point Search (the baseline's optimal lengths, "
                 "faster; no corner cutting)")
           .Enum("heuristic", &O::heuristic,
-                {{Heuristic::kEuclidean, "euclidean"}, {Heuristic::kOctile, "octile"}},
-                "Euclidean (Eq. (3)) or octile distance; both admissible")
+                {{Heuristic::kEuclidean, "euclidean"},
+                 {Heuristic::kOctile, "octile"},
+                 {Heuristic::kAuto, "auto"}},
+                "Euclidean (Eq. (3)) or octile distance, both admissible; auto: octile for "
+                "improved, Euclidean for baseline and jps")
           .Bool("allow_corner_cutting", &O::allow_corner_cutting,
                 "a diagonal move may pass a blocked side cell")
           .Number("turning_cost_m", &O::turning_cost_m, "m", Between(0.0, 1000.0),

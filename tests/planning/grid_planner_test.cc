@@ -175,18 +175,25 @@ TEST(GridPlanner, LineOfSight) {
   EXPECT_TRUE(p.LineOfSight({3, 3}, {3, 3}));
 }
 
-TEST(GridPlanner, ImprovedIsShorterWithFewTurns) {
-  // A room with pillars: the improved planner's path must be collision-free, no
-  // longer, and have far fewer inflection points than the baseline's.
+// An 8 x 6 m room at 0.1 m with `count` pillars of w x h cells placed from `seed`; the
+// corner cells (2, 2) and (77, 57) are free.
+OccupancyGrid PillarRoom(unsigned seed, int count, int w, int h) {
   OccupancyGrid g(80, 60, 0.1, 0, 0);
-  std::mt19937 rng(4);
-  for (int k = 0; k < 25; ++k) {
+  std::mt19937 rng(seed);
+  for (int k = 0; k < count; ++k) {
     const int c = 5 + rng() % 70, r = 5 + rng() % 50;
-    for (int dc = 0; dc < 4; ++dc)
-      for (int dr = 0; dr < 4; ++dr) g.set({c + dc, r + dr}, Cell::kOccupied);
+    for (int dc = 0; dc < w; ++dc)
+      for (int dr = 0; dr < h; ++dr) g.set({c + dc, r + dr}, Cell::kOccupied);
   }
   g.set({2, 2}, Cell::kFree);
   g.set({77, 57}, Cell::kFree);
+  return g;
+}
+
+TEST(GridPlanner, ImprovedIsShorterWithFewTurns) {
+  // A room with pillars: the improved planner's path must be collision-free, no
+  // longer, and have far fewer inflection points than the baseline's.
+  const OccupancyGrid g = PillarRoom(4, 25, 4, 4);
   GridPlanner p(g);
   const PlanResult b = p.Plan({2, 2}, {77, 57}, Baseline());
   const PlanResult i = p.Plan({2, 2}, {77, 57}, Improved());
@@ -200,6 +207,29 @@ TEST(GridPlanner, ImprovedIsShorterWithFewTurns) {
   EXPECT_LT(mi.turning_angle_deg, mb.turning_angle_deg);
   EXPECT_EQ(i.cells.front(), (CellIndex{2, 2}));
   EXPECT_EQ(i.cells.back(), (CellIndex{77, 57}));
+}
+
+// The default heuristic (auto) is the octile one for the improved planner and the
+// paper's Euclidean one (Eq. 3) for the baseline and jps: the same searches as when
+// each is asked for by name.
+TEST(GridPlanner, AutoHeuristicIsOctileForImprovedAndEuclideanOtherwise) {
+  const OccupancyGrid g = PillarRoom(7, 30, 3, 6);
+  GridPlanner p(g);
+  for (const PlannerKind kind :
+       {PlannerKind::kBaseline, PlannerKind::kImproved, PlannerKind::kJps}) {
+    PlannerOptions o;
+    o.kind = kind;
+    ASSERT_EQ(o.heuristic, Heuristic::kAuto);
+    const PlanResult automatic = p.Plan({2, 2}, {77, 57}, o);
+    o.heuristic = kind == PlannerKind::kImproved ? Heuristic::kOctile : Heuristic::kEuclidean;
+    const PlanResult named = p.Plan({2, 2}, {77, 57}, o);
+    o.heuristic = kind == PlannerKind::kImproved ? Heuristic::kEuclidean : Heuristic::kOctile;
+    const PlanResult other = p.Plan({2, 2}, {77, 57}, o);
+    ASSERT_EQ(automatic.status, PlanStatus::kSolved);
+    EXPECT_EQ(automatic.summary.expansions, named.summary.expansions);
+    EXPECT_EQ(automatic.cells, named.cells);
+    EXPECT_NE(automatic.summary.expansions, other.summary.expansions);  // the test can tell
+  }
 }
 
 TEST(GridPlanner, LineOfSightExitEndsEarly) {

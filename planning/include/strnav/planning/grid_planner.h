@@ -51,13 +51,14 @@
 namespace strnav::planning {
 
 enum class PlannerKind { kBaseline, kImproved, kJps };
-enum class Heuristic { kEuclidean, kOctile };
+enum class Heuristic { kEuclidean, kOctile, kAuto };
 
 struct PlannerOptions {
   PlannerKind kind = PlannerKind::kBaseline;
   /// Euclidean (the paper's Eq. 3) or octile distance; both are admissible, octile
-  /// expands fewer nodes on 8-connected grids.
-  Heuristic heuristic = Heuristic::kEuclidean;
+  /// expands fewer nodes on 8-connected grids. Auto: octile for the improved planner,
+  /// Euclidean (as in the paper) for the baseline and jps.
+  Heuristic heuristic = Heuristic::kAuto;
   bool allow_corner_cutting = false;
   /// improved: the turning cost C of Eq. 5, in metres of path.
   double turning_cost_m = 0.5;
