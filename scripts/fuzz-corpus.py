@@ -80,6 +80,21 @@ def ros_map_seeds(data):
         if ext == ".png" and pgm.exists():  # the same map as a PGM
             text = text.replace("image: map.png", "image: map.pgm")
             seeds[yaml.stem + ".pgm"] = text.encode() + b"\n#IMAGE\n" + pgm.read_bytes()
+    # Small images of every Netpbm kind the decoder reads (plain and raw PBM, PGM and
+    # PPM, a grey + alpha PAM), as map.pgm: the decoder goes by the content.
+    header = ("image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+              "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: scale\n#IMAGE\n")
+    netpbm = {
+        ".pbm": [b"P1\n4 2\n1 0 0 1\n0 1 1 0\n", b"P4\n4 2\n\x90\x60"],
+        ".pgm": [b"P2\n# plain\n3 2\n15\n0 7 15\n15 7 0\n"],
+        ".ppm": [b"P3\n2 1\n255\n0 0 0 254 205 100\n",
+                 b"P6\n2 1\n255\n" + bytes([0, 0, 0, 254, 205, 100])],
+        ".pam": [b"P7\nWIDTH 2\nHEIGHT 1\nDEPTH 2\nMAXVAL 255\nTUPLTYPE GRAYSCALE_ALPHA\n"
+                 b"ENDHDR\n" + bytes([0, 255, 254, 0])],
+    }
+    for ext, images in netpbm.items():
+        for k, image in enumerate(images):
+            seeds[f"netpbm{k}{ext}"] = header.encode() + image
     return seeds
 
 

@@ -3,6 +3,7 @@
 #include <png.h>
 
 #include <csetjmp>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -92,6 +93,11 @@ struct PamRead {
   bool too_large = false, too_deep = false;
 };
 
+// The struct's size up to its tuple type, as libnetpbm's PAM_STRUCT_SIZE(tuple_type) says,
+// without the macro's member access through a null pointer (undefined behaviour).
+constexpr int kPamSize =
+    static_cast<int>(offsetof(struct pam, tuple_type) + sizeof(pam::tuple_type));
+
 // Reads the header, then every row into r->samples (scaled to 0..255). False when
 // libnetpbm failed (netpbm_error says why) or the image is refused (r's flags).
 bool ReadPam(FILE* f, PamRead* r) {
@@ -103,7 +109,7 @@ bool ReadPam(FILE* f, PamRead* r) {
     return false;
   }
   pm_setjmpbufsave(&jump, &r->previous);
-  pnm_readpaminit(f, &r->pam, PAM_STRUCT_SIZE(tuple_type));
+  pnm_readpaminit(f, &r->pam, kPamSize);
   const struct pam& p = r->pam;
   if (TooMany(p.width, p.height, r->max_pixels) || p.depth < 1 || p.depth > 4) {
     r->too_large = true;
