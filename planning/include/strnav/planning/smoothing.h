@@ -20,8 +20,10 @@
 // by SLSQP with analytic Jacobians on small windows of samples around the vertices
 // that violate it (see ImposeCurvature in smoothing.cc), the rest of the path fixed; a
 // result above kappa_max is refused. The result is then checked on the inflated grid
-// (every cell the polyline touches must be free). When it is refused, the clearance
-// weight is raised and the solve repeated; after `max_attempts`, when
+// (every cell the polyline touches must be free). When it is refused and
+// `max_attempts` allows another (1 by default: later attempts smoothed almost no query
+// of the suite's office and maze maps that the first did not, at up to three times the
+// time), the clearance weight is raised and the solve repeated; after `max_attempts`, when
 // max_constrained_evaluations are spent, or when max_time_s of wall time has passed
 // (NLopt's time limits bound every solve), the pruned path is
 // returned unsmoothed with `smoothed = false` and a message that says why (a corner
@@ -59,7 +61,7 @@ struct SmootherOptions {
   double max_curvature_inv_m = 0.8;  ///< 1 / R_min: tan(0.52) / 0.65 = 0.88 for the default car
   double clearance_m = 0.6;          ///< wanted distance to the nearest obstacle
   int max_iterations = 300;          ///< function evaluations per stage
-  int max_attempts = 3;
+  int max_attempts = 1;
   std::string algorithm = "lbfgs";  ///< any gradient-based NLopt algorithm of NloptSolver
   /// After the penalty stages, impose |kappa_i| <= (1 - curvature_margin) *
   /// max_curvature_inv_m at every interior sample as constraints, solved by
