@@ -26,7 +26,7 @@ bool Contains(const std::string& s, const std::string& part) {
 struct Edit {
   const char* file;
   const char* from;
-  const char* to;
+  std::string to;
   std::vector<std::string> parts;
 };
 template <typename Reader>
@@ -107,6 +107,53 @@ TEST(PcdReader, BrokenFilesNameLineAndField) {
         "SIZE 4 4 4\n",
         "SIZE 4 4 4\nFIELDS x y z\n",
         {"twice.pcd:5: FIELDS repeated"}}});
+  // ASCII point data is checked line by line: PCL's reader crashed (SEGV, a finding of
+  // the pcd fuzz target) on bytes other than numbers in it.
+  ExpectEditErrors(
+      [](const std::string& f) { ReadPcd(f); }, good,
+      {{"word.pcd", "4 5 6", "4 five 6", {"word.pcd:13: value 2 of point 1", "'five'"}},
+       {"bytes.pcd",
+        "4 5 6",
+        std::string("4 5\0\xff 6", 7),
+        {"bytes.pcd:13: value 2 of point 1 is not a finite decimal number or nan: '5?\?'"}},
+       {"inf.pcd", "1 2 3", "1 inf 3", {"inf.pcd:12: value 2 of point 0", "'inf'"}},
+       {"hex.pcd", "1 2 3", "1 0x2 3", {"hex.pcd:12: value 2 of point 0", "'0x2'"}},
+       {"short.pcd",
+        "1 2 3\n4 5 6",
+        "1.000 2.000 3.000\n4 5",
+        {"short.pcd:13: point 1 has 2 values, 3 expected"}},
+       {"long.pcd", "4 5 6", "4 5 6 7", {"long.pcd:13: point 1 has 4 values, 3 expected"}},
+       {"blank.pcd",
+        "1 2 3\n4 5 6",
+        "1.000 2.000 3.000\n \t",
+        {"blank.pcd: ascii point data has 1 point lines, the header declares 2"}},
+       {"extra.pcd",
+        "4 5 6\n",
+        "4 5 6\n7 8 9\n",
+        {"extra.pcd:14: more point lines than the 2 points of the header"}},
+       {"fewer.pcd",
+        "1 2 3\n4 5 6\n",
+        "1.000 2.000 3.000\n",
+        {"fewer.pcd: ascii point data has 1 point lines, the header declares 2"}}});
+  // The header: control bytes (a vertical tab made PCL's reader crash, the pcd fuzz
+  // target's finding), fields named twice, a COUNT other than 1 for a coordinate.
+  ExpectEditErrors(
+      [](const std::string& f) { ReadPcd(f); }, good,
+      {{"vtab.pcd", "VERSION 0.7\n", "VERSION 0.7\n\v\n", {"vtab.pcd:3: byte 11 in the header"}},
+       {"nul.pcd", "WIDTH 2", std::string("WIDTH\0 2", 9), {"nul.pcd:7: byte 0 in the header"}},
+       {"field.pcd", "FIELDS x y z", "FIELDS x y x", {"field.pcd:3: field 'x' repeated"}},
+       {"xcount.pcd",
+        "COUNT 1 1 1",
+        "COUNT 2 1 1",
+        {"xcount.pcd:11: field 'x' has COUNT 2 (1 expected)"}},
+       {"ftype.pcd", "SIZE 4 4 4", "SIZE 2 4 4", {"ftype.pcd:11: field 'x' has TYPE F and SIZE 2"}},
+       {"type.pcd", "TYPE F F F", "TYPE F F G", {"type.pcd:5: TYPE entry 'G' is not F, I or U"}}});
+  // Blank lines are skipped, "nan" is an invalid point, CRLF line ends are read.
+  const PointCloud3 nan = ReadPcd(
+      WriteBytes("nan.pcd", good.substr(0, good.find("1 2 3")) + "\n1 2 3\r\n\nnan nan nan\r\n"));
+  ASSERT_EQ(nan.size(), 2u);
+  EXPECT_EQ(nan.points[0], Eigen::Vector3d(1, 2, 3));
+  EXPECT_TRUE(std::isnan(nan.points[1].x()));
   // The pcd fuzz target's finding: no SIZE or TYPE, binary data; PCL's reader crashed
   // (SEGV) on fields of no size.
   std::string e = ErrorOf([&] {
@@ -166,6 +213,48 @@ TEST(PcdReader, TruncatedBinaryData) {
   const std::string zcut = WriteBytes("ztruncated.pcd", zbytes.substr(0, zstart + 8 + 10));
   const std::string ze = ErrorOf([&] { ReadPcd(zcut); });
   EXPECT_TRUE(Contains(ze, "ztruncated.pcd: compressed point data truncated")) << ze;
+  // A block that claims to unpack far beyond what LZF can (a 2 GiB allocation from a
+  // file of a few hundred bytes), and one whose LZF data is corrupt.
+  std::string bomb = zbytes.substr(0, zstart);
+  bomb.replace(bomb.find("WIDTH 100"), 9, "WIDTH 178956970");
+  bomb.replace(bomb.find("POINTS 100"), 10, "POINTS 178956970");
+  const uint32_t claim[2] = {16, 178956970u * 12u};
+  bomb += std::string(reinterpret_cast<const char*>(claim), 8) + std::string(16, 'a');
+  const std::string be = ErrorOf([&] { ReadPcd(WriteBytes("bomb.pcd", bomb)); });
+  EXPECT_TRUE(Contains(be, "bomb.pcd: a compressed block of 16 bytes cannot unpack to")) << be;
+  std::string corrupt = zbytes;
+  for (size_t k = zstart + 8; k < zstart + 40; ++k) corrupt[k] = '\xff';
+  const std::string ce = ErrorOf([&] { ReadPcd(WriteBytes("corrupt.pcd", corrupt)); });
+  EXPECT_TRUE(Contains(ce, "corrupt.pcd: compressed point data corrupt")) << ce;
+}
+
+// Binary points with fields of every kind: x, y, z as double and float, intensity as an
+// unsigned 16-bit integer, and fields that are skipped (a signed byte, a float with
+// COUNT 3); the same points by point (binary) and by field (unpacked compressed data
+// is what PCL's writer makes, tested by RoundTripEveryEncoding).
+TEST(PcdReader, BinaryFieldsOfEveryType) {
+  std::string pcd =
+      "FIELDS x ring y z normal intensity\nSIZE 8 1 4 4 4 2\nTYPE F I F F F U\n"
+      "COUNT 1 1 1 1 3 1\nWIDTH 3\nHEIGHT 1\nDATA binary\n";
+  for (int i = 0; i < 3; ++i) {
+    const double x = 0.5 + i;
+    const int8_t ring = static_cast<int8_t>(-i);
+    const float y = -1.25f * static_cast<float>(i), z = 100.0f, normal[3] = {1, 2, 3};
+    const uint16_t intensity = static_cast<uint16_t>(60000 + i);
+    pcd.append(reinterpret_cast<const char*>(&x), 8);
+    pcd.append(reinterpret_cast<const char*>(&ring), 1);
+    pcd.append(reinterpret_cast<const char*>(&y), 4);
+    pcd.append(reinterpret_cast<const char*>(&z), 4);
+    pcd.append(reinterpret_cast<const char*>(normal), 12);
+    pcd.append(reinterpret_cast<const char*>(&intensity), 2);
+  }
+  const PointCloud3 c = ReadPcd(WriteBytes("types.pcd", pcd));
+  ASSERT_EQ(c.size(), 3u);
+  ASSERT_EQ(c.intensity.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(c.points[i], Eigen::Vector3d(0.5 + i, -1.25 * i, 100.0)) << i;
+    EXPECT_EQ(c.intensity[i], 60000.0f + i) << i;
+  }
 }
 
 TEST(VtkReader, LibpointmatcherCloud) {

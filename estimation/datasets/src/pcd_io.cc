@@ -1,18 +1,24 @@
-// PCD and PLY reading and PCD writing through PCL's io on pcl::PCLPointCloud2 (no
-// point-type templates are instantiated here, which keeps this file's compile time
-// down). The only estimation file that includes PCL headers.
+// PCD reading by hand (PCL's PCDReader trusts the file: it crashed on malformed headers
+// and ASCII data; only its LZF decompression is used), PLY reading and PCD writing
+// through PCL's io on pcl::PCLPointCloud2 (no point-type templates are instantiated
+// here, which keeps this file's compile time down). The only estimation file that
+// includes PCL headers.
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
+#include <pcl/io/lzf.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include "strnav/common/atomic_file.h"
@@ -22,74 +28,125 @@
 namespace strnav::estimation {
 namespace {
 
-// Checks the header line by line before PCL reads the file, so that an error names the
-// line and the keyword (PCL's reader only prints a console message and returns -1).
-void CheckPcdHeader(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::string line;
-  int line_no = 0;
-  std::vector<std::string> fields;
+// One FIELDS entry of a PCD header: its SIZE (bytes), TYPE (F, I or U) and COUNT, where
+// it sits in a binary point (bytes) and in an ASCII line (values).
+struct PcdField {
+  std::string name;
+  long size = 0;
+  char type = 0;
+  long count = 1;
+  long offset = 0;
+  long value_index = 0;
+};
+
+// A parsed PCD header and where its data starts.
+struct PcdHeader {
+  std::vector<PcdField> fields;
+  long points = 0;       // WIDTH * HEIGHT
+  long point_bytes = 0;  // a binary point
+  long values = 0;       // an ASCII line
+  std::string data;      // ascii, binary or binary_compressed
+  size_t data_start = 0;
+  int lines = 0;  // the header's lines, DATA included
+  const PcdField* Find(const std::string& name) const {
+    for (const PcdField& f : fields)
+      if (f.name == name) return &f;
+    return nullptr;
+  }
+};
+
+// The tokens of a line: separated by spaces, tabs and carriage returns.
+std::vector<std::string> PcdTokens(const std::string& line) {
+  std::vector<std::string> t;
+  for (size_t from = line.find_first_not_of(" \t\r"); from != std::string::npos;) {
+    const size_t to = line.find_first_of(" \t\r", from);
+    t.push_back(line.substr(from, to == std::string::npos ? to : to - from));
+    from = to == std::string::npos ? to : line.find_first_not_of(" \t\r", to);
+  }
+  return t;
+}
+
+// The line of `bytes` that starts at `*at` (without its '\n'); moves `*at` past it.
+std::string NextLine(const std::string& bytes, size_t* at) {
+  const size_t eol = std::min(bytes.find('\n', *at), bytes.size());
+  std::string line = bytes.substr(*at, eol - *at);
+  *at = eol + 1;
+  return line;
+}
+
+// Parses the header of a PCD file (the bytes of the whole file) line by line; every error
+// names the line and the keyword. Any control byte other than a tab or a carriage return
+// in the header is an error.
+PcdHeader ParsePcdHeader(const std::string& path, const std::string& bytes) {
+  PcdHeader h;
+  std::vector<std::string> names;
   std::vector<long> sizes, counts;
+  std::vector<char> types;
   long width = -1, height = -1, points = -1;
-  bool have_type = false;
   std::set<std::string> seen;  // header keywords
   auto fail = [&](const std::string& what) {
-    throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + what);
-  };
-  auto tokens_of = [](const std::string& l) {
-    std::istringstream ss(l);
-    std::vector<std::string> t;
-    for (std::string s; ss >> s;) t.push_back(s);
-    return t;
+    throw std::runtime_error(path + ":" + std::to_string(h.lines) + ": " + what);
   };
   auto integer = [&](const std::vector<std::string>& t, const char* key) {
     if (t.size() != 2) fail(std::string(key) + " expects one integer");
     char* end = nullptr;
+    errno = 0;
     const long v = std::strtol(t[1].c_str(), &end, 10);
-    if (end == t[1].c_str() || *end != '\0' || v < 0)
+    if (end == t[1].c_str() || *end != '\0' || v < 0 || errno == ERANGE)
       fail(std::string(key) + " is not a non-negative integer: '" + t[1] + "'");
     return v;
   };
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::vector<std::string> t = tokens_of(line);
+  for (size_t at = 0; at < bytes.size();) {
+    const std::vector<std::string> t = PcdTokens(NextLine(bytes, &at));
+    ++h.lines;
     if (t.empty() || t[0][0] == '#') continue;
+    for (const std::string& token : t) {
+      for (const char c : token) {
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+          fail("byte " + std::to_string(static_cast<unsigned char>(c)) +
+               " in the header (not a PCD file?)");
+        }
+      }
+    }
     const std::string& key = t[0];
-    // A keyword twice: PCL's reader and this check could read different headers.
+    // A keyword twice: which one would hold?
     if (!seen.insert(key).second) fail(key + " repeated");
     if (key == "VERSION" || key == "VIEWPOINT") continue;
     if (key == "FIELDS") {
-      fields.assign(t.begin() + 1, t.end());
-    } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
-      if (fields.empty()) fail(key + " before FIELDS");
-      if (t.size() != fields.size() + 1) {
+      names.assign(t.begin() + 1, t.end());
+      for (const std::string& name : names) {
+        if (name != "_" && std::count(names.begin(), names.end(), name) > 1)
+          fail("field '" + name + "' repeated");
+      }
+    } else if (key == "TYPE") {
+      if (names.empty()) fail(key + " before FIELDS");
+      if (t.size() != names.size() + 1) {
         fail(key + " has " + std::to_string(t.size() - 1) + " entries for " +
-             std::to_string(fields.size()) + " FIELDS");
+             std::to_string(names.size()) + " FIELDS");
       }
-      if (key != "TYPE") {
-        std::vector<long>& v = key == "SIZE" ? sizes : counts;
-        v.clear();
-        for (size_t k = 1; k < t.size(); ++k) {
-          const long x = std::strtol(t[k].c_str(), nullptr, 10);
-          if (x <= 0) fail(key + " entry '" + t[k] + "' is not a positive integer");
-          // PCL's value sizes are 1, 2, 4 or 8 bytes; a count above 2^20 values per point
-          // (descriptors have a few hundred) would overflow the sizes computed below.
-          if (key == "SIZE" && x != 1 && x != 2 && x != 4 && x != 8)
-            fail("SIZE entry '" + t[k] + "' is not 1, 2, 4 or 8");
-          if (key == "COUNT" && x > (1L << 20)) fail("COUNT entry '" + t[k] + "' is above 2^20");
-          v.push_back(x);
-        }
+      types.clear();
+      for (size_t k = 1; k < t.size(); ++k) {
+        if (t[k] != "F" && t[k] != "I" && t[k] != "U")
+          fail("TYPE entry '" + t[k] + "' is not F, I or U");
+        types.push_back(t[k][0]);
       }
-      if (key == "TYPE") {
-        have_type = true;
-        for (size_t k = 0; k < fields.size(); ++k) {
-          const bool xyz = fields[k] == "x" || fields[k] == "y" || fields[k] == "z";
-          if (xyz && t[k + 1] != "F")
-            fail("field '" + fields[k] + "' has TYPE " + t[k + 1] +
-                 " (x, y, z must be floating point, F)");
-        }
+    } else if (key == "SIZE" || key == "COUNT") {
+      if (names.empty()) fail(key + " before FIELDS");
+      if (t.size() != names.size() + 1) {
+        fail(key + " has " + std::to_string(t.size() - 1) + " entries for " +
+             std::to_string(names.size()) + " FIELDS");
+      }
+      std::vector<long>& v = key == "SIZE" ? sizes : counts;
+      v.clear();
+      for (size_t k = 1; k < t.size(); ++k) {
+        char* end = nullptr;
+        const long x = std::strtol(t[k].c_str(), &end, 10);
+        if (x <= 0 || *end != '\0') fail(key + " entry '" + t[k] + "' is not a positive integer");
+        // Values are 1, 2, 4 or 8 bytes; descriptors have a few hundred values a point.
+        if (key == "SIZE" && x != 1 && x != 2 && x != 4 && x != 8)
+          fail("SIZE entry '" + t[k] + "' is not 1, 2, 4 or 8");
+        if (key == "COUNT" && x > (1L << 20)) fail("COUNT entry '" + t[k] + "' is above 2^20");
+        v.push_back(x);
       }
     } else if (key == "WIDTH") {
       width = integer(t, "WIDTH");
@@ -100,82 +157,213 @@ void CheckPcdHeader(const std::string& path) {
     } else if (key == "DATA") {
       if (t.size() != 2 || (t[1] != "ascii" && t[1] != "binary" && t[1] != "binary_compressed"))
         fail("DATA must be ascii, binary or binary_compressed");
+      h.data = t[1];
+      h.data_start = std::min(at, bytes.size());
       for (const char* axis : {"x", "y", "z"}) {
-        if (std::find(fields.begin(), fields.end(), axis) == fields.end())
+        if (std::find(names.begin(), names.end(), axis) == names.end())
           fail(std::string("FIELDS lacks '") + axis + "' (the header ends here)");
       }
       if (width < 0 || height < 0) fail("WIDTH or HEIGHT missing before DATA");
-      // PCL reads a header without them with fields of no size (and crashed on one).
-      if (sizes.size() != fields.size()) fail("SIZE missing before DATA");
-      if (!have_type) fail("TYPE missing before DATA");
-      const auto header_end = static_cast<long>(in.tellg());
-      in.seekg(0, std::ios::end);
-      const auto file_bytes = static_cast<long>(in.tellg());
-      const long data_bytes = header_end >= 0 ? file_bytes - header_end : 0;
-      // Every point takes at least one byte of the file (binary_compressed: of what
-      // its block unpacks to, at most 4 GiB), so WIDTH * HEIGHT is bounded before it
-      // is multiplied out (large values overflowed) and before PCL allocates the points.
-      const long max_points = t[1] == "binary_compressed" ? (1L << 32) : data_bytes;
+      if (sizes.size() != names.size()) fail("SIZE missing before DATA");
+      if (types.size() != names.size()) fail("TYPE missing before DATA");
+      const long data_bytes = static_cast<long>(bytes.size() - h.data_start);
+      // Every point takes at least one byte of the file, or of what its compressed block
+      // unpacks to (at most 4 GiB), so WIDTH * HEIGHT is bounded before it is multiplied
+      // out (large values overflow) and before the points are allocated.
+      const long max_points = h.data == "binary_compressed" ? (1L << 32) : data_bytes;
       if (width > 0 && height > max_points / width) {
         fail("WIDTH " + std::to_string(width) + " x HEIGHT " + std::to_string(height) +
              " points cannot be in the " + std::to_string(data_bytes) + " bytes after the header");
       }
-      const long n = width * height;
-      if (points >= 0 && points != n) {
-        fail("POINTS " + std::to_string(points) + " != WIDTH * HEIGHT = " + std::to_string(n));
+      h.points = width * height;
+      if (points >= 0 && points != h.points) {
+        fail("POINTS " + std::to_string(points) +
+             " != WIDTH * HEIGHT = " + std::to_string(h.points));
       }
-      long values = 0;  // per point
-      for (size_t k = 0; k < fields.size(); ++k)
-        values += counts.size() == fields.size() ? counts[k] : 1;
-      if (t[1] == "ascii") {
-        // ASCII points take at least two bytes a value (a digit and a separator).
-        if (n > 0 && values > (data_bytes + 1) / (2 * n)) {
-          throw std::runtime_error(
-              path + ": ascii point data truncated: " + std::to_string(data_bytes) + " bytes for " +
-              std::to_string(n) + " points of " + std::to_string(values) + " values");
-        }
-        return;
+      for (size_t k = 0; k < names.size(); ++k) {
+        PcdField f;
+        f.name = names[k];
+        f.size = sizes[k];
+        f.type = types[k];
+        f.count = counts.size() == names.size() ? counts[k] : 1;
+        f.offset = h.point_bytes;
+        f.value_index = h.values;
+        if (f.type == 'F' && f.size != 4 && f.size != 8)
+          fail("field '" + f.name + "' has TYPE F and SIZE " + std::to_string(f.size) +
+               " (4 or 8)");
+        const bool xyz = f.name == "x" || f.name == "y" || f.name == "z";
+        if (xyz && f.type != 'F')
+          fail("field '" + f.name + "' has TYPE " + std::string(1, f.type) +
+               " (x, y, z must be floating point, F)");
+        if ((xyz || f.name == "intensity") && f.count != 1)
+          fail("field '" + f.name + "' has COUNT " + std::to_string(f.count) + " (1 expected)");
+        h.point_bytes += f.size * f.count;  // at most 8 * 2^20 a field: no overflow
+        h.values += f.count;
+        h.fields.push_back(f);
       }
-      // Binary data must hold every point (PCL's reader does not always notice); a
-      // compressed block (two uint32: compressed and raw size, then the LZF data) must
-      // be complete and unpack to every point.
-      if (sizes.size() == fields.size()) {
-        long point_bytes = 0;
-        for (size_t k = 0; k < sizes.size(); ++k)
-          point_bytes += sizes[k] * (counts.size() == sizes.size() ? counts[k] : 1);
-        in.clear();
-        in.seekg(header_end);
-        uint32_t block[2] = {0, 0};
-        in.read(reinterpret_cast<char*>(block), sizeof block);
-        const bool got_block = static_cast<bool>(in);
-        long need = 0;
-        if (__builtin_mul_overflow(point_bytes, n, &need))
-          fail(std::to_string(n) + " points of " + std::to_string(point_bytes) + " bytes overflow");
-        if (t[1] == "binary_compressed") {
-          if (!got_block || data_bytes - 8 < static_cast<long>(block[0])) {
-            throw std::runtime_error(
-                path + ": compressed point data truncated (" + std::to_string(data_bytes) +
-                " bytes after the header, block of " + std::to_string(block[0]) + " + 8)");
-          }
-          if (static_cast<long>(block[1]) != need) {
-            throw std::runtime_error(path + ": compressed block unpacks to " +
-                                     std::to_string(block[1]) + " bytes, " + std::to_string(need) +
-                                     " expected");
-          }
-        } else if (data_bytes < need) {
-          throw std::runtime_error(
-              path + ": binary point data truncated: " + std::to_string(data_bytes) +
-              " bytes for " + std::to_string(n) + " points of " + std::to_string(point_bytes) +
-              " bytes (" + std::to_string(need) + " needed)");
-        }
-      }
-      return;
+      return h;
     } else {
       fail("unknown header keyword '" + key + "'");
     }
   }
-  ++line_no;
+  ++h.lines;
   fail("no DATA line (not a PCD file?)");
+  return h;
+}
+
+// The value of field `f` (any TYPE and SIZE) at `p`, as a double.
+double BinaryValue(const PcdField& f, const uint8_t* p) {
+  auto read = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<double>(v);
+  };
+  if (f.type == 'F') return f.size == 8 ? read(double{}) : read(float{});
+  if (f.type == 'I') {
+    if (f.size == 1) return read(int8_t{});
+    if (f.size == 2) return read(int16_t{});
+    return f.size == 4 ? read(int32_t{}) : read(int64_t{});
+  }
+  if (f.size == 1) return read(uint8_t{});
+  if (f.size == 2) return read(uint16_t{});
+  return f.size == 4 ? read(uint32_t{}) : read(uint64_t{});
+}
+
+// The points of unpacked binary data. By point (DATA binary), point i's field f is at
+// base + i * point_bytes + f.offset; by field (the unpacked compressed block, each field
+// for every point, one field after another), at base + f.offset * points + i * f.size.
+PointCloud3 DecodeBinary(const PcdHeader& h, const uint8_t* base, bool by_field) {
+  const PcdField* axes[3] = {h.Find("x"), h.Find("y"), h.Find("z")};
+  const PcdField* intensity = h.Find("intensity");
+  const auto n = static_cast<size_t>(h.points);
+  auto at = [&](const PcdField& f, size_t i) {
+    const auto offset = static_cast<size_t>(f.offset);
+    return by_field ? base + offset * n + i * static_cast<size_t>(f.size)
+                    : base + i * static_cast<size_t>(h.point_bytes) + offset;
+  };
+  PointCloud3 out;
+  out.points.resize(n);
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) out.points[i][a] = BinaryValue(*axes[a], at(*axes[a], i));
+  if (intensity != nullptr) {
+    out.intensity.resize(n);
+    for (size_t i = 0; i < n; ++i)
+      out.intensity[i] = static_cast<float>(BinaryValue(*intensity, at(*intensity, i)));
+  }
+  return out;
+}
+
+// A value of an ASCII line: a decimal number (digits, sign, point, exponent) that strtod
+// reads whole and finite, or "nan" (an invalid point); false for anything else.
+bool AsciiValue(const std::string& token, double* v) {
+  if (token == "nan") {
+    *v = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (token.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+  char* end = nullptr;
+  *v = std::strtod(token.c_str(), &end);
+  return end == token.c_str() + token.size() && std::isfinite(*v);
+}
+
+// The points of ASCII data: exactly h.points lines (empty lines skipped) of h.values
+// values each.
+PointCloud3 DecodeAscii(const std::string& path, const PcdHeader& h, const std::string& bytes) {
+  const auto data_bytes = static_cast<long>(bytes.size() - h.data_start);
+  const long n = h.points;
+  // A value takes at least two bytes (a digit and a separator): checked before the
+  // points are allocated.
+  if (n > 0 && h.values > (data_bytes + 1) / (2 * n)) {
+    throw std::runtime_error(path + ": ascii point data truncated: " + std::to_string(data_bytes) +
+                             " bytes for " + std::to_string(n) + " points of " +
+                             std::to_string(h.values) + " values");
+  }
+  const PcdField* axes[3] = {h.Find("x"), h.Find("y"), h.Find("z")};
+  const PcdField* intensity = h.Find("intensity");
+  PointCloud3 out;
+  out.points.resize(static_cast<size_t>(n));
+  if (intensity != nullptr) out.intensity.resize(static_cast<size_t>(n));
+  int line_no = h.lines;
+  long count = 0;
+  std::vector<double> values(static_cast<size_t>(h.values));
+  for (size_t at = h.data_start; at < bytes.size();) {
+    const std::vector<std::string> t = PcdTokens(NextLine(bytes, &at));
+    ++line_no;
+    if (t.empty()) continue;  // a blank line
+    auto fail = [&](const std::string& what) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + what);
+    };
+    if (count == n)
+      fail("more point lines than the " + std::to_string(n) + " points of the header");
+    if (static_cast<long>(t.size()) != h.values) {
+      fail("point " + std::to_string(count) + " has " + std::to_string(t.size()) + " values, " +
+           std::to_string(h.values) + " expected");
+    }
+    for (size_t k = 0; k < t.size(); ++k) {
+      if (!AsciiValue(t[k], &values[k])) {
+        std::string shown = t[k].substr(0, 40);  // other bytes shown as '?'
+        for (char& c : shown)
+          if (c < 0x20 || c > 0x7e) c = '?';
+        fail("value " + std::to_string(k + 1) + " of point " + std::to_string(count) +
+             " is not a finite decimal number or nan: '" + shown + "'");
+      }
+    }
+    const auto i = static_cast<size_t>(count++);
+    for (int a = 0; a < 3; ++a)
+      out.points[i][a] = values[static_cast<size_t>(axes[a]->value_index)];
+    if (intensity != nullptr)
+      out.intensity[i] = static_cast<float>(values[static_cast<size_t>(intensity->value_index)]);
+  }
+  if (count != n) {
+    throw std::runtime_error(path + ": ascii point data has " + std::to_string(count) +
+                             " point lines, the header declares " + std::to_string(n));
+  }
+  return out;
+}
+
+// The points of binary or binary_compressed data, which must hold every point. A
+// compressed block is two uint32 (its size and the size it unpacks to), then the LZF
+// data: the fields one after another, each for every point.
+PointCloud3 DecodeBinaryData(const std::string& path, const PcdHeader& h,
+                             const std::string& bytes) {
+  const auto data_bytes = static_cast<long>(bytes.size() - h.data_start);
+  long need = 0;
+  if (__builtin_mul_overflow(h.point_bytes, h.points, &need)) {
+    throw std::runtime_error(path + ": " + std::to_string(h.points) + " points of " +
+                             std::to_string(h.point_bytes) + " bytes overflow");
+  }
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data()) + h.data_start;
+  if (h.data == "binary") {
+    if (data_bytes < need) {
+      throw std::runtime_error(
+          path + ": binary point data truncated: " + std::to_string(data_bytes) + " bytes for " +
+          std::to_string(h.points) + " points of " + std::to_string(h.point_bytes) + " bytes (" +
+          std::to_string(need) + " needed)");
+    }
+    return DecodeBinary(h, data, false);
+  }
+  uint32_t block[2] = {0, 0};
+  if (data_bytes >= 8) std::memcpy(block, data, sizeof block);
+  if (data_bytes < 8 || data_bytes - 8 < static_cast<long>(block[0])) {
+    throw std::runtime_error(path + ": compressed point data truncated (" +
+                             std::to_string(data_bytes) + " bytes after the header, block of " +
+                             std::to_string(block[0]) + " + 8)");
+  }
+  if (static_cast<long>(block[1]) != need) {
+    throw std::runtime_error(path + ": compressed block unpacks to " + std::to_string(block[1]) +
+                             " bytes, " + std::to_string(need) + " expected");
+  }
+  // LZF expands at most about 90-fold (a 3-byte back reference copies up to 264 bytes):
+  // a larger claim is corrupt, and is refused before it is allocated.
+  if (need > 128L * block[0] + 64) {
+    throw std::runtime_error(path + ": a compressed block of " + std::to_string(block[0]) +
+                             " bytes cannot unpack to " + std::to_string(need) + " bytes");
+  }
+  std::vector<uint8_t> raw(static_cast<size_t>(need));
+  if (need > 0 && pcl::lzfDecompress(data + 8, block[0], raw.data(), static_cast<unsigned>(need)) !=
+                      static_cast<unsigned>(need)) {
+    throw std::runtime_error(path + ": compressed point data corrupt (LZF)");
+  }
+  return DecodeBinary(h, raw.data(), true);
 }
 
 // The value of field `f` (FLOAT32 or FLOAT64) of point `i`.
@@ -267,9 +455,19 @@ PointCloud3 FromCloud2(const std::string& path, const pcl::PCLPointCloud2& cloud
 }  // namespace
 
 PointCloud3 ReadPcd(const std::string& path) {
-  CheckPcdHeader(path);
-  return FromCloud2(path, ReadCloud2<pcl::PCDReader>(
-                              path, "could not read the point data (truncated or corrupt)"));
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": cannot open");
+  if (std::filesystem::file_size(path) > kMaxCloudFileBytes) {
+    throw std::runtime_error(path + ": larger than " + std::to_string(kMaxCloudFileBytes) +
+                             " bytes");
+  }
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) throw std::runtime_error(path + ": read failed");
+  }
+  const PcdHeader h = ParsePcdHeader(path, bytes);
+  return h.data == "ascii" ? DecodeAscii(path, h, bytes) : DecodeBinaryData(path, h, bytes);
 }
 
 PointCloud3 ReadPly(const std::string& path) {

@@ -1,7 +1,7 @@
-// 3D point clouds as plain structs, and their readers: through PCL's io where PCL has a
-// reader (PCD in every DATA encoding: ascii, binary, binary_compressed; PLY), by hand
-// where it has none (ASCII VTK legacy polydata, libpointmatcher's CSV, KITTI's
-// velodyne .bin). No PCL type appears in this header; only
+// 3D point clouds as plain structs, and their readers: PLY through PCL's io; by hand
+// where PCL has no reader (ASCII VTK legacy polydata, libpointmatcher's CSV, KITTI's
+// velodyne .bin) or its reader trusts the file (PCD: PCL's PCDReader crashed on
+// malformed headers and ASCII data). No PCL type appears in this header; only
 // estimation/datasets/src/pcd_io.cc includes PCL.
 #pragma once
 
@@ -21,13 +21,17 @@ struct PointCloud3 {
   bool empty() const { return points.empty(); }
 };
 
-/// Reads a PCD file (any version PCL reads; DATA ascii, binary or binary_compressed) with
-/// fields x, y, z (float or double) and optionally intensity. Points are kept as stored,
-/// NaN ones included (an organized cloud marks missing returns with NaN; see
-/// RemoveNonFinitePoints). Throws std::runtime_error naming the file and, for a bad
-/// header, the line and the keyword (unknown keyword, FIELDS without x/y/z, counts that
-/// disagree, POINTS != WIDTH * HEIGHT, unknown DATA encoding), or the data error PCL
-/// reports (truncated binary data, bad compressed block).
+/// Reads a PCD file (v0.5-0.7; DATA ascii, binary or binary_compressed) with fields x, y,
+/// z (F, 4 or 8 bytes) and optionally intensity (any TYPE, as float); other fields are
+/// skipped. Points are kept as stored, NaN ones included (an organized cloud marks
+/// missing returns with NaN; see RemoveNonFinitePoints). Throws std::runtime_error naming
+/// the file and, for a bad header or ASCII line, the line: an unknown or repeated
+/// keyword, a control byte, FIELDS without x/y/z, SIZE/TYPE/COUNT that disagree with
+/// FIELDS, POINTS != WIDTH * HEIGHT, more points than the file can hold, an unknown DATA
+/// encoding; ASCII lines with a value that is not a finite number or "nan", too few or
+/// too many values or lines; binary data shorter than the points; a compressed block cut
+/// short, corrupt, or claiming more than LZF can unpack. Files above kMaxCloudFileBytes
+/// and ones that are not regular files are refused.
 PointCloud3 ReadPcd(const std::string& path);
 
 enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
@@ -50,7 +54,7 @@ PointCloud3 ReadVtkPoints(const std::string& path);
 /// if present, intensity. Throws std::runtime_error naming the file.
 PointCloud3 ReadPly(const std::string& path);
 
-/// The largest CSV or .bin cloud file read (2 GiB).
+/// The largest PCD, CSV or .bin cloud file read (2 GiB).
 inline constexpr unsigned long long kMaxCloudFileBytes = 2ULL << 30;
 
 /// Reads libpointmatcher's CSV: comma-separated columns, an optional header line naming
