@@ -282,7 +282,8 @@ struct HybridFallback {
   const vehicle::VehicleConfig& vc;
   std::function<bool(const vehicle::Pose2&)> hits;
   OccupancyGrid space;  // where the rear axle may be
-  planning::HybridAStarOptions options = planning::HybridAStarOptions::Planner();
+  // A B1 goal is a position: any heading will do there.
+  const planning::HybridAStarOptions options = planning::HybridAStarOptions::AnyHeadingPlanner();
 
   HybridFallback(const OccupancyGrid& raw, const OccupancyGrid& inflated,
                  const vehicle::VehicleConfig& v)
@@ -295,10 +296,6 @@ struct HybridFallback {
                                              q.y_m + ahead * std::sin(q.yaw_rad));
       return !cell || inflated.IsBlocked(*cell);
     };
-    // A B1 goal is a position: any heading will do there (the Reeds-Shepp heuristic,
-    // which aims at one heading, would over-estimate).
-    options.goal_yaw_tol_rad = M_PI;
-    options.heuristic = planning::HybridHeuristic::kEuclidean;
   }
 
   nlohmann::json Plan(const std::vector<Eigen::Vector2d>& route) const {

@@ -134,6 +134,13 @@ HybridAStarOptions HybridAStarOptions::Planner() {
   return o;
 }
 
+HybridAStarOptions HybridAStarOptions::AnyHeadingPlanner() {
+  HybridAStarOptions o = Planner();
+  o.goal_yaw_tol_rad = M_PI;
+  o.heuristic = HybridHeuristic::kEuclidean;
+  return o;
+}
+
 const char* ToString(HybridStatus s) {
   switch (s) {
     case HybridStatus::kFound:

@@ -57,7 +57,7 @@ void ExpectFeasible(const HybridAStarResult& r, const Pose2& start, const Pose2&
   const double tol = r.analytic ? 1e-9 : o.goal_position_tol_m;
   EXPECT_LE(std::hypot(end.x_m - goal.x_m, end.y_m - goal.y_m), tol);
   EXPECT_LE(std::abs(AngleDiff(end.yaw_rad, goal.yaw_rad)), r.analytic ? 1e-9 : o.goal_yaw_tol_rad);
-  EXPECT_GE(r.length_m, std::hypot(goal.x_m - start.x_m, goal.y_m - start.y_m) - 1e-9);
+  EXPECT_GE(r.length_m, std::hypot(goal.x_m - start.x_m, goal.y_m - start.y_m) - tol - 1e-9);
 }
 
 struct World {
@@ -92,6 +92,24 @@ TEST(HybridAStar, TurnsRoundInADeadEndWithReverse) {
   HybridAStarOptions plain;
   plain.heuristic = HybridHeuristic::kReedsShepp;
   ExpectFeasible(w.Plan(start, goal, plain, false), start, goal, w.hits, plain);
+}
+
+// The goal as a position (the navigator's legs, B1's queries): in the dead-end
+// corridor, 1.4 m wide against a turning circle of 2.3 m, the car cannot turn across
+// it, so the goal's heading pi/2 cannot be met; the goal as a position is reached.
+TEST(HybridAStar, AnyHeadingPlannerTakesTheGoalAsAPosition) {
+  const World w(testing_maps::DeadEndMap());
+  const Pose2 start{13.0, 5.0, 0.0}, goal{9.0, 5.0, M_PI / 2};
+  HybridAStarOptions o = HybridAStarOptions::AnyHeadingPlanner();
+  EXPECT_EQ(o.goal_yaw_tol_rad, M_PI);
+  EXPECT_EQ(o.heuristic, HybridHeuristic::kEuclidean);
+  EXPECT_EQ(o.steer_levels, HybridAStarOptions::Planner().steer_levels);
+  o.max_expansions = 5000;
+  const HybridAStarResult r = w.Plan(start, goal, o);
+  ExpectFeasible(r, start, goal, w.hits, o);
+  HybridAStarOptions heading = HybridAStarOptions::Planner();
+  heading.max_expansions = o.max_expansions;
+  EXPECT_FALSE(w.Plan(start, goal, heading).found);
 }
 
 // A kerbside slot 1.6 m long (the body is 0.9 m) between two parked boxes: the car on

@@ -666,9 +666,7 @@ void Navigator::Impl::PlanManeuver(double s_from) {
 // (kinematic_tail_). False when none is found.
 bool Navigator::Impl::PlanKinematicRoute(const std::string& why) {
   const Vector2d goal = goals_[leg_];
-  planning::HybridAStarOptions o = planning::HybridAStarOptions::Planner();
-  o.heuristic = planning::HybridHeuristic::kEuclidean;  // any heading at the goal
-  o.goal_yaw_tol_rad = M_PI;
+  planning::HybridAStarOptions o = planning::HybridAStarOptions::AnyHeadingPlanner();
   o.goal_position_tol_m = 0.5 * kArrival_m;
   o.max_expansions = kKinematicExpansions;
   o.max_length_m = std::max(20.0, 3.0 * planning::PolylineLength(plan_.points_m));

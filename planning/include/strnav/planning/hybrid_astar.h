@@ -72,6 +72,9 @@ struct HybridAStarOptions {
   /// every 5th expansion, 5 steering levels, steering costs, 200000 expansions, paths up
   /// to 500 m.
   static HybridAStarOptions Planner();
+  /// Planner() towards a goal position in any heading (goal_yaw_tol_rad pi) with the
+  /// Euclidean heuristic (the Reeds-Shepp one aims at one heading and over-estimates).
+  static HybridAStarOptions AnyHeadingPlanner();
 };
 
 /// Its keys, units and ranges (`strnav config describe maneuver`; the struct's
