@@ -28,7 +28,8 @@ SANITIZE_EXCLUDE ?= ^(install_and_consume|debian_package|clang_format_check|hist
 # both busy where Make's per-target steps wait. A folder configured before keeps its
 # generator, and CMAKE_GENERATOR in the environment overrides.
 generator_for = $(if $(or $(wildcard $(1)/CMakeCache.txt),$(CMAKE_GENERATOR)),,-G Ninja)
-FUZZ_SECONDS ?= 5
+FUZZ_RUNS ?= 20000
+FUZZ_SECONDS ?= 30
 FUZZ_LONG_SECONDS ?= 600
 SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -80,9 +81,10 @@ sanitize: sanitize-build
 	$(SANITIZER_ENV) ctest --test-dir $(SANITIZE_BUILD_DIR) --output-on-failure -j $(JOBS) \
 	  -E '$(SANITIZE_EXCLUDE)'
 
-# Every fuzz target for FUZZ_SECONDS (5) from its seed corpus, one at a time on one core.
+# Every fuzz target for FUZZ_RUNS inputs (20000) from its seed corpus, one at a time on
+# one core, each within FUZZ_SECONDS (30): the same inputs on every machine.
 fuzz-smoke: sanitize-build
-	bash scripts/fuzz-run.sh $(SANITIZE_BUILD_DIR) $(FUZZ_SECONDS)
+	FUZZ_RUNS=$(FUZZ_RUNS) bash scripts/fuzz-run.sh $(SANITIZE_BUILD_DIR) $(FUZZ_SECONDS)
 
 # The long run: every target (or FUZZ_TARGETS) for FUZZ_LONG_SECONDS (10 minutes).
 fuzz-long: sanitize-build

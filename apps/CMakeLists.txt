@@ -21,8 +21,17 @@ target_link_libraries(strnav_commands PUBLIC strnav::common strnav::optimization
                       # only bench_icp3d_pcl.cc includes PCL (ICP and GICP for B5 icp3d)
                       PRIVATE pcl_registration)
 strnav_warnings(strnav_commands)
+# The commands are glue (options, files, reports) around the libraries, which do the
+# work at -O3: at -O1 in Release they compile in about a third less time (make test's
+# 15 minutes on 2 cores; the results are the same without -ffast-math). The two files
+# whose own loops run long stay at -O3: PCL's registration templates, timed by B5
+# icp3d, and the mission loop.
+target_compile_options(strnav_commands PRIVATE $<$<CONFIG:Release>:-O1>)
+set_source_files_properties(bench_icp3d_pcl.cc mission_runner.cc
+                            PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O3>)
 add_executable(strnav main.cc)
 target_link_libraries(strnav PRIVATE strnav_commands)
+target_compile_options(strnav PRIVATE $<$<CONFIG:Release>:-O1>)
 strnav_warnings(strnav)
 install(TARGETS strnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

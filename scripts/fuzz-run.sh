@@ -2,6 +2,10 @@
 # Runs the fuzz targets of a STRNAV_FUZZ build one after another, each for SECONDS on
 # one core, from the seed corpora of scripts/fuzz-corpus.py (made when missing).
 # Usage: fuzz-run.sh BUILD_DIR SECONDS [TARGET...]   (default: every target)
+# With FUZZ_RUNS=N in the environment a target stops after N inputs, SECONDS being only
+# the bound: with the fixed seed the same inputs run on every machine, however fast
+# (a run bounded by time alone tries more inputs on a faster machine, and finds what a
+# slower one did not).
 # Prints one line per target: executions, coverage (cov/ft of libFuzzer's last line),
 # and the finding if any (a crash, leak, timeout of 10 s, or out of memory); the input
 # that caused it is BUILD_DIR/fuzz/artifacts/TARGET-*. Exits 1 when any target found one.
@@ -29,7 +33,9 @@ for t in "${targets[@]}"; do
   log=$logs/$t.log
   start=$(date +%s)
   # A fixed seed: the same inputs in the same order on every run (CI repeats itself).
-  "$build/tests/fuzz/fuzz_$t" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  runs=()
+  if [ -n "${FUZZ_RUNS:-}" ]; then runs=(-runs="$FUZZ_RUNS"); fi
+  "$build/tests/fuzz/fuzz_$t" -seed=1 "${runs[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -close_fd_mask=1 -artifact_prefix="$artifacts/$t-" "$corpus/$t" \
     > "$log" 2>&1
   rc=$?
