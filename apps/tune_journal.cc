@@ -62,7 +62,7 @@ tn::Evaluation EvaluationFromJson(const json& j) {
   // The objective is an RMSE plus non-negative penalties (m): a record outside [0, 1e6]
   // would become the best point of a resumed search.
   if (!std::isfinite(e.result.value) || e.result.value < 0.0 || e.result.value > 1e6) {
-    throw BadRecord("objective " + std::to_string(e.result.value) + " is not within [0, 1e6]");
+    throw BadRecord(fmt::format("objective {} is not within [0, 1e6]", e.result.value));
   }
   for (const double u : e.unit) {
     if (!(u >= 0.0 && u <= 1.0)) throw BadRecord("a unit coordinate is not within [0, 1]");

@@ -9,9 +9,7 @@
 #include "strnav/common/yaml_reader.h"
 
 namespace strnav::params {
-namespace {
 
-// The shortest text that reads back as the same double.
 std::string Shortest(double v) {
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   if (std::isnan(v)) return ".nan";
@@ -19,6 +17,8 @@ std::string Shortest(double v) {
   const auto r = std::to_chars(buf, buf + sizeof(buf), v);
   return std::string(buf, r.ptr);
 }
+
+namespace {
 
 const char* KindName(SchemaBase::Kind k) {
   switch (k) {

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "strnav/common/params.h"
+
 namespace strnav::yaml {
 
 std::string Where(const std::string& file, const YAML::Mark& mark) {
@@ -88,15 +90,14 @@ double MapReader::Number(const char* key, double def, double lo, double hi) {
   const double v = *parsed;
   if (!std::isfinite(v)) FailAt(key, "must be finite, got " + n.Scalar());
   if (v < lo || v > hi) {
-    FailAt(key, n.Scalar() + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                    "]");
+    FailAt(key, params::Between(lo, hi).Check(v));
   }
   return v;
 }
 
 double MapReader::Positive(const char* key, double def, double hi) {
   const double v = Number(key, def, -std::numeric_limits<double>::max(), hi);
-  if (!(v > 0.0)) FailAt(key, "must be > 0, got " + std::to_string(v));
+  if (!(v > 0.0)) FailAt(key, "must be > 0, got " + params::Shortest(v));
   return v;
 }
 

@@ -1,14 +1,29 @@
 // LoadEkfConfig: robot_localization's parameter names in a YAML file.
+#include <cmath>
 #include <set>
 #include <stdexcept>
 
+#include "strnav/common/params.h"
 #include "strnav/estimation/ekf.h"
 #include "yaml_file.h"
 
 namespace strnav::estimation {
 namespace {
 
+// The largest magnitude of a covariance entry read ((unit of the variable)^2, per second
+// for the process noise).
+constexpr double kMaxCovariance = 1e6;
+
 struct Reader : ParamReader {
+  /// A finite number within [lo, hi] (`unit` for the message), else "KEY: V is not <= hi
+  /// unit" (or >= lo).
+  double Within(const YAML::Node& n, const std::string& key, double lo, double hi,
+                const char* unit) const {
+    const double v = Scalar<double>(n, key);
+    const std::string why = params::Between(lo, hi).Check(v);
+    if (!why.empty()) Fail(key, why + (*unit ? std::string(" ") + unit : ""));
+    return v;
+  }
   std::vector<double> Numbers(const YAML::Node& n, const std::string& key) const {
     if (!n.IsSequence()) Fail(key, "expected a list of numbers");
     std::vector<double> v;
@@ -25,6 +40,17 @@ struct Reader : ParamReader {
     } else {
       Fail(key, "expected 225 numbers (15x15, row-major) or 15 (the diagonal), got " +
                     std::to_string(v.size()));
+    }
+    for (int i = 0; i < 15; ++i) {
+      for (int j = 0; j < 15; ++j) {
+        const double x = M(i, j);
+        const bool ok = std::isfinite(x) && std::abs(x) <= kMaxCovariance && (i != j || x >= 0.0);
+        if (!ok) {
+          const double lo = i == j ? 0.0 : -kMaxCovariance;
+          Fail(key, "entry (" + std::to_string(i) + ", " + std::to_string(j) +
+                        "): " + params::Between(lo, kMaxCovariance).Check(x));
+        }
+      }
     }
     return M;
   }
@@ -55,10 +81,11 @@ EkfConfig LoadEkfConfig(const std::string& path) {
   if (auto n = get("frequency")) c.frequency_hz = r.Scalar<double>(n, "frequency");
   if (!(c.frequency_hz > 0 && c.frequency_hz <= 1000.0))
     r.Fail("frequency", "must be within (0, 1000] Hz");
-  if (auto n = get("sensor_timeout")) c.sensor_timeout_s = r.Scalar<double>(n, "sensor_timeout");
+  if (auto n = get("sensor_timeout"))
+    c.sensor_timeout_s = r.Within(n, "sensor_timeout", 1e-3, 3600.0, "s");
   if (auto n = get("two_d_mode")) c.options.two_d_mode = r.Scalar<bool>(n, "two_d_mode");
   if (auto n = get("gravitational_acceleration"))
-    c.gravity_mps2 = r.Scalar<double>(n, "gravitational_acceleration");
+    c.gravity_mps2 = r.Within(n, "gravitational_acceleration", 0.0, 100.0, "m/s^2");
   if (auto n = get("process_noise_covariance"))
     c.options.process_noise = r.Matrix15(n, "process_noise_covariance");
   if (auto n = get("initial_estimate_covariance"))
@@ -82,8 +109,9 @@ EkfConfig LoadEkfConfig(const std::string& path) {
       auto flag = [&](const std::string& suffix, bool* out) {
         if (auto n = get(name + suffix)) *out = r.Scalar<bool>(n, name + suffix);
       };
+      // A rejection threshold: a Mahalanobis distance (absent: none).
       auto number = [&](const std::string& suffix, double* out) {
-        if (auto n = get(name + suffix)) *out = r.Scalar<double>(n, name + suffix);
+        if (auto n = get(name + suffix)) *out = r.Within(n, name + suffix, 1e-6, 1e6, "");
       };
       flag("_differential", &s.differential);
       flag("_relative", &s.relative);
@@ -98,6 +126,15 @@ EkfConfig LoadEkfConfig(const std::string& path) {
       if (auto n = get(name + "_mount")) {
         const std::vector<double> v = r.Numbers(n, name + "_mount");
         if (v.size() != 6) r.Fail(name + "_mount", "expected [x, y, z, roll, pitch, yaw]");
+        static const char* const kParts[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+        for (size_t i = 0; i < 6; ++i) {
+          const double limit = i < 3 ? 100.0 : 2.0 * M_PI;  // m, rad
+          if (!(std::isfinite(v[i]) && std::abs(v[i]) <= limit)) {
+            r.Fail(name + "_mount", std::string(kParts[i]) + ": " +
+                                        params::Between(-limit, limit).Check(v[i]) +
+                                        (i < 3 ? " m" : " rad"));
+          }
+        }
         s.T_base_sensor.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
         s.T_base_sensor.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
                                     Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *

@@ -19,6 +19,7 @@
 #include "k_nearest.h"
 #include "point_residuals.h"
 #include "strnav/common/parallel_for.h"
+#include "strnav/common/params.h"
 #include "strnav/common/text_lines.h"
 #include "strnav/optimization/lie_manifolds.h"
 #include "voxel_key.h"
@@ -46,7 +47,7 @@ void CheckFinite(const std::vector<Eigen::Vector3d>& points, const char* what) {
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_m) {
   if (!(voxel_m > 0.0) || !std::isfinite(voxel_m)) {
-    throw std::invalid_argument("VoxelDownsample: voxel_m = " + std::to_string(voxel_m) +
+    throw std::invalid_argument("VoxelDownsample: voxel_m = " + params::Shortest(voxel_m) +
                                 " must be finite and > 0");
   }
   CheckFinite(points, "VoxelDownsample");

@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "strnav/common/params.h"
 #include "strnav/optimization/lie_manifolds.h"
 #include "strnav/optimization/so3.h"
 
@@ -135,7 +136,7 @@ ImuPreintegration::ImuPreintegration(const ImuBias& bias, const ImuNoise& noise)
 void ImuPreintegration::Integrate(const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel,
                                   double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
-    throw std::invalid_argument("ImuPreintegration::Integrate: dt_s = " + std::to_string(dt_s) +
+    throw std::invalid_argument("ImuPreintegration::Integrate: dt_s = " + params::Shortest(dt_s) +
                                 " must be finite and > 0");
   }
   if (!gyro.allFinite() || !accel.allFinite()) {
@@ -224,7 +225,7 @@ ceres::CostFunction* MakeImuFactor(const ImuPreintegration& p, const Eigen::Vect
 ceres::CostFunction* MakeBiasRandomWalkFactor(const ImuNoise& noise, double dt_s) {
   ValidateImuNoise(noise);
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
-    throw std::invalid_argument("MakeBiasRandomWalkFactor: dt_s = " + std::to_string(dt_s) +
+    throw std::invalid_argument("MakeBiasRandomWalkFactor: dt_s = " + params::Shortest(dt_s) +
                                 " must be finite and > 0");
   }
   return new ceres::AutoDiffCostFunction<BiasWalkFunctor, 6, 6, 6>(

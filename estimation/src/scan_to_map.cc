@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "scan2d_common.h"
+#include "strnav/common/params.h"
 #include "strnav/planning/inflation.h"
 
 namespace strnav::estimation {
@@ -88,11 +89,11 @@ DistanceGrid::DistanceGrid(int width, int height, double resolution_m, double or
                                 std::to_string(height) + " must be positive");
   }
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
-    throw std::invalid_argument("DistanceGrid: resolution_m = " + std::to_string(resolution_m) +
+    throw std::invalid_argument("DistanceGrid: resolution_m = " + params::Shortest(resolution_m) +
                                 " must be finite and > 0");
   }
   if (!(truncation_m > 0.0) || !std::isfinite(truncation_m)) {
-    throw std::invalid_argument("DistanceGrid: truncation_m = " + std::to_string(truncation_m) +
+    throw std::invalid_argument("DistanceGrid: truncation_m = " + params::Shortest(truncation_m) +
                                 " must be finite and > 0");
   }
   values_.assign(static_cast<size_t>(width) * static_cast<size_t>(height),

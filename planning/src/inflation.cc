@@ -6,11 +6,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "strnav/common/params.h"
+
 namespace strnav::planning {
 
 int InflationCells(double radius_m, double resolution_m) {
   if (!(radius_m >= 0.0 && radius_m <= kMaxInflation_m)) {
-    throw std::invalid_argument("inflation radius_m = " + std::to_string(radius_m) +
+    throw std::invalid_argument("inflation radius_m = " + params::Shortest(radius_m) +
                                 " is not within [0, 100] m");
   }
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {

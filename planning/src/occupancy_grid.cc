@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "strnav/common/params.h"
+
 namespace strnav::planning {
 
 OccupancyGrid::OccupancyGrid(int width, int height, double resolution_m, double origin_x_m,
@@ -21,7 +23,7 @@ OccupancyGrid::OccupancyGrid(int width, int height, double resolution_m, double 
                                 std::to_string(height) + " must be positive");
   }
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
-    throw std::invalid_argument("OccupancyGrid: resolution_m = " + std::to_string(resolution_m) +
+    throw std::invalid_argument("OccupancyGrid: resolution_m = " + params::Shortest(resolution_m) +
                                 " must be finite and > 0");
   }
   if (!std::isfinite(origin_x_m) || !std::isfinite(origin_y_m) || !std::isfinite(origin_yaw_rad)) {

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "strnav/common/params.h"
+
 namespace strnav::planning {
 
 std::vector<CellIndex> LargestFreeRegion(const OccupancyGrid& g) {
@@ -56,7 +58,7 @@ std::vector<std::pair<CellIndex, CellIndex>> DrawQueries(const OccupancyGrid& gr
   }
   if (static_cast<int>(out.size()) < count) {
     throw std::runtime_error("cannot draw " + std::to_string(count) + " queries at least " +
-                             std::to_string(min_distance_m) + " m apart");
+                             params::Shortest(min_distance_m) + " m apart");
   }
   return out;
 }

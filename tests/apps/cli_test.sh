@@ -327,7 +327,7 @@ cmp -s "$tmp/tune/best.yaml" "$tmp/tune_cut/best.yaml" || { echo "FAIL: resumed 
 # A journal record with an absurd objective is refused, not made the best point.
 mkdir -p "$tmp/tune_bad_journal"; cp "$tmp/tune/settings.json" "$tmp/tune_bad_journal/"
 { head -1 "$tmp/tune/evaluations.jsonl" | sed 's/"objective":[^,]*/"objective":-1e308/'; } > "$tmp/tune_bad_journal/evaluations.jsonl"
-expect 2 "evaluations.jsonl:1: objective" -- "${tune[@]}" --params R --method random --budget 5 --threads 1 --resume --out "$tmp/tune_bad_journal"
+expect 2 "evaluations.jsonl:1: objective -1e+308 is not within" -- "${tune[@]}" --params R --method random --budget 5 --threads 1 --resume --out "$tmp/tune_bad_journal"
 [ -e "$tmp/tune_bad_journal/best.yaml" ] && { echo "FAIL: best.yaml from a bad journal"; fail=1; }
 # Beyond one machine: one command per grid point (5 values of dt_s), run here one by one, collected.
 expect 0 "wrote 5 jobs" -- "${tune[@]}" --method grid --budget 5 --params dt --emit-jobs "$tmp/jobs.jsonl" --out "$tmp/tune_jobs"

@@ -63,6 +63,13 @@ TEST(YamlReader, MapReaderReadsAndRejectsUnknownKeysAndWrongTypes) {
             }),
             h + ":5: mode: 'odd' is not one of fast|slow");
   EXPECT_EQ(ErrorOf([&] { t.Number("k", 0.0); }), h + ":6: k: must be finite, got .nan");
+  // Ranges in messages: the side that is violated, in short numbers (std::to_string
+  // printed the largest double as a bound in 309 digits).
+  const std::string q = Write("strnav_yaml_reader_range.yaml", "big: 1e300\nneg: -2\nmid: 7\n");
+  MapReader u(q, LoadFile(q));
+  EXPECT_EQ(ErrorOf([&] { u.Positive("big", 1.0, 1e6); }), q + ":1: big: 1e+300 is not <= 1e+06");
+  EXPECT_EQ(ErrorOf([&] { u.Positive("neg", 1.0); }), q + ":2: neg: must be > 0, got -2");
+  EXPECT_EQ(ErrorOf([&] { u.Number("mid", 0.0, 0.25, 5.5); }), q + ":3: mid: 7 is not <= 5.5");
 }
 
 // yaml-cpp keeps the first of two equal keys silently; strnav's readers refuse them.

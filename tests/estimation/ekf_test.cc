@@ -1,5 +1,7 @@
 // The EKF: its motion model in closed form, the config loader's errors, and the peer
 // test of robot_localization (test1.bag with test_ekf_localization_node_bag1.test).
+#include <array>
+
 #include "strnav/estimation/ekf.h"
 #include "strnav/estimation/ekf_bag.h"
 
@@ -176,6 +178,29 @@ TEST(EkfConfig, ErrorsNameTheKey) {
   EXPECT_NE(
       error("g.yaml", "frequency: 1e9\n").find("g.yaml:1: frequency: must be within (0, 1000] Hz"),
       std::string::npos);
+  // NaN, infinity and absurd values in the noise, the mounts and the thresholds (they
+  // ended in NaN poses, exit 0).
+  const std::string odom = "odom0: /odom\nodom0_config: " + mask + "\n";
+  std::string diagonal = "[";
+  for (int i = 0; i < 15; ++i) diagonal += i == 7 ? ".nan, " : "0.01, ";
+  diagonal.replace(diagonal.size() - 2, 2, "]");
+  for (const auto& [file, line, part] : std::vector<std::array<std::string, 3>>{
+           {"h.yaml", "process_noise_covariance: " + diagonal,
+            "h.yaml:3: process_noise_covariance: entry (7, 7): nan is not a number"},
+           {"i.yaml", "initial_estimate_covariance: " + std::string(diagonal).replace(1, 4, "-1"),
+            "i.yaml:3: initial_estimate_covariance: entry (0, 0): -1 is not >= 0"},
+           {"j.yaml", "odom0_mount: [0, 0, 1e300, 0, 0, 0]",
+            "j.yaml:3: odom0_mount: z: 1e+300 is not <= 100 m"},
+           {"k.yaml", "odom0_mount: [0, 0, 0, 0, .inf, 0]",
+            "k.yaml:3: odom0_mount: pitch: .inf is not <= 6.283185307179586 rad"},
+           {"l.yaml", "odom0_pose_rejection_threshold: -1",
+            "l.yaml:3: odom0_pose_rejection_threshold: -1 is not >= 1e-06"},
+           {"m.yaml", "sensor_timeout: .nan", "m.yaml:3: sensor_timeout: nan is not a number"},
+           {"n.yaml", "gravitational_acceleration: 1e300",
+            "n.yaml:3: gravitational_acceleration: 1e+300 is not <= 100 m/s^2"}}) {
+    const std::string e = error(file, odom + line + "\n");
+    EXPECT_NE(e.find(part), std::string::npos) << e;
+  }
 }
 
 // Two measurements 1e9 s apart would mean 3e10 filter periods at 30 Hz: refused at once.

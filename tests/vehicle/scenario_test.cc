@@ -87,6 +87,10 @@ TEST(Scenario, BadFilesNameTheKeyAndTheLine) {
   EXPECT_NE(ScenarioError(m + "sensors:\n  lidar_3d: {rate_hz: 500}\n")
                 .find("sensors.lidar_3d.rate_hz: 500 exceeds the simulation"),
             std::string::npos);
+  // A LiDAR at 1e-6 deg would cast 3.6e8 rays a scan (it ran on without end).
+  EXPECT_NE(ScenarioError(m + "sensors:\n  lidar_2d: {resolution_deg: 1e-6}\n")
+                .find("sensors.lidar_2d.resolution_deg: 1e-06 is not >= 0.01"),
+            std::string::npos);
   EXPECT_NE(ScenarioError(m + "drive:\n  - {t_s: 1}\n  - {t_s: 0.5}\n")
                 .find(":5: drive[1].t_s: must be greater"),
             std::string::npos);

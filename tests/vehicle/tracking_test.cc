@@ -76,6 +76,17 @@ TEST(Reference, CsvReadsAndRejectsBadFiles) {
   EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n1,nan,0,0,1,0\n").find(":3: non-finite"),
             std::string::npos);
   EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1\n").find(":2: expected 6"), std::string::npos);
+  // Values beyond their range, and a span that would be sampled into 3e8 states (it
+  // ended in std::bad_alloc).
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n1,1e300,0,0,1,0\n")
+                .find(":3: x: 1e+300 is not <= 1e+06 m"),
+            std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n1,1,0,0,-200,0\n")
+                .find(":3: v: -200 is not >= -100 m/s"),
+            std::string::npos);
+  EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n0.1,0.1,0,0,1,0\n1e6,0.2,0,0,1,0\n")
+                .find("the samples span 1e+06 s, more than 86400 s (a day)"),
+            std::string::npos);
   EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,0\n").find("at least 2"), std::string::npos);
   EXPECT_NE(CsvError("t,x,y,yaw,v,omega\n0,0,0,0,1,zz\n").find("bad number 'zz'"),
             std::string::npos);

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "strnav/common/atomic_file.h"
+#include "strnav/common/params.h"
 #include "strnav/common/stats.h"
 
 namespace strnav::vehicle {
@@ -160,7 +161,7 @@ LoopResult RunClosedLoop(const ReferenceTrajectory& ref, TrackingController& con
   }
   if (m.completed && !finished) {
     m.completed = false;
-    m.failure = "did not reach the end of the path within " + std::to_string(o.extra_time_s) +
+    m.failure = "did not reach the end of the path within " + params::Shortest(o.extra_time_s) +
                 " s after the reference ended";
   }
   const int n = std::max(1, counted);

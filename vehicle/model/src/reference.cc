@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "strnav/common/atomic_file.h"
+#include "strnav/common/params.h"
 
 namespace strnav::vehicle {
 namespace {
@@ -69,8 +70,8 @@ ReferenceTrajectory::ReferenceTrajectory(std::vector<ReferenceState> samples, st
     }
     const ReferenceState& p = samples_[i - 1];
     if (!(r.t_s > p.t_s)) {
-      throw std::invalid_argument(at + ": time " + std::to_string(r.t_s) +
-                                  " does not increase (previous " + std::to_string(p.t_s) + ")");
+      throw std::invalid_argument(at + ": time " + params::Shortest(r.t_s) +
+                                  " does not increase (previous " + params::Shortest(p.t_s) + ")");
     }
     r.yaw_rad = Unwrap(p.yaw_rad, r.yaw_rad);
     r.s_m = p.s_m + std::hypot(r.x_m - p.x_m, r.y_m - p.y_m);
@@ -187,6 +188,21 @@ ReferenceTrajectory MakeCircle(double speed, double dt, double radius) {
   return SampleAtConstantSpeed(path, 2.0 * M_PI * radius, speed, dt, "circle");
 }
 
+namespace {
+
+// The columns of a reference CSV and the largest magnitude each may have.
+struct Column {
+  const char* name;
+  const char* unit;
+  double limit;
+};
+constexpr Column kColumns[6] = {{"t", "s", 1e6},     {"x", "m", 1e6},
+                                {"y", "m", 1e6},     {"yaw", "rad", 1e6},
+                                {"v", "m/s", 100.0}, {"omega", "rad/s", 100.0}};
+constexpr double kMaxReferenceSpan_s = 86400.0;
+
+}  // namespace
+
 ReferenceTrajectory LoadReferenceCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
@@ -214,6 +230,8 @@ ReferenceTrajectory LoadReferenceCsv(const std::string& path) {
       v[i] = std::strtod(cell.c_str(), &end);
       if (cell.empty() || *end != '\0') fail("bad number '" + cell + "'");
       if (!std::isfinite(v[i])) fail("non-finite value '" + cell + "'");
+      const std::string why = params::Between(-kColumns[i].limit, kColumns[i].limit).Check(v[i]);
+      if (!why.empty()) fail(std::string(kColumns[i].name) + ": " + why + " " + kColumns[i].unit);
     }
     std::string extra;
     if (std::getline(ss, extra, ',')) fail("more than 6 values");
@@ -229,6 +247,12 @@ ReferenceTrajectory LoadReferenceCsv(const std::string& path) {
   }
   if (line_no == 0) fail("empty file");
   if (samples.size() < 2) fail("needs at least 2 samples");
+  // The trajectory is sampled at the control rate: a span of 1e7 s asked for 3e8 samples.
+  const double span = samples.back().t_s - samples.front().t_s;
+  if (span > kMaxReferenceSpan_s) {
+    fail("the samples span " + params::Shortest(span) + " s, more than " +
+         params::Shortest(kMaxReferenceSpan_s) + " s (a day)");
+  }
   std::string name = path.substr(path.find_last_of('/') + 1);
   return ReferenceTrajectory(std::move(samples), name.substr(0, name.rfind('.')));
 }

@@ -101,7 +101,9 @@ LidarParams ReadLidar(MapReader& r, LidarParams p, double sim_rate_hz) {
     r.FailAt("max_elevation_deg", "must be >= min_elevation_deg");
   }
   p.fov_rad = r.Positive("fov_deg", p.fov_rad / kDeg, 360) * kDeg;
-  p.resolution_rad = r.Positive("resolution_deg", p.resolution_rad / kDeg, 180) * kDeg;
+  // At most 36000 beams a turn (a LiDAR at 1e-6 deg cast 3.6e8 rays a scan and ran on
+  // without end).
+  p.resolution_rad = r.Number("resolution_deg", p.resolution_rad / kDeg, 0.01, 180) * kDeg;
   p.min_range_m = r.Number("min_range_m", p.min_range_m, 0, 1000);
   p.max_range_m = r.Positive("max_range_m", p.max_range_m, 1000);
   if (p.max_range_m <= p.min_range_m) r.FailAt("max_range_m", "must be > min_range_m");

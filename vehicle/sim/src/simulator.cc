@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "strnav/common/params.h"
 #include "strnav/vehicle/bag_layout.h"
 
 namespace strnav::vehicle {
@@ -13,7 +14,7 @@ namespace {
 void CheckRate(const char* name, double rate_hz, double sim_rate_hz) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz) || rate_hz > sim_rate_hz + 1e-9) {
     throw std::invalid_argument(std::string("Simulator: ") + name +
-                                ".rate_hz = " + std::to_string(rate_hz) + " must be in (0, " +
+                                ".rate_hz = " + params::Shortest(rate_hz) + " must be in (0, " +
                                 std::to_string(sim_rate_hz) + "]");
   }
 }
@@ -40,7 +41,8 @@ std::unique_ptr<LidarModel> MakeLidar(const LidarParams& p, std::uint64_t seed) 
 
 double SimRate(double rate_hz) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
-    throw std::invalid_argument("Simulator: rate_hz = " + std::to_string(rate_hz) + " must be > 0");
+    throw std::invalid_argument("Simulator: rate_hz = " + params::Shortest(rate_hz) +
+                                " must be > 0");
   }
   return rate_hz;
 }

@@ -37,6 +37,10 @@
 namespace strnav::params {
 
 /// The allowed interval of a number: [lo, hi], either end open or unbounded.
+/// The shortest text that reads back as the same double (".inf", "-.inf", ".nan" as in
+/// YAML): for messages and written configs.
+std::string Shortest(double v);
+
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();

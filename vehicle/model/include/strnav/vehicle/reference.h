@@ -78,9 +78,11 @@ ReferenceTrajectory MakeSquare(double speed_mps, double dt_s, double side_m = 10
 /// Circle of the given radius, one loop counter-clockwise from (0, 0) heading +x.
 ReferenceTrajectory MakeCircle(double speed_mps, double dt_s, double radius_m = 3.0);
 
-/// Reads `t,x,y,yaw,v,omega` (header line required). Throws std::runtime_error
-/// naming the file and line for a missing file, a bad header, a malformed or
-/// non-finite value, or times that do not increase.
+/// Reads `t,x,y,yaw,v,omega` (header line required; s, m, m, rad, m/s, rad/s). Throws
+/// std::runtime_error naming the file and line for a missing file, a bad header, a
+/// malformed or non-finite value, a value beyond its range (|t|, |x|, |y|, |yaw| <= 1e6,
+/// |v| <= 100 m/s, |omega| <= 100 rad/s), times that do not increase, or samples that
+/// span more than a day (86400 s).
 ReferenceTrajectory LoadReferenceCsv(const std::string& path);
 
 /// Writes `t,x,y,yaw,v,omega` (what LoadReferenceCsv reads), atomically; throws
