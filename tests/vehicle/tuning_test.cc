@@ -65,6 +65,13 @@ TEST(SearchSpace, RejectsBadSpecsNamingFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(SpaceError("q: {upper: [2, 3, 4]}\n").find(":1: q.lower: is missing"),
             std::string::npos);
+  // A key without a value: the tune_space_yaml fuzz target's finding (an empty list
+  // read past its end, undefined behaviour).
+  EXPECT_NE(
+      SpaceError("r: {lower: [0.01, 0.01], upper: }\n", {"R"}).find(":1: r.upper: is missing"),
+      std::string::npos);
+  EXPECT_NE(SpaceError("dt_s: {lower: , upper: 0.3}\n", {"dt"}).find(":1: dt_s.lower: is missing"),
+            std::string::npos);
   EXPECT_NE(SpaceError("horizon: {lower: 10.5, upper: 30}\n", {"horizon"})
                 .find("horizon.lower: 10.5 must be an integer in [1, 500]"),
             std::string::npos);

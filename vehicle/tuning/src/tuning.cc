@@ -62,8 +62,11 @@ std::string EntryName(const Group& g, int i) {
 // Reads one group's bounds; every check names the file, line and key.
 std::vector<Parameter> ReadGroup(yaml::MapReader& top, const Group& g) {
   yaml::MapReader m(top.file(), top.Node(g.key), std::string(g.key) + ".");
-  if (!m.Has("lower")) m.FailAt("lower", "is missing");
-  if (!m.Has("upper")) m.FailAt("upper", "is missing");
+  // A key without a value (`upper:`) is missing too: it read as the default, an empty
+  // list (the tune_space_yaml fuzz target's finding: an entry read past its end).
+  for (const char* k : {"lower", "upper"}) {
+    if (!m.Has(k) || m.Node(k).IsNull()) m.FailAt(k, "is missing");
+  }
   std::vector<double> lo, hi;
   if (g.size == 1) {
     lo = {m.Number("lower", 0.0)};
