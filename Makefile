@@ -82,7 +82,7 @@ sanitize: sanitize-build
 	  -E '$(SANITIZE_EXCLUDE)'
 
 # Every fuzz target for FUZZ_RUNS inputs (20000) from its seed corpus, one at a time on
-# one core, each within FUZZ_SECONDS (30): the same inputs on every machine.
+# one core, each within FUZZ_SECONDS (30): as many inputs on every machine.
 fuzz-smoke: sanitize-build
 	FUZZ_RUNS=$(FUZZ_RUNS) bash scripts/fuzz-run.sh $(SANITIZE_BUILD_DIR) $(FUZZ_SECONDS)
 

@@ -3,9 +3,10 @@
 # one core, from the seed corpora of scripts/fuzz-corpus.py (made when missing).
 # Usage: fuzz-run.sh BUILD_DIR SECONDS [TARGET...]   (default: every target)
 # With FUZZ_RUNS=N in the environment a target stops after N inputs, SECONDS being only
-# the bound: with the fixed seed the same inputs run on every machine, however fast
-# (a run bounded by time alone tries more inputs on a faster machine, and finds what a
-# slower one did not).
+# the bound: every machine, however fast, tries as many inputs from the fixed seed (a
+# run bounded by time alone tries more on a faster machine, and finds what a slower one
+# did not). The inputs can still differ a little between runs: libFuzzer's comparison
+# tracing sees addresses, which ASLR moves.
 # Prints one line per target: executions, coverage (cov/ft of libFuzzer's last line),
 # and the finding if any (a crash, leak, timeout of 10 s, or out of memory); the input
 # that caused it is BUILD_DIR/fuzz/artifacts/TARGET-*. Exits 1 when any target found one.
