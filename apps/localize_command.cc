@@ -89,11 +89,17 @@ int RunLocalize(LocalizeArgs a) {
                       {"usable_scans", usable},
                       {"lost_scans", lost_scans},
                       {"duration_s", run.duration_s},
+                      {"messages_left_out", run.skipped},
+                      {"first_left_out", run.first_skipped},
                       {"start", {run.start.x(), run.start.y(), run.start.angle()}}};
   fmt::print(
       "localize on {}: {} scans over {:.1f} s, {} map matches used, {} rejected, {} "
       "scans lost\n",
       a.bag, run.scans, run.duration_s, run.matches, run.rejected, lost_scans);
+  if (run.skipped > 0) {
+    fmt::print(stderr, "warning: {} messages left out (the first: {})\n", run.skipped,
+               run.first_skipped);
+  }
   if (!reference.empty()) {
     std::vector<Eigen::Isometry3d> ref, est;
     for (const auto& [i, k] : est::AssociateByTime(reference, run.trajectory, 0.02)) {

@@ -5,10 +5,12 @@ Usage: fuzz-corpus.py SOURCE_DIR OUT_DIR [STRNAV]
 
 Writes OUT_DIR/<target>/seed-* for every target. Large files are cut to a few KB
 (a valid prefix: a header and its first records) so the fuzzers mutate small inputs.
-With STRNAV (the CLI), a short simulated drive is recorded as the bag seed.
+With STRNAV (the CLI), a short simulated drive is recorded as the bag seed (and, with
+the rosbag tool, copies of it with bz2 and with lz4 chunks).
 """
 import bz2
 import pathlib
+import shutil
 import struct
 import subprocess
 import sys
@@ -143,14 +145,24 @@ def tum_seed(data):
     return ("\n".join(out) + "\n").encode()
 
 
-def bag_seed(strnav):
+def bag_seeds(strnav):
+    """The drive as recorded (uncompressed chunks) and, with the rosbag tool, the same bag
+    with bz2 and with lz4 chunks (so the fuzzer starts inside compressed chunks too)."""
     with tempfile.TemporaryDirectory() as tmp:
         bag = pathlib.Path(tmp) / "drive.bag"
         subprocess.run(
             [strnav, "sim", "--scenario", str(SOURCE / "data/scenarios/box_room.yaml"),
              "--duration", "0.2", "--out", tmp, "--record", str(bag)],
             check=True, stdout=subprocess.DEVNULL)
-        return bag.read_bytes()
+        seeds = {"drive.bag": bag.read_bytes()}
+        if shutil.which("rosbag"):
+            for kind in ("bz2", "lz4"):
+                packed = pathlib.Path(tmp) / f"drive_{kind}.bag"
+                shutil.copy(bag, packed)
+                subprocess.run(["rosbag", "compress", f"--{kind}", "-q", str(packed)],
+                               check=True, stdout=subprocess.DEVNULL)
+                seeds[packed.name] = packed.read_bytes()
+        return seeds
 
 
 def main():
@@ -192,7 +204,7 @@ def main():
         "tune_journal": {"evaluations.jsonl": journal_seed()},
     }
     if len(sys.argv) == 4:
-        corpora["bag"] = {"drive.bag": bag_seed(sys.argv[3])}
+        corpora["bag"] = bag_seeds(sys.argv[3])
     for target, seeds in corpora.items():
         folder = out / target
         folder.mkdir(parents=True, exist_ok=True)

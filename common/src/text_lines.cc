@@ -4,16 +4,16 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace strnav::text {
 namespace {
 
-std::string Bunzip2(const std::string& path, const std::string& compressed) {
+std::string Bunzip2(const std::string& path, const std::string& compressed, size_t max_bytes) {
   std::string out;
   bz_stream s{};
   size_t in_pos = 0;
@@ -30,12 +30,13 @@ std::string Bunzip2(const std::string& path, const std::string& compressed) {
       s.next_out = buffer;
       s.avail_out = sizeof(buffer);
       rc = BZ2_bzDecompress(&s);
-      out.append(buffer, sizeof(buffer) - s.avail_out);
-      if (out.size() > kMaxTextBytes) {
+      const size_t piece = sizeof(buffer) - s.avail_out;
+      if (piece > max_bytes - out.size()) {
         BZ2_bzDecompressEnd(&s);
-        throw std::runtime_error(path + ": decompresses to more than " +
-                                 std::to_string(kMaxTextBytes >> 20) + " MiB (a bzip2 bomb?)");
+        throw std::runtime_error(path + ": decompresses to more than " + SizeText(max_bytes) +
+                                 " (a bzip2 bomb?)");
       }
+      out.append(buffer, piece);
       if (rc == BZ_OK && s.avail_in == 0 && s.avail_out != 0) break;  // input ran out
     }
     const size_t consumed = compressed.size() - in_pos - s.avail_in;
@@ -54,25 +55,39 @@ std::string Bunzip2(const std::string& path, const std::string& compressed) {
 
 }  // namespace
 
-std::string ReadFileBytes(const std::string& path) {
+std::string SizeText(size_t bytes) {
+  constexpr size_t kMiB = size_t{1} << 20, kGiB = size_t{1} << 30;
+  if (bytes >= kGiB && bytes % kGiB == 0) return std::to_string(bytes / kGiB) + " GiB";
+  if (bytes >= kMiB && bytes % kMiB == 0) return std::to_string(bytes / kMiB) + " MiB";
+  return std::to_string(bytes) + " bytes";
+}
+
+void RequireRegularFile(const std::string& path, size_t max_bytes) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": cannot open");
   if (!std::filesystem::is_regular_file(path, ec))
     throw std::runtime_error(path + ": not a regular file");
-  if (std::filesystem::file_size(path, ec) > kMaxTextBytes) {
-    throw std::runtime_error(path + ": larger than " + std::to_string(kMaxTextBytes >> 20) +
-                             " MiB");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot open");
+  if (size > max_bytes) throw std::runtime_error(path + ": larger than " + SizeText(max_bytes));
 }
 
-std::string ReadFileText(const std::string& path) {
-  std::string bytes = ReadFileBytes(path);
-  if (bytes.compare(0, 3, "BZh") == 0) return Bunzip2(path, bytes);
+std::string ReadFileBytes(const std::string& path, size_t max_bytes) {
+  RequireRegularFile(path, max_bytes);
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(size));
+  if (static_cast<uintmax_t>(in.gcount()) != size)
+    throw std::runtime_error(path + ": read failed (the file changed while it was read?)");
+  return bytes;
+}
+
+std::string ReadFileText(const std::string& path, size_t max_bytes) {
+  std::string bytes = ReadFileBytes(path, max_bytes);
+  if (bytes.compare(0, 3, "BZh") == 0) return Bunzip2(path, bytes, max_bytes);
   return bytes;
 }
 

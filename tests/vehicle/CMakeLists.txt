@@ -9,4 +9,5 @@ strnav_add_test(vehicle_sim_test
 strnav_add_test(vehicle_tuning_test SOURCES tuning_test.cc tracking_floor_test.cc
                 LIBS strnav::tuning)
 # Reads bags back with rosbag::View (the only test that includes ROS headers).
-strnav_add_test(vehicle_bag_test SOURCES bag_test.cc LIBS strnav::sim strnav::datasets strnav_rosbag)
+strnav_add_test(vehicle_bag_test SOURCES bag_test.cc
+                LIBS strnav::sim strnav::datasets strnav_rosbag BZip2::BZip2)

@@ -297,6 +297,7 @@ struct BagReader::Impl {
                std::initializer_list<const char*> types, std::vector<double>* record_s,
                Convert convert) const {
     std::vector<decltype(convert(std::declval<const M&>()))> out;
+    if (record_s) record_s->clear();
     ForEach<M>(r, topic, types, [&](const M& m, const ros::Time& t, long) {
       out.push_back(convert(m));
       Record(t, record_s);
@@ -373,6 +374,7 @@ std::vector<msg::PointCloud> BagReader::ReadPointClouds(const std::string& topic
 std::vector<msg::Transform> BagReader::ReadTransforms(const std::string& topic,
                                                       std::vector<double>* record_s) const {
   std::vector<msg::Transform> out;
+  if (record_s) record_s->clear();
   // tf/tfMessage has the same definition and md5sum as tf2_msgs/TFMessage.
   impl_->ForEach<tf2_msgs::TFMessage>(
       *this, topic, {"tf2_msgs/TFMessage", "tf/tfMessage"},

@@ -1,5 +1,9 @@
 #include "bag_structure.h"
 
+#include <bzlib.h>
+#include <roslz4/lz4s.h>
+
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -38,6 +42,79 @@ std::map<std::string, std::string> HeaderFields(const unsigned char* h, uint32_t
     k += 4 + field_len;
   }
   return fields;
+}
+
+// The records of a chunk's (uncompressed) data: each header and its data within it.
+// `fail(k, what)` for the record at byte k.
+template <typename Fail>
+void CheckChunkRecords(const std::vector<unsigned char>& d, const Fail& fail) {
+  const uint64_t n = d.size();
+  for (uint64_t k = 0; k < n;) {
+    auto inner = [&](const std::string& what) { fail(k, what); };
+    if (n - k < 4) inner("a record is cut short");
+    const uint32_t hl = Le32(d.data() + k);
+    if (hl > n - k - 4) inner("header_len " + std::to_string(hl) + " runs past the chunk");
+    HeaderFields(d.data() + k + 4, hl, inner);
+    if (n - k - 4 - hl < 4) inner("the record has no data length");
+    const uint32_t dl = Le32(d.data() + k + 4 + hl);
+    if (dl > n - k - 8 - hl) inner("data_len " + std::to_string(dl) + " runs past the chunk");
+    k += 8 + static_cast<uint64_t>(hl) + dl;
+  }
+}
+
+// A bz2 chunk's data, unpacked piece by piece (bzip2 has no useful bound on its ratio: the
+// memory grows with what the data holds, never past the declared `size`, at most 1 GiB).
+template <typename Fail>
+std::vector<unsigned char> UnpackBz2(std::vector<unsigned char>& packed, uint32_t size,
+                                     const Fail& fail) {
+  std::vector<unsigned char> out;
+  bz_stream s{};
+  if (BZ2_bzDecompressInit(&s, 0, 0) != BZ_OK) fail("cannot be unpacked (libbz2)");
+  s.next_in = reinterpret_cast<char*>(packed.data());
+  s.avail_in = static_cast<unsigned>(packed.size());
+  int rc = BZ_OK;
+  while (rc == BZ_OK) {
+    const size_t have = out.size();
+    const size_t piece = std::min<size_t>(size - have + 1, size_t{1} << 20);  // +1: sees excess
+    out.resize(have + piece);
+    s.next_out = reinterpret_cast<char*>(out.data() + have);
+    s.avail_out = static_cast<unsigned>(piece);
+    rc = BZ2_bzDecompress(&s);
+    out.resize(have + piece - s.avail_out);
+    if (out.size() > size) break;
+    if (rc == BZ_OK && s.avail_in == 0 && s.avail_out != 0) break;  // input ran out
+  }
+  BZ2_bzDecompressEnd(&s);
+  if (out.size() > size) fail("unpacks to more than its size " + std::to_string(size));
+  if (rc != BZ_STREAM_END) {
+    fail(rc == BZ_OK ? std::string("is cut short")
+                     : "holds corrupt bzip2 data (libbz2 error " + std::to_string(rc) + ")");
+  }
+  if (out.size() != size)
+    fail("of size " + std::to_string(size) + " unpacks to " + std::to_string(out.size()) +
+         " bytes");
+  return out;
+}
+
+// An lz4 chunk's data (roslz4's framing). LZ4 unpacks at most 255 bytes from one, so a
+// size above that ratio is refused before anything of that size is allocated.
+template <typename Fail>
+std::vector<unsigned char> UnpackLz4(std::vector<unsigned char>& packed, uint32_t size,
+                                     const Fail& fail) {
+  if (size > 255 * static_cast<uint64_t>(packed.size()) + 4096) {
+    fail("of " + std::to_string(packed.size()) + " bytes cannot unpack to its size " +
+         std::to_string(size));
+  }
+  std::vector<unsigned char> out(size);
+  unsigned out_size = size;
+  const int rc = roslz4_buffToBuffDecompress(reinterpret_cast<char*>(packed.data()),
+                                             static_cast<unsigned>(packed.size()),
+                                             reinterpret_cast<char*>(out.data()), &out_size);
+  if (rc == ROSLZ4_OUTPUT_SMALL) fail("unpacks to more than its size " + std::to_string(size));
+  if (rc != ROSLZ4_OK) fail("holds corrupt lz4 data (roslz4 error " + std::to_string(rc) + ")");
+  if (out_size != size)
+    fail("of size " + std::to_string(size) + " unpacks to " + std::to_string(out_size) + " bytes");
+  return out;
 }
 
 }  // namespace
@@ -94,24 +171,28 @@ void CheckBagStructure(const std::string& path) {
         fail(at, "an uncompressed chunk of size " + std::to_string(chunk) + " holds " +
                      std::to_string(data_len) + " bytes");
       }
-      if (c != fields.end() && c->second == "none") {
-        // Its records: each header and data within the chunk (librosbag parses a message
-        // header past its buffer otherwise).
-        std::vector<unsigned char> d(data_len);
-        in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(data_len));
-        if (!in) fail(at, "cannot read a chunk");
-        const uint64_t n = data_len, base = data_at + 4;
-        for (uint64_t k = 0; k < n;) {
-          auto inner = [&](const std::string& what) { fail(base + k, what + " (in a chunk)"); };
-          if (n - k < 4) inner("a record is cut short");
-          const uint32_t hl = Le32(d.data() + k);
-          if (hl > n - k - 4) inner("header_len " + std::to_string(hl) + " runs past the chunk");
-          HeaderFields(d.data() + k + 4, hl, inner);
-          if (n - k - 4 - hl < 4) inner("the record has no data length");
-          const uint32_t dl = Le32(d.data() + k + 4 + hl);
-          if (dl > n - k - 8 - hl) inner("data_len " + std::to_string(dl) + " runs past the chunk");
-          k += 8 + static_cast<uint64_t>(hl) + dl;
-        }
+      const std::string compression = c == fields.end() ? "none" : c->second;
+      // Its records: each header and data within the chunk (librosbag parses a message
+      // header past its buffer otherwise), after unpacking a compressed chunk.
+      std::vector<unsigned char> d(data_len);
+      in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(data_len));
+      if (!in) fail(at, "cannot read a chunk");
+      if (compression == "none") {
+        CheckChunkRecords(d, [&](uint64_t k, const std::string& what) {
+          fail(data_at + 4 + k, what + " (in a chunk)");
+        });
+      } else if (compression == "bz2" || compression == "lz4") {
+        auto in_chunk = [&](const std::string& what) {
+          fail(at, (compression == "lz4" ? "an " : "a ") + compression + " chunk " + what);
+        };
+        const std::vector<unsigned char> raw =
+            compression == "bz2" ? UnpackBz2(d, chunk, in_chunk) : UnpackLz4(d, chunk, in_chunk);
+        CheckChunkRecords(raw, [&](uint64_t k, const std::string& what) {
+          fail(at, what + " (in " + std::string(compression == "lz4" ? "an " : "a ") + compression +
+                       " chunk, at byte " + std::to_string(k) + " of its unpacked data)");
+        });
+      } else {
+        fail(at, "a chunk compressed as '" + compression + "' (none, bz2 or lz4)");
       }
     } else if (kind == 0x03) {  // the bag header: where the index starts
       const auto i = fields.find("index_pos");

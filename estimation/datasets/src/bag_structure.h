@@ -1,8 +1,9 @@
 // A walk over a ROS 1 bag's records before librosbag reads it (hand-written: librosbag
 // trusts the lengths it reads and allocates what they say, so one corrupted 32-bit
-// length asks for gigabytes). Format: the ROS bag 2.0 specification (wiki.ros.org/Bags/
-// Format/2.0): "#ROSBAG V2.0\n", then records of header_len (uint32 LE), a header of
-// fields (field_len, "name=value"), data_len (uint32 LE) and data.
+// length asks for gigabytes). Compressed chunks (bz2 through libbz2, lz4 through roslz4,
+// as librosbag unpacks them) are unpacked and walked too. Format: the ROS bag 2.0 specification
+// (wiki.ros.org/Bags/ Format/2.0): "#ROSBAG V2.0\n", then records of header_len (uint32 LE), a
+// header of fields (field_len, "name=value"), data_len (uint32 LE) and data.
 #pragma once
 
 #include <string>
@@ -10,9 +11,10 @@
 namespace strnav::estimation {
 
 /// Throws std::runtime_error "path: cannot read the bag (offset N: what; ...)" when a record's
-/// header_len or data_len runs past the end of the file, a header field runs past its header, a
-/// chunk declares an uncompressed size above 1 GiB (or, uncompressed, other than its data), or the
-/// bag header's index position lies outside the file.
+/// header_len or data_len runs past the end of the file or its chunk, a header field runs past
+/// its header, a chunk declares an uncompressed size above 1 GiB or other than what its data
+/// holds or unpacks to, its bz2 or lz4 data is corrupt or cut short, its compression is not
+/// none, bz2 or lz4, or the bag header's index position lies outside the file.
 void CheckBagStructure(const std::string& path);
 
 }  // namespace strnav::estimation

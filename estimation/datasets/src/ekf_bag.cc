@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "bag_screen.h"
 #include "strnav/estimation/bag_reader.h"
 
 namespace strnav::estimation {
@@ -13,25 +14,18 @@ EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
   const BagReader bag(bag_path);
   EkfMeasurements make(config);
   std::vector<EkfMeasurement> all;
-  long skipped = 0;
-  std::string first_skipped;
-  auto skip = [&](const std::string& topic, size_t i, const std::string& why) {
-    if (skipped++ == 0) first_skipped = topic + " #" + std::to_string(i) + ": " + why;
-  };
+  screen::Skipped skipped;
   // A header stamp far from the bag's record time (zero, random, shifted) is left out,
   // and so is a message with a non-finite or absurd value (EkfMeasurements).
   auto take = [&](double stamp, double record, const std::string& topic, size_t i,
                   const auto& measure) {
-    if (!(std::isfinite(stamp) && std::abs(stamp - record) <= kMaxStampSkew_s)) {
-      return skip(
-          topic, i,
-          "stamp " + std::to_string(stamp) + " s, recorded at " + std::to_string(record) + " s");
-    }
+    if (const std::string why = screen::Stamp(stamp, record); !why.empty())
+      return skipped.Add(topic, i, why);
     std::string why;
     if (const std::optional<EkfMeasurement> m = measure(&why)) {
       all.push_back(*m);
     } else {
-      skip(topic, i, why);
+      skipped.Add(topic, i, why);
     }
   };
   for (size_t k = 0; k < config.sensors.size(); ++k) {
@@ -54,8 +48,8 @@ EkfRunResult RunEkfOnBag(const std::string& bag_path, const EkfConfig& config) {
   std::stable_sort(all.begin(), all.end(),
                    [](const EkfMeasurement& a, const EkfMeasurement& b) { return a.t_s < b.t_s; });
   EkfRunResult r = RunEkfOnMeasurements(all, config);
-  r.skipped = skipped;
-  r.first_skipped = first_skipped;
+  r.skipped = skipped.count;
+  r.first_skipped = skipped.first;
   return r;
 }
 

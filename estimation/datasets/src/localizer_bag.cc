@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
+#include "bag_screen.h"
 #include "strnav/estimation/bag_reader.h"
 #include "strnav/estimation/kitti_io.h"
 
@@ -49,20 +51,71 @@ LocalizerBagRun RunLocalizerOnBag(const std::string& bag_path, const planning::O
     throw std::invalid_argument("localize: field_truncation_m must be within (0, 100] m");
   }
   const BagReader bag(bag_path);
-  std::vector<msg::LaserScan> scans = bag.ReadLaserScans(o.scan_topic);
+  LocalizerBagRun run;
+  screen::Skipped skipped;
+  std::vector<double> record;
+  // Keeps the messages whose stamp lies near their record time and whose values
+  // `problem` finds usable; the others are left out and counted.
+  auto screened = [&](auto all, const std::string& topic, const auto& problem) {
+    decltype(all) kept;
+    for (size_t i = 0; i < all.size(); ++i) {
+      std::string why = screen::Stamp(all[i].header.stamp_s, record[i]);
+      if (why.empty()) why = problem(all[i]);
+      if (why.empty()) {
+        kept.push_back(std::move(all[i]));
+      } else {
+        skipped.Add(topic, i, why);
+      }
+    }
+    return kept;
+  };
+  const auto scan_problem = [](const msg::LaserScan& m) {
+    // Ranges that are NaN or infinite are no returns (REP 117); the beams' geometry must be.
+    for (const auto& [what, value, limit, unit] :
+         {std::tuple{"angle_min", m.angle_min_rad, 2 * M_PI, "rad"},
+          std::tuple{"angle_increment", m.angle_increment_rad, 2 * M_PI, "rad"},
+          std::tuple{"time_increment", m.time_increment_s, 1.0, "s"},
+          std::tuple{"range_min", m.range_min_m, 1e4, "m"},
+          std::tuple{"range_max", m.range_max_m, 1e4, "m"}}) {
+      if (std::string why = screen::Within(what, value, limit, unit); !why.empty()) return why;
+    }
+    return std::string();
+  };
+  const auto odometry_problem = [](const msg::Odometry& m) {
+    std::string why =
+        screen::Within("speed", m.linear_velocity_mps.x(), screen::kMaxSpeed_mps, "m/s");
+    if (why.empty())
+      why =
+          screen::Within("yaw rate", m.angular_velocity_radps.z(), screen::kMaxRate_radps, "rad/s");
+    return why;
+  };
+  std::vector<msg::LaserScan> scans =
+      screened(bag.ReadLaserScans(o.scan_topic, &record), o.scan_topic, scan_problem);
   if (scans.empty()) throw std::runtime_error(bag_path + ": " + o.scan_topic + ": no scan");
-  std::vector<msg::Odometry> odometry = bag.ReadOdometry(o.odom_topic);
+  std::vector<msg::Odometry> odometry =
+      screened(bag.ReadOdometry(o.odom_topic, &record), o.odom_topic, odometry_problem);
   std::vector<msg::Imu> imu;
-  if (!o.imu_topic.empty() && bag.HasTopic(o.imu_topic)) imu = bag.ReadImu(o.imu_topic);
+  if (!o.imu_topic.empty() && bag.HasTopic(o.imu_topic)) {
+    imu = screened(bag.ReadImu(o.imu_topic, &record), o.imu_topic, [](const msg::Imu& m) {
+      return screen::Within("angular rate", m.angular_velocity_radps.stableNorm(),
+                            screen::kMaxRate_radps, "rad/s");
+    });
+  }
   std::vector<msg::Odometry> truth;
-  if (!o.truth_topic.empty() && bag.HasTopic(o.truth_topic))
-    truth = bag.ReadOdometry(o.truth_topic);
+  if (!o.truth_topic.empty() && bag.HasTopic(o.truth_topic)) {
+    truth = screened(
+        bag.ReadOdometry(o.truth_topic, &record), o.truth_topic, [](const msg::Odometry& m) {
+          return screen::Within("a coordinate", screen::Largest(m.T_frame_child.translation()),
+                                screen::kMaxPosition_m, "m");
+        });
+  }
+  run.skipped = skipped.count;
+  run.first_skipped = skipped.first;
   CheckStamps(scans, bag_path, o.scan_topic);
   CheckStamps(odometry, bag_path, o.odom_topic);
   CheckStamps(imu, bag_path, o.imu_topic);
   CheckStamps(truth, bag_path, o.truth_topic);
 
-  LocalizerBagRun run;
   for (const msg::Odometry& m : truth)
     run.truth.push_back(FromIsometry(m.header.stamp_s, m.T_frame_child));
   run.start =

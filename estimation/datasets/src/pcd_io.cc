@@ -15,8 +15,6 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -455,17 +453,7 @@ PointCloud3 FromCloud2(const std::string& path, const pcl::PCLPointCloud2& cloud
 }  // namespace
 
 PointCloud3 ReadPcd(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": cannot open");
-  if (std::filesystem::file_size(path) > kMaxCloudFileBytes) {
-    throw std::runtime_error(path + ": larger than " + std::to_string(kMaxCloudFileBytes) +
-                             " bytes");
-  }
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (in.bad()) throw std::runtime_error(path + ": read failed");
-  }
+  const std::string bytes = text::ReadFileBytes(path, kMaxCloudFileBytes);
   const PcdHeader h = ParsePcdHeader(path, bytes);
   return h.data == "ascii" ? DecodeAscii(path, h, bytes) : DecodeBinaryData(path, h, bytes);
 }

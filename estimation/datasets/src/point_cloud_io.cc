@@ -60,7 +60,7 @@ std::string Upper(std::string s) {
 }  // namespace
 
 PointCloud3 ReadVtkPoints(const std::string& path) {
-  RawLines r(path, text::ReadFileText(path));
+  RawLines r(path, text::ReadFileText(path, kMaxCloudFileBytes));
   std::string_view line;
   if (!r.Next(&line) || line.rfind("# vtk DataFile Version", 0) != 0)
     r.Fail("expected '# vtk DataFile Version x.y' (not a VTK legacy file)");
@@ -133,12 +133,7 @@ PointCloud3 ReadVtkPoints(const std::string& path) {
 }
 
 PointCloud3 ReadCsvPoints(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": cannot open");
-  if (std::filesystem::file_size(path) > kMaxCloudFileBytes) {
-    throw std::runtime_error(path + ": larger than " + std::to_string(kMaxCloudFileBytes) +
-                             " bytes");
-  }
-  RawLines r(path, text::ReadFileText(path));
+  RawLines r(path, text::ReadFileText(path, kMaxCloudFileBytes));
   PointCloud3 cloud;
   int columns[4] = {0, 1, 2, -1};  // x, y, z, intensity (-1: none)
   bool first = true;
@@ -210,10 +205,8 @@ PointCloud3 ReadKittiBin(const std::string& path) {
     throw std::runtime_error(path + ": " + std::to_string(bytes) +
                              " bytes is not a whole number of KITTI points (4 float32 each)");
   }
-  if (bytes > kMaxCloudFileBytes) {
-    throw std::runtime_error(path + ": larger than " + std::to_string(kMaxCloudFileBytes) +
-                             " bytes");
-  }
+  if (bytes > kMaxCloudFileBytes)
+    throw std::runtime_error(path + ": larger than " + text::SizeText(kMaxCloudFileBytes));
   std::ifstream in(path, std::ios::binary);
   std::vector<float> raw(bytes / sizeof(float));
   in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));

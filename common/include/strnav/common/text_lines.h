@@ -9,19 +9,30 @@
 
 namespace strnav::text {
 
-/// The largest text read (the file, or what a bzip2 file decompresses to): 512 MiB.
+/// The largest text read by default (the file, or what a bzip2 file decompresses to):
+/// 512 MiB.
 inline constexpr size_t kMaxTextBytes = size_t{512} << 20;
 
 /// The whole content of `path`. A file starting with the bzip2 magic "BZh" is
-/// decompressed through libbz2 (all concatenated streams). Throws
-/// std::runtime_error naming the path for a missing file, one that is not a regular
-/// file (a link to /dev/zero), a file or a decompressed text above kMaxTextBytes, a
-/// corrupt or truncated bzip2 stream.
-std::string ReadFileText(const std::string& path);
+/// decompressed through libbz2 (all concatenated streams), piece by piece: the text
+/// never grows past `max_bytes`. Throws std::runtime_error naming the path for a
+/// missing file, one that is not a regular file (a link to /dev/zero), a file or a
+/// decompressed text above `max_bytes` ("decompresses to more than 512 MiB"), a corrupt
+/// or truncated bzip2 stream.
+std::string ReadFileText(const std::string& path, size_t max_bytes = kMaxTextBytes);
 
 /// The bytes of `path` as they are (no decompression), with the same checks: a missing
-/// file, one that is not a regular file, one above kMaxTextBytes are errors naming it.
-std::string ReadFileBytes(const std::string& path);
+/// file, one that is not a regular file, one above `max_bytes` are errors naming it.
+std::string ReadFileBytes(const std::string& path, size_t max_bytes = kMaxTextBytes);
+
+/// Throws std::runtime_error naming the path unless it is a regular file of at most
+/// `max_bytes`: "cannot open" (missing), "not a regular file" (a folder, a FIFO that
+/// would block the open, a link to /dev/zero that would be read forever), "larger than
+/// 512 MiB". Every reader of a file calls it before it opens the file.
+void RequireRegularFile(const std::string& path, size_t max_bytes = kMaxTextBytes);
+
+/// A size in bytes for messages: "512 MiB", "2 GiB", "1000 bytes".
+std::string SizeText(size_t bytes);
 
 /// Splits a text into whitespace-separated tokens line by line. Blank lines and
 /// lines starting with '#' are skipped.

@@ -23,7 +23,7 @@
 namespace strnav::estimation {
 
 /// An open bag. Every reader takes a topic name and returns its messages in the
-/// bag's time order; `record_s`, when given, receives the time the bag recorded each
+/// bag's time order; `record_s`, when given, is filled with the time the bag recorded each
 /// (one per message returned; the header stamps are the messages' own). Errors are
 /// std::runtime_error naming the bag and the topic: a missing topic (the message lists the topics
 /// present), a topic of another type, a message that does not deserialize (with its index), a

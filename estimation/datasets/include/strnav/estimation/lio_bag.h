@@ -13,7 +13,11 @@ namespace strnav::estimation {
 /// its twist's forward speed, in the base frame, for the optional wheel factor) from a ROS1 bag
 /// (the layout of strnav/vehicle/bag_layout.h). The IMU is optional when require_imu is false.
 /// Throws std::runtime_error naming the bag and what is wrong: a missing topic, a cloud without the
-/// time field, no scan, a non-finite sample, a missing mount of a sensor frame.
+/// time field, no scan, a missing mount of a sensor frame, and a message (by topic, index and
+/// stamp) whose header stamp lies more than kMaxStampSkew_s from the bag's record time or behind
+/// the previous one's, an IMU rate above 100 rad/s or specific force above 1000 m/s^2, a point's
+/// time more than 1 s from its cloud's stamp (NaN: no return), a wheel speed above 100 m/s, a
+/// ground-truth coordinate above 1e7 m, or any of these not finite.
 LioSequence ReadLioBag(const std::string& path, bool require_imu = true,
                        const std::string& imu_topic = "/imu/data",
                        const std::string& cloud_topic = "/points");

@@ -47,13 +47,22 @@ struct LocalizerBagRun {
   int scans = 0, odometry = 0, imu = 0;
   int matches = 0, rejected = 0, gated = 0;
   double duration_s = 0.0;  ///< of the data: last scan - first scan
+  /// Messages left out, and the first of them ("topic #index: why"): a header stamp more
+  /// than kMaxStampSkew_s from the bag's record time; a scan whose angle_min or
+  /// angle_increment exceeds 2 pi rad, time_increment 1 s, range_min or range_max 1e4 m (or
+  /// not finite; ranges that are NaN or infinite are no returns, as REP 117 has them); an
+  /// odometry speed above 100 m/s or yaw rate above 100 rad/s, an IMU rate above 100 rad/s,
+  /// a ground-truth coordinate above 1e7 m (or not finite).
+  long skipped = 0;
+  std::string first_skipped;
 };
 
 /// Reads the scan, odometry, IMU (and ground truth) topics and the base -> laser and base
 /// -> IMU mounts (/tf_static, else /tf; identity for a sensor frame equal to base_frame),
 /// and feeds the localizer in header-time order. Throws std::runtime_error naming the
-/// bag and what is wrong: a missing scan or odometry topic, no scan, a missing mount,
-/// time going backwards on a topic, non-finite values; std::invalid_argument for
+/// bag and what is wrong: a missing scan or odometry topic, no scan (of those kept), a
+/// missing mount, time going backwards on a topic (of the messages kept; see `skipped`
+/// for those left out); std::invalid_argument for
 /// options out of range or a map the distance field cannot take.
 LocalizerBagRun RunLocalizerOnBag(const std::string& bag_path, const planning::OccupancyGrid& map,
                                   const LocalizerBagOptions& options = {});

@@ -54,7 +54,8 @@ PointCloud3 ReadVtkPoints(const std::string& path);
 /// if present, intensity. Throws std::runtime_error naming the file.
 PointCloud3 ReadPly(const std::string& path);
 
-/// The largest PCD, CSV or .bin cloud file read (2 GiB).
+/// The largest PCD, VTK, CSV or .bin cloud file read (2 GiB; a bzip2-compressed VTK or CSV
+/// file: what it decompresses to).
 inline constexpr unsigned long long kMaxCloudFileBytes = 2ULL << 30;
 
 /// Reads libpointmatcher's CSV: comma-separated columns, an optional header line naming
