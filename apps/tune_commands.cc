@@ -18,6 +18,7 @@
 #include "output.h"
 #include "plot.h"
 #include "strnav/common/parallel_for.h"
+#include "strnav/common/text_lines.h"
 #include "strnav/vehicle/tuning.h"
 #include "track_commands.h"
 #include "tune_journal.h"
@@ -456,6 +457,7 @@ std::vector<tn::Evaluation> Collect(const Setup& s, std::vector<int>* missing) {
     }
     std::sort(files.begin(), files.end());
     for (const fs::path& f : files) {
+      AsInputError([&] { text::RequireRegularFile(f.string()); });
       std::ifstream in(f);
       json j;
       try {
@@ -691,6 +693,7 @@ int RunTune(const TuneArgs& a) {
     if (!a.resume) {
       throw InputError(log + " exists: pass --resume to continue that tuning, or another --out");
     }
+    AsInputError([&] { text::RequireRegularFile(settings); });
     std::ifstream in(settings);
     json saved;
     try {

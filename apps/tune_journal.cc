@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "output.h"
+#include "strnav/common/text_lines.h"
 
 namespace strnav::app {
 
@@ -77,6 +78,7 @@ tn::Evaluation EvaluationFromJson(const json& j) {
 // Reads DIR/evaluations.jsonl. A last line cut short by an interruption is dropped
 // (with a note) and the file rewritten without it; any other bad line is an error.
 std::vector<tn::Evaluation> ReadEvaluations(const std::string& path) {
+  AsInputError([&] { text::RequireRegularFile(path); });
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open");
   std::vector<std::string> lines;

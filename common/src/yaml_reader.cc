@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "strnav/common/params.h"
+#include "strnav/common/text_lines.h"
 
 namespace strnav::yaml {
 
@@ -24,17 +25,17 @@ std::optional<YAML::Node> UnknownKey(const YAML::Node& map,
                                      const std::function<bool(const std::string&)>& known) {
   if (!map.IsMap()) return std::nullopt;
   for (const auto& kv : map) {
-    if (!known(kv.first.as<std::string>())) return kv.first;
+    // A key that is not a scalar (a sequence, a mapping, an empty "? :") is never known.
+    if (!kv.first.IsScalar() || !known(kv.first.Scalar())) return kv.first;
   }
   return std::nullopt;
 }
 
 YAML::Node LoadFile(const std::string& path) {
   YAML::Node root;
+  const std::string text = text::ReadFileBytes(path);  // a regular file, at most 512 MiB
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot open");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     Fail(path, e.mark, e.msg);
   }
@@ -155,7 +156,7 @@ YAML::Node MapReader::Node(const char* key) { return Get(key); }
 void MapReader::Finish() const {
   const auto unknown =
       UnknownKey(node_, [this](const std::string& k) { return used_.count(k) > 0; });
-  if (unknown) Fail(file_, unknown->Mark(), context_ + unknown->Scalar() + ": unknown key");
+  if (unknown) Fail(file_, unknown->Mark(), context_ + Shown(*unknown) + ": unknown key");
 }
 
 }  // namespace strnav::yaml

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "strnav/common/atomic_file.h"
+#include "strnav/common/text_lines.h"
 
 namespace strnav::estimation {
 
@@ -19,6 +20,7 @@ namespace {
 // throws "path:line: what". Each pose is checked (unit quaternion, time order) and kept.
 template <typename Parse>
 std::vector<StampedPose> ReadPoseLines(const std::string& path, Parse parse) {
+  text::RequireRegularFile(path);
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::vector<StampedPose> poses;

@@ -39,7 +39,7 @@ struct ParamReader {
   void RejectUnknown(const YAML::Node& map, const std::function<bool(const std::string&)>& known,
                      const std::string& prefix = "") const {
     if (const auto k = yaml::UnknownKey(map, known)) {
-      yaml::Fail(path, k->Mark(), prefix + k->Scalar() + ": unknown parameter");
+      yaml::Fail(path, k->Mark(), prefix + yaml::Shown(*k) + ": unknown parameter");
     }
   }
 };

@@ -1,4 +1,5 @@
 #include "image_io.h"
+#include "strnav/common/text_lines.h"
 
 #include <png.h>
 
@@ -170,6 +171,7 @@ Image8 DecodeNetpbm(const std::string& path, long long max_pixels) {
 }  // namespace
 
 Image8 Decode(const std::string& path, long long max_pixels) {
+  text::RequireRegularFile(path);
   unsigned char magic[8] = {};
   {
     std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);

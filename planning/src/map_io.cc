@@ -14,6 +14,7 @@
 
 #include "image_io.h"
 #include "strnav/common/atomic_file.h"
+#include "strnav/common/text_lines.h"
 #include "strnav/common/yaml_reader.h"
 
 namespace strnav::planning {
@@ -108,9 +109,13 @@ OccupancyGrid LoadRosMap(const std::string& yaml_path, std::vector<std::string>*
 
   fs::path image_path(image);
   if (image_path.is_relative()) image_path = fs::path(yaml_path).parent_path() / image_path;
-  if (!fs::is_regular_file(image_path)) {
+  if (!fs::exists(image_path)) {
     yaml::Fail(yaml_path, root["image"].Mark(),
                "image: '" + image_path.string() + "' not found (no such file)");
+  }
+  if (!fs::is_regular_file(image_path)) {
+    yaml::Fail(yaml_path, root["image"].Mark(),
+               "image: '" + image_path.string() + "': not a regular file");
   }
   const image::Image8 img = image::Decode(image_path.string(), kMaxMapCells);
   const int channels = img.channels;
@@ -180,6 +185,7 @@ void SaveRosMap(const std::string& yaml_path, const OccupancyGrid& grid,
 }
 
 OccupancyGrid LoadMovingAiMap(const std::string& path) {
+  text::RequireRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open");
   std::string line;
@@ -253,6 +259,7 @@ OccupancyGrid LoadMovingAiMap(const std::string& path) {
 }
 
 std::vector<MovingAiScenario> LoadMovingAiScenarios(const std::string& path) {
+  text::RequireRegularFile(path);
   std::ifstream in(path);
   if (!in) Fail(path, "cannot open");
   std::string line;

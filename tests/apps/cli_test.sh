@@ -373,4 +373,28 @@ expect 2 "coarse-max-iterations" -- "$strnav" bench icp3d --coarse-max-iteration
 expect 2 "basin-m" -- "$strnav" bench icp3d --basin 2 --basin-m nan --data "$tmp" --json "$tmp/i.json"
 [ -e "$tmp/i.json" ] && { echo "FAIL: icp3d JSON written on a failed run"; fail=1; }
 
+# Files that are not regular files: a FIFO (its open would block for ever) and a link to
+# /dev/zero (read for ever), given to every kind of reader: "not a regular file", exit 2,
+# at once (timeout turns a hang into exit 124).
+mkfifo "$tmp/fifo"
+ln -s /dev/zero "$tmp/zero"
+for bad in "$tmp/fifo" "$tmp/zero"; do
+  for kind in yaml map scen tum csv jsonl pgm; do ln -sf "$bad" "$tmp/not_a_file.$kind"; done
+  n="$tmp/not_a_file"
+  expect 2 "not a regular file" -- timeout 20 "$strnav" sim --scenario "$n.yaml" --out "$tmp/nf"
+  expect 2 "not a regular file" -- timeout 20 "$strnav" plan --map "$n.yaml" --start 1,1 --goal 2,2
+  expect 2 "not a regular file" -- timeout 20 "$strnav" plan --map "$n.map" --start 1,1 --goal 2,2
+  printf 'image: not_a_file.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n' \
+    > "$tmp/image.yaml"
+  expect 2 "not_a_file.pgm': not a regular file" -- timeout 20 "$strnav" plan --map "$tmp/image.yaml" \
+    --start 1,1 --goal 2,2
+  expect 2 "not a regular file" -- timeout 20 "$strnav" bench movingai --map "$source_dir/data/movingai/arena.map" \
+    --scen "$n.scen" --json "$tmp/nf.json"
+  expect 2 "not a regular file" -- timeout 20 "$strnav" eval traj --ref "$n.tum" --est "$n.tum"
+  expect 2 "not a regular file" -- timeout 20 "$strnav" track --trajectory "$n.csv"
+  expect 2 "not a regular file" -- timeout 20 "$strnav" track --profile "$n.yaml"
+  expect 2 "not a regular file" -- timeout 20 "$strnav" tune --space "$n.yaml" --budget 1 --out "$tmp/nf"
+done
+[ -e "$tmp/nf" ] || [ -e "$tmp/nf.json" ] && { echo "FAIL: output written for a non-regular input"; fail=1; }
+
 exit $fail

@@ -109,6 +109,19 @@ TEST(YamlReader, PiecesForReadersWithTheirOwnMessages) {
   EXPECT_EQ(unknown->Mark().line, 2);
   EXPECT_FALSE(UnknownKey(n, [](const std::string&) { return true; }));
   EXPECT_FALSE(UnknownKey(YAML::Load("[1, 2]"), [](const std::string&) { return false; }));
+  // Found by the tune_space_yaml fuzzer: keys that are not scalars ("? 8  : " and "[a]: 1")
+  // are unknown; they used to escape as yaml-cpp's bare "bad conversion", naming no file.
+  for (const char* text : {"? 8  : ", "[a]: 1", "{b: 2}: 3"}) {
+    const auto k = UnknownKey(YAML::Load(text), [](const std::string&) { return true; });
+    EXPECT_TRUE(k || !YAML::Load(text).IsMap()) << text;
+    const std::string f = Write("strnav_yaml_reader_key.yaml", text);
+    const std::string e = ErrorOf([&] {
+      MapReader r(f, LoadFile(f));
+      r.Finish();
+    });
+    EXPECT_EQ(e.rfind(f + ":1: ", 0), 0u) << text << ": " << e;
+    EXPECT_NE(e.find("unknown key"), std::string::npos) << text << ": " << e;
+  }
   EXPECT_EQ(Where("f.yaml", n["w"].Mark()), "f.yaml:4");
   EXPECT_EQ(Where("f.yaml", YAML::Mark::null_mark()), "f.yaml");
 }

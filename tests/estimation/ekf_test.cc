@@ -164,6 +164,11 @@ TEST(EkfConfig, ErrorsNameTheKey) {
   EXPECT_NE(error("a.yaml", "odom0: /odom\nodom0_config: " + mask + "\nfrequencyy: 3\n")
                 .find("a.yaml:3: frequencyy: unknown parameter"),
             std::string::npos);
+  // Found by the ekf_yaml fuzzer: a key that is not a scalar escaped as yaml-cpp's bare
+  // "bad conversion", naming no file.
+  EXPECT_NE(error("k.yaml", "odom0: /odom\nodom0_config: " + mask + "\n? : x\n")
+                .find("k.yaml:3: (not a scalar): unknown parameter"),
+            std::string::npos);
   EXPECT_NE(error("b.yaml", "odom0: /odom\nodom0_config: [true]\n")
                 .find("b.yaml:2: odom0_config: expected 15 booleans"),
             std::string::npos);

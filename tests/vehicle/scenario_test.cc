@@ -100,6 +100,19 @@ TEST(Scenario, BadFilesNameTheKeyAndTheLine) {
   EXPECT_NE(ScenarioError(m + "world:\n  boxes:\n    - {center_m: [1, 2], size_m: [1, 1, 1]}\n")
                 .find("world.boxes[0].center_m: needs 3 numbers"),
             std::string::npos);
+  // Found by the scenario_yaml fuzzer: a box 5.6e107 m away (its grid of the scene
+  // overflowed an int); coordinates and sizes lie within 1e6 m, agents' speeds 100 m/s.
+  EXPECT_NE(
+      ScenarioError(m + "world:\n  boxes:\n    - {center_m: [1, 5.6e107, 0], size_m: [1, 1, 1]}\n")
+          .find(":5: world.boxes[0].center_m: entry 1: 5.6e+107 is not <= 1e+06 m"),
+      std::string::npos);
+  EXPECT_NE(
+      ScenarioError(m + "world:\n  polygons:\n    - {points_m: [[0, 0], [1, 0], [0, -2e6]]}\n")
+          .find("world.polygons[0].points_m: -2e+06 is not >= -1e+06 m"),
+      std::string::npos);
+  EXPECT_NE(ScenarioError(m + "agents:\n  - {start_m: [0, 0], velocity_mps: [1e3, 0]}\n")
+                .find("agents[0].velocity_mps: entry 0: 1000 is not <= 100 m/s"),
+            std::string::npos);
   EXPECT_NE(ScenarioError(m + "map: {path: nowhere.yaml}\n").find("map.path"), std::string::npos);
   // A vehicle file that is not there: the scenario's line and key, then the path.
   const std::string no_vehicle = ScenarioError(m + "vehicle: ../configs/vehicle.yaml\n");

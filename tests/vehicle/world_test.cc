@@ -221,6 +221,36 @@ TEST(Scene, GridCastEqualsBruteForceOnRandomRays) {
   EXPECT_GT(agents, 50);
 }
 
+// A long thin scene (two pillars 1e6 m apart along y, none apart along x) with 1 mm grid
+// cells asked for has a grid of at most 4096 cells a side (its cells used to be sized by
+// the area alone: 1e9 rows, 8 GB of cell offsets) and casts as the brute force does.
+TEST(Scene, ALongThinSceneHasABoundedGrid) {
+  Scene::Options options;
+  options.grid_cell_m = 1e-3;
+  Scene scene(options);
+  for (const double y : {0.0, 1e6}) {
+    Cylinder c;
+    c.x_m = 0.0;
+    c.y_m = y;
+    c.radius_m = 0.001;
+    c.height_m = 2.0;
+    scene.AddCylinder(c);
+  }
+  const auto [columns, rows] = scene.grid_size();
+  EXPECT_EQ(columns, 1);
+  EXPECT_LE(rows, 4096);
+  EXPECT_GE(rows, 4000);
+  for (const double y : {-1.0, 1e6 - 1.0}) {
+    const Eigen::Vector3d o(0.0, y, 1.0), d(0.0, 1.0, 0.0);
+    const RayHit fast = scene.Cast(o, d, 30, 0.0);
+    const RayHit slow = scene.CastBruteForce(o, d, 30, 0.0);
+    ASSERT_EQ(fast.kind, HitKind::kObject);
+    EXPECT_EQ(fast.kind, slow.kind);
+    EXPECT_NEAR(fast.range_m, slow.range_m, 1e-6);
+    EXPECT_NEAR(fast.range_m, 0.999, 1e-6);
+  }
+}
+
 TEST(Scene, FanEqualsRayByRayCasts) {
   std::mt19937_64 rng(77);
   const Scene scene = RandomScene(rng);

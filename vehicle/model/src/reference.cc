@@ -10,6 +10,7 @@
 
 #include "strnav/common/atomic_file.h"
 #include "strnav/common/params.h"
+#include "strnav/common/text_lines.h"
 
 namespace strnav::vehicle {
 namespace {
@@ -204,6 +205,7 @@ constexpr double kMaxReferenceSpan_s = 86400.0;
 }  // namespace
 
 ReferenceTrajectory LoadReferenceCsv(const std::string& path) {
+  text::RequireRegularFile(path);
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::string line;

@@ -55,17 +55,31 @@ std::vector<Eigen::Vector2d> Points(MapReader& r, const char* key, size_t min_po
     if (!ok || !v.allFinite()) {
       yaml::Fail(r.file(), p.Mark(), r.Name(key) + ": needs finite [x, y] points");
     }
+    for (int i = 0; i < 2; ++i) {
+      if (const std::string why = params::Between(-kBig, kBig).Check(v[i]); !why.empty())
+        yaml::Fail(r.file(), p.Mark(), r.Name(key) + ": " + why + " m");
+    }
     out.push_back(v);
   }
   return out;
 }
 
+// Fails unless every value of `key` lies within [-limit, limit] (in `unit`).
+void CheckEntries(MapReader& r, const char* key, const std::vector<double>& v, double limit,
+                  const char* unit) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (const std::string why = params::Between(-limit, limit).Check(v[i]); !why.empty())
+      r.FailAt(key, "entry " + std::to_string(i) + ": " + why + " " + unit);
+  }
+}
 Eigen::Vector3d Vec3(MapReader& r, const char* key, const Eigen::Vector3d& def) {
   const std::vector<double> v = r.Numbers(key, {def.x(), def.y(), def.z()}, 3);
+  CheckEntries(r, key, v, kBig, "m");
   return {v[0], v[1], v[2]};
 }
-Eigen::Vector2d Vec2(MapReader& r, const char* key) {
+Eigen::Vector2d Vec2(MapReader& r, const char* key, double limit, const char* unit) {
   const std::vector<double> v = r.Numbers(key, {0.0, 0.0}, 2);
+  CheckEntries(r, key, v, limit, unit);
   return {v[0], v[1]};
 }
 
@@ -240,8 +254,8 @@ void ReadAgents(MapReader& r, Scene* scene) {
       if (e.Has("velocity_mps")) e.FailAt("velocity_mps", "cannot go with waypoints_m");
     } else {
       Required(e, "start_m");
-      m.start_m = Vec2(e, "start_m");
-      m.velocity_mps = Vec2(e, "velocity_mps");
+      m.start_m = Vec2(e, "start_m", kBig, "m");
+      m.velocity_mps = Vec2(e, "velocity_mps", 100, "m/s");
     }
     e.Node("waypoints_m");
     e.Node("speed_mps");

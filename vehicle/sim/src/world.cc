@@ -371,8 +371,9 @@ void Scene::RebuildGrid() {
     x1 = std::max(x1, bounds[id][2]), y1 = std::max(y1, bounds[id][3]);
   }
   grid_cell_ = std::max(options_.grid_cell_m, 1e-3);
-  // At most ~4 million cells.
+  // At most ~4 million cells, and at most 4096 along either side (a long thin scene).
   grid_cell_ = std::max(grid_cell_, std::sqrt((x1 - x0) * (y1 - y0) / 4e6));
+  grid_cell_ = std::max(grid_cell_, std::max(x1 - x0, y1 - y0) / 4096.0);
   grid_x0_ = x0;
   grid_y0_ = y0;
   grid_w_ = std::max(1, static_cast<int>(std::ceil((x1 - x0) / grid_cell_)));

@@ -28,9 +28,10 @@ std::string Where(const std::string& file, const YAML::Mark& mark);
 /// Throws std::runtime_error("FILE:LINE: what").
 [[noreturn]] void Fail(const std::string& file, const YAML::Mark& mark, const std::string& what);
 
-/// Loads a file; std::runtime_error "FILE: cannot open" for a missing file, "FILE:LINE:
-/// what" for a syntax error or a key given twice in one mapping (yaml-cpp keeps the
-/// first silently).
+/// Loads a file; std::runtime_error "FILE: cannot open" for a missing file, "FILE: not a
+/// regular file" (a folder, a FIFO, a link to /dev/zero) or "FILE: larger than 512 MiB"
+/// (text::RequireRegularFile), "FILE:LINE: what" for a syntax error or a key given twice
+/// in one mapping (yaml-cpp keeps the first silently).
 YAML::Node LoadFile(const std::string& path);
 
 /// Throws "FILE:LINE: KEY: duplicate key" (the line of the second) for the first mapping of
@@ -52,8 +53,9 @@ std::optional<T> Convert(const YAML::Node& n, std::string* error = nullptr) {
 /// A scalar's text for messages, or "(not a scalar)".
 std::string Shown(const YAML::Node& n);
 
-/// The first key of a mapping (in file order) for which `known` is false (its Mark()
-/// is the line); std::nullopt when every key is known or `map` is not a mapping.
+/// The first key of a mapping (in file order) for which `known` is false, or that is not a
+/// scalar (its Mark() is the line); std::nullopt when every key is known or `map` is not a
+/// mapping.
 std::optional<YAML::Node> UnknownKey(const YAML::Node& map,
                                      const std::function<bool(const std::string&)>& known);
 

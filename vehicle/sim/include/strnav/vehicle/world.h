@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -126,6 +127,9 @@ class Scene {
   int AddBox(const Box& box);
   int AddCylinder(const Cylinder& cylinder);
   int AddPolygon(const ExtrudedPolygon& polygon);
+  /// The static objects' uniform grid: columns and rows (at most about 4 million cells,
+  /// and 4096 along either side; options.grid_cell_m is widened to fit).
+  std::pair<int, int> grid_size() const { return {grid_w_, grid_h_}; }
   /// One raster per scene; a second call replaces the first.
   void SetRaster(const RasterColumns& raster);
   int AddAgent(const MovingObstacle& agent);
