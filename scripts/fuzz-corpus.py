@@ -145,6 +145,31 @@ def tum_seed(data):
     return ("\n".join(out) + "\n").encode()
 
 
+def cloud_points(data, n=64):
+    """The first n points of PCL's bunny (x, y, z) as floats."""
+    lines = (data / "pointclouds/pcl/bunny.pcd").read_text().splitlines()
+    at = lines.index("DATA ascii") + 1
+    return [tuple(float(v) for v in ln.split()) for ln in lines[at : at + n]]
+
+
+def ply_seeds(data):
+    """The bunny's first points as PLY: ascii, and binary little-endian with intensity."""
+    pts = cloud_points(data)
+    head = ["ply", "format {}", "element vertex %d" % len(pts), "property float x",
+            "property float y", "property float z"]
+    ascii_ply = "\n".join(head).format("ascii 1.0") + "\nend_header\n"
+    ascii_ply += "".join("%g %g %g\n" % p for p in pts)
+    binary = ("\n".join(head + ["property float intensity"]).format("binary_little_endian 1.0")
+              + "\nend_header\n").encode()
+    binary += b"".join(struct.pack("<4f", *p, 0.5) for p in pts)
+    return {"ascii.ply": ascii_ply.encode(), "binary.ply": binary}
+
+
+def kitti_bin_seed(data):
+    """The bunny's first points as a KITTI .bin (x, y, z, intensity as float32)."""
+    return b"".join(struct.pack("<4f", *p, 0.25) for p in cloud_points(data))
+
+
 def bag_seeds(strnav):
     """The drive as recorded (uncompressed chunks) and, with the rosbag tool, the same bag
     with bz2 and with lz4 chunks (so the fuzzer starts inside compressed chunks too)."""
@@ -183,6 +208,9 @@ def main():
         "relations": {p.name: head_lines(p) for p in (data / "slam2d").glob("*.relations")},
         "pcd": pcd_seeds(data),
         "vtk": {"cloud.vtk": vtk_seed(data)},
+        "ply": ply_seeds(data),
+        "cloud_csv": {p.name: head_lines(p) for p in (data / "pointclouds/libpointmatcher").glob("*.csv")},
+        "kitti_bin": {"cloud.bin": kitti_bin_seed(data)},
         "tum": {"poses.tum": tum_seed(data)},
         "euroc": {"data.csv": euroc_seed()},
         "kitti": {p.name: head_lines(p, 2048) for p in [data / "kitti_poses/00.txt"]},

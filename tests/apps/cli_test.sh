@@ -397,4 +397,25 @@ for bad in "$tmp/fifo" "$tmp/zero"; do
 done
 [ -e "$tmp/nf" ] || [ -e "$tmp/nf.json" ] && { echo "FAIL: output written for a non-regular input"; fail=1; }
 
+# A run stopped by a signal (Ctrl-C, kill, a closed terminal) while it records a bag dies of
+# that signal and leaves no file behind: no bag, no temporary, nothing in its folder.
+for sig in INT TERM HUP; do
+  "$strnav" demo --out "$tmp/killed_$sig" --record "$tmp/killed_$sig.bag" > /dev/null 2>&1 &
+  pid=$!
+  # Wait for the bag's temporary (the recording under way), at most 20 s.
+  for _ in $(seq 100); do
+    compgen -G "$tmp/killed_$sig.bag.tmp.*" > /dev/null && break
+    sleep 0.2
+  done
+  compgen -G "$tmp/killed_$sig.bag.tmp.*" > /dev/null || { echo "FAIL: no recording under way"; fail=1; }
+  sleep 0.5
+  kill -"$sig" "$pid"
+  wait "$pid" 2> /dev/null
+  rc=$?
+  [ "$rc" -gt 128 ] || { echo "FAIL: demo after SIG$sig exited $rc (it had finished?)"; fail=1; }
+  left=$(find "$tmp" -name "killed_$sig*" -type f)
+  [ -z "$left" ] || { echo "FAIL: SIG$sig left $left"; fail=1; }
+  echo "ok: demo killed by SIG$sig (exit $rc) left no file"
+done
+
 exit $fail

@@ -93,26 +93,28 @@ TEST(TempFile, RemovedUnlessCommitted) {
   EXPECT_EQ(TempFilesBeside(p), 0);
 }
 
-// A process killed by SIGTERM while it writes removes its temporaries and still dies
-// of the signal.
+// A process killed by SIGTERM, SIGINT (Ctrl-C) or SIGHUP (its terminal closed) while it
+// writes removes its temporaries and still dies of the signal.
 TEST(TempFile, ASignalRemovesTheTemporaries) {
-  const fs::path p = Scratch("killed.bag");
-  fs::remove(p);
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    InstallTempFileCleanup();
-    TempFile t(p.string());
-    std::ofstream(t.Path()) << "half";
-    std::raise(SIGTERM);
-    ::_exit(0);  // not reached
+  for (const int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    const fs::path p = Scratch("killed.bag");
+    fs::remove(p);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      InstallTempFileCleanup();
+      TempFile t(p.string());
+      std::ofstream(t.Path()) << "half";
+      std::raise(sig);
+      ::_exit(0);  // not reached
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    EXPECT_TRUE(WIFSIGNALED(status)) << sig;
+    EXPECT_EQ(WTERMSIG(status), sig);
+    EXPECT_EQ(TempFilesBeside(p), 0) << sig;
+    EXPECT_FALSE(fs::exists(p)) << sig;
   }
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
-  EXPECT_TRUE(WIFSIGNALED(status));
-  EXPECT_EQ(WTERMSIG(status), SIGTERM);
-  EXPECT_EQ(TempFilesBeside(p), 0);
-  EXPECT_FALSE(fs::exists(p));
 }
 
 }  // namespace

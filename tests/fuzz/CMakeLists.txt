@@ -13,6 +13,9 @@ set(STRNAV_FUZZ_TARGETS
     relations
     pcd
     vtk
+    ply
+    cloud_csv
+    kitti_bin
     tum
     euroc
     kitti
