@@ -91,6 +91,9 @@ int RunTraj(const TrajArgs& a) {
         s.t_s = p.header.stamp_s;
         s.position = p.T_frame_body.translation();
         s.orientation = Eigen::Quaterniond(p.T_frame_body.linear());
+        if (const std::string why = est::PoseProblem(s); !why.empty()) {
+          throw InputError(fmt::format("{} '{}': message {}: {}", option, spec, out.size(), why));
+        }
         out.push_back(s);
       }
       if (out.empty()) throw InputError(fmt::format("{} '{}': no pose on the topic", option, spec));

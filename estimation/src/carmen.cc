@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
+#include "strnav/common/params.h"
 #include "strnav/common/text_lines.h"
+#include "strnav/estimation/tum_io.h"
 
 namespace strnav::estimation {
 namespace {
@@ -87,6 +90,18 @@ std::vector<Relation> ReadRelations(const std::string& path) {
     rel.t2_s = r.Number(1, "t2");
     const Eigen::Vector3d t(r.Number(2, "x"), r.Number(3, "y"), r.Number(4, "z"));
     const double roll = r.Number(5, "roll"), pitch = r.Number(6, "pitch"), yaw = r.Number(7, "yaw");
+    // Bounds as trajectories have them (tum_io.h); angles within +-4 pi.
+    for (const auto& [what, v, limit] :
+         {std::tuple{"t1", rel.t1_s, kMaxPoseTime_s}, std::tuple{"t2", rel.t2_s, kMaxPoseTime_s},
+          std::tuple{"x", t.x(), kMaxPoseCoordinate_m},
+          std::tuple{"y", t.y(), kMaxPoseCoordinate_m},
+          std::tuple{"z", t.z(), kMaxPoseCoordinate_m}, std::tuple{"roll", roll, 4 * M_PI},
+          std::tuple{"pitch", pitch, 4 * M_PI}, std::tuple{"yaw", yaw, 4 * M_PI}}) {
+      if (std::abs(v) > limit) {
+        r.Fail(std::string("field '") + what + "' " + params::Shortest(v) + " is not within +-" +
+               params::Shortest(limit));
+      }
+    }
     rel.T_1_2.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
                           Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))

@@ -24,6 +24,9 @@ std::vector<Eigen::Isometry3d> ReadKittiPoses(const std::string& path) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
     T.translation() = M.col(3);
+    StampedPose p;
+    p.position = T.translation();
+    if (const std::string why = PoseProblem(p); !why.empty()) r.Fail(why);
     poses.push_back(T);
   }
   return poses;
@@ -35,6 +38,9 @@ std::vector<double> ReadKittiTimes(const std::string& path) {
   while (r.Next()) {
     r.ExpectTokens(1, "one time in seconds");
     const double t = r.Number(0, "time");
+    StampedPose p;
+    p.t_s = t;
+    if (const std::string why = PoseProblem(p); !why.empty()) r.Fail(why);
     if (!times.empty() && t < times.back()) r.Fail("time goes backwards");
     times.push_back(t);
   }

@@ -34,6 +34,7 @@ std::vector<StampedPose> ReadPoseLines(const std::string& path, Parse parse) {
     const size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     StampedPose p = parse(line, fail);
+    if (const std::string why = PoseProblem(p); !why.empty()) fail(why);
     const double norm = p.orientation.norm();
     if (norm < 0.9 || norm > 1.1) fail("quaternion norm " + std::to_string(norm) + " is not ~1");
     p.orientation.normalize();
@@ -44,6 +45,23 @@ std::vector<StampedPose> ReadPoseLines(const std::string& path, Parse parse) {
 }
 
 }  // namespace
+
+std::string PoseProblem(const StampedPose& p) {
+  auto g = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  if (!(std::abs(p.t_s) <= kMaxPoseTime_s))
+    return "time " + g(p.t_s) + " s is not within +-" + g(kMaxPoseTime_s) + " s";
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs(p.position[k]) <= kMaxPoseCoordinate_m)) {
+      return std::string(1, "xyz"[k]) + " " + g(p.position[k]) + " m is not within +-" +
+             g(kMaxPoseCoordinate_m) + " m";
+    }
+  }
+  return "";
+}
 
 std::vector<StampedPose> ReadTum(const std::string& path) {
   return ReadPoseLines(path, [](const std::string& line, const auto& fail) {

@@ -9,11 +9,13 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include <fmt/format.h>
 
 #include "image_io.h"
 #include "strnav/common/atomic_file.h"
+#include "strnav/common/params.h"
 #include "strnav/common/text_lines.h"
 #include "strnav/common/yaml_reader.h"
 
@@ -281,6 +283,26 @@ std::vector<MovingAiScenario> LoadMovingAiScenarios(const std::string& path) {
                      ": expected 'bucket map W H sx sy gx gy "
                      "optimal_length', got '" +
                      line + "'");
+    }
+    // The map's size as MovingAI's maps have it (up to a few thousand cells a side), the
+    // cells on it, and a length a path on it can have (each cell once: W H sqrt 2).
+    const std::string at = "line " + std::to_string(line_no) + ": ";
+    if (s.width < 1 || s.height < 1 || s.width > 100000 || s.height > 100000) {
+      Fail(path, at + "map size " + std::to_string(s.width) + " x " + std::to_string(s.height) +
+                     " is not within 1 to 100000 a side");
+    }
+    for (const auto& [what, x, y] :
+         {std::tuple{"start", s.start_x, s.start_y}, std::tuple{"goal", s.goal_x, s.goal_y}}) {
+      if (x < 0 || y < 0 || x >= s.width || y >= s.height) {
+        Fail(path, at + what + " (" + std::to_string(x) + ", " + std::to_string(y) +
+                       ") lies outside the " + std::to_string(s.width) + " x " +
+                       std::to_string(s.height) + " map");
+      }
+    }
+    const double longest = std::sqrt(2.0) * s.width * static_cast<double>(s.height);
+    if (!(s.optimal_length >= 0.0 && s.optimal_length <= longest)) {
+      Fail(path, at + "optimal length " + params::Shortest(s.optimal_length) +
+                     " is not within [0, " + params::Shortest(longest) + "]");
     }
     out.push_back(s);
   }

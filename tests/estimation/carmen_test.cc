@@ -147,6 +147,12 @@ TEST(Relations, ReadsAndRejectsBadLines) {
   const std::string p = WriteBytes("bad.relations", "1 2 0 0 0 0 0 0\n1 2 0 0 0 0 0\n");
   const std::string e = ErrorOf([&] { ReadRelations(p); });
   EXPECT_NE(e.find(p + ":2: expected 8 fields"), std::string::npos) << e;
+  const std::string far = WriteBytes("far.relations", "1 2 0 0 0 0 0 0\n1 2 0 1e300 0 0 0 0\n");
+  const std::string f = ErrorOf([&] { ReadRelations(far); });
+  EXPECT_NE(f.find(far + ":2: field 'y' 1e+300 is not within +-1e+07"), std::string::npos) << f;
+  const std::string spin = WriteBytes("spin.relations", "1 2 0 0 0 0 0 1e9\n");
+  const std::string g = ErrorOf([&] { ReadRelations(spin); });
+  EXPECT_NE(g.find(spin + ":1: field 'yaw' 1e+09 is not within"), std::string::npos) << g;
 }
 
 struct RawOdometryCase {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "../common/temp_files.h"
+#include "strnav/estimation/kitti_io.h"
 #include "strnav/estimation/tum_io.h"
 
 namespace strnav::estimation {
@@ -66,6 +67,37 @@ TEST(Tum, BadInputNamesFileAndLine) {
   EXPECT_NE(ErrorOf(back).find(":2: time goes backwards"), std::string::npos);
   const fs::path extra = TempFile("extra.txt", "1 0 0 0 0 0 0 1 9\n");
   EXPECT_NE(ErrorOf(extra).find("more than 8"), std::string::npos);
+  // Finite but absurd: a coordinate of 1e300 m made the RPE inf with exit 0.
+  const fs::path far = TempFile("far.txt", "1 0 0 0 0 0 0 1\n2 0 -1e300 0 0 0 0 1\n");
+  EXPECT_NE(ErrorOf(far).find(":2: y -1e+300 m is not within +-1e+07 m"), std::string::npos)
+      << ErrorOf(far);
+  const fs::path late = TempFile("late.txt", "1e300 0 0 0 0 0 0 1\n");
+  EXPECT_NE(ErrorOf(late).find(":1: time 1e+300 s is not within +-1e+10 s"), std::string::npos)
+      << ErrorOf(late);
+}
+
+TEST(Tum, KittiPosesAndTimesHaveTheSameBounds) {
+  auto error = [](const char* name, const std::string& text, bool times) {
+    const fs::path p = TempFile(name, text);
+    try {
+      if (times) {
+        ReadKittiTimes(p.string());
+      } else {
+        ReadKittiPoses(p.string());
+      }
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("k.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1 2e7\n", false)
+                .find(":2: z 2e+07 m is not within +-1e+07 m"),
+            std::string::npos);
+  EXPECT_EQ(error("k_ok.txt", "1 0 0 5 0 1 0 0 0 0 1 -9e6\n", false), "");
+  EXPECT_NE(error("t.txt", "0\n0.1\n1e11\n", true).find(":3: time 1e+11 s is not within"),
+            std::string::npos);
+  EXPECT_NE(error("t_nan.txt", "0\nnan\n", true).find(":2: field 'time' is not finite"),
+            std::string::npos);
 }
 
 TEST(Tum, RealKittiTimesFileIsNotTum) {

@@ -351,6 +351,23 @@ TEST(MovingAi, BrokenCopiesNameTheLine) {
   std::ofstream(d / "bad.scen") << "version 1\n0\tarena.map\t49\t49\t1\t2\n";
   EXPECT_NE(ErrorOf([&] { LoadMovingAiScenarios((d / "bad.scen").string()); }).find("line 2"),
             std::string::npos);
+  // A goal off the map used to count as a failed query (exit 0), a length of 1e300 as a
+  // length error.
+  for (const auto& [line, expected] :
+       {std::pair{"0\tarena.map\t49\t49\t19\t26\t1900000000\t29\t3",
+                  "line 3: goal (1900000000, 29) lies outside the 49 x 49 map"},
+        std::pair{"0\tarena.map\t49\t49\t-1\t26\t19\t29\t3",
+                  "line 3: start (-1, 26) lies outside the 49 x 49 map"},
+        std::pair{"0\tarena.map\t49\t49\t19\t26\t19\t29\t1e300",
+                  "line 3: optimal length 1e+300 is not within [0, 3395.5"},
+        std::pair{"0\tarena.map\t49\t49\t19\t26\t19\t29\t-1",
+                  "line 3: optimal length -1 is not within"},
+        std::pair{"0\tarena.map\t0\t49\t0\t0\t0\t0\t0", "line 3: map size 0 x 49 is not within"}}) {
+    std::ofstream(d / "off.scen") << "version 1\n0\tarena.map\t49\t49\t19\t26\t19\t29\t3\n"
+                                  << line << "\n";
+    const std::string e = ErrorOf([&] { LoadMovingAiScenarios((d / "off.scen").string()); });
+    EXPECT_NE(e.find(expected), std::string::npos) << e;
+  }
 }
 
 }  // namespace

@@ -81,7 +81,9 @@ struct Relation {
 };
 
 /// Reads a .relations file. Throws std::runtime_error naming the file and line for a
-/// line without 8 numbers or a non-finite value, and for a file without relations.
+/// line without 8 numbers, a non-finite value, a time or displacement beyond
+/// kMaxPoseTime_s / kMaxPoseCoordinate_m (tum_io.h) or an angle beyond 4 pi, and for a
+/// file without relations.
 std::vector<Relation> ReadRelations(const std::string& path);
 
 }  // namespace strnav::estimation

@@ -13,12 +13,13 @@
 namespace strnav::estimation {
 
 /// Reads a KITTI pose file. Throws std::runtime_error naming the file and line for a
-/// missing file, a line without exactly 12 numbers, a non-finite value, or a rotation
-/// block that is not a rotation (|R^T R - I| > 1e-3 or det R < 0); rotations are
-/// re-orthonormalized.
+/// missing file, a line without exactly 12 numbers, a non-finite value, a translation
+/// beyond kMaxPoseCoordinate_m, or a rotation block that is not a rotation
+/// (|R^T R - I| > 1e-3 or det R < 0); rotations are re-orthonormalized.
 std::vector<Eigen::Isometry3d> ReadKittiPoses(const std::string& path);
 
-/// Reads a KITTI times file (one number per line, not decreasing).
+/// Reads a KITTI times file (one number per line, not decreasing, within kMaxPoseTime_s);
+/// errors name the file and line.
 std::vector<double> ReadKittiTimes(const std::string& path);
 
 /// Writes a KITTI pose file atomically. Throws std::runtime_error naming the path.

@@ -18,9 +18,19 @@ struct StampedPose {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< unit
 };
 
+/// The largest coordinate (m) and time (s, absolute: 1e10 s is the year 2286) a trajectory
+/// file, log or bag of poses may hold.
+inline constexpr double kMaxPoseCoordinate_m = 1e7;
+inline constexpr double kMaxPoseTime_s = 1e10;
+
+/// "" when a pose's time and position are finite and within the bounds above, else what is
+/// wrong ("x 1e+300 m is not within +-1e+07 m").
+std::string PoseProblem(const StampedPose& p);
+
 /// Reads a TUM file. Throws std::runtime_error naming the file and line for a
-/// missing file, a line without 8 numbers, a non-finite value, a quaternion far from
-/// unit norm (|q| outside [0.9, 1.1]; others are normalized), or time going backwards.
+/// missing file, a line without 8 numbers, a non-finite value, a time or coordinate
+/// beyond PoseProblem's bounds, a quaternion far from unit norm (|q| outside [0.9, 1.1];
+/// others are normalized), or time going backwards.
 std::vector<StampedPose> ReadTum(const std::string& path);
 
 /// Reads EuRoC's state_groundtruth_estimate0/data.csv (or vicon0/data.csv): per line the

@@ -61,7 +61,8 @@ struct MovingAiScenario {
 };
 
 /// Reads a `.scen` file (`version 1` header, at least one scenario). Errors name the file
-/// and line.
+/// and line: a line without its nine fields, a map size outside 1 to 100000 cells a side,
+/// a start or goal outside that size, an optimal length outside [0, W H sqrt 2].
 std::vector<MovingAiScenario> LoadMovingAiScenarios(const std::string& path);
 
 }  // namespace strnav::planning
