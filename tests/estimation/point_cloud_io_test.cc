@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "../planning/data_dir.h"
@@ -370,6 +371,43 @@ TEST(PlyReader, AsciiVerticesAndMissingAxis) {
                        "property float y\nend_header\n1 2\n"));
   });
   EXPECT_TRUE(Contains(e, "noz.ply")) << e;
+}
+
+// PCL's PLYReader allocates what a header's element count says: 1e9 vertices in a file of
+// a few bytes (binary or ASCII) ended in std::bad_alloc. The counts are checked against the
+// bytes after the header first; a binary file cut short, a header without end_header, a
+// count that is not a number are errors naming the file.
+TEST(PlyReader, CountsBeyondTheFileAreRefusedBeforeAllocating) {
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\nend_header\n";
+  const std::string binary = "ply\nformat binary_little_endian 1.0\n";
+  const std::string ascii = "ply\nformat ascii 1.0\n";
+  const std::string twelve(12, '\0');
+  for (const auto& [name, text, expected] :
+       {std::tuple{
+            "b.ply", binary + "element vertex 1000000000\n" + xyz + twelve,
+            "b.ply: element 'vertex' of 1000000000 cannot be in the 12 bytes after the header"},
+        std::tuple{"a.ply", ascii + "element vertex 1000000000\n" + xyz + "1 2 3\n",
+                   "a.ply: element 'vertex' of 1000000000 cannot be in the 6 bytes after"},
+        std::tuple{"cut.ply", binary + "element vertex 2\n" + xyz + twelve,
+                   "cut.ply: element 'vertex' of 2 cannot be in the 12 bytes"},
+        std::tuple{
+            "faces.ply",
+            binary + "element vertex 1\n" + xyz.substr(0, xyz.size() - 11) +
+                "element face 900000000\nproperty list uchar int vertex_indices\nend_header\n" +
+                twelve + "\3",
+            "faces.ply: element 'face' of 900000000 cannot be in the 13 bytes"},
+        std::tuple{"open.ply", ascii + "element vertex 1\n" + xyz.substr(0, xyz.size() - 11),
+                   "open.ply: the PLY header has no end_header line"},
+        std::tuple{"neg.ply", ascii + "element vertex -5\n" + xyz,
+                   "neg.ply:3: element 'vertex': count '-5' is not a non-negative integer"},
+        std::tuple{"not.ply", std::string("solid cube\n"), "not.ply: not a PLY file"}}) {
+    const std::string e = ErrorOf([&] { ReadPly(WriteBytes(name, text)); });
+    EXPECT_TRUE(Contains(e, expected)) << e;
+  }
+  // The same header with its 12 bytes reads.
+  const PointCloud3 one =
+      ReadPly(WriteBytes("one.ply", binary + "element vertex 1\n" + xyz + twelve));
+  EXPECT_EQ(one.size(), 1u);
 }
 
 TEST(PointCloud, RemoveNonFinite) {

@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -74,6 +75,32 @@ TEST(Tum, BadInputNamesFileAndLine) {
   const fs::path late = TempFile("late.txt", "1e300 0 0 0 0 0 0 1\n");
   EXPECT_NE(ErrorOf(late).find(":1: time 1e+300 s is not within +-1e+10 s"), std::string::npos)
       << ErrorOf(late);
+}
+
+// EuRoC's ground-truth CSV: the same checks as TUM, each naming the file and line.
+TEST(Tum, EurocCsvBadLinesNameFileAndLine) {
+  auto error = [](const char* name, const std::string& text) {
+    const fs::path p = TempFile(name, "#timestamp,p_x,p_y,p_z,q_w,q_x,q_y,q_z\n" + text);
+    try {
+      ReadEurocCsv(p.string());
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string ok = "1000000000,0,0,0,1,0,0,0\n";
+  EXPECT_EQ(error("ok.csv", ok), "");
+  for (const auto& [name, line, expected] :
+       {std::tuple{"short.csv", "2000000000,0,0,0,1,0,0", ":3: expected at least 8 columns"},
+        std::tuple{"nan.csv", "2000000000,0,nan,0,1,0,0,0", ":3: non-finite value in column 3"},
+        std::tuple{"word.csv", "2000000000,0,x,0,1,0,0,0", ":3: column 3 is not a number: 'x'"},
+        std::tuple{"far.csv", "2000000000,0,0,3e7,1,0,0,0", ":3: z 3e+07 m is not within"},
+        std::tuple{"quat.csv", "2000000000,0,0,0,2,0,0,0", ":3: quaternion norm"},
+        std::tuple{"back.csv", "500000000,0,0,0,1,0,0,0", ":3: time goes backwards"},
+        std::tuple{"stamp.csv", "-5,0,0,0,1,0,0,0", ":3: timestamp '-5' is not a non-negative"}}) {
+    const std::string e = error(name, ok + line + "\n");
+    EXPECT_NE(e.find(std::string(name) + expected), std::string::npos) << e;
+  }
 }
 
 TEST(Tum, KittiPosesAndTimesHaveTheSameBounds) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include "../common/temp_files.h"
 #include "data_dir.h"
@@ -143,6 +144,29 @@ TEST(RosMap, BrokenFilesNameTheProblem) {
                       "image: huge.pgm\nresolution: 1\norigin: [0, 0, 0]\n"
                       "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
                 .find("20000 x 20000 pixels"),
+            std::string::npos);
+  // The same for a PNG: its IHDR declares 100000 x 100000 pixels, a few bytes of data
+  // follow (the signature, then IHDR, IDAT and IEND chunks with their CRCs).
+  auto chunk = [](const std::string& type, const std::string& data) {
+    std::string c;
+    for (int k = 3; k >= 0; --k) c += static_cast<char>((data.size() >> (8 * k)) & 0xff);
+    const std::string body = type + data;
+    const uLong crc =
+        crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()));
+    c += body;
+    for (int k = 3; k >= 0; --k) c += static_cast<char>((crc >> (8 * k)) & 0xff);
+    return c;
+  };
+  const std::string side = std::string("\x00\x01\x86\xa0", 4);  // 100000, big-endian
+  const std::string idat = std::string("\x78\x9c\x63\x00\x00\x00\x01\x00\x01", 9);
+  std::ofstream(d / "huge.png", std::ios::binary)
+      << std::string("\x89PNG\r\n\x1a\n", 8)
+      << chunk("IHDR", side + side + std::string("\x08\x00\x00\x00\x00", 5)) << chunk("IDAT", idat)
+      << chunk("IEND", "");
+  EXPECT_NE(yaml_with("p.yaml",
+                      "image: huge.png\nresolution: 1\norigin: [0, 0, 0]\n"
+                      "occupied_thresh: 0.6\nfree_thresh: 0.2\n")
+                .find("huge.png: 100000 x 100000 pixels: at most 100000000 cells are read"),
             std::string::npos);
 }
 

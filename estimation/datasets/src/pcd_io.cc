@@ -15,9 +15,14 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "strnav/common/atomic_file.h"
 #include "strnav/common/text_lines.h"
@@ -458,8 +463,73 @@ PointCloud3 ReadPcd(const std::string& path) {
   return h.data == "ascii" ? DecodeAscii(path, h, bytes) : DecodeBinaryData(path, h, bytes);
 }
 
+// The element counts of a PLY header against the bytes after it, before PCL's PLYReader
+// allocates what they say (a 200-byte file declaring 1e9 vertices asked for 12 GB). Each
+// element needs at least its properties' sizes (binary; a list its count's) or two
+// bytes a property (ASCII: a digit and a separator).
+void CheckPlyCounts(const std::string& path) {
+  text::RequireRegularFile(path, kMaxCloudFileBytes);
+  const uint64_t file_bytes = std::filesystem::file_size(path);
+  std::ifstream in(path, std::ios::binary);
+  struct Element {
+    std::string name;
+    uint64_t count = 0, least_bytes = 0;
+  };
+  std::vector<Element> elements;
+  bool ascii = false, ended = false;
+  uint64_t header_bytes = 0;
+  std::string line;
+  for (int n = 0; !ended && n < 100000 && std::getline(in, line); ++n) {
+    header_bytes += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string key;
+    ss >> key;
+    if (n == 0 && key != "ply") throw std::runtime_error(path + ": not a PLY file (no 'ply' line)");
+    if (key == "format") {
+      std::string format;
+      ss >> format;
+      ascii = format == "ascii";
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      ss >> e.name >> count;
+      char* end = nullptr;
+      errno = 0;
+      e.count = std::strtoull(count.c_str(), &end, 10);
+      if (count.empty() || *end != '\0' || count[0] == '-' || errno == ERANGE) {
+        throw std::runtime_error(path + ":" + std::to_string(n + 1) + ": element '" + e.name +
+                                 "': count '" + count + "' is not a non-negative integer");
+      }
+      elements.push_back(e);
+    } else if (key == "property" && !elements.empty()) {
+      std::string type;
+      ss >> type;
+      if (type == "list") ss >> type;  // the count's type: a list holds at least its count
+      static const std::pair<const char*, int> kSizes[] = {
+          {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+          {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+          {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+      int size = 1;
+      for (const auto& [name, bytes] : kSizes) size = type == name ? bytes : size;
+      elements.back().least_bytes += ascii ? 2 : static_cast<uint64_t>(size);
+    } else if (key == "end_header") {
+      ended = true;
+    }
+  }
+  if (!ended) throw std::runtime_error(path + ": the PLY header has no end_header line");
+  const uint64_t after = file_bytes - std::min(file_bytes, header_bytes);
+  for (const Element& e : elements) {
+    if (e.least_bytes > 0 && e.count > after / e.least_bytes) {
+      throw std::runtime_error(path + ": element '" + e.name + "' of " + std::to_string(e.count) +
+                               " cannot be in the " + std::to_string(after) +
+                               " bytes after the header");
+    }
+  }
+}
+
 PointCloud3 ReadPly(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": cannot open");
+  CheckPlyCounts(path);
   const pcl::PCLPointCloud2 cloud =
       ReadCloud2<pcl::PLYReader>(path, "could not read the PLY file (bad header or data)");
   for (const char* axis : {"x", "y", "z"}) {
