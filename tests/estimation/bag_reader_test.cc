@@ -150,6 +150,58 @@ TEST(BagReader, ARecordRunningPastItsChunkIsAnError) {
   EXPECT_NE(e.find("inner.bag"), std::string::npos) << e;
 }
 
+// Found by the bag fuzzer: an index entry (op 0x04) whose offset into its chunk had a
+// flipped bit made librosbag read a message header 512 MiB past its chunk's buffer (ASan:
+// SEGV); a chunk info (op 0x06) may point anywhere too. Offsets must be where a message
+// (or the connection records before one) starts, chunk_pos where a chunk starts.
+TEST(BagReader, IndexOffsetsOutsideTheirChunkAreErrors) {
+  const std::string path = strnav::testing::ScratchPath("indexed.bag");
+  {
+    vehicle::SensorSuite sensors;
+    sensors.imu.enabled = true;
+    vehicle::BagRecorder rec(path, sensors);
+    for (int k = 0; k < 5; ++k) {
+      msg::Imu imu;
+      imu.header = {0.1 * k, bag::kImuFrame};
+      rec.OnImu(imu);
+    }
+    rec.Close();
+  }
+  const std::string good = ReadBytes(path);
+  auto le32 = [&good](size_t at) {
+    uint32_t v = 0;
+    for (int b = 3; b >= 0; --b) v = (v << 8) | static_cast<unsigned char>(good[at + b]);
+    return v;
+  };
+  // The records in file order: their offsets and ops.
+  size_t index_data = 0, chunk_info = 0;
+  for (size_t at = 13; at < good.size();) {
+    const uint32_t hl = le32(at);
+    const std::string header = good.substr(at + 4, hl);
+    const size_t op = header.find(std::string("op=") + '\x04');
+    if (op != std::string::npos && index_data == 0) index_data = at;
+    if (header.find(std::string("op=") + '\x06') != std::string::npos && chunk_info == 0)
+      chunk_info = at;
+    at += 8 + hl + le32(at + 4 + hl);
+  }
+  ASSERT_GT(index_data, 0u);
+  ASSERT_GT(chunk_info, 0u);
+  std::string bad = good;
+  const size_t entry_offset = index_data + 4 + le32(index_data) + 4 + 8;  // entry 0's offset
+  bad[entry_offset + 3] = static_cast<char>(bad[entry_offset + 3] ^ 0x20);
+  std::string e = ErrorOf([&] { BagReader r(WriteBytes("index.bag", bad)); });
+  EXPECT_NE(
+      e.find("index entry 0 points at byte " + std::to_string(le32(entry_offset) ^ (0x20u << 24)) +
+             " of its chunk, where no message starts"),
+      std::string::npos)
+      << e;
+  bad = good;
+  const size_t chunk_pos = good.find("chunk_pos=", chunk_info) + 10;
+  bad[chunk_pos] = static_cast<char>(bad[chunk_pos] + 1);
+  e = ErrorOf([&] { BagReader r(WriteBytes("info.bag", bad)); });
+  EXPECT_NE(e.find("is not where a chunk starts"), std::string::npos) << e;
+}
+
 // A uint32 in little-endian bytes, and a string as ROS serializes it (its length first).
 std::string Le32(uint32_t v) {
   std::string b(4, '\0');

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace strnav::estimation {
@@ -44,22 +46,39 @@ std::map<std::string, std::string> HeaderFields(const unsigned char* h, uint32_t
   return fields;
 }
 
+// The op of a record header's fields (0 when it has none).
+unsigned char Op(const std::map<std::string, std::string>& fields) {
+  const auto op = fields.find("op");
+  return op != fields.end() && op->second.size() == 1 ? static_cast<unsigned char>(op->second[0])
+                                                      : 0;
+}
+
 // The records of a chunk's (uncompressed) data: each header and its data within it.
-// `fail(k, what)` for the record at byte k.
+// `fail(k, what)` for the record at byte k. Returns the offsets an index entry may point
+// at: a message data record (op 0x02), or connection records (op 0x07) followed by one,
+// as librosbag reads past connection records to the message.
 template <typename Fail>
-void CheckChunkRecords(const std::vector<unsigned char>& d, const Fail& fail) {
+std::set<uint32_t> CheckChunkRecords(const std::vector<unsigned char>& d, const Fail& fail) {
   const uint64_t n = d.size();
+  std::vector<std::pair<uint32_t, unsigned char>> records;  // offset, op
   for (uint64_t k = 0; k < n;) {
     auto inner = [&](const std::string& what) { fail(k, what); };
     if (n - k < 4) inner("a record is cut short");
     const uint32_t hl = Le32(d.data() + k);
     if (hl > n - k - 4) inner("header_len " + std::to_string(hl) + " runs past the chunk");
-    HeaderFields(d.data() + k + 4, hl, inner);
+    records.emplace_back(static_cast<uint32_t>(k), Op(HeaderFields(d.data() + k + 4, hl, inner)));
     if (n - k - 4 - hl < 4) inner("the record has no data length");
     const uint32_t dl = Le32(d.data() + k + 4 + hl);
     if (dl > n - k - 8 - hl) inner("data_len " + std::to_string(dl) + " runs past the chunk");
     k += 8 + static_cast<uint64_t>(hl) + dl;
   }
+  std::set<uint32_t> message_starts;
+  bool message_follows = false;
+  for (auto r = records.rbegin(); r != records.rend(); ++r) {
+    message_follows = r->second == 0x02 || (r->second == 0x07 && message_follows);
+    if (message_follows) message_starts.insert(r->first);
+  }
+  return message_starts;
 }
 
 // A bz2 chunk's data, unpacked piece by piece (bzip2 has no useful bound on its ratio: the
@@ -137,6 +156,8 @@ void CheckBagStructure(const std::string& path) {
                              ": " + what + "; a corrupt or truncated bag)");
   };
   std::vector<unsigned char> header;
+  std::set<uint64_t> chunk_starts;    // the chunk records' offsets in the file
+  std::set<uint32_t> message_starts;  // where the last chunk's index entries may point
   while (at < size) {
     unsigned char len[4];
     if (size - at < 4) fail(at, "a record is cut short");
@@ -158,8 +179,7 @@ void CheckBagStructure(const std::string& path) {
     if (data_len > size - data_at - 4) {
       fail(at, "data_len " + std::to_string(data_len) + " runs past the end of the file");
     }
-    const auto op = fields.find("op");
-    const unsigned char kind = op != fields.end() && op->second.size() == 1 ? op->second[0] : 0;
+    const unsigned char kind = Op(fields);
     if (kind == 0x05) {  // a chunk: its uncompressed size
       const auto s = fields.find("size");
       const auto c = fields.find("compression");
@@ -177,8 +197,9 @@ void CheckBagStructure(const std::string& path) {
       std::vector<unsigned char> d(data_len);
       in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(data_len));
       if (!in) fail(at, "cannot read a chunk");
+      chunk_starts.insert(at);
       if (compression == "none") {
-        CheckChunkRecords(d, [&](uint64_t k, const std::string& what) {
+        message_starts = CheckChunkRecords(d, [&](uint64_t k, const std::string& what) {
           fail(data_at + 4 + k, what + " (in a chunk)");
         });
       } else if (compression == "bz2" || compression == "lz4") {
@@ -187,13 +208,46 @@ void CheckBagStructure(const std::string& path) {
         };
         const std::vector<unsigned char> raw =
             compression == "bz2" ? UnpackBz2(d, chunk, in_chunk) : UnpackLz4(d, chunk, in_chunk);
-        CheckChunkRecords(raw, [&](uint64_t k, const std::string& what) {
+        message_starts = CheckChunkRecords(raw, [&](uint64_t k, const std::string& what) {
           fail(at, what + " (in " + std::string(compression == "lz4" ? "an " : "a ") + compression +
                        " chunk, at byte " + std::to_string(k) + " of its unpacked data)");
         });
       } else {
         fail(at, "a chunk compressed as '" + compression + "' (none, bz2 or lz4)");
       }
+    } else if (kind == 0x04) {  // the index of the chunk before: entries of (time, offset)
+      const auto ver = fields.find("ver");
+      const auto count = fields.find("count");
+      if (ver != fields.end() && ver->second.size() == 4 &&
+          Le32(reinterpret_cast<const unsigned char*>(ver->second.data())) == 1) {
+        if (count == fields.end() || count->second.size() != 4)
+          fail(at, "an index without its count");
+        const uint64_t entries = Le32(reinterpret_cast<const unsigned char*>(count->second.data()));
+        if (entries * 12 != data_len) {
+          fail(at, "an index of " + std::to_string(entries) + " entries holds " +
+                       std::to_string(data_len) + " bytes");
+        }
+        std::vector<unsigned char> d(data_len);
+        in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(data_len));
+        if (!in) fail(at, "cannot read an index");
+        for (uint64_t e = 0; e < entries; ++e) {
+          const uint32_t offset = Le32(d.data() + 12 * e + 8);
+          if (message_starts.count(offset) == 0) {
+            fail(at, "index entry " + std::to_string(e) + " points at byte " +
+                         std::to_string(offset) + " of its chunk, where no message starts");
+          }
+        }
+      }
+    } else if (kind == 0x06) {  // a chunk's info: where the chunk is
+      const auto pos = fields.find("chunk_pos");
+      if (pos == fields.end() || pos->second.size() != 8)
+        fail(at, "a chunk info without chunk_pos");
+      uint64_t chunk_pos = 0;
+      for (int b = 7; b >= 0; --b)
+        chunk_pos =
+            (chunk_pos << 8) | static_cast<unsigned char>(pos->second[static_cast<size_t>(b)]);
+      if (chunk_starts.count(chunk_pos) == 0)
+        fail(at, "chunk_pos " + std::to_string(chunk_pos) + " is not where a chunk starts");
     } else if (kind == 0x03) {  // the bag header: where the index starts
       const auto i = fields.find("index_pos");
       if (i != fields.end() && i->second.size() == 8) {

@@ -14,7 +14,9 @@ namespace strnav::estimation {
 /// header_len or data_len runs past the end of the file or its chunk, a header field runs past
 /// its header, a chunk declares an uncompressed size above 1 GiB or other than what its data
 /// holds or unpacks to, its bz2 or lz4 data is corrupt or cut short, its compression is not
-/// none, bz2 or lz4, or the bag header's index position lies outside the file.
+/// none, bz2 or lz4, an index entry points where no message of its chunk starts, a chunk info's
+/// chunk_pos is not where a chunk starts, or the bag header's index position lies outside the
+/// file.
 void CheckBagStructure(const std::string& path);
 
 }  // namespace strnav::estimation
