@@ -334,6 +334,16 @@ expect 0 "wrote 5 jobs" -- "${tune[@]}" --method grid --budget 5 --params dt --e
 python3 -c 'import json,sys; [print(json.loads(l)["command"]) for l in open(sys.argv[1])]' "$tmp/jobs.jsonl" > "$tmp/jobs.sh"
 bash -e "$tmp/jobs.sh" > /dev/null || { echo "FAIL: a job failed"; fail=1; }
 expect 0 "collected 5 of 5 evaluations" -- "${tune[@]}" --method grid --budget 5 --params dt --collect "$tmp/tune_jobs/jobs" --out "$tmp/tune_jobs"
+# Job results that are not: a truncated file, an objective of 1e300, another search's index.
+mkdir -p "$tmp/bad_jobs"
+first=$(ls "$tmp/tune_jobs/jobs/"*.json | head -1)
+head -c 40 "$first" > "$tmp/bad_jobs/cut.json"
+expect 2 "cut.json: not JSON" -- "${tune[@]}" --method grid --budget 5 --params dt --collect "$tmp/bad_jobs" --out "$tmp/tune_bad_jobs"
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); j["objective"]=1e300; json.dump(j, open(sys.argv[2], "w"))' "$first" "$tmp/bad_jobs/cut.json"
+expect 2 "objective 1e+300 is not within" -- "${tune[@]}" --method grid --budget 5 --params dt --collect "$tmp/bad_jobs" --out "$tmp/tune_bad_jobs"
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); j["index"]=7; json.dump(j, open(sys.argv[2], "w"))' "$first" "$tmp/bad_jobs/cut.json"
+expect 2 "key 'index' = 7 is not a point of this search" -- "${tune[@]}" --method grid --budget 5 --params dt --collect "$tmp/bad_jobs" --out "$tmp/tune_bad_jobs"
+[ -e "$tmp/tune_bad_jobs/best.yaml" ] && { echo "FAIL: best.yaml from bad job results"; fail=1; }
 expect 0 "held-out" -- "${tune[@]}" --method grid --budget 5 --params dt --out "$tmp/tune_grid"
 cmp -s "$tmp/tune_grid/best.yaml" "$tmp/tune_jobs/best.yaml" || { echo "FAIL: collected jobs differ from the local grid"; fail=1; }
 python3 - "$tmp/tune/report.json" <<'PY' || fail=1
