@@ -401,7 +401,7 @@ TEST(PlyReader, CountsBeyondTheFileAreRefusedBeforeAllocating) {
         std::tuple{"neg.ply", ascii + "element vertex -5\n" + xyz,
                    "neg.ply:3: element 'vertex': count '-5' is not a non-negative integer"},
         std::tuple{"not.ply", std::string("solid cube\n"), "not.ply: not a PLY file"}}) {
-    const std::string e = ErrorOf([&] { ReadPly(WriteBytes(name, text)); });
+    const std::string e = ErrorOf([&, n = name, t = text] { ReadPly(WriteBytes(n, t)); });
     EXPECT_TRUE(Contains(e, expected)) << e;
   }
   // The same header with its 12 bytes reads.
