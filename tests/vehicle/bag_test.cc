@@ -276,10 +276,9 @@ TEST(BagReader, CompressedChunksReadAsTheUncompressedBagAndAreWalked) {
   ASSERT_EQ(BZ2_bzBuffToBuffCompress(packed.data(), &packed_size, raw.data(), raw_size, 9, 0, 0),
             BZ_OK);
   packed.resize(packed_size);
-  std::string bad = good.substr(0, first.data - 4);
-  PutLe32(&bad, first.data - 4, packed.size());
-  bad.resize(first.data - 4);
-  bad += std::string(4, '\0') + packed + good.substr(first.data + first.data_len);
+  // The record up to its data length, the new length, the packed data, the rest.
+  std::string bad = good.substr(0, first.data - 4) + std::string(4, '\0') + packed +
+                    good.substr(first.data + first.data_len);
   PutLe32(&bad, first.data - 4, packed.size());
   const size_t index_pos = good.find("index_pos=") + 10;
   ASSERT_LT(index_pos, first.chunk);
