@@ -114,22 +114,26 @@ TEST(BagReader, CorruptLengthsAreErrorsNotAborts) {
   EXPECT_NE(e.find("cut.bag"), std::string::npos) << e;
 }
 
+// A bag of five IMU messages written by the simulator's recorder (one uncompressed chunk).
+std::string FiveImuMessages(const std::string& name) {
+  const std::string path = strnav::testing::ScratchPath(name);
+  vehicle::SensorSuite sensors;
+  sensors.imu.enabled = true;
+  vehicle::BagRecorder rec(path, sensors);
+  for (int k = 0; k < 5; ++k) {
+    msg::Imu imu;
+    imu.header = {0.1 * k, bag::kImuFrame};
+    rec.OnImu(imu);
+  }
+  rec.Close();
+  return path;
+}
+
 // Found by the bag fuzzer: a message record whose header_len runs past its
 // (uncompressed) chunk made librosbag parse the header beyond its buffer (ASan:
 // heap-buffer-overflow). The structure pre-walk refuses it, naming the offset.
 TEST(BagReader, ARecordRunningPastItsChunkIsAnError) {
-  const std::string path = strnav::testing::ScratchPath("chunked.bag");
-  {
-    vehicle::SensorSuite sensors;
-    sensors.imu.enabled = true;
-    vehicle::BagRecorder rec(path, sensors);
-    for (int k = 0; k < 5; ++k) {
-      msg::Imu imu;
-      imu.header = {0.1 * k, bag::kImuFrame};
-      rec.OnImu(imu);
-    }
-    rec.Close();
-  }
+  const std::string path = FiveImuMessages("chunked.bag");
   const std::string good = ReadBytes(path);
   ASSERT_NE(good.find("compression=none"), std::string::npos);
   auto le32 = [&good](size_t at) {
@@ -155,18 +159,7 @@ TEST(BagReader, ARecordRunningPastItsChunkIsAnError) {
 // SEGV); a chunk info (op 0x06) may point anywhere too. Offsets must be where a message
 // (or the connection records before one) starts, chunk_pos where a chunk starts.
 TEST(BagReader, IndexOffsetsOutsideTheirChunkAreErrors) {
-  const std::string path = strnav::testing::ScratchPath("indexed.bag");
-  {
-    vehicle::SensorSuite sensors;
-    sensors.imu.enabled = true;
-    vehicle::BagRecorder rec(path, sensors);
-    for (int k = 0; k < 5; ++k) {
-      msg::Imu imu;
-      imu.header = {0.1 * k, bag::kImuFrame};
-      rec.OnImu(imu);
-    }
-    rec.Close();
-  }
+  const std::string path = FiveImuMessages("indexed.bag");
   const std::string good = ReadBytes(path);
   auto le32 = [&good](size_t at) {
     uint32_t v = 0;
