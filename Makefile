@@ -50,6 +50,7 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 demo: build
+	@mkdir -p $(dir $(DEMO_OUT))
 	$(BUILD_DIR)/apps/strnav demo --out $(DEMO_OUT)
 
 test: build
@@ -60,6 +61,7 @@ test: build
 # the mission; its outputs go to $(ROS_OUT).
 ROS_OUT ?= out/ros_demo
 ros-sim: build
+	@mkdir -p $(dir $(ROS_OUT))
 	ROS_PACKAGE_PATH=$(abspath $(BUILD_DIR))/ros/share CMAKE_PREFIX_PATH=$(abspath $(BUILD_DIR))/ros \
 	ROS_MASTER_URI=$${ROS_MASTER_URI:-http://127.0.0.1:11311} ROS_IP=$${ROS_IP:-127.0.0.1} \
 	roslaunch strnav sim.launch out:=$(abspath $(ROS_OUT))
