@@ -10,6 +10,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -183,11 +184,13 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
   for (const std::string& png : Pngs(dir, "b1")) md << "\n![" << png << "](" << png << ")\n";
   const json suite = Load(dir / "b1_suite.json");
   md << "\n## B1 planning suite by map kind (`bench planning --suite`)\n\n"
-     << "Improved A* + the smoother (curvature limit 0.8 1/m, hard), 20 queries per map.\n\n"
+     << "Improved A* + the smoother (curvature limit 0.8 1/m, hard), 20 queries per map. "
+        "Turning and inflections in % of the baseline's; the any-angle floor is the turning "
+        "of the any-angle path (Lazy Theta*) on the same queries, in % of the baseline's.\n\n"
      << "| kind | maps | queries | smoothed | max curvature (1/m) | smoothing median / p95 / "
         "max (ms) | hybrid found (of the rest) | drivable | improved / baseline time | "
-        "turning % | inflections % |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "turning % | any-angle floor % | inflections % |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   if (suite.is_object() && suite.contains("kinds")) {
     for (const json& k : suite["kinds"]) {
       md << "| " << k.value("kind", "") << " | " << F(Num(k, "/maps"), 0) << " | "
@@ -199,18 +202,35 @@ void Report(const fs::path& dir, const std::vector<Step>& steps, const BenchAllA
          << " | " << F(Num(k, "/drivable"), 0) << " | "
          << F(Num(k, "/improved_over_baseline_median_time"), 2) << " | "
          << F(Num(k, "/turning_angle_percent_of_baseline"), 1) << " | "
+         << F(Num(k, "/any_angle_turning_percent_of_baseline"), 1) << " | "
          << F(Num(k, "/inflection_points_percent_of_baseline"), 1) << " |\n";
     }
   }
   // B2
-  md << "\n## B2 MovingAI (baseline A*, octile, no corner cutting)\n\n"
-     << "| map | scenarios | max length error | mean (us) | median (us) |\n|---|---|---|---|---|\n";
+  md << "\n## B2 MovingAI (octile, no corner cutting): baseline A* and Jump Point Search\n\n"
+     << "Each query's fastest of 3 runs; the speed-up with the bit lines jps builds per map "
+        "spread over the file's queries. Peer factor: warthog's JPS2 over strnav's A* (mean "
+        "query time, ShortestPathLab warthog-core on a 2-core machine).\n\n"
+     << "| map | scenarios | length errors A* / jps | max length error | A* mean / median (us) "
+        "| jps mean / median (us) | jps build (ms) | speed-up (mean) | with build | peer factor "
+        "|\n|---|---|---|---|---|---|---|---|---|---|\n";
+  const std::map<std::string, double> peer = {{"arena", 1.5},       {"den312d", 10},
+                                              {"8room_000", 3.7},   {"Berlin_0_256", 24},
+                                              {"Berlin_0_512", 48}, {"random512-10-0", 0.64}};
   for (const Step& s : steps) {
     if (s.name.rfind("b2_", 0) != 0) continue;
     const json j = Load(dir / (s.name + ".json"));
-    md << "| " << s.name.substr(3) << " | " << F(Num(j, "/scenarios"), 0) << " | "
-       << fmt::format("{:.2g}", Num(j, "/max_abs_length_error")) << " | "
-       << F(Num(j, "/mean_query_us"), 1) << " | " << F(Num(j, "/median_query_us"), 1) << " |\n";
+    const std::string map = s.name.substr(3);
+    md << "| " << map << " | " << F(Num(j, "/scenarios"), 0) << " | "
+       << F(Num(j, "/compare/length_errors"), 0) << " / " << F(Num(j, "/length_errors"), 0) << " | "
+       << fmt::format("{:.2g}", std::max(Num(j, "/max_abs_length_error"),
+                                         Num(j, "/compare/max_abs_length_error")))
+       << " | " << F(Num(j, "/compare/mean_query_us"), 1) << " / "
+       << F(Num(j, "/compare/median_query_us"), 1) << " | " << F(Num(j, "/mean_query_us"), 1)
+       << " / " << F(Num(j, "/median_query_us"), 1) << " | " << F(Num(j, "/jps_prepare_ms"), 2)
+       << " | " << F(Num(j, "/speedup_mean"), 2) << " | "
+       << F(Num(j, "/speedup_mean_with_prepare"), 2) << " | "
+       << (peer.count(map) ? F(peer.at(map), 2) : "") << " |\n";
   }
   // B3
   const json b3 = Load(dir / "b3.json");
@@ -339,9 +359,11 @@ int RunBenchAll(const BenchAllArgs& a) {
   for (const char* m :
        {"arena", "den312d", "8room_000", "Berlin_0_256", "Berlin_0_512", "random512-10-0"}) {
     const std::string map = (data / "movingai" / (std::string(m) + ".map")).string();
-    steps.emplace_back(std::string("b2_") + m, std::string("B2 ") + m,
-                       fmt::format("movingai --map {} --scen {} --json {}", Quote(map),
-                                   Quote(map + ".scen"), Quote(d + "/b2_" + m + ".json")));
+    steps.emplace_back(
+        std::string("b2_") + m, std::string("B2 ") + m,
+        fmt::format("movingai --planner jps --compare baseline --repeat 3 --map {} "
+                    "--scen {} --json {}",
+                    Quote(map), Quote(map + ".scen"), Quote(d + "/b2_" + m + ".json")));
   }
   steps.emplace_back(
       "b3", "B3 tracking",

@@ -349,6 +349,18 @@ nlohmann::json BenchOneMap(const OccupancyGrid& raw, const std::string& name,
     fmt::print("{:<18}{:>10}{:>12}{:>12}{:>12}{:>12}{:>12}{:>10}\n", "planner", "length m",
                "turn deg", "inflect.", "mean ms", "median ms", "expansions", "success");
   }
+  // The geometric floor of the turning: the any-angle path's (Lazy Theta*), which
+  // follows the route's corners and nothing else.
+  {
+    std::vector<double> turn;
+    for (const auto& [s, t] : queries) {
+      const PlanResult r = planning::AnyAnglePath(planner, s, t);
+      if (r.status == PlanStatus::kSolved) {
+        turn.push_back(planning::ComputePathMetrics(r.points_m).turning_angle_deg);
+      }
+    }
+    out["any_angle_turning_deg"] = Mean(turn);
+  }
   std::vector<planning::MapPolyline> drawn;
   const planning::PathSmoother smoother(raw, grid);
   const std::array<unsigned char, 3> colors[] = {{30, 80, 220}, {220, 30, 30}, {20, 160, 60}};
@@ -494,7 +506,8 @@ nlohmann::json SuiteSummary(const nlohmann::json& maps) {
   struct Acc {
     int maps = 0, skipped = 0, queries = 0, smoothed = 0, hybrid = 0;
     std::vector<double> hybrid_ms;
-    double max_kappa = 0.0, turn_base = 0, turn_impr = 0, infl_base = 0, infl_impr = 0;
+    double max_kappa = 0.0, turn_base = 0, turn_impr = 0, turn_floor = 0, infl_base = 0,
+           infl_impr = 0;
     std::vector<double> smooth_ms, base_ms, impr_ms;
     std::map<std::string, int> reasons;
   };
@@ -529,18 +542,20 @@ nlohmann::json SuiteSummary(const nlohmann::json& maps) {
     for (double v : p["improved"]["planning_time_ms"]["all"]) k.impr_ms.push_back(v);
     k.turn_base += p["baseline"]["turning_angle_deg"].get<double>();
     k.turn_impr += p["improved"]["turning_angle_deg"].get<double>();
+    k.turn_floor += m["any_angle_turning_deg"].get<double>();
     k.infl_base += p["baseline"]["inflection_points"].get<double>();
     k.infl_impr += p["improved"]["inflection_points"].get<double>();
   }
   nlohmann::json out = nlohmann::json::array();
   fmt::print("\nsuite by map kind (smoothing: improved A* + the smoother, curvature limit hard)\n");
-  fmt::print("{:<10}{:>6}{:>9}{:>11}{:>10}{:>10}{:>10}{:>10}{:>9}{:>11}{:>10}{:>8}{:>8}\n", "kind",
-             "maps", "queries", "smoothed", "max kap", "med ms", "p95 ms", "max ms", "hybrid",
-             "drivable", "impr/base", "turn%", "infl%");
+  fmt::print("{:<10}{:>6}{:>9}{:>11}{:>10}{:>10}{:>10}{:>10}{:>9}{:>11}{:>10}{:>8}{:>8}{:>8}\n",
+             "kind", "maps", "queries", "smoothed", "max kap", "med ms", "p95 ms", "max ms",
+             "hybrid", "drivable", "impr/base", "turn%", "floor%", "infl%");
   for (const std::string& name : order) {
     const Acc& k = kinds[name];
     const double ratio = Percentile(k.impr_ms, 0.5) / Percentile(k.base_ms, 0.5);
     const double turn = k.turn_base > 0 ? 100.0 * k.turn_impr / k.turn_base : std::nan("");
+    const double floor = k.turn_base > 0 ? 100.0 * k.turn_floor / k.turn_base : std::nan("");
     const double infl = k.infl_base > 0 ? 100.0 * k.infl_impr / k.infl_base : std::nan("");
     nlohmann::json reasons = nlohmann::json::object();
     for (const auto& [r, n] : k.reasons) reasons[r] = n;
@@ -561,14 +576,15 @@ nlohmann::json SuiteSummary(const nlohmann::json& maps) {
           {{"median", Percentile(k.hybrid_ms, 0.5)}, {"max", Percentile(k.hybrid_ms, 1.0)}}},
          {"improved_over_baseline_median_time", ratio},
          {"turning_angle_percent_of_baseline", turn},
+         {"any_angle_turning_percent_of_baseline", floor},
          {"inflection_points_percent_of_baseline", infl},
          {"not_smoothed_reasons", reasons}});
     fmt::print(
         "{:<10}{:>6}{:>9}{:>7}/{:<3}{:>10.2f}{:>10.1f}{:>10.1f}{:>10.1f}{:>5}/{:<3}{:>7}/{:<3}"
-        "{:>10.2f}{:>8.1f}{:>8.1f}\n",
+        "{:>10.2f}{:>8.1f}{:>8.1f}{:>8.1f}\n",
         name, k.maps, k.queries, k.smoothed, k.queries, k.max_kappa, Percentile(k.smooth_ms, 0.5),
         Percentile(k.smooth_ms, 0.95), Percentile(k.smooth_ms, 1.0), k.hybrid,
-        k.queries - k.smoothed, k.smoothed + k.hybrid, k.queries, ratio, turn, infl);
+        k.queries - k.smoothed, k.smoothed + k.hybrid, k.queries, ratio, turn, floor, infl);
     if (!k.hybrid_ms.empty()) {
       fmt::print(
           "{:<10}  hybrid A* on the {} not smoothed: {} found, median {:.1f} ms, max {:.1f} ms\n",
@@ -680,7 +696,8 @@ nlohmann::json MovingAiFile(const std::string& map, const std::string& scen_path
     }
   }
   GridPlanner planner(grid);
-  // What Jump Point Search precomputes is built once per map, outside the queries.
+  // What Jump Point Search builds (its bit lines) is built once per map, outside the
+  // queries.
   double prepare_s = 0.0;
   for (const MovingAiRun& run : *runs) {
     if (run.options.kind == PlannerKind::kJps) prepare_s = planner.PrepareJps();
@@ -727,13 +744,18 @@ nlohmann::json MovingAiFile(const std::string& map, const std::string& scen_path
       Percentile(main.us, 0.5),
       repeat > 1 ? fmt::format(" (fastest of {} runs per query)", repeat) : "",
       j["mean_expansions"].get<double>(),
-      prepare_s > 0.0 ? fmt::format("; jps tables built in {:.2f} ms", prepare_s * 1e3) : "");
+      prepare_s > 0.0 ? fmt::format("; jps bit lines built in {:.2f} ms", prepare_s * 1e3) : "");
   if (runs->size() == 2) {
     const MovingAiRun& other = (*runs)[1];
     j["compare"] = other.Json(names[1]);
     j["speedup_mean"] = Mean(other.us) / Mean(main.us);
     j["speedup_median"] = Percentile(other.us, 0.5) / Percentile(main.us, 0.5);
     j["speedup_per_query_median"] = Percentile(ratio, 0.5);
+    // The same with what jps builds per map spread over the file's queries.
+    if (prepare_s > 0.0 && main.options.kind == PlannerKind::kJps) {
+      j["speedup_mean_with_prepare"] =
+          Mean(other.us) / (Mean(main.us) + prepare_s * 1e6 / std::max<size_t>(1, scen.size()));
+    }
     line += fmt::format(
         "  against {}: {} failed, {} length errors, mean {:.1f} us, median {:.1f} us, mean "
         "expansions {:.0f}; {} is {:.2f}x faster by the mean, {:.2f}x by the median, {:.2f}x "
@@ -824,10 +846,11 @@ void AddPlanCommands(CLI::App& app, CLI::App& bench, Action* action) {
   p->add_option("--goal", plan->goal, "x,y[,yaw]: as --start")->required();
   p->add_option("--planner", plan->planner, "baseline | improved | jps | hybrid")
       ->capture_default_str();
-  p->add_option("--hybrid-config", plan->hybrid_config,
-                "hybrid: YAML of maneuver keys (strnav config describe maneuver) over the "
-                "planner's preset (Reeds-Shepp heuristic, a shot every 5th expansion, 5 "
-                "steering levels, steering costs)");
+  p->add_option(
+      "--hybrid-config", plan->hybrid_config,
+      "hybrid: YAML of maneuver keys (strnav config describe maneuver) over the "
+      "planner's preset (Reeds-Shepp heuristic weighted 1.5, a shot every 5th expansion, 5 "
+      "steering levels, steering costs)");
   p->add_option("--vehicle", plan->vehicle, "Vehicle YAML (half_width_m inflates obstacles)")
       ->capture_default_str();
   p->add_option("--inflation-m", plan->inflation_m, "Override the inflation radius D_s (m)")

@@ -10,7 +10,7 @@ pkg_check_modules(NETPBM REQUIRED IMPORTED_TARGET netpbm)
 find_package(yaml-cpp REQUIRED)
 strnav_add_module(planning
   SOURCES src/occupancy_grid.cc src/map_io.cc src/inflation.cc src/grid_planner.cc
-          src/jump_point_search.cc src/demo_map.cc src/map_drawing.cc src/map_generator.cc
+          src/jump_point_search.cc src/any_angle.cc src/demo_map.cc src/map_drawing.cc src/map_generator.cc
           src/map_render.cc src/image_io.cc src/smoothing.cc src/queries.cc src/avoidance.cc src/maneuver.cc
           src/polyline.cc src/reeds_shepp.cc src/hybrid_astar.cc
           src/planning_options.cc

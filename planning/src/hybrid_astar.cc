@@ -131,6 +131,7 @@ HybridAStarOptions HybridAStarOptions::Planner() {
   o.steer_change_cost_m = 0.2;
   o.max_expansions = 200000;
   o.max_length_m = 500.0;
+  o.heuristic_weight = 1.5;
   return o;
 }
 
@@ -321,7 +322,7 @@ HybridAStarResult PlanHybridAStar(const Pose2& start, const Pose2& goal,
       d = std::max(d, ReedsSheppLength(q, goal, radius_m));
     }
     if (od != nullptr) d = std::max(d, od->At(q.x_m, q.y_m));
-    return d;
+    return o.heuristic_weight * d;
   };
   const Binning bins{o.xy_resolution_m,
                      static_cast<double>(std::max(

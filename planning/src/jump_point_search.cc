@@ -12,20 +12,21 @@
 // components and the diagonal jump onward; from the start, all eight.
 //
 // A straight jump stops at the first cell that is the goal or has a forced neighbour
-// (a jump point), or ends before a blocked cell (nothing). A diagonal jump steps while
-// the diagonal move is allowed and, at every cell, runs the two straight jumps along its
-// components. Both are precomputed for every cell without the goal (PrepareJps: the
-// steps to a straight jump's jump point or end, and to the first cell of a diagonal
-// whose straight jumps find a jump point), and the goal is looked for on the way: on
-// a straight jump's stretch, and on a diagonal where it comes level with the goal. A
-// diagonal jump goes from one table stop to the next, runs the two straight jumps there
-// and hands the jump points they find to the open list with their full cost, as
-// successors of the node being expanded (no intermediate node). Every edge of the
+// (a jump point), or ends before a blocked cell (nothing). It reads the free cells as
+// bits, 64 at a time (the block-based jumps of Harabor & Grastien, ICAPS 2014): the rows
+// of the padded grid for horizontal jumps, a transposed copy for vertical ones, and
+// where a jump along each in each direction stops (PrepareJps builds them, 6 bits a
+// cell, in O(cells)). A diagonal jump steps while the diagonal move
+// is allowed and, at every cell, runs the two straight jumps along its components; it
+// hands the jump points they find to the open list with their full cost, as successors
+// of the node being expanded (no intermediate node), and goes on. Every edge of the
 // search is a diagonal run followed by a straight run, whose cost is the octile
 // distance of its ends, so the path between two jump points is recovered from their
 // positions alone.
 #include <cstdlib>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include "grid_search_common.h"
 
@@ -37,9 +38,6 @@ using grid_search::kDc;
 using grid_search::kDr;
 using grid_search::kSqrt2;
 
-// A straight run of the table longer than this continues at the cell this far ahead.
-constexpr int kOpenRun = 32767;
-
 int Sign(int v) { return (v > 0) - (v < 0); }
 
 // The direction (0-7) of a step (dc, dr), each in -1..1, not both 0.
@@ -50,89 +48,112 @@ int Direction(int dc, int dr) {
 
 }  // namespace
 
-inline int GridPlanner::Jump(int j, int col, int row, int d, const CellIndex& goal) const {
-  // The steps to the goal when it lies ahead on this line, else 0.
-  int to_goal = 0;
-  if (d == 0 || d == 4) {
-    if (goal.row == row && (goal.col - col) * kDc[d] > 0) to_goal = std::abs(goal.col - col);
-  } else if (goal.col == col && (goal.row - row) * kDr[d] > 0) {
-    to_goal = std::abs(goal.row - row);
+namespace {
+
+// A straight jump along a line of the padded grid (a row or, transposed, a column)
+// stops at the first cell that is blocked or has a forced neighbour: free on a side
+// line and blocked there one step back. `StopBits` marks those cells for the forward
+// (kForward) or backward direction, a word of 64 cells at a time; `line` and the side
+// lines `a` and `b` are bit lines of `words` words, free = 1. Bits past a line's end
+// and its first position (the padded border) are blocked, so every scan stops in it.
+template <bool kForward>
+void StopBits(const uint64_t* line, const uint64_t* a, const uint64_t* b, int words,
+              uint64_t* stop) {
+  for (int w = 0; w < words; ++w) {
+    const auto back = [&](const uint64_t* l) {
+      if constexpr (kForward) return (l[w] << 1) | (w > 0 ? l[w - 1] >> 63 : 0);
+      return (l[w] >> 1) | (w + 1 < words ? l[w + 1] << 63 : 0);
+    };
+    stop[w] = (a[w] & ~back(a)) | (b[w] & ~back(b)) | ~line[w];
   }
-  const int step = kDr[d] * stride_ + kDc[d];
-  int steps = 0;
-  for (;;) {
-    const int n = jump_[8 * static_cast<size_t>(j) + d];
-    const int span = n == kOpenRun ? kOpenRun : std::abs(n);
-    if (to_goal > steps && to_goal <= steps + span) {
-      steps = to_goal;
-      break;
-    }
-    if (n != kOpenRun) {
-      if (n <= 0) return -1;
-      steps += n;
-      break;
-    }
-    steps += kOpenRun;
-    j += kOpenRun * step;
-  }
-  return d == 0 ? col + steps : d == 4 ? col - steps : d == 2 ? row + steps : row - steps;
 }
+
+// Calls f(std::integral_constant<int, d>) for the direction d in 0..7: the direction as a
+// compile-time constant.
+template <class F, int... kD>
+void WithDirection(int d, F&& f, std::integer_sequence<int, kD...> /*all*/) {
+  ((d == kD ? f(std::integral_constant<int, kD>{}) : void()), ...);
+}
+template <class F>
+void WithDirection(int d, F&& f) {
+  WithDirection(d, f, std::make_integer_sequence<int, 8>{});
+}
+
+// The free cells as bit lines and where straight jumps stop (GridPlanner::row_bits_,
+// col_bits_).
+struct BitLines {
+  const std::vector<uint64_t>* rows;
+  const std::vector<uint64_t>* cols;
+  int row_words, col_words;
+};
+
+// The jump point (or the goal) reached from cell (col, row) in straight direction kD (0,
+// 2, 4, 6), as a column (kD 0, 4) or row (kD 2, 6), or -1 at a dead end.
+template <int kD>
+inline int StraightJump(const BitLines& b, int col, int row, const CellIndex& goal) {
+  // Along a row (kD 0, 4) or a column (kD 2, 6), in padded positions.
+  constexpr bool kAlongRow = kD == 0 || kD == 4, kForward = kD == 0 || kD == 2;
+  const int words = kAlongRow ? b.row_words : b.col_words;
+  const int line = (kAlongRow ? row : col) + 1, p = (kAlongRow ? col : row) + 1;
+  const size_t at = static_cast<size_t>(line) * words;
+  const std::vector<uint64_t>* const planes = kAlongRow ? b.rows : b.cols;
+  const uint64_t* const stop = planes[kForward ? 1 : 2].data() + at;
+  int q;
+  if constexpr (kForward) {
+    int w = (p + 1) >> 6;
+    uint64_t m = stop[w] & (~uint64_t{0} << ((p + 1) & 63));
+    while (m == 0) m = stop[++w];
+    q = (w << 6) + __builtin_ctzll(m);
+  } else {
+    int w = (p - 1) >> 6;
+    uint64_t m = stop[w] & (~uint64_t{0} >> (63 - ((p - 1) & 63)));
+    while (m == 0) m = stop[--w];
+    q = (w << 6) + 63 - __builtin_clzll(m);
+  }
+  // The goal on this line ahead, at or before the stop (the goal cell is free).
+  if ((kAlongRow ? goal.row : goal.col) + 1 == line) {
+    const int gq = (kAlongRow ? goal.col : goal.row) + 1;
+    if (kForward ? gq > p && gq <= q : gq < p && gq >= q) return gq - 1;
+  }
+  const uint64_t* const free = planes[0].data() + at;
+  return (free[q >> 6] >> (q & 63)) & 1 ? q - 1 : -1;
+}
+
+}  // namespace
 
 double GridPlanner::PrepareJps() {
-  if (!jump_.empty()) return 0.0;
+  if (!row_bits_[0].empty()) return 0.0;
   const auto t0 = Clock::now();
-  const int w = grid_.width(), h = grid_.height();
-  // A diagonal run is at most min(w, h) steps: an int16 holds it on any grid that
-  // fits in memory (below 2^30 cells). Straight runs longer than kOpenRun are chained.
-  if (std::min(w, h) >= kOpenRun) throw std::length_error("jps: grid sides above 32766 cells");
-  const size_t cells = st_.size();
-  int offset[8];
-  for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
-  // Visits every cell of the grid so that the cell one step away in direction d
-  // comes first.
-  const auto each_cell = [&](int d, auto&& visit) {
-    for (int a = 0; a < h; ++a) {
-      const int r = kDr[d] > 0 ? h - 1 - a : a;
-      for (int b = 0; b < w; ++b) visit(Index({kDc[d] > 0 ? w - 1 - b : b, r}));
+  const int rows = grid_.height() + 2;
+  row_words_ = (stride_ + 63) / 64;
+  col_words_ = (rows + 63) / 64;
+  std::vector<uint64_t>&row_free = row_bits_[0], &col_free = col_bits_[0];
+  row_free.assign(static_cast<size_t>(rows) * row_words_, 0);
+  col_free.assign(static_cast<size_t>(stride_) * col_words_, 0);
+  for (int r = 1; r + 1 < rows; ++r) {
+    const uint8_t* const blocked = blocked_.data() + static_cast<size_t>(r) * stride_;
+    uint64_t* const row = row_free.data() + static_cast<size_t>(r) * row_words_;
+    for (int c = 1; c + 1 < stride_; ++c) {
+      if (blocked[c] != 0) continue;
+      row[c >> 6] |= uint64_t{1} << (c & 63);
+      col_free[static_cast<size_t>(c) * col_words_ + (r >> 6)] |= uint64_t{1} << (r & 63);
+    }
+  }
+  // The stops of the lines a jump runs along (not the border lines).
+  const auto stops = [](std::vector<uint64_t>* planes, int lines, int words) {
+    const uint64_t* const free = planes[0].data();
+    for (int k : {1, 2}) planes[k].assign(static_cast<size_t>(lines) * words, ~uint64_t{0});
+    for (int l = 1; l + 1 < lines; ++l) {
+      const uint64_t* const line = free + static_cast<size_t>(l) * words;
+      const size_t at = static_cast<size_t>(l) * words;
+      StopBits<true>(line, line - words, line + words, words, planes[1].data() + at);
+      StopBits<false>(line, line - words, line + words, words, planes[2].data() + at);
     }
   };
-  jump_.assign(8 * cells, 0);
-  for (int d = 0; d < 8; d += 2) {
-    each_cell(d, [&](int j) {
-      const int x = j + offset[d];
-      if (Blocked(j) || Blocked(x)) return;  // 0: no step
-      bool forced = false;
-      for (const int side : {(d + 2) & 7, (d + 6) & 7}) {
-        forced = forced || (Blocked(j + offset[side]) && !Blocked(x + offset[side]));
-      }
-      const int next = jump_[8 * static_cast<size_t>(x) + d];
-      int n = forced ? 1 : next == kOpenRun ? kOpenRun : next > 0 ? next + 1 : next - 1;
-      if (std::abs(n) >= kOpenRun) n = kOpenRun;
-      jump_[8 * static_cast<size_t>(j) + d] = static_cast<int16_t>(n);
-    });
-  }
-  // Whether the straight jump from j in direction d finds a jump point (not the goal).
-  const auto finds = [&](int j, int d) {
-    for (;;) {
-      const int n = jump_[8 * static_cast<size_t>(j) + d];
-      if (n != kOpenRun) return n > 0;
-      j += kOpenRun * offset[d];
-    }
-  };
-  for (int d = 1; d < 8; d += 2) {
-    const int along_col = kDc[d] > 0 ? 0 : 4, along_row = kDr[d] > 0 ? 2 : 6;
-    each_cell(d, [&](int j) {
-      if (!((moves_[j] >> d) & 1)) return;  // no diagonal step: 0
-      const int y = j + offset[d];
-      const int16_t next = jump_[8 * static_cast<size_t>(y) + d];
-      jump_[8 * static_cast<size_t>(j) + d] = finds(y, along_col) || finds(y, along_row) ? 1
-                                              : next > 0                                 ? next + 1
-                                                                                         : next - 1;
-    });
-  }
+  stops(row_bits_, rows, row_words_);
+  stops(col_bits_, stride_, col_words_);
   return grid_search::Seconds(t0, Clock::now());
 }
-
 template <Heuristic kHeuristic>
 int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& o,
                            PlanSummary* summary, bool* limit) {
@@ -141,7 +162,7 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
   // generations; earlier queries' stamps are neither).
   const uint32_t open = NextGeneration(), closed = NextGeneration();
   CellState* const nodes = st_.data();
-  const int16_t* const jump = jump_.data();
+  const uint8_t* const moves = moves_.data();
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDr[d] * stride_ + kDc[d];
   const long max_expansions = o.max_expansions > 0 ? o.max_expansions : -1;
@@ -154,6 +175,41 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
     n = {g, open, from};
     heap_.Push(
         grid_search::FixedKey(g + grid_search::HeuristicCells<kHeuristic>(col, row, goal_cell)), j);
+  };
+  const BitLines bits{row_bits_, col_bits_, row_words_, col_words_};
+  // The straight jump of direction kD from the expanded node i = x at cost g.
+  const auto straight = [&](auto dir, int i, const CellIndex& x, double g) {
+    constexpr int kD = decltype(dir)::value;
+    const int k = StraightJump<kD>(bits, x.col, x.row, goal_cell);
+    if (k < 0) return;
+    if constexpr (kD == 0 || kD == 4) {
+      reach(Index({k, x.row}), k, x.row, g + std::abs(k - x.col), i);
+    } else {
+      reach(Index({x.col, k}), x.col, k, g + std::abs(k - x.row), i);
+    }
+  };
+  // A diagonal jump of direction kD: cell by cell while the diagonal move is allowed,
+  // with the straight jumps along its components from every cell.
+  const auto diagonal = [&](auto dir, int i, const CellIndex& x, double g) {
+    constexpr int kD = decltype(dir)::value;
+    constexpr int kCol = kDc[kD] > 0 ? 0 : 4, kRow = kDr[kD] > 0 ? 2 : 6;
+    const int step = offset[kD];
+    int j = i, col = x.col, row = x.row;
+    double gd = g;
+    while ((moves[j] >> kD) & 1) {
+      j += step;
+      col += kDc[kD];
+      row += kDr[kD];
+      gd += kSqrt2;
+      if (j == goal) {
+        reach(j, col, row, gd, i);
+        return;
+      }
+      int k = StraightJump<kCol>(bits, col, row, goal_cell);
+      if (k >= 0) reach(Index({k, row}), k, row, gd + std::abs(k - col), i);
+      k = StraightJump<kRow>(bits, col, row, goal_cell);
+      if (k >= 0) reach(Index({col, k}), col, k, gd + std::abs(k - row), i);
+    }
   };
   heap_.Clear();
   {
@@ -202,59 +258,13 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
       }
     }
     for (; dirs != 0; dirs &= dirs - 1) {
-      const int d = __builtin_ctz(dirs);
-      if ((d & 1) == 0) {
-        const int k = Jump(i, x.col, x.row, d, goal_cell);
-        if (k < 0) continue;
-        if (d == 0 || d == 4) {
-          reach(Index({k, x.row}), k, x.row, g + std::abs(k - x.col), i);
+      WithDirection(__builtin_ctz(dirs), [&](auto dir) {
+        if constexpr (decltype(dir)::value & 1) {
+          diagonal(dir, i, x, g);
         } else {
-          reach(Index({x.col, k}), x.col, k, g + std::abs(k - x.row), i);
+          straight(dir, i, x, g);
         }
-        continue;
-      }
-      // A diagonal jump, from one stretch of the table to the next.
-      const int along_col = kDc[d] > 0 ? 0 : 4, along_row = kDr[d] > 0 ? 2 : 6;
-      int j = i, col = x.col, row = x.row;
-      double gd = g;
-      for (;;) {
-        const int n = jump[8 * static_cast<size_t>(j) + d];
-        // The goal ahead of this stretch, off its start's row and column: the diagonal
-        // cell level with it is where a straight run can reach it. Before the stretch's
-        // end no straight jump along d's components finds a jump point, so that run
-        // finds the goal or nothing.
-        const int gx = (goal_cell.col - col) * kDc[d], gy = (goal_cell.row - row) * kDr[d];
-        if (gx > 0 && gy > 0) {
-          const int m = std::min(gx, gy);
-          if (n > 0 ? m < n : m <= -n) {
-            const int tc = col + m * kDc[d], tr = row + m * kDr[d];
-            const double gt = gd + m * kSqrt2;
-            if (gx == gy) {
-              reach(goal, tc, tr, gt, i);
-              break;
-            }
-            const bool by_col = gx > gy;
-            const int k =
-                Jump(j + m * offset[d], tc, tr, by_col ? along_col : along_row, goal_cell);
-            if (k == (by_col ? goal_cell.col : goal_cell.row)) {
-              reach(goal, goal_cell.col, goal_cell.row, gt + std::abs(gx - gy), i);
-            }
-          }
-        }
-        if (n <= 0) break;
-        j += n * offset[d];
-        col += n * kDc[d];
-        row += n * kDr[d];
-        gd += n * kSqrt2;
-        if (j == goal) {
-          reach(j, col, row, gd, i);
-          break;
-        }
-        int k = Jump(j, col, row, along_col, goal_cell);
-        if (k >= 0) reach(Index({k, row}), k, row, gd + std::abs(k - col), i);
-        k = Jump(j, col, row, along_row, goal_cell);
-        if (k >= 0) reach(Index({col, k}), col, k, gd + std::abs(k - row), i);
-      }
+      });
     }
   }
   summary->expansions = expansions;

@@ -191,6 +191,9 @@ const params::Schema<HybridAStarOptions>& HybridAStarOptionsSchema() {
                  {HybridHeuristic::kReedsShepp, "reeds_shepp"}},
                 "the Euclidean distance, or the larger of it and the obstacle-free "
                 "Reeds-Shepp length (with the 2-D obstacle distance where the caller gives it)")
+          .Number("heuristic_weight", &O::heuristic_weight, "", Between(1.0, 10.0),
+                  "f = g + weight h: above 1 the search expands fewer states and its "
+                  "cost is within this factor of the lattice's best")
           .Integer("analytic_every", &O::analytic_every, 0, 1e6,
                    "try a collision-checked Reeds-Shepp path to the goal every n-th "
                    "expansion (0: never)")

@@ -112,6 +112,40 @@ TEST(HybridAStar, AnyHeadingPlannerTakesTheGoalAsAPosition) {
   EXPECT_FALSE(w.Plan(start, goal, heading).found);
 }
 
+// A start within the goal's tolerance is found at once: no segments, nothing driven.
+TEST(HybridAStar, AStartAtTheGoalIsFoundWithNoSegments) {
+  const World w(testing_maps::DeadEndMap());
+  const HybridAStarOptions o = HybridAStarOptions::AnyHeadingPlanner();
+  const Pose2 start{13.0, 5.0, 0.0}, goal{13.1, 5.05, M_PI / 2};
+  const HybridAStarResult r = w.Plan(start, goal, o);
+  EXPECT_TRUE(r.found);
+  EXPECT_EQ(r.status, HybridStatus::kFound);
+  EXPECT_TRUE(r.segments.empty());
+  EXPECT_EQ(r.length_m, 0.0);
+  EXPECT_EQ(r.gear_changes, 0);
+  EXPECT_EQ(r.expansions, 0);
+}
+
+// The weighted heuristic (Planner() weighs it 1.5) expands fewer states than the plain
+// one on the way out of the dead end, for a path within that factor of the best.
+TEST(HybridAStar, AWeightedHeuristicExpandsLessWithinItsFactor) {
+  const World w(testing_maps::DeadEndMap());
+  const Pose2 start{13.0, 5.0, 0.0}, goal{3.0, 5.0, M_PI};
+  HybridAStarOptions weighted = HybridAStarOptions::Planner();
+  EXPECT_EQ(weighted.heuristic_weight, 1.5);
+  weighted.analytic_every = 0;  // the lattice alone: its costs compare
+  HybridAStarOptions plain = weighted;
+  plain.heuristic_weight = 1.0;
+  const HybridAStarResult a = w.Plan(start, goal, plain), b = w.Plan(start, goal, weighted);
+  ExpectFeasible(a, start, goal, w.hits, plain);
+  ExpectFeasible(b, start, goal, w.hits, weighted);
+  EXPECT_LT(b.expansions, 0.75 * a.expansions);  // 679 against 1401 here
+  EXPECT_LE(b.length_m, 1.5 * a.length_m) << a.length_m;
+  HybridAStarOptions bad = weighted;
+  bad.heuristic_weight = 0.5;
+  EXPECT_THROW(w.Plan(start, goal, bad), std::invalid_argument);
+}
+
 // A kerbside slot 1.6 m long (the body is 0.9 m) between two parked boxes: the car on
 // the street beside the slot gets in with reverse.
 TEST(HybridAStar, ParksInASlotBetweenTwoBoxes) {

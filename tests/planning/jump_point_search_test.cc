@@ -205,27 +205,33 @@ TEST(JumpPointSearch, AlongTheMapBorders) {
   }
 }
 
-TEST(JumpPointSearch, StraightRunsLongerThanTheTableHolds) {
-  // The table holds a straight run of up to 32766 steps; longer ones are chained. A
-  // 40000 x 3 corridor with a notch beyond the first 32767 cells: the forced neighbour
-  // there, the goal on and past it.
-  OccupancyGrid g(40000, 3, 1.0, 0, 0);
-  g.set({35000, 2}, Cell::kOccupied);
-  GridPlanner p(g);
-  for (const auto& [s, t] : std::vector<std::pair<CellIndex, CellIndex>>{{{0, 1}, {39999, 1}},
-                                                                         {{0, 1}, {35001, 2}},
-                                                                         {{39999, 2}, {0, 0}},
-                                                                         {{0, 0}, {33000, 0}},
-                                                                         {{2, 2}, {32770, 2}}}) {
-    const PlanResult r = p.Plan(s, t, Jps());
-    const PlanResult ref = p.Plan(s, t, Baseline());
-    ASSERT_EQ(r.status, PlanStatus::kSolved) << r.message;
-    EXPECT_NEAR(r.length_m, ref.length_m, 1e-9) << t.col;
-    EXPECT_NEAR(ExpandAndCheck(g, r, s, t), r.length_m, 1e-9);
+TEST(JumpPointSearch, StraightRunsAcrossManyWords) {
+  // Straight jumps scan 64 cells a word. A 40000 x 3 corridor (626 words a row) with a
+  // notch far along: the forced neighbour there, the goal on and past it; then the
+  // same corridor standing up (3 x 40000), which the jumps scan by columns.
+  for (const bool upright : {false, true}) {
+    const auto at = [upright](int along, int across) {
+      return upright ? CellIndex{across, along} : CellIndex{along, across};
+    };
+    OccupancyGrid g(upright ? 3 : 40000, upright ? 40000 : 3, 1.0, 0, 0);
+    g.set(at(35000, 2), Cell::kOccupied);
+    GridPlanner p(g);
+    for (const auto& [s, t] :
+         std::vector<std::pair<CellIndex, CellIndex>>{{at(0, 1), at(39999, 1)},
+                                                      {at(0, 1), at(35001, 2)},
+                                                      {at(39999, 2), at(0, 0)},
+                                                      {at(0, 0), at(33000, 0)},
+                                                      {at(2, 2), at(32770, 2)}}) {
+      const PlanResult r = p.Plan(s, t, Jps());
+      const PlanResult ref = p.Plan(s, t, Baseline());
+      ASSERT_EQ(r.status, PlanStatus::kSolved) << r.message;
+      EXPECT_NEAR(r.length_m, ref.length_m, 1e-9) << upright << " " << t.col << " " << t.row;
+      EXPECT_NEAR(ExpandAndCheck(g, r, s, t), r.length_m, 1e-9);
+    }
+    // Along row 2 the notch blocks the way: the path steps down and back up around it.
+    const PlanResult r = p.Plan(at(34000, 2), at(36000, 2), Jps());
+    EXPECT_NEAR(r.length_m, 1998 + 2 * kSqrt2, 1e-9) << upright;
   }
-  // Along row 2 the notch blocks the way: the path steps down and back up around it.
-  const PlanResult r = p.Plan({34000, 2}, {36000, 2}, Jps());
-  EXPECT_NEAR(r.length_m, 1998 + 2 * kSqrt2, 1e-9);
 }
 
 TEST(JumpPointSearch, MatchesTheBaselineOnRandomGrids) {
@@ -306,6 +312,89 @@ TEST(JumpPointSearch, ValidPathsOnTheMovingAiMaps) {
     }
   }
   EXPECT_GT(checked, 700);
+}
+
+}  // namespace
+}  // namespace strnav::planning
+
+namespace strnav::planning {
+namespace {
+
+// Every leg of an any-angle path is clear (LineOfSight), and the path joins the ends.
+void ExpectClearLegs(const GridPlanner& p, const PlanResult& r, const CellIndex& s,
+                     const CellIndex& t) {
+  ASSERT_EQ(r.status, PlanStatus::kSolved) << r.message;
+  ASSERT_GE(r.cells.size(), 1u);
+  EXPECT_EQ(r.cells.front(), s);
+  EXPECT_EQ(r.cells.back(), t);
+  EXPECT_EQ(r.points_m.size(), r.cells.size());
+  double length = 0.0;
+  for (size_t k = 1; k < r.cells.size(); ++k) {
+    EXPECT_TRUE(p.LineOfSight(r.cells[k - 1], r.cells[k])) << "leg " << k;
+    length += std::hypot(r.cells[k].col - r.cells[k - 1].col, r.cells[k].row - r.cells[k - 1].row);
+  }
+  EXPECT_NEAR(r.length_m, length * p.grid().resolution_m(), 1e-9);
+}
+
+TEST(AnyAnglePath, StraightInTheOpenAndTautAroundAWall) {
+  OccupancyGrid g(30, 20, 0.1, 0, 0);
+  GridPlanner p(g);
+  // In the open: one straight leg, no turning.
+  PlanResult r = AnyAnglePath(p, {1, 2}, {25, 13});
+  ExpectClearLegs(p, r, {1, 2}, {25, 13});
+  EXPECT_EQ(r.cells.size(), 2u);
+  EXPECT_NEAR(r.length_m, 0.1 * std::hypot(24, 11), 1e-9);
+  EXPECT_NEAR(ComputePathMetrics(r.points_m).turning_angle_deg, 0.0, 1e-9);
+  // A wall at column 15 up to row 14: the path bends at the cells just past the wall's
+  // end, and is shorter than the 8-connected optimum.
+  for (int row = 0; row <= 14; ++row) g.set({15, row}, Cell::kOccupied);
+  GridPlanner q(g);
+  r = AnyAnglePath(q, {5, 2}, {25, 2});
+  ExpectClearLegs(q, r, {5, 2}, {25, 2});
+  ASSERT_GE(r.cells.size(), 3u);
+  ASSERT_LE(r.cells.size(), 4u);
+  for (size_t k = 1; k + 1 < r.cells.size(); ++k) {
+    EXPECT_EQ(r.cells[k].row, 15);
+    EXPECT_LE(std::abs(r.cells[k].col - 15), 1);
+  }
+  const PlanResult astar = q.Plan({5, 2}, {25, 2}, Baseline());
+  EXPECT_LT(r.length_m, astar.length_m);
+  // The taut string over the wall's top corners (14.5, 14.5) and (15.5, 14.5).
+  EXPECT_GE(r.length_m, 0.1 * (2 * std::hypot(9.5, 12.5) + 1) - 1e-9);
+  // Unreachable and blocked ends.
+  for (int row = 15; row < 20; ++row) g.set({15, row}, Cell::kOccupied);
+  GridPlanner walled(g);
+  EXPECT_EQ(AnyAnglePath(walled, {5, 2}, {25, 2}).status, PlanStatus::kNoPath);
+  EXPECT_EQ(AnyAnglePath(walled, {15, 2}, {25, 2}).status, PlanStatus::kStartInCollision);
+  EXPECT_EQ(AnyAnglePath(walled, {5, 2}, {15, 3}).status, PlanStatus::kGoalInCollision);
+  EXPECT_EQ(AnyAnglePath(walled, {5, 2}, {30, 3}).status, PlanStatus::kGoalOutsideMap);
+}
+
+TEST(AnyAnglePath, ClearAndNoLongerThanTheGridPathOnRandomGrids) {
+  int solved = 0;
+  for (const double density : {0.05, 0.2, 0.35}) {
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+      std::mt19937 rng(seed * 77 + static_cast<unsigned>(density * 100));
+      const OccupancyGrid g = RandomGrid(60, 45, density, &rng);
+      GridPlanner p(g);
+      std::uniform_int_distribution<int> uc(0, g.width() - 1), ur(0, g.height() - 1);
+      for (int q = 0; q < 15; ++q) {
+        const CellIndex s{uc(rng), ur(rng)}, t{uc(rng), ur(rng)};
+        if (g.IsBlocked(s) || g.IsBlocked(t)) continue;
+        const PlanResult ref = p.Plan(s, t, Baseline());
+        const PlanResult r = AnyAnglePath(p, s, t);
+        if (ref.status == PlanStatus::kNoPath) {
+          EXPECT_EQ(r.status, PlanStatus::kNoPath);
+          continue;
+        }
+        ExpectClearLegs(p, r, s, t);
+        EXPECT_LE(r.length_m, ref.length_m + 1e-9) << "density " << density << " seed " << seed;
+        EXPECT_GE(r.length_m, std::hypot(s.col - t.col, s.row - t.row) - 1e-9);
+        ++solved;
+      }
+    }
+  }
+  EXPECT_GT(solved, 150);
 }
 
 }  // namespace

@@ -686,7 +686,8 @@ bool Navigator::Impl::PlanKinematicRoute(const std::string& why) {
     stretch_ = 0;
     kinematic_tail_.clear();
     const size_t n = r.segments.size();
-    const size_t tail = r.segments.back().reverse ? n : n - 1;  // the tracked stretch
+    // The tracked stretch; none when the robot stands at the goal already.
+    const size_t tail = n == 0 || r.segments.back().reverse ? n : n - 1;
     std::vector<Vector2d> drawn;
     for (size_t i = 0; i < n; ++i) {
       if (i < tail)
@@ -696,7 +697,7 @@ bool Navigator::Impl::PlanKinematicRoute(const std::string& why) {
         if (i == tail) kinematic_tail_.push_back(drawn.back());
       }
     }
-    if (kinematic_tail_.empty()) kinematic_tail_ = {goal};  // it arrives in reverse
+    if (kinematic_tail_.empty()) kinematic_tail_ = {goal};  // it arrives in reverse, or is there
     if (!maneuver_.empty()) mode_ = Mode::kManeuvering;
     Emit(EventKind::kKinematicRoute,
          fmt::format("no smooth route ({}): kinematic route {:.1f} m, {} gear change{}, clearance "

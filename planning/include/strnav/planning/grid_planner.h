@@ -13,12 +13,13 @@
 //   than being minimized exactly.
 // - jps: Jump Point Search (D. Harabor, A. Grastien, "Online Graph Pruning for
 //   Pathfinding on Grid Maps", AAAI 2011), in the variant without corner cutting, with
-//   ideas of Harabor & Grastien, "Improving Jump Point Search", ICAPS 2014: the jumps
-//   are precomputed (JPS+: per cell and direction, where a jump from it stops; built by
-//   PrepareJps or the first jps query), and a diagonal jump makes no intermediate nodes
-//   (it hands the jump points its straight jumps find to the open list directly and
-//   goes on). The same optimal lengths as the baseline with far fewer expansions; it
-//   needs no corner cutting (the option is refused) and ignores the improved planner's
+//   ideas of Harabor & Grastien, "Improving Jump Point Search", ICAPS 2014: straight
+//   jumps scan the grid as bits, 64 cells a step (block-based jumps; the bit lines, 6
+//   bits a cell, are built by PrepareJps or the first jps query in O(cells)), and a
+//   diagonal jump makes no intermediate nodes (it hands the jump points its straight
+//   jumps find to the open list directly and goes on). The same optimal lengths as the
+//   baseline with far fewer expansions; it needs no corner cutting (the option is
+//   refused) and ignores the improved planner's
 //   options. The path is returned as its turning cells.
 //
 // The planner works on the grid as given: inflate it first (inflation.h). Unknown
@@ -131,8 +132,9 @@ class GridPlanner {
   PlanResult PlanWorld(const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
                        const PlannerOptions& options);
 
-  /// Builds what Jump Point Search precomputes (the jump table, 16 bytes per cell)
-  /// unless built; the first jps query calls it. Returns the seconds it took.
+  /// Builds what Jump Point Search reads (the free cells and where straight jumps stop,
+  /// as bit rows and bit columns, 6 bits per cell) unless built; the first jps query
+  /// calls it. Returns the seconds it took.
   double PrepareJps();
 
   /// True when the segment between the centres of a and b crosses no blocked cell
@@ -156,9 +158,6 @@ class GridPlanner {
   template <Heuristic kHeuristic>
   int SearchJps(int start, int goal, const CellIndex& goal_cell, const PlannerOptions& options,
                 PlanSummary* summary, bool* limit);
-  // The jump point reached from cell j = (col, row) in straight direction d (0, 2, 4,
-  // 6), as a column (d 0, 4) or row (d 2, 6), or -1 at a dead end.
-  int Jump(int j, int col, int row, int d, const CellIndex& goal) const;
   // The path's turning cells from the jump points linked by CellState::link.
   void JpsPath(int start, int goal, std::vector<CellIndex>* cells) const;
 
@@ -202,12 +201,20 @@ class GridPlanner {
   uint32_t generation_ = 0;
   std::vector<uint64_t> closed_;  // a bit per cell: expanded in this query
   RadixHeap heap_;
-  // jps, built by PrepareJps. jump_[8 * cell + d]: for a straight d (0, 2, 4, 6) the
-  // steps to the jump point (> 0), else minus the free steps before a blocked cell,
-  // or 32767 for a longer run that goes on from the cell as far ahead; for a diagonal d
-  // the steps to the first cell whose straight jumps along d's components find a jump
-  // point (> 0), else minus the steps the diagonal allows. The search state is st_.
-  std::vector<int16_t> jump_;
+  // jps, built by PrepareJps. row_bits_[0]: bit c of padded row r's row_words_ words is
+  // set where cell (c, r) of the padded grid is free; [1] and [2]: where a jump along
+  // the row stops going toward +x and toward -x (a blocked cell, or a forced neighbour).
+  // col_bits_ the same by columns (bit r of column c's col_words_ words), toward +y and
+  // -y. The search state is st_.
+  std::vector<uint64_t> row_bits_[3], col_bits_[3];
+  int row_words_ = 0, col_words_ = 0;
 };
+
+/// An any-angle path from `start` to `goal` on the planner's grid and movement rules
+/// (Lazy Theta*, any_angle.cc): straight lines between its vertices that
+/// GridPlanner::LineOfSight clears, close to the shortest path in its homotopy class.
+/// B1 uses its turning as the geometric floor of a route's turning. O(cells) memory per
+/// call; the failure statuses are Plan's.
+PlanResult AnyAnglePath(const GridPlanner& planner, const CellIndex& start, const CellIndex& goal);
 
 }  // namespace strnav::planning

@@ -32,6 +32,10 @@
 // Reeds-Shepp path from the expanded state to the goal pose, sampled every check_step_m
 // and checked with the collision test; a free one ends the search, exactly at the goal.
 //
+// Weighted: f = g + heuristic_weight h. Above 1 the search is no longer optimal on its
+// lattice (the cost found is within that factor of the best) and expands far fewer
+// states on long routes through narrow passages.
+//
 // Limits: max_expansions, time_limit_s (0: none; a time limit makes the outcome depend
 // on the machine) and max_length_m (states whose cost exceeds it times reverse_weight are
 // dropped). Otherwise the search is deterministic.
@@ -63,14 +67,15 @@ struct HybridAStarOptions {
   double goal_position_tol_m = 0.3;
   double goal_yaw_tol_rad = 0.2;
   HybridHeuristic heuristic = HybridHeuristic::kEuclidean;
-  int analytic_every = 0;      ///< Reeds-Shepp shot every n-th expansion; 0: never
-  int max_expansions = 30000;  ///< -> status expansion_limit beyond
-  double time_limit_s = 0.0;   ///< -> status time_limit beyond; 0: no limit
-  double max_length_m = 40.0;  ///< paths longer than this are not searched
+  double heuristic_weight = 1.0;  ///< f = g + weight * h; > 1 trades cost for expansions
+  int analytic_every = 0;         ///< Reeds-Shepp shot every n-th expansion; 0: never
+  int max_expansions = 30000;     ///< -> status expansion_limit beyond
+  double time_limit_s = 0.0;      ///< -> status time_limit beyond; 0: no limit
+  double max_length_m = 40.0;     ///< paths longer than this are not searched
 
-  /// The options of `strnav plan --planner hybrid`: the Reeds-Shepp heuristic, a shot
-  /// every 5th expansion, 5 steering levels, steering costs, 200000 expansions, paths up
-  /// to 500 m.
+  /// The options of `strnav plan --planner hybrid`: the Reeds-Shepp heuristic weighted
+  /// 1.5, a shot every 5th expansion, 5 steering levels, steering costs, 200000
+  /// expansions, paths up to 500 m.
   static HybridAStarOptions Planner();
   /// Planner() towards a goal position in any heading (goal_yaw_tol_rad pi) with the
   /// Euclidean heuristic (the Reeds-Shepp one aims at one heading and over-estimates).
@@ -96,8 +101,9 @@ struct MotionSegment {
 struct HybridAStarResult {
   bool found = false;
   HybridStatus status = HybridStatus::kNoPath;
-  std::vector<MotionSegment> segments;  ///< consecutive, alternating gear
-  double length_m = 0.0;                ///< of the segments
+  /// Consecutive, alternating gear; none when the start is within the goal tolerance.
+  std::vector<MotionSegment> segments;
+  double length_m = 0.0;  ///< of the segments
   int gear_changes = 0;
   int expansions = 0;
   bool analytic = false;  ///< ended by a Reeds-Shepp shot (exactly at the goal)
