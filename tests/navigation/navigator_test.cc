@@ -122,6 +122,27 @@ double DistanceTo(const vehicle::Pose2& p, const Vector2d& g) {
   return (Vector2d(p.x_m, p.y_m) - g).norm();
 }
 
+// A map whose free space runs to its edge (a cropped grid): the planned-on grid keeps
+// the body on the map, as if a wall stood just beyond the edge.
+TEST(NavigationMap, TheMapsEdgeIsAWall) {
+  const planning::OccupancyGrid open(80, 60, 0.1, 0.0, 0.0);  // all free
+  const NavigationMap map(open, 0.75);                        // 8 cells
+  const planning::OccupancyGrid& g = map.inflated();
+  for (int c = 0; c < 80; ++c) {
+    for (int r = 0; r < 60; ++r) {
+      const int edge = std::min({c, r, 79 - c, 59 - r});
+      EXPECT_EQ(g.IsBlocked({c, r}), edge < 8) << c << ", " << r;
+    }
+  }
+  // A wall inside the map inflates as before; the raw map is left as it is.
+  planning::OccupancyGrid walled = open;
+  walled.set({40, 30}, planning::Cell::kOccupied);
+  const NavigationMap m2(walled, 0.75);
+  EXPECT_TRUE(m2.inflated().IsBlocked({40, 38}));
+  EXPECT_FALSE(m2.inflated().IsBlocked({40, 39}));
+  EXPECT_FALSE(m2.raw().IsBlocked({0, 0}));
+}
+
 TEST(Navigator, DrivesItsGoalsAndSkipsTheUnreachableOne) {
   const NavigationMap map(Room(), 0.45 + 0.3);
   const NavigatorConfig c = Config();

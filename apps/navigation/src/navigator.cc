@@ -163,6 +163,19 @@ NavigationMap::NavigationMap(planning::OccupancyGrid raw, double inflation_m,
         fmt::format("NavigationMap: inflation_m {} is not >= 0", inflation_m));
   }
   inflated_ = planning::Inflate(raw_, inflation_m);
+  // The map's edge is a wall: nothing is known beyond it, and the body stays on the map.
+  // A cell is blocked when the centre of the cell beyond the edge is within the
+  // inflation (Inflate's rule, with the outside occupied).
+  const int band = planning::InflationCells(inflation_m, raw_.resolution_m());
+  const int w = raw_.width(), h = raw_.height();
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      if (std::min({c, r, w - 1 - c, h - 1 - r}) < band &&
+          inflated_.at({c, r}) == planning::Cell::kFree) {
+        inflated_.set({c, r}, planning::Cell::kOccupied);
+      }
+    }
+  }
   smoother_ = std::make_unique<planning::PathSmoother>(raw_, inflated_);
   field_ = estimation::DistanceGrid::FromOccupancyGrid(raw_, field_truncation_m);
 }

@@ -66,7 +66,8 @@
 namespace strnav::navigation {
 
 /// The map and what the navigator derives from it once: the grid inflated by the
-/// vehicle's half-width plus the margin (what routes are planned on), the smoother
+/// vehicle's half-width plus the margin, the map's edge counting as a wall (what routes
+/// are planned on, and where bench navigation draws starts and goals), the smoother
 /// with its distance field, and the localizer's truncated distance field. Immutable:
 /// one map serves any number of navigators (and threads).
 class NavigationMap {
