@@ -44,6 +44,10 @@ NavigatorConfig Config(PoseSource source = PoseSource::kExternal) {
   c.vehicle.ackermann.max_speed_mps = 2.0;
   c.vehicle.half_width_m = 0.45;
   c.controller.vehicle = c.vehicle.ackermann;
+  // Reproducible whatever the machine's load (as the CLI's simulations): a solve over
+  // its budget is flagged, not a fallback. Under a loaded machine the wall-clock
+  // budget turned solves into fallbacks, and the fallback counts below failed.
+  c.controller.wall_clock_budget = false;
   c.speed_mps = 1.0;
   c.pose_source = source;
   return c;
