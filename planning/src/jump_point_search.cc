@@ -46,10 +46,6 @@ int Direction(int dc, int dr) {
   return kOf[dr + 1][dc + 1];
 }
 
-}  // namespace
-
-namespace {
-
 // A straight jump along a line of the padded grid (a row or, transposed, a column)
 // stops at the first cell that is blocked or has a forced neighbour: free on a side
 // line and blocked there one step back. `StopBits` marks those cells for the forward
