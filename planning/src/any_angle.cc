@@ -8,11 +8,15 @@
 // neighbours as parent instead. The path runs from parent to parent in straight lines
 // that LineOfSight clears: an any-angle path close to the shortest one in its homotopy
 // class.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <queue>
 #include <utility>
+#include <vector>
 
-#include "strnav/planning/grid_planner.h"
+#include "grid_search_common.h"
 
 namespace strnav::planning {
 
@@ -46,8 +50,8 @@ PlanResult AnyAnglePath(const GridPlanner& planner, const CellIndex& start, cons
   g[s] = 0.0;
   parent[s] = s;
   open.push({dist(start, goal), s});
-  static constexpr int kDc[8] = {1, 1, 0, -1, -1, -1, 0, 1};
-  static constexpr int kDr[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+  using grid_search::kDc;
+  using grid_search::kDr;
   // The 8-connected moves of the grid planner: a free target, no corner cutting.
   const auto move = [&](const CellIndex& c, int d, CellIndex* n) {
     *n = {c.col + kDc[d], c.row + kDr[d]};
