@@ -173,15 +173,16 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
         grid_search::FixedKey(g + grid_search::HeuristicCells<kHeuristic>(col, row, goal_cell)), j);
   };
   const BitLines bits{row_bits_, col_bits_, row_words_, col_words_};
-  // The straight jump of direction kD from the expanded node i = x at cost g.
-  const auto straight = [&](auto dir, int i, const CellIndex& x, double g) {
+  // The straight jump of direction kD from (col, row), reached at cost g through the
+  // expanded node i.
+  const auto straight = [&](auto dir, int i, int col, int row, double g) {
     constexpr int kD = decltype(dir)::value;
-    const int k = StraightJump<kD>(bits, x.col, x.row, goal_cell);
+    const int k = StraightJump<kD>(bits, col, row, goal_cell);
     if (k < 0) return;
     if constexpr (kD == 0 || kD == 4) {
-      reach(Index({k, x.row}), k, x.row, g + std::abs(k - x.col), i);
+      reach(Index({k, row}), k, row, g + std::abs(k - col), i);
     } else {
-      reach(Index({x.col, k}), x.col, k, g + std::abs(k - x.row), i);
+      reach(Index({col, k}), col, k, g + std::abs(k - row), i);
     }
   };
   // A diagonal jump of direction kD: cell by cell while the diagonal move is allowed,
@@ -201,10 +202,8 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
         reach(j, col, row, gd, i);
         return;
       }
-      int k = StraightJump<kCol>(bits, col, row, goal_cell);
-      if (k >= 0) reach(Index({k, row}), k, row, gd + std::abs(k - col), i);
-      k = StraightJump<kRow>(bits, col, row, goal_cell);
-      if (k >= 0) reach(Index({col, k}), col, k, gd + std::abs(k - row), i);
+      straight(std::integral_constant<int, kCol>{}, i, col, row, gd);
+      straight(std::integral_constant<int, kRow>{}, i, col, row, gd);
     }
   };
   heap_.Clear();
@@ -258,7 +257,7 @@ int GridPlanner::SearchJps(int start, int goal, const CellIndex& goal_cell, cons
         if constexpr (decltype(dir)::value & 1) {
           diagonal(dir, i, x, g);
         } else {
-          straight(dir, i, x, g);
+          straight(dir, i, x.col, x.row, g);
         }
       });
     }
